@@ -1,0 +1,40 @@
+#include "model/correction.h"
+
+#include <sstream>
+
+namespace luxpose {
+
+Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
+                           bool allow_extrapolation) {
+  LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement(m));
+  int index = model.light_ranges.RangeOf(m.lux);
+  const RangeModel& range = model.ranges[index];
+  if (!range.fit) {
+    return FailedPrecondition("lux " + std::to_string(m.lux) + " falls into light range " +
+                              model.light_ranges.Describe(index) + " of version " +
+                              std::to_string(model.version) +
+                              ", which was not fitted: " + range.skipped_reason);
+  }
+  const LinearFit& fit = *range.fit;
+  bool inside = fit.span.Contains(m);
+  if (!inside && !allow_extrapolation) {
+    std::ostringstream msg;
+    msg << "measurement (z " << m.z_mm << " mm, lux " << m.lux
+        << ") is outside what light range " << model.light_ranges.Describe(index)
+        << " of version " << model.version << " was trained on: lux " << fit.span.lux_min
+        << ".." << fit.span.lux_max << ", measured z " << fit.span.z_min_mm << ".."
+        << fit.span.z_max_mm << " mm; set allow_extrapolation to answer anyway";
+    return OutOfRange(msg.str());
+  }
+  Correction c;
+  c.x_mm = m.x_mm;
+  c.y_mm = m.y_mm;
+  c.z_mm = fit.coef.Apply(m);
+  c.range = index;
+  c.lux_lo = range.lux_lo;
+  c.lux_hi = range.lux_hi;
+  c.extrapolated = !inside;
+  return c;
+}
+
+}  // namespace luxpose

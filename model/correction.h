@@ -1,0 +1,30 @@
+// Correction: applies a model version to one measurement.
+//
+// Pure and lock-free; safe to call from any thread on a shared ModelVersion.
+#pragma once
+
+#include "common/status.h"
+#include "model/model_version.h"
+#include "model/sample.h"
+
+namespace luxpose {
+
+struct Correction {
+  // x and y pass through; z is corrected.
+  double x_mm = 0;
+  double y_mm = 0;
+  double z_mm = 0;
+  int range = 0;
+  double lux_lo = 0;
+  double lux_hi = 0;
+  // The measurement lay outside the span the range model was trained on.
+  bool extrapolated = false;
+};
+
+// INVALID_ARGUMENT for a bad measurement; FAILED_PRECONDITION when the lux falls into a
+// range that was skipped at training; OUT_OF_RANGE outside the range model's trained
+// lux or z span unless `allow_extrapolation`.
+Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
+                           bool allow_extrapolation);
+
+}  // namespace luxpose

@@ -1,0 +1,50 @@
+// Samples and measurements: the inputs of the correction, and their validation.
+//
+// Plain values; safe to share between threads once built.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "common/status.h"
+
+namespace luxpose {
+
+// What the tracker reported for one marker, with the light at the marker.
+struct Measurement {
+  double x_mm = 0;
+  double y_mm = 0;
+  double z_mm = 0;
+  double lux = 0;
+};
+
+// One rail stop of a calibration run: the measurement next to the ground truth.
+struct Sample {
+  Measurement measured;
+  double true_x_mm = 0;
+  double true_y_mm = 0;
+  double true_z_mm = 0;
+  // The rail stop. Samples that share a stop are held out together in
+  // cross-validation; a sample without one is a stop of its own.
+  std::optional<int32_t> stop;
+};
+
+// A problem with one field of an input: which field, and why (value and what is
+// accepted).
+struct FieldError {
+  std::string field;
+  std::string reason;
+};
+
+// The first problem of a measurement, or nothing when it is valid: every number finite,
+// lux >= 0, z > 0.
+std::optional<FieldError> CheckMeasurement(const Measurement& m);
+
+// The same for a sample: its measurement plus a finite ground truth with true z > 0.
+std::optional<FieldError> CheckSample(const Sample& s);
+
+// CheckMeasurement as a Status (INVALID_ARGUMENT naming the field).
+Status ValidateMeasurement(const Measurement& m);
+
+}  // namespace luxpose

@@ -1,0 +1,19 @@
+# Generated code lives in the build folder only.
+set(PROTO_SRC ${CMAKE_CURRENT_SOURCE_DIR}/luxpose/v1/luxpose.proto)
+set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR})
+set(GEN_FILES
+    ${GEN_DIR}/luxpose/v1/luxpose.pb.cc ${GEN_DIR}/luxpose/v1/luxpose.pb.h
+    ${GEN_DIR}/luxpose/v1/luxpose.grpc.pb.cc ${GEN_DIR}/luxpose/v1/luxpose.grpc.pb.h)
+get_target_property(GRPC_CPP_PLUGIN gRPC::grpc_cpp_plugin LOCATION)
+
+add_custom_command(
+  OUTPUT ${GEN_FILES}
+  COMMAND protobuf::protoc ARGS --proto_path=${CMAKE_CURRENT_SOURCE_DIR} --cpp_out=${GEN_DIR}
+          --grpc_out=${GEN_DIR} --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN} ${PROTO_SRC}
+  DEPENDS ${PROTO_SRC}
+  COMMENT "protoc luxpose/v1/luxpose.proto")
+
+add_library(luxpose_proto ${GEN_FILES})
+target_include_directories(luxpose_proto PUBLIC ${GEN_DIR})
+target_link_libraries(luxpose_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+target_compile_options(luxpose_proto PRIVATE -Wno-unused-parameter)
