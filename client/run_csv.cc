@@ -41,7 +41,8 @@ std::optional<T> ParseNumber(const std::string& s) {
 Result<std::vector<Sample>> ParseRunCsv(const std::string& text) {
   std::stringstream in(text);
   std::string line;
-  if (!std::getline(in, line)) return InvalidArgument("CSV is empty; expected a header line");
+  if (!std::getline(in, line))
+    return InvalidArgument("CSV is empty; expected a header line");
 
   std::array<int, kColumns> index;
   index.fill(-1);
@@ -52,9 +53,10 @@ Result<std::vector<Sample>> ParseRunCsv(const std::string& text) {
       if (header[i] == kColumnNames[c]) found = c;
     }
     if (found < 0) {
-      return InvalidArgument("line 1: unknown column '" + header[i] +
-                             "'; accepted: true_x_mm, true_y_mm, true_z_mm, measured_x_mm, "
-                             "measured_y_mm, measured_z_mm, lux, stop");
+      return InvalidArgument(
+          "line 1: unknown column '" + header[i] +
+          "'; accepted: true_x_mm, true_y_mm, true_z_mm, measured_x_mm, "
+          "measured_y_mm, measured_z_mm, lux, stop");
     }
     if (index[found] >= 0) {
       return InvalidArgument("line 1: column '" + header[i] + "' appears twice");

@@ -54,9 +54,13 @@ class Status {
   std::string message_;
 };
 
-inline Status InvalidArgument(std::string m) { return {Code::kInvalidArgument, std::move(m)}; }
+inline Status InvalidArgument(std::string m) {
+  return {Code::kInvalidArgument, std::move(m)};
+}
 inline Status NotFound(std::string m) { return {Code::kNotFound, std::move(m)}; }
-inline Status AlreadyExists(std::string m) { return {Code::kAlreadyExists, std::move(m)}; }
+inline Status AlreadyExists(std::string m) {
+  return {Code::kAlreadyExists, std::move(m)};
+}
 inline Status FailedPrecondition(std::string m) {
   return {Code::kFailedPrecondition, std::move(m)};
 }
@@ -69,7 +73,7 @@ inline Status Internal(std::string m) { return {Code::kInternal, std::move(m)}; 
 template <typename T>
 class Result {
  public:
-  Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
+  Result(T value) : value_(std::move(value)) {}          // NOLINT: implicit by design
   Result(Status status) : status_(std::move(status)) {}  // NOLINT: implicit by design
 
   bool ok() const { return status_.ok(); }
@@ -89,8 +93,8 @@ class Result {
 
 }  // namespace luxpose
 
-#define LUXPOSE_RETURN_IF_ERROR(expr)      \
-  do {                                     \
-    ::luxpose::Status _st = (expr);        \
-    if (!_st.ok()) return _st;             \
+#define LUXPOSE_RETURN_IF_ERROR(expr) \
+  do {                                \
+    ::luxpose::Status _st = (expr);   \
+    if (!_st.ok()) return _st;        \
   } while (0)

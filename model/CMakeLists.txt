@@ -1,3 +1,3 @@
 # Pure model math: Eigen only, no I/O.
-add_library(luxpose_model sample.cc light_ranges.cc regression.cc trainer.cc correction.cc)
+add_library(luxpose_model camera.cc sample.cc light_ranges.cc regression.cc trainer.cc correction.cc)
 target_link_libraries(luxpose_model PUBLIC luxpose_common Eigen3::Eigen)

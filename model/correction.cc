@@ -10,7 +10,8 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
   int index = model.light_ranges.RangeOf(m.lux);
   const RangeModel& range = model.ranges[index];
   if (!range.fit) {
-    return FailedPrecondition("lux " + std::to_string(m.lux) + " falls into light range " +
+    return FailedPrecondition("lux " + std::to_string(m.lux) +
+                              " falls into light range " +
                               model.light_ranges.Describe(index) + " of version " +
                               std::to_string(model.version) +
                               ", which was not fitted: " + range.skipped_reason);

@@ -43,7 +43,9 @@ int LightRanges::RangeOf(double lux) const {
   return r;
 }
 
-double LightRanges::lo(int range) const { return range == 0 ? 0.0 : boundaries_[range - 1]; }
+double LightRanges::lo(int range) const {
+  return range == 0 ? 0.0 : boundaries_[range - 1];
+}
 
 double LightRanges::hi(int range) const {
   return range == static_cast<int>(boundaries_.size())
@@ -53,7 +55,8 @@ double LightRanges::hi(int range) const {
 
 std::string LightRanges::Describe(int range) const {
   std::string hi_text = std::isinf(hi(range)) ? "inf" : Show(hi(range));
-  return "#" + std::to_string(range + 1) + " [" + Show(lo(range)) + ", " + hi_text + ") lux";
+  return "#" + std::to_string(range + 1) + " [" + Show(lo(range)) + ", " + hi_text +
+         ") lux";
 }
 
 std::string FormatBoundaries(const std::vector<double>& boundaries) {

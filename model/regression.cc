@@ -10,25 +10,34 @@ namespace {
 
 double Feature(const Measurement& m, size_t j) {
   switch (j) {
-    case 0: return m.x_mm;
-    case 1: return m.y_mm;
-    case 2: return m.z_mm;
-    default: return m.lux;
+    case 0:
+      return m.x_mm;
+    case 1:
+      return m.y_mm;
+    case 2:
+      return m.z_mm;
+    default:
+      return m.lux;
   }
 }
 
 double* CoefficientOf(Coefficients& c, size_t j) {
   switch (j) {
-    case 0: return &c.x;
-    case 1: return &c.y;
-    case 2: return &c.z;
-    default: return &c.lux;
+    case 0:
+      return &c.x;
+    case 1:
+      return &c.y;
+    case 2:
+      return &c.z;
+    default:
+      return &c.lux;
   }
 }
 
 Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows) {
-  Span s{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-         std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  Span s{
+      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   for (size_t r : rows) {
     const Measurement& m = samples[r].measured;
     s.lux_min = std::min(s.lux_min, m.lux);
@@ -41,12 +50,12 @@ Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows)
 
 }  // namespace
 
-Result<LinearFit> FitLinear(const std::vector<Sample>& samples, const std::vector<size_t>& rows,
-                            size_t min_samples) {
+Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
+                            const std::vector<size_t>& rows, size_t min_samples) {
   const size_t n = rows.size();
   if (n < min_samples) {
-    return FailedPrecondition("too few samples: " + std::to_string(n) + ", needs at least " +
-                              std::to_string(min_samples));
+    return FailedPrecondition("too few samples: " + std::to_string(n) +
+                              ", needs at least " + std::to_string(min_samples));
   }
 
   // Standardize each feature so that rank detection is scale-free; a feature whose
@@ -87,8 +96,9 @@ Result<LinearFit> FitLinear(const std::vector<Sample>& samples, const std::vecto
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
   qr.setThreshold(1e-9);
   if (qr.rank() < a.cols()) {
-    return FailedPrecondition("rank-deficient: " + std::to_string(n) + " samples determine " +
-                              std::to_string(qr.rank()) + " of " + std::to_string(a.cols()) +
+    return FailedPrecondition("rank-deficient: " + std::to_string(n) +
+                              " samples determine " + std::to_string(qr.rank()) + " of " +
+                              std::to_string(a.cols()) +
                               " coefficients (features move together)");
   }
   Eigen::VectorXd beta = qr.solve(b);
@@ -108,7 +118,8 @@ Result<LinearFit> FitLinear(const std::vector<Sample>& samples, const std::vecto
   return fit;
 }
 
-Figures ComputeFigures(const std::vector<Sample>& samples, const std::vector<size_t>& rows,
+Figures ComputeFigures(const std::vector<Sample>& samples,
+                       const std::vector<size_t>& rows,
                        const std::vector<double>& predicted_z) {
   Figures f;
   f.samples = rows.size();

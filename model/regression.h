@@ -48,7 +48,8 @@ struct Span {
   double z_max_mm = 0;
 
   bool Contains(const Measurement& m) const {
-    return m.lux >= lux_min && m.lux <= lux_max && m.z_mm >= z_min_mm && m.z_mm <= z_max_mm;
+    return m.lux >= lux_min && m.lux <= lux_max && m.z_mm >= z_min_mm &&
+           m.z_mm <= z_max_mm;
   }
 };
 
@@ -64,12 +65,13 @@ struct LinearFit {
 // Fits the samples at `rows` of `samples` with a column-pivoting QR on standardized
 // columns. FAILED_PRECONDITION with the reason when there are fewer than `min_samples`
 // rows or the system stays rank-deficient after dropping constant features.
-Result<LinearFit> FitLinear(const std::vector<Sample>& samples, const std::vector<size_t>& rows,
-                            size_t min_samples);
+Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
+                            const std::vector<size_t>& rows, size_t min_samples);
 
 // Figures of `predicted_z` against the samples' true z; reduction against their
 // measured z.
-Figures ComputeFigures(const std::vector<Sample>& samples, const std::vector<size_t>& rows,
+Figures ComputeFigures(const std::vector<Sample>& samples,
+                       const std::vector<size_t>& rows,
                        const std::vector<double>& predicted_z);
 
 }  // namespace luxpose

@@ -21,7 +21,8 @@ std::optional<FieldError> CheckFinite(const char* field, double v) {
 std::optional<FieldError> CheckPositive(const char* field, double v) {
   if (auto e = CheckFinite(field, v)) return e;
   if (v > 0) return std::nullopt;
-  return FieldError{field, Show(v) + " is not positive; accepted: a finite distance > 0 mm"};
+  return FieldError{field,
+                    Show(v) + " is not positive; accepted: a finite distance > 0 mm"};
 }
 
 }  // namespace

@@ -58,7 +58,8 @@ Holdout CrossValidate(const std::vector<Sample>& samples, const TrainOptions& op
   Predictions simple, ranged;
   for (int f = 0; f < h.folds; ++f) {
     std::vector<size_t> train, test;
-    for (size_t i = 0; i < samples.size(); ++i) (fold_of[i] == f ? test : train).push_back(i);
+    for (size_t i = 0; i < samples.size(); ++i)
+      (fold_of[i] == f ? test : train).push_back(i);
     if (test.empty()) continue;
 
     auto simple_fit = FitLinear(samples, train, options.min_samples_per_range);
@@ -71,7 +72,8 @@ Holdout CrossValidate(const std::vector<Sample>& samples, const TrainOptions& op
       if (test_by_range[k].empty()) continue;
       auto fit = FitLinear(samples, train_by_range[k], options.min_samples_per_range);
       if (!fit.ok()) continue;
-      for (size_t r : test_by_range[k]) ranged.Add(r, fit->coef.Apply(samples[r].measured));
+      for (size_t r : test_by_range[k])
+        ranged.Add(r, fit->coef.Apply(samples[r].measured));
     }
   }
 
@@ -87,7 +89,8 @@ Holdout CrossValidate(const std::vector<Sample>& samples, const TrainOptions& op
 
 }  // namespace
 
-Result<ModelVersion> TrainModel(const std::vector<Sample>& samples, const TrainOptions& options) {
+Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
+                                const TrainOptions& options) {
   if (options.min_samples_per_range < kMinSamplesFloor) {
     return InvalidArgument("minimum samples per range " +
                            std::to_string(options.min_samples_per_range) +
@@ -134,7 +137,8 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples, const TrainO
       rm.fit = std::move(fit).value();
     } else {
       rm.skipped_reason = fit.status().message();
-      reasons += "; range " + options.light_ranges.Describe(rm.index) + ": " + rm.skipped_reason;
+      reasons +=
+          "; range " + options.light_ranges.Describe(rm.index) + ": " + rm.skipped_reason;
     }
     model.ranges.push_back(std::move(rm));
   }

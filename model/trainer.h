@@ -23,6 +23,7 @@ struct TrainOptions {
 
 // The model for `samples` (identity and provenance left empty). FAILED_PRECONDITION
 // when no light range can be fitted, INVALID_ARGUMENT for bad options or samples.
-Result<ModelVersion> TrainModel(const std::vector<Sample>& samples, const TrainOptions& options);
+Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
+                                const TrainOptions& options);
 
 }  // namespace luxpose

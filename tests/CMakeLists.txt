@@ -12,3 +12,6 @@ endfunction()
 
 luxpose_test(model_test model_test.cc)
 target_link_libraries(model_test PRIVATE luxpose_model luxpose_run_csv)
+
+luxpose_test(storage_test storage_test.cc)
+target_link_libraries(storage_test PRIVATE luxpose_storage luxpose_run_csv)

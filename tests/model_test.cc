@@ -22,10 +22,13 @@ std::vector<Sample> ActeckRun() {
 
 // Asserts `actual` rounds to `printed`, to the number of decimals printed; with
 // `last_digit_units`, within that many units of the last printed digit instead.
-void ExpectPrinted(double actual, const std::string& printed, double last_digit_units = 0.5) {
+void ExpectPrinted(double actual, const std::string& printed,
+                   double last_digit_units = 0.5) {
   size_t dot = printed.find('.');
-  int decimals = dot == std::string::npos ? 0 : static_cast<int>(printed.size() - dot - 1);
-  EXPECT_NEAR(actual, std::stod(printed), last_digit_units * std::pow(10.0, -decimals) + 1e-12)
+  int decimals =
+      dot == std::string::npos ? 0 : static_cast<int>(printed.size() - dot - 1);
+  EXPECT_NEAR(actual, std::stod(printed),
+              last_digit_units * std::pow(10.0, -decimals) + 1e-12)
       << "printed " << printed;
 }
 
@@ -35,9 +38,9 @@ void ExpectPrinted(double actual, const std::string& printed, double last_digit_
 // range #1 (published 1.303). Every other figure matches to the printed precision.
 constexpr double kPublishedRoundingSlack = 2.0;
 
-void ExpectCoefficients(const Coefficients& c, const std::string& b0, const std::string& bx,
-                        const std::string& by, const std::string& bz,
-                        const std::string& blux) {
+void ExpectCoefficients(const Coefficients& c, const std::string& b0,
+                        const std::string& bx, const std::string& by,
+                        const std::string& bz, const std::string& blux) {
   ExpectPrinted(c.intercept, b0);
   ExpectPrinted(c.x, bx);
   ExpectPrinted(c.y, by);
@@ -54,7 +57,8 @@ TrainOptions Boundaries(std::vector<double> b) {
 TEST(TrainModel, ReproducesPublishedSimpleRegression) {
   auto model = TrainModel(ActeckRun(), Boundaries({165, 200}));
   ASSERT_TRUE(model.ok()) << model.status().ToString();
-  ExpectCoefficients(model->simple.coef, "22.010", "0.1169", "-0.3371", "0.76148", "-0.02785");
+  ExpectCoefficients(model->simple.coef, "22.010", "0.1169", "-0.3371", "0.76148",
+                     "-0.02785");
   ExpectPrinted(model->simple.figures.r2, "0.9989");
   ExpectPrinted(model->simple.figures.mae_mm, "2.728");
 }
@@ -100,7 +104,8 @@ TEST(TrainModel, HalfDataRefusesUnderdeterminedRange) {
   ASSERT_EQ(half.size(), 21u);
   auto model = TrainModel(half, Boundaries({165, 200}));
   ASSERT_TRUE(model.ok()) << model.status().ToString();
-  ExpectCoefficients(model->simple.coef, "37.07", "1.0691", "0.0262", "0.73752", "-0.04349");
+  ExpectCoefficients(model->simple.coef, "37.07", "1.0691", "0.0262", "0.73752",
+                     "-0.04349");
   ASSERT_TRUE(model->ranges[0].fit);
   EXPECT_EQ(model->ranges[0].samples, 8u);
   ExpectPrinted(model->ranges[0].fit->coef.intercept, "61.47");
@@ -179,7 +184,8 @@ TEST(TrainModel, SkipsRangesAndFailsOnlyWhenNoneFits) {
   auto none = TrainModel(ZOnlyRail(9, 50), tiny);
   ASSERT_FALSE(none.ok());
   EXPECT_EQ(none.status().code(), Code::kFailedPrecondition);
-  EXPECT_NE(none.status().message().find("no light range could be fitted"), std::string::npos);
+  EXPECT_NE(none.status().message().find("no light range could be fitted"),
+            std::string::npos);
 }
 
 TEST(TrainModel, RejectsMinimumBelowFloor) {

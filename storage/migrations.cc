@@ -1,0 +1,102 @@
+#include "storage/migrations.h"
+
+namespace luxpose::storage {
+
+const std::vector<const char*>& Migrations() {
+  static const std::vector<const char*> migrations = {
+      R"sql(
+CREATE TABLE cameras (
+  id TEXT PRIMARY KEY,
+  cell_id TEXT NOT NULL,
+  description TEXT NOT NULL,
+  boundaries_lux TEXT NOT NULL,
+  min_samples_per_range INTEGER NOT NULL,
+  created_at INTEGER NOT NULL,
+  -- The last version number handed out: numbers are never reused.
+  last_version INTEGER NOT NULL DEFAULT 0
+);
+CREATE INDEX cameras_by_cell ON cameras(cell_id, id);
+
+CREATE TABLE runs (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
+  note TEXT NOT NULL,
+  source_file TEXT NOT NULL,
+  created_at INTEGER NOT NULL,
+  sample_count INTEGER NOT NULL,
+  lux_min REAL NOT NULL,
+  lux_max REAL NOT NULL,
+  measured_z_min_mm REAL NOT NULL,
+  measured_z_max_mm REAL NOT NULL
+);
+CREATE INDEX runs_by_camera ON runs(camera_id, id);
+
+CREATE TABLE samples (
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  row INTEGER NOT NULL,
+  stop INTEGER,
+  measured_x_mm REAL NOT NULL,
+  measured_y_mm REAL NOT NULL,
+  measured_z_mm REAL NOT NULL,
+  lux REAL NOT NULL,
+  true_x_mm REAL NOT NULL,
+  true_y_mm REAL NOT NULL,
+  true_z_mm REAL NOT NULL,
+  PRIMARY KEY (run_id, row)
+) WITHOUT ROWID;
+
+CREATE TABLE model_versions (
+  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
+  version INTEGER NOT NULL,
+  trained_at INTEGER NOT NULL,
+  run_ids TEXT NOT NULL,
+  boundaries_lux TEXT NOT NULL,
+  sample_count INTEGER NOT NULL,
+  server_build TEXT NOT NULL,
+  holdout_scheme TEXT NOT NULL,
+  holdout_folds INTEGER NOT NULL,
+  PRIMARY KEY (camera_id, version)
+);
+
+-- One row per light range, plus range_index -1 for the simple model.
+CREATE TABLE range_models (
+  camera_id TEXT NOT NULL,
+  version INTEGER NOT NULL,
+  range_index INTEGER NOT NULL,
+  lux_lo REAL NOT NULL,
+  lux_hi REAL,
+  samples INTEGER NOT NULL,
+  skipped_reason TEXT NOT NULL,
+  intercept REAL, coef_x REAL, coef_y REAL, coef_z REAL, coef_lux REAL,
+  dropped_features TEXT,
+  lux_min REAL, lux_max REAL, measured_z_min_mm REAL, measured_z_max_mm REAL,
+  fit_samples INTEGER, r2 REAL, mae_mm REAL, rmse_mm REAL, reduction_pct REAL,
+  PRIMARY KEY (camera_id, version, range_index),
+  FOREIGN KEY (camera_id, version) REFERENCES model_versions(camera_id, version)
+    ON DELETE CASCADE
+) WITHOUT ROWID;
+
+-- Named figures of a version: raw, ranged, holdout_raw, holdout_simple, holdout_ranged.
+CREATE TABLE version_figures (
+  camera_id TEXT NOT NULL,
+  version INTEGER NOT NULL,
+  kind TEXT NOT NULL,
+  samples INTEGER NOT NULL,
+  r2 REAL, mae_mm REAL NOT NULL, rmse_mm REAL NOT NULL, reduction_pct REAL NOT NULL,
+  PRIMARY KEY (camera_id, version, kind),
+  FOREIGN KEY (camera_id, version) REFERENCES model_versions(camera_id, version)
+    ON DELETE CASCADE
+) WITHOUT ROWID;
+
+CREATE TRIGGER model_versions_immutable BEFORE UPDATE ON model_versions
+  BEGIN SELECT RAISE(ABORT, 'model versions are immutable'); END;
+CREATE TRIGGER range_models_immutable BEFORE UPDATE ON range_models
+  BEGIN SELECT RAISE(ABORT, 'model versions are immutable'); END;
+CREATE TRIGGER version_figures_immutable BEFORE UPDATE ON version_figures
+  BEGIN SELECT RAISE(ABORT, 'model versions are immutable'); END;
+)sql",
+  };
+  return migrations;
+}
+
+}  // namespace luxpose::storage

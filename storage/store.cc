@@ -1,0 +1,558 @@
+#include "storage/store.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "storage/migrations.h"
+
+namespace luxpose::storage {
+namespace {
+
+int64_t NowUnix() {
+  return std::chrono::duration_cast<std::chrono::seconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string JoinIds(const std::vector<int64_t>& ids) {
+  std::string out;
+  for (size_t i = 0; i < ids.size(); ++i) out += (i ? "," : "") + std::to_string(ids[i]);
+  return out;
+}
+
+std::vector<int64_t> SplitIds(const std::string& text) {
+  std::vector<int64_t> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(std::stoll(item));
+  return out;
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) out += (i ? "," : "") + names[i];
+  return out;
+}
+
+std::vector<std::string> SplitNames(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(item);
+  return out;
+}
+
+// SQLite stores NaN as NULL; read it back as NaN.
+double NullableDouble(const Statement& s, int column) {
+  return s.IsNull(column) ? std::numeric_limits<double>::quiet_NaN() : s.Double(column);
+}
+
+std::optional<double> Finite(double v) {
+  return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
+}
+
+Result<std::vector<double>> ReadBoundaries(const std::string& text) {
+  return ParseBoundaries(text);
+}
+
+constexpr const char* kCameraColumns =
+    "id, cell_id, description, boundaries_lux, min_samples_per_range, created_at";
+
+Result<Camera> ReadCamera(const Statement& s) {
+  Camera c;
+  c.id = s.Text(0);
+  c.cell_id = s.Text(1);
+  c.description = s.Text(2);
+  auto boundaries = ReadBoundaries(s.Text(3));
+  if (!boundaries.ok())
+    return Internal("stored camera " + c.id + ": " + boundaries.status().message());
+  c.boundaries_lux = *boundaries;
+  c.min_samples_per_range = static_cast<uint32_t>(s.Int(4));
+  c.created_at_unix = s.Int(5);
+  return c;
+}
+
+constexpr const char* kRunColumns =
+    "id, camera_id, note, source_file, created_at, sample_count, lux_min, lux_max, "
+    "measured_z_min_mm, measured_z_max_mm";
+
+Run ReadRun(const Statement& s) {
+  Run r;
+  r.id = s.Int(0);
+  r.camera_id = s.Text(1);
+  r.meta.note = s.Text(2);
+  r.meta.source_file = s.Text(3);
+  r.created_at_unix = s.Int(4);
+  r.samples = s.Int(5);
+  r.lux_min = s.Double(6);
+  r.lux_max = s.Double(7);
+  r.measured_z_min_mm = s.Double(8);
+  r.measured_z_max_mm = s.Double(9);
+  return r;
+}
+
+Status WriteFit(Statement& s, const std::string& camera_id, int64_t version, int index,
+                double lux_lo, double lux_hi, size_t samples, const std::string& skipped,
+                const std::optional<LinearFit>& fit) {
+  s.Reset();
+  s.Bind(1, camera_id).Bind(2, version).Bind(3, int64_t{index}).Bind(4, lux_lo);
+  s.Bind(5, Finite(lux_hi)).Bind(6, static_cast<int64_t>(samples)).Bind(7, skipped);
+  if (fit) {
+    const LinearFit& f = *fit;
+    s.Bind(8, f.coef.intercept).Bind(9, f.coef.x).Bind(10, f.coef.y).Bind(11, f.coef.z);
+    s.Bind(12, f.coef.lux).Bind(13, JoinNames(f.dropped_features));
+    s.Bind(14, f.span.lux_min).Bind(15, f.span.lux_max);
+    s.Bind(16, f.span.z_min_mm).Bind(17, f.span.z_max_mm);
+    s.Bind(18, static_cast<int64_t>(f.figures.samples)).Bind(19, Finite(f.figures.r2));
+    s.Bind(20, f.figures.mae_mm)
+        .Bind(21, f.figures.rmse_mm)
+        .Bind(22, f.figures.reduction_pct);
+  }
+  return s.Run();
+}
+
+std::optional<LinearFit> ReadFit(const Statement& s) {
+  // Columns of SELECT * FROM range_models: the fit starts at column 7 (intercept).
+  if (s.IsNull(7)) return std::nullopt;
+  LinearFit f;
+  f.coef = {s.Double(7), s.Double(8), s.Double(9), s.Double(10), s.Double(11)};
+  f.dropped_features = SplitNames(s.Text(12));
+  f.span = {s.Double(13), s.Double(14), s.Double(15), s.Double(16)};
+  f.figures.samples = static_cast<size_t>(s.Int(17));
+  f.figures.r2 = NullableDouble(s, 18);
+  f.figures.mae_mm = s.Double(19);
+  f.figures.rmse_mm = s.Double(20);
+  f.figures.reduction_pct = s.Double(21);
+  return f;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
+  auto db = Database::Open(path);
+  if (!db.ok()) return db.status();
+  std::unique_ptr<Store> store(new Store(std::move(db).value()));
+  LUXPOSE_RETURN_IF_ERROR(store->Migrate());
+  return store;
+}
+
+int Store::SchemaVersion() { return static_cast<int>(Migrations().size()); }
+
+Result<int> Store::AppliedSchemaVersion() {
+  std::lock_guard lock(mu_);
+  auto s = db_.Prepare("PRAGMA user_version");
+  if (!s.ok()) return s.status();
+  if (!s->Step()) return db_.Error("user_version");
+  return static_cast<int>(s->Int(0));
+}
+
+Status Store::Migrate() {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  auto s = db_.Prepare("PRAGMA user_version");
+  if (!s.ok()) return s.status();
+  if (!s->Step()) return db_.Error("user_version");
+  int applied = static_cast<int>(s->Int(0));
+  const auto& migrations = Migrations();
+  if (applied > static_cast<int>(migrations.size())) {
+    return Status(Code::kFailedPrecondition,
+                  "database schema version " + std::to_string(applied) +
+                      " is newer than this build's " + std::to_string(migrations.size()));
+  }
+  for (int i = applied; i < static_cast<int>(migrations.size()); ++i) {
+    LUXPOSE_RETURN_IF_ERROR(db_.Exec(migrations[i]));
+  }
+  LUXPOSE_RETURN_IF_ERROR(
+      db_.Exec("PRAGMA user_version = " + std::to_string(migrations.size())));
+  return txn.Commit();
+}
+
+Status Store::RequireCamera(const std::string& camera_id) {
+  auto s = db_.Prepare("SELECT 1 FROM cameras WHERE id = ?");
+  if (!s.ok()) return s.status();
+  s->Bind(1, camera_id);
+  if (s->Step()) return Status::Ok();
+  LUXPOSE_RETURN_IF_ERROR(s->status());
+  return NotFound("camera '" + camera_id + "' is not registered");
+}
+
+Result<Camera> Store::CreateCamera(Camera camera) {
+  std::lock_guard lock(mu_);
+  camera.created_at_unix = NowUnix();
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  if (RequireCamera(camera.id).ok()) {
+    return AlreadyExists("camera '" + camera.id + "' is already registered");
+  }
+  auto s = db_.Prepare(
+      "INSERT INTO cameras (id, cell_id, description, boundaries_lux, "
+      "min_samples_per_range, created_at) VALUES (?, ?, ?, ?, ?, ?)");
+  if (!s.ok()) return s.status();
+  s->Bind(1, camera.id).Bind(2, camera.cell_id).Bind(3, camera.description);
+  s->Bind(4, FormatBoundaries(camera.boundaries_lux));
+  s->Bind(5, int64_t{camera.min_samples_per_range}).Bind(6, camera.created_at_unix);
+  LUXPOSE_RETURN_IF_ERROR(s->Run());
+  LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+  return camera;
+}
+
+Result<Camera> Store::GetCamera(const std::string& camera_id) {
+  std::lock_guard lock(mu_);
+  auto s =
+      db_.Prepare(std::string("SELECT ") + kCameraColumns + " FROM cameras WHERE id = ?");
+  if (!s.ok()) return s.status();
+  s->Bind(1, camera_id);
+  if (s->Step()) return ReadCamera(*s);
+  LUXPOSE_RETURN_IF_ERROR(s->status());
+  return NotFound("camera '" + camera_id + "' is not registered");
+}
+
+Result<std::vector<Camera>> Store::ListCameras(const std::string& cell_id) {
+  std::lock_guard lock(mu_);
+  auto s = db_.Prepare(std::string("SELECT ") + kCameraColumns +
+                       " FROM cameras WHERE ?1 = '' OR cell_id = ?1 ORDER BY id");
+  if (!s.ok()) return s.status();
+  s->Bind(1, cell_id);
+  std::vector<Camera> out;
+  while (s->Step()) {
+    auto c = ReadCamera(*s);
+    if (!c.ok()) return c.status();
+    out.push_back(std::move(c).value());
+  }
+  LUXPOSE_RETURN_IF_ERROR(s->status());
+  return out;
+}
+
+Result<CameraDeletion> Store::DeleteCamera(const std::string& camera_id) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  auto counts = db_.Prepare(
+      "SELECT (SELECT COUNT(*) FROM runs WHERE camera_id = ?1), "
+      "(SELECT COALESCE(SUM(sample_count), 0) FROM runs WHERE camera_id = ?1), "
+      "(SELECT COUNT(*) FROM model_versions WHERE camera_id = ?1)");
+  if (!counts.ok()) return counts.status();
+  counts->Bind(1, camera_id);
+  if (!counts->Step()) return db_.Error("count");
+  CameraDeletion d{counts->Int(0), counts->Int(1), counts->Int(2)};
+  auto del = db_.Prepare("DELETE FROM cameras WHERE id = ?");
+  if (!del.ok()) return del.status();
+  del->Bind(1, camera_id);
+  LUXPOSE_RETURN_IF_ERROR(del->Run());
+  LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+  return d;
+}
+
+Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
+                             const std::vector<Sample>& samples) {
+  if (samples.empty()) return InvalidArgument("a run needs at least one sample");
+  Run run;
+  run.camera_id = camera_id;
+  run.meta = meta;
+  run.created_at_unix = NowUnix();
+  run.samples = static_cast<int64_t>(samples.size());
+  run.lux_min = run.measured_z_min_mm = std::numeric_limits<double>::infinity();
+  run.lux_max = run.measured_z_max_mm = -std::numeric_limits<double>::infinity();
+  for (const Sample& s : samples) {
+    run.lux_min = std::min(run.lux_min, s.measured.lux);
+    run.lux_max = std::max(run.lux_max, s.measured.lux);
+    run.measured_z_min_mm = std::min(run.measured_z_min_mm, s.measured.z_mm);
+    run.measured_z_max_mm = std::max(run.measured_z_max_mm, s.measured.z_mm);
+  }
+
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  auto ins = db_.Prepare(
+      "INSERT INTO runs (camera_id, note, source_file, created_at, sample_count, "
+      "lux_min, "
+      "lux_max, measured_z_min_mm, measured_z_max_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, "
+      "?)");
+  if (!ins.ok()) return ins.status();
+  ins->Bind(1, camera_id).Bind(2, meta.note).Bind(3, meta.source_file);
+  ins->Bind(4, run.created_at_unix).Bind(5, run.samples).Bind(6, run.lux_min);
+  ins->Bind(7, run.lux_max).Bind(8, run.measured_z_min_mm).Bind(9, run.measured_z_max_mm);
+  LUXPOSE_RETURN_IF_ERROR(ins->Run());
+  run.id = db_.LastInsertRowId();
+
+  auto row = db_.Prepare(
+      "INSERT INTO samples (run_id, row, stop, measured_x_mm, measured_y_mm, "
+      "measured_z_mm, "
+      "lux, true_x_mm, true_y_mm, true_z_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!row.ok()) return row.status();
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Sample& s = samples[i];
+    row->Reset();
+    row->Bind(1, run.id).Bind(2, static_cast<int64_t>(i));
+    row->Bind(3, s.stop ? std::optional<int64_t>(*s.stop) : std::nullopt);
+    row->Bind(4, s.measured.x_mm).Bind(5, s.measured.y_mm).Bind(6, s.measured.z_mm);
+    row->Bind(7, s.measured.lux).Bind(8, s.true_x_mm).Bind(9, s.true_y_mm);
+    row->Bind(10, s.true_z_mm);
+    LUXPOSE_RETURN_IF_ERROR(row->Run());
+  }
+  LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+  return run;
+}
+
+Result<std::vector<Run>> Store::ListRuns(const std::string& camera_id) {
+  std::lock_guard lock(mu_);
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  auto s = db_.Prepare(std::string("SELECT ") + kRunColumns +
+                       " FROM runs WHERE camera_id = ? ORDER BY id");
+  if (!s.ok()) return s.status();
+  s->Bind(1, camera_id);
+  std::vector<Run> out;
+  while (s->Step()) out.push_back(ReadRun(*s));
+  LUXPOSE_RETURN_IF_ERROR(s->status());
+  return out;
+}
+
+Result<int64_t> Store::DeleteRun(const std::string& camera_id, int64_t run_id) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  auto s = db_.Prepare("SELECT sample_count FROM runs WHERE id = ? AND camera_id = ?");
+  if (!s.ok()) return s.status();
+  s->Bind(1, run_id).Bind(2, camera_id);
+  if (!s->Step()) {
+    LUXPOSE_RETURN_IF_ERROR(s->status());
+    return NotFound("run " + std::to_string(run_id) + " is not a run of camera '" +
+                    camera_id + "'");
+  }
+  int64_t count = s->Int(0);
+  auto del = db_.Prepare("DELETE FROM runs WHERE id = ? AND camera_id = ?");
+  if (!del.ok()) return del.status();
+  del->Bind(1, run_id).Bind(2, camera_id);
+  LUXPOSE_RETURN_IF_ERROR(del->Run());
+  LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+  return count;
+}
+
+Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
+                                           const std::vector<int64_t>& run_ids) {
+  std::lock_guard lock(mu_);
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  auto runs = db_.Prepare("SELECT id FROM runs WHERE camera_id = ? ORDER BY id");
+  if (!runs.ok()) return runs.status();
+  runs->Bind(1, camera_id);
+  std::set<int64_t> owned;
+  while (runs->Step()) owned.insert(runs->Int(0));
+  LUXPOSE_RETURN_IF_ERROR(runs->status());
+
+  TrainingSet set;
+  if (run_ids.empty()) {
+    set.run_ids.assign(owned.begin(), owned.end());
+  } else {
+    std::set<int64_t> wanted(run_ids.begin(), run_ids.end());
+    for (int64_t id : wanted) {
+      if (!owned.count(id)) {
+        return NotFound("run " + std::to_string(id) + " is not a run of camera '" +
+                        camera_id + "'");
+      }
+    }
+    set.run_ids.assign(wanted.begin(), wanted.end());
+  }
+
+  auto s = db_.Prepare(
+      "SELECT stop, measured_x_mm, measured_y_mm, measured_z_mm, lux, true_x_mm, "
+      "true_y_mm, true_z_mm FROM samples WHERE run_id = ? ORDER BY row");
+  if (!s.ok()) return s.status();
+  for (int64_t id : set.run_ids) {
+    s->Reset();
+    s->Bind(1, id);
+    while (s->Step()) {
+      Sample x;
+      if (!s->IsNull(0)) x.stop = static_cast<int32_t>(s->Int(0));
+      x.measured = {s->Double(1), s->Double(2), s->Double(3), s->Double(4)};
+      x.true_x_mm = s->Double(5);
+      x.true_y_mm = s->Double(6);
+      x.true_z_mm = s->Double(7);
+      set.samples.push_back(x);
+    }
+    LUXPOSE_RETURN_IF_ERROR(s->status());
+  }
+  return set;
+}
+
+Result<int64_t> Store::InsertModelVersion(const ModelVersion& model) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(model.camera_id));
+  auto bump = db_.Prepare(
+      "UPDATE cameras SET last_version = last_version + 1 WHERE id = ? RETURNING "
+      "last_version");
+  if (!bump.ok()) return bump.status();
+  bump->Bind(1, model.camera_id);
+  if (!bump->Step()) return db_.Error("version number");
+  int64_t version = bump->Int(0);
+  LUXPOSE_RETURN_IF_ERROR(bump->Run());
+
+  auto v = db_.Prepare(
+      "INSERT INTO model_versions (camera_id, version, trained_at, run_ids, "
+      "boundaries_lux, "
+      "sample_count, server_build, holdout_scheme, holdout_folds) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!v.ok()) return v.status();
+  v->Bind(1, model.camera_id).Bind(2, version).Bind(3, model.trained_at_unix);
+  v->Bind(4, JoinIds(model.run_ids))
+      .Bind(5, FormatBoundaries(model.light_ranges.boundaries()));
+  v->Bind(6, static_cast<int64_t>(model.sample_count)).Bind(7, model.server_build);
+  v->Bind(8, model.holdout.scheme).Bind(9, int64_t{model.holdout.folds});
+  LUXPOSE_RETURN_IF_ERROR(v->Run());
+
+  auto fit = db_.Prepare(
+      "INSERT INTO range_models VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, ?, "
+      "?, ?, ?, ?)");
+  if (!fit.ok()) return fit.status();
+  LUXPOSE_RETURN_IF_ERROR(WriteFit(*fit, model.camera_id, version, -1, 0,
+                                   std::numeric_limits<double>::infinity(),
+                                   model.sample_count, "", model.simple));
+  for (const RangeModel& r : model.ranges) {
+    LUXPOSE_RETURN_IF_ERROR(WriteFit(*fit, model.camera_id, version, r.index, r.lux_lo,
+                                     r.lux_hi, r.samples, r.skipped_reason, r.fit));
+  }
+
+  auto fig = db_.Prepare("INSERT INTO version_figures VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!fig.ok()) return fig.status();
+  const std::pair<const char*, const Figures*> figures[] = {
+      {"raw", &model.raw},
+      {"ranged", &model.ranged},
+      {"holdout_raw", &model.holdout.raw},
+      {"holdout_simple", &model.holdout.simple},
+      {"holdout_ranged", &model.holdout.ranged}};
+  for (const auto& [kind, f] : figures) {
+    fig->Reset();
+    fig->Bind(1, model.camera_id).Bind(2, version).Bind(3, std::string(kind));
+    fig->Bind(4, static_cast<int64_t>(f->samples)).Bind(5, Finite(f->r2));
+    fig->Bind(6, f->mae_mm).Bind(7, f->rmse_mm).Bind(8, f->reduction_pct);
+    LUXPOSE_RETURN_IF_ERROR(fig->Run());
+  }
+  LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+  return version;
+}
+
+Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camera_id,
+                                                        const std::string& where,
+                                                        int64_t arg) {
+  auto v = db_.Prepare(
+      "SELECT version, trained_at, run_ids, boundaries_lux, sample_count, server_build, "
+      "holdout_scheme, holdout_folds FROM model_versions WHERE camera_id = ?1 " +
+      where + " ORDER BY version");
+  if (!v.ok()) return v.status();
+  v->Bind(1, camera_id).Bind(2, arg);
+  auto fit = db_.Prepare(
+      "SELECT * FROM range_models WHERE camera_id = ? AND version = ? ORDER BY "
+      "range_index");
+  auto fig = db_.Prepare(
+      "SELECT kind, samples, r2, mae_mm, rmse_mm, reduction_pct FROM version_figures "
+      "WHERE camera_id = ? AND version = ?");
+  if (!fit.ok()) return fit.status();
+  if (!fig.ok()) return fig.status();
+
+  std::vector<ModelVersion> out;
+  while (v->Step()) {
+    ModelVersion m;
+    m.camera_id = camera_id;
+    m.version = v->Int(0);
+    m.trained_at_unix = v->Int(1);
+    m.run_ids = SplitIds(v->Text(2));
+    auto boundaries = ParseBoundaries(v->Text(3));
+    auto ranges = boundaries.ok() ? LightRanges::Make(*boundaries)
+                                  : Result<LightRanges>(boundaries.status());
+    if (!ranges.ok())
+      return Internal("stored version boundaries: " + ranges.status().message());
+    m.light_ranges = *ranges;
+    m.sample_count = static_cast<size_t>(v->Int(4));
+    m.server_build = v->Text(5);
+    m.holdout.scheme = v->Text(6);
+    m.holdout.folds = static_cast<int>(v->Int(7));
+
+    fit->Reset();
+    fit->Bind(1, camera_id).Bind(2, m.version);
+    while (fit->Step()) {
+      int index = static_cast<int>(fit->Int(2));
+      if (index < 0) {
+        auto simple = ReadFit(*fit);
+        if (!simple) return Internal("stored version lacks its simple model");
+        m.simple = *simple;
+        continue;
+      }
+      RangeModel r;
+      r.index = index;
+      r.lux_lo = fit->Double(3);
+      r.lux_hi =
+          fit->IsNull(4) ? std::numeric_limits<double>::infinity() : fit->Double(4);
+      r.samples = static_cast<size_t>(fit->Int(5));
+      r.skipped_reason = fit->Text(6);
+      r.fit = ReadFit(*fit);
+      m.ranges.push_back(std::move(r));
+    }
+    LUXPOSE_RETURN_IF_ERROR(fit->status());
+    if (m.ranges.size() != m.light_ranges.count()) {
+      return Internal("stored version " + std::to_string(m.version) + " has " +
+                      std::to_string(m.ranges.size()) + " range models for " +
+                      std::to_string(m.light_ranges.count()) + " light ranges");
+    }
+
+    fig->Reset();
+    fig->Bind(1, camera_id).Bind(2, m.version);
+    while (fig->Step()) {
+      Figures f{static_cast<size_t>(fig->Int(1)), NullableDouble(*fig, 2), fig->Double(3),
+                fig->Double(4), fig->Double(5)};
+      std::string kind = fig->Text(0);
+      if (kind == "raw") m.raw = f;
+      if (kind == "ranged") m.ranged = f;
+      if (kind == "holdout_raw") m.holdout.raw = f;
+      if (kind == "holdout_simple") m.holdout.simple = f;
+      if (kind == "holdout_ranged") m.holdout.ranged = f;
+    }
+    LUXPOSE_RETURN_IF_ERROR(fig->status());
+    out.push_back(std::move(m));
+  }
+  LUXPOSE_RETURN_IF_ERROR(v->status());
+  return out;
+}
+
+Result<ModelVersion> Store::GetModelVersion(const std::string& camera_id,
+                                            int64_t version) {
+  std::lock_guard lock(mu_);
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  auto found = SelectVersions(camera_id, "AND version = ?2", version);
+  if (!found.ok()) return found.status();
+  if (found->empty()) {
+    return NotFound("camera '" + camera_id + "' has no model version " +
+                    std::to_string(version));
+  }
+  return std::move(found->front());
+}
+
+Result<std::vector<ModelVersion>> Store::ListModelVersions(const std::string& camera_id) {
+  std::lock_guard lock(mu_);
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  return SelectVersions(camera_id, "AND ?2 = ?2", 0);
+}
+
+Result<std::optional<ModelVersion>> Store::LatestModelVersion(
+    const std::string& camera_id) {
+  std::lock_guard lock(mu_);
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  auto found = SelectVersions(camera_id,
+                              "AND version = (SELECT MAX(version) FROM model_versions "
+                              "WHERE camera_id = ?1 AND ?2 = ?2)",
+                              0);
+  if (!found.ok()) return found.status();
+  if (found->empty()) return std::optional<ModelVersion>();
+  return std::optional<ModelVersion>(std::move(found->front()));
+}
+
+}  // namespace luxpose::storage

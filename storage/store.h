@@ -1,0 +1,100 @@
+// The registry of luxpose in SQLite: cameras, calibration runs with their samples, and
+// model versions. Knows SQL and nothing of gRPC.
+//
+// Every query is scoped by camera. Thread-safe: one connection, serialized by a mutex;
+// each write is one transaction. A written model version is never updated.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "model/camera.h"
+#include "model/model_version.h"
+#include "model/sample.h"
+#include "storage/database.h"
+
+namespace luxpose::storage {
+
+struct RunMeta {
+  std::string note;
+  std::string source_file;
+};
+
+struct Run {
+  int64_t id = 0;
+  std::string camera_id;
+  RunMeta meta;
+  int64_t created_at_unix = 0;
+  int64_t samples = 0;
+  double lux_min = 0;
+  double lux_max = 0;
+  double measured_z_min_mm = 0;
+  double measured_z_max_mm = 0;
+};
+
+struct CameraDeletion {
+  int64_t runs = 0;
+  int64_t samples = 0;
+  int64_t versions = 0;
+};
+
+// The samples to train on and the runs they came from.
+struct TrainingSet {
+  std::vector<int64_t> run_ids;
+  std::vector<Sample> samples;
+};
+
+class Store {
+ public:
+  // Opens the file and applies pending schema migrations.
+  static Result<std::unique_ptr<Store>> Open(const std::string& path);
+
+  // The schema version this build writes.
+  static int SchemaVersion();
+  Result<int> AppliedSchemaVersion();
+
+  // ALREADY_EXISTS if the id is taken. Sets created_at_unix.
+  Result<Camera> CreateCamera(Camera camera);
+  // NOT_FOUND if unknown.
+  Result<Camera> GetCamera(const std::string& camera_id);
+  // All cameras, or those of one cell, ordered by id.
+  Result<std::vector<Camera>> ListCameras(const std::string& cell_id = "");
+  // Deletes the camera with its runs, samples and versions in one transaction.
+  Result<CameraDeletion> DeleteCamera(const std::string& camera_id);
+
+  // Stores the run and all its samples in one transaction (all or nothing).
+  Result<Run> InsertRun(const std::string& camera_id, const RunMeta& meta,
+                        const std::vector<Sample>& samples);
+  Result<std::vector<Run>> ListRuns(const std::string& camera_id);
+  // The number of samples deleted; NOT_FOUND unless the run belongs to the camera.
+  Result<int64_t> DeleteRun(const std::string& camera_id, int64_t run_id);
+  // Samples of the given runs (all the camera's runs when empty), ordered by run and
+  // row. NOT_FOUND names a run that is not the camera's.
+  Result<TrainingSet> LoadTrainingSet(const std::string& camera_id,
+                                      const std::vector<int64_t>& run_ids);
+
+  // Writes `model` as the camera's next version number and returns that number.
+  Result<int64_t> InsertModelVersion(const ModelVersion& model);
+  Result<ModelVersion> GetModelVersion(const std::string& camera_id, int64_t version);
+  // Ordered by version.
+  Result<std::vector<ModelVersion>> ListModelVersions(const std::string& camera_id);
+  // The highest version, or nothing when the camera has none.
+  Result<std::optional<ModelVersion>> LatestModelVersion(const std::string& camera_id);
+
+ private:
+  explicit Store(Database db) : db_(std::move(db)) {}
+  Status Migrate();
+  Status RequireCamera(const std::string& camera_id);
+  Result<std::vector<ModelVersion>> SelectVersions(const std::string& camera_id,
+                                                   const std::string& where, int64_t arg);
+
+  std::mutex mu_;
+  Database db_;
+};
+
+}  // namespace luxpose::storage

@@ -1,0 +1,227 @@
+// Storage on a real temporary SQLite file.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "client/run_csv.h"
+#include "model/trainer.h"
+#include "storage/store.h"
+
+namespace luxpose::storage {
+namespace {
+
+namespace fs = std::filesystem;
+
+class StoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("luxpose-store-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    path_ = (dir_ / "luxpose.db").string();
+    Reopen();
+  }
+  void TearDown() override {
+    store_.reset();
+    fs::remove_all(dir_);
+  }
+  void Reopen() {
+    store_.reset();
+    auto s = Store::Open(path_);
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    store_ = std::move(s).value();
+  }
+  Camera AddCamera(const std::string& id) {
+    Camera c;
+    c.id = id;
+    c.cell_id = "cell-1";
+    c.boundaries_lux = {165, 200};
+    auto r = store_->CreateCamera(c);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return *r;
+  }
+  static std::vector<Sample> Acteck() {
+    return *ReadRunCsv(std::string(LUXPOSE_DATA_DIR) + "/acteck_cw760.csv");
+  }
+  int64_t CountRows(const std::string& table) {
+    sqlite3* db = nullptr;
+    sqlite3_open(path_.c_str(), &db);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(db, ("SELECT COUNT(*) FROM " + table).c_str(), -1, &st, nullptr);
+    sqlite3_step(st);
+    int64_t n = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return n;
+  }
+
+  fs::path dir_;
+  std::string path_;
+  std::unique_ptr<Store> store_;
+};
+
+TEST_F(StoreTest, CameraRoundTripAndDuplicate) {
+  AddCamera("cam-1");
+  auto got = store_->GetCamera("cam-1");
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(got->cell_id, "cell-1");
+  EXPECT_EQ(got->boundaries_lux, (std::vector<double>{165, 200}));
+  EXPECT_GT(got->created_at_unix, 0);
+  Camera again;
+  again.id = "cam-1";
+  EXPECT_EQ(store_->CreateCamera(again).status().code(), Code::kAlreadyExists);
+  EXPECT_EQ(store_->GetCamera("nope").status().code(), Code::kNotFound);
+}
+
+TEST_F(StoreTest, RunRoundTripKeepsEverySample) {
+  AddCamera("cam-1");
+  auto samples = Acteck();
+  samples[3].stop = 3;
+  auto run = store_->InsertRun("cam-1", {"first", "acteck_cw760.csv"}, samples);
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  EXPECT_EQ(run->samples, 41);
+  EXPECT_EQ(run->lux_min, 26);
+  EXPECT_EQ(run->lux_max, 250);
+  auto set = store_->LoadTrainingSet("cam-1", {});
+  ASSERT_TRUE(set.ok());
+  ASSERT_EQ(set->samples.size(), samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(set->samples[i].measured.z_mm, samples[i].measured.z_mm);
+    EXPECT_EQ(set->samples[i].true_z_mm, samples[i].true_z_mm);
+    EXPECT_EQ(set->samples[i].stop, samples[i].stop);
+  }
+  auto runs = store_->ListRuns("cam-1");
+  ASSERT_TRUE(runs.ok());
+  ASSERT_EQ(runs->size(), 1u);
+  EXPECT_EQ((*runs)[0].meta.source_file, "acteck_cw760.csv");
+  EXPECT_NEAR((*runs)[0].measured_z_min_mm, 322.78812, 1e-9);
+}
+
+TEST_F(StoreTest, FailedUploadLeavesNothing) {
+  AddCamera("cam-1");
+  // The samples table has NOT NULL columns; a NaN binds as NULL and fails the insert
+  // part-way through the run.
+  auto samples = Acteck();
+  samples[30].true_y_mm = std::nan("");
+  auto run = store_->InsertRun("cam-1", {}, samples);
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(CountRows("runs"), 0);
+  EXPECT_EQ(CountRows("samples"), 0);
+  EXPECT_TRUE(store_->InsertRun("cam-1", {}, Acteck()).ok());
+  EXPECT_EQ(CountRows("samples"), 41);
+}
+
+TEST_F(StoreTest, UploadToUnknownCameraIsNotFound) {
+  EXPECT_EQ(store_->InsertRun("ghost", {}, Acteck()).status().code(), Code::kNotFound);
+  EXPECT_EQ(CountRows("runs"), 0);
+}
+
+TEST_F(StoreTest, QueriesAreScopedByCamera) {
+  AddCamera("cam-1");
+  AddCamera("cam-2");
+  auto run = store_->InsertRun("cam-1", {}, Acteck());
+  ASSERT_TRUE(run.ok());
+  EXPECT_EQ(store_->DeleteRun("cam-2", run->id).status().code(), Code::kNotFound);
+  EXPECT_EQ(store_->LoadTrainingSet("cam-2", {run->id}).status().code(), Code::kNotFound);
+  EXPECT_TRUE(store_->ListRuns("cam-2")->empty());
+  auto deleted = store_->DeleteRun("cam-1", run->id);
+  ASSERT_TRUE(deleted.ok());
+  EXPECT_EQ(*deleted, 41);
+  EXPECT_EQ(CountRows("samples"), 0);
+}
+
+TEST_F(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
+  AddCamera("cam-1");
+  auto run = store_->InsertRun("cam-1", {}, Acteck());
+  TrainOptions options;
+  options.light_ranges = *LightRanges::Make({165, 200});
+  auto model = TrainModel(store_->LoadTrainingSet("cam-1", {})->samples, options);
+  ASSERT_TRUE(model.ok());
+  model->camera_id = "cam-1";
+  model->run_ids = {run->id};
+  model->trained_at_unix = 1700000000;
+  model->server_build = "test";
+  auto v1 = store_->InsertModelVersion(*model);
+  auto v2 = store_->InsertModelVersion(*model);
+  ASSERT_TRUE(v1.ok()) << v1.status().ToString();
+  EXPECT_EQ(*v1, 1);
+  EXPECT_EQ(*v2, 2);
+
+  Reopen();
+  auto got = store_->GetModelVersion("cam-1", 1);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  EXPECT_EQ(got->run_ids, model->run_ids);
+  EXPECT_EQ(got->light_ranges.boundaries(), (std::vector<double>{165, 200}));
+  ASSERT_EQ(got->ranges.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(got->ranges[i].fit->coef.intercept, model->ranges[i].fit->coef.intercept);
+    EXPECT_EQ(got->ranges[i].fit->coef.lux, model->ranges[i].fit->coef.lux);
+    EXPECT_EQ(got->ranges[i].fit->span.z_max_mm, model->ranges[i].fit->span.z_max_mm);
+  }
+  EXPECT_TRUE(std::isinf(got->ranges[2].lux_hi));
+  EXPECT_EQ(got->simple.coef.z, model->simple.coef.z);
+  EXPECT_EQ(got->holdout.ranged.mae_mm, model->holdout.ranged.mae_mm);
+  EXPECT_EQ(got->raw.mae_mm, model->raw.mae_mm);
+  auto latest = store_->LatestModelVersion("cam-1");
+  ASSERT_TRUE(latest.ok() && latest->has_value());
+  EXPECT_EQ((*latest)->version, 2);
+  EXPECT_EQ(store_->ListModelVersions("cam-1")->size(), 2u);
+  EXPECT_EQ(store_->GetModelVersion("cam-1", 9).status().code(), Code::kNotFound);
+
+  sqlite3* db = nullptr;
+  sqlite3_open(path_.c_str(), &db);
+  char* err = nullptr;
+  EXPECT_NE(
+      sqlite3_exec(db, "UPDATE range_models SET intercept = 0", nullptr, nullptr, &err),
+      SQLITE_OK);
+  EXPECT_NE(std::string(err ? err : "").find("immutable"), std::string::npos);
+  sqlite3_free(err);
+  sqlite3_close(db);
+}
+
+TEST_F(StoreTest, DeletingACameraCascades) {
+  AddCamera("cam-1");
+  AddCamera("cam-2");
+  ASSERT_TRUE(store_->InsertRun("cam-1", {}, Acteck()).ok());
+  ASSERT_TRUE(store_->InsertRun("cam-2", {}, Acteck()).ok());
+  auto model = TrainModel(Acteck(), TrainOptions{});
+  model->camera_id = "cam-1";
+  ASSERT_TRUE(store_->InsertModelVersion(*model).ok());
+  auto d = store_->DeleteCamera("cam-1");
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  EXPECT_EQ(d->runs, 1);
+  EXPECT_EQ(d->samples, 41);
+  EXPECT_EQ(d->versions, 1);
+  EXPECT_EQ(CountRows("samples"), 41);
+  EXPECT_EQ(CountRows("range_models"), 0);
+  EXPECT_EQ(CountRows("model_versions"), 0);
+  EXPECT_EQ(store_->DeleteCamera("cam-1").status().code(), Code::kNotFound);
+  EXPECT_TRUE(store_->GetCamera("cam-2").ok());
+}
+
+TEST_F(StoreTest, MigrationsAreIdempotentAcrossReopen) {
+  AddCamera("cam-1");
+  Reopen();
+  Reopen();
+  EXPECT_EQ(*store_->AppliedSchemaVersion(), Store::SchemaVersion());
+  EXPECT_TRUE(store_->GetCamera("cam-1").ok());
+}
+
+TEST_F(StoreTest, RefusesNewerSchema) {
+  store_.reset();
+  sqlite3* db = nullptr;
+  sqlite3_open(path_.c_str(), &db);
+  sqlite3_exec(db, "PRAGMA user_version = 99", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  auto s = Store::Open(path_);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), Code::kFailedPrecondition);
+}
+
+}  // namespace
+}  // namespace luxpose::storage
