@@ -1,0 +1,178 @@
+#include "client/client.h"
+
+#include <grpcpp/generic/generic_stub.h>
+
+namespace luxpose {
+
+Status FromGrpc(const grpc::Status& s) {
+  if (s.ok()) return Status::Ok();
+  return Status(static_cast<Code>(s.error_code()), s.error_message());
+}
+
+namespace {
+
+// Calls a unary method of a stub and wraps the answer.
+template <typename Resp, typename Fn>
+Result<Resp> Call(Fn&& fn) {
+  Resp resp;
+  grpc::Status s = fn(&resp);
+  if (!s.ok()) return FromGrpc(s);
+  return resp;
+}
+
+}  // namespace
+
+Client::Client(ClientOptions options)
+    : options_(std::move(options)),
+      channel_(grpc::CreateChannel(options_.target, grpc::InsecureChannelCredentials())),
+      calibration_(v1::CalibrationService::NewStub(channel_)),
+      models_(v1::ModelService::NewStub(channel_)),
+      prediction_(v1::PredictionService::NewStub(channel_)) {}
+
+std::unique_ptr<grpc::ClientContext> Client::Context() const {
+  auto ctx = std::make_unique<grpc::ClientContext>();
+  ctx->set_deadline(std::chrono::system_clock::now() + options_.timeout);
+  return ctx;
+}
+
+Result<v1::Camera> Client::RegisterCamera(const v1::RegisterCameraRequest& req) {
+  return Call<v1::Camera>(
+      [&](auto* r) { return calibration_->RegisterCamera(Context().get(), req, r); });
+}
+
+Result<v1::Camera> Client::GetCamera(const std::string& camera_id) {
+  v1::GetCameraRequest req;
+  req.set_camera_id(camera_id);
+  return Call<v1::Camera>(
+      [&](auto* r) { return calibration_->GetCamera(Context().get(), req, r); });
+}
+
+Result<v1::ListCamerasResponse> Client::ListCameras(const std::string& cell_id) {
+  v1::ListCamerasRequest req;
+  req.set_cell_id(cell_id);
+  return Call<v1::ListCamerasResponse>(
+      [&](auto* r) { return calibration_->ListCameras(Context().get(), req, r); });
+}
+
+Result<v1::DeleteCameraResponse> Client::DeleteCamera(const std::string& camera_id) {
+  v1::DeleteCameraRequest req;
+  req.set_camera_id(camera_id);
+  return Call<v1::DeleteCameraResponse>(
+      [&](auto* r) { return calibration_->DeleteCamera(Context().get(), req, r); });
+}
+
+Result<v1::UploadRunResponse> Client::UploadRun(const v1::RunHeader& header,
+                                                const std::vector<Sample>& samples) {
+  auto ctx = Context();
+  v1::UploadRunResponse resp;
+  auto writer = calibration_->UploadRun(ctx.get(), &resp);
+  v1::UploadRunRequest msg;
+  *msg.mutable_header() = header;
+  bool open = writer->Write(msg);
+  for (size_t i = 0; open && i < samples.size(); i += options_.upload_batch) {
+    msg.Clear();
+    auto* batch = msg.mutable_samples();
+    for (size_t j = i; j < std::min(samples.size(), i + options_.upload_batch); ++j) {
+      const Sample& s = samples[j];
+      v1::Sample* p = batch->add_samples();
+      p->set_measured_x_mm(s.measured.x_mm);
+      p->set_measured_y_mm(s.measured.y_mm);
+      p->set_measured_z_mm(s.measured.z_mm);
+      p->set_lux(s.measured.lux);
+      p->set_true_x_mm(s.true_x_mm);
+      p->set_true_y_mm(s.true_y_mm);
+      p->set_true_z_mm(s.true_z_mm);
+      if (s.stop) p->set_stop(*s.stop);
+    }
+    open = writer->Write(msg);
+  }
+  writer->WritesDone();
+  grpc::Status s = writer->Finish();
+  if (!s.ok()) return FromGrpc(s);
+  return resp;
+}
+
+Result<v1::ListRunsResponse> Client::ListRuns(const std::string& camera_id) {
+  v1::ListRunsRequest req;
+  req.set_camera_id(camera_id);
+  return Call<v1::ListRunsResponse>(
+      [&](auto* r) { return calibration_->ListRuns(Context().get(), req, r); });
+}
+
+Result<v1::DeleteRunResponse> Client::DeleteRun(const std::string& camera_id,
+                                                int64_t run_id) {
+  v1::DeleteRunRequest req;
+  req.set_camera_id(camera_id);
+  req.set_run_id(run_id);
+  return Call<v1::DeleteRunResponse>(
+      [&](auto* r) { return calibration_->DeleteRun(Context().get(), req, r); });
+}
+
+Result<v1::ModelVersion> Client::Train(const v1::TrainRequest& req) {
+  return Call<v1::ModelVersion>(
+      [&](auto* r) { return models_->Train(Context().get(), req, r); });
+}
+
+Result<v1::ListModelsResponse> Client::ListModels(const std::string& camera_id) {
+  v1::ListModelsRequest req;
+  req.set_camera_id(camera_id);
+  return Call<v1::ListModelsResponse>(
+      [&](auto* r) { return models_->ListModels(Context().get(), req, r); });
+}
+
+Result<v1::ModelVersion> Client::GetModel(const std::string& camera_id, int64_t version) {
+  v1::GetModelRequest req;
+  req.set_camera_id(camera_id);
+  req.set_version(version);
+  return Call<v1::ModelVersion>(
+      [&](auto* r) { return models_->GetModel(Context().get(), req, r); });
+}
+
+Result<v1::Prediction> Client::Predict(const v1::PredictRequest& req) {
+  return Call<v1::Prediction>(
+      [&](auto* r) { return prediction_->Predict(Context().get(), req, r); });
+}
+
+Result<v1::PredictBatchResponse> Client::PredictBatch(
+    const v1::PredictBatchRequest& req) {
+  return Call<v1::PredictBatchResponse>(
+      [&](auto* r) { return prediction_->PredictBatch(Context().get(), req, r); });
+}
+
+Result<std::string> Client::Health(const std::string& service) {
+  // grpc.health.v1.HealthCheckRequest is one string field (1); the response one enum
+  // field (1). Encoded by hand so that no copy of health.proto is needed.
+  if (service.size() > 127) return InvalidArgument("health service name is too long");
+  std::string request;
+  if (!service.empty()) {
+    request.push_back('\x0a');
+    request.push_back(static_cast<char>(service.size()));
+    request += service;
+  }
+  grpc::Slice slice(request);
+  grpc::ByteBuffer send(&slice, 1), recv;
+  grpc::GenericStub stub(channel_);
+  auto ctx = Context();
+  grpc::CompletionQueue cq;
+  auto call = stub.PrepareUnaryCall(ctx.get(), "/grpc.health.v1.Health/Check", send, &cq);
+  call->StartCall();
+  grpc::Status status;
+  call->Finish(&recv, &status, reinterpret_cast<void*>(1));
+  void* tag = nullptr;
+  bool ok = false;
+  cq.Next(&tag, &ok);
+  cq.Shutdown();
+  while (cq.Next(&tag, &ok)) {
+  }
+  if (!status.ok()) return FromGrpc(status);
+  std::vector<grpc::Slice> slices;
+  recv.Dump(&slices);
+  std::string bytes;
+  for (const auto& s : slices)
+    bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  int value = bytes.size() >= 2 && bytes[0] == '\x08' ? bytes[1] : 0;
+  static const char* kNames[] = {"UNKNOWN", "SERVING", "NOT_SERVING", "SERVICE_UNKNOWN"};
+  return std::string(value >= 0 && value <= 3 ? kNames[value] : "UNKNOWN");
+}
+
+}  // namespace luxpose

@@ -1,0 +1,72 @@
+// luxpose::Client: a typed client of the luxpose services over one gRPC channel.
+//
+// Every call returns a Result carrying the server's status code and message on failure.
+// Thread-safe: one Client may be shared by many threads (gRPC stubs are).
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "model/sample.h"
+
+namespace luxpose {
+
+namespace v1 = ::luxpose::v1;
+
+struct ClientOptions {
+  // Any gRPC target: "127.0.0.1:50051", "dns:///luxpose:50051", ...
+  std::string target = "127.0.0.1:50051";
+  // Deadline of each call.
+  std::chrono::milliseconds timeout{30'000};
+  // Samples per streamed UploadRun message.
+  size_t upload_batch = 4096;
+};
+
+class Client {
+ public:
+  explicit Client(ClientOptions options);
+
+  Result<v1::Camera> RegisterCamera(const v1::RegisterCameraRequest& req);
+  Result<v1::Camera> GetCamera(const std::string& camera_id);
+  Result<v1::ListCamerasResponse> ListCameras(const std::string& cell_id = "");
+  Result<v1::DeleteCameraResponse> DeleteCamera(const std::string& camera_id);
+
+  // Streams the samples after the header, upload_batch at a time.
+  Result<v1::UploadRunResponse> UploadRun(const v1::RunHeader& header,
+                                          const std::vector<Sample>& samples);
+  Result<v1::ListRunsResponse> ListRuns(const std::string& camera_id);
+  Result<v1::DeleteRunResponse> DeleteRun(const std::string& camera_id, int64_t run_id);
+
+  Result<v1::ModelVersion> Train(const v1::TrainRequest& req);
+  Result<v1::ListModelsResponse> ListModels(const std::string& camera_id);
+  Result<v1::ModelVersion> GetModel(const std::string& camera_id, int64_t version);
+
+  Result<v1::Prediction> Predict(const v1::PredictRequest& req);
+  Result<v1::PredictBatchResponse> PredictBatch(const v1::PredictBatchRequest& req);
+
+  // grpc.health.v1 Check of `service` ("" for the whole server): "SERVING",
+  // "NOT_SERVING", ...
+  Result<std::string> Health(const std::string& service = "");
+
+  const std::shared_ptr<grpc::Channel>& channel() const { return channel_; }
+
+ private:
+  std::unique_ptr<grpc::ClientContext> Context() const;
+
+  ClientOptions options_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::CalibrationService::Stub> calibration_;
+  std::unique_ptr<v1::ModelService::Stub> models_;
+  std::unique_ptr<v1::PredictionService::Stub> prediction_;
+};
+
+// luxpose::Status of a gRPC status (same codes).
+Status FromGrpc(const grpc::Status& s);
+
+}  // namespace luxpose

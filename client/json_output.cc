@@ -1,0 +1,127 @@
+#include "client/json_output.h"
+
+#include <cmath>
+
+namespace luxpose {
+namespace {
+
+using nlohmann::json;
+
+// JSON has no infinity or NaN: both print as null.
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json FiguresJson(const v1::Figures& f) {
+  return {{"samples", f.samples()},
+          {"r2", Number(f.r2())},
+          {"mae_mm", f.mae_mm()},
+          {"rmse_mm", f.rmse_mm()},
+          {"reduction_pct", f.reduction_pct()}};
+}
+
+json FitJson(const v1::Fit& f) {
+  json j = FiguresJson(f.figures());
+  j["coef"] = {{"intercept", f.coef().intercept()},
+               {"x", f.coef().x()},
+               {"y", f.coef().y()},
+               {"z", f.coef().z()},
+               {"lux", f.coef().lux()}};
+  j["dropped_features"] = json(
+      std::vector<std::string>(f.dropped_features().begin(), f.dropped_features().end()));
+  j["trained_span"] = {{"lux_min", f.lux_min()},
+                       {"lux_max", f.lux_max()},
+                       {"measured_z_min_mm", f.measured_z_min_mm()},
+                       {"measured_z_max_mm", f.measured_z_max_mm()}};
+  return j;
+}
+
+}  // namespace
+
+json ToJson(const v1::Camera& c) {
+  return {{"id", c.id()},
+          {"cell_id", c.cell_id()},
+          {"description", c.description()},
+          {"boundaries_lux",
+           std::vector<double>(c.boundaries_lux().begin(), c.boundaries_lux().end())},
+          {"min_samples_per_range", c.min_samples_per_range()},
+          {"created_at_unix", c.created_at_unix()},
+          {"serving_version", c.serving_version()}};
+}
+
+json ToJson(const v1::Run& r) {
+  return {{"id", r.id()},
+          {"camera_id", r.camera_id()},
+          {"note", r.note()},
+          {"source_file", r.source_file()},
+          {"created_at_unix", r.created_at_unix()},
+          {"samples", r.samples()},
+          {"lux_min", r.lux_min()},
+          {"lux_max", r.lux_max()},
+          {"measured_z_min_mm", r.measured_z_min_mm()},
+          {"measured_z_max_mm", r.measured_z_max_mm()}};
+}
+
+json ToJson(const v1::ModelVersion& m) {
+  json ranges = json::array();
+  for (const auto& r : m.ranges()) {
+    json j = r.has_fit() ? FitJson(r.fit()) : json::object();
+    j["index"] = r.index();
+    j["lux_lo"] = Number(r.lux_lo());
+    j["lux_hi"] = Number(r.lux_hi());
+    j["samples"] = r.samples();
+    if (!r.skipped_reason().empty()) j["skipped"] = r.skipped_reason();
+    ranges.push_back(std::move(j));
+  }
+  const v1::Holdout& h = m.holdout();
+  return {{"camera_id", m.camera_id()},
+          {"version", m.version()},
+          {"trained_at_unix", m.trained_at_unix()},
+          {"run_ids", std::vector<int64_t>(m.run_ids().begin(), m.run_ids().end())},
+          {"boundaries_lux",
+           std::vector<double>(m.boundaries_lux().begin(), m.boundaries_lux().end())},
+          {"sample_count", m.sample_count()},
+          {"server_build", m.server_build()},
+          {"ranges", ranges},
+          {"simple", FitJson(m.simple())},
+          {"raw", FiguresJson(m.raw())},
+          {"ranged", FiguresJson(m.ranged())},
+          {"raw_mae_mm", m.raw().mae_mm()},
+          {"corrected_mae_mm", m.ranged().mae_mm()},
+          {"reduction_pct", m.ranged().reduction_pct()},
+          {"holdout",
+           {{"scheme", h.scheme()},
+            {"folds", h.folds()},
+            {"raw_mae_mm", h.raw().mae_mm()},
+            {"simple_mae_mm", h.simple().mae_mm()},
+            {"ranged_mae_mm", h.ranged().mae_mm()},
+            {"raw", FiguresJson(h.raw())},
+            {"simple", FiguresJson(h.simple())},
+            {"ranged", FiguresJson(h.ranged())}}}};
+}
+
+json ToJson(const v1::Prediction& p) {
+  return {{"x_mm", p.x_mm()},
+          {"y_mm", p.y_mm()},
+          {"z_mm", p.z_mm()},
+          {"measured_x_mm", p.measured().x_mm()},
+          {"measured_y_mm", p.measured().y_mm()},
+          {"measured_z_mm", p.measured().z_mm()},
+          {"lux", p.measured().lux()},
+          {"range", p.range()},
+          {"range_lux_lo", Number(p.range_lux_lo())},
+          {"range_lux_hi", Number(p.range_lux_hi())},
+          {"version", p.version()},
+          {"extrapolated", p.extrapolated()}};
+}
+
+json ToJson(const v1::UploadRunResponse& r) {
+  json errors = json::array();
+  for (const auto& e : r.errors()) {
+    errors.push_back({{"row", e.row()}, {"field", e.field()}, {"reason", e.reason()}});
+  }
+  return {{"run_id", r.run_id()},
+          {"accepted", r.accepted()},
+          {"rejected", r.rejected()},
+          {"errors", errors}};
+}
+
+}  // namespace luxpose

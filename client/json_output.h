@@ -1,0 +1,17 @@
+// JSON forms of the luxpose messages, as luxposectl --json prints them. Field names are
+// part of the CLI's contract: lengths end in _mm, light is lux.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "luxpose/v1/luxpose.pb.h"
+
+namespace luxpose {
+
+nlohmann::json ToJson(const v1::Camera& c);
+nlohmann::json ToJson(const v1::Run& r);
+nlohmann::json ToJson(const v1::ModelVersion& m);
+nlohmann::json ToJson(const v1::Prediction& p);
+nlohmann::json ToJson(const v1::UploadRunResponse& r);
+
+}  // namespace luxpose

@@ -1,0 +1,500 @@
+// luxposectl: the command-line client of luxpose, on top of luxpose::Client.
+//
+// Every command takes --json and then prints exactly one JSON document on stdout. Any
+// error exits non-zero with the server's status code and message on stderr.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "client/client.h"
+#include "client/json_output.h"
+#include "client/run_csv.h"
+#include "model/light_ranges.h"
+
+namespace luxpose {
+namespace {
+
+using nlohmann::json;
+
+struct Options {
+  std::string server = "127.0.0.1:50051";
+  bool json = false;
+  int timeout_ms = 30'000;
+
+  std::string camera_id;
+  std::string cell_id;
+  std::string description;
+  std::string ranges;
+  bool single_range = false;
+  uint32_t min_samples = 0;
+
+  std::string file;
+  std::string note;
+  bool skip_invalid = false;
+  int64_t run_id = 0;
+  std::string run_ids;
+
+  int64_t version = 0;
+  double x = 0, y = 0, z = 0, lux = 0;
+  bool allow_extrapolation = false;
+  size_t every = 1;
+};
+
+int Fail(const Status& s) {
+  std::cerr << "error: " << s.ToString() << "\n";
+  return 1;
+}
+
+void PrintJson(const json& j) { std::cout << j.dump(2) << "\n"; }
+
+std::string Hi(double v) {
+  return std::isinf(v) ? "inf" : (std::ostringstream() << v).str();
+}
+
+class Cli {
+ public:
+  explicit Cli(const Options& o)
+      : o_(o),
+        client_(ClientOptions{o.server, std::chrono::milliseconds(o.timeout_ms)}) {}
+
+  int CameraAdd() {
+    v1::RegisterCameraRequest req;
+    v1::Camera* c = req.mutable_camera();
+    c->set_id(o_.camera_id);
+    c->set_cell_id(o_.cell_id);
+    c->set_description(o_.description);
+    c->set_min_samples_per_range(o_.min_samples);
+    req.set_single_range(o_.single_range);
+    auto b = ParseBoundaries(o_.ranges);
+    if (!b.ok()) return Fail(b.status());
+    for (double v : *b) c->add_boundaries_lux(v);
+    auto r = client_.RegisterCamera(req);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) return PrintJson(ToJson(*r)), 0;
+    std::printf(
+        "registered camera %s (cell '%s'), light ranges %s lux, min %u samples per "
+        "range\n",
+        r->id().c_str(), r->cell_id().c_str(),
+        BoundariesText(r->boundaries_lux()).c_str(), r->min_samples_per_range());
+    return 0;
+  }
+
+  int CameraList() {
+    auto r = client_.ListCameras(o_.cell_id);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) {
+      json out = json::array();
+      for (const auto& c : r->cameras()) out.push_back(ToJson(c));
+      return PrintJson(out), 0;
+    }
+    std::printf("%-24s %-16s %-16s %8s\n", "camera", "cell", "ranges (lux)", "serving");
+    for (const auto& c : r->cameras()) {
+      std::printf("%-24s %-16s %-16s %8s\n", c.id().c_str(), c.cell_id().c_str(),
+                  BoundariesText(c.boundaries_lux()).c_str(),
+                  c.serving_version()
+                      ? ("v" + std::to_string(c.serving_version())).c_str()
+                      : "-");
+    }
+    return 0;
+  }
+
+  int CameraGet() {
+    auto r = client_.GetCamera(o_.camera_id);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) return PrintJson(ToJson(*r)), 0;
+    std::printf(
+        "camera %s\n  cell: %s\n  description: %s\n  light ranges: %s lux\n"
+        "  min samples per range: %u\n  serving version: %lld\n",
+        r->id().c_str(), r->cell_id().c_str(), r->description().c_str(),
+        BoundariesText(r->boundaries_lux()).c_str(), r->min_samples_per_range(),
+        static_cast<long long>(r->serving_version()));
+    return 0;
+  }
+
+  int CameraDelete() {
+    auto r = client_.DeleteCamera(o_.camera_id);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) {
+      return PrintJson({{"camera_id", o_.camera_id},
+                        {"runs_deleted", r->runs_deleted()},
+                        {"samples_deleted", r->samples_deleted()},
+                        {"versions_deleted", r->versions_deleted()}}),
+             0;
+    }
+    std::printf("deleted camera %s: %lld runs, %lld samples, %lld model versions\n",
+                o_.camera_id.c_str(), static_cast<long long>(r->runs_deleted()),
+                static_cast<long long>(r->samples_deleted()),
+                static_cast<long long>(r->versions_deleted()));
+    return 0;
+  }
+
+  int Upload() {
+    auto samples = ReadRunCsv(o_.file);
+    if (!samples.ok())
+      return Fail(
+          Status(samples.status().code(), o_.file + ": " + samples.status().message()));
+    v1::RunHeader header;
+    header.set_camera_id(o_.camera_id);
+    header.set_note(o_.note);
+    header.set_source_file(std::filesystem::path(o_.file).filename().string());
+    header.set_skip_invalid(o_.skip_invalid);
+    auto r = client_.UploadRun(header, *samples);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) return PrintJson(ToJson(*r)), 0;
+    std::printf("stored run %lld for camera %s: %lld samples accepted, %lld rejected\n",
+                static_cast<long long>(r->run_id()), o_.camera_id.c_str(),
+                static_cast<long long>(r->accepted()),
+                static_cast<long long>(r->rejected()));
+    for (const auto& e : r->errors()) {
+      std::printf("  sample %lld (CSV line %lld) %s: %s\n",
+                  static_cast<long long>(e.row()), static_cast<long long>(e.row() + 1),
+                  e.field().c_str(), e.reason().c_str());
+    }
+    return 0;
+  }
+
+  int Runs() {
+    auto r = client_.ListRuns(o_.camera_id);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) {
+      json out = json::array();
+      for (const auto& run : r->runs()) out.push_back(ToJson(run));
+      return PrintJson(out), 0;
+    }
+    std::printf("%6s %8s %15s %21s  %s\n", "run", "samples", "lux", "measured z (mm)",
+                "source");
+    for (const auto& run : r->runs()) {
+      std::printf("%6lld %8lld %7.1f..%-6.1f %9.1f..%-9.1f  %s %s\n",
+                  static_cast<long long>(run.id()), static_cast<long long>(run.samples()),
+                  run.lux_min(), run.lux_max(), run.measured_z_min_mm(),
+                  run.measured_z_max_mm(), run.source_file().c_str(), run.note().c_str());
+    }
+    return 0;
+  }
+
+  int DeleteRun() {
+    auto r = client_.DeleteRun(o_.camera_id, o_.run_id);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json)
+      return PrintJson(
+                 {{"run_id", o_.run_id}, {"samples_deleted", r->samples_deleted()}}),
+             0;
+    std::printf("deleted run %lld of camera %s (%lld samples)\n",
+                static_cast<long long>(o_.run_id), o_.camera_id.c_str(),
+                static_cast<long long>(r->samples_deleted()));
+    return 0;
+  }
+
+  int Train() {
+    v1::TrainRequest req;
+    req.set_camera_id(o_.camera_id);
+    if (!o_.run_ids.empty()) {
+      std::stringstream in(o_.run_ids);
+      std::string item;
+      while (std::getline(in, item, ',')) {
+        char* end = nullptr;
+        long long id = std::strtoll(item.c_str(), &end, 10);
+        if (item.empty() || *end != '\0') {
+          return Fail(InvalidArgument("--runs: '" + item +
+                                      "' is not a run id; accepted: ids such as 1,3"));
+        }
+        req.add_run_ids(id);
+      }
+    }
+    if (o_.single_range || !o_.ranges.empty()) {
+      auto b = ParseBoundaries(o_.ranges);
+      if (!b.ok()) return Fail(b.status());
+      for (double v : *b) req.mutable_boundaries()->add_boundaries_lux(v);
+    }
+    auto r = client_.Train(req);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) return PrintJson(ToJson(*r)), 0;
+    PrintModel(*r);
+    return 0;
+  }
+
+  int Models() {
+    if (o_.version > 0) {
+      auto r = client_.GetModel(o_.camera_id, o_.version);
+      if (!r.ok()) return Fail(r.status());
+      if (o_.json) return PrintJson(ToJson(*r)), 0;
+      PrintModel(*r);
+      return 0;
+    }
+    auto r = client_.ListModels(o_.camera_id);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) {
+      json out = json::array();
+      for (const auto& m : r->versions()) out.push_back(ToJson(m));
+      return PrintJson(out), 0;
+    }
+    std::printf("%8s %8s %-14s %12s %12s %14s %14s\n", "version", "samples",
+                "ranges (lux)", "raw MAE mm", "ranged MAE", "held-out simple",
+                "held-out ranged");
+    for (const auto& m : r->versions()) {
+      std::printf("%8lld %8lld %-14s %12.3f %12.3f %14.3f %14.3f\n",
+                  static_cast<long long>(m.version()),
+                  static_cast<long long>(m.sample_count()),
+                  BoundariesText(m.boundaries_lux()).c_str(), m.raw().mae_mm(),
+                  m.ranged().mae_mm(), m.holdout().simple().mae_mm(),
+                  m.holdout().ranged().mae_mm());
+    }
+    return 0;
+  }
+
+  int Predict() {
+    v1::PredictRequest req;
+    req.set_camera_id(o_.camera_id);
+    req.set_version(o_.version);
+    req.set_allow_extrapolation(o_.allow_extrapolation);
+    auto* m = req.mutable_measurement();
+    m->set_x_mm(o_.x);
+    m->set_y_mm(o_.y);
+    m->set_z_mm(o_.z);
+    m->set_lux(o_.lux);
+    auto r = client_.Predict(req);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) return PrintJson(ToJson(*r)), 0;
+    std::printf(
+        "corrected z %.3f mm (measured %.3f mm), x %.3f y %.3f mm; light range #%d "
+        "[%g, %s) lux, version %lld%s\n",
+        r->z_mm(), r->measured().z_mm(), r->x_mm(), r->y_mm(), r->range() + 1,
+        r->range_lux_lo(), Hi(r->range_lux_hi()).c_str(),
+        static_cast<long long>(r->version()), r->extrapolated() ? " (extrapolated)" : "");
+    return 0;
+  }
+
+  // Predicts every `every`-th row of a CSV run and sets the answers beside the truth.
+  int Evaluate() {
+    auto samples = ReadRunCsv(o_.file);
+    if (!samples.ok())
+      return Fail(
+          Status(samples.status().code(), o_.file + ": " + samples.status().message()));
+    v1::PredictBatchRequest req;
+    req.set_camera_id(o_.camera_id);
+    req.set_version(o_.version);
+    req.set_allow_extrapolation(o_.allow_extrapolation);
+    std::vector<const Sample*> rows;
+    for (size_t i = 0; i < samples->size(); i += std::max<size_t>(1, o_.every)) {
+      const Sample& s = (*samples)[i];
+      rows.push_back(&s);
+      auto* m = req.add_measurements();
+      m->set_x_mm(s.measured.x_mm);
+      m->set_y_mm(s.measured.y_mm);
+      m->set_z_mm(s.measured.z_mm);
+      m->set_lux(s.measured.lux);
+    }
+    auto r = client_.PredictBatch(req);
+    if (!r.ok()) return Fail(r.status());
+    double raw_sum = 0, corrected_sum = 0;
+    json out = json::array();
+    if (!o_.json) {
+      std::printf("%7s %6s %12s %12s %10s %10s %8s\n", "lux", "range", "measured z",
+                  "corrected z", "true z", "error mm", "version");
+    }
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const auto& p = r->predictions(static_cast<int>(i));
+      double err = p.z_mm() - rows[i]->true_z_mm;
+      raw_sum += std::abs(rows[i]->measured.z_mm - rows[i]->true_z_mm);
+      corrected_sum += std::abs(err);
+      if (o_.json) {
+        json j = ToJson(p);
+        j["true_z_mm"] = rows[i]->true_z_mm;
+        j["error_mm"] = err;
+        out.push_back(std::move(j));
+      } else {
+        std::printf("%7.1f %6s %12.3f %12.3f %10.3f %+10.3f %8lld\n", p.measured().lux(),
+                    ("#" + std::to_string(p.range() + 1)).c_str(), p.measured().z_mm(),
+                    p.z_mm(), rows[i]->true_z_mm, err,
+                    static_cast<long long>(p.version()));
+      }
+    }
+    double n = static_cast<double>(rows.size());
+    if (o_.json) {
+      return PrintJson({{"predictions", out},
+                        {"raw_mae_mm", raw_sum / n},
+                        {"corrected_mae_mm", corrected_sum / n}}),
+             0;
+    }
+    std::printf("mean |z error| over these %zu rows: raw %.3f mm -> corrected %.3f mm\n",
+                rows.size(), raw_sum / n, corrected_sum / n);
+    return 0;
+  }
+
+  int Health() {
+    auto r = client_.Health();
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) return PrintJson({{"status", *r}}), 0;
+    std::printf("%s\n", r->c_str());
+    return *r == "SERVING" ? 0 : 1;
+  }
+
+ private:
+  template <typename Repeated>
+  static std::string BoundariesText(const Repeated& b) {
+    return b.empty() ? "(one range)"
+                     : FormatBoundaries(std::vector<double>(b.begin(), b.end()));
+  }
+
+  static void PrintFitRow(const std::string& name, int64_t samples, const v1::Fit& f) {
+    const auto& c = f.coef();
+    std::printf("  %-22s %7lld %10.3f %9.4f %9.4f %9.5f %9.5f %7.4f %8.3f %8.3f\n",
+                name.c_str(), static_cast<long long>(samples), c.intercept(), c.x(),
+                c.y(), c.z(), c.lux(), f.figures().r2(), f.figures().mae_mm(),
+                f.figures().rmse_mm());
+    if (!f.dropped_features().empty()) {
+      std::string d;
+      for (const auto& x : f.dropped_features()) d += (d.empty() ? "" : ", ") + x;
+      std::printf("  %-22s constant, left out: %s\n", "", d.c_str());
+    }
+  }
+
+  static void PrintModel(const v1::ModelVersion& m) {
+    std::string runs;
+    for (int64_t id : m.run_ids()) runs += (runs.empty() ? "" : ",") + std::to_string(id);
+    std::printf(
+        "camera %s: model version %lld, %lld samples from run(s) %s, light ranges %s "
+        "lux\n",
+        m.camera_id().c_str(), static_cast<long long>(m.version()),
+        static_cast<long long>(m.sample_count()), runs.c_str(),
+        BoundariesText(m.boundaries_lux()).c_str());
+    std::printf(
+        "  true_z = intercept + x*measured_x + y*measured_y + z*measured_z + lux*lux\n");
+    std::printf("  %-22s %7s %10s %9s %9s %9s %9s %7s %8s %8s\n", "model", "samples",
+                "intercept", "x", "y", "z", "lux", "R2", "MAE mm", "RMSE mm");
+    for (const auto& r : m.ranges()) {
+      std::string name = "#" + std::to_string(r.index() + 1) + " [" +
+                         (std::ostringstream() << r.lux_lo()).str() + ", " +
+                         Hi(r.lux_hi()) + ") lux";
+      if (r.has_fit()) {
+        PrintFitRow(name, r.samples(), r.fit());
+      } else {
+        std::printf("  %-22s %7lld  skipped: %s\n", name.c_str(),
+                    static_cast<long long>(r.samples()), r.skipped_reason().c_str());
+      }
+    }
+    PrintFitRow("simple (all lux)", m.sample_count(), m.simple());
+    const auto& h = m.holdout();
+    std::printf("  mean |z error| (mm)          in-sample   held-out (%s, %d folds)\n",
+                h.scheme().c_str(), h.folds());
+    std::printf("    raw tracker               %9.3f   %9.3f\n", m.raw().mae_mm(),
+                h.raw().mae_mm());
+    std::printf("    simple regression         %9.3f   %9.3f\n",
+                m.simple().figures().mae_mm(), h.simple().mae_mm());
+    std::printf("    per light range           %9.3f   %9.3f\n", m.ranged().mae_mm(),
+                h.ranged().mae_mm());
+    std::printf("  per-range correction: %.2f%% below raw in-sample, %.2f%% held-out\n",
+                m.ranged().reduction_pct(), h.ranged().reduction_pct());
+  }
+
+  const Options& o_;
+  Client client_;
+};
+
+}  // namespace
+}  // namespace luxpose
+
+int main(int argc, char** argv) {
+  using luxpose::Cli;
+  luxpose::Options o;
+  if (const char* env = std::getenv("LUXPOSE_SERVER")) o.server = env;
+
+  CLI::App app{"luxposectl: operate a luxpose server"};
+  app.require_subcommand(1);
+  app.add_option("--server", o.server, "server address (env LUXPOSE_SERVER)")
+      ->capture_default_str();
+  app.add_flag("--json", o.json, "print exactly one JSON document");
+  app.add_option("--timeout-ms", o.timeout_ms, "deadline of each call")
+      ->capture_default_str();
+  std::function<int(Cli&)> action;
+  auto on = [&](CLI::App* cmd, int (Cli::*fn)()) {
+    cmd->add_flag("--json", o.json, "print exactly one JSON document");
+    cmd->callback([&action, fn] { action = [fn](Cli& c) { return (c.*fn)(); }; });
+  };
+
+  auto* camera = app.add_subcommand("camera", "register, list, show and delete cameras");
+  camera->require_subcommand(1);
+  auto* add = camera->add_subcommand("add", "register a camera");
+  add->add_option("id", o.camera_id, "camera id, [A-Za-z0-9._-]{1,64}")->required();
+  add->add_option("--cell", o.cell_id, "robot cell id");
+  add->add_option("--description", o.description, "free text");
+  add->add_option("--ranges", o.ranges,
+                  "light-range boundaries in lux, e.g. 100,200 (default)");
+  add->add_flag("--single-range", o.single_range, "one light range for all lux");
+  add->add_option("--min-samples", o.min_samples,
+                  "minimum samples per range (default 8, at least 6)");
+  on(add, &Cli::CameraAdd);
+  auto* list = camera->add_subcommand("list", "list cameras");
+  list->add_option("--cell", o.cell_id, "only this cell's cameras");
+  on(list, &Cli::CameraList);
+  auto* get = camera->add_subcommand("get", "show a camera");
+  get->add_option("id", o.camera_id)->required();
+  on(get, &Cli::CameraGet);
+  auto* del =
+      camera->add_subcommand("delete", "delete a camera with its runs and models");
+  del->add_option("id", o.camera_id)->required();
+  on(del, &Cli::CameraDelete);
+
+  auto* upload = app.add_subcommand("upload", "upload a calibration run from CSV");
+  upload->add_option("id", o.camera_id)->required();
+  upload->add_option("file", o.file, "CSV with the columns of data/acteck_cw760.csv")
+      ->required();
+  upload->add_flag("--skip-invalid", o.skip_invalid,
+                   "drop invalid rows instead of rejecting the run");
+  upload->add_option("--note", o.note, "note stored with the run");
+  on(upload, &Cli::Upload);
+
+  auto* runs = app.add_subcommand("runs", "list a camera's calibration runs");
+  runs->add_option("id", o.camera_id)->required();
+  on(runs, &Cli::Runs);
+  auto* delete_run = app.add_subcommand("delete-run", "delete one calibration run");
+  delete_run->add_option("id", o.camera_id)->required();
+  delete_run->add_option("run", o.run_id)->required();
+  on(delete_run, &Cli::DeleteRun);
+
+  auto* train = app.add_subcommand("train", "train a new model version");
+  train->add_option("id", o.camera_id)->required();
+  train->add_option("--runs", o.run_ids, "run ids to train on, e.g. 1,3 (default: all)");
+  train->add_option("--ranges", o.ranges,
+                    "light-range boundaries for this training, e.g. 165,200");
+  train->add_flag("--single-range", o.single_range, "train one range for all lux");
+  on(train, &Cli::Train);
+
+  auto* models =
+      app.add_subcommand("models", "list a camera's model versions, or show one");
+  models->add_option("id", o.camera_id)->required();
+  models->add_option("--version", o.version, "show this version in full");
+  on(models, &Cli::Models);
+
+  auto* predict = app.add_subcommand("predict", "correct one measurement");
+  predict->add_option("id", o.camera_id)->required();
+  predict->add_option("--x", o.x, "measured x (mm)")->required();
+  predict->add_option("--y", o.y, "measured y (mm)")->required();
+  predict->add_option("--z", o.z, "measured z (mm)")->required();
+  predict->add_option("--lux", o.lux, "light at the marker (lux)")->required();
+  predict->add_option("--version", o.version, "model version (default: the serving one)");
+  predict->add_flag("--allow-extrapolation", o.allow_extrapolation,
+                    "answer outside the trained span (flagged)");
+  on(predict, &Cli::Predict);
+
+  auto* evaluate =
+      app.add_subcommand("evaluate", "predict the rows of a CSV run next to the truth");
+  evaluate->add_option("id", o.camera_id)->required();
+  evaluate->add_option("file", o.file)->required();
+  evaluate->add_option("--every", o.every, "every N-th row only")->capture_default_str();
+  evaluate->add_option("--version", o.version,
+                       "model version (default: the serving one)");
+  evaluate->add_flag("--allow-extrapolation", o.allow_extrapolation,
+                     "answer outside the trained span");
+  on(evaluate, &Cli::Evaluate);
+
+  auto* health = app.add_subcommand("health", "gRPC health check of the server");
+  on(health, &Cli::Health);
+
+  CLI11_PARSE(app, argc, argv);
+  Cli cli(o);
+  return action(cli);
+}

@@ -1,0 +1,24 @@
+// The server's configuration: one struct, its defaults written here once, filled from
+// the command line by main.
+#pragma once
+
+#include <string>
+
+#include "server/engine.h"
+
+namespace luxpose::server {
+
+struct ServerConfig {
+  // host:port to serve gRPC on; port 0 picks a free one (see port_file).
+  std::string listen = "127.0.0.1:50051";
+  // When set, the bound port is written to this file once the server accepts calls.
+  std::string port_file;
+  std::string log_level = "info";
+  // Largest gRPC message accepted, in bytes.
+  int max_message_bytes = 64 << 20;
+  // In-flight RPCs get this long to finish on SIGINT/SIGTERM.
+  int shutdown_grace_ms = 10'000;
+  EngineOptions engine;
+};
+
+}  // namespace luxpose::server

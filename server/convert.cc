@@ -1,0 +1,116 @@
+#include "server/convert.h"
+
+namespace luxpose::server {
+namespace {
+
+void ToProto(const Figures& f, v1::Figures* p) {
+  p->set_samples(static_cast<int64_t>(f.samples));
+  p->set_r2(f.r2);
+  p->set_mae_mm(f.mae_mm);
+  p->set_rmse_mm(f.rmse_mm);
+  p->set_reduction_pct(f.reduction_pct);
+}
+
+void ToProto(const LinearFit& f, v1::Fit* p) {
+  v1::Coefficients* c = p->mutable_coef();
+  c->set_intercept(f.coef.intercept);
+  c->set_x(f.coef.x);
+  c->set_y(f.coef.y);
+  c->set_z(f.coef.z);
+  c->set_lux(f.coef.lux);
+  for (const auto& d : f.dropped_features) p->add_dropped_features(d);
+  ToProto(f.figures, p->mutable_figures());
+  p->set_lux_min(f.span.lux_min);
+  p->set_lux_max(f.span.lux_max);
+  p->set_measured_z_min_mm(f.span.z_min_mm);
+  p->set_measured_z_max_mm(f.span.z_max_mm);
+}
+
+}  // namespace
+
+Sample FromProto(const v1::Sample& p) {
+  Sample s;
+  s.measured = {p.measured_x_mm(), p.measured_y_mm(), p.measured_z_mm(), p.lux()};
+  s.true_x_mm = p.true_x_mm();
+  s.true_y_mm = p.true_y_mm();
+  s.true_z_mm = p.true_z_mm();
+  if (p.has_stop()) s.stop = p.stop();
+  return s;
+}
+
+Measurement FromProto(const v1::Measurement& p) {
+  return {p.x_mm(), p.y_mm(), p.z_mm(), p.lux()};
+}
+
+void ToProto(const Measurement& m, v1::Measurement* p) {
+  p->set_x_mm(m.x_mm);
+  p->set_y_mm(m.y_mm);
+  p->set_z_mm(m.z_mm);
+  p->set_lux(m.lux);
+}
+
+void ToProto(const CameraView& c, v1::Camera* p) {
+  p->set_id(c.camera.id);
+  p->set_cell_id(c.camera.cell_id);
+  p->set_description(c.camera.description);
+  for (double b : c.camera.boundaries_lux) p->add_boundaries_lux(b);
+  p->set_min_samples_per_range(c.camera.min_samples_per_range);
+  p->set_created_at_unix(c.camera.created_at_unix);
+  p->set_serving_version(c.serving_version);
+}
+
+void ToProto(const storage::Run& r, v1::Run* p) {
+  p->set_id(r.id);
+  p->set_camera_id(r.camera_id);
+  p->set_note(r.meta.note);
+  p->set_source_file(r.meta.source_file);
+  p->set_created_at_unix(r.created_at_unix);
+  p->set_samples(r.samples);
+  p->set_lux_min(r.lux_min);
+  p->set_lux_max(r.lux_max);
+  p->set_measured_z_min_mm(r.measured_z_min_mm);
+  p->set_measured_z_max_mm(r.measured_z_max_mm);
+}
+
+void ToProto(const ModelVersion& m, v1::ModelVersion* p) {
+  p->set_camera_id(m.camera_id);
+  p->set_version(m.version);
+  p->set_trained_at_unix(m.trained_at_unix);
+  for (int64_t id : m.run_ids) p->add_run_ids(id);
+  for (double b : m.light_ranges.boundaries()) p->add_boundaries_lux(b);
+  p->set_sample_count(static_cast<int64_t>(m.sample_count));
+  for (const RangeModel& r : m.ranges) {
+    v1::RangeModel* rp = p->add_ranges();
+    rp->set_index(r.index);
+    rp->set_lux_lo(r.lux_lo);
+    rp->set_lux_hi(r.lux_hi);
+    rp->set_samples(static_cast<int64_t>(r.samples));
+    rp->set_skipped_reason(r.skipped_reason);
+    if (r.fit) ToProto(*r.fit, rp->mutable_fit());
+  }
+  ToProto(m.simple, p->mutable_simple());
+  ToProto(m.raw, p->mutable_raw());
+  ToProto(m.ranged, p->mutable_ranged());
+  v1::Holdout* h = p->mutable_holdout();
+  h->set_scheme(m.holdout.scheme);
+  h->set_folds(m.holdout.folds);
+  ToProto(m.holdout.raw, h->mutable_raw());
+  ToProto(m.holdout.simple, h->mutable_simple());
+  ToProto(m.holdout.ranged, h->mutable_ranged());
+  p->set_server_build(m.server_build);
+}
+
+void ToProto(const PredictOutcome& o, const Measurement& measured, v1::Prediction* p) {
+  const Correction& c = o.correction;
+  p->set_x_mm(c.x_mm);
+  p->set_y_mm(c.y_mm);
+  p->set_z_mm(c.z_mm);
+  ToProto(measured, p->mutable_measured());
+  p->set_range(c.range);
+  p->set_range_lux_lo(c.lux_lo);
+  p->set_range_lux_hi(c.lux_hi);
+  p->set_version(o.version);
+  p->set_extrapolated(c.extrapolated);
+}
+
+}  // namespace luxpose::server

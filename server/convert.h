@@ -1,0 +1,23 @@
+// Translation between the wire contract (luxpose.v1) and the domain types.
+#pragma once
+
+#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "model/camera.h"
+#include "model/model_version.h"
+#include "model/sample.h"
+#include "server/engine.h"
+#include "storage/store.h"
+
+namespace luxpose::server {
+
+namespace v1 = ::luxpose::v1;
+
+Sample FromProto(const v1::Sample& p);
+Measurement FromProto(const v1::Measurement& p);
+void ToProto(const Measurement& m, v1::Measurement* p);
+void ToProto(const CameraView& c, v1::Camera* p);
+void ToProto(const storage::Run& r, v1::Run* p);
+void ToProto(const ModelVersion& m, v1::ModelVersion* p);
+void ToProto(const PredictOutcome& o, const Measurement& measured, v1::Prediction* p);
+
+}  // namespace luxpose::server

@@ -1,0 +1,96 @@
+// Engine: what luxpose does, in the method's own terms, behind every RPC.
+//
+// Owns the Store and the ModelManager. Thread-safe: any number of RPC threads may call
+// it at once. Predict reads only in-memory models; it never waits on training.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "model/camera.h"
+#include "model/correction.h"
+#include "server/model_manager.h"
+#include "storage/store.h"
+
+namespace luxpose::server {
+
+struct EngineOptions {
+  std::string db_path = "luxpose.db";
+  // A run with more samples is refused with RESOURCE_EXHAUSTED.
+  size_t max_samples_per_run = 10'000'000;
+  // How many offending samples a rejected upload lists.
+  size_t max_listed_errors = 20;
+  // Recorded in every model version trained here.
+  std::string server_build = "luxpose";
+};
+
+struct SampleProblem {
+  size_t row = 0;  // 1-based position in the upload
+  FieldError error;
+};
+
+struct UploadOutcome {
+  storage::Run run;
+  size_t accepted = 0;
+  size_t rejected = 0;
+  std::vector<SampleProblem> problems;
+};
+
+struct CameraView {
+  Camera camera;
+  int64_t serving_version = 0;
+};
+
+struct PredictOutcome {
+  Correction correction;
+  int64_t version = 0;
+};
+
+class Engine {
+ public:
+  // Opens the database and loads every camera's newest version for serving.
+  static Result<std::unique_ptr<Engine>> Open(const EngineOptions& options);
+
+  Result<CameraView> RegisterCamera(Camera camera);
+  Result<CameraView> GetCamera(const std::string& camera_id);
+  Result<std::vector<CameraView>> ListCameras(const std::string& cell_id);
+  Result<storage::CameraDeletion> DeleteCamera(const std::string& camera_id);
+
+  // Default policy: any invalid sample rejects the whole run (INVALID_ARGUMENT listing
+  // the first offending rows). With `skip_invalid`, bad rows are dropped and counted.
+  Result<UploadOutcome> UploadRun(const std::string& camera_id,
+                                  const storage::RunMeta& meta,
+                                  const std::vector<Sample>& samples, bool skip_invalid);
+  Result<std::vector<storage::Run>> ListRuns(const std::string& camera_id);
+  Result<int64_t> DeleteRun(const std::string& camera_id, int64_t run_id);
+
+  // Trains, stores and serves a new version. `boundaries` overrides the camera's.
+  Result<ModelHandle> Train(const std::string& camera_id,
+                            const std::vector<int64_t>& run_ids,
+                            const std::optional<std::vector<double>>& boundaries);
+  Result<std::vector<ModelVersion>> ListModels(const std::string& camera_id);
+  Result<ModelHandle> GetModel(const std::string& camera_id, int64_t version);
+
+  // `version` 0: the serving version.
+  Result<PredictOutcome> Predict(const std::string& camera_id, const Measurement& m,
+                                 int64_t version, bool allow_extrapolation);
+  // The model a Predict with `version` would use, pinned for the caller.
+  Result<ModelHandle> ModelFor(const std::string& camera_id, int64_t version);
+
+  const EngineOptions& options() const { return options_; }
+
+ private:
+  Engine(EngineOptions options, std::unique_ptr<storage::Store> store)
+      : options_(std::move(options)), store_(std::move(store)) {}
+  Status LoadServingModels();
+  CameraView View(Camera camera) const;
+
+  EngineOptions options_;
+  std::unique_ptr<storage::Store> store_;
+  ModelManager models_;
+};
+
+}  // namespace luxpose::server

@@ -1,0 +1,109 @@
+// luxpose-server: serves per-camera, per-light-range corrections over gRPC.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <thread>
+
+#include "server/config.h"
+#include "server/services.h"
+
+#ifndef LUXPOSE_BUILD
+#define LUXPOSE_BUILD "luxpose"
+#endif
+
+namespace luxpose::server {
+namespace {
+
+int Run(const ServerConfig& config) {
+  auto engine = Engine::Open(config.engine);
+  if (!engine.ok()) {
+    spdlog::critical("cannot open {}: {}", config.engine.db_path,
+                     engine.status().ToString());
+    return 1;
+  }
+
+  CalibrationService calibration(**engine);
+  ModelService models(**engine);
+  PredictionService prediction(**engine);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &port);
+  builder.SetMaxReceiveMessageSize(config.max_message_bytes);
+  builder.RegisterService(&calibration);
+  builder.RegisterService(&models);
+  builder.RegisterService(&prediction);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    spdlog::critical("cannot listen on {}", config.listen);
+    return 1;
+  }
+  spdlog::info("{} serving on {} (port {}), database {}", LUXPOSE_BUILD, config.listen,
+               port, config.engine.db_path);
+  if (!config.port_file.empty()) {
+    std::ofstream(config.port_file + ".tmp") << port << "\n";
+    std::rename((config.port_file + ".tmp").c_str(), config.port_file.c_str());
+  }
+
+  // Signals were blocked in main before any thread started; wait for one here.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  int sig = 0;
+  sigwait(&signals, &sig);
+  spdlog::info("received {}, shutting down (grace {} ms)",
+               sig == SIGINT ? "SIGINT" : "SIGTERM", config.shutdown_grace_ms);
+  server->GetHealthCheckService()->SetServingStatus(false);
+  server->Shutdown(std::chrono::system_clock::now() +
+                   std::chrono::milliseconds(config.shutdown_grace_ms));
+  server->Wait();
+  spdlog::info("stopped");
+  return 0;
+}
+
+}  // namespace
+}  // namespace luxpose::server
+
+int main(int argc, char** argv) {
+  luxpose::server::ServerConfig config;
+  config.engine.server_build = LUXPOSE_BUILD;
+  CLI::App app{
+      "luxpose-server: light-aware correction of fiducial-marker poses, over gRPC"};
+  app.add_option("--listen", config.listen,
+                 "host:port to serve on (port 0: any free port)")
+      ->capture_default_str();
+  app.add_option("--db", config.engine.db_path, "SQLite database file")
+      ->capture_default_str();
+  app.add_option("--port-file", config.port_file, "write the bound port to this file");
+  app.add_option("--log-level", config.log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  app.add_option("--max-message-bytes", config.max_message_bytes, "largest gRPC message")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-samples-per-run", config.engine.max_samples_per_run,
+                 "largest calibration run accepted")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--shutdown-grace-ms", config.shutdown_grace_ms,
+                 "how long in-flight calls may finish on SIGTERM")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_level(spdlog::level::from_str(config.log_level));
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  return luxpose::server::Run(config);
+}

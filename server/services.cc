@@ -1,0 +1,197 @@
+#include "server/services.h"
+
+#include "server/convert.h"
+#include "server/status_map.h"
+
+namespace luxpose::server {
+
+grpc::Status CalibrationService::RegisterCamera(grpc::ServerContext*,
+                                                const v1::RegisterCameraRequest* req,
+                                                v1::Camera* resp) {
+  const v1::Camera& p = req->camera();
+  Camera c;
+  c.id = p.id();
+  c.cell_id = p.cell_id();
+  c.description = p.description();
+  if (req->single_range()) {
+    if (p.boundaries_lux_size() > 0) {
+      return ToGrpc(InvalidArgument(
+          "single_range is set but boundaries_lux is not empty; give one or the other"));
+    }
+    c.boundaries_lux.clear();
+  } else if (p.boundaries_lux_size() > 0) {
+    c.boundaries_lux.assign(p.boundaries_lux().begin(), p.boundaries_lux().end());
+  }
+  c.min_samples_per_range = p.min_samples_per_range() == 0 ? kDefaultMinSamplesPerRange
+                                                           : p.min_samples_per_range();
+  auto view = engine_.RegisterCamera(std::move(c));
+  if (!view.ok()) return ToGrpc(view.status());
+  ToProto(*view, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::GetCamera(grpc::ServerContext*,
+                                           const v1::GetCameraRequest* req,
+                                           v1::Camera* resp) {
+  auto view = engine_.GetCamera(req->camera_id());
+  if (!view.ok()) return ToGrpc(view.status());
+  ToProto(*view, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::ListCameras(grpc::ServerContext*,
+                                             const v1::ListCamerasRequest* req,
+                                             v1::ListCamerasResponse* resp) {
+  auto views = engine_.ListCameras(req->cell_id());
+  if (!views.ok()) return ToGrpc(views.status());
+  for (const auto& v : *views) ToProto(v, resp->add_cameras());
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::DeleteCamera(grpc::ServerContext*,
+                                              const v1::DeleteCameraRequest* req,
+                                              v1::DeleteCameraResponse* resp) {
+  auto d = engine_.DeleteCamera(req->camera_id());
+  if (!d.ok()) return ToGrpc(d.status());
+  resp->set_runs_deleted(d->runs);
+  resp->set_samples_deleted(d->samples);
+  resp->set_versions_deleted(d->versions);
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::UploadRun(
+    grpc::ServerContext*, grpc::ServerReader<v1::UploadRunRequest>* reader,
+    v1::UploadRunResponse* resp) {
+  v1::UploadRunRequest msg;
+  if (!reader->Read(&msg))
+    return ToGrpc(InvalidArgument("UploadRun stream is empty; send a header first"));
+  if (!msg.has_header()) {
+    return ToGrpc(InvalidArgument(
+        "the first UploadRun message must be a header (camera_id, note, ...)"));
+  }
+  const v1::RunHeader header = msg.header();
+  const size_t limit = engine_.options().max_samples_per_run;
+  std::vector<Sample> samples;
+  while (reader->Read(&msg)) {
+    if (!msg.has_samples()) {
+      return ToGrpc(
+          InvalidArgument("UploadRun takes one header, then only sample batches"));
+    }
+    if (samples.size() + msg.samples().samples_size() > limit) {
+      return ToGrpc(
+          ResourceExhausted("run has more than " + std::to_string(limit) +
+                            " samples, the server's maximum per run; nothing stored"));
+    }
+    for (const v1::Sample& s : msg.samples().samples()) samples.push_back(FromProto(s));
+  }
+  auto out = engine_.UploadRun(header.camera_id(), {header.note(), header.source_file()},
+                               samples, header.skip_invalid());
+  if (!out.ok()) return ToGrpc(out.status());
+  resp->set_run_id(out->run.id);
+  resp->set_accepted(static_cast<int64_t>(out->accepted));
+  resp->set_rejected(static_cast<int64_t>(out->rejected));
+  for (const auto& p : out->problems) {
+    v1::SampleError* e = resp->add_errors();
+    e->set_row(static_cast<int64_t>(p.row));
+    e->set_field(p.error.field);
+    e->set_reason(p.error.reason);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::ListRuns(grpc::ServerContext*,
+                                          const v1::ListRunsRequest* req,
+                                          v1::ListRunsResponse* resp) {
+  auto runs = engine_.ListRuns(req->camera_id());
+  if (!runs.ok()) return ToGrpc(runs.status());
+  for (const auto& r : *runs) ToProto(r, resp->add_runs());
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::DeleteRun(grpc::ServerContext*,
+                                           const v1::DeleteRunRequest* req,
+                                           v1::DeleteRunResponse* resp) {
+  auto n = engine_.DeleteRun(req->camera_id(), req->run_id());
+  if (!n.ok()) return ToGrpc(n.status());
+  resp->set_samples_deleted(*n);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelService::Train(grpc::ServerContext*, const v1::TrainRequest* req,
+                                 v1::ModelVersion* resp) {
+  std::optional<std::vector<double>> boundaries;
+  if (req->has_boundaries()) {
+    boundaries.emplace(req->boundaries().boundaries_lux().begin(),
+                       req->boundaries().boundaries_lux().end());
+  }
+  std::vector<int64_t> runs(req->run_ids().begin(), req->run_ids().end());
+  auto model = engine_.Train(req->camera_id(), runs, boundaries);
+  if (!model.ok()) return ToGrpc(model.status());
+  ToProto(**model, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelService::ListModels(grpc::ServerContext*,
+                                      const v1::ListModelsRequest* req,
+                                      v1::ListModelsResponse* resp) {
+  auto models = engine_.ListModels(req->camera_id());
+  if (!models.ok()) return ToGrpc(models.status());
+  for (const auto& m : *models) ToProto(m, resp->add_versions());
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelService::GetModel(grpc::ServerContext*, const v1::GetModelRequest* req,
+                                    v1::ModelVersion* resp) {
+  auto model = engine_.GetModel(req->camera_id(), req->version());
+  if (!model.ok()) return ToGrpc(model.status());
+  ToProto(**model, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status PredictionService::Predict(grpc::ServerContext*,
+                                        const v1::PredictRequest* req,
+                                        v1::Prediction* resp) {
+  Measurement m = FromProto(req->measurement());
+  auto out =
+      engine_.Predict(req->camera_id(), m, req->version(), req->allow_extrapolation());
+  if (!out.ok()) return ToGrpc(out.status());
+  ToProto(*out, m, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status PredictionService::PredictBatch(grpc::ServerContext*,
+                                             const v1::PredictBatchRequest* req,
+                                             v1::PredictBatchResponse* resp) {
+  // One pinned model answers the whole batch.
+  auto model = engine_.ModelFor(req->camera_id(), req->version());
+  if (!model.ok()) return ToGrpc(model.status());
+  for (int i = 0; i < req->measurements_size(); ++i) {
+    Measurement m = FromProto(req->measurements(i));
+    auto c = Correct(**model, m, req->allow_extrapolation());
+    if (!c.ok()) {
+      return ToGrpc(Status(c.status().code(), "measurement " + std::to_string(i) + ": " +
+                                                  c.status().message()));
+    }
+    ToProto(PredictOutcome{*c, (*model)->version}, m, resp->add_predictions());
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status PredictionService::PredictStream(
+    grpc::ServerContext*,
+    grpc::ServerReaderWriter<v1::Prediction, v1::PredictRequest>* stream) {
+  v1::PredictRequest req;
+  v1::Prediction resp;
+  while (stream->Read(&req)) {
+    Measurement m = FromProto(req.measurement());
+    auto out =
+        engine_.Predict(req.camera_id(), m, req.version(), req.allow_extrapolation());
+    if (!out.ok()) return ToGrpc(out.status());
+    resp.Clear();
+    ToProto(*out, m, &resp);
+    if (!stream->Write(resp)) break;
+  }
+  return grpc::Status::OK;
+}
+
+}  // namespace luxpose::server

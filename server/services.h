@@ -1,0 +1,64 @@
+// The gRPC services: each handler translates protobuf to the domain, calls the Engine,
+// and maps the result back. No logic of the method lives here.
+#pragma once
+
+#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "server/engine.h"
+
+namespace luxpose::server {
+
+namespace v1 = ::luxpose::v1;
+
+class CalibrationService final : public v1::CalibrationService::Service {
+ public:
+  explicit CalibrationService(Engine& engine) : engine_(engine) {}
+  grpc::Status RegisterCamera(grpc::ServerContext*, const v1::RegisterCameraRequest* req,
+                              v1::Camera* resp) override;
+  grpc::Status GetCamera(grpc::ServerContext*, const v1::GetCameraRequest* req,
+                         v1::Camera* resp) override;
+  grpc::Status ListCameras(grpc::ServerContext*, const v1::ListCamerasRequest* req,
+                           v1::ListCamerasResponse* resp) override;
+  grpc::Status DeleteCamera(grpc::ServerContext*, const v1::DeleteCameraRequest* req,
+                            v1::DeleteCameraResponse* resp) override;
+  grpc::Status UploadRun(grpc::ServerContext*,
+                         grpc::ServerReader<v1::UploadRunRequest>* reader,
+                         v1::UploadRunResponse* resp) override;
+  grpc::Status ListRuns(grpc::ServerContext*, const v1::ListRunsRequest* req,
+                        v1::ListRunsResponse* resp) override;
+  grpc::Status DeleteRun(grpc::ServerContext*, const v1::DeleteRunRequest* req,
+                         v1::DeleteRunResponse* resp) override;
+
+ private:
+  Engine& engine_;
+};
+
+class ModelService final : public v1::ModelService::Service {
+ public:
+  explicit ModelService(Engine& engine) : engine_(engine) {}
+  grpc::Status Train(grpc::ServerContext*, const v1::TrainRequest* req,
+                     v1::ModelVersion* resp) override;
+  grpc::Status ListModels(grpc::ServerContext*, const v1::ListModelsRequest* req,
+                          v1::ListModelsResponse* resp) override;
+  grpc::Status GetModel(grpc::ServerContext*, const v1::GetModelRequest* req,
+                        v1::ModelVersion* resp) override;
+
+ private:
+  Engine& engine_;
+};
+
+class PredictionService final : public v1::PredictionService::Service {
+ public:
+  explicit PredictionService(Engine& engine) : engine_(engine) {}
+  grpc::Status Predict(grpc::ServerContext*, const v1::PredictRequest* req,
+                       v1::Prediction* resp) override;
+  grpc::Status PredictBatch(grpc::ServerContext*, const v1::PredictBatchRequest* req,
+                            v1::PredictBatchResponse* resp) override;
+  grpc::Status PredictStream(
+      grpc::ServerContext*,
+      grpc::ServerReaderWriter<v1::Prediction, v1::PredictRequest>* stream) override;
+
+ private:
+  Engine& engine_;
+};
+
+}  // namespace luxpose::server
