@@ -15,3 +15,15 @@ target_link_libraries(model_test PRIVATE luxpose_model luxpose_run_csv)
 
 luxpose_test(storage_test storage_test.cc)
 target_link_libraries(storage_test PRIVATE luxpose_storage luxpose_run_csv)
+
+# Tests against real processes: the built server and CLI.
+add_library(luxpose_test_support test_support.cc)
+target_link_libraries(luxpose_test_support PUBLIC luxpose_run_csv GTest::gtest)
+target_compile_definitions(luxpose_test_support PRIVATE
+  LUXPOSE_DATA_DIR="${LUXPOSE_DATA_DIR}"
+  LUXPOSE_SERVER_BIN="$<TARGET_FILE:luxpose-server>"
+  LUXPOSECTL_BIN="$<TARGET_FILE:luxposectl>")
+add_dependencies(luxpose_test_support luxpose-server luxposectl)
+
+luxpose_test(integration_test integration_test.cc)
+target_link_libraries(integration_test PRIVATE luxpose_test_support luxpose_client luxpose_model)

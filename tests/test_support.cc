@@ -1,0 +1,133 @@
+#include "tests/test_support.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace luxpose::testing {
+
+namespace fs = std::filesystem;
+
+TempDir::TempDir() {
+  static std::atomic<int> counter{0};
+  path_ = fs::temp_directory_path() / ("luxpose-test-" + std::to_string(::getpid()) +
+                                       "-" + std::to_string(counter++));
+  fs::remove_all(path_);
+  fs::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+ServerProcess::ServerProcess(const std::string& db_path,
+                             std::vector<std::string> extra_args) {
+  std::string port_file = (dir_.path() / "port").string();
+  // LUXPOSE_TEST_SERVER_LOG keeps the server's log at that path, for debugging.
+  const char* keep = std::getenv("LUXPOSE_TEST_SERVER_LOG");
+  std::string log_file = keep ? keep : (dir_.path() / "server.log").string();
+  std::vector<std::string> args = {
+      LUXPOSE_SERVER_BIN, "--listen", "127.0.0.1:0", "--db", db_path,
+      "--port-file",      port_file,  "--log-level", keep ? "debug" : "warn"};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    FILE* log = std::fopen(log_file.c_str(), "w");
+    if (log) ::dup2(fileno(log), STDERR_FILENO);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::ifstream in(port_file);
+    int port = 0;
+    if (in >> port && port > 0) {
+      address_ = "127.0.0.1:" + std::to_string(port);
+      return;
+    }
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      std::ifstream log(log_file);
+      std::stringstream text;
+      text << log.rdbuf();
+      ADD_FAILURE() << "luxpose-server exited at start: " << text.str();
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ADD_FAILURE() << "luxpose-server did not start listening within 20 s";
+}
+
+int ServerProcess::Stop() {
+  if (pid_ <= 0) return -1;
+  ::kill(pid_, SIGTERM);
+  int status = 0;
+  for (int i = 0; i < 1000; ++i) {
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::kill(pid_, SIGKILL);
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+  return -1;
+}
+
+ServerProcess::~ServerProcess() { Stop(); }
+
+namespace {
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string Quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+CommandResult RunCtl(const std::string& server, const std::vector<std::string>& args) {
+  TempDir dir;
+  std::string cmd = Quote(LUXPOSECTL_BIN) + " --server " + Quote(server);
+  for (const auto& a : args) cmd += " " + Quote(a);
+  cmd += " >" + Quote((dir.path() / "out").string()) + " 2>" +
+         Quote((dir.path() / "err").string());
+  int status = std::system(cmd.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(dir.path() / "out");
+  r.err = Slurp(dir.path() / "err");
+  return r;
+}
+
+std::string DataPath(const std::string& name) {
+  return std::string(LUXPOSE_DATA_DIR) + "/" + name;
+}
+
+std::vector<Sample> ActeckRun() {
+  auto samples = ReadRunCsv(DataPath("acteck_cw760.csv"));
+  EXPECT_TRUE(samples.ok()) << samples.status().ToString();
+  return samples.ok() ? *samples : std::vector<Sample>{};
+}
+
+}  // namespace luxpose::testing

@@ -1,0 +1,57 @@
+// Test support: a real luxpose-server process on a free loopback port with its own
+// temporary directory, and a way to run luxposectl.
+//
+// The server is stopped (SIGTERM, then SIGKILL after a grace period) when the object
+// goes, so no test leaves a process behind.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "client/run_csv.h"
+
+namespace luxpose::testing {
+
+// A fresh temporary directory, removed on destruction.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+class ServerProcess {
+ public:
+  // Starts luxpose-server on `db_path` with `extra_args`, and waits until it listens.
+  ServerProcess(const std::string& db_path, std::vector<std::string> extra_args = {});
+  ~ServerProcess();
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  const std::string& address() const { return address_; }
+  // Sends SIGTERM and returns the exit status (-1 if it had to be killed).
+  int Stop();
+
+ private:
+  int pid_ = -1;
+  std::string address_;
+  TempDir dir_;
+};
+
+struct CommandResult {
+  int exit_code = 0;
+  std::string out;
+  std::string err;
+};
+
+// Runs luxposectl with `args` against `server`.
+CommandResult RunCtl(const std::string& server, const std::vector<std::string>& args);
+
+std::string DataPath(const std::string& name);
+std::vector<Sample> ActeckRun();
+
+}  // namespace luxpose::testing
