@@ -204,10 +204,14 @@ class Cli {
         req.add_run_ids(id);
       }
     }
+    if (o_.single_range && !o_.ranges.empty()) {
+      return Fail(InvalidArgument("--single-range and --ranges exclude each other"));
+    }
     if (o_.single_range || !o_.ranges.empty()) {
       auto b = ParseBoundaries(o_.ranges);
       if (!b.ok()) return Fail(b.status());
-      for (double v : *b) req.mutable_boundaries()->add_boundaries_lux(v);
+      auto* override_ranges = req.mutable_boundaries();
+      for (double v : *b) override_ranges->add_boundaries_lux(v);
     }
     auto r = client_.Train(req);
     if (!r.ok()) return Fail(r.status());
@@ -404,6 +408,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{"luxposectl: operate a luxpose server"};
   app.require_subcommand(1);
+  app.fallthrough();  // global options may follow the subcommand
   app.add_option("--server", o.server, "server address (env LUXPOSE_SERVER)")
       ->capture_default_str();
   app.add_flag("--json", o.json, "print exactly one JSON document");

@@ -27,3 +27,6 @@ add_dependencies(luxpose_test_support luxpose-server luxposectl)
 
 luxpose_test(integration_test integration_test.cc)
 target_link_libraries(integration_test PRIVATE luxpose_test_support luxpose_client luxpose_model)
+
+luxpose_test(cli_test cli_test.cc)
+target_link_libraries(cli_test PRIVATE luxpose_test_support nlohmann_json::nlohmann_json)

@@ -34,9 +34,15 @@ ServerProcess::ServerProcess(const std::string& db_path,
   // LUXPOSE_TEST_SERVER_LOG keeps the server's log at that path, for debugging.
   const char* keep = std::getenv("LUXPOSE_TEST_SERVER_LOG");
   std::string log_file = keep ? keep : (dir_.path() / "server.log").string();
-  std::vector<std::string> args = {
-      LUXPOSE_SERVER_BIN, "--listen", "127.0.0.1:0", "--db", db_path,
-      "--port-file",      port_file,  "--log-level", keep ? "debug" : "warn"};
+  std::vector<std::string> args = {LUXPOSE_SERVER_BIN,
+                                   "--listen",
+                                   "127.0.0.1:0",
+                                   "--db",
+                                   db_path,
+                                   "--port-file",
+                                   port_file,
+                                   "--log-level",
+                                   keep ? "debug" : "warn"};
   args.insert(args.end(), extra_args.begin(), extra_args.end());
   pid_ = ::fork();
   if (pid_ == 0) {

@@ -1,0 +1,206 @@
+// luxposectl against a real server: --json documents, exit codes and error messages.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/test_support.h"
+
+namespace luxpose {
+namespace {
+
+using nlohmann::json;
+using testing::CommandResult;
+using testing::DataPath;
+using testing::RunCtl;
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server_ =
+        std::make_unique<testing::ServerProcess>((dir_.path() / "luxpose.db").string());
+    ASSERT_FALSE(server_->address().empty());
+  }
+  CommandResult Ctl(const std::vector<std::string>& args) {
+    return RunCtl(server_->address(), args);
+  }
+  json CtlJson(std::vector<std::string> args) {
+    args.push_back("--json");
+    CommandResult r = Ctl(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+    return json::parse(r.out);  // throws (and fails the test) unless exactly one document
+  }
+  void Calibrate() {
+    CtlJson({"camera", "add", "acteck", "--cell", "cell-1", "--ranges", "165,200"});
+    CtlJson({"upload", "acteck", DataPath("acteck_cw760.csv")});
+  }
+  std::string WriteFile(const std::string& name, const std::string& text) {
+    std::string path = (dir_.path() / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  testing::TempDir dir_;
+  std::unique_ptr<testing::ServerProcess> server_;
+};
+
+TEST_F(CliTest, TrainJsonHoldsTheModelAndItsFigures) {
+  Calibrate();
+  json t = CtlJson({"train", "acteck"});
+  EXPECT_EQ(t["version"], 1);
+  ASSERT_EQ(t["ranges"].size(), 3u);
+  const json& r1 = t["ranges"][0];
+  EXPECT_EQ(r1["lux_lo"], 0.0);
+  EXPECT_EQ(r1["lux_hi"], 165.0);
+  EXPECT_EQ(r1["samples"], 15);
+  EXPECT_NEAR(r1["coef"]["intercept"].get<double>(), 28.77, 0.005);
+  EXPECT_NEAR(r1["coef"]["z"].get<double>(), 0.74884, 5e-6);
+  EXPECT_TRUE(r1.contains("r2"));
+  EXPECT_TRUE(r1.contains("mae_mm"));
+  EXPECT_TRUE(t["ranges"][2]["lux_hi"].is_null());
+  EXPECT_NEAR(t["simple"]["coef"]["lux"].get<double>(), -0.02785, 5e-6);
+  EXPECT_NEAR(t["simple"]["r2"].get<double>(), 0.9989, 5e-5);
+  EXPECT_NEAR(t["raw_mae_mm"].get<double>(), 133.385, 5e-4);
+  EXPECT_NEAR(t["corrected_mae_mm"].get<double>(), 2.225, 5e-4);
+  EXPECT_NEAR(t["holdout"]["simple_mae_mm"].get<double>(), 3.302, 5e-4);
+  EXPECT_NEAR(t["holdout"]["ranged_mae_mm"].get<double>(), 4.027, 5e-4);
+}
+
+TEST_F(CliTest, SkippedRangeCarriesItsReason) {
+  CtlJson({"camera", "add", "acteck", "--ranges", "165,200"});
+  std::ifstream in(DataPath("acteck_cw760.csv"));
+  std::string line, half;
+  for (int i = 0; std::getline(in, line); ++i) {
+    if (i == 0 || i % 2 == 1) half += line + "\n";  // header, then rows 1, 3, 5, ...
+  }
+  CtlJson({"upload", "acteck", WriteFile("half.csv", half)});
+  json t = CtlJson({"train", "acteck"});
+  EXPECT_EQ(t["ranges"][1]["samples"], 4);
+  EXPECT_NE(t["ranges"][1]["skipped"].get<std::string>().find("too few samples: 4"),
+            std::string::npos);
+  EXPECT_FALSE(t["ranges"][1].contains("coef"));
+  EXPECT_NEAR(t["ranges"][2]["coef"]["intercept"].get<double>(), 228.8, 0.05);
+}
+
+TEST_F(CliTest, PredictJsonAndHumanOutput) {
+  Calibrate();
+  CtlJson({"train", "acteck"});
+  json p = CtlJson({"predict", "acteck", "--x", "-13.212406", "--y", "23.5685584", "--z",
+                    "322.78812", "--lux", "250"});
+  EXPECT_EQ(p["version"], 1);
+  EXPECT_EQ(p["range"], 2);
+  EXPECT_EQ(p["measured_z_mm"], 322.78812);
+  EXPECT_NEAR(p["z_mm"].get<double>(), 250, 3);
+  EXPECT_EQ(p["extrapolated"], false);
+
+  CommandResult human = Ctl({"predict", "acteck", "--x", "-13.2", "--y", "23.6", "--z",
+                             "322.8", "--lux", "250"});
+  EXPECT_EQ(human.exit_code, 0);
+  EXPECT_NE(human.out.find("corrected z 25"), std::string::npos) << human.out;
+}
+
+TEST_F(CliTest, RunsAndModelsListings) {
+  Calibrate();
+  json runs = CtlJson({"runs", "acteck"});
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0]["samples"], 41);
+  EXPECT_EQ(runs[0]["lux_min"], 26.0);
+  EXPECT_EQ(runs[0]["source_file"], "acteck_cw760.csv");
+  CtlJson({"train", "acteck"});
+  CtlJson({"train", "acteck", "--single-range"});
+  json models = CtlJson({"models", "acteck"});
+  ASSERT_EQ(models.size(), 2u);
+  EXPECT_EQ(models[1]["version"], 2);
+  EXPECT_EQ(models[1]["ranges"].size(), 1u);
+  json one = CtlJson({"models", "acteck", "--version", "1"});
+  EXPECT_EQ(one["ranges"].size(), 3u);
+  json cameras = CtlJson({"camera", "list"});
+  ASSERT_EQ(cameras.size(), 1u);
+  EXPECT_EQ(cameras[0]["serving_version"], 2);
+  json evaluated =
+      CtlJson({"evaluate", "acteck", DataPath("acteck_cw760.csv"), "--version", "1"});
+  EXPECT_EQ(evaluated["predictions"].size(), 41u);
+  EXPECT_NEAR(evaluated["corrected_mae_mm"].get<double>(), 2.225, 5e-4);
+}
+
+TEST_F(CliTest, ErrorsExitNonZeroWithCodeAndMessage) {
+  CommandResult r =
+      Ctl({"predict", "ghost", "--x", "0", "--y", "0", "--z", "500", "--lux", "100"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("NOT_FOUND: camera 'ghost' is not registered"), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(r.out.empty());
+
+  Calibrate();
+  CtlJson({"train", "acteck"});
+  r = Ctl({"predict", "acteck", "--x", "0", "--y", "0", "--z", "5000", "--lux", "100",
+           "--json"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("OUT_OF_RANGE"), std::string::npos) << r.err;
+  json allowed = CtlJson({"predict", "acteck", "--x", "0", "--y", "0", "--z", "5000",
+                          "--lux", "100", "--allow-extrapolation"});
+  EXPECT_EQ(allowed["extrapolated"], true);
+
+  r = Ctl({"camera", "add", "bad/id"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("INVALID_ARGUMENT: camera id 'bad/id'"), std::string::npos)
+      << r.err;
+}
+
+TEST_F(CliTest, MalformedCsvNamesLineAndColumn) {
+  CtlJson({"camera", "add", "acteck"});
+  std::string path = WriteFile(
+      "bad.csv",
+      "true_x_mm,true_y_mm,true_z_mm,measured_x_mm,measured_y_mm,measured_z_mm,lux\n"
+      "0,0,250,-13.2,23.5,322.7,250\n"
+      "0,0,260,-13.1,24.1,33x4.8,232\n");
+  CommandResult r = Ctl({"upload", "acteck", path});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("line 3, column 'measured_z_mm': '33x4.8' is not a number"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(CtlJson({"runs", "acteck"}).size(), 0u);
+}
+
+TEST_F(CliTest, InvalidRowsRejectOrSkip) {
+  CtlJson({"camera", "add", "acteck"});
+  std::string path = WriteFile(
+      "neg.csv",
+      "lux,true_x_mm,true_y_mm,true_z_mm,measured_x_mm,measured_y_mm,measured_z_mm\n"
+      "250,0,0,250,-13.2,23.5,322.7\n"
+      "-4,0,0,260,-13.1,24.1,334.8\n");
+  CommandResult r = Ctl({"upload", "acteck", path});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("INVALID_ARGUMENT: run rejected, nothing stored"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("sample 2 lux: -4 is negative"), std::string::npos) << r.err;
+  json skipped = CtlJson({"upload", "acteck", path, "--skip-invalid"});
+  EXPECT_EQ(skipped["accepted"], 1);
+  EXPECT_EQ(skipped["rejected"], 1);
+  EXPECT_EQ(skipped["errors"][0]["row"], 2);
+}
+
+TEST_F(CliTest, DeleteCameraCascades) {
+  Calibrate();
+  CtlJson({"train", "acteck"});
+  json d = CtlJson({"camera", "delete", "acteck"});
+  EXPECT_EQ(d["runs_deleted"], 1);
+  EXPECT_EQ(d["versions_deleted"], 1);
+  EXPECT_EQ(CtlJson({"camera", "list"}).size(), 0u);
+}
+
+TEST_F(CliTest, HealthReportsServing) {
+  json h = CtlJson({"health"});
+  EXPECT_EQ(h["status"], "SERVING");
+}
+
+TEST(CliOffline, UnreachableServerIsUnavailable) {
+  CommandResult r = RunCtl("127.0.0.1:1", {"camera", "list", "--timeout-ms", "2000"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("UNAVAILABLE"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace luxpose
