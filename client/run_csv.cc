@@ -43,6 +43,7 @@ Result<std::vector<Sample>> ParseRunCsv(const std::string& text) {
   std::string line;
   if (!std::getline(in, line))
     return InvalidArgument("CSV is empty; expected a header line");
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte order mark
 
   std::array<int, kColumns> index;
   index.fill(-1);

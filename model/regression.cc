@@ -34,6 +34,8 @@ double* CoefficientOf(Coefficients& c, size_t j) {
   }
 }
 
+}  // namespace
+
 Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows) {
   Span s{
       std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
@@ -48,7 +50,15 @@ Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows)
   return s;
 }
 
-}  // namespace
+std::vector<size_t> AllRows(size_t n) {
+  std::vector<size_t> rows(n);
+  for (size_t i = 0; i < n; ++i) rows[i] = i;
+  return rows;
+}
+
+Span SpanOf(const std::vector<Sample>& samples) {
+  return SpanOf(samples, AllRows(samples.size()));
+}
 
 Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
                             const std::vector<size_t>& rows, size_t min_samples) {

@@ -53,6 +53,13 @@ struct Span {
   }
 };
 
+// 0, 1, ..., n - 1: every row of n samples.
+std::vector<size_t> AllRows(size_t n);
+
+// The span of the samples at `rows`, or of all samples.
+Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows);
+Span SpanOf(const std::vector<Sample>& samples);
+
 struct LinearFit {
   Coefficients coef;
   // Features constant over the samples, left out with coefficient 0.

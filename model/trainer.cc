@@ -1,7 +1,6 @@
 #include "model/trainer.h"
 
 #include <map>
-#include <numeric>
 #include <utility>
 
 namespace luxpose {
@@ -77,11 +76,6 @@ Holdout CrossValidate(const std::vector<Sample>& samples, const TrainOptions& op
     }
   }
 
-  std::vector<size_t> all(samples.size());
-  std::iota(all.begin(), all.end(), 0);
-  std::vector<double> raw_z;
-  for (const Sample& s : samples) raw_z.push_back(s.measured.z_mm);
-  h.raw = ComputeFigures(samples, all, raw_z);
   h.simple = simple.Of(samples);
   h.ranged = ranged.Of(samples);
   return h;
@@ -108,8 +102,7 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   model.light_ranges = options.light_ranges;
   model.sample_count = samples.size();
 
-  std::vector<size_t> all(samples.size());
-  std::iota(all.begin(), all.end(), 0);
+  const std::vector<size_t> all = AllRows(samples.size());
   auto simple = FitLinear(samples, all, options.min_samples_per_range);
   if (!simple.ok()) {
     return FailedPrecondition("cannot fit the simple model on " +
@@ -147,6 +140,8 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   }
   model.ranged = ranged.Of(samples);
   model.holdout = CrossValidate(samples, options);
+  model.holdout.raw =
+      model.raw;  // the raw tracker fits nothing: held out, it is the same
   return model;
 }
 

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "model/regression.h"
 #include "storage/migrations.h"
 
 namespace luxpose::storage {
@@ -257,14 +258,11 @@ Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
   run.meta = meta;
   run.created_at_unix = NowUnix();
   run.samples = static_cast<int64_t>(samples.size());
-  run.lux_min = run.measured_z_min_mm = std::numeric_limits<double>::infinity();
-  run.lux_max = run.measured_z_max_mm = -std::numeric_limits<double>::infinity();
-  for (const Sample& s : samples) {
-    run.lux_min = std::min(run.lux_min, s.measured.lux);
-    run.lux_max = std::max(run.lux_max, s.measured.lux);
-    run.measured_z_min_mm = std::min(run.measured_z_min_mm, s.measured.z_mm);
-    run.measured_z_max_mm = std::max(run.measured_z_max_mm, s.measured.z_mm);
-  }
+  Span span = SpanOf(samples);
+  run.lux_min = span.lux_min;
+  run.lux_max = span.lux_max;
+  run.measured_z_min_mm = span.z_min_mm;
+  run.measured_z_max_mm = span.z_max_mm;
 
   std::lock_guard lock(mu_);
   Transaction txn(db_);

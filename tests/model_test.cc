@@ -283,6 +283,18 @@ TEST(RunCsv, ReportsLineAndColumnOfAMalformedCell) {
   EXPECT_NE(missing.status().message().find("'true_x_mm' is missing"), std::string::npos);
 }
 
+TEST(RunCsv, AcceptsWindowsLineEndingsAndByteOrderMark) {
+  auto r = ParseRunCsv(
+      "\xEF\xBB\xBFtrue_x_mm,true_y_mm,true_z_mm,measured_x_mm,measured_y_mm,measured_z_mm,"
+      "lux\r\n"
+      "0,0,250,-13.2,23.5,322.7,250\r\n"
+      "\r\n"
+      "0,0,260,-13.1,24.1,334.8,232\r\n");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->size(), 2u);
+  EXPECT_EQ((*r)[1].measured.lux, 232);
+}
+
 TEST(RunCsv, ColumnsInAnyOrderWithOptionalStop) {
   auto r = ParseRunCsv(
       "stop,lux,true_z_mm,true_x_mm,true_y_mm,measured_x_mm,measured_y_mm,measured_z_mm\n"
