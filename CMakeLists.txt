@@ -24,6 +24,7 @@ find_package(SQLite3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 
 include_directories(${PROJECT_SOURCE_DIR})
 
@@ -42,6 +43,7 @@ add_subdirectory(model)
 add_subdirectory(storage)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(rig)
 
 include(CTest)
 if(BUILD_TESTING)

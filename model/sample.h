@@ -19,6 +19,19 @@ struct Measurement {
   double lux = 0;
 };
 
+// How a measured pose was found in a stop's frames: counts, the spread of the frames it
+// aggregates (median absolute deviation, mm) and the detection quality.
+struct DetectionStats {
+  int32_t frames = 0;        // frames received for the stop
+  int32_t frames_used = 0;   // after dropping the first K
+  int32_t frames_found = 0;  // of those, frames where the tracked marker was found
+  double x_spread_mm = 0;
+  double y_spread_mm = 0;
+  double z_spread_mm = 0;
+  double reprojection_px = 0;  // median over the frames found
+  double ambiguity = 0;        // median over the frames found
+};
+
 // One rail stop of a calibration run: the measurement next to the ground truth.
 struct Sample {
   Measurement measured;
@@ -28,6 +41,8 @@ struct Sample {
   // The rail stop. Samples that share a stop are held out together in
   // cross-validation; a sample without one is a stop of its own.
   std::optional<int32_t> stop;
+  // Set when the server measured the pose itself from frames.
+  std::optional<DetectionStats> detection;
 };
 
 // A problem with one field of an input: which field, and why (value and what is

@@ -1,6 +1,9 @@
+add_subdirectory(vision)
+
 # The service: engine (domain operations), model manager, and the thin gRPC layer.
-add_library(luxpose_server_lib engine.cc model_manager.cc convert.cc services.cc)
-target_link_libraries(luxpose_server_lib PUBLIC luxpose_storage luxpose_proto spdlog::spdlog)
+add_library(luxpose_server_lib engine.cc engine_frames.cc model_manager.cc convert.cc services.cc)
+target_link_libraries(luxpose_server_lib PUBLIC luxpose_storage luxpose_vision luxpose_proto
+                                                spdlog::spdlog)
 
 add_executable(luxpose-server main.cc)
 target_compile_definitions(luxpose-server PRIVATE LUXPOSE_BUILD="${LUXPOSE_BUILD}")

@@ -38,6 +38,62 @@ Sample FromProto(const v1::Sample& p) {
   return s;
 }
 
+std::optional<VisionConfig> VisionFromProto(const v1::Camera& p) {
+  if (!p.has_intrinsics() && !p.has_marker()) return std::nullopt;
+  const v1::Intrinsics& i = p.intrinsics();
+  VisionConfig v;
+  v.intrinsics = {i.fx(), i.fy(), i.cx(), i.cy(),    i.k1(),    i.k2(),
+                  i.p1(), i.p2(), i.k3(), i.width(), i.height()};
+  v.marker.dictionary = p.marker().dictionary();
+  v.marker.ids.assign(p.marker().marker_ids().begin(), p.marker().marker_ids().end());
+  v.marker.side_mm = p.marker().side_mm();
+  return v;
+}
+
+vision::FrameView FromProto(const v1::Frame& p) {
+  vision::FrameView f;
+  if (p.has_raw()) {
+    f.width = p.raw().width();
+    f.height = p.raw().height();
+    f.channels = p.raw().channels();
+    f.pixels = p.raw().pixels();
+  } else {
+    f.encoded = p.encoded();
+  }
+  return f;
+}
+
+void ToProto(const vision::MarkerPose& m, v1::MarkerDetection* p) {
+  p->set_id(m.id);
+  p->set_x_mm(m.x_mm);
+  p->set_y_mm(m.y_mm);
+  p->set_z_mm(m.z_mm);
+  p->set_rx(m.rvec[0]);
+  p->set_ry(m.rvec[1]);
+  p->set_rz(m.rvec[2]);
+  p->set_reprojection_px(m.reprojection_px);
+  p->set_ambiguity(m.ambiguity);
+  p->set_side_px(m.side_px);
+  p->set_tracked(m.tracked);
+}
+
+void ToProto(const vision::Detection& d, v1::DetectResponse* p) {
+  for (const auto& m : d.markers) ToProto(m, p->add_markers());
+  p->set_rejected_candidates(d.rejected_candidates);
+  p->set_found(d.FirstTracked() != nullptr);
+}
+
+void ToProto(const FramePrediction& f, double lux, v1::FramePredictResponse* p) {
+  for (const MarkerCorrection& m : f.markers) {
+    v1::MarkerPrediction* mp = p->add_markers();
+    ToProto(m.pose, mp->mutable_detection());
+    ToProto(m.outcome, {m.pose.x_mm, m.pose.y_mm, m.pose.z_mm, lux},
+            mp->mutable_prediction());
+  }
+  p->set_rejected_candidates(f.rejected_candidates);
+  p->set_found(!f.markers.empty());
+}
+
 Measurement FromProto(const v1::Measurement& p) {
   return {p.x_mm(), p.y_mm(), p.z_mm(), p.lux()};
 }
@@ -57,6 +113,25 @@ void ToProto(const CameraView& c, v1::Camera* p) {
   p->set_min_samples_per_range(c.camera.min_samples_per_range);
   p->set_created_at_unix(c.camera.created_at_unix);
   p->set_serving_version(c.serving_version);
+  if (c.camera.vision) {
+    const Intrinsics& in = c.camera.vision->intrinsics;
+    v1::Intrinsics* i = p->mutable_intrinsics();
+    i->set_fx(in.fx);
+    i->set_fy(in.fy);
+    i->set_cx(in.cx);
+    i->set_cy(in.cy);
+    i->set_k1(in.k1);
+    i->set_k2(in.k2);
+    i->set_p1(in.p1);
+    i->set_p2(in.p2);
+    i->set_k3(in.k3);
+    i->set_width(in.width);
+    i->set_height(in.height);
+    const MarkerSpec& m = c.camera.vision->marker;
+    p->mutable_marker()->set_dictionary(m.dictionary);
+    for (int id : m.ids) p->mutable_marker()->add_marker_ids(id);
+    p->mutable_marker()->set_side_mm(m.side_mm);
+  }
 }
 
 void ToProto(const storage::Run& r, v1::Run* p) {

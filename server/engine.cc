@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "model/trainer.h"
+#include "server/vision/dictionary.h"
 
 namespace luxpose::server {
 
@@ -38,6 +39,10 @@ CameraView Engine::View(Camera camera) const {
 
 Result<CameraView> Engine::RegisterCamera(Camera camera) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCamera(camera));
+  if (camera.vision) {
+    auto dict = vision::DictionaryId(camera.vision->marker.dictionary);
+    if (!dict.ok()) return dict.status();
+  }
   auto created = store_->CreateCamera(std::move(camera));
   if (!created.ok()) return created.status();
   spdlog::info("registered camera {} (cell '{}', boundaries {})", created->id,
@@ -66,15 +71,19 @@ Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_i
   auto deleted = store_->DeleteCamera(camera_id);
   if (!deleted.ok()) return deleted.status();
   models_.Forget(camera_id);
+  {
+    std::lock_guard lock(detectors_mu_);
+    detectors_.erase(camera_id);
+  }
   spdlog::info("deleted camera {}: {} runs, {} samples, {} versions", camera_id,
                deleted->runs, deleted->samples, deleted->versions);
   return deleted;
 }
 
-Result<UploadOutcome> Engine::UploadRun(const std::string& camera_id,
-                                        const storage::RunMeta& meta,
-                                        const std::vector<Sample>& samples,
-                                        bool skip_invalid) {
+Result<UploadOutcome> Engine::UploadRun(
+    const std::string& camera_id, const storage::RunMeta& meta,
+    const std::vector<Sample>& samples, bool skip_invalid,
+    const std::vector<SampleProblem>& known_problems) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   if (samples.size() > options_.max_samples_per_run) {
     return ResourceExhausted("run has more than " +
@@ -84,13 +93,21 @@ Result<UploadOutcome> Engine::UploadRun(const std::string& camera_id,
   UploadOutcome out;
   std::vector<Sample> valid;
   valid.reserve(samples.size());
+  auto known = known_problems.begin();
   for (size_t i = 0; i < samples.size(); ++i) {
-    if (auto e = CheckSample(samples[i])) {
+    std::optional<FieldError> e;
+    if (known != known_problems.end() && known->row == i + 1) {
+      e = (known++)->error;
+    } else {
+      e = CheckSample(samples[i]);
+    }
+    if (e) {
       ++out.rejected;
       if (out.problems.size() < options_.max_listed_errors)
         out.problems.push_back({i + 1, *e});
       continue;
     }
+    if (samples[i].detection) out.detected_rows.push_back(i + 1);
     valid.push_back(samples[i]);
   }
   if (out.rejected > 0 && !skip_invalid) {

@@ -5,14 +5,18 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "common/status.h"
 #include "model/camera.h"
 #include "model/correction.h"
 #include "server/model_manager.h"
+#include "server/vision/detector.h"
+#include "server/vision/frame.h"
 #include "storage/store.h"
 
 namespace luxpose::server {
@@ -25,6 +29,12 @@ struct EngineOptions {
   size_t max_listed_errors = 20;
   // Recorded in every model version trained here.
   std::string server_build = "luxpose";
+  vision::FrameLimits frame_limits;
+};
+
+struct PredictOutcome {
+  Correction correction;
+  int64_t version = 0;
 };
 
 struct SampleProblem {
@@ -37,16 +47,24 @@ struct UploadOutcome {
   size_t accepted = 0;
   size_t rejected = 0;
   std::vector<SampleProblem> problems;
+  // 1-based rows of the stored samples that were measured from frames.
+  std::vector<size_t> detected_rows;
+};
+
+// One tracked marker found in a frame, and its correction.
+struct MarkerCorrection {
+  vision::MarkerPose pose;
+  PredictOutcome outcome;
+};
+
+struct FramePrediction {
+  std::vector<MarkerCorrection> markers;
+  int rejected_candidates = 0;
 };
 
 struct CameraView {
   Camera camera;
   int64_t serving_version = 0;
-};
-
-struct PredictOutcome {
-  Correction correction;
-  int64_t version = 0;
 };
 
 class Engine {
@@ -61,9 +79,12 @@ class Engine {
 
   // Default policy: any invalid sample rejects the whole run (INVALID_ARGUMENT listing
   // the first offending rows). With `skip_invalid`, bad rows are dropped and counted.
+  // `known_problems` (ordered by row) are rows already found invalid, such as stops
+  // whose frames never showed the marker.
   Result<UploadOutcome> UploadRun(const std::string& camera_id,
                                   const storage::RunMeta& meta,
-                                  const std::vector<Sample>& samples, bool skip_invalid);
+                                  const std::vector<Sample>& samples, bool skip_invalid,
+                                  const std::vector<SampleProblem>& known_problems = {});
   Result<std::vector<storage::Run>> ListRuns(const std::string& camera_id);
   Result<int64_t> DeleteRun(const std::string& camera_id, int64_t run_id);
 
@@ -80,6 +101,22 @@ class Engine {
   // The model a Predict with `version` would use, pinned for the caller.
   Result<ModelHandle> ModelFor(const std::string& camera_id, int64_t version);
 
+  // Frames (engine_frames.cc).
+  // Every marker of the camera's dictionary in the frame. FAILED_PRECONDITION for a
+  // camera without intrinsics and marker.
+  Result<vision::Detection> Detect(const std::string& camera_id,
+                                   const vision::FrameView& frame);
+  // Measures `sample` from the frames of its stop, dropping the first `drop_first`. The
+  // outer status stops the upload (unknown camera, frame too large); a FieldError
+  // makes this stop an invalid sample (corrupt frame, marker never found).
+  Result<std::optional<FieldError>> MeasureStop(
+      const std::string& camera_id, const std::vector<vision::FrameView>& frames,
+      int drop_first, Sample& sample);
+  // Detects the tracked marker(s) and corrects each; no markers is a valid answer.
+  Result<FramePrediction> PredictFrame(const std::string& camera_id,
+                                       const vision::FrameView& frame, double lux,
+                                       int64_t version, bool allow_extrapolation);
+
   const EngineOptions& options() const { return options_; }
 
  private:
@@ -87,10 +124,17 @@ class Engine {
       : options_(std::move(options)), store_(std::move(store)) {}
   Status LoadServingModels();
   CameraView View(Camera camera) const;
+  Result<std::shared_ptr<const vision::MarkerDetector>> DetectorFor(
+      const std::string& camera_id);
 
   EngineOptions options_;
   std::unique_ptr<storage::Store> store_;
   ModelManager models_;
+  // Detectors of the cameras that sent frames; a camera's config never changes while it
+  // is registered, so an entry stays valid until the camera is deleted.
+  std::mutex detectors_mu_;
+  std::unordered_map<std::string, std::shared_ptr<const vision::MarkerDetector>>
+      detectors_;
 };
 
 }  // namespace luxpose::server

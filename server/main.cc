@@ -31,7 +31,11 @@ int Run(const ServerConfig& config) {
 
   CalibrationService calibration(**engine);
   ModelService models(**engine);
-  PredictionService prediction(**engine);
+  int window =
+      config.frame_window > 0
+          ? config.frame_window
+          : 2 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  PredictionService prediction(**engine, window);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -95,6 +99,14 @@ int main(int argc, char** argv) {
                  "largest calibration run accepted")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--max-frame-bytes", config.engine.frame_limits.max_frame_bytes,
+                 "largest frame accepted, encoded or raw")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--frame-window", config.frame_window,
+                 "frames of one video stream worked on at once (0: twice the cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--shutdown-grace-ms", config.shutdown_grace_ms,
                  "how long in-flight calls may finish on SIGTERM")
       ->capture_default_str()

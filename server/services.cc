@@ -1,5 +1,9 @@
 #include "server/services.h"
 
+#include <chrono>
+#include <deque>
+#include <future>
+
 #include "server/convert.h"
 #include "server/status_map.h"
 
@@ -72,6 +76,7 @@ grpc::Status CalibrationService::UploadRun(
   const v1::RunHeader header = msg.header();
   const size_t limit = engine_.options().max_samples_per_run;
   std::vector<Sample> samples;
+  std::vector<SampleProblem> problems;
   while (reader->Read(&msg)) {
     if (!msg.has_samples()) {
       return ToGrpc(
@@ -82,10 +87,22 @@ grpc::Status CalibrationService::UploadRun(
           ResourceExhausted("run has more than " + std::to_string(limit) +
                             " samples, the server's maximum per run; nothing stored"));
     }
-    for (const v1::Sample& s : msg.samples().samples()) samples.push_back(FromProto(s));
+    for (const v1::Sample& p : msg.samples().samples()) {
+      Sample s = FromProto(p);
+      if (p.frames_size() > 0) {
+        // Measured now, as the stop arrives: only its pose is kept, not its frames.
+        std::vector<vision::FrameView> frames;
+        for (const v1::Frame& f : p.frames()) frames.push_back(FromProto(f));
+        auto problem = engine_.MeasureStop(header.camera_id(), frames,
+                                           header.drop_first_frames(), s);
+        if (!problem.ok()) return ToGrpc(problem.status());
+        if (*problem) problems.push_back({samples.size() + 1, **problem});
+      }
+      samples.push_back(std::move(s));
+    }
   }
   auto out = engine_.UploadRun(header.camera_id(), {header.note(), header.source_file()},
-                               samples, header.skip_invalid());
+                               samples, header.skip_invalid(), problems);
   if (!out.ok()) return ToGrpc(out.status());
   resp->set_run_id(out->run.id);
   resp->set_accepted(static_cast<int64_t>(out->accepted));
@@ -95,6 +112,20 @@ grpc::Status CalibrationService::UploadRun(
     e->set_row(static_cast<int64_t>(p.row));
     e->set_field(p.error.field);
     e->set_reason(p.error.reason);
+  }
+  for (size_t row : out->detected_rows) {
+    const Sample& s = samples[row - 1];
+    v1::StopDetection* d = resp->add_detections();
+    d->set_row(static_cast<int64_t>(row));
+    d->set_frames(s.detection->frames);
+    d->set_frames_used(s.detection->frames_used);
+    d->set_frames_found(s.detection->frames_found);
+    d->set_measured_x_mm(s.measured.x_mm);
+    d->set_measured_y_mm(s.measured.y_mm);
+    d->set_measured_z_mm(s.measured.z_mm);
+    d->set_z_spread_mm(s.detection->z_spread_mm);
+    d->set_reprojection_px(s.detection->reprojection_px);
+    d->set_ambiguity(s.detection->ambiguity);
   }
   return grpc::Status::OK;
 }
@@ -114,6 +145,19 @@ grpc::Status CalibrationService::DeleteRun(grpc::ServerContext*,
   auto n = engine_.DeleteRun(req->camera_id(), req->run_id());
   if (!n.ok()) return ToGrpc(n.status());
   resp->set_samples_deleted(*n);
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::Detect(grpc::ServerContext*,
+                                        const v1::DetectRequest* req,
+                                        v1::DetectResponse* resp) {
+  auto start = std::chrono::steady_clock::now();
+  auto d = engine_.Detect(req->camera_id(), FromProto(req->frame()));
+  if (!d.ok()) return ToGrpc(d.status());
+  ToProto(*d, resp);
+  resp->set_detect_ms(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+          .count());
   return grpc::Status::OK;
 }
 
@@ -191,6 +235,59 @@ grpc::Status PredictionService::PredictStream(
     ToProto(*out, m, &resp);
     if (!stream->Write(resp)) break;
   }
+  return grpc::Status::OK;
+}
+
+}  // namespace luxpose::server
+
+namespace luxpose::server {
+
+grpc::Status PredictionService::PredictFrame(grpc::ServerContext*,
+                                             const v1::FramePredictRequest* req,
+                                             v1::FramePredictResponse* resp) {
+  auto out = engine_.PredictFrame(req->camera_id(), FromProto(req->frame()), req->lux(),
+                                  req->version(), req->allow_extrapolation());
+  if (!out.ok()) return ToGrpc(out.status());
+  ToProto(*out, req->lux(), resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status PredictionService::PredictFrameStream(
+    grpc::ServerContext* ctx,
+    grpc::ServerReaderWriter<v1::FramePredictResponse, v1::FramePredictRequest>* stream) {
+  // Each frame is detected on its own thread; answers leave in arrival order. The
+  // request lives in the task, so the frame's bytes outlive the work on them.
+  std::deque<std::future<v1::FramePredictResponse>> pending;
+  auto write_oldest = [&] {
+    v1::FramePredictResponse resp = pending.front().get();
+    pending.pop_front();
+    return stream->Write(resp);
+  };
+  int64_t sequence = 0;
+  bool open = true;
+  auto req = std::make_shared<v1::FramePredictRequest>();
+  while (open && stream->Read(req.get())) {
+    pending.push_back(std::async(std::launch::async, [this, req, seq = sequence++] {
+      v1::FramePredictResponse resp;
+      auto out =
+          engine_.PredictFrame(req->camera_id(), FromProto(req->frame()), req->lux(),
+                               req->version(), req->allow_extrapolation());
+      if (out.ok()) {
+        ToProto(*out, req->lux(), &resp);
+      } else {
+        resp.set_error_code(static_cast<int32_t>(out.status().code()));
+        resp.set_error_message(out.status().message());
+      }
+      resp.set_sequence(seq);
+      return resp;
+    }));
+    req = std::make_shared<v1::FramePredictRequest>();
+    while (open && static_cast<int>(pending.size()) >= frame_window_)
+      open = write_oldest();
+  }
+  while (open && !pending.empty()) open = write_oldest();
+  for (auto& p : pending) p.wait();  // the client went away: finish, then drop
+  if (ctx->IsCancelled()) return grpc::Status::CANCELLED;
   return grpc::Status::OK;
 }
 

@@ -27,6 +27,8 @@ class CalibrationService final : public v1::CalibrationService::Service {
                         v1::ListRunsResponse* resp) override;
   grpc::Status DeleteRun(grpc::ServerContext*, const v1::DeleteRunRequest* req,
                          v1::DeleteRunResponse* resp) override;
+  grpc::Status Detect(grpc::ServerContext*, const v1::DetectRequest* req,
+                      v1::DetectResponse* resp) override;
 
  private:
   Engine& engine_;
@@ -48,7 +50,8 @@ class ModelService final : public v1::ModelService::Service {
 
 class PredictionService final : public v1::PredictionService::Service {
  public:
-  explicit PredictionService(Engine& engine) : engine_(engine) {}
+  PredictionService(Engine& engine, int frame_window)
+      : engine_(engine), frame_window_(frame_window) {}
   grpc::Status Predict(grpc::ServerContext*, const v1::PredictRequest* req,
                        v1::Prediction* resp) override;
   grpc::Status PredictBatch(grpc::ServerContext*, const v1::PredictBatchRequest* req,
@@ -56,9 +59,19 @@ class PredictionService final : public v1::PredictionService::Service {
   grpc::Status PredictStream(
       grpc::ServerContext*,
       grpc::ServerReaderWriter<v1::Prediction, v1::PredictRequest>* stream) override;
+  grpc::Status PredictFrame(grpc::ServerContext*, const v1::FramePredictRequest* req,
+                            v1::FramePredictResponse* resp) override;
+
+  // Frames are worked on concurrently (up to frame_window at once) and answered in
+  // order.
+  grpc::Status PredictFrameStream(
+      grpc::ServerContext*,
+      grpc::ServerReaderWriter<v1::FramePredictResponse, v1::FramePredictRequest>* stream)
+      override;
 
  private:
   Engine& engine_;
+  int frame_window_;
 };
 
 }  // namespace luxpose::server

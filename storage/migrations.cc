@@ -95,6 +95,33 @@ CREATE TRIGGER range_models_immutable BEFORE UPDATE ON range_models
 CREATE TRIGGER version_figures_immutable BEFORE UPDATE ON version_figures
   BEGIN SELECT RAISE(ABORT, 'model versions are immutable'); END;
 )sql",
+      // 2: cameras that send frames (intrinsics and marker), and how each sample measured
+      // from frames was found.
+      R"sql(
+ALTER TABLE cameras ADD COLUMN fx REAL;
+ALTER TABLE cameras ADD COLUMN fy REAL;
+ALTER TABLE cameras ADD COLUMN cx REAL;
+ALTER TABLE cameras ADD COLUMN cy REAL;
+ALTER TABLE cameras ADD COLUMN k1 REAL;
+ALTER TABLE cameras ADD COLUMN k2 REAL;
+ALTER TABLE cameras ADD COLUMN p1 REAL;
+ALTER TABLE cameras ADD COLUMN p2 REAL;
+ALTER TABLE cameras ADD COLUMN k3 REAL;
+ALTER TABLE cameras ADD COLUMN image_width INTEGER;
+ALTER TABLE cameras ADD COLUMN image_height INTEGER;
+ALTER TABLE cameras ADD COLUMN marker_dictionary TEXT;
+ALTER TABLE cameras ADD COLUMN marker_ids TEXT;
+ALTER TABLE cameras ADD COLUMN marker_mm REAL;
+
+ALTER TABLE samples ADD COLUMN frames INTEGER;
+ALTER TABLE samples ADD COLUMN frames_used INTEGER;
+ALTER TABLE samples ADD COLUMN frames_found INTEGER;
+ALTER TABLE samples ADD COLUMN x_spread_mm REAL;
+ALTER TABLE samples ADD COLUMN y_spread_mm REAL;
+ALTER TABLE samples ADD COLUMN z_spread_mm REAL;
+ALTER TABLE samples ADD COLUMN reprojection_px REAL;
+ALTER TABLE samples ADD COLUMN ambiguity REAL;
+)sql",
   };
   return migrations;
 }

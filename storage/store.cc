@@ -19,7 +19,8 @@ int64_t NowUnix() {
       .count();
 }
 
-std::string JoinIds(const std::vector<int64_t>& ids) {
+template <typename Int>
+std::string JoinIds(const std::vector<Int>& ids) {
   std::string out;
   for (size_t i = 0; i < ids.size(); ++i) out += (i ? "," : "") + std::to_string(ids[i]);
   return out;
@@ -61,7 +62,10 @@ Result<std::vector<double>> ReadBoundaries(const std::string& text) {
 }
 
 constexpr const char* kCameraColumns =
-    "id, cell_id, description, boundaries_lux, min_samples_per_range, created_at";
+    "id, cell_id, description, boundaries_lux, min_samples_per_range, created_at, fx, "
+    "fy, cx, "
+    "cy, k1, k2, p1, p2, k3, image_width, image_height, marker_dictionary, marker_ids, "
+    "marker_mm";
 
 Result<Camera> ReadCamera(const Statement& s) {
   Camera c;
@@ -74,6 +78,24 @@ Result<Camera> ReadCamera(const Statement& s) {
   c.boundaries_lux = *boundaries;
   c.min_samples_per_range = static_cast<uint32_t>(s.Int(4));
   c.created_at_unix = s.Int(5);
+  if (!s.IsNull(6)) {
+    VisionConfig v;
+    v.intrinsics = {s.Double(6),
+                    s.Double(7),
+                    s.Double(8),
+                    s.Double(9),
+                    s.Double(10),
+                    s.Double(11),
+                    s.Double(12),
+                    s.Double(13),
+                    s.Double(14),
+                    static_cast<int>(s.Int(15)),
+                    static_cast<int>(s.Int(16))};
+    v.marker.dictionary = s.Text(17);
+    for (int64_t id : SplitIds(s.Text(18))) v.marker.ids.push_back(static_cast<int>(id));
+    v.marker.side_mm = s.Double(19);
+    c.vision = v;
+  }
   return c;
 }
 
@@ -191,12 +213,21 @@ Result<Camera> Store::CreateCamera(Camera camera) {
     return AlreadyExists("camera '" + camera.id + "' is already registered");
   }
   auto s = db_.Prepare(
-      "INSERT INTO cameras (id, cell_id, description, boundaries_lux, "
-      "min_samples_per_range, created_at) VALUES (?, ?, ?, ?, ?, ?)");
+      std::string("INSERT INTO cameras (") + kCameraColumns +
+      ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!s.ok()) return s.status();
   s->Bind(1, camera.id).Bind(2, camera.cell_id).Bind(3, camera.description);
   s->Bind(4, FormatBoundaries(camera.boundaries_lux));
   s->Bind(5, int64_t{camera.min_samples_per_range}).Bind(6, camera.created_at_unix);
+  if (camera.vision) {
+    const Intrinsics& in = camera.vision->intrinsics;
+    s->Bind(7, in.fx).Bind(8, in.fy).Bind(9, in.cx).Bind(10, in.cy).Bind(11, in.k1);
+    s->Bind(12, in.k2).Bind(13, in.p1).Bind(14, in.p2).Bind(15, in.k3);
+    s->Bind(16, int64_t{in.width}).Bind(17, int64_t{in.height});
+    s->Bind(18, camera.vision->marker.dictionary)
+        .Bind(19, JoinIds(camera.vision->marker.ids));
+    s->Bind(20, camera.vision->marker.side_mm);
+  }
   LUXPOSE_RETURN_IF_ERROR(s->Run());
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return camera;
@@ -293,6 +324,14 @@ Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
     row->Bind(4, s.measured.x_mm).Bind(5, s.measured.y_mm).Bind(6, s.measured.z_mm);
     row->Bind(7, s.measured.lux).Bind(8, s.true_x_mm).Bind(9, s.true_y_mm);
     row->Bind(10, s.true_z_mm);
+    if (s.detection) {
+      const DetectionStats& d = *s.detection;
+      row->Bind(11, int64_t{d.frames}).Bind(12, int64_t{d.frames_used});
+      row->Bind(13, int64_t{d.frames_found})
+          .Bind(14, d.x_spread_mm)
+          .Bind(15, d.y_spread_mm);
+      row->Bind(16, d.z_spread_mm).Bind(17, d.reprojection_px).Bind(18, d.ambiguity);
+    }
     LUXPOSE_RETURN_IF_ERROR(row->Run());
   }
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
@@ -361,7 +400,10 @@ Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
 
   auto s = db_.Prepare(
       "SELECT stop, measured_x_mm, measured_y_mm, measured_z_mm, lux, true_x_mm, "
-      "true_y_mm, true_z_mm FROM samples WHERE run_id = ? ORDER BY row");
+      "true_y_mm, true_z_mm, frames, frames_used, frames_found, x_spread_mm, "
+      "y_spread_mm, "
+      "z_spread_mm, reprojection_px, ambiguity FROM samples WHERE run_id = ? ORDER BY "
+      "row");
   if (!s.ok()) return s.status();
   for (int64_t id : set.run_ids) {
     s->Reset();
@@ -373,6 +415,16 @@ Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
       x.true_x_mm = s->Double(5);
       x.true_y_mm = s->Double(6);
       x.true_z_mm = s->Double(7);
+      if (!s->IsNull(8)) {
+        x.detection = DetectionStats{static_cast<int32_t>(s->Int(8)),
+                                     static_cast<int32_t>(s->Int(9)),
+                                     static_cast<int32_t>(s->Int(10)),
+                                     s->Double(11),
+                                     s->Double(12),
+                                     s->Double(13),
+                                     s->Double(14),
+                                     s->Double(15)};
+      }
       set.samples.push_back(x);
     }
     LUXPOSE_RETURN_IF_ERROR(s->status());

@@ -1,0 +1,135 @@
+#include "rig/render.h"
+
+#include <cmath>
+#include <opencv2/aruco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "server/vision/dictionary.h"
+
+namespace luxpose::rig {
+namespace {
+
+constexpr int kSupersample = 2;
+constexpr int kTexelsPerCell = 48;
+
+// Projects the corners of a square of `side` mm centred at `where` (rotated by yaw)
+// into the supersampled image.
+std::vector<cv::Point2f> ProjectSquare(const RigScene& scene,
+                                       const MarkerPlacement& where, double side) {
+  const Intrinsics& in = scene.intrinsics;
+  double h = side / 2, yaw = scene.yaw_deg * CV_PI / 180;
+  std::vector<cv::Point3d> pts;
+  for (auto [u, v] : {std::pair{-h, -h}, {h, -h}, {h, h}, {-h, h}}) {
+    // Image rows grow downwards: (u, v) = (-h, -h) is the top-left corner.
+    pts.emplace_back(where.x_mm + u * std::cos(yaw), where.y_mm + v,
+                     where.z_mm + u * std::sin(yaw));
+  }
+  cv::Mat k = (cv::Mat_<double>(3, 3) << in.fx * kSupersample, 0, in.cx * kSupersample, 0,
+               in.fy * kSupersample, in.cy * kSupersample, 0, 0, 1);
+  cv::Mat d = (cv::Mat_<double>(1, 5) << in.k1, in.k2, in.p1, in.p2, in.k3);
+  std::vector<cv::Point2d> img;
+  cv::projectPoints(pts, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d, img);
+  return {img.begin(), img.end()};
+}
+
+// Warps `texture` (albedo 0..1) onto the quad and composites it over `albedo`. A
+// texture much larger than the quad is first area-averaged down to the quad's size, so
+// that edges land where they should instead of where a bilinear sample happens to fall.
+void Paste(cv::Mat texture, const std::vector<cv::Point2f>& quad, cv::Mat& albedo) {
+  double side = 0;
+  for (int k = 0; k < 4; ++k) side += cv::norm(quad[k] - quad[(k + 1) % 4]) / 4;
+  if (texture.cols > 1.5 * side && side >= 8) {
+    cv::resize(texture, texture, cv::Size(), side / texture.cols, side / texture.rows,
+               cv::INTER_AREA);
+  }
+  float w = static_cast<float>(texture.cols), h = static_cast<float>(texture.rows);
+  std::vector<cv::Point2f> src = {{0, 0}, {w, 0}, {w, h}, {0, h}};
+  cv::Mat homography = cv::getPerspectiveTransform(src, quad);
+  cv::Mat warped, mask;
+  cv::warpPerspective(texture, warped, homography, albedo.size(), cv::INTER_LINEAR,
+                      cv::BORDER_CONSTANT, 0);
+  cv::warpPerspective(cv::Mat::ones(texture.size(), CV_32F), mask, homography,
+                      albedo.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  albedo = albedo.mul(1 - mask) + warped.mul(mask);
+}
+
+cv::Mat Background(cv::Size size, cv::RNG& rng) {
+  cv::Mat coarse(size.height / 24 + 2, size.width / 24 + 2, CV_32F);
+  rng.fill(coarse, cv::RNG::UNIFORM, 0.25, 0.75);
+  cv::Mat smooth;
+  cv::resize(coarse, smooth, size, 0, 0, cv::INTER_CUBIC);
+  cv::Mat fine(size, CV_32F);
+  rng.fill(fine, cv::RNG::NORMAL, 0, 0.04);
+  cv::GaussianBlur(fine, fine, cv::Size(0, 0), 1.5);
+  return smooth + fine;
+}
+
+cv::Mat MarkerTexture(const RigScene& scene, int* cells) {
+  auto dict_id = vision::DictionaryId(scene.dictionary);
+  cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(*dict_id);
+  *cells = dict->markerSize + 2;
+  cv::Mat marker;
+  cv::aruco::drawMarker(dict, scene.marker_id, *cells * kTexelsPerCell, marker, 1);
+  int margin = static_cast<int>(std::lround(scene.quiet_zone_cells * kTexelsPerCell));
+  cv::Mat padded;
+  cv::copyMakeBorder(marker, padded, margin, margin, margin, margin, cv::BORDER_CONSTANT,
+                     255);
+  padded.convertTo(padded, CV_32F, 1.0 / 255);
+  return padded;
+}
+
+}  // namespace
+
+cv::Mat RenderFrame(const RigScene& scene, const MarkerPlacement& where, const Light& light,
+                    cv::RNG& rng) {
+  const Intrinsics& in = scene.intrinsics;
+  cv::Mat image = Background(cv::Size(in.width, in.height), rng);
+
+  if (where.present) {
+    // Only the part and its marker are rendered supersampled, inside their bounding box.
+    int cells = 0;
+    cv::Mat texture = MarkerTexture(scene, &cells);
+    double cell_mm = scene.marker_mm / cells;
+    auto part_quad = ProjectSquare(scene, where, scene.marker_mm * scene.part_sides);
+    auto marker_quad =
+        ProjectSquare(scene, where, scene.marker_mm + 2 * scene.quiet_zone_cells * cell_mm);
+    cv::Rect box = cv::boundingRect(part_quad) | cv::boundingRect(marker_quad);
+    cv::Rect roi(box.x / kSupersample - 1, box.y / kSupersample - 1,
+                 box.width / kSupersample + 3, box.height / kSupersample + 3);
+    roi &= cv::Rect(0, 0, in.width, in.height);
+    if (roi.area() > 0) {
+      cv::Mat albedo;
+      cv::resize(image(roi), albedo, roi.size() * kSupersample, 0, 0, cv::INTER_LINEAR);
+      cv::Point2f origin(static_cast<float>(roi.x * kSupersample),
+                         static_cast<float>(roi.y * kSupersample));
+      for (auto* quad : {&part_quad, &marker_quad}) {
+        for (auto& p : *quad) p -= origin;
+      }
+      cv::Mat part(8, 8, CV_32F, cv::Scalar(130.0 / 255));
+      Paste(part, part_quad, albedo);
+      Paste(texture, marker_quad, albedo);
+      cv::resize(albedo, image(roi), roi.size(), 0, 0, cv::INTER_AREA);
+    }
+  }
+
+  if (light.ideal) {
+    image.convertTo(image, CV_8U, 255);
+    return image;
+  }
+
+  double dim = std::sqrt(40.0 / std::max(light.lux, 1.0));
+  double white = 255 * std::pow(light.lux / 150, 0.6);
+  double black = 8 + 0.04 * white;
+  image = black + (white - black) * image;
+  double focus = 3.0 * std::exp(-light.frame_in_stop / 2.0);
+  double blur = std::sqrt(std::pow(0.8 + 1.2 * dim, 2) + focus * focus);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), blur);
+  cv::Mat noise(image.size(), CV_32F);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 1.5 + 5.0 * dim);
+  image += noise;
+  image.convertTo(image, CV_8U);  // rounds and clips to 0..255
+  return image;
+}
+
+}  // namespace luxpose::rig

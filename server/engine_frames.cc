@@ -1,0 +1,112 @@
+// The frame path of the Engine: detection, stops measured from frames, and
+// correction of the markers found in a frame.
+#include <spdlog/spdlog.h>
+
+#include "server/engine.h"
+#include "server/vision/stop.h"
+
+namespace luxpose::server {
+
+Result<std::shared_ptr<const vision::MarkerDetector>> Engine::DetectorFor(
+    const std::string& camera_id) {
+  {
+    std::lock_guard lock(detectors_mu_);
+    auto it = detectors_.find(camera_id);
+    if (it != detectors_.end()) return it->second;
+  }
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  auto camera = store_->GetCamera(camera_id);
+  if (!camera.ok()) return camera.status();
+  if (!camera->vision) {
+    return FailedPrecondition("camera '" + camera_id +
+                              "' has no intrinsics and marker, so it cannot take frames; "
+                              "register it with them, or send measured poses");
+  }
+  auto detector = vision::MarkerDetector::Make(*camera->vision);
+  if (!detector.ok()) return detector.status();
+  std::lock_guard lock(detectors_mu_);
+  return detectors_.try_emplace(camera_id, *detector).first->second;
+}
+
+Result<vision::Detection> Engine::Detect(const std::string& camera_id,
+                                         const vision::FrameView& frame) {
+  auto detector = DetectorFor(camera_id);
+  if (!detector.ok()) return detector.status();
+  auto image = vision::DecodeFrame(frame, options_.frame_limits);
+  if (!image.ok()) return image.status();
+  return (*detector)->Detect(*image);
+}
+
+Result<std::optional<FieldError>> Engine::MeasureStop(
+    const std::string& camera_id, const std::vector<vision::FrameView>& frames,
+    int drop_first, Sample& sample) {
+  auto detector = DetectorFor(camera_id);
+  if (!detector.ok()) return detector.status();
+  if (drop_first < 0) {
+    return InvalidArgument("drop_first_frames " + std::to_string(drop_first) +
+                           " is negative; accepted: 0 or more");
+  }
+  const Measurement& given = sample.measured;
+  if (given.x_mm != 0 || given.y_mm != 0 || given.z_mm != 0) {
+    return std::optional<FieldError>(
+        FieldError{"measured_z_mm",
+                   "a sample with frames is measured by the server; leave measured "
+                   "x, y, z at 0"});
+  }
+  if (frames.size() <= static_cast<size_t>(drop_first)) {
+    return std::optional<FieldError>(
+        FieldError{"frames", std::to_string(frames.size()) + " frames, all dropped by " +
+                                 "drop_first_frames " + std::to_string(drop_first)});
+  }
+  std::vector<vision::Detection> kept;
+  for (size_t i = drop_first; i < frames.size(); ++i) {
+    auto image = vision::DecodeFrame(frames[i], options_.frame_limits);
+    if (!image.ok() && image.status().code() == Code::kResourceExhausted)
+      return image.status();
+    if (!image.ok()) {
+      return std::optional<FieldError>(FieldError{
+          "frames", "frame " + std::to_string(i) + ": " + image.status().message()});
+    }
+    auto detection = (*detector)->Detect(*image);
+    if (!detection.ok()) {
+      return std::optional<FieldError>(FieldError{
+          "frames", "frame " + std::to_string(i) + ": " + detection.status().message()});
+    }
+    kept.push_back(std::move(detection).value());
+  }
+  auto stop = vision::AggregateStop(kept, static_cast<int>(frames.size()));
+  if (!stop.ok())
+    return std::optional<FieldError>(FieldError{"frames", stop.status().message()});
+  sample.measured.x_mm = stop->x_mm;
+  sample.measured.y_mm = stop->y_mm;
+  sample.measured.z_mm = stop->z_mm;
+  sample.detection = stop->stats;
+  return std::optional<FieldError>();
+}
+
+Result<FramePrediction> Engine::PredictFrame(const std::string& camera_id,
+                                             const vision::FrameView& frame, double lux,
+                                             int64_t version, bool allow_extrapolation) {
+  // Check the light and the model before spending time on the image.
+  LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement({0, 0, 1, lux}));
+  auto model = ModelFor(camera_id, version);
+  if (!model.ok()) return model.status();
+  auto detection = Detect(camera_id, frame);
+  if (!detection.ok()) return detection.status();
+
+  FramePrediction out;
+  out.rejected_candidates = detection->rejected_candidates;
+  for (const vision::MarkerPose& pose : detection->markers) {
+    if (!pose.tracked) continue;
+    auto c =
+        Correct(**model, {pose.x_mm, pose.y_mm, pose.z_mm, lux}, allow_extrapolation);
+    if (!c.ok()) {
+      return Status(c.status().code(),
+                    "marker " + std::to_string(pose.id) + ": " + c.status().message());
+    }
+    out.markers.push_back({pose, {*c, (*model)->version}});
+  }
+  return out;
+}
+
+}  // namespace luxpose::server

@@ -1,0 +1,100 @@
+#include "server/vision/detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+
+#include "server/vision/dictionary.h"
+
+namespace luxpose::vision {
+
+const MarkerPose* Detection::FirstTracked() const {
+  for (const MarkerPose& m : markers) {
+    if (m.tracked) return &m;
+  }
+  return nullptr;
+}
+
+Result<std::shared_ptr<const MarkerDetector>> MarkerDetector::Make(
+    const VisionConfig& config) {
+  LUXPOSE_RETURN_IF_ERROR(ValidateVisionConfig(config));
+  auto dict = DictionaryId(config.marker.dictionary);
+  if (!dict.ok()) return dict.status();
+
+  std::shared_ptr<MarkerDetector> d(new MarkerDetector(config));
+  d->dictionary_ = cv::aruco::getPredefinedDictionary(*dict);
+  d->params_ = cv::aruco::DetectorParameters::create();
+  d->params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  // The default 0.05 loses a printed marker whose narrow white quiet zone sits on a
+  // darker part: the zone's outer edge and the marker border are two nested candidates
+  // "too close" to each other, and the wrong one survives.
+  d->params_->minMarkerDistanceRate = 0.01;
+
+  const Intrinsics& in = config.intrinsics;
+  d->camera_matrix_ =
+      (cv::Mat_<double>(3, 3) << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1);
+  d->distortion_ = (cv::Mat_<double>(1, 5) << in.k1, in.k2, in.p1, in.p2, in.k3);
+  // The corner order of SOLVEPNP_IPPE_SQUARE, which is also ArUco's: top-left,
+  // top-right, bottom-right, bottom-left, in the marker's own frame (mm).
+  double h = config.marker.side_mm / 2;
+  d->object_points_ = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
+  return std::shared_ptr<const MarkerDetector>(std::move(d));
+}
+
+Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
+  const Intrinsics& in = config_.intrinsics;
+  if (gray.cols != in.width || gray.rows != in.height) {
+    return InvalidArgument("frame is " + std::to_string(gray.cols) + "x" +
+                           std::to_string(gray.rows) +
+                           " pixels, but the camera's intrinsics are for " +
+                           std::to_string(in.width) + "x" + std::to_string(in.height));
+  }
+  std::vector<std::vector<cv::Point2f>> corners, rejected;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(gray, dictionary_, corners, ids, params_, rejected);
+
+  Detection out;
+  out.rejected_candidates = static_cast<int>(rejected.size());
+  const auto& tracked = config_.marker.ids;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    std::vector<cv::Point2d> image_points(corners[i].begin(), corners[i].end());
+    std::vector<cv::Mat> rvecs, tvecs;
+    cv::Mat errors;
+    int n = cv::solvePnPGeneric(object_points_, image_points, camera_matrix_, distortion_,
+                                rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE,
+                                cv::noArray(), cv::noArray(), errors);
+    if (n <= 0) continue;
+    errors.convertTo(errors, CV_64F);
+    int best = 0;
+    for (int k = 1; k < n; ++k) {
+      if (errors.at<double>(k) < errors.at<double>(best)) best = k;
+    }
+    MarkerPose m;
+    m.id = ids[i];
+    cv::Mat t, r;
+    tvecs[best].convertTo(t, CV_64F);
+    rvecs[best].convertTo(r, CV_64F);
+    m.x_mm = t.at<double>(0);
+    m.y_mm = t.at<double>(1);
+    m.z_mm = t.at<double>(2);
+    for (int k = 0; k < 3; ++k) m.rvec[k] = r.at<double>(k);
+    m.reprojection_px = errors.at<double>(best);
+    double other = -1;
+    for (int k = 0; k < n; ++k) {
+      if (k != best && (other < 0 || errors.at<double>(k) < other))
+        other = errors.at<double>(k);
+    }
+    if (other >= 0) m.ambiguity = other > 0 ? m.reprojection_px / other : 1.0;
+    for (int k = 0; k < 4; ++k)
+      m.side_px += cv::norm(image_points[k] - image_points[(k + 1) % 4]);
+    m.side_px /= 4;
+    m.tracked = tracked.empty() ||
+                std::find(tracked.begin(), tracked.end(), m.id) != tracked.end();
+    out.markers.push_back(m);
+  }
+  std::sort(out.markers.begin(), out.markers.end(),
+            [](const MarkerPose& a, const MarkerPose& b) { return a.id < b.id; });
+  return out;
+}
+
+}  // namespace luxpose::vision

@@ -1,0 +1,54 @@
+// MarkerDetector: finds a camera's ArUco/AprilTag markers in a gray frame and estimates
+// each one's pose in the camera frame (OpenCV 4.6 contrib aruco, IPPE square).
+//
+// Immutable after Make; Detect is const and safe from many threads at once.
+#pragma once
+
+#include <memory>
+#include <opencv2/aruco.hpp>
+#include <vector>
+
+#include "common/status.h"
+#include "model/camera.h"
+
+namespace luxpose::vision {
+
+struct MarkerPose {
+  int id = 0;
+  double x_mm = 0, y_mm = 0, z_mm = 0;  // marker centre, camera frame
+  double rvec[3] = {0, 0, 0};           // Rodrigues, rad
+  double reprojection_px = 0;           // RMS, chosen pose
+  double ambiguity = 0;                 // best / second-best reprojection error, 0..1
+  double side_px = 0;                   // mean side length in the image
+  bool tracked = false;                 // the camera tracks this id
+};
+
+struct Detection {
+  std::vector<MarkerPose> markers;  // ordered by id
+  int rejected_candidates = 0;
+  // The tracked marker with the lowest id, or null when none was found.
+  const MarkerPose* FirstTracked() const;
+};
+
+class MarkerDetector {
+ public:
+  // INVALID_ARGUMENT for an unknown dictionary or bad intrinsics.
+  static Result<std::shared_ptr<const MarkerDetector>> Make(const VisionConfig& config);
+
+  // INVALID_ARGUMENT when the frame's size is not the one the intrinsics hold for.
+  Result<Detection> Detect(const cv::Mat& gray) const;
+
+  const VisionConfig& config() const { return config_; }
+
+ private:
+  explicit MarkerDetector(const VisionConfig& config) : config_(config) {}
+
+  VisionConfig config_;
+  cv::Ptr<cv::aruco::Dictionary> dictionary_;
+  cv::Ptr<cv::aruco::DetectorParameters> params_;
+  cv::Mat camera_matrix_;
+  cv::Mat distortion_;
+  std::vector<cv::Point3d> object_points_;
+};
+
+}  // namespace luxpose::vision

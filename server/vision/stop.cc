@@ -1,0 +1,61 @@
+#include "server/vision/stop.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace luxpose::vision {
+namespace {
+
+double Median(std::vector<double> v) {
+  size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  double hi = v[mid];
+  if (v.size() % 2 == 1) return hi;
+  return (*std::max_element(v.begin(), v.begin() + mid) + hi) / 2;
+}
+
+double MedianAbsoluteDeviation(const std::vector<double>& v, double median) {
+  std::vector<double> d;
+  d.reserve(v.size());
+  for (double x : v) d.push_back(std::abs(x - median));
+  return Median(std::move(d));
+}
+
+}  // namespace
+
+Result<StopMeasurement> AggregateStop(const std::vector<Detection>& detections,
+                                      int frames) {
+  std::vector<double> x, y, z, reprojection, ambiguity;
+  int rejected = 0;
+  for (const Detection& d : detections) {
+    rejected += d.rejected_candidates;
+    const MarkerPose* m = d.FirstTracked();
+    if (!m) continue;
+    x.push_back(m->x_mm);
+    y.push_back(m->y_mm);
+    z.push_back(m->z_mm);
+    reprojection.push_back(m->reprojection_px);
+    ambiguity.push_back(m->ambiguity);
+  }
+  if (z.empty()) {
+    return FailedPrecondition("tracked marker not found in any of the " +
+                              std::to_string(detections.size()) + " frames used (" +
+                              std::to_string(frames) + " received, " +
+                              std::to_string(rejected) + " candidates rejected)");
+  }
+  StopMeasurement s;
+  s.x_mm = Median(x);
+  s.y_mm = Median(y);
+  s.z_mm = Median(z);
+  s.stats.frames = frames;
+  s.stats.frames_used = static_cast<int32_t>(detections.size());
+  s.stats.frames_found = static_cast<int32_t>(z.size());
+  s.stats.x_spread_mm = MedianAbsoluteDeviation(x, s.x_mm);
+  s.stats.y_spread_mm = MedianAbsoluteDeviation(y, s.y_mm);
+  s.stats.z_spread_mm = MedianAbsoluteDeviation(z, s.z_mm);
+  s.stats.reprojection_px = Median(reprojection);
+  s.stats.ambiguity = Median(ambiguity);
+  return s;
+}
+
+}  // namespace luxpose::vision
