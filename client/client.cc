@@ -2,6 +2,8 @@
 
 #include <grpcpp/generic/generic_stub.h>
 
+#include "client/csv.h"
+
 namespace luxpose {
 
 Status FromGrpc(const grpc::Status& s) {
@@ -92,6 +94,48 @@ Result<v1::UploadRunResponse> Client::UploadRun(const v1::RunHeader& header,
   return resp;
 }
 
+Result<v1::Frame> FrameFromFile(const std::string& path) {
+  auto bytes = ReadFile(path);
+  if (!bytes.ok()) return bytes.status();
+  v1::Frame frame;
+  frame.set_encoded(std::move(bytes).value());
+  return frame;
+}
+
+Result<v1::UploadRunResponse> Client::UploadFrameRun(
+    const v1::RunHeader& header, const std::vector<FrameStop>& stops) {
+  auto ctx = Context();
+  v1::UploadRunResponse resp;
+  auto writer = calibration_->UploadRun(ctx.get(), &resp);
+  v1::UploadRunRequest msg;
+  *msg.mutable_header() = header;
+  bool open = writer->Write(msg);
+  for (size_t i = 0; open && i < stops.size(); ++i) {
+    const FrameStop& stop = stops[i];
+    msg.Clear();
+    v1::Sample* p = msg.mutable_samples()->add_samples();
+    p->set_lux(stop.truth.measured.lux);
+    p->set_true_x_mm(stop.truth.true_x_mm);
+    p->set_true_y_mm(stop.truth.true_y_mm);
+    p->set_true_z_mm(stop.truth.true_z_mm);
+    if (stop.truth.stop) p->set_stop(*stop.truth.stop);
+    for (const std::string& path : stop.frame_paths) {
+      auto frame = FrameFromFile(path);
+      if (!frame.ok()) {
+        ctx->TryCancel();
+        writer->Finish();
+        return frame.status();
+      }
+      *p->add_frames() = std::move(frame).value();
+    }
+    open = writer->Write(msg);
+  }
+  writer->WritesDone();
+  grpc::Status s = writer->Finish();
+  if (!s.ok()) return FromGrpc(s);
+  return resp;
+}
+
 Result<v1::ListRunsResponse> Client::ListRuns(const std::string& camera_id) {
   v1::ListRunsRequest req;
   req.set_camera_id(camera_id);
@@ -137,6 +181,21 @@ Result<v1::PredictBatchResponse> Client::PredictBatch(
     const v1::PredictBatchRequest& req) {
   return Call<v1::PredictBatchResponse>(
       [&](auto* r) { return prediction_->PredictBatch(Context().get(), req, r); });
+}
+
+Result<v1::DetectResponse> Client::Detect(const std::string& camera_id,
+                                          const v1::Frame& frame) {
+  v1::DetectRequest req;
+  req.set_camera_id(camera_id);
+  *req.mutable_frame() = frame;
+  return Call<v1::DetectResponse>(
+      [&](auto* r) { return calibration_->Detect(Context().get(), req, r); });
+}
+
+Result<v1::FramePredictResponse> Client::PredictFrame(
+    const v1::FramePredictRequest& req) {
+  return Call<v1::FramePredictResponse>(
+      [&](auto* r) { return prediction_->PredictFrame(Context().get(), req, r); });
 }
 
 Result<std::string> Client::Health(const std::string& service) {

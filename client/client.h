@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "client/frame_manifest.h"
 #include "common/status.h"
 #include "luxpose/v1/luxpose.grpc.pb.h"
 #include "model/sample.h"
@@ -40,6 +41,10 @@ class Client {
   // Streams the samples after the header, upload_batch at a time.
   Result<v1::UploadRunResponse> UploadRun(const v1::RunHeader& header,
                                           const std::vector<Sample>& samples);
+  // Streams a run of frame stops, one stop per message, reading each stop's files as
+  // it goes (a whole run is never in memory).
+  Result<v1::UploadRunResponse> UploadFrameRun(const v1::RunHeader& header,
+                                               const std::vector<FrameStop>& stops);
   Result<v1::ListRunsResponse> ListRuns(const std::string& camera_id);
   Result<v1::DeleteRunResponse> DeleteRun(const std::string& camera_id, int64_t run_id);
 
@@ -49,6 +54,8 @@ class Client {
 
   Result<v1::Prediction> Predict(const v1::PredictRequest& req);
   Result<v1::PredictBatchResponse> PredictBatch(const v1::PredictBatchRequest& req);
+  Result<v1::DetectResponse> Detect(const std::string& camera_id, const v1::Frame& frame);
+  Result<v1::FramePredictResponse> PredictFrame(const v1::FramePredictRequest& req);
 
   // grpc.health.v1 Check of `service` ("" for the whole server): "SERVING",
   // "NOT_SERVING", ...
@@ -65,6 +72,9 @@ class Client {
   std::unique_ptr<v1::ModelService::Stub> models_;
   std::unique_ptr<v1::PredictionService::Stub> prediction_;
 };
+
+// A frame holding the encoded bytes of an image file (PNG or JPEG).
+Result<v1::Frame> FrameFromFile(const std::string& path);
 
 // luxpose::Status of a gRPC status (same codes).
 Status FromGrpc(const grpc::Status& s);

@@ -37,14 +37,26 @@ json FitJson(const v1::Fit& f) {
 }  // namespace
 
 json ToJson(const v1::Camera& c) {
-  return {{"id", c.id()},
-          {"cell_id", c.cell_id()},
-          {"description", c.description()},
-          {"boundaries_lux",
-           std::vector<double>(c.boundaries_lux().begin(), c.boundaries_lux().end())},
-          {"min_samples_per_range", c.min_samples_per_range()},
-          {"created_at_unix", c.created_at_unix()},
-          {"serving_version", c.serving_version()}};
+  json j = {{"id", c.id()},
+            {"cell_id", c.cell_id()},
+            {"description", c.description()},
+            {"boundaries_lux",
+             std::vector<double>(c.boundaries_lux().begin(), c.boundaries_lux().end())},
+            {"min_samples_per_range", c.min_samples_per_range()},
+            {"created_at_unix", c.created_at_unix()},
+            {"serving_version", c.serving_version()}};
+  if (c.has_intrinsics()) {
+    const auto& i = c.intrinsics();
+    j["intrinsics"] = {{"fx", i.fx()},       {"fy", i.fy()},        {"cx", i.cx()},
+                       {"cy", i.cy()},       {"k1", i.k1()},        {"k2", i.k2()},
+                       {"p1", i.p1()},       {"p2", i.p2()},        {"k3", i.k3()},
+                       {"width", i.width()}, {"height", i.height()}};
+    j["marker"] = {{"dictionary", c.marker().dictionary()},
+                   {"marker_ids", std::vector<int>(c.marker().marker_ids().begin(),
+                                                   c.marker().marker_ids().end())},
+                   {"side_mm", c.marker().side_mm()}};
+  }
+  return j;
 }
 
 json ToJson(const v1::Run& r) {
@@ -118,10 +130,60 @@ json ToJson(const v1::UploadRunResponse& r) {
   for (const auto& e : r.errors()) {
     errors.push_back({{"row", e.row()}, {"field", e.field()}, {"reason", e.reason()}});
   }
+  json detections = json::array();
+  for (const auto& d : r.detections()) {
+    detections.push_back({{"row", d.row()},
+                          {"frames", d.frames()},
+                          {"frames_used", d.frames_used()},
+                          {"frames_found", d.frames_found()},
+                          {"measured_x_mm", d.measured_x_mm()},
+                          {"measured_y_mm", d.measured_y_mm()},
+                          {"measured_z_mm", d.measured_z_mm()},
+                          {"z_spread_mm", d.z_spread_mm()},
+                          {"reprojection_px", d.reprojection_px()},
+                          {"ambiguity", d.ambiguity()}});
+  }
   return {{"run_id", r.run_id()},
           {"accepted", r.accepted()},
           {"rejected", r.rejected()},
-          {"errors", errors}};
+          {"errors", errors},
+          {"detections", detections}};
+}
+
+json ToJson(const v1::MarkerDetection& m) {
+  return {{"id", m.id()},
+          {"x_mm", m.x_mm()},
+          {"y_mm", m.y_mm()},
+          {"z_mm", m.z_mm()},
+          {"rotation_rodrigues", {m.rx(), m.ry(), m.rz()}},
+          {"reprojection_px", m.reprojection_px()},
+          {"ambiguity", m.ambiguity()},
+          {"side_px", m.side_px()},
+          {"tracked", m.tracked()}};
+}
+
+json ToJson(const v1::DetectResponse& d) {
+  json markers = json::array();
+  for (const auto& m : d.markers()) markers.push_back(ToJson(m));
+  return {{"markers", markers},
+          {"found", d.found()},
+          {"rejected_candidates", d.rejected_candidates()},
+          {"detect_ms", d.detect_ms()}};
+}
+
+json ToJson(const v1::FramePredictResponse& r) {
+  json markers = json::array();
+  for (const auto& m : r.markers()) {
+    json j = ToJson(m.prediction());
+    j["id"] = m.detection().id();
+    j["detection"] = ToJson(m.detection());
+    markers.push_back(std::move(j));
+  }
+  json out = markers.empty() ? json::object() : markers[0];
+  out["found"] = r.found();
+  out["rejected_candidates"] = r.rejected_candidates();
+  out["markers"] = markers;
+  return out;
 }
 
 }  // namespace luxpose

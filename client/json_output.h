@@ -13,5 +13,10 @@ nlohmann::json ToJson(const v1::Run& r);
 nlohmann::json ToJson(const v1::ModelVersion& m);
 nlohmann::json ToJson(const v1::Prediction& p);
 nlohmann::json ToJson(const v1::UploadRunResponse& r);
+nlohmann::json ToJson(const v1::MarkerDetection& m);
+nlohmann::json ToJson(const v1::DetectResponse& d);
+// The first tracked marker's prediction at the top level (z_mm, measured_z_mm, ...),
+// every marker under "markers".
+nlohmann::json ToJson(const v1::FramePredictResponse& r);
 
 }  // namespace luxpose

@@ -10,9 +10,11 @@
 #include <iostream>
 
 #include "client/client.h"
+#include "client/csv.h"
 #include "client/json_output.h"
 #include "client/run_csv.h"
 #include "model/light_ranges.h"
+#include "server/vision/intrinsics_yaml.h"
 
 namespace luxpose {
 namespace {
@@ -41,6 +43,16 @@ struct Options {
   double x = 0, y = 0, z = 0, lux = 0;
   bool allow_extrapolation = false;
   size_t every = 1;
+
+  std::string intrinsics_file;
+  std::string dictionary = "DICT_6X6_250";
+  double marker_mm = 0;
+  std::vector<int> marker_ids;
+  std::string frame;
+  std::string frames_dir;
+  int drop_first = 0;
+  // Whether --x, --y, --z were given (predict takes them or --frame).
+  bool has_pose = false;
 };
 
 int Fail(const Status& s) {
@@ -71,6 +83,33 @@ class Cli {
     auto b = ParseBoundaries(o_.ranges);
     if (!b.ok()) return Fail(b.status());
     for (double v : *b) c->add_boundaries_lux(v);
+    if (!o_.intrinsics_file.empty()) {
+      auto in = vision::ReadIntrinsicsYaml(o_.intrinsics_file);
+      if (!in.ok()) return Fail(in.status());
+      if (o_.marker_mm <= 0) {
+        return Fail(
+            InvalidArgument("--marker-mm is required with --intrinsics: the marker's "
+                            "side length in mm sets the scale of every pose"));
+      }
+      v1::Intrinsics* i = c->mutable_intrinsics();
+      i->set_fx(in->fx);
+      i->set_fy(in->fy);
+      i->set_cx(in->cx);
+      i->set_cy(in->cy);
+      i->set_k1(in->k1);
+      i->set_k2(in->k2);
+      i->set_p1(in->p1);
+      i->set_p2(in->p2);
+      i->set_k3(in->k3);
+      i->set_width(in->width);
+      i->set_height(in->height);
+      c->mutable_marker()->set_dictionary(o_.dictionary);
+      c->mutable_marker()->set_side_mm(o_.marker_mm);
+      for (int id : o_.marker_ids) c->mutable_marker()->add_marker_ids(id);
+    } else if (o_.marker_mm > 0 || !o_.marker_ids.empty()) {
+      return Fail(
+          InvalidArgument("--marker-mm and --marker-id need --intrinsics FILE.yml"));
+    }
     auto r = client_.RegisterCamera(req);
     if (!r.ok()) return Fail(r.status());
     if (o_.json) return PrintJson(ToJson(*r)), 0;
@@ -132,16 +171,30 @@ class Cli {
   }
 
   int Upload() {
-    auto samples = ReadRunCsv(o_.file);
-    if (!samples.ok())
-      return Fail(
-          Status(samples.status().code(), o_.file + ": " + samples.status().message()));
+    if (o_.file.empty() == o_.frames_dir.empty()) {
+      return Fail(InvalidArgument("give either a CSV file of poses or --frames DIR"));
+    }
     v1::RunHeader header;
     header.set_camera_id(o_.camera_id);
     header.set_note(o_.note);
-    header.set_source_file(std::filesystem::path(o_.file).filename().string());
     header.set_skip_invalid(o_.skip_invalid);
-    auto r = client_.UploadRun(header, *samples);
+    Result<v1::UploadRunResponse> r = InvalidArgument("");
+    if (!o_.frames_dir.empty()) {
+      auto stops = ReadFrameManifest(o_.frames_dir);
+      if (!stops.ok()) return Fail(stops.status());
+      header.set_source_file(std::filesystem::path(o_.frames_dir).filename().string() +
+                             "/manifest.csv");
+      header.set_drop_first_frames(o_.drop_first);
+      r = client_.UploadFrameRun(header, *stops);
+    } else {
+      auto samples = ReadRunCsv(o_.file);
+      if (!samples.ok()) {
+        return Fail(
+            Status(samples.status().code(), o_.file + ": " + samples.status().message()));
+      }
+      header.set_source_file(std::filesystem::path(o_.file).filename().string());
+      r = client_.UploadRun(header, *samples);
+    }
     if (!r.ok()) return Fail(r.status());
     if (o_.json) return PrintJson(ToJson(*r)), 0;
     std::printf("stored run %lld for camera %s: %lld samples accepted, %lld rejected\n",
@@ -149,9 +202,20 @@ class Cli {
                 static_cast<long long>(r->accepted()),
                 static_cast<long long>(r->rejected()));
     for (const auto& e : r->errors()) {
-      std::printf("  sample %lld (CSV line %lld) %s: %s\n",
-                  static_cast<long long>(e.row()), static_cast<long long>(e.row() + 1),
+      std::printf("  sample %lld %s: %s\n", static_cast<long long>(e.row()),
                   e.field().c_str(), e.reason().c_str());
+    }
+    if (r->detections_size() > 0) {
+      double spread = 0, found = 0, used = 0;
+      for (const auto& d : r->detections()) {
+        spread += d.z_spread_mm();
+        found += d.frames_found();
+        used += d.frames_used();
+      }
+      std::printf(
+          "  measured from frames: %d stops, marker found in %.0f of %.0f frames used, "
+          "mean z spread %.3f mm\n",
+          r->detections_size(), found, used, spread / r->detections_size());
     }
     return 0;
   }
@@ -250,6 +314,9 @@ class Cli {
   }
 
   int Predict() {
+    if (!o_.frame.empty()) return PredictFrame();
+    if (!o_.has_pose)
+      return Fail(InvalidArgument("give --x, --y and --z, or --frame IMAGE"));
     v1::PredictRequest req;
     req.set_camera_id(o_.camera_id);
     req.set_version(o_.version);
@@ -271,52 +338,37 @@ class Cli {
     return 0;
   }
 
-  // Predicts every `every`-th row of a CSV run and sets the answers beside the truth.
+  // Predicts every `every`-th row of a CSV run, or stop of a frames folder, and sets the
+  // answers beside the truth.
   int Evaluate() {
-    auto samples = ReadRunCsv(o_.file);
-    if (!samples.ok())
-      return Fail(
-          Status(samples.status().code(), o_.file + ": " + samples.status().message()));
-    v1::PredictBatchRequest req;
-    req.set_camera_id(o_.camera_id);
-    req.set_version(o_.version);
-    req.set_allow_extrapolation(o_.allow_extrapolation);
-    std::vector<const Sample*> rows;
-    for (size_t i = 0; i < samples->size(); i += std::max<size_t>(1, o_.every)) {
-      const Sample& s = (*samples)[i];
-      rows.push_back(&s);
-      auto* m = req.add_measurements();
-      m->set_x_mm(s.measured.x_mm);
-      m->set_y_mm(s.measured.y_mm);
-      m->set_z_mm(s.measured.z_mm);
-      m->set_lux(s.measured.lux);
+    if (o_.file.empty() == o_.frames_dir.empty()) {
+      return Fail(InvalidArgument("give either a CSV file of poses or --frames DIR"));
     }
-    auto r = client_.PredictBatch(req);
-    if (!r.ok()) return Fail(r.status());
+    std::vector<std::pair<v1::Prediction, double>> rows;  // answer, true z
+    Status st = o_.frames_dir.empty() ? EvaluatePoses(rows) : EvaluateFrames(rows);
+    if (!st.ok()) return Fail(st);
     double raw_sum = 0, corrected_sum = 0;
     json out = json::array();
     if (!o_.json) {
       std::printf("%7s %6s %12s %12s %10s %10s %8s\n", "lux", "range", "measured z",
                   "corrected z", "true z", "error mm", "version");
     }
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const auto& p = r->predictions(static_cast<int>(i));
-      double err = p.z_mm() - rows[i]->true_z_mm;
-      raw_sum += std::abs(rows[i]->measured.z_mm - rows[i]->true_z_mm);
+    for (const auto& [p, true_z] : rows) {
+      double err = p.z_mm() - true_z;
+      raw_sum += std::abs(p.measured().z_mm() - true_z);
       corrected_sum += std::abs(err);
       if (o_.json) {
         json j = ToJson(p);
-        j["true_z_mm"] = rows[i]->true_z_mm;
+        j["true_z_mm"] = true_z;
         j["error_mm"] = err;
         out.push_back(std::move(j));
       } else {
         std::printf("%7.1f %6s %12.3f %12.3f %10.3f %+10.3f %8lld\n", p.measured().lux(),
                     ("#" + std::to_string(p.range() + 1)).c_str(), p.measured().z_mm(),
-                    p.z_mm(), rows[i]->true_z_mm, err,
-                    static_cast<long long>(p.version()));
+                    p.z_mm(), true_z, err, static_cast<long long>(p.version()));
       }
     }
-    double n = static_cast<double>(rows.size());
+    double n = std::max<double>(1, rows.size());
     if (o_.json) {
       return PrintJson({{"predictions", out},
                         {"raw_mae_mm", raw_sum / n},
@@ -325,6 +377,115 @@ class Cli {
     }
     std::printf("mean |z error| over these %zu rows: raw %.3f mm -> corrected %.3f mm\n",
                 rows.size(), raw_sum / n, corrected_sum / n);
+    return 0;
+  }
+
+  Status EvaluatePoses(std::vector<std::pair<v1::Prediction, double>>& rows) {
+    auto samples = ReadRunCsv(o_.file);
+    if (!samples.ok()) {
+      return Status(samples.status().code(), o_.file + ": " + samples.status().message());
+    }
+    v1::PredictBatchRequest req;
+    req.set_camera_id(o_.camera_id);
+    req.set_version(o_.version);
+    req.set_allow_extrapolation(o_.allow_extrapolation);
+    std::vector<double> truth;
+    for (size_t i = 0; i < samples->size(); i += std::max<size_t>(1, o_.every)) {
+      const Sample& s = (*samples)[i];
+      truth.push_back(s.true_z_mm);
+      auto* m = req.add_measurements();
+      m->set_x_mm(s.measured.x_mm);
+      m->set_y_mm(s.measured.y_mm);
+      m->set_z_mm(s.measured.z_mm);
+      m->set_lux(s.measured.lux);
+    }
+    auto r = client_.PredictBatch(req);
+    if (!r.ok()) return r.status();
+    for (size_t i = 0; i < truth.size(); ++i) {
+      rows.emplace_back(r->predictions(static_cast<int>(i)), truth[i]);
+    }
+    return Status::Ok();
+  }
+
+  // The last frame of each stop (the one autofocus had longest to settle on).
+  Status EvaluateFrames(std::vector<std::pair<v1::Prediction, double>>& rows) {
+    auto stops = ReadFrameManifest(o_.frames_dir);
+    if (!stops.ok()) return stops.status();
+    for (size_t i = 0; i < stops->size(); i += std::max<size_t>(1, o_.every)) {
+      const FrameStop& stop = (*stops)[i];
+      auto frame = FrameFromFile(stop.frame_paths.back());
+      if (!frame.ok()) return frame.status();
+      v1::FramePredictRequest req;
+      req.set_camera_id(o_.camera_id);
+      *req.mutable_frame() = std::move(frame).value();
+      req.set_lux(stop.truth.measured.lux);
+      req.set_version(o_.version);
+      req.set_allow_extrapolation(o_.allow_extrapolation);
+      auto r = client_.PredictFrame(req);
+      if (!r.ok()) {
+        return Status(r.status().code(),
+                      stop.frame_paths.back() + ": " + r.status().message());
+      }
+      if (!r->found()) {
+        return FailedPrecondition(stop.frame_paths.back() + ": no tracked marker found");
+      }
+      rows.emplace_back(r->markers(0).prediction(), stop.truth.true_z_mm);
+    }
+    return Status::Ok();
+  }
+
+  int PredictFrame() {
+    if (o_.has_pose) return Fail(InvalidArgument("--frame excludes --x, --y and --z"));
+    auto frame = FrameFromFile(o_.frame);
+    if (!frame.ok()) return Fail(frame.status());
+    v1::FramePredictRequest req;
+    req.set_camera_id(o_.camera_id);
+    *req.mutable_frame() = std::move(frame).value();
+    req.set_lux(o_.lux);
+    req.set_version(o_.version);
+    req.set_allow_extrapolation(o_.allow_extrapolation);
+    auto r = client_.PredictFrame(req);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) PrintJson(ToJson(*r));
+    if (!r->found()) {
+      std::cerr << "error: no tracked marker found in " << o_.frame << " ("
+                << r->rejected_candidates() << " candidates rejected)\n";
+      return 1;
+    }
+    if (o_.json) return 0;
+    for (const auto& m : r->markers()) {
+      const auto& p = m.prediction();
+      std::printf(
+          "marker %d: corrected z %.3f mm (measured %.3f mm), x %.3f y %.3f mm; light "
+          "range #%d, version %lld%s\n",
+          m.detection().id(), p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(),
+          p.range() + 1, static_cast<long long>(p.version()),
+          p.extrapolated() ? " (extrapolated)" : "");
+    }
+    return 0;
+  }
+
+  int Detect() {
+    auto frame = FrameFromFile(o_.frame);
+    if (!frame.ok()) return Fail(frame.status());
+    auto r = client_.Detect(o_.camera_id, *frame);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) {
+      PrintJson(ToJson(*r)["markers"]);
+      return 0;
+    }
+    std::printf("%d marker(s), tracked marker %s, %d candidates rejected, %.1f ms\n",
+                r->markers_size(), r->found() ? "found" : "NOT found",
+                r->rejected_candidates(), r->detect_ms());
+    if (r->markers_size() > 0) {
+      std::printf("  %4s %7s %9s %9s %9s %10s %9s %8s\n", "id", "tracked", "x mm", "y mm",
+                  "z mm", "reproj px", "ambiguity", "side px");
+    }
+    for (const auto& m : r->markers()) {
+      std::printf("  %4d %7s %9.2f %9.2f %9.2f %10.3f %9.3f %8.1f\n", m.id(),
+                  m.tracked() ? "yes" : "no", m.x_mm(), m.y_mm(), m.z_mm(),
+                  m.reprojection_px(), m.ambiguity(), m.side_px());
+    }
     return 0;
   }
 
@@ -431,6 +592,13 @@ int main(int argc, char** argv) {
   add->add_flag("--single-range", o.single_range, "one light range for all lux");
   add->add_option("--min-samples", o.min_samples,
                   "minimum samples per range (default 8, at least 6)");
+  add->add_option("--intrinsics", o.intrinsics_file,
+                  "OpenCV calibration YAML: the camera sends frames");
+  add->add_option("--dictionary", o.dictionary, "marker dictionary")
+      ->capture_default_str();
+  add->add_option("--marker-mm", o.marker_mm, "marker side length, mm");
+  add->add_option("--marker-id", o.marker_ids,
+                  "marker id to track (repeat; default: any)");
   on(add, &Cli::CameraAdd);
   auto* list = camera->add_subcommand("list", "list cameras");
   list->add_option("--cell", o.cell_id, "only this cell's cameras");
@@ -445,8 +613,13 @@ int main(int argc, char** argv) {
 
   auto* upload = app.add_subcommand("upload", "upload a calibration run from CSV");
   upload->add_option("id", o.camera_id)->required();
-  upload->add_option("file", o.file, "CSV with the columns of data/acteck_cw760.csv")
-      ->required();
+  upload->add_option("file", o.file, "CSV with the columns of data/acteck_cw760.csv");
+  upload->add_option("--frames", o.frames_dir, "folder of frames with manifest.csv");
+  upload
+      ->add_option("--drop-first", o.drop_first,
+                   "frames to drop at the start of each stop")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   upload->add_flag("--skip-invalid", o.skip_invalid,
                    "drop invalid rows instead of rejecting the run");
   upload->add_option("--note", o.note, "note stored with the run");
@@ -476,25 +649,40 @@ int main(int argc, char** argv) {
 
   auto* predict = app.add_subcommand("predict", "correct one measurement");
   predict->add_option("id", o.camera_id)->required();
-  predict->add_option("--x", o.x, "measured x (mm)")->required();
-  predict->add_option("--y", o.y, "measured y (mm)")->required();
-  predict->add_option("--z", o.z, "measured z (mm)")->required();
+  auto* px = predict->add_option("--x", o.x, "measured x (mm)");
+  auto* py = predict->add_option("--y", o.y, "measured y (mm)");
+  auto* pz = predict->add_option("--z", o.z, "measured z (mm)");
+  predict->add_option("--frame", o.frame, "an image (PNG/JPEG) instead of --x --y --z");
+  predict->callback([&o, &action, px, py, pz] {
+    o.has_pose = px->count() + py->count() + pz->count() > 0;
+    if (o.has_pose && px->count() * py->count() * pz->count() == 0) {
+      throw CLI::ValidationError("--x, --y and --z go together");
+    }
+    action = [](Cli& c) { return c.Predict(); };
+  });
   predict->add_option("--lux", o.lux, "light at the marker (lux)")->required();
   predict->add_option("--version", o.version, "model version (default: the serving one)");
   predict->add_flag("--allow-extrapolation", o.allow_extrapolation,
                     "answer outside the trained span (flagged)");
-  on(predict, &Cli::Predict);
+  predict->add_flag("--json", o.json, "print exactly one JSON document");
 
   auto* evaluate =
       app.add_subcommand("evaluate", "predict the rows of a CSV run next to the truth");
   evaluate->add_option("id", o.camera_id)->required();
-  evaluate->add_option("file", o.file)->required();
+  evaluate->add_option("file", o.file, "CSV run of poses");
+  evaluate->add_option("--frames", o.frames_dir, "folder of frames with manifest.csv");
   evaluate->add_option("--every", o.every, "every N-th row only")->capture_default_str();
   evaluate->add_option("--version", o.version,
                        "model version (default: the serving one)");
   evaluate->add_flag("--allow-extrapolation", o.allow_extrapolation,
                      "answer outside the trained span");
   on(evaluate, &Cli::Evaluate);
+
+  auto* detect =
+      app.add_subcommand("detect", "find the markers in a frame, with their poses");
+  detect->add_option("id", o.camera_id)->required();
+  detect->add_option("--frame", o.frame, "an image (PNG/JPEG)")->required();
+  on(detect, &Cli::Detect);
 
   auto* health = app.add_subcommand("health", "gRPC health check of the server");
   on(health, &Cli::Health);

@@ -97,7 +97,9 @@ int main(int argc, char** argv) {
       std::ostringstream name;
       name << "stop" << std::setw(4) << std::setfill('0') << stop << "_f" << std::setw(3)
            << f << ".png";
-      rig::Light light{lux, ideal, f};
+      // Several frames per stop start as the rail stops, while autofocus settles; a
+      // single frame per stop is the settled one.
+      rig::Light light{lux, ideal, frames_per_stop == 1 ? rig::Light::kSettled : f};
       cv::Mat img = rig::RenderFrame(scene, {x_mm, y_mm, z, true}, light, rng);
       cv::imwrite((fs::path(out_dir) / name.str()).string(), img);
       manifest << name.str() << "," << x_mm << "," << y_mm << "," << z << "," << lux

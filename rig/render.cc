@@ -119,7 +119,7 @@ cv::Mat RenderFrame(const RigScene& scene, const MarkerPlacement& where, const L
   }
 
   double dim = std::sqrt(40.0 / std::max(light.lux, 1.0));
-  double white = 255 * std::pow(light.lux / 150, 0.6);
+  double white = 255 * std::pow(light.lux / 100, 0.8);
   double black = 8 + 0.04 * white;
   image = black + (white - black) * image;
   double focus = 3.0 * std::exp(-light.frame_in_stop / 2.0);

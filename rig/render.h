@@ -8,7 +8,8 @@
 //   black level  B(lux) = 8 + 0.04 * W             (flare)
 //   optics blur  sigma  = 0.8 + 1.2 * sqrt(40 / lux) px   (darker: longer exposure)
 //   sensor noise sigma  = 1.5 + 5.0 * sqrt(40 / lux) grey levels (darker: more gain)
-//   autofocus    frame f of a stop adds a blur of 3 * exp(-f / 2) px (settling)
+//   autofocus    frame f after the rail stops adds a blur of 3 * exp(-f / 2) px
+//                (settling; with one frame per stop, the frame is the settled one)
 // The image is B + (W - B) * albedo, blurred, noised, then clipped to 0..255. Above
 // about 150 lux the white quiet zone saturates; clipping a blurred edge moves it into
 // the black border. The marker then looks smaller, so it reads too far. The error
@@ -49,8 +50,9 @@ struct Light {
   double lux = 150;
   // No blur, noise, flare or clipping: the geometry alone.
   bool ideal = false;
-  // Index of the frame within its stop (autofocus settling blur).
-  int frame_in_stop = 99;
+  // Index of the frame since the rail stopped (autofocus settling blur).
+  static constexpr int kSettled = 1000;
+  int frame_in_stop = kSettled;
 };
 
 // An 8-bit gray frame of intrinsics.width x intrinsics.height.

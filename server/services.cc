@@ -28,6 +28,7 @@ grpc::Status CalibrationService::RegisterCamera(grpc::ServerContext*,
   }
   c.min_samples_per_range = p.min_samples_per_range() == 0 ? kDefaultMinSamplesPerRange
                                                            : p.min_samples_per_range();
+  c.vision = VisionFromProto(p);
   auto view = engine_.RegisterCamera(std::move(c));
   if (!view.ok()) return ToGrpc(view.status());
   ToProto(*view, resp);

@@ -56,6 +56,7 @@ Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
   Detection out;
   out.rejected_candidates = static_cast<int>(rejected.size());
   const auto& tracked = config_.marker.ids;
+  std::vector<cv::Point2d> centres;  // image centre of each marker kept
   for (size_t i = 0; i < ids.size(); ++i) {
     std::vector<cv::Point2d> image_points(corners[i].begin(), corners[i].end());
     std::vector<cv::Mat> rvecs, tvecs;
@@ -90,6 +91,20 @@ Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
     m.side_px /= 4;
     m.tracked = tracked.empty() ||
                 std::find(tracked.begin(), tracked.end(), m.id) != tracked.end();
+    // With minMarkerDistanceRate lowered, one printed marker may come out twice, from
+    // two thresholds of the same border: keep the better-fitting of such twins.
+    cv::Point2d centre =
+        (image_points[0] + image_points[1] + image_points[2] + image_points[3]) / 4;
+    auto twin =
+        std::find_if(out.markers.begin(), out.markers.end(), [&](const MarkerPose& o) {
+          size_t k = &o - out.markers.data();
+          return o.id == m.id && cv::norm(centres[k] - centre) < m.side_px / 4;
+        });
+    if (twin != out.markers.end()) {
+      if (m.reprojection_px < twin->reprojection_px) *twin = m;
+      continue;
+    }
+    centres.push_back(centre);
     out.markers.push_back(m);
   }
   std::sort(out.markers.begin(), out.markers.end(),

@@ -1,0 +1,25 @@
+// A calibration run as a folder of frames: DIR/manifest.csv with the columns
+// file,true_x_mm,true_y_mm,true_z_mm,lux and optional stop. Rows that share a stop are
+// that stop's frames, in file order; a row without a stop is a stop of its own.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "model/sample.h"
+
+namespace luxpose {
+
+struct FrameStop {
+  // Ground truth, lux and stop; the measured pose is left at 0 for the server.
+  Sample truth;
+  std::vector<std::string> frame_paths;
+  int line = 0;  // manifest line of the stop's first frame
+};
+
+// INVALID_ARGUMENT naming the line for malformed rows, or frames of one stop that
+// disagree on truth or lux.
+Result<std::vector<FrameStop>> ReadFrameManifest(const std::string& dir);
+
+}  // namespace luxpose
