@@ -372,9 +372,11 @@ class Cli {
     if (o_.json) {
       return PrintJson({{"predictions", out},
                         {"raw_mae_mm", raw_sum / n},
-                        {"corrected_mae_mm", corrected_sum / n}}),
+                        {"corrected_mae_mm", corrected_sum / n},
+                        {"frames_without_marker", missing_}}),
              0;
     }
+    for (const auto& f : missing_) std::printf("no tracked marker found in %s\n", f.c_str());
     std::printf("mean |z error| over these %zu rows: raw %.3f mm -> corrected %.3f mm\n",
                 rows.size(), raw_sum / n, corrected_sum / n);
     return 0;
@@ -427,7 +429,8 @@ class Cli {
                       stop.frame_paths.back() + ": " + r.status().message());
       }
       if (!r->found()) {
-        return FailedPrecondition(stop.frame_paths.back() + ": no tracked marker found");
+        missing_.push_back(stop.frame_paths.back());
+        continue;
       }
       rows.emplace_back(r->markers(0).prediction(), stop.truth.true_z_mm);
     }
@@ -557,6 +560,8 @@ class Cli {
 
   const Options& o_;
   Client client_;
+  // Frames of `evaluate --frames` in which no tracked marker was found.
+  std::vector<std::string> missing_;
 };
 
 }  // namespace

@@ -30,3 +30,6 @@ target_link_libraries(integration_test PRIVATE luxpose_test_support luxpose_clie
 
 luxpose_test(cli_test cli_test.cc)
 target_link_libraries(cli_test PRIVATE luxpose_test_support nlohmann_json::nlohmann_json)
+
+luxpose_test(vision_test vision_test.cc)
+target_link_libraries(vision_test PRIVATE luxpose_vision luxpose_rig)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "server/vision/dictionary.h"
 
@@ -24,7 +25,8 @@ Result<std::shared_ptr<const MarkerDetector>> MarkerDetector::Make(
   std::shared_ptr<MarkerDetector> d(new MarkerDetector(config));
   d->dictionary_ = cv::aruco::getPredefinedDictionary(*dict);
   d->params_ = cv::aruco::DetectorParameters::create();
-  d->params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  // Corners are refined by RefineCorners, with a window fitted to each marker's cells.
+  d->params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
   // The default 0.05 loses a printed marker whose narrow white quiet zone sits on a
   // darker part: the zone's outer edge and the marker border are two nested candidates
   // "too close" to each other, and the wrong one survives.
@@ -41,6 +43,15 @@ Result<std::shared_ptr<const MarkerDetector>> MarkerDetector::Make(
   return std::shared_ptr<const MarkerDetector>(std::move(d));
 }
 
+void MarkerDetector::FindMarkers(const cv::Mat& image,
+                                 const cv::Ptr<cv::aruco::DetectorParameters>& params,
+                                 std::vector<std::vector<cv::Point2f>>& corners,
+                                 std::vector<int>& ids, int& rejected) const {
+  std::vector<std::vector<cv::Point2f>> rejected_corners;
+  cv::aruco::detectMarkers(image, dictionary_, corners, ids, params, rejected_corners);
+  rejected = static_cast<int>(rejected_corners.size());
+}
+
 Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
   const Intrinsics& in = config_.intrinsics;
   if (gray.cols != in.width || gray.rows != in.height) {
@@ -49,13 +60,85 @@ Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
                            " pixels, but the camera's intrinsics are for " +
                            std::to_string(in.width) + "x" + std::to_string(in.height));
   }
-  std::vector<std::vector<cv::Point2f>> corners, rejected;
+  std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
-  cv::aruco::detectMarkers(gray, dictionary_, corners, ids, params_, rejected);
+  int rejected = 0;
+  if (gray.cols >= kDownscaleWidth &&
+      FindAroundHalfResolution(gray, corners, ids, rejected)) {
+    for (auto& c : corners) RefineCorners(gray, c);
+    return Estimate(corners, ids, rejected);
+  }
+  corners.clear();
+  ids.clear();
+  FindMarkers(gray, params_, corners, ids, rejected);
+  for (auto& c : corners) RefineCorners(gray, c);
+  return Estimate(corners, ids, rejected);
+}
 
-  Detection out;
-  out.rejected_candidates = static_cast<int>(rejected.size());
+bool MarkerDetector::FindAroundHalfResolution(
+    const cv::Mat& gray, std::vector<std::vector<cv::Point2f>>& corners,
+    std::vector<int>& ids, int& rejected) const {
+  cv::Mat half;
+  cv::resize(gray, half, cv::Size(gray.cols / 2, gray.rows / 2), 0, 0, cv::INTER_AREA);
+  std::vector<std::vector<cv::Point2f>> coarse;
+  std::vector<int> coarse_ids;
+  FindMarkers(half, params_, coarse, coarse_ids, rejected);
+  bool tracked_found = false;
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  for (size_t i = 0; i < coarse_ids.size(); ++i) {
+    double side = SidePx(coarse[i]);
+    if (side < kMinHalfSidePx) continue;
+    // The same search at full resolution, in a window of one marker side around it.
+    cv::Rect box = cv::boundingRect(coarse[i]);
+    int margin = static_cast<int>(side);
+    cv::Rect roi(2 * (box.x - margin), 2 * (box.y - margin), 2 * (box.width + 2 * margin),
+                 2 * (box.height + 2 * margin));
+    roi &= frame;
+    std::vector<std::vector<cv::Point2f>> fine;
+    std::vector<int> fine_ids;
+    int fine_rejected = 0;
+    FindMarkers(gray(roi), params_, fine, fine_ids, fine_rejected);
+    for (size_t k = 0; k < fine_ids.size(); ++k) {
+      for (auto& p : fine[k])
+        p += cv::Point2f(static_cast<float>(roi.x), static_cast<float>(roi.y));
+      tracked_found |= IsTracked(fine_ids[k]);
+      corners.push_back(std::move(fine[k]));
+      ids.push_back(fine_ids[k]);
+    }
+  }
+  return tracked_found;
+}
+
+bool MarkerDetector::IsTracked(int id) const {
   const auto& tracked = config_.marker.ids;
+  return tracked.empty() ||
+         std::find(tracked.begin(), tracked.end(), id) != tracked.end();
+}
+
+double MarkerDetector::SidePx(const std::vector<cv::Point2f>& c) {
+  double side = 0;
+  for (int k = 0; k < 4; ++k) side += cv::norm(c[k] - c[(k + 1) % 4]) / 4;
+  return side;
+}
+
+void MarkerDetector::RefineCorners(const cv::Mat& gray,
+                                   std::vector<cv::Point2f>& corners) const {
+  // The search window must stay inside one cell of the marker: a wider one reaches the
+  // next edge (a narrow quiet zone's outer edge, or a bit's) and pulls the corner
+  // outward.
+  double cell_px = SidePx(corners) / (dictionary_->markerSize + 2);
+  int half =
+      std::clamp(static_cast<int>(0.4 * cell_px), 2, params_->cornerRefinementWinSize);
+  cv::cornerSubPix(gray, corners, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::MAX_ITER | cv::TermCriteria::EPS,
+                                    params_->cornerRefinementMaxIterations,
+                                    params_->cornerRefinementMinAccuracy));
+}
+
+Detection MarkerDetector::Estimate(const std::vector<std::vector<cv::Point2f>>& corners,
+                                   const std::vector<int>& ids, int rejected) const {
+  Detection out;
+  out.rejected_candidates = rejected;
   std::vector<cv::Point2d> centres;  // image centre of each marker kept
   for (size_t i = 0; i < ids.size(); ++i) {
     std::vector<cv::Point2d> image_points(corners[i].begin(), corners[i].end());
@@ -89,8 +172,7 @@ Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
     for (int k = 0; k < 4; ++k)
       m.side_px += cv::norm(image_points[k] - image_points[(k + 1) % 4]);
     m.side_px /= 4;
-    m.tracked = tracked.empty() ||
-                std::find(tracked.begin(), tracked.end(), m.id) != tracked.end();
+    m.tracked = IsTracked(m.id);
     // With minMarkerDistanceRate lowered, one printed marker may come out twice, from
     // two thresholds of the same border: keep the better-fitting of such twins.
     cv::Point2d centre =

@@ -36,12 +36,37 @@ class MarkerDetector {
   static Result<std::shared_ptr<const MarkerDetector>> Make(const VisionConfig& config);
 
   // INVALID_ARGUMENT when the frame's size is not the one the intrinsics hold for.
+  //
+  // Corners are refined to subpixel accuracy on the full frame. Classic ArUco detection
+  // costs grow fast with frame size, so frames at least kDownscaleWidth wide are first
+  // searched at half resolution, and then at full resolution only in a window around
+  // each marker of at least kMinHalfSidePx found there: the corners are those of a
+  // full-resolution search, at a fraction of its cost. When that finds no tracked
+  // marker, the whole frame is searched.
   Result<Detection> Detect(const cv::Mat& gray) const;
+
+  static constexpr int kDownscaleWidth = 1280;
+  static constexpr double kMinHalfSidePx = 24;
 
   const VisionConfig& config() const { return config_; }
 
  private:
   explicit MarkerDetector(const VisionConfig& config) : config_(config) {}
+  // Candidates of the dictionary in `image`, corners in `image`'s pixels.
+  void FindMarkers(const cv::Mat& image,
+                   const cv::Ptr<cv::aruco::DetectorParameters>& params,
+                   std::vector<std::vector<cv::Point2f>>& corners, std::vector<int>& ids,
+                   int& rejected) const;
+  // Searches a half-resolution copy, then the full frame only around each marker found
+  // there; false when no tracked marker turned up that way.
+  bool FindAroundHalfResolution(const cv::Mat& gray,
+                                std::vector<std::vector<cv::Point2f>>& corners,
+                                std::vector<int>& ids, int& rejected) const;
+  bool IsTracked(int id) const;
+  static double SidePx(const std::vector<cv::Point2f>& corners);
+  void RefineCorners(const cv::Mat& gray, std::vector<cv::Point2f>& corners) const;
+  Detection Estimate(const std::vector<std::vector<cv::Point2f>>& corners,
+                     const std::vector<int>& ids, int rejected) const;
 
   VisionConfig config_;
   cv::Ptr<cv::aruco::Dictionary> dictionary_;
