@@ -33,3 +33,9 @@ target_link_libraries(cli_test PRIVATE luxpose_test_support nlohmann_json::nlohm
 
 luxpose_test(vision_test vision_test.cc)
 target_link_libraries(vision_test PRIVATE luxpose_vision luxpose_rig)
+
+luxpose_test(frames_test frames_test.cc)
+target_link_libraries(frames_test PRIVATE luxpose_test_support luxpose_client luxpose_rig
+                                          nlohmann_json::nlohmann_json)
+target_compile_definitions(frames_test PRIVATE LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
+add_dependencies(frames_test luxpose-rig)

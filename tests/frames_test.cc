@@ -1,0 +1,476 @@
+// The frame path through a real server: cameras with intrinsics, calibration runs of
+// simulated rig frames, detection, prediction from frames, and the video stream.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "client/client.h"
+#include "rig/render.h"
+#include "tests/test_support.h"
+
+namespace luxpose {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::CommandResult;
+using testing::RunCtl;
+
+std::string Png(const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  cv::imencode(".png", image, bytes);
+  return std::string(bytes.begin(), bytes.end());
+}
+
+v1::Frame EncodedFrame(const cv::Mat& image) {
+  v1::Frame f;
+  f.set_encoded(Png(image));
+  return f;
+}
+
+v1::Frame RawFrame(const cv::Mat& gray) {
+  v1::Frame f;
+  f.mutable_raw()->set_width(gray.cols);
+  f.mutable_raw()->set_height(gray.rows);
+  f.mutable_raw()->set_channels(1);
+  f.mutable_raw()->set_pixels(reinterpret_cast<const char*>(gray.data), gray.total());
+  return f;
+}
+
+rig::RigScene Scene(int width, int height) {
+  rig::RigScene s;
+  s.intrinsics = {1000, 1000, width / 2.0, height / 2.0, 0, 0, 0, 0, 0, width, height};
+  return s;
+}
+
+void ExpectStatus(const Status& s, Code code, const std::string& fragment) {
+  EXPECT_EQ(s.code(), code) << s.ToString();
+  EXPECT_NE(s.message().find(fragment), std::string::npos)
+      << "'" << fragment << "' not in: " << s.message();
+}
+
+int RunRig(const std::vector<std::string>& args) {
+  std::string cmd = LUXPOSE_RIG_BIN;
+  for (const auto& a : args) cmd += " '" + a + "'";
+  return std::system((cmd + " > /dev/null").c_str());
+}
+
+class FramesTest : public ::testing::Test {
+ protected:
+  void Start(std::vector<std::string> args = {}) {
+    client_.reset();
+    server_.reset();
+    server_ = std::make_unique<testing::ServerProcess>(
+        (dir_.path() / "luxpose.db").string(), args);
+    ASSERT_FALSE(server_->address().empty());
+    client_ = std::make_unique<Client>(ClientOptions{server_->address()});
+  }
+  void SetUp() override { Start(); }
+
+  void RegisterVisionCamera(const std::string& id, const rig::RigScene& scene,
+                            std::vector<double> ranges = {}) {
+    v1::RegisterCameraRequest req;
+    v1::Camera* c = req.mutable_camera();
+    c->set_id(id);
+    const Intrinsics& in = scene.intrinsics;
+    c->mutable_intrinsics()->set_fx(in.fx);
+    c->mutable_intrinsics()->set_fy(in.fy);
+    c->mutable_intrinsics()->set_cx(in.cx);
+    c->mutable_intrinsics()->set_cy(in.cy);
+    c->mutable_intrinsics()->set_width(in.width);
+    c->mutable_intrinsics()->set_height(in.height);
+    c->mutable_marker()->set_dictionary("DICT_6X6_250");
+    c->mutable_marker()->set_side_mm(40);
+    if (ranges.empty()) req.set_single_range(true);
+    for (double b : ranges) c->add_boundaries_lux(b);
+    auto r = client_->RegisterCamera(req);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+  }
+
+  // A model from raw poses that reads 3% too far, over z 150..1300 mm and all light.
+  void TrainRawModel(const std::string& id) {
+    std::vector<Sample> samples;
+    for (int i = 0; i < 60; ++i) {
+      Sample s;
+      s.true_z_mm = 150 + 20.0 * i;
+      s.measured = {0.1 * (i % 7), -0.1 * (i % 5), 1.03 * s.true_z_mm + (i % 3),
+                    20.0 + 5 * i};
+      samples.push_back(s);
+    }
+    v1::RunHeader h;
+    h.set_camera_id(id);
+    ASSERT_TRUE(client_->UploadRun(h, samples).ok());
+    v1::TrainRequest t;
+    t.set_camera_id(id);
+    auto model = client_->Train(t);
+    ASSERT_TRUE(model.ok()) << model.status().ToString();
+  }
+
+  static v1::Sample StopOf(double z, double lux, std::vector<v1::Frame> frames) {
+    v1::Sample s;
+    s.set_true_z_mm(z);
+    s.set_lux(lux);
+    for (auto& f : frames) *s.add_frames() = std::move(f);
+    return s;
+  }
+
+  Result<v1::UploadRunResponse> UploadStops(const std::string& id,
+                                            const std::vector<v1::Sample>& stops,
+                                            bool skip_invalid = false,
+                                            int drop_first = 0) {
+    v1::CalibrationService::Stub stub(client_->channel());
+    grpc::ClientContext ctx;
+    v1::UploadRunResponse resp;
+    auto writer = stub.UploadRun(&ctx, &resp);
+    v1::UploadRunRequest msg;
+    msg.mutable_header()->set_camera_id(id);
+    msg.mutable_header()->set_skip_invalid(skip_invalid);
+    msg.mutable_header()->set_drop_first_frames(drop_first);
+    writer->Write(msg);
+    for (const auto& s : stops) {
+      msg.Clear();
+      *msg.mutable_samples()->add_samples() = s;
+      if (!writer->Write(msg)) break;
+    }
+    writer->WritesDone();
+    grpc::Status st = writer->Finish();
+    if (!st.ok()) return FromGrpc(st);
+    return resp;
+  }
+
+  json Ctl(std::vector<std::string> args) {
+    args.push_back("--json");
+    CommandResult r = RunCtl(server_->address(), args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? json::parse(r.out) : json();
+  }
+
+  testing::TempDir dir_;
+  std::unique_ptr<testing::ServerProcess> server_;
+  std::unique_ptr<Client> client_;
+};
+
+// The acceptance run: calibrate from one simulated rail run, judge on another with other
+// noise and light, at positions between the training stops.
+TEST_F(FramesTest, CalibrateFromFramesAndCorrectAHeldOutRun) {
+  std::string train_dir = (dir_.path() / "train").string();
+  std::string test_dir = (dir_.path() / "test").string();
+  ASSERT_EQ(RunRig({"--out", train_dir, "--seed", "1"}), 0);
+  ASSERT_EQ(
+      RunRig({"--out", test_dir, "--seed", "2", "--z-from", "225", "--z-to", "1055"}), 0);
+
+  Ctl({"camera", "add", "sim", "--intrinsics", train_dir + "/intrinsics.yml",
+       "--marker-mm", "40", "--ranges", "150,230"});
+  json up = Ctl({"upload", "sim", "--frames", train_dir});
+  EXPECT_EQ(up["accepted"], 85);
+  EXPECT_EQ(up["detections"].size(), 85u);
+  json model = Ctl({"train", "sim"});
+  EXPECT_EQ(model["ranges"].size(), 3u);
+  json held_out = Ctl({"evaluate", "sim", "--frames", test_dir, "--allow-extrapolation"});
+  double raw = held_out["raw_mae_mm"], corrected = held_out["corrected_mae_mm"];
+  std::cout << "held-out run: " << held_out["predictions"].size() << " stops ("
+            << held_out["frames_without_marker"].size()
+            << " without a marker), z MAE raw " << raw << " mm -> corrected " << corrected
+            << " mm (" << raw / corrected << "x)\n";
+  EXPECT_GE(held_out["predictions"].size(), 80u);
+  EXPECT_GT(raw, 10.0);
+  EXPECT_LE(3 * corrected, raw);
+}
+
+TEST_F(FramesTest, RigIsDeterministicByteForByte) {
+  std::string a = (dir_.path() / "a").string(), b = (dir_.path() / "b").string();
+  ASSERT_EQ(
+      RunRig({"--out", a, "--seed", "5", "--z-step", "200", "--frames-per-stop", "2"}),
+      0);
+  ASSERT_EQ(
+      RunRig({"--out", b, "--seed", "5", "--z-step", "200", "--frames-per-stop", "2"}),
+      0);
+  size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(a)) {
+    std::ifstream fa(entry.path(), std::ios::binary),
+        fb(fs::path(b) / entry.path().filename(), std::ios::binary);
+    std::string ta((std::istreambuf_iterator<char>(fa)), {}),
+        tb((std::istreambuf_iterator<char>(fb)), {});
+    EXPECT_EQ(ta, tb) << entry.path().filename();
+    ++files;
+  }
+  EXPECT_EQ(files, 5u * 2 + 2);  // 5 stops x 2 frames, manifest.csv, intrinsics.yml
+}
+
+TEST_F(FramesTest, SeveralFramesPerStopDropTheFirstAndTakeTheMedian) {
+  std::string run = (dir_.path() / "run").string();
+  ASSERT_EQ(RunRig({"--out", run, "--seed", "3", "--z-from", "300", "--z-to", "700",
+                    "--z-step", "100", "--frames-per-stop", "5"}),
+            0);
+  Ctl({"camera", "add", "sim", "--intrinsics", run + "/intrinsics.yml", "--marker-mm",
+       "40"});
+  json up = Ctl({"upload", "sim", "--frames", run, "--drop-first", "2"});
+  EXPECT_EQ(up["accepted"], 5);
+  ASSERT_EQ(up["detections"].size(), 5u);
+  for (const auto& d : up["detections"]) {
+    EXPECT_EQ(d["frames"], 5);
+    EXPECT_EQ(d["frames_used"], 3);
+    EXPECT_EQ(d["frames_found"], 3);
+    EXPECT_LT(d["z_spread_mm"].get<double>(), 5.0);
+  }
+  double z_first = up["detections"][0]["measured_z_mm"];
+  EXPECT_NEAR(z_first, 300, 20);
+  json runs = Ctl({"runs", "sim"});
+  EXPECT_EQ(runs[0]["samples"], 5);
+}
+
+TEST_F(FramesTest, StopWithoutMarkerIsReportedNotDropped) {
+  rig::RigScene scene = Scene(640, 480);
+  RegisterVisionCamera("cam", scene);
+  cv::RNG rng(1);
+  std::vector<v1::Sample> stops;
+  for (double z : {300.0, 400.0, 500.0}) {
+    stops.push_back(
+        StopOf(z, 150, {EncodedFrame(rig::RenderFrame(scene, {0, 0, z}, {150}, rng))}));
+  }
+  stops.push_back(StopOf(
+      600, 150, {EncodedFrame(rig::RenderFrame(scene, {0, 0, 600, false}, {150}, rng))}));
+  auto rejected = UploadStops("cam", stops);
+  ExpectStatus(rejected.status(), Code::kInvalidArgument,
+               "sample 4 frames: tracked marker not found in any of the 1 frames used");
+  EXPECT_EQ(client_->ListRuns("cam")->runs_size(), 0);
+
+  auto skipped = UploadStops("cam", stops, true);
+  ASSERT_TRUE(skipped.ok()) << skipped.status().ToString();
+  EXPECT_EQ(skipped->accepted(), 3);
+  EXPECT_EQ(skipped->rejected(), 1);
+  EXPECT_EQ(skipped->errors(0).row(), 4);
+  EXPECT_EQ(skipped->detections_size(), 3);
+  EXPECT_NEAR(skipped->detections(1).measured_z_mm(), 400, 10);
+}
+
+TEST_F(FramesTest, BadFramesInAStopAreSampleErrorsAndOversizeStopsTheUpload) {
+  rig::RigScene scene = Scene(640, 480);
+  RegisterVisionCamera("cam", scene);
+  cv::RNG rng(1);
+  v1::Frame good = EncodedFrame(rig::RenderFrame(scene, {0, 0, 400}, {150}, rng));
+  v1::Frame corrupt;
+  corrupt.set_encoded(good.encoded().substr(0, good.encoded().size() / 3));
+  ExpectStatus(UploadStops("cam", {StopOf(400, 150, {good}), StopOf(500, 150, {corrupt})})
+                   .status(),
+               Code::kInvalidArgument, "sample 2 frames: frame 0:");
+
+  v1::Sample both = StopOf(400, 150, {good});
+  both.set_measured_z_mm(420);
+  ExpectStatus(UploadStops("cam", {both}).status(), Code::kInvalidArgument,
+               "leave measured");
+  ExpectStatus(UploadStops("cam", {StopOf(400, 150, {good})}, false, 1).status(),
+               Code::kInvalidArgument, "all dropped");
+
+  Start({"--max-frame-bytes", "1000"});
+  ExpectStatus(UploadStops("cam", {StopOf(400, 150, {good})}).status(),
+               Code::kResourceExhausted, "the maximum is 1000");
+  EXPECT_EQ(client_->ListRuns("cam")->runs_size(), 0);
+}
+
+TEST_F(FramesTest, DetectAnswersEveryMarkerOrSaysWhy) {
+  rig::RigScene scene = Scene(1280, 720);
+  RegisterVisionCamera("cam", scene);
+  cv::RNG rng(2);
+  cv::Mat image = rig::RenderFrame(scene, {20, -10, 600}, {150, true}, rng);
+  for (const v1::Frame& frame : {EncodedFrame(image), RawFrame(image)}) {
+    auto d = client_->Detect("cam", frame);
+    ASSERT_TRUE(d.ok()) << d.status().ToString();
+    ASSERT_EQ(d->markers_size(), 1);
+    EXPECT_TRUE(d->found());
+    EXPECT_NEAR(d->markers(0).x_mm(), 20, 1);
+    EXPECT_NEAR(d->markers(0).y_mm(), -10, 1);
+    EXPECT_NEAR(d->markers(0).z_mm(), 600, 6);
+  }
+  auto empty = client_->Detect(
+      "cam", EncodedFrame(rig::RenderFrame(scene, {0, 0, 600, false}, {150}, rng)));
+  ASSERT_TRUE(empty.ok());
+  EXPECT_FALSE(empty->found());
+  EXPECT_EQ(empty->markers_size(), 0);
+
+  v1::Frame garbage;
+  garbage.set_encoded("GIF89a not what we take");
+  ExpectStatus(client_->Detect("cam", garbage).status(), Code::kInvalidArgument,
+               "not a PNG or JPEG");
+  v1::Frame short_raw = RawFrame(image);
+  short_raw.mutable_raw()->set_height(700);
+  ExpectStatus(client_->Detect("cam", short_raw).status(), Code::kInvalidArgument,
+               "needs");
+  cv::Mat small(480, 640, CV_8U, cv::Scalar(100));
+  ExpectStatus(client_->Detect("cam", EncodedFrame(small)).status(),
+               Code::kInvalidArgument, "intrinsics are for 1280x720");
+
+  v1::RegisterCameraRequest plain;
+  plain.mutable_camera()->set_id("poses-only");
+  ASSERT_TRUE(client_->RegisterCamera(plain).ok());
+  ExpectStatus(client_->Detect("poses-only", EncodedFrame(image)).status(),
+               Code::kFailedPrecondition, "no intrinsics and marker");
+  ExpectStatus(client_->Detect("ghost", EncodedFrame(image)).status(), Code::kNotFound,
+               "not registered");
+
+  Start({"--max-frame-bytes", "100000"});
+  ExpectStatus(client_->Detect("cam", RawFrame(image)).status(), Code::kResourceExhausted,
+               "921600 bytes; the maximum is 100000");
+}
+
+TEST_F(FramesTest, CamerasWithBadVisionConfigAreRefused) {
+  rig::RigScene scene = Scene(640, 480);
+  v1::RegisterCameraRequest req;
+  req.mutable_camera()->set_id("cam");
+  req.mutable_camera()->mutable_intrinsics()->set_fx(0);
+  req.mutable_camera()->mutable_intrinsics()->set_fy(1000);
+  req.mutable_camera()->mutable_intrinsics()->set_width(640);
+  req.mutable_camera()->mutable_intrinsics()->set_height(480);
+  req.mutable_camera()->mutable_marker()->set_dictionary("DICT_6X6_250");
+  req.mutable_camera()->mutable_marker()->set_side_mm(40);
+  ExpectStatus(client_->RegisterCamera(req).status(), Code::kInvalidArgument,
+               "intrinsics fx 0");
+  req.mutable_camera()->mutable_intrinsics()->set_fx(1000);
+  req.mutable_camera()->mutable_intrinsics()->set_cx(320);
+  req.mutable_camera()->mutable_intrinsics()->set_cy(240);
+  req.mutable_camera()->mutable_marker()->set_dictionary("DICT_42");
+  ExpectStatus(client_->RegisterCamera(req).status(), Code::kInvalidArgument,
+               "'DICT_42' is not one of OpenCV's");
+  req.mutable_camera()->mutable_marker()->set_dictionary("DICT_4X4_50");
+  req.mutable_camera()->mutable_marker()->set_side_mm(-1);
+  ExpectStatus(client_->RegisterCamera(req).status(), Code::kInvalidArgument, "side_mm");
+  req.mutable_camera()->mutable_marker()->set_side_mm(40);
+  auto ok = client_->RegisterCamera(req);
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_EQ(ok->marker().dictionary(), "DICT_4X4_50");
+  EXPECT_EQ(ok->intrinsics().width(), 640);
+}
+
+TEST_F(FramesTest, PredictFromAFrameCorrectsTheDetectedPose) {
+  rig::RigScene scene = Scene(1280, 720);
+  RegisterVisionCamera("cam", scene);
+  TrainRawModel("cam");
+  cv::RNG rng(4);
+  cv::Mat image = rig::RenderFrame(scene, {0, 0, 700}, {150}, rng);
+  v1::FramePredictRequest req;
+  req.set_camera_id("cam");
+  *req.mutable_frame() = EncodedFrame(image);
+  req.set_lux(150);
+  auto p = client_->PredictFrame(req);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  ASSERT_TRUE(p->found());
+  ASSERT_EQ(p->markers_size(), 1);
+  const v1::MarkerDetection& d = p->markers(0).detection();
+  const v1::Prediction& pred = p->markers(0).prediction();
+  EXPECT_EQ(pred.measured().z_mm(), d.z_mm());
+  EXPECT_EQ(pred.version(), 1);
+  v1::PredictRequest raw;
+  raw.set_camera_id("cam");
+  raw.mutable_measurement()->set_x_mm(d.x_mm());
+  raw.mutable_measurement()->set_y_mm(d.y_mm());
+  raw.mutable_measurement()->set_z_mm(d.z_mm());
+  raw.mutable_measurement()->set_lux(150);
+  EXPECT_EQ(client_->Predict(raw)->z_mm(), pred.z_mm());
+
+  *req.mutable_frame() =
+      EncodedFrame(rig::RenderFrame(scene, {0, 0, 700, false}, {150}, rng));
+  auto none = client_->PredictFrame(req);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->found());
+  req.set_lux(-5);
+  ExpectStatus(client_->PredictFrame(req).status(), Code::kInvalidArgument, "lux");
+
+  std::string path = (dir_.path() / "frame.png").string();
+  cv::imwrite(path, image);
+  json j = Ctl({"predict", "cam", "--frame", path, "--lux", "150"});
+  EXPECT_EQ(j["z_mm"], pred.z_mm());
+  EXPECT_EQ(j["measured_z_mm"], d.z_mm());
+  EXPECT_EQ(j["version"], 1);
+  json markers = Ctl({"detect", "cam", "--frame", path});
+  ASSERT_EQ(markers.size(), 1u);
+  EXPECT_EQ(markers[0]["id"], 0);
+  EXPECT_EQ(markers[0]["z_mm"], d.z_mm());
+}
+
+// Video: 300 frames at 1080p, raw gray as a camera driver hands them over, answered one
+// for one and in order. The frames rate is printed, not asserted (machines are noisy).
+TEST_F(FramesTest, StreamAnswersEveryFrameInOrder) {
+  rig::RigScene scene = Scene(1920, 1080);
+  RegisterVisionCamera("cam", scene);
+  TrainRawModel("cam");
+  std::vector<cv::Mat> frames;
+  std::vector<double> truth;
+  cv::RNG rng(9);
+  for (int i = 0; i < 30; ++i) {
+    truth.push_back(300 + 20.0 * i);
+    frames.push_back(rig::RenderFrame(scene, {0, 0, truth.back()}, {60.0 + 5 * i}, rng));
+  }
+  v1::PredictionService::Stub stub(client_->channel());
+  grpc::ClientContext ctx;
+  auto stream = stub.PredictFrameStream(&ctx);
+  constexpr int kFrames = 300;
+  std::vector<v1::FramePredictResponse> answers;
+  auto start = std::chrono::steady_clock::now();
+  std::thread reader([&] {
+    v1::FramePredictResponse resp;
+    while (stream->Read(&resp)) answers.push_back(resp);
+  });
+  for (int i = 0; i < kFrames; ++i) {
+    v1::FramePredictRequest req;
+    req.set_camera_id("cam");
+    req.set_lux(60.0 + 5 * (i % 30));
+    *req.mutable_frame() = RawFrame(frames[i % 30]);
+    ASSERT_TRUE(stream->Write(req));
+  }
+  stream->WritesDone();
+  reader.join();
+  double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(stream->Finish().ok());
+  ASSERT_EQ(answers.size(), static_cast<size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) {
+    const auto& a = answers[i];
+    EXPECT_EQ(a.sequence(), i);
+    EXPECT_EQ(a.error_code(), 0) << a.error_message();
+    ASSERT_TRUE(a.found()) << "frame " << i;
+    EXPECT_NEAR(a.markers(0).detection().z_mm(), truth[i % 30], 0.1 * truth[i % 30])
+        << "frame " << i;
+  }
+  std::cout << kFrames << " frames of 1920x1080 through PredictFrameStream in " << seconds
+            << " s: " << kFrames / seconds << " frames/s\n";
+}
+
+TEST_F(FramesTest, StreamAnswersAFailingFrameAndGoesOn) {
+  rig::RigScene scene = Scene(640, 480);
+  RegisterVisionCamera("cam", scene);
+  TrainRawModel("cam");
+  cv::RNG rng(9);
+  cv::Mat image = rig::RenderFrame(scene, {0, 0, 500}, {150}, rng);
+  v1::PredictionService::Stub stub(client_->channel());
+  grpc::ClientContext ctx;
+  auto stream = stub.PredictFrameStream(&ctx);
+  for (int i = 0; i < 3; ++i) {
+    v1::FramePredictRequest req;
+    req.set_camera_id("cam");
+    req.set_lux(150);
+    if (i == 1) {
+      req.mutable_frame()->set_encoded("broken");
+    } else {
+      *req.mutable_frame() = RawFrame(image);
+    }
+    ASSERT_TRUE(stream->Write(req));
+  }
+  stream->WritesDone();
+  std::vector<v1::FramePredictResponse> answers;
+  v1::FramePredictResponse resp;
+  while (stream->Read(&resp)) answers.push_back(resp);
+  ASSERT_TRUE(stream->Finish().ok());
+  ASSERT_EQ(answers.size(), 3u);
+  EXPECT_TRUE(answers[0].found());
+  EXPECT_EQ(answers[1].error_code(), static_cast<int>(Code::kInvalidArgument));
+  EXPECT_NE(answers[1].error_message().find("not a PNG or JPEG"), std::string::npos);
+  EXPECT_TRUE(answers[2].found());
+  EXPECT_EQ(answers[2].sequence(), 2);
+}
+
+}  // namespace
+}  // namespace luxpose
