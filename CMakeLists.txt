@@ -44,6 +44,7 @@ add_subdirectory(storage)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(rig)
+add_subdirectory(bench)
 
 include(CTest)
 if(BUILD_TESTING)
