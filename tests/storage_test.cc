@@ -8,6 +8,7 @@
 
 #include "client/run_csv.h"
 #include "model/trainer.h"
+#include "storage/migrations.h"
 #include "storage/store.h"
 
 namespace luxpose::storage {
@@ -210,6 +211,58 @@ TEST_F(StoreTest, MigrationsAreIdempotentAcrossReopen) {
   Reopen();
   EXPECT_EQ(*store_->AppliedSchemaVersion(), Store::SchemaVersion());
   EXPECT_TRUE(store_->GetCamera("cam-1").ok());
+}
+
+TEST_F(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
+  Camera c;
+  c.id = "cam-v";
+  c.vision =
+      VisionConfig{{812.5, 810, 320, 240, -0.1, 0.01, 0.001, 0.002, 0.003, 640, 480},
+                   {"DICT_APRILTAG_36h11", {3, 7}, 55}};
+  ASSERT_TRUE(store_->CreateCamera(c).ok());
+  auto samples = Acteck();
+  samples[2].detection = DetectionStats{5, 3, 2, 0.1, 0.2, 0.3, 0.25, 0.6};
+  ASSERT_TRUE(store_->InsertRun("cam-v", {}, samples).ok());
+  Reopen();
+  auto got = store_->GetCamera("cam-v");
+  ASSERT_TRUE(got.ok() && got->vision);
+  EXPECT_EQ(got->vision->intrinsics.fx, 812.5);
+  EXPECT_EQ(got->vision->intrinsics.k3, 0.003);
+  EXPECT_EQ(got->vision->intrinsics.height, 480);
+  EXPECT_EQ(got->vision->marker.dictionary, "DICT_APRILTAG_36h11");
+  EXPECT_EQ(got->vision->marker.ids, (std::vector<int>{3, 7}));
+  EXPECT_EQ(got->vision->marker.side_mm, 55);
+  auto set = store_->LoadTrainingSet("cam-v", {});
+  ASSERT_TRUE(set.ok());
+  EXPECT_FALSE(set->samples[1].detection);
+  ASSERT_TRUE(set->samples[2].detection);
+  EXPECT_EQ(set->samples[2].detection->frames_used, 3);
+  EXPECT_EQ(set->samples[2].detection->z_spread_mm, 0.3);
+  EXPECT_EQ(set->samples[2].detection->ambiguity, 0.6);
+}
+
+// A database written by the first schema version opens with everything in it kept.
+TEST_F(StoreTest, MigratesAFirstVersionDatabase) {
+  store_.reset();
+  std::filesystem::remove(path_);
+  sqlite3* db = nullptr;
+  sqlite3_open(path_.c_str(), &db);
+  ASSERT_EQ(sqlite3_exec(db, Migrations()[0], nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(
+                db,
+                "INSERT INTO cameras (id, cell_id, description, boundaries_lux, "
+                "min_samples_per_range, created_at) VALUES ('old', 'c', '', '165,200', "
+                "8, 1); PRAGMA user_version = 1;",
+                nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  Reopen();
+  EXPECT_EQ(*store_->AppliedSchemaVersion(), Store::SchemaVersion());
+  auto old = store_->GetCamera("old");
+  ASSERT_TRUE(old.ok()) << old.status().ToString();
+  EXPECT_EQ(old->boundaries_lux, (std::vector<double>{165, 200}));
+  EXPECT_FALSE(old->vision);
+  EXPECT_TRUE(store_->InsertRun("old", {}, Acteck()).ok());
 }
 
 TEST_F(StoreTest, RefusesNewerSchema) {
