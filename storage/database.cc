@@ -10,23 +10,24 @@ Statement::Statement(Statement&& other) noexcept
 Statement::~Statement() { sqlite3_finalize(stmt_); }
 
 Statement& Statement::Bind(int index, int64_t value) {
-  sqlite3_bind_int64(stmt_, index, value);
+  Check(sqlite3_bind_int64(stmt_, index, value), index);
   return *this;
 }
 
 Statement& Statement::Bind(int index, double value) {
-  sqlite3_bind_double(stmt_, index, value);
+  Check(sqlite3_bind_double(stmt_, index, value), index);
   return *this;
 }
 
 Statement& Statement::Bind(int index, const std::string& value) {
-  sqlite3_bind_text(stmt_, index, value.data(), static_cast<int>(value.size()),
-                    SQLITE_TRANSIENT);
+  Check(sqlite3_bind_text(stmt_, index, value.data(), static_cast<int>(value.size()),
+                          SQLITE_TRANSIENT),
+        index);
   return *this;
 }
 
 Statement& Statement::BindNull(int index) {
-  sqlite3_bind_null(stmt_, index);
+  Check(sqlite3_bind_null(stmt_, index), index);
   return *this;
 }
 
@@ -38,7 +39,15 @@ Statement& Statement::Bind(int index, std::optional<double> value) {
   return value ? Bind(index, *value) : BindNull(index);
 }
 
+void Statement::Check(int rc, int index) {
+  if (rc != SQLITE_OK && status_.ok()) {
+    status_ = Internal("sqlite bind of parameter " + std::to_string(index) + ": " +
+                       sqlite3_errstr(rc));
+  }
+}
+
 bool Statement::Step() {
+  if (!status_.ok()) return false;
   int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc != SQLITE_DONE) {
@@ -54,6 +63,7 @@ Status Statement::Run() {
 }
 
 void Statement::Reset() {
+  status_ = Status::Ok();
   sqlite3_reset(stmt_);
   sqlite3_clear_bindings(stmt_);
 }

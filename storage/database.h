@@ -22,7 +22,8 @@ class Statement {
   Statement& operator=(const Statement&) = delete;
   ~Statement();
 
-  // Parameters are 1-based, as in SQLite.
+  // Parameters are 1-based, as in SQLite. A failed bind (say, an index past the
+  // statement's parameters) makes the next Step or Run fail.
   Statement& Bind(int index, int64_t value);
   Statement& Bind(int index, double value);
   Statement& Bind(int index, const std::string& value);
@@ -47,6 +48,9 @@ class Statement {
   std::string Text(int column) const;
 
  private:
+  // Keeps the first failed bind in status(), so that Step and Run fail on it.
+  void Check(int rc, int index);
+
   sqlite3* db_;
   sqlite3_stmt* stmt_;
   Status status_;

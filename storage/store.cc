@@ -314,7 +314,10 @@ Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
   auto row = db_.Prepare(
       "INSERT INTO samples (run_id, row, stop, measured_x_mm, measured_y_mm, "
       "measured_z_mm, "
-      "lux, true_x_mm, true_y_mm, true_z_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "lux, true_x_mm, true_y_mm, true_z_mm, frames, frames_used, frames_found, "
+      "x_spread_mm, "
+      "y_spread_mm, z_spread_mm, reprojection_px, ambiguity) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!row.ok()) return row.status();
   for (size_t i = 0; i < samples.size(); ++i) {
     const Sample& s = samples[i];
