@@ -1,5 +1,6 @@
 #include "client/client.h"
 
+#include <google/protobuf/util/json_util.h>
 #include <grpcpp/generic/generic_stub.h>
 
 #include "client/csv.h"
@@ -170,6 +171,64 @@ Result<v1::ModelVersion> Client::GetModel(const std::string& camera_id, int64_t 
   req.set_version(version);
   return Call<v1::ModelVersion>(
       [&](auto* r) { return models_->GetModel(Context().get(), req, r); });
+}
+
+Status Client::DeleteModel(const std::string& camera_id, int64_t version) {
+  v1::DeleteModelRequest req;
+  req.set_camera_id(camera_id);
+  req.set_version(version);
+  v1::DeleteModelResponse resp;
+  return FromGrpc(models_->DeleteModel(Context().get(), req, &resp));
+}
+
+Result<v1::AliasState> Client::ActivateModel(const std::string& camera_id,
+                                             int64_t version, const std::string& alias) {
+  v1::ActivateModelRequest req;
+  req.set_camera_id(camera_id);
+  req.set_version(version);
+  req.set_alias(alias);
+  return Call<v1::AliasState>(
+      [&](auto* r) { return models_->ActivateModel(Context().get(), req, r); });
+}
+
+Result<v1::AliasState> Client::RollbackModel(const std::string& camera_id,
+                                             const std::string& alias) {
+  v1::RollbackModelRequest req;
+  req.set_camera_id(camera_id);
+  req.set_alias(alias);
+  return Call<v1::AliasState>(
+      [&](auto* r) { return models_->RollbackModel(Context().get(), req, r); });
+}
+
+Result<v1::ModelVersion> Client::ImportModel(const std::string& camera_id,
+                                             const v1::ModelVersion& model,
+                                             bool activate) {
+  v1::ImportModelRequest req;
+  req.set_camera_id(camera_id);
+  *req.mutable_model() = model;
+  req.set_activate(activate);
+  return Call<v1::ModelVersion>(
+      [&](auto* r) { return models_->ImportModel(Context().get(), req, r); });
+}
+
+std::string ModelToJson(const v1::ModelVersion& model) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  std::string out;
+  (void)google::protobuf::util::MessageToJsonString(model, &out, options);
+  return out;
+}
+
+Result<v1::ModelVersion> ModelFromJson(const std::string& text) {
+  v1::ModelVersion model;
+  auto status = google::protobuf::util::JsonStringToMessage(text, &model);
+  if (!status.ok()) {
+    return InvalidArgument("not a model version exported by luxpose: " +
+                           std::string(status.message()));
+  }
+  return model;
 }
 
 Result<v1::Prediction> Client::Predict(const v1::PredictRequest& req) {

@@ -51,6 +51,14 @@ class Client {
   Result<v1::ModelVersion> Train(const v1::TrainRequest& req);
   Result<v1::ListModelsResponse> ListModels(const std::string& camera_id);
   Result<v1::ModelVersion> GetModel(const std::string& camera_id, int64_t version);
+  Status DeleteModel(const std::string& camera_id, int64_t version);
+  // `alias` empty: production.
+  Result<v1::AliasState> ActivateModel(const std::string& camera_id, int64_t version,
+                                       const std::string& alias = "");
+  Result<v1::AliasState> RollbackModel(const std::string& camera_id,
+                                       const std::string& alias = "");
+  Result<v1::ModelVersion> ImportModel(const std::string& camera_id,
+                                       const v1::ModelVersion& model, bool activate);
 
   Result<v1::Prediction> Predict(const v1::PredictRequest& req);
   Result<v1::PredictBatchResponse> PredictBatch(const v1::PredictBatchRequest& req);
@@ -72,6 +80,11 @@ class Client {
   std::unique_ptr<v1::ModelService::Stub> models_;
   std::unique_ptr<v1::PredictionService::Stub> prediction_;
 };
+
+// A model version as the JSON file `models export` writes (protobuf's JSON mapping, with
+// the .proto field names), and back.
+std::string ModelToJson(const v1::ModelVersion& model);
+Result<v1::ModelVersion> ModelFromJson(const std::string& text);
 
 // A frame holding the encoded bytes of an image file (PNG or JPEG).
 Result<v1::Frame> FrameFromFile(const std::string& path);

@@ -44,7 +44,9 @@ json ToJson(const v1::Camera& c) {
              std::vector<double>(c.boundaries_lux().begin(), c.boundaries_lux().end())},
             {"min_samples_per_range", c.min_samples_per_range()},
             {"created_at_unix", c.created_at_unix()},
-            {"serving_version", c.serving_version()}};
+            {"serving_version", c.serving_version()},
+            {"aliases", json(std::map<std::string, int64_t>(c.aliases().begin(),
+                                                            c.aliases().end()))}};
   if (c.has_intrinsics()) {
     const auto& i = c.intrinsics();
     j["intrinsics"] = {{"fx", i.fx()},       {"fy", i.fy()},        {"cx", i.cx()},
@@ -84,30 +86,40 @@ json ToJson(const v1::ModelVersion& m) {
     ranges.push_back(std::move(j));
   }
   const v1::Holdout& h = m.holdout();
-  return {{"camera_id", m.camera_id()},
-          {"version", m.version()},
-          {"trained_at_unix", m.trained_at_unix()},
-          {"run_ids", std::vector<int64_t>(m.run_ids().begin(), m.run_ids().end())},
-          {"boundaries_lux",
-           std::vector<double>(m.boundaries_lux().begin(), m.boundaries_lux().end())},
-          {"sample_count", m.sample_count()},
-          {"server_build", m.server_build()},
-          {"ranges", ranges},
-          {"simple", FitJson(m.simple())},
-          {"raw", FiguresJson(m.raw())},
-          {"ranged", FiguresJson(m.ranged())},
-          {"raw_mae_mm", m.raw().mae_mm()},
-          {"corrected_mae_mm", m.ranged().mae_mm()},
-          {"reduction_pct", m.ranged().reduction_pct()},
-          {"holdout",
-           {{"scheme", h.scheme()},
-            {"folds", h.folds()},
-            {"raw_mae_mm", h.raw().mae_mm()},
-            {"simple_mae_mm", h.simple().mae_mm()},
-            {"ranged_mae_mm", h.ranged().mae_mm()},
-            {"raw", FiguresJson(h.raw())},
-            {"simple", FiguresJson(h.simple())},
-            {"ranged", FiguresJson(h.ranged())}}}};
+  return {
+      {"camera_id", m.camera_id()},
+      {"version", m.version()},
+      {"trained_at_unix", m.trained_at_unix()},
+      {"run_ids", std::vector<int64_t>(m.run_ids().begin(), m.run_ids().end())},
+      {"boundaries_lux",
+       std::vector<double>(m.boundaries_lux().begin(), m.boundaries_lux().end())},
+      {"sample_count", m.sample_count()},
+      {"server_build", m.server_build()},
+      {"aliases", std::vector<std::string>(m.aliases().begin(), m.aliases().end())},
+      {"features", std::vector<std::string>(m.features().begin(), m.features().end())},
+      {"origin", m.has_origin()
+                     ? json{{"camera_id", m.origin().camera_id()},
+                            {"version", m.origin().version()},
+                            {"server_build", m.origin().server_build()},
+                            {"trained_at_unix", m.origin().trained_at_unix()},
+                            {"imported_at_unix", m.origin().imported_at_unix()}}
+                     : json(nullptr)},
+      {"ranges", ranges},
+      {"simple", FitJson(m.simple())},
+      {"raw", FiguresJson(m.raw())},
+      {"ranged", FiguresJson(m.ranged())},
+      {"raw_mae_mm", m.raw().mae_mm()},
+      {"corrected_mae_mm", m.ranged().mae_mm()},
+      {"reduction_pct", m.ranged().reduction_pct()},
+      {"holdout",
+       {{"scheme", h.scheme()},
+        {"folds", h.folds()},
+        {"raw_mae_mm", h.raw().mae_mm()},
+        {"simple_mae_mm", h.simple().mae_mm()},
+        {"ranged_mae_mm", h.ranged().mae_mm()},
+        {"raw", FiguresJson(h.raw())},
+        {"simple", FiguresJson(h.simple())},
+        {"ranged", FiguresJson(h.ranged())}}}};
 }
 
 json ToJson(const v1::Prediction& p) {

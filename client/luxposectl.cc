@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "client/client.h"
@@ -40,6 +41,10 @@ struct Options {
   std::string run_ids;
 
   int64_t version = 0;
+  int64_t other_version = 0;
+  std::string alias;
+  bool activate = false;
+  std::string out_file;
   double x = 0, y = 0, z = 0, lux = 0;
   bool allow_extrapolation = false;
   size_t every = 1;
@@ -255,6 +260,7 @@ class Cli {
   int Train() {
     v1::TrainRequest req;
     req.set_camera_id(o_.camera_id);
+    req.set_activate(o_.activate);
     if (!o_.run_ids.empty()) {
       std::stringstream in(o_.run_ids);
       std::string item;
@@ -299,17 +305,131 @@ class Cli {
       for (const auto& m : r->versions()) out.push_back(ToJson(m));
       return PrintJson(out), 0;
     }
-    std::printf("%8s %8s %-14s %12s %12s %14s %14s\n", "version", "samples",
+    std::printf("%8s %8s %-14s %12s %12s %14s %14s  %s\n", "version", "samples",
                 "ranges (lux)", "raw MAE mm", "ranged MAE", "held-out simple",
-                "held-out ranged");
+                "held-out ranged", "aliases");
     for (const auto& m : r->versions()) {
-      std::printf("%8lld %8lld %-14s %12.3f %12.3f %14.3f %14.3f\n",
+      std::string aliases;
+      for (const auto& a : m.aliases()) aliases += (aliases.empty() ? "" : ",") + a;
+      std::printf("%8lld %8lld %-14s %12.3f %12.3f %14.3f %14.3f  %s\n",
                   static_cast<long long>(m.version()),
                   static_cast<long long>(m.sample_count()),
                   BoundariesText(m.boundaries_lux()).c_str(), m.raw().mae_mm(),
                   m.ranged().mae_mm(), m.holdout().simple().mae_mm(),
-                  m.holdout().ranged().mae_mm());
+                  m.holdout().ranged().mae_mm(), aliases.c_str());
     }
+    return 0;
+  }
+
+  int ModelsShow() {
+    auto r = client_.GetModel(o_.camera_id, o_.version);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) return PrintJson(ToJson(*r)), 0;
+    PrintModel(*r);
+    return 0;
+  }
+
+  // Two versions' figures side by side.
+  int ModelsDiff() {
+    auto a = client_.GetModel(o_.camera_id, o_.version);
+    if (!a.ok()) return Fail(a.status());
+    auto b = client_.GetModel(o_.camera_id, o_.other_version);
+    if (!b.ok()) return Fail(b.status());
+    struct Row {
+      const char* name;
+      double a, b;
+    };
+    std::vector<Row> rows = {
+        {"samples", double(a->sample_count()), double(b->sample_count())},
+        {"light ranges", double(a->ranges_size()), double(b->ranges_size())},
+        {"raw MAE mm", a->raw().mae_mm(), b->raw().mae_mm()},
+        {"per-range MAE mm", a->ranged().mae_mm(), b->ranged().mae_mm()},
+        {"per-range R2", a->ranged().r2(), b->ranged().r2()},
+        {"simple MAE mm", a->simple().figures().mae_mm(), b->simple().figures().mae_mm()},
+        {"held-out per-range MAE mm", a->holdout().ranged().mae_mm(),
+         b->holdout().ranged().mae_mm()},
+        {"held-out simple MAE mm", a->holdout().simple().mae_mm(),
+         b->holdout().simple().mae_mm()},
+    };
+    if (o_.json) {
+      json figures = json::object();
+      for (const Row& r : rows)
+        figures[r.name] = {{"a", r.a}, {"b", r.b}, {"delta", r.b - r.a}};
+      return PrintJson({{"a", ToJson(*a)}, {"b", ToJson(*b)}, {"figures", figures}}), 0;
+    }
+    std::printf("camera %s  %-28s %12s %12s %12s\n", o_.camera_id.c_str(), "",
+                ("v" + std::to_string(a->version())).c_str(),
+                ("v" + std::to_string(b->version())).c_str(), "change");
+    std::printf("  %-38s %12s %12s\n", "light ranges (lux)",
+                BoundariesText(a->boundaries_lux()).c_str(),
+                BoundariesText(b->boundaries_lux()).c_str());
+    for (const Row& r : rows) {
+      std::printf("  %-38s %12.4g %12.4g %+12.4g\n", r.name, r.a, r.b, r.b - r.a);
+    }
+    return 0;
+  }
+
+  int ModelsDelete() {
+    Status s = client_.DeleteModel(o_.camera_id, o_.version);
+    if (!s.ok()) return Fail(s);
+    if (o_.json)
+      return PrintJson({{"camera_id", o_.camera_id}, {"deleted", o_.version}}), 0;
+    std::printf("deleted version %lld of camera %s\n", static_cast<long long>(o_.version),
+                o_.camera_id.c_str());
+    return 0;
+  }
+
+  int PrintAliasState(const Result<v1::AliasState>& r) {
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) {
+      return PrintJson({{"camera_id", r->camera_id()},
+                        {"alias", r->alias()},
+                        {"version", r->version()},
+                        {"previous_version", r->previous_version()}}),
+             0;
+    }
+    std::printf("camera %s: %s -> version %lld (was %lld)\n", r->camera_id().c_str(),
+                r->alias().c_str(), static_cast<long long>(r->version()),
+                static_cast<long long>(r->previous_version()));
+    return 0;
+  }
+
+  int ModelsActivate() {
+    return PrintAliasState(client_.ActivateModel(o_.camera_id, o_.version, o_.alias));
+  }
+  int ModelsRollback() {
+    return PrintAliasState(client_.RollbackModel(o_.camera_id, o_.alias));
+  }
+
+  int ModelsExport() {
+    auto r = client_.GetModel(o_.camera_id, o_.version);
+    if (!r.ok()) return Fail(r.status());
+    std::ofstream out(o_.out_file, std::ios::binary | std::ios::trunc);
+    out << ModelToJson(*r);
+    out.close();
+    if (!out)
+      return Fail(Status(Code::kUnavailable, "cannot write '" + o_.out_file + "'"));
+    if (o_.json) return PrintJson({{"file", o_.out_file}, {"version", r->version()}}), 0;
+    std::printf("exported version %lld of camera %s to %s\n",
+                static_cast<long long>(r->version()), o_.camera_id.c_str(),
+                o_.out_file.c_str());
+    return 0;
+  }
+
+  int ModelsImport() {
+    auto text = ReadFile(o_.file);
+    if (!text.ok()) return Fail(text.status());
+    auto model = ModelFromJson(*text);
+    if (!model.ok())
+      return Fail(
+          Status(model.status().code(), o_.file + ": " + model.status().message()));
+    auto r = client_.ImportModel(o_.camera_id, *model, o_.activate);
+    if (!r.ok()) return Fail(r.status());
+    if (o_.json) return PrintJson(ToJson(*r)), 0;
+    std::printf(
+        "imported %s as version %lld of camera %s (trained as version %lld of %s)\n",
+        o_.file.c_str(), static_cast<long long>(r->version()), o_.camera_id.c_str(),
+        static_cast<long long>(r->origin().version()), r->origin().camera_id().c_str());
     return 0;
   }
 
@@ -320,6 +440,7 @@ class Cli {
     v1::PredictRequest req;
     req.set_camera_id(o_.camera_id);
     req.set_version(o_.version);
+    req.set_alias(o_.alias);
     req.set_allow_extrapolation(o_.allow_extrapolation);
     auto* m = req.mutable_measurement();
     m->set_x_mm(o_.x);
@@ -376,7 +497,8 @@ class Cli {
                         {"frames_without_marker", missing_}}),
              0;
     }
-    for (const auto& f : missing_) std::printf("no tracked marker found in %s\n", f.c_str());
+    for (const auto& f : missing_)
+      std::printf("no tracked marker found in %s\n", f.c_str());
     std::printf("mean |z error| over these %zu rows: raw %.3f mm -> corrected %.3f mm\n",
                 rows.size(), raw_sum / n, corrected_sum / n);
     return 0;
@@ -446,6 +568,7 @@ class Cli {
     *req.mutable_frame() = std::move(frame).value();
     req.set_lux(o_.lux);
     req.set_version(o_.version);
+    req.set_alias(o_.alias);
     req.set_allow_extrapolation(o_.allow_extrapolation);
     auto r = client_.PredictFrame(req);
     if (!r.ok()) return Fail(r.status());
@@ -644,13 +767,56 @@ int main(int argc, char** argv) {
   train->add_option("--ranges", o.ranges,
                     "light-range boundaries for this training, e.g. 165,200");
   train->add_flag("--single-range", o.single_range, "train one range for all lux");
+  train->add_flag("--activate", o.activate,
+                  "make the new version production (the first version always is)");
   on(train, &Cli::Train);
 
-  auto* models =
-      app.add_subcommand("models", "list a camera's model versions, or show one");
-  models->add_option("id", o.camera_id)->required();
-  models->add_option("--version", o.version, "show this version in full");
-  on(models, &Cli::Models);
+  auto* models = app.add_subcommand(
+      "models",
+      "model versions and aliases: list, show, diff, delete, activate, rollback, "
+      "export, import (`models ID` lists)");
+  models->add_option("id", o.camera_id, "camera id (for `models ID`: list its versions)");
+  models->add_option("--version", o.version,
+                     "with `models ID`: show this version in full");
+  models->add_flag("--json", o.json, "print exactly one JSON document");
+  auto model_cmd = [&](const char* name, const char* help, int (Cli::*fn)()) {
+    auto* cmd = models->add_subcommand(name, help);
+    cmd->add_option("id", o.camera_id)->required();
+    on(cmd, fn);
+    return cmd;
+  };
+  model_cmd("list", "list a camera's versions with their figures and aliases",
+            &Cli::Models);
+  model_cmd("show", "one version in full", &Cli::ModelsShow)
+      ->add_option("version", o.version)
+      ->required();
+  auto* diff = model_cmd("diff", "two versions' figures side by side", &Cli::ModelsDiff);
+  diff->add_option("v1", o.version)->required();
+  diff->add_option("v2", o.other_version)->required();
+  model_cmd("delete", "delete a version no alias points at", &Cli::ModelsDelete)
+      ->add_option("version", o.version)
+      ->required();
+  auto* activate =
+      model_cmd("activate", "point an alias (default production) at a version",
+                &Cli::ModelsActivate);
+  activate->add_option("version", o.version)->required();
+  activate->add_option("--alias", o.alias, "alias name (default: production)");
+  model_cmd("rollback", "move an alias back to its previous version",
+            &Cli::ModelsRollback)
+      ->add_option("--alias", o.alias, "alias name (default: production)");
+  auto* exp = model_cmd("export", "write a version to a JSON file", &Cli::ModelsExport);
+  exp->add_option("version", o.version)->required();
+  exp->add_option("--out", o.out_file, "JSON file to write")->required();
+  auto* imp = model_cmd("import", "store a version from a JSON file as the next version",
+                        &Cli::ModelsImport);
+  imp->add_option("file", o.file, "JSON file written by `models export`")->required();
+  imp->add_flag("--activate", o.activate, "make it production");
+  models->callback([&] {
+    if (!models->get_subcommands().empty()) return;
+    if (o.camera_id.empty())
+      throw CLI::RequiredError("models: a camera id or a subcommand");
+    action = [](Cli& c) { return c.Models(); };
+  });
 
   auto* predict = app.add_subcommand("predict", "correct one measurement");
   predict->add_option("id", o.camera_id)->required();
@@ -666,7 +832,9 @@ int main(int argc, char** argv) {
     action = [](Cli& c) { return c.Predict(); };
   });
   predict->add_option("--lux", o.lux, "light at the marker (lux)")->required();
-  predict->add_option("--version", o.version, "model version (default: the serving one)");
+  predict->add_option("--version", o.version, "model version (default: production)");
+  predict->add_option("--alias", o.alias,
+                      "the version an alias points at (staging, ...)");
   predict->add_flag("--allow-extrapolation", o.allow_extrapolation,
                     "answer outside the trained span (flagged)");
   predict->add_flag("--json", o.json, "print exactly one JSON document");

@@ -38,4 +38,14 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
   return c;
 }
 
+const char* RefusalReason(const ModelVersion& model, const Measurement& m) {
+  if (!ValidateMeasurement(m).ok()) return "invalid_measurement";
+  const RangeModel& range = model.ranges[model.light_ranges.RangeOf(m.lux)];
+  if (!range.fit) return "skipped_range";
+  const Span& span = range.fit->span;
+  if (m.lux < span.lux_min || m.lux > span.lux_max) return "outside_lux_span";
+  if (m.z_mm < span.z_min_mm || m.z_mm > span.z_max_mm) return "outside_z_span";
+  return "";
+}
+
 }  // namespace luxpose

@@ -27,4 +27,8 @@ struct Correction {
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                            bool allow_extrapolation);
 
+// Why Correct refused `m`, as a metric label: outside_lux_span, outside_z_span,
+// skipped_range or invalid_measurement ("" when it would not refuse).
+const char* RefusalReason(const ModelVersion& model, const Measurement& m);
+
 }  // namespace luxpose

@@ -36,6 +36,15 @@ struct Holdout {
   Figures ranged;
 };
 
+// Where an imported version was trained.
+struct Origin {
+  std::string camera_id;
+  int64_t version = 0;
+  std::string server_build;
+  int64_t trained_at_unix = 0;
+  int64_t imported_at_unix = 0;
+};
+
 struct ModelVersion {
   // Identity and provenance, set by whoever stores the version.
   std::string camera_id;
@@ -43,6 +52,8 @@ struct ModelVersion {
   int64_t trained_at_unix = 0;
   std::vector<int64_t> run_ids;
   std::string server_build;
+  // Set for a version imported from another server.
+  std::optional<Origin> origin;
 
   LightRanges light_ranges;
   size_t sample_count = 0;

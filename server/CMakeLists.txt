@@ -1,11 +1,16 @@
 add_subdirectory(vision)
 
 # The service: engine (domain operations), model manager, and the thin gRPC layer.
-add_library(luxpose_server_lib engine.cc engine_frames.cc model_manager.cc convert.cc services.cc)
+add_library(luxpose_server_lib engine.cc engine_frames.cc model_events.cc model_manager.cc convert.cc services.cc)
 target_link_libraries(luxpose_server_lib PUBLIC luxpose_storage luxpose_vision luxpose_proto
                                                 spdlog::spdlog)
 
+find_package(prometheus-cpp CONFIG REQUIRED)
+add_library(luxpose_metrics metrics.cc)
+target_link_libraries(luxpose_metrics PUBLIC luxpose_server_lib prometheus-cpp::core
+                                             prometheus-cpp::pull)
+
 add_executable(luxpose-server main.cc)
 target_compile_definitions(luxpose-server PRIVATE LUXPOSE_BUILD="${LUXPOSE_BUILD}")
-target_link_libraries(luxpose-server PRIVATE luxpose_server_lib gRPC::grpc++_reflection
+target_link_libraries(luxpose-server PRIVATE luxpose_metrics gRPC::grpc++_reflection
                                              CLI11::CLI11)

@@ -14,6 +14,9 @@ struct ServerConfig {
   // When set, the bound port is written to this file once the server accepts calls.
   std::string port_file;
   std::string log_level = "info";
+  // host:port of the Prometheus /metrics endpoint; empty turns it off.
+  std::string metrics_listen = "127.0.0.1:9464";
+  std::string metrics_port_file;
   // Largest gRPC message accepted, in bytes.
   int max_message_bytes = 64 << 20;
   // In-flight RPCs get this long to finish on SIGINT/SIGTERM.

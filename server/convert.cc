@@ -28,6 +28,59 @@ void ToProto(const LinearFit& f, v1::Fit* p) {
 
 }  // namespace
 
+namespace {
+
+Figures FiguresFromProto(const v1::Figures& p) {
+  return {static_cast<size_t>(p.samples()), p.r2(), p.mae_mm(), p.rmse_mm(),
+          p.reduction_pct()};
+}
+
+LinearFit FitFromProto(const v1::Fit& p) {
+  LinearFit f;
+  f.coef = {p.coef().intercept(), p.coef().x(), p.coef().y(), p.coef().z(),
+            p.coef().lux()};
+  f.dropped_features.assign(p.dropped_features().begin(), p.dropped_features().end());
+  f.span = {p.lux_min(), p.lux_max(), p.measured_z_min_mm(), p.measured_z_max_mm()};
+  f.figures = FiguresFromProto(p.figures());
+  return f;
+}
+
+}  // namespace
+
+Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
+  auto ranges = LightRanges::Make({p.boundaries_lux().begin(), p.boundaries_lux().end()});
+  if (!ranges.ok()) return ranges.status();
+  ModelVersion m;
+  m.camera_id = p.camera_id();
+  m.version = p.version();
+  m.trained_at_unix = p.trained_at_unix();
+  m.run_ids.assign(p.run_ids().begin(), p.run_ids().end());
+  m.server_build = p.server_build();
+  if (p.has_origin()) {
+    m.origin =
+        Origin{p.origin().camera_id(), p.origin().version(), p.origin().server_build(),
+               p.origin().trained_at_unix(), p.origin().imported_at_unix()};
+  }
+  m.light_ranges = *ranges;
+  m.sample_count = static_cast<size_t>(p.sample_count());
+  for (const v1::RangeModel& r : p.ranges()) {
+    RangeModel rm;
+    rm.samples = static_cast<size_t>(r.samples());
+    rm.skipped_reason = r.skipped_reason();
+    if (r.has_fit()) rm.fit = FitFromProto(r.fit());
+    m.ranges.push_back(std::move(rm));
+  }
+  m.simple = FitFromProto(p.simple());
+  m.raw = FiguresFromProto(p.raw());
+  m.ranged = FiguresFromProto(p.ranged());
+  m.holdout.scheme = p.holdout().scheme();
+  m.holdout.folds = p.holdout().folds();
+  m.holdout.raw = FiguresFromProto(p.holdout().raw());
+  m.holdout.simple = FiguresFromProto(p.holdout().simple());
+  m.holdout.ranged = FiguresFromProto(p.holdout().ranged());
+  return m;
+}
+
 Sample FromProto(const v1::Sample& p) {
   Sample s;
   s.measured = {p.measured_x_mm(), p.measured_y_mm(), p.measured_z_mm(), p.lux()};
@@ -113,6 +166,7 @@ void ToProto(const CameraView& c, v1::Camera* p) {
   p->set_min_samples_per_range(c.camera.min_samples_per_range);
   p->set_created_at_unix(c.camera.created_at_unix);
   p->set_serving_version(c.serving_version);
+  for (const auto& [name, version] : c.aliases) (*p->mutable_aliases())[name] = version;
   if (c.camera.vision) {
     const Intrinsics& in = c.camera.vision->intrinsics;
     v1::Intrinsics* i = p->mutable_intrinsics();
@@ -147,7 +201,20 @@ void ToProto(const storage::Run& r, v1::Run* p) {
   p->set_measured_z_max_mm(r.measured_z_max_mm);
 }
 
-void ToProto(const ModelVersion& m, v1::ModelVersion* p) {
+void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliases,
+             v1::ModelVersion* p) {
+  for (const auto& [name, version] : aliases) {
+    if (version == m.version) p->add_aliases(name);
+  }
+  for (const char* f : kFeatureNames) p->add_features(f);
+  if (m.origin) {
+    v1::Origin* o = p->mutable_origin();
+    o->set_camera_id(m.origin->camera_id);
+    o->set_version(m.origin->version);
+    o->set_server_build(m.origin->server_build);
+    o->set_trained_at_unix(m.origin->trained_at_unix);
+    o->set_imported_at_unix(m.origin->imported_at_unix);
+  }
   p->set_camera_id(m.camera_id);
   p->set_version(m.version);
   p->set_trained_at_unix(m.trained_at_unix);

@@ -24,7 +24,11 @@ Measurement FromProto(const v1::Measurement& p);
 void ToProto(const Measurement& m, v1::Measurement* p);
 void ToProto(const CameraView& c, v1::Camera* p);
 void ToProto(const storage::Run& r, v1::Run* p);
-void ToProto(const ModelVersion& m, v1::ModelVersion* p);
+// `aliases`: the camera's aliases; those pointing at `m` are listed in the message.
+void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliases,
+             v1::ModelVersion* p);
+// A version as a client sent it (ImportModel). INVALID_ARGUMENT for bad boundaries.
+Result<ModelVersion> FromProto(const v1::ModelVersion& p);
 void ToProto(const PredictOutcome& o, const Measurement& measured, v1::Prediction* p);
 
 }  // namespace luxpose::server

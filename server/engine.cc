@@ -3,38 +3,59 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "model/trainer.h"
 #include "server/vision/dictionary.h"
 
 namespace luxpose::server {
 
-Result<std::unique_ptr<Engine>> Engine::Open(const EngineOptions& options) {
+namespace {
+
+int64_t NowUnix() {
+  return std::chrono::duration_cast<std::chrono::seconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Engine>> Engine::Open(const EngineOptions& options,
+                                             EngineObserver* observer) {
   auto store = storage::Store::Open(options.db_path);
   if (!store.ok()) return store.status();
-  std::unique_ptr<Engine> engine(new Engine(options, std::move(store).value()));
+  std::unique_ptr<Engine> engine(new Engine(options, std::move(store).value(), observer));
   LUXPOSE_RETURN_IF_ERROR(engine->LoadServingModels());
+  engine->ReportStoredCounts();
   return engine;
 }
 
 Status Engine::LoadServingModels() {
-  auto cameras = store_->ListCameras();
-  if (!cameras.ok()) return cameras.status();
-  size_t loaded = 0;
-  for (const Camera& c : *cameras) {
-    auto latest = store_->LatestModelVersion(c.id);
-    if (!latest.ok()) return latest.status();
-    if (!latest->has_value()) continue;
-    models_.Publish(std::make_shared<const ModelVersion>(std::move(**latest)), true);
-    ++loaded;
+  auto aliases = store_->ListAliases();
+  if (!aliases.ok()) return aliases.status();
+  for (const storage::AliasMove& a : *aliases) {
+    auto model = LoadVersion(a.camera_id, a.version);
+    if (!model.ok()) return model.status();
+    LUXPOSE_RETURN_IF_ERROR(models_.SetAlias(a.camera_id, a.alias, a.version));
+    observer_->OnVersion(**model);
+    if (a.alias == storage::kProductionAlias) observer_->OnProduction(**model);
   }
-  spdlog::info("loaded {} cameras, {} serving a model", cameras->size(), loaded);
+  spdlog::info("loaded {} aliased model versions", aliases->size());
   return Status::Ok();
 }
 
+void Engine::ReportStoredCounts() {
+  auto counts = store_->CountRunsAndSamples();
+  if (counts.ok()) observer_->OnStoredCounts(counts->first, counts->second);
+}
+
 CameraView Engine::View(Camera camera) const {
-  ModelHandle serving = models_.Serving(camera.id);
-  return {std::move(camera), serving ? serving->version : 0};
+  CameraView view;
+  view.aliases = models_.Aliases(camera.id);
+  auto production = view.aliases.find(storage::kProductionAlias);
+  view.serving_version = production == view.aliases.end() ? 0 : production->second;
+  view.camera = std::move(camera);
+  return view;
 }
 
 Result<CameraView> Engine::RegisterCamera(Camera camera) {
@@ -75,6 +96,9 @@ Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_i
     std::lock_guard lock(detectors_mu_);
     detectors_.erase(camera_id);
   }
+  events_.Publish({ModelEvent::kCameraDeleted, camera_id, "", 0, 0, 0});
+  observer_->OnCameraDeleted(camera_id);
+  ReportStoredCounts();
   spdlog::info("deleted camera {}: {} runs, {} samples, {} versions", camera_id,
                deleted->runs, deleted->samples, deleted->versions);
   return deleted;
@@ -129,6 +153,7 @@ Result<UploadOutcome> Engine::UploadRun(
   if (!run.ok()) return run.status();
   out.run = std::move(run).value();
   out.accepted = valid.size();
+  ReportStoredCounts();
   spdlog::info("camera {}: stored run {} ({} samples, {} rejected)", camera_id,
                out.run.id, out.accepted, out.rejected);
   return out;
@@ -141,46 +166,131 @@ Result<std::vector<storage::Run>> Engine::ListRuns(const std::string& camera_id)
 
 Result<int64_t> Engine::DeleteRun(const std::string& camera_id, int64_t run_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
-  return store_->DeleteRun(camera_id, run_id);
+  auto deleted = store_->DeleteRun(camera_id, run_id);
+  if (deleted.ok()) ReportStoredCounts();
+  return deleted;
 }
 
 Result<ModelHandle> Engine::Train(const std::string& camera_id,
                                   const std::vector<int64_t>& run_ids,
-                                  const std::optional<std::vector<double>>& boundaries) {
+                                  const std::optional<std::vector<double>>& boundaries,
+                                  bool activate) {
+  auto start = std::chrono::steady_clock::now();
+  auto seconds = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+        .count();
+  };
+  auto fail = [&](Status s) {
+    observer_->OnTraining(seconds(), false);
+    return s;
+  };
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   auto camera = store_->GetCamera(camera_id);
-  if (!camera.ok()) return camera.status();
+  if (!camera.ok()) return fail(camera.status());
   auto ranges = LightRanges::Make(boundaries ? *boundaries : camera->boundaries_lux);
-  if (!ranges.ok()) return ranges.status();
+  if (!ranges.ok()) return fail(ranges.status());
   auto set = store_->LoadTrainingSet(camera_id, run_ids);
-  if (!set.ok()) return set.status();
+  if (!set.ok()) return fail(set.status());
   if (set->samples.empty()) {
-    return FailedPrecondition("camera '" + camera_id +
-                              "' has no samples to train on; upload a run first");
+    return fail(FailedPrecondition("camera '" + camera_id +
+                                   "' has no samples to train on; upload a run first"));
   }
 
   TrainOptions options;
   options.light_ranges = *ranges;
   options.min_samples_per_range = camera->min_samples_per_range;
   auto trained = TrainModel(set->samples, options);
-  if (!trained.ok()) return trained.status();
+  if (!trained.ok()) return fail(trained.status());
 
   ModelVersion model = std::move(trained).value();
   model.camera_id = camera_id;
   model.run_ids = set->run_ids;
   model.server_build = options_.server_build;
-  model.trained_at_unix = std::chrono::duration_cast<std::chrono::seconds>(
-                              std::chrono::system_clock::now().time_since_epoch())
-                              .count();
-  auto version = store_->InsertModelVersion(model);
+  model.trained_at_unix = NowUnix();
+  auto handle = StoreVersion(std::move(model), activate);
+  if (!handle.ok()) return fail(handle.status());
+  observer_->OnTraining(seconds(), true);
+  spdlog::info(
+      "camera {}: trained version {} on {} samples (MAE raw {:.3f} -> ranged {:.3f} mm)",
+      camera_id, (*handle)->version, (*handle)->sample_count, (*handle)->raw.mae_mm,
+      (*handle)->ranged.mae_mm);
+  return handle;
+}
+
+Result<ModelHandle> Engine::StoreVersion(ModelVersion model, bool activate) {
+  std::lock_guard lock(aliases_mu_);
+  std::optional<storage::AliasMove> moved;
+  auto version = store_->InsertModelVersion(model, activate, &moved);
   if (!version.ok()) return version.status();
   model.version = *version;
   auto handle = std::make_shared<const ModelVersion>(std::move(model));
-  models_.Publish(handle, true);
-  spdlog::info(
-      "camera {}: trained version {} on {} samples (MAE raw {:.3f} -> ranged {:.3f} mm)",
-      camera_id, handle->version, handle->sample_count, handle->raw.mae_mm,
-      handle->ranged.mae_mm);
+  models_.Load(handle);
+  observer_->OnVersion(*handle);
+  events_.Publish(
+      {ModelEvent::kVersionCreated, handle->camera_id, "", handle->version, 0, 0});
+  if (moved) LUXPOSE_RETURN_IF_ERROR(PublishAlias(*moved));
+  return handle;
+}
+
+Status Engine::PublishAlias(const storage::AliasMove& move) {
+  LUXPOSE_RETURN_IF_ERROR(models_.SetAlias(move.camera_id, move.alias, move.version));
+  events_.Publish({ModelEvent::kAliasMoved, move.camera_id, move.alias, move.version,
+                   move.previous_version, 0});
+  if (move.alias == storage::kProductionAlias) {
+    observer_->OnProduction(*models_.Loaded(move.camera_id, move.version));
+  }
+  spdlog::info("camera {}: {} -> version {} (was {})", move.camera_id, move.alias,
+               move.version, move.previous_version);
+  return Status::Ok();
+}
+
+Result<ModelHandle> Engine::Import(const std::string& camera_id, ModelVersion model,
+                                   bool activate) {
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  auto camera = store_->GetCamera(camera_id);
+  if (!camera.ok()) return camera.status();
+  if (model.ranges.size() != model.light_ranges.count()) {
+    return InvalidArgument("model has " + std::to_string(model.ranges.size()) +
+                           " range models for " +
+                           std::to_string(model.light_ranges.count()) + " light ranges");
+  }
+  auto check_fit = [](const LinearFit& f, const std::string& what) -> Status {
+    const Coefficients& c = f.coef;
+    for (double v : {c.intercept, c.x, c.y, c.z, c.lux, f.span.lux_min, f.span.lux_max,
+                     f.span.z_min_mm, f.span.z_max_mm}) {
+      if (!std::isfinite(v))
+        return InvalidArgument(what + ": coefficients and spans must be finite");
+    }
+    if (f.span.lux_min > f.span.lux_max || f.span.z_min_mm > f.span.z_max_mm) {
+      return InvalidArgument(what + ": its trained span is empty (min above max)");
+    }
+    return Status::Ok();
+  };
+  bool any = false;
+  for (size_t i = 0; i < model.ranges.size(); ++i) {
+    RangeModel& r = model.ranges[i];
+    r.index = static_cast<int>(i);
+    r.lux_lo = model.light_ranges.lo(r.index);
+    r.lux_hi = model.light_ranges.hi(r.index);
+    if (!r.fit) continue;
+    any = true;
+    LUXPOSE_RETURN_IF_ERROR(
+        check_fit(*r.fit, "range " + model.light_ranges.Describe(r.index)));
+  }
+  if (!any) return InvalidArgument("model has no fitted light range");
+  LUXPOSE_RETURN_IF_ERROR(check_fit(model.simple, "simple model"));
+  if (!model.origin) {
+    model.origin = Origin{model.camera_id, model.version, model.server_build,
+                          model.trained_at_unix, 0};
+  }
+  model.origin->imported_at_unix = NowUnix();
+  model.camera_id = camera_id;
+  auto handle = StoreVersion(std::move(model), activate);
+  if (handle.ok()) {
+    spdlog::info("camera {}: imported version {} (from {} version {})", camera_id,
+                 (*handle)->version, (*handle)->origin->camera_id,
+                 (*handle)->origin->version);
+  }
   return handle;
 }
 
@@ -201,35 +311,122 @@ Result<ModelHandle> Engine::GetModel(const std::string& camera_id, int64_t versi
   return ModelHandle(std::make_shared<const ModelVersion>(std::move(stored).value()));
 }
 
-Result<ModelHandle> Engine::ModelFor(const std::string& camera_id, int64_t version) {
-  if (version < 0) {
-    return InvalidArgument(
-        "version " + std::to_string(version) +
-        " is negative; accepted: 0 (the serving version) or a version number");
-  }
-  if (version == 0) {
-    if (ModelHandle serving = models_.Serving(camera_id)) return serving;
-    LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
-    auto camera = store_->GetCamera(camera_id);
-    if (!camera.ok()) return camera.status();
-    return FailedPrecondition("camera '" + camera_id +
-                              "' has no trained model; train it first");
-  }
+Result<ModelHandle> Engine::LoadVersion(const std::string& camera_id, int64_t version) {
   if (ModelHandle loaded = models_.Loaded(camera_id, version)) return loaded;
-  // An older version is loaded once, on first use, and stays loaded.
   auto model = GetModel(camera_id, version);
   if (!model.ok()) return model.status();
-  models_.Publish(*model, false);
+  models_.Load(*model);
   return model;
 }
 
-Result<PredictOutcome> Engine::Predict(const std::string& camera_id, const Measurement& m,
-                                       int64_t version, bool allow_extrapolation) {
-  auto model = ModelFor(camera_id, version);
+Status Engine::DeleteModel(const std::string& camera_id, int64_t version) {
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  std::lock_guard lock(aliases_mu_);
+  LUXPOSE_RETURN_IF_ERROR(store_->DeleteModelVersion(camera_id, version));
+  models_.Unload(camera_id, version);
+  events_.Publish({ModelEvent::kVersionDeleted, camera_id, "", version, 0, 0});
+  observer_->OnVersionDeleted(camera_id, version);
+  return Status::Ok();
+}
+
+Result<storage::AliasMove> Engine::Activate(const std::string& camera_id, int64_t version,
+                                            const std::string& alias) {
+  std::string name = alias.empty() ? storage::kProductionAlias : alias;
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", name));
+  // Load before the alias moves: a label may only point at a loaded version.
+  auto model = LoadVersion(camera_id, version);
   if (!model.ok()) return model.status();
-  auto c = Correct(**model, m, allow_extrapolation);
-  if (!c.ok()) return c.status();
-  return PredictOutcome{*c, (*model)->version};
+  std::lock_guard lock(aliases_mu_);
+  auto move = store_->MoveAlias(camera_id, name, version);
+  if (!move.ok()) return move.status();
+  LUXPOSE_RETURN_IF_ERROR(PublishAlias(*move));
+  return move;
+}
+
+Result<storage::AliasMove> Engine::Rollback(const std::string& camera_id,
+                                            const std::string& alias) {
+  std::string name = alias.empty() ? storage::kProductionAlias : alias;
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", name));
+  std::lock_guard lock(aliases_mu_);
+  auto move = store_->RollbackAlias(camera_id, name);
+  if (!move.ok()) return move.status();
+  auto model = LoadVersion(camera_id, move->version);
+  if (!model.ok()) return model.status();
+  LUXPOSE_RETURN_IF_ERROR(PublishAlias(*move));
+  return move;
+}
+
+std::map<std::string, int64_t> Engine::Aliases(const std::string& camera_id) const {
+  return models_.Aliases(camera_id);
+}
+
+std::string Engine::CellOf(const std::string& camera_id) {
+  auto camera = store_->GetCamera(camera_id);
+  return camera.ok() ? camera->cell_id : "";
+}
+
+Result<std::vector<storage::AliasMove>> Engine::CurrentAliases(
+    const std::string& camera_id, const std::string& cell_id) {
+  if (!camera_id.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  if (!cell_id.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("cell id", cell_id));
+  auto all = store_->ListAliases(camera_id);
+  if (!all.ok() || cell_id.empty()) return all;
+  std::vector<storage::AliasMove> out;
+  for (auto& a : *all) {
+    if (CellOf(a.camera_id) == cell_id) out.push_back(std::move(a));
+  }
+  return out;
+}
+
+Result<ModelHandle> Engine::ModelFor(const std::string& camera_id,
+                                     const ModelChoice& choice) {
+  if (choice.version < 0) {
+    return InvalidArgument("version " + std::to_string(choice.version) +
+                           " is negative; accepted: 0 (production) or a version number");
+  }
+  if (choice.version > 0 && !choice.alias.empty()) {
+    return InvalidArgument("give a version or an alias, not both");
+  }
+  if (choice.version > 0) {
+    // An older version is loaded once, on first use, and stays loaded.
+    return LoadVersion(camera_id, choice.version);
+  }
+  const std::string& alias =
+      choice.alias.empty() ? storage::kProductionAlias : choice.alias;
+  if (ModelHandle model = models_.Aliased(camera_id, alias)) return model;
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  auto camera = store_->GetCamera(camera_id);
+  if (!camera.ok()) return camera.status();
+  if (choice.alias.empty()) {
+    return FailedPrecondition("camera '" + camera_id +
+                              "' has no trained model; train it first");
+  }
+  return NotFound("camera '" + camera_id + "' has no alias '" + choice.alias + "'");
+}
+
+Result<PredictOutcome> Engine::CorrectWith(const ModelHandle& model, const Measurement& m,
+                                           bool allow_extrapolation) {
+  auto c = Correct(*model, m, allow_extrapolation);
+  if (!c.ok()) {
+    observer_->OnRejection(RefusalReason(*model, m));
+    return c.status();
+  }
+  observer_->OnPrediction(model->camera_id, c->range);
+  return PredictOutcome{*c, model->version};
+}
+
+Result<PredictOutcome> Engine::Predict(const std::string& camera_id, const Measurement& m,
+                                       const ModelChoice& choice,
+                                       bool allow_extrapolation) {
+  auto model = ModelFor(camera_id, choice);
+  if (!model.ok()) {
+    if (model.status().code() == Code::kFailedPrecondition)
+      observer_->OnRejection("no_model");
+    return model.status();
+  }
+  return CorrectWith(*model, m, allow_extrapolation);
 }
 
 }  // namespace luxpose::server

@@ -4,6 +4,7 @@
 // it at once. Predict reads only in-memory models; it never waits on training.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -14,6 +15,8 @@
 #include "common/status.h"
 #include "model/camera.h"
 #include "model/correction.h"
+#include "server/engine_observer.h"
+#include "server/model_events.h"
 #include "server/model_manager.h"
 #include "server/vision/detector.h"
 #include "server/vision/frame.h"
@@ -64,13 +67,22 @@ struct FramePrediction {
 
 struct CameraView {
   Camera camera;
-  int64_t serving_version = 0;
+  int64_t serving_version = 0;  // production, 0 when none
+  std::map<std::string, int64_t> aliases;
+};
+
+// Which model a request wants: a version number, an alias, or (neither) production.
+struct ModelChoice {
+  int64_t version = 0;
+  std::string alias;
 };
 
 class Engine {
  public:
-  // Opens the database and loads every camera's newest version for serving.
-  static Result<std::unique_ptr<Engine>> Open(const EngineOptions& options);
+  // Opens the database and loads every version an alias points at. `observer` (may be
+  // null) must outlive the Engine.
+  static Result<std::unique_ptr<Engine>> Open(const EngineOptions& options,
+                                              EngineObserver* observer = nullptr);
 
   Result<CameraView> RegisterCamera(Camera camera);
   Result<CameraView> GetCamera(const std::string& camera_id);
@@ -88,18 +100,40 @@ class Engine {
   Result<std::vector<storage::Run>> ListRuns(const std::string& camera_id);
   Result<int64_t> DeleteRun(const std::string& camera_id, int64_t run_id);
 
-  // Trains, stores and serves a new version. `boundaries` overrides the camera's.
+  // Trains and stores a new version, and loads it. It becomes production when
+  // `activate`, or when it is the camera's first. `boundaries` overrides the camera's.
   Result<ModelHandle> Train(const std::string& camera_id,
                             const std::vector<int64_t>& run_ids,
-                            const std::optional<std::vector<double>>& boundaries);
+                            const std::optional<std::vector<double>>& boundaries,
+                            bool activate = false);
+  // Stores a version trained elsewhere under the camera's next number, keeping where it
+  // came from. INVALID_ARGUMENT when its ranges, coefficients or spans do not hold up.
+  Result<ModelHandle> Import(const std::string& camera_id, ModelVersion model,
+                             bool activate);
   Result<std::vector<ModelVersion>> ListModels(const std::string& camera_id);
   Result<ModelHandle> GetModel(const std::string& camera_id, int64_t version);
+  // FAILED_PRECONDITION while an alias points at it.
+  Status DeleteModel(const std::string& camera_id, int64_t version);
+  // Loads the version, then points the alias at it (alias moves are serialized).
+  Result<storage::AliasMove> Activate(const std::string& camera_id, int64_t version,
+                                      const std::string& alias);
+  Result<storage::AliasMove> Rollback(const std::string& camera_id,
+                                      const std::string& alias);
+  std::map<std::string, int64_t> Aliases(const std::string& camera_id) const;
+  // Where every alias of the matching cameras points now (for WatchModels).
+  Result<std::vector<storage::AliasMove>> CurrentAliases(const std::string& camera_id,
+                                                         const std::string& cell_id);
+  // The cell of a camera, or "" when unknown.
+  std::string CellOf(const std::string& camera_id);
+  ModelEvents& events() { return events_; }
 
-  // `version` 0: the serving version.
   Result<PredictOutcome> Predict(const std::string& camera_id, const Measurement& m,
-                                 int64_t version, bool allow_extrapolation);
-  // The model a Predict with `version` would use, pinned for the caller.
-  Result<ModelHandle> ModelFor(const std::string& camera_id, int64_t version);
+                                 const ModelChoice& choice, bool allow_extrapolation);
+  // The model a Predict with `choice` would use, pinned for the caller.
+  Result<ModelHandle> ModelFor(const std::string& camera_id, const ModelChoice& choice);
+  // Correct() on a pinned model, reported to the observer.
+  Result<PredictOutcome> CorrectWith(const ModelHandle& model, const Measurement& m,
+                                     bool allow_extrapolation);
 
   // Frames (engine_frames.cc).
   // Every marker of the camera's dictionary in the frame. FAILED_PRECONDITION for a
@@ -115,21 +149,37 @@ class Engine {
   // Detects the tracked marker(s) and corrects each; no markers is a valid answer.
   Result<FramePrediction> PredictFrame(const std::string& camera_id,
                                        const vision::FrameView& frame, double lux,
-                                       int64_t version, bool allow_extrapolation);
+                                       const ModelChoice& choice,
+                                       bool allow_extrapolation);
 
   const EngineOptions& options() const { return options_; }
 
  private:
-  Engine(EngineOptions options, std::unique_ptr<storage::Store> store)
-      : options_(std::move(options)), store_(std::move(store)) {}
+  Engine(EngineOptions options, std::unique_ptr<storage::Store> store,
+         EngineObserver* observer)
+      : options_(std::move(options)),
+        store_(std::move(store)),
+        observer_(observer ? observer : &no_observer_) {}
   Status LoadServingModels();
   CameraView View(Camera camera) const;
   Result<std::shared_ptr<const vision::MarkerDetector>> DetectorFor(
       const std::string& camera_id);
+  // The version, from memory or else from the store (then loaded).
+  Result<ModelHandle> LoadVersion(const std::string& camera_id, int64_t version);
+  // Stores a version, loads it, and publishes what changed.
+  Result<ModelHandle> StoreVersion(ModelVersion model, bool activate);
+  // After an alias moved in the store: the same in memory, then events and metrics.
+  Status PublishAlias(const storage::AliasMove& move);
+  void ReportStoredCounts();
 
   EngineOptions options_;
   std::unique_ptr<storage::Store> store_;
+  EngineObserver no_observer_;
+  EngineObserver* observer_;
   ModelManager models_;
+  ModelEvents events_;
+  // Serializes alias moves, so that memory and the store move in the same order.
+  std::mutex aliases_mu_;
   // Detectors of the cameras that sent frames; a camera's config never changes while it
   // is registered, so an entry stays valid until the camera is deleted.
   std::mutex detectors_mu_;

@@ -2,6 +2,8 @@
 // correction of the markers found in a frame.
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
 #include "server/engine.h"
 #include "server/vision/stop.h"
 
@@ -86,25 +88,32 @@ Result<std::optional<FieldError>> Engine::MeasureStop(
 
 Result<FramePrediction> Engine::PredictFrame(const std::string& camera_id,
                                              const vision::FrameView& frame, double lux,
-                                             int64_t version, bool allow_extrapolation) {
+                                             const ModelChoice& choice,
+                                             bool allow_extrapolation) {
   // Check the light and the model before spending time on the image.
   LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement({0, 0, 1, lux}));
-  auto model = ModelFor(camera_id, version);
+  auto model = ModelFor(camera_id, choice);
   if (!model.ok()) return model.status();
+  auto start = std::chrono::steady_clock::now();
   auto detection = Detect(camera_id, frame);
   if (!detection.ok()) return detection.status();
+  bool found = detection->FirstTracked() != nullptr;
+  observer_->OnFrame(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+      found);
+  if (!found) observer_->OnRejection("no_marker");
 
   FramePrediction out;
   out.rejected_candidates = detection->rejected_candidates;
   for (const vision::MarkerPose& pose : detection->markers) {
     if (!pose.tracked) continue;
     auto c =
-        Correct(**model, {pose.x_mm, pose.y_mm, pose.z_mm, lux}, allow_extrapolation);
+        CorrectWith(*model, {pose.x_mm, pose.y_mm, pose.z_mm, lux}, allow_extrapolation);
     if (!c.ok()) {
       return Status(c.status().code(),
                     "marker " + std::to_string(pose.id) + ": " + c.status().message());
     }
-    out.markers.push_back({pose, {*c, (*model)->version}});
+    out.markers.push_back({pose, *c});
   }
   return out;
 }

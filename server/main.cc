@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "server/config.h"
+#include "server/metrics.h"
 #include "server/services.h"
 
 #ifndef LUXPOSE_BUILD
@@ -21,8 +22,19 @@
 namespace luxpose::server {
 namespace {
 
+// Written via a rename, so that a reader never sees a partial file.
+void WritePortFile(const std::string& path, int port) {
+  if (path.empty()) return;
+  std::ofstream(path + ".tmp") << port << "\n";
+  std::rename((path + ".tmp").c_str(), path.c_str());
+}
+
 int Run(const ServerConfig& config) {
-  auto engine = Engine::Open(config.engine);
+  // Lives until the process ends, on purpose: stopping the metrics HTTP server
+  // (civetweb's mg_stop) takes up to 2 s, and it holds nothing to save. Everything that
+  // does (the database) is closed before main returns.
+  Metrics& metrics = *new Metrics();
+  auto engine = Engine::Open(config.engine, &metrics);
   if (!engine.ok()) {
     spdlog::critical("cannot open {}: {}", config.engine.db_path,
                      engine.status().ToString());
@@ -39,7 +51,19 @@ int Run(const ServerConfig& config) {
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  int metrics_port = 0;
+  if (!config.metrics_listen.empty()) {
+    metrics_port = metrics.Serve(config.metrics_listen);
+    if (metrics_port == 0) return 1;
+    spdlog::info("metrics on http://{}/metrics (port {})", config.metrics_listen,
+                 metrics_port);
+  }
+
   grpc::ServerBuilder builder;
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>>
+      interceptors;
+  interceptors.push_back(metrics.InterceptorFactory());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   int port = 0;
   builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &port);
   builder.SetMaxReceiveMessageSize(config.max_message_bytes);
@@ -53,10 +77,8 @@ int Run(const ServerConfig& config) {
   }
   spdlog::info("{} serving on {} (port {}), database {}", LUXPOSE_BUILD, config.listen,
                port, config.engine.db_path);
-  if (!config.port_file.empty()) {
-    std::ofstream(config.port_file + ".tmp") << port << "\n";
-    std::rename((config.port_file + ".tmp").c_str(), config.port_file.c_str());
-  }
+  WritePortFile(config.metrics_port_file, metrics_port);
+  WritePortFile(config.port_file, port);
 
   // Signals were blocked in main before any thread started; wait for one here.
   sigset_t signals;
@@ -68,6 +90,7 @@ int Run(const ServerConfig& config) {
   spdlog::info("received {}, shutting down (grace {} ms)",
                sig == SIGINT ? "SIGINT" : "SIGTERM", config.shutdown_grace_ms);
   server->GetHealthCheckService()->SetServingStatus(false);
+  (*engine)->events().Close();  // ends WatchModels streams, so they do not hold shutdown
   server->Shutdown(std::chrono::system_clock::now() +
                    std::chrono::milliseconds(config.shutdown_grace_ms));
   spdlog::debug("in-flight calls done");
@@ -89,6 +112,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--db", config.engine.db_path, "SQLite database file")
       ->capture_default_str();
+  app.add_option("--metrics-listen", config.metrics_listen,
+                 "host:port for Prometheus /metrics (empty: off)")
+      ->capture_default_str();
+  app.add_option("--metrics-port-file", config.metrics_port_file,
+                 "write the bound metrics port to this file");
   app.add_option("--port-file", config.port_file, "write the bound port to this file");
   app.add_option("--log-level", config.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();

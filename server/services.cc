@@ -170,9 +170,9 @@ grpc::Status ModelService::Train(grpc::ServerContext*, const v1::TrainRequest* r
                        req->boundaries().boundaries_lux().end());
   }
   std::vector<int64_t> runs(req->run_ids().begin(), req->run_ids().end());
-  auto model = engine_.Train(req->camera_id(), runs, boundaries);
+  auto model = engine_.Train(req->camera_id(), runs, boundaries, req->activate());
   if (!model.ok()) return ToGrpc(model.status());
-  ToProto(**model, resp);
+  ToProto(**model, engine_.Aliases(req->camera_id()), resp);
   return grpc::Status::OK;
 }
 
@@ -181,7 +181,8 @@ grpc::Status ModelService::ListModels(grpc::ServerContext*,
                                       v1::ListModelsResponse* resp) {
   auto models = engine_.ListModels(req->camera_id());
   if (!models.ok()) return ToGrpc(models.status());
-  for (const auto& m : *models) ToProto(m, resp->add_versions());
+  auto aliases = engine_.Aliases(req->camera_id());
+  for (const auto& m : *models) ToProto(m, aliases, resp->add_versions());
   return grpc::Status::OK;
 }
 
@@ -189,16 +190,105 @@ grpc::Status ModelService::GetModel(grpc::ServerContext*, const v1::GetModelRequ
                                     v1::ModelVersion* resp) {
   auto model = engine_.GetModel(req->camera_id(), req->version());
   if (!model.ok()) return ToGrpc(model.status());
-  ToProto(**model, resp);
+  ToProto(**model, engine_.Aliases(req->camera_id()), resp);
   return grpc::Status::OK;
+}
+
+grpc::Status ModelService::DeleteModel(grpc::ServerContext*,
+                                       const v1::DeleteModelRequest* req,
+                                       v1::DeleteModelResponse*) {
+  return ToGrpc(engine_.DeleteModel(req->camera_id(), req->version()));
+}
+
+namespace {
+
+void ToProto(const storage::AliasMove& m, v1::AliasState* p) {
+  p->set_camera_id(m.camera_id);
+  p->set_alias(m.alias);
+  p->set_version(m.version);
+  p->set_previous_version(m.previous_version);
+}
+
+}  // namespace
+
+grpc::Status ModelService::ActivateModel(grpc::ServerContext*,
+                                         const v1::ActivateModelRequest* req,
+                                         v1::AliasState* resp) {
+  auto move = engine_.Activate(req->camera_id(), req->version(), req->alias());
+  if (!move.ok()) return ToGrpc(move.status());
+  ToProto(*move, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelService::RollbackModel(grpc::ServerContext*,
+                                         const v1::RollbackModelRequest* req,
+                                         v1::AliasState* resp) {
+  auto move = engine_.Rollback(req->camera_id(), req->alias());
+  if (!move.ok()) return ToGrpc(move.status());
+  ToProto(*move, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelService::ImportModel(grpc::ServerContext*,
+                                       const v1::ImportModelRequest* req,
+                                       v1::ModelVersion* resp) {
+  auto domain = FromProto(req->model());
+  if (!domain.ok()) return ToGrpc(domain.status());
+  auto model =
+      engine_.Import(req->camera_id(), std::move(domain).value(), req->activate());
+  if (!model.ok()) return ToGrpc(model.status());
+  ToProto(**model, engine_.Aliases(req->camera_id()), resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
+                                       const v1::WatchModelsRequest* req,
+                                       grpc::ServerWriter<v1::ModelEvent>* writer) {
+  // Subscribe before reading the current state, so that no move falls in between.
+  auto sub = engine_.events().Subscribe();
+  auto current = engine_.CurrentAliases(req->camera_id(), req->cell_id());
+  if (!current.ok()) return ToGrpc(current.status());
+  v1::ModelEvent event;
+  for (const auto& a : *current) {
+    event.Clear();
+    event.set_kind(v1::ModelEvent::ALIAS_CURRENT);
+    event.set_camera_id(a.camera_id);
+    event.set_alias(a.alias);
+    event.set_version(a.version);
+    if (!writer->Write(event)) return grpc::Status::OK;
+  }
+  event.Clear();
+  event.set_kind(v1::ModelEvent::SYNCED);
+  if (!writer->Write(event)) return grpc::Status::OK;
+
+  ModelEvent e;
+  while (!ctx->IsCancelled() && !sub->closed()) {
+    if (!sub->Next(&e, std::chrono::milliseconds(200))) continue;
+    if (!req->camera_id().empty() && e.camera_id != req->camera_id()) continue;
+    if (!req->cell_id().empty() && e.kind != ModelEvent::kCameraDeleted &&
+        engine_.CellOf(e.camera_id) != req->cell_id()) {
+      continue;
+    }
+    event.Clear();
+    event.set_kind(static_cast<v1::ModelEvent::Kind>(e.kind));
+    event.set_camera_id(e.camera_id);
+    event.set_alias(e.alias);
+    event.set_version(e.version);
+    event.set_previous_version(e.previous_version);
+    event.set_at_unix_ms(e.at_unix_ms);
+    if (!writer->Write(event)) break;
+  }
+  return sub->closed()
+             ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down")
+             : grpc::Status::OK;
 }
 
 grpc::Status PredictionService::Predict(grpc::ServerContext*,
                                         const v1::PredictRequest* req,
                                         v1::Prediction* resp) {
   Measurement m = FromProto(req->measurement());
-  auto out =
-      engine_.Predict(req->camera_id(), m, req->version(), req->allow_extrapolation());
+  auto out = engine_.Predict(req->camera_id(), m, {req->version(), req->alias()},
+                             req->allow_extrapolation());
   if (!out.ok()) return ToGrpc(out.status());
   ToProto(*out, m, resp);
   return grpc::Status::OK;
@@ -208,16 +298,16 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext*,
                                              const v1::PredictBatchRequest* req,
                                              v1::PredictBatchResponse* resp) {
   // One pinned model answers the whole batch.
-  auto model = engine_.ModelFor(req->camera_id(), req->version());
+  auto model = engine_.ModelFor(req->camera_id(), {req->version(), req->alias()});
   if (!model.ok()) return ToGrpc(model.status());
   for (int i = 0; i < req->measurements_size(); ++i) {
     Measurement m = FromProto(req->measurements(i));
-    auto c = Correct(**model, m, req->allow_extrapolation());
+    auto c = engine_.CorrectWith(*model, m, req->allow_extrapolation());
     if (!c.ok()) {
       return ToGrpc(Status(c.status().code(), "measurement " + std::to_string(i) + ": " +
                                                   c.status().message()));
     }
-    ToProto(PredictOutcome{*c, (*model)->version}, m, resp->add_predictions());
+    ToProto(*c, m, resp->add_predictions());
   }
   return grpc::Status::OK;
 }
@@ -229,8 +319,8 @@ grpc::Status PredictionService::PredictStream(
   v1::Prediction resp;
   while (stream->Read(&req)) {
     Measurement m = FromProto(req.measurement());
-    auto out =
-        engine_.Predict(req.camera_id(), m, req.version(), req.allow_extrapolation());
+    auto out = engine_.Predict(req.camera_id(), m, {req.version(), req.alias()},
+                               req.allow_extrapolation());
     if (!out.ok()) return ToGrpc(out.status());
     resp.Clear();
     ToProto(*out, m, &resp);
@@ -246,8 +336,9 @@ namespace luxpose::server {
 grpc::Status PredictionService::PredictFrame(grpc::ServerContext*,
                                              const v1::FramePredictRequest* req,
                                              v1::FramePredictResponse* resp) {
-  auto out = engine_.PredictFrame(req->camera_id(), FromProto(req->frame()), req->lux(),
-                                  req->version(), req->allow_extrapolation());
+  auto out =
+      engine_.PredictFrame(req->camera_id(), FromProto(req->frame()), req->lux(),
+                           {req->version(), req->alias()}, req->allow_extrapolation());
   if (!out.ok()) return ToGrpc(out.status());
   ToProto(*out, req->lux(), resp);
   return grpc::Status::OK;
@@ -270,9 +361,9 @@ grpc::Status PredictionService::PredictFrameStream(
   while (open && stream->Read(req.get())) {
     pending.push_back(std::async(std::launch::async, [this, req, seq = sequence++] {
       v1::FramePredictResponse resp;
-      auto out =
-          engine_.PredictFrame(req->camera_id(), FromProto(req->frame()), req->lux(),
-                               req->version(), req->allow_extrapolation());
+      auto out = engine_.PredictFrame(req->camera_id(), FromProto(req->frame()),
+                                      req->lux(), {req->version(), req->alias()},
+                                      req->allow_extrapolation());
       if (out.ok()) {
         ToProto(*out, req->lux(), &resp);
       } else {

@@ -43,6 +43,17 @@ class ModelService final : public v1::ModelService::Service {
                           v1::ListModelsResponse* resp) override;
   grpc::Status GetModel(grpc::ServerContext*, const v1::GetModelRequest* req,
                         v1::ModelVersion* resp) override;
+  grpc::Status DeleteModel(grpc::ServerContext*, const v1::DeleteModelRequest* req,
+                           v1::DeleteModelResponse* resp) override;
+  grpc::Status ActivateModel(grpc::ServerContext*, const v1::ActivateModelRequest* req,
+                             v1::AliasState* resp) override;
+  grpc::Status RollbackModel(grpc::ServerContext*, const v1::RollbackModelRequest* req,
+                             v1::AliasState* resp) override;
+  grpc::Status ImportModel(grpc::ServerContext*, const v1::ImportModelRequest* req,
+                           v1::ModelVersion* resp) override;
+  // Ends with UNAVAILABLE when the server shuts down, so that watchers reconnect.
+  grpc::Status WatchModels(grpc::ServerContext*, const v1::WatchModelsRequest* req,
+                           grpc::ServerWriter<v1::ModelEvent>* writer) override;
 
  private:
   Engine& engine_;

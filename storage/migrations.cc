@@ -122,6 +122,35 @@ ALTER TABLE samples ADD COLUMN z_spread_mm REAL;
 ALTER TABLE samples ADD COLUMN reprojection_px REAL;
 ALTER TABLE samples ADD COLUMN ambiguity REAL;
 )sql",
+      // 3: aliases (production, staging, ...) with the history that rollback walks, and
+      // the origin of imported versions.
+      R"sql(
+CREATE TABLE aliases (
+  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
+  name TEXT NOT NULL,
+  version INTEGER NOT NULL,
+  moved_at INTEGER NOT NULL,
+  PRIMARY KEY (camera_id, name),
+  FOREIGN KEY (camera_id, version) REFERENCES model_versions(camera_id, version)
+);
+-- Every move of an alias, in order. Rollback marks the latest live move rolled back and
+-- returns the alias to the move before it, so repeated rollbacks walk back in time.
+CREATE TABLE alias_moves (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
+  name TEXT NOT NULL,
+  version INTEGER NOT NULL,
+  moved_at INTEGER NOT NULL,
+  rolled_back INTEGER NOT NULL DEFAULT 0
+);
+CREATE INDEX alias_moves_by_alias ON alias_moves(camera_id, name, id);
+
+ALTER TABLE model_versions ADD COLUMN origin_camera_id TEXT;
+ALTER TABLE model_versions ADD COLUMN origin_version INTEGER;
+ALTER TABLE model_versions ADD COLUMN origin_server_build TEXT;
+ALTER TABLE model_versions ADD COLUMN origin_trained_at INTEGER;
+ALTER TABLE model_versions ADD COLUMN imported_at INTEGER;
+)sql",
   };
   return migrations;
 }

@@ -435,7 +435,8 @@ Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
   return set;
 }
 
-Result<int64_t> Store::InsertModelVersion(const ModelVersion& model) {
+Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activate,
+                                          std::optional<AliasMove>* production_moved) {
   std::lock_guard lock(mu_);
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
@@ -452,13 +453,19 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model) {
   auto v = db_.Prepare(
       "INSERT INTO model_versions (camera_id, version, trained_at, run_ids, "
       "boundaries_lux, "
-      "sample_count, server_build, holdout_scheme, holdout_folds) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "sample_count, server_build, holdout_scheme, holdout_folds, origin_camera_id, "
+      "origin_version, origin_server_build, origin_trained_at, imported_at) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!v.ok()) return v.status();
   v->Bind(1, model.camera_id).Bind(2, version).Bind(3, model.trained_at_unix);
   v->Bind(4, JoinIds(model.run_ids))
       .Bind(5, FormatBoundaries(model.light_ranges.boundaries()));
   v->Bind(6, static_cast<int64_t>(model.sample_count)).Bind(7, model.server_build);
+  if (model.origin) {
+    const Origin& o = *model.origin;
+    v->Bind(10, o.camera_id).Bind(11, o.version).Bind(12, o.server_build);
+    v->Bind(13, o.trained_at_unix).Bind(14, o.imported_at_unix);
+  }
   v->Bind(8, model.holdout.scheme).Bind(9, int64_t{model.holdout.folds});
   LUXPOSE_RETURN_IF_ERROR(v->Run());
 
@@ -490,6 +497,19 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model) {
     fig->Bind(6, f->mae_mm).Bind(7, f->rmse_mm).Bind(8, f->reduction_pct);
     LUXPOSE_RETURN_IF_ERROR(fig->Run());
   }
+  bool first = true;
+  {
+    auto prod = db_.Prepare("SELECT 1 FROM aliases WHERE camera_id = ? AND name = ?");
+    if (!prod.ok()) return prod.status();
+    prod->Bind(1, model.camera_id).Bind(2, std::string(kProductionAlias));
+    first = !prod->Step();
+    LUXPOSE_RETURN_IF_ERROR(prod->status());
+  }
+  if (activate || first) {
+    auto moved = SetAliasLocked(model.camera_id, kProductionAlias, version);
+    if (!moved.ok()) return moved.status();
+    if (production_moved) *production_moved = *moved;
+  }
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return version;
 }
@@ -499,7 +519,9 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
                                                         int64_t arg) {
   auto v = db_.Prepare(
       "SELECT version, trained_at, run_ids, boundaries_lux, sample_count, server_build, "
-      "holdout_scheme, holdout_folds FROM model_versions WHERE camera_id = ?1 " +
+      "holdout_scheme, holdout_folds, origin_camera_id, origin_version, "
+      "origin_server_build, "
+      "origin_trained_at, imported_at FROM model_versions WHERE camera_id = ?1 " +
       where + " ORDER BY version");
   if (!v.ok()) return v.status();
   v->Bind(1, camera_id).Bind(2, arg);
@@ -529,6 +551,9 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
     m.server_build = v->Text(5);
     m.holdout.scheme = v->Text(6);
     m.holdout.folds = static_cast<int>(v->Int(7));
+    if (!v->IsNull(8)) {
+      m.origin = Origin{v->Text(8), v->Int(9), v->Text(10), v->Int(11), v->Int(12)};
+    }
 
     fit->Reset();
     fit->Bind(1, camera_id).Bind(2, m.version);
@@ -574,6 +599,136 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
   }
   LUXPOSE_RETURN_IF_ERROR(v->status());
   return out;
+}
+
+Status Store::RequireVersion(const std::string& camera_id, int64_t version) {
+  auto s =
+      db_.Prepare("SELECT 1 FROM model_versions WHERE camera_id = ? AND version = ?");
+  if (!s.ok()) return s.status();
+  s->Bind(1, camera_id).Bind(2, version);
+  if (s->Step()) return Status::Ok();
+  LUXPOSE_RETURN_IF_ERROR(s->status());
+  return NotFound("camera '" + camera_id + "' has no model version " +
+                  std::to_string(version));
+}
+
+Result<AliasMove> Store::SetAliasLocked(const std::string& camera_id,
+                                        const std::string& alias, int64_t version) {
+  AliasMove move{camera_id, alias, version, 0};
+  auto before =
+      db_.Prepare("SELECT version FROM aliases WHERE camera_id = ? AND name = ?");
+  if (!before.ok()) return before.status();
+  before->Bind(1, camera_id).Bind(2, alias);
+  if (before->Step()) move.previous_version = before->Int(0);
+  LUXPOSE_RETURN_IF_ERROR(before->status());
+  int64_t now = NowUnix();
+  auto set = db_.Prepare(
+      "INSERT INTO aliases (camera_id, name, version, moved_at) VALUES (?, ?, ?, ?) "
+      "ON CONFLICT (camera_id, name) DO UPDATE SET version = excluded.version, "
+      "moved_at = excluded.moved_at");
+  if (!set.ok()) return set.status();
+  set->Bind(1, camera_id).Bind(2, alias).Bind(3, version).Bind(4, now);
+  LUXPOSE_RETURN_IF_ERROR(set->Run());
+  auto log = db_.Prepare(
+      "INSERT INTO alias_moves (camera_id, name, version, moved_at) VALUES (?, ?, ?, ?)");
+  if (!log.ok()) return log.status();
+  log->Bind(1, camera_id).Bind(2, alias).Bind(3, version).Bind(4, now);
+  LUXPOSE_RETURN_IF_ERROR(log->Run());
+  return move;
+}
+
+Result<AliasMove> Store::MoveAlias(const std::string& camera_id, const std::string& alias,
+                                   int64_t version) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireVersion(camera_id, version));
+  auto move = SetAliasLocked(camera_id, alias, version);
+  if (!move.ok()) return move.status();
+  LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+  return move;
+}
+
+Result<AliasMove> Store::RollbackAlias(const std::string& camera_id,
+                                       const std::string& alias) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  // The live moves, newest first, skipping those whose version has been deleted since.
+  auto moves = db_.Prepare(
+      "SELECT m.id, m.version FROM alias_moves m JOIN model_versions v "
+      "ON v.camera_id = m.camera_id AND v.version = m.version "
+      "WHERE m.camera_id = ? AND m.name = ? AND m.rolled_back = 0 ORDER BY m.id DESC "
+      "LIMIT 2");
+  if (!moves.ok()) return moves.status();
+  moves->Bind(1, camera_id).Bind(2, alias);
+  std::vector<std::pair<int64_t, int64_t>> live;
+  while (moves->Step()) live.emplace_back(moves->Int(0), moves->Int(1));
+  LUXPOSE_RETURN_IF_ERROR(moves->status());
+  if (live.size() < 2) {
+    return FailedPrecondition("alias '" + alias + "' of camera '" + camera_id +
+                              "' has no earlier version to roll back to");
+  }
+  auto mark = db_.Prepare("UPDATE alias_moves SET rolled_back = 1 WHERE id = ?");
+  if (!mark.ok()) return mark.status();
+  mark->Bind(1, live[0].first);
+  LUXPOSE_RETURN_IF_ERROR(mark->Run());
+  auto set = db_.Prepare(
+      "UPDATE aliases SET version = ?, moved_at = ? WHERE camera_id = ? AND name = ?");
+  if (!set.ok()) return set.status();
+  set->Bind(1, live[1].second).Bind(2, NowUnix()).Bind(3, camera_id).Bind(4, alias);
+  LUXPOSE_RETURN_IF_ERROR(set->Run());
+  LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+  return AliasMove{camera_id, alias, live[1].second, live[0].second};
+}
+
+Result<std::pair<int64_t, int64_t>> Store::CountRunsAndSamples() {
+  std::lock_guard lock(mu_);
+  auto s = db_.Prepare("SELECT COUNT(*), COALESCE(SUM(sample_count), 0) FROM runs");
+  if (!s.ok()) return s.status();
+  if (!s->Step()) return db_.Error("count");
+  return std::make_pair(s->Int(0), s->Int(1));
+}
+
+Result<std::vector<AliasMove>> Store::ListAliases(const std::string& camera_id) {
+  std::lock_guard lock(mu_);
+  auto s = db_.Prepare(
+      "SELECT camera_id, name, version FROM aliases WHERE ?1 = '' OR camera_id = ?1 "
+      "ORDER BY camera_id, name");
+  if (!s.ok()) return s.status();
+  s->Bind(1, camera_id);
+  std::vector<AliasMove> out;
+  while (s->Step()) out.push_back({s->Text(0), s->Text(1), s->Int(2), 0});
+  LUXPOSE_RETURN_IF_ERROR(s->status());
+  return out;
+}
+
+Status Store::DeleteModelVersion(const std::string& camera_id, int64_t version) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireVersion(camera_id, version));
+  auto pointing = db_.Prepare(
+      "SELECT name FROM aliases WHERE camera_id = ? AND version = ? ORDER BY name");
+  if (!pointing.ok()) return pointing.status();
+  pointing->Bind(1, camera_id).Bind(2, version);
+  std::string names;
+  while (pointing->Step()) names += (names.empty() ? "" : ", ") + pointing->Text(0);
+  LUXPOSE_RETURN_IF_ERROR(pointing->status());
+  if (!names.empty()) {
+    return FailedPrecondition("version " + std::to_string(version) + " of camera '" +
+                              camera_id + "' is what " + names +
+                              " points at; move the alias first");
+  }
+  auto del =
+      db_.Prepare("DELETE FROM model_versions WHERE camera_id = ? AND version = ?");
+  if (!del.ok()) return del.status();
+  del->Bind(1, camera_id).Bind(2, version);
+  LUXPOSE_RETURN_IF_ERROR(del->Run());
+  return txn.Commit();
 }
 
 Result<ModelVersion> Store::GetModelVersion(const std::string& camera_id,

@@ -37,6 +37,16 @@ struct Run {
   double measured_z_max_mm = 0;
 };
 
+// An alias move: where it points now, and where it pointed before (0: nowhere).
+struct AliasMove {
+  std::string camera_id;
+  std::string alias;
+  int64_t version = 0;
+  int64_t previous_version = 0;
+};
+
+inline constexpr const char* kProductionAlias = "production";
+
 struct CameraDeletion {
   int64_t runs = 0;
   int64_t samples = 0;
@@ -78,8 +88,25 @@ class Store {
   Result<TrainingSet> LoadTrainingSet(const std::string& camera_id,
                                       const std::vector<int64_t>& run_ids);
 
-  // Writes `model` as the camera's next version number and returns that number.
-  Result<int64_t> InsertModelVersion(const ModelVersion& model);
+  // Writes `model` as the camera's next version number and returns that number. In the
+  // same transaction the version becomes production when `activate`, or when the camera
+  // has no production version yet (then `*production_moved` is set).
+  Result<int64_t> InsertModelVersion(
+      const ModelVersion& model, bool activate = false,
+      std::optional<AliasMove>* production_moved = nullptr);
+  // FAILED_PRECONDITION naming the aliases that point at it; NOT_FOUND if unknown.
+  Status DeleteModelVersion(const std::string& camera_id, int64_t version);
+
+  // Points the alias at an existing version (NOT_FOUND otherwise).
+  Result<AliasMove> MoveAlias(const std::string& camera_id, const std::string& alias,
+                              int64_t version);
+  // Back to the version before the alias's last live move; FAILED_PRECONDITION when it
+  // has none.
+  Result<AliasMove> RollbackAlias(const std::string& camera_id, const std::string& alias);
+  // Runs and samples stored, over all cameras.
+  Result<std::pair<int64_t, int64_t>> CountRunsAndSamples();
+  // Every alias of every camera (or one camera), ordered by camera and name.
+  Result<std::vector<AliasMove>> ListAliases(const std::string& camera_id = "");
   Result<ModelVersion> GetModelVersion(const std::string& camera_id, int64_t version);
   // Ordered by version.
   Result<std::vector<ModelVersion>> ListModelVersions(const std::string& camera_id);
@@ -90,6 +117,10 @@ class Store {
   explicit Store(Database db) : db_(std::move(db)) {}
   Status Migrate();
   Status RequireCamera(const std::string& camera_id);
+  Status RequireVersion(const std::string& camera_id, int64_t version);
+  // Inside a transaction: sets the alias and records the move.
+  Result<AliasMove> SetAliasLocked(const std::string& camera_id, const std::string& alias,
+                                   int64_t version);
   Result<std::vector<ModelVersion>> SelectVersions(const std::string& camera_id,
                                                    const std::string& where, int64_t arg);
 

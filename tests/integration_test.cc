@@ -158,7 +158,7 @@ TEST_F(ServerTest, RestartServesTheSameModelImmediately) {
   }
 }
 
-TEST_F(ServerTest, NewVersionServesAndOldStaysAddressable) {
+TEST_F(ServerTest, NewVersionServesOnlyWhenActivatedAndOldStaysAddressable) {
   Calibrate();
   v1::TrainRequest req;
   req.set_camera_id("acteck");
@@ -167,16 +167,21 @@ TEST_F(ServerTest, NewVersionServesAndOldStaysAddressable) {
   ASSERT_TRUE(v2.ok()) << v2.status().ToString();
   EXPECT_EQ(v2->version(), 2);
   EXPECT_EQ(v2->ranges_size(), 1);
+  EXPECT_TRUE(v2->aliases().empty());
   Measurement m = ActeckRun()[10].measured;
+  EXPECT_EQ(client_->Predict(PredictOf("acteck", m))->version(), 1);
+
+  auto moved = client_->ActivateModel("acteck", 2);
+  ASSERT_TRUE(moved.ok()) << moved.status().ToString();
+  EXPECT_EQ(moved->previous_version(), 1);
   auto latest = client_->Predict(PredictOf("acteck", m));
   auto old = client_->Predict(PredictOf("acteck", m, 1));
   ASSERT_TRUE(latest.ok() && old.ok());
   EXPECT_EQ(latest->version(), 2);
   EXPECT_EQ(old->version(), 1);
+  const auto& c = v2->simple().coef();
   EXPECT_NEAR(latest->z_mm(),
-              v2->simple().coef().intercept() + v2->simple().coef().x() * m.x_mm +
-                  v2->simple().coef().y() * m.y_mm + v2->simple().coef().z() * m.z_mm +
-                  v2->simple().coef().lux() * m.lux,
+              c.intercept() + c.x() * m.x_mm + c.y() * m.y_mm + c.z() * m.z_mm + c.lux() * m.lux,
               1e-9);
   auto list = client_->ListModels("acteck");
   ASSERT_TRUE(list.ok());

@@ -1,7 +1,10 @@
 #include "tests/test_support.h"
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,6 +34,7 @@ TempDir::~TempDir() {
 ServerProcess::ServerProcess(const std::string& db_path,
                              std::vector<std::string> extra_args) {
   std::string port_file = (dir_.path() / "port").string();
+  std::string metrics_port_file = (dir_.path() / "metrics-port").string();
   // LUXPOSE_TEST_SERVER_LOG keeps the server's log at that path, for debugging.
   const char* keep = std::getenv("LUXPOSE_TEST_SERVER_LOG");
   std::string log_file = keep ? keep : (dir_.path() / "server.log").string();
@@ -41,6 +45,10 @@ ServerProcess::ServerProcess(const std::string& db_path,
                                    db_path,
                                    "--port-file",
                                    port_file,
+                                   "--metrics-listen",
+                                   "127.0.0.1:0",
+                                   "--metrics-port-file",
+                                   metrics_port_file,
                                    "--log-level",
                                    keep ? "debug" : "warn"};
   args.insert(args.end(), extra_args.begin(), extra_args.end());
@@ -60,6 +68,8 @@ ServerProcess::ServerProcess(const std::string& db_path,
     int port = 0;
     if (in >> port && port > 0) {
       address_ = "127.0.0.1:" + std::to_string(port);
+      std::ifstream metrics(metrics_port_file);
+      metrics >> metrics_port_;
       return;
     }
     int status = 0;
@@ -124,6 +134,28 @@ CommandResult RunCtl(const std::string& server, const std::vector<std::string>& 
   r.out = Slurp(dir.path() / "out");
   r.err = Slurp(dir.path() / "err");
   return r;
+}
+
+std::string HttpGet(int port, const std::string& path) {
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return "";
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string response;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
+    std::string request = "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+    if (::send(fd, request.data(), request.size(), 0) ==
+        static_cast<ssize_t>(request.size())) {
+      char buf[65536];
+      ssize_t n;
+      while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) response.append(buf, n);
+    }
+  }
+  ::close(fd);
+  size_t body = response.find("\r\n\r\n");
+  return body == std::string::npos ? "" : response.substr(body + 4);
 }
 
 std::string DataPath(const std::string& name) {

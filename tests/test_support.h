@@ -33,12 +33,15 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   const std::string& address() const { return address_; }
+  int metrics_port() const { return metrics_port_; }
+  int pid() const { return pid_; }
   // Sends SIGTERM and returns the exit status (-1 if it had to be killed).
   int Stop();
 
  private:
   int pid_ = -1;
   std::string address_;
+  int metrics_port_ = 0;
   TempDir dir_;
 };
 
@@ -50,6 +53,9 @@ struct CommandResult {
 
 // Runs luxposectl with `args` against `server`.
 CommandResult RunCtl(const std::string& server, const std::vector<std::string>& args);
+
+// The body of GET http://127.0.0.1:port/path ("" when it fails).
+std::string HttpGet(int port, const std::string& path);
 
 std::string DataPath(const std::string& name);
 std::vector<Sample> ActeckRun();

@@ -1,0 +1,31 @@
+// EngineObserver: what the Engine reports as it works, for metrics. The default does
+// nothing. Called from request threads, concurrently: implementations must be
+// thread-safe and cheap (the predict path calls OnPrediction).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "model/model_version.h"
+
+namespace luxpose::server {
+
+class EngineObserver {
+ public:
+  virtual ~EngineObserver() = default;
+  virtual void OnPrediction(const std::string& /*camera_id*/, int /*range*/) {}
+  // reason: outside_lux_span, outside_z_span, skipped_range, no_model, no_marker,
+  // invalid_measurement.
+  virtual void OnRejection(const char* /*reason*/) {}
+  virtual void OnFrame(double /*detect_seconds*/, bool /*found*/) {}
+  virtual void OnTraining(double /*seconds*/, bool /*ok*/) {}
+  // A version is stored (trained or imported).
+  virtual void OnVersion(const ModelVersion& /*model*/) {}
+  virtual void OnVersionDeleted(const std::string& /*camera_id*/, int64_t /*version*/) {}
+  // The camera's production alias now points at `model`.
+  virtual void OnProduction(const ModelVersion& /*model*/) {}
+  virtual void OnStoredCounts(int64_t /*runs*/, int64_t /*samples*/) {}
+  virtual void OnCameraDeleted(const std::string& /*camera_id*/) {}
+};
+
+}  // namespace luxpose::server

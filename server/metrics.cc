@@ -1,0 +1,222 @@
+#include "server/metrics.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+namespace luxpose::server {
+namespace {
+
+using prometheus::Histogram;
+
+// 50 us to 1 s.
+Histogram::BucketBoundaries LatencyBuckets() {
+  return {0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005,
+          0.01,    0.025,  0.05,    0.1,    0.25,  0.5,    1.0};
+}
+
+Histogram::BucketBoundaries SlowBuckets() {
+  return {0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30};
+}
+
+const char* CodeName(grpc::StatusCode code) {
+  static const char* kNames[] = {"OK",
+                                 "CANCELLED",
+                                 "UNKNOWN",
+                                 "INVALID_ARGUMENT",
+                                 "DEADLINE_EXCEEDED",
+                                 "NOT_FOUND",
+                                 "ALREADY_EXISTS",
+                                 "PERMISSION_DENIED",
+                                 "RESOURCE_EXHAUSTED",
+                                 "FAILED_PRECONDITION",
+                                 "ABORTED",
+                                 "OUT_OF_RANGE",
+                                 "UNIMPLEMENTED",
+                                 "INTERNAL",
+                                 "UNAVAILABLE",
+                                 "DATA_LOSS",
+                                 "UNAUTHENTICATED"};
+  int i = static_cast<int>(code);
+  return i >= 0 && i <= 16 ? kNames[i] : "UNKNOWN";
+}
+
+class RpcInterceptor : public grpc::experimental::Interceptor {
+ public:
+  RpcInterceptor(grpc::experimental::ServerRpcInfo* info, Metrics* metrics)
+      : method_(info->method() && info->method()[0] == '/' ? info->method() + 1
+                : info->method()                           ? info->method()
+                                                           : ""),
+        metrics_(metrics),
+        start_(std::chrono::steady_clock::now()) {}
+
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    using grpc::experimental::InterceptionHookPoints;
+    if (methods->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
+      grpc::Status status = methods->GetSendStatus();
+      metrics_->OnRpc(
+          method_, status.error_code(),
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_)
+              .count());
+    }
+    methods->Proceed();
+  }
+
+ private:
+  std::string method_;
+  Metrics* metrics_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+class RpcInterceptorFactory
+    : public grpc::experimental::ServerInterceptorFactoryInterface {
+ public:
+  explicit RpcInterceptorFactory(Metrics* metrics) : metrics_(metrics) {}
+  grpc::experimental::Interceptor* CreateServerInterceptor(
+      grpc::experimental::ServerRpcInfo* info) override {
+    return new RpcInterceptor(info, metrics_);
+  }
+
+ private:
+  Metrics* metrics_;
+};
+
+}  // namespace
+
+Metrics::Metrics()
+    : registry_(std::make_shared<prometheus::Registry>()),
+      requests_(prometheus::BuildCounter()
+                    .Name("luxpose_rpc_requests_total")
+                    .Help("RPCs finished, by method and status code")
+                    .Register(*registry_)),
+      latency_(prometheus::BuildHistogram()
+                   .Name("luxpose_rpc_duration_seconds")
+                   .Help("RPC time in the server, by method")
+                   .Register(*registry_)),
+      predictions_(
+          prometheus::BuildCounter()
+              .Name("luxpose_predictions_total")
+              .Help("Corrected positions served, by camera and light range (1-based)")
+              .Register(*registry_)),
+      rejections_(prometheus::BuildCounter()
+                      .Name("luxpose_prediction_rejections_total")
+                      .Help("Predictions refused, by reason")
+                      .Register(*registry_)),
+      frames_(
+          prometheus::BuildCounter()
+              .Name("luxpose_frames_processed_total")
+              .Help(
+                  "Frames detected for prediction, by whether a tracked marker was found")
+              .Register(*registry_)),
+      detection_seconds_(prometheus::BuildHistogram()
+                             .Name("luxpose_detection_duration_seconds")
+                             .Help("Decoding plus marker detection and pose, per frame")
+                             .Register(*registry_)
+                             .Add({}, LatencyBuckets())),
+      trainings_(prometheus::BuildCounter()
+                     .Name("luxpose_trainings_total")
+                     .Help("Trainings, by result")
+                     .Register(*registry_)),
+      training_seconds_(prometheus::BuildHistogram()
+                            .Name("luxpose_training_duration_seconds")
+                            .Help("Time to load samples, fit, cross-validate and store")
+                            .Register(*registry_)
+                            .Add({}, SlowBuckets())),
+      production_version_(
+          prometheus::BuildGauge()
+              .Name("luxpose_production_version")
+              .Help("The model version a camera's production alias points at")
+              .Register(*registry_)),
+      holdout_mae_(
+          prometheus::BuildGauge()
+              .Name("luxpose_model_holdout_mae_meters")
+              .Help("Held-out mean |z error| of a version, per model (ranged, simple)")
+              .Register(*registry_)),
+      r2_(prometheus::BuildGauge()
+              .Name("luxpose_model_r2")
+              .Help("In-sample R^2 of a version's per-range correction")
+              .Register(*registry_)),
+      runs_stored_(prometheus::BuildGauge()
+                       .Name("luxpose_runs_stored")
+                       .Help("Calibration runs in the database")
+                       .Register(*registry_)
+                       .Add({})),
+      samples_stored_(prometheus::BuildGauge()
+                          .Name("luxpose_samples_stored")
+                          .Help("Calibration samples in the database")
+                          .Register(*registry_)
+                          .Add({})) {}
+
+int Metrics::Serve(const std::string& listen) {
+  try {
+    exposer_ = std::make_unique<prometheus::Exposer>(listen);
+  } catch (const std::exception& e) {
+    spdlog::critical("cannot serve metrics on {}: {}", listen, e.what());
+    return 0;
+  }
+  exposer_->RegisterCollectable(registry_);
+  auto ports = exposer_->GetListeningPorts();
+  return ports.empty() ? 0 : ports.front();
+}
+
+std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>
+Metrics::InterceptorFactory() {
+  return std::make_unique<RpcInterceptorFactory>(this);
+}
+
+void Metrics::OnRpc(const std::string& method, grpc::StatusCode code, double seconds) {
+  requests_.Add({{"method", method}, {"code", CodeName(code)}}).Increment();
+  latency_.Add({{"method", method}}, LatencyBuckets()).Observe(seconds);
+}
+
+void Metrics::OnPrediction(const std::string& camera_id, int range) {
+  predictions_.Add({{"camera", camera_id}, {"range", std::to_string(range + 1)}})
+      .Increment();
+}
+
+void Metrics::OnRejection(const char* reason) {
+  rejections_.Add({{"reason", reason}}).Increment();
+}
+
+void Metrics::OnFrame(double detect_seconds, bool found) {
+  frames_.Add({{"result", found ? "found" : "no_marker"}}).Increment();
+  detection_seconds_.Observe(detect_seconds);
+}
+
+void Metrics::OnTraining(double seconds, bool ok) {
+  trainings_.Add({{"result", ok ? "ok" : "failed"}}).Increment();
+  if (ok) training_seconds_.Observe(seconds);
+}
+
+void Metrics::OnVersion(const ModelVersion& m) {
+  std::string version = std::to_string(m.version);
+  holdout_mae_.Add({{"camera", m.camera_id}, {"version", version}, {"model", "ranged"}})
+      .Set(m.holdout.ranged.mae_mm / 1000);
+  holdout_mae_.Add({{"camera", m.camera_id}, {"version", version}, {"model", "simple"}})
+      .Set(m.holdout.simple.mae_mm / 1000);
+  r2_.Add({{"camera", m.camera_id}, {"version", version}}).Set(m.ranged.r2);
+}
+
+void Metrics::OnVersionDeleted(const std::string& camera_id, int64_t version) {
+  std::string v = std::to_string(version);
+  for (const char* model : {"ranged", "simple"}) {
+    holdout_mae_.Remove(
+        &holdout_mae_.Add({{"camera", camera_id}, {"version", v}, {"model", model}}));
+  }
+  r2_.Remove(&r2_.Add({{"camera", camera_id}, {"version", v}}));
+}
+
+void Metrics::OnProduction(const ModelVersion& m) {
+  production_version_.Add({{"camera", m.camera_id}}).Set(static_cast<double>(m.version));
+}
+
+void Metrics::OnStoredCounts(int64_t runs, int64_t samples) {
+  runs_stored_.Set(static_cast<double>(runs));
+  samples_stored_.Set(static_cast<double>(samples));
+}
+
+void Metrics::OnCameraDeleted(const std::string& camera_id) {
+  production_version_.Remove(&production_version_.Add({{"camera", camera_id}}));
+}
+
+}  // namespace luxpose::server

@@ -1,0 +1,62 @@
+// Metrics: the Prometheus series of a luxpose server (prometheus-cpp), fed by an
+// interceptor for every RPC and by the Engine as an EngineObserver.
+//
+// Thread-safe. Series are named luxpose_*, in base units (seconds, meters).
+#pragma once
+
+#include <grpcpp/support/server_interceptor.h>
+#include <prometheus/counter.h>
+#include <prometheus/exposer.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
+
+#include <memory>
+#include <string>
+
+#include "server/engine_observer.h"
+
+namespace luxpose::server {
+
+class Metrics : public EngineObserver {
+ public:
+  Metrics();
+
+  // Serves /metrics on `listen` (host:port, port 0: any). Throws nothing; returns the
+  // port bound, or 0 when it cannot listen.
+  int Serve(const std::string& listen);
+
+  // Counts and times every RPC: install on the ServerBuilder.
+  std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>
+  InterceptorFactory();
+  void OnRpc(const std::string& method, grpc::StatusCode code, double seconds);
+
+  void OnPrediction(const std::string& camera_id, int range) override;
+  void OnRejection(const char* reason) override;
+  void OnFrame(double detect_seconds, bool found) override;
+  void OnTraining(double seconds, bool ok) override;
+  void OnVersion(const ModelVersion& model) override;
+  void OnVersionDeleted(const std::string& camera_id, int64_t version) override;
+  void OnProduction(const ModelVersion& model) override;
+  void OnStoredCounts(int64_t runs, int64_t samples) override;
+  void OnCameraDeleted(const std::string& camera_id) override;
+
+ private:
+  std::shared_ptr<prometheus::Registry> registry_;
+  std::unique_ptr<prometheus::Exposer> exposer_;
+  prometheus::Family<prometheus::Counter>& requests_;
+  prometheus::Family<prometheus::Histogram>& latency_;
+  prometheus::Family<prometheus::Counter>& predictions_;
+  prometheus::Family<prometheus::Counter>& rejections_;
+  prometheus::Family<prometheus::Counter>& frames_;
+  prometheus::Histogram& detection_seconds_;
+  prometheus::Family<prometheus::Counter>& trainings_;
+  prometheus::Histogram& training_seconds_;
+  prometheus::Family<prometheus::Gauge>& production_version_;
+  prometheus::Family<prometheus::Gauge>& holdout_mae_;
+  prometheus::Family<prometheus::Gauge>& r2_;
+  prometheus::Gauge& runs_stored_;
+  prometheus::Gauge& samples_stored_;
+};
+
+}  // namespace luxpose::server
