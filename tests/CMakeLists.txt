@@ -39,3 +39,7 @@ target_link_libraries(frames_test PRIVATE luxpose_test_support luxpose_client lu
                                           nlohmann_json::nlohmann_json)
 target_compile_definitions(frames_test PRIVATE LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
 add_dependencies(frames_test luxpose-rig)
+
+luxpose_test(models_test models_test.cc)
+target_link_libraries(models_test PRIVATE luxpose_test_support luxpose_client
+                                          nlohmann_json::nlohmann_json)
