@@ -43,3 +43,7 @@ add_dependencies(frames_test luxpose-rig)
 luxpose_test(models_test models_test.cc)
 target_link_libraries(models_test PRIVATE luxpose_test_support luxpose_client
                                           nlohmann_json::nlohmann_json)
+
+luxpose_test(metrics_test metrics_test.cc)
+target_link_libraries(metrics_test PRIVATE luxpose_test_support luxpose_client luxpose_rig)
+target_compile_definitions(metrics_test PRIVATE LUXPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
