@@ -5,20 +5,11 @@
 #include <chrono>
 #include <cmath>
 
+#include "common/clock.h"
 #include "model/trainer.h"
 #include "server/vision/dictionary.h"
 
 namespace luxpose::server {
-
-namespace {
-
-int64_t NowUnix() {
-  return std::chrono::duration_cast<std::chrono::seconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-}  // namespace
 
 Result<std::unique_ptr<Engine>> Engine::Open(const EngineOptions& options,
                                              EngineObserver* observer) {

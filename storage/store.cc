@@ -7,17 +7,12 @@
 #include <set>
 #include <sstream>
 
+#include "common/clock.h"
 #include "model/regression.h"
 #include "storage/migrations.h"
 
 namespace luxpose::storage {
 namespace {
-
-int64_t NowUnix() {
-  return std::chrono::duration_cast<std::chrono::seconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 template <typename Int>
 std::string JoinIds(const std::vector<Int>& ids) {
