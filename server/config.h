@@ -21,6 +21,8 @@ struct ServerConfig {
   int max_message_bytes = 64 << 20;
   // In-flight RPCs get this long to finish on SIGINT/SIGTERM.
   int shutdown_grace_ms = 10'000;
+  // On SIGTERM, health reports NOT_SERVING this long while calls are still served.
+  int drain_ms = 0;
   // Frames of one PredictFrameStream worked on at once (0: twice the cores).
   int frame_window = 0;
   EngineOptions engine;

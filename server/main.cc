@@ -90,11 +90,18 @@ int Run(const ServerConfig& config) {
   spdlog::info("received {}, shutting down (grace {} ms)",
                sig == SIGINT ? "SIGINT" : "SIGTERM", config.shutdown_grace_ms);
   server->GetHealthCheckService()->SetServingStatus(false);
+  if (config.drain_ms > 0) {
+    // Health says NOT_SERVING while calls are still taken, so that balancers move away
+    // before the port closes.
+    spdlog::info("draining for {} ms", config.drain_ms);
+    std::this_thread::sleep_for(std::chrono::milliseconds(config.drain_ms));
+  }
   (*engine)->events().Close();  // ends WatchModels streams, so they do not hold shutdown
   server->Shutdown(std::chrono::system_clock::now() +
                    std::chrono::milliseconds(config.shutdown_grace_ms));
   spdlog::debug("in-flight calls done");
   server->Wait();
+  engine->reset();  // closes the database (a clean WAL checkpoint) before saying so
   spdlog::info("stopped");
   return 0;
 }
@@ -133,6 +140,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--frame-window", config.frame_window,
                  "frames of one video stream worked on at once (0: twice the cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--drain-ms", config.drain_ms,
+                 "on SIGTERM, report NOT_SERVING this long before refusing calls")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--shutdown-grace-ms", config.shutdown_grace_ms,

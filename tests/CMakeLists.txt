@@ -47,3 +47,6 @@ target_link_libraries(models_test PRIVATE luxpose_test_support luxpose_client
 luxpose_test(metrics_test metrics_test.cc)
 target_link_libraries(metrics_test PRIVATE luxpose_test_support luxpose_client luxpose_rig)
 target_compile_definitions(metrics_test PRIVATE LUXPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+luxpose_test(shutdown_test shutdown_test.cc)
+target_link_libraries(shutdown_test PRIVATE luxpose_test_support luxpose_client)

@@ -117,7 +117,8 @@ TEST_F(CliTest, RunsAndModelsListings) {
   EXPECT_EQ(one["ranges"].size(), 3u);
   json cameras = CtlJson({"camera", "list"});
   ASSERT_EQ(cameras.size(), 1u);
-  EXPECT_EQ(cameras[0]["serving_version"], 1);  // a later version serves only when activated
+  EXPECT_EQ(cameras[0]["serving_version"],
+            1);  // a later version serves only when activated
   EXPECT_EQ(CtlJson({"models", "list", "acteck"}).size(), 2u);
   json moved = CtlJson({"models", "activate", "acteck", "2"});
   EXPECT_EQ(moved["version"], 2);

@@ -180,9 +180,10 @@ TEST_F(ServerTest, NewVersionServesOnlyWhenActivatedAndOldStaysAddressable) {
   EXPECT_EQ(latest->version(), 2);
   EXPECT_EQ(old->version(), 1);
   const auto& c = v2->simple().coef();
-  EXPECT_NEAR(latest->z_mm(),
-              c.intercept() + c.x() * m.x_mm + c.y() * m.y_mm + c.z() * m.z_mm + c.lux() * m.lux,
-              1e-9);
+  EXPECT_NEAR(
+      latest->z_mm(),
+      c.intercept() + c.x() * m.x_mm + c.y() * m.y_mm + c.z() * m.z_mm + c.lux() * m.lux,
+      1e-9);
   auto list = client_->ListModels("acteck");
   ASSERT_TRUE(list.ok());
   EXPECT_EQ(list->versions_size(), 2);

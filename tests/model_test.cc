@@ -285,7 +285,8 @@ TEST(RunCsv, ReportsLineAndColumnOfAMalformedCell) {
 
 TEST(RunCsv, AcceptsWindowsLineEndingsAndByteOrderMark) {
   auto r = ParseRunCsv(
-      "\xEF\xBB\xBFtrue_x_mm,true_y_mm,true_z_mm,measured_x_mm,measured_y_mm,measured_z_mm,"
+      "\xEF\xBB\xBFtrue_x_mm,true_y_mm,true_z_mm,measured_x_mm,measured_y_mm,measured_z_"
+      "mm,"
       "lux\r\n"
       "0,0,250,-13.2,23.5,322.7,250\r\n"
       "\r\n"

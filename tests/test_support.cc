@@ -86,9 +86,12 @@ ServerProcess::ServerProcess(const std::string& db_path,
   ADD_FAILURE() << "luxpose-server did not start listening within 20 s";
 }
 
-int ServerProcess::Stop() {
+void ServerProcess::Terminate() {
+  if (pid_ > 0) ::kill(pid_, SIGTERM);
+}
+
+int ServerProcess::Wait() {
   if (pid_ <= 0) return -1;
-  ::kill(pid_, SIGTERM);
   int status = 0;
   for (int i = 0; i < 1000; ++i) {
     if (::waitpid(pid_, &status, WNOHANG) == pid_) {
@@ -97,10 +100,21 @@ int ServerProcess::Stop() {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  Kill();
+  return -1;
+}
+
+int ServerProcess::Stop() {
+  Terminate();
+  return Wait();
+}
+
+void ServerProcess::Kill() {
+  if (pid_ <= 0) return;
   ::kill(pid_, SIGKILL);
+  int status = 0;
   ::waitpid(pid_, &status, 0);
   pid_ = -1;
-  return -1;
 }
 
 ServerProcess::~ServerProcess() { Stop(); }

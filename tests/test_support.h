@@ -37,6 +37,12 @@ class ServerProcess {
   int pid() const { return pid_; }
   // Sends SIGTERM and returns the exit status (-1 if it had to be killed).
   int Stop();
+  // Sends SIGTERM and returns at once; Wait() then collects the exit status.
+  void Terminate();
+  // The exit status, waiting up to 20 s (then SIGKILL, and -1).
+  int Wait();
+  // SIGKILL, and waits for the process to be gone.
+  void Kill();
 
  private:
   int pid_ = -1;
