@@ -50,3 +50,6 @@ target_compile_definitions(metrics_test PRIVATE LUXPOSE_SOURCE_DIR="${PROJECT_SO
 
 luxpose_test(shutdown_test shutdown_test.cc)
 target_link_libraries(shutdown_test PRIVATE luxpose_test_support luxpose_client)
+
+luxpose_test(crash_test crash_test.cc)
+target_link_libraries(crash_test PRIVATE luxpose_test_support luxpose_client SQLite::SQLite3)
