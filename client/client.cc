@@ -35,6 +35,8 @@ Client::Client(ClientOptions options)
 std::unique_ptr<grpc::ClientContext> Client::Context() const {
   auto ctx = std::make_unique<grpc::ClientContext>();
   ctx->set_deadline(std::chrono::system_clock::now() + options_.timeout);
+  if (!options_.token.empty())
+    ctx->AddMetadata("authorization", "Bearer " + options_.token);
   return ctx;
 }
 

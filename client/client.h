@@ -21,12 +21,21 @@ namespace luxpose {
 namespace v1 = ::luxpose::v1;
 
 struct ClientOptions {
+  ClientOptions() = default;
+  explicit ClientOptions(std::string target_,
+                         std::chrono::milliseconds timeout_ = kDefaultTimeout,
+                         std::string token_ = "")
+      : target(std::move(target_)), timeout(timeout_), token(std::move(token_)) {}
+  static constexpr std::chrono::milliseconds kDefaultTimeout{30'000};
+
   // Any gRPC target: "127.0.0.1:50051", "dns:///luxpose:50051", ...
   std::string target = "127.0.0.1:50051";
   // Deadline of each call.
-  std::chrono::milliseconds timeout{30'000};
+  std::chrono::milliseconds timeout = kDefaultTimeout;
   // Samples per streamed UploadRun message.
   size_t upload_batch = 4096;
+  // Sent as `authorization: Bearer <token>` on every call when not empty.
+  std::string token;
 };
 
 class Client {

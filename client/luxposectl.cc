@@ -24,6 +24,7 @@ using nlohmann::json;
 
 struct Options {
   std::string server = "127.0.0.1:50051";
+  std::string token;
   bool json = false;
   int timeout_ms = 30'000;
 
@@ -75,7 +76,8 @@ class Cli {
  public:
   explicit Cli(const Options& o)
       : o_(o),
-        client_(ClientOptions{o.server, std::chrono::milliseconds(o.timeout_ms)}) {}
+        client_(
+            ClientOptions(o.server, std::chrono::milliseconds(o.timeout_ms), o.token)) {}
 
   int CameraAdd() {
     v1::RegisterCameraRequest req;
@@ -694,6 +696,7 @@ int main(int argc, char** argv) {
   using luxpose::Cli;
   luxpose::Options o;
   if (const char* env = std::getenv("LUXPOSE_SERVER")) o.server = env;
+  if (const char* env = std::getenv("LUXPOSE_TOKEN")) o.token = env;
 
   CLI::App app{"luxposectl: operate a luxpose server"};
   app.require_subcommand(1);
@@ -701,6 +704,7 @@ int main(int argc, char** argv) {
   app.add_option("--server", o.server, "server address (env LUXPOSE_SERVER)")
       ->capture_default_str();
   app.add_flag("--json", o.json, "print exactly one JSON document");
+  app.add_option("--token", o.token, "bearer token (env LUXPOSE_TOKEN)");
   app.add_option("--timeout-ms", o.timeout_ms, "deadline of each call")
       ->capture_default_str();
   std::function<int(Cli&)> action;

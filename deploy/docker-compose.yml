@@ -6,8 +6,9 @@ services:
     build:
       context: ..
       dockerfile: deploy/Dockerfile
+    # Open for a local try-out only; in a cell network give --tokens FILE instead.
     command: ["--listen", "0.0.0.0:50051", "--db", "/data/luxpose.db",
-              "--metrics-listen", "0.0.0.0:9464"]
+              "--metrics-listen", "0.0.0.0:9464", "--insecure"]
     volumes:
       - luxpose-data:/data
     ports:

@@ -1,8 +1,9 @@
 add_subdirectory(vision)
 
 # The service: engine (domain operations), model manager, and the thin gRPC layer.
-add_library(luxpose_server_lib engine.cc engine_frames.cc model_events.cc model_manager.cc convert.cc services.cc)
-target_link_libraries(luxpose_server_lib PUBLIC luxpose_storage luxpose_vision luxpose_proto
+add_library(luxpose_server_lib auth.cc gate.cc engine.cc engine_frames.cc model_events.cc model_manager.cc convert.cc services.cc)
+find_package(OpenSSL REQUIRED)
+target_link_libraries(luxpose_server_lib PUBLIC luxpose_storage luxpose_vision luxpose_proto OpenSSL::Crypto
                                                 spdlog::spdlog)
 
 find_package(prometheus-cpp CONFIG REQUIRED)

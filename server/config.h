@@ -14,6 +14,10 @@ struct ServerConfig {
   // When set, the bound port is written to this file once the server accepts calls.
   std::string port_file;
   std::string log_level = "info";
+  // Token hashes and roles (see server/auth.h); empty: open, allowed on loopback only.
+  std::string tokens_file;
+  // Allow an open server on an address other than loopback.
+  bool insecure = false;
   // host:port of the Prometheus /metrics endpoint; empty turns it off.
   std::string metrics_listen = "127.0.0.1:9464";
   std::string metrics_port_file;

@@ -87,6 +87,10 @@ Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_i
     std::lock_guard lock(detectors_mu_);
     detectors_.erase(camera_id);
   }
+  {
+    std::lock_guard lock(cells_mu_);
+    cells_.erase(camera_id);
+  }
   events_.Publish({ModelEvent::kCameraDeleted, camera_id, "", 0, 0, 0});
   observer_->OnCameraDeleted(camera_id);
   ReportStoredCounts();
@@ -354,8 +358,15 @@ std::map<std::string, int64_t> Engine::Aliases(const std::string& camera_id) con
 }
 
 std::string Engine::CellOf(const std::string& camera_id) {
+  {
+    std::lock_guard lock(cells_mu_);
+    auto it = cells_.find(camera_id);
+    if (it != cells_.end()) return it->second;
+  }
   auto camera = store_->GetCamera(camera_id);
-  return camera.ok() ? camera->cell_id : "";
+  if (!camera.ok()) return "";
+  std::lock_guard lock(cells_mu_);
+  return cells_.emplace(camera_id, camera->cell_id).first->second;
 }
 
 Result<std::vector<storage::AliasMove>> Engine::CurrentAliases(

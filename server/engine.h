@@ -123,7 +123,7 @@ class Engine {
   // Where every alias of the matching cameras points now (for WatchModels).
   Result<std::vector<storage::AliasMove>> CurrentAliases(const std::string& camera_id,
                                                          const std::string& cell_id);
-  // The cell of a camera, or "" when unknown.
+  // The cell of a camera, or "" when unknown. Cached: a camera's cell never changes.
   std::string CellOf(const std::string& camera_id);
   ModelEvents& events() { return events_; }
 
@@ -182,6 +182,8 @@ class Engine {
   std::mutex aliases_mu_;
   // Detectors of the cameras that sent frames; a camera's config never changes while it
   // is registered, so an entry stays valid until the camera is deleted.
+  std::mutex cells_mu_;
+  std::unordered_map<std::string, std::string> cells_;
   std::mutex detectors_mu_;
   std::unordered_map<std::string, std::shared_ptr<const vision::MarkerDetector>>
       detectors_;

@@ -11,7 +11,9 @@
 #include <fstream>
 #include <thread>
 
+#include "server/auth.h"
 #include "server/config.h"
+#include "server/gate.h"
 #include "server/metrics.h"
 #include "server/services.h"
 
@@ -21,6 +23,14 @@
 
 namespace luxpose::server {
 namespace {
+
+bool IsLoopback(const std::string& listen) {
+  for (const char* prefix :
+       {"127.", "localhost:", "[::1]:", "ipv4:127.", "ipv6:[::1]:"}) {
+    if (listen.rfind(prefix, 0) == 0) return true;
+  }
+  return false;
+}
 
 // Written via a rename, so that a reader never sees a partial file.
 void WritePortFile(const std::string& path, int port) {
@@ -41,13 +51,36 @@ int Run(const ServerConfig& config) {
     return 1;
   }
 
-  CalibrationService calibration(**engine);
-  ModelService models(**engine);
+  std::shared_ptr<const TokenTable> tokens;
+  if (!config.tokens_file.empty()) {
+    auto loaded = TokenTable::Load(config.tokens_file);
+    if (!loaded.ok()) {
+      spdlog::critical("{}", loaded.status().ToString());
+      return 1;
+    }
+    tokens = std::make_shared<const TokenTable>(std::move(loaded).value());
+    spdlog::info("{} tokens loaded; every call must carry one", tokens->size());
+  } else if (!IsLoopback(config.listen)) {
+    if (!config.insecure) {
+      spdlog::critical(
+          "refusing to serve {} without --tokens: anyone who can reach it could change "
+          "models; give --tokens FILE, or --insecure to run open anyway",
+          config.listen);
+      return 1;
+    }
+    spdlog::warn("serving {} OPEN to anyone who can reach it (--insecure)",
+                 config.listen);
+  } else {
+    spdlog::warn("no --tokens: serving open, on loopback only");
+  }
+  Gate gate(**engine, tokens);
+  CalibrationService calibration(**engine, gate);
+  ModelService models(**engine, gate);
   int window =
       config.frame_window > 0
           ? config.frame_window
           : 2 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  PredictionService prediction(**engine, window);
+  PredictionService prediction(**engine, gate, window);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -116,9 +149,14 @@ int main(int argc, char** argv) {
       "luxpose-server: light-aware correction of fiducial-marker poses, over gRPC"};
   app.add_option("--listen", config.listen,
                  "host:port to serve on (port 0: any free port)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--db", config.engine.db_path, "SQLite database file")
       ->capture_default_str();
+  app.add_option("--tokens", config.tokens_file,
+                 "JSON file of token hashes and roles; without it the server is open");
+  app.add_flag("--insecure", config.insecure,
+               "serve open (no --tokens) on an address other than loopback");
   app.add_option("--metrics-listen", config.metrics_listen,
                  "host:port for Prometheus /metrics (empty: off)")
       ->capture_default_str();

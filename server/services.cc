@@ -1,5 +1,6 @@
 #include "server/services.h"
 
+#include <algorithm>
 #include <chrono>
 #include <deque>
 #include <future>
@@ -9,9 +10,18 @@
 
 namespace luxpose::server {
 
-grpc::Status CalibrationService::RegisterCamera(grpc::ServerContext*,
+// Authenticates and authorizes the call, or answers with why not.
+#define GUARD(permission, ...)                                            \
+  do {                                                                    \
+    Status _gate = gate_.Check(ctx, Permission::permission, __VA_ARGS__); \
+    if (!_gate.ok()) return ToGrpc(_gate);                                \
+  } while (0)
+
+grpc::Status CalibrationService::RegisterCamera(grpc::ServerContext* ctx,
                                                 const v1::RegisterCameraRequest* req,
                                                 v1::Camera* resp) {
+  GUARD(kManageCameras, "",
+        req->camera().cell_id().empty() ? "(none)" : req->camera().cell_id());
   const v1::Camera& p = req->camera();
   Camera c;
   c.id = p.id();
@@ -35,27 +45,37 @@ grpc::Status CalibrationService::RegisterCamera(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status CalibrationService::GetCamera(grpc::ServerContext*,
+grpc::Status CalibrationService::GetCamera(grpc::ServerContext* ctx,
                                            const v1::GetCameraRequest* req,
                                            v1::Camera* resp) {
+  GUARD(kRead, req->camera_id());
   auto view = engine_.GetCamera(req->camera_id());
   if (!view.ok()) return ToGrpc(view.status());
   ToProto(*view, resp);
   return grpc::Status::OK;
 }
 
-grpc::Status CalibrationService::ListCameras(grpc::ServerContext*,
+grpc::Status CalibrationService::ListCameras(grpc::ServerContext* ctx,
                                              const v1::ListCamerasRequest* req,
                                              v1::ListCamerasResponse* resp) {
+  GUARD(kRead, "", req->cell_id());
   auto views = engine_.ListCameras(req->cell_id());
   if (!views.ok()) return ToGrpc(views.status());
-  for (const auto& v : *views) ToProto(v, resp->add_cameras());
+  std::vector<std::string> visible = gate_.VisibleCells(ctx);
+  for (const auto& v : *views) {
+    if (!visible.empty() &&
+        std::find(visible.begin(), visible.end(), v.camera.cell_id) == visible.end()) {
+      continue;
+    }
+    ToProto(v, resp->add_cameras());
+  }
   return grpc::Status::OK;
 }
 
-grpc::Status CalibrationService::DeleteCamera(grpc::ServerContext*,
+grpc::Status CalibrationService::DeleteCamera(grpc::ServerContext* ctx,
                                               const v1::DeleteCameraRequest* req,
                                               v1::DeleteCameraResponse* resp) {
+  GUARD(kManageCameras, req->camera_id());
   auto d = engine_.DeleteCamera(req->camera_id());
   if (!d.ok()) return ToGrpc(d.status());
   resp->set_runs_deleted(d->runs);
@@ -65,7 +85,7 @@ grpc::Status CalibrationService::DeleteCamera(grpc::ServerContext*,
 }
 
 grpc::Status CalibrationService::UploadRun(
-    grpc::ServerContext*, grpc::ServerReader<v1::UploadRunRequest>* reader,
+    grpc::ServerContext* ctx, grpc::ServerReader<v1::UploadRunRequest>* reader,
     v1::UploadRunResponse* resp) {
   v1::UploadRunRequest msg;
   if (!reader->Read(&msg))
@@ -75,6 +95,7 @@ grpc::Status CalibrationService::UploadRun(
         "the first UploadRun message must be a header (camera_id, note, ...)"));
   }
   const v1::RunHeader header = msg.header();
+  GUARD(kUpload, header.camera_id());
   const size_t limit = engine_.options().max_samples_per_run;
   std::vector<Sample> samples;
   std::vector<SampleProblem> problems;
@@ -131,27 +152,30 @@ grpc::Status CalibrationService::UploadRun(
   return grpc::Status::OK;
 }
 
-grpc::Status CalibrationService::ListRuns(grpc::ServerContext*,
+grpc::Status CalibrationService::ListRuns(grpc::ServerContext* ctx,
                                           const v1::ListRunsRequest* req,
                                           v1::ListRunsResponse* resp) {
+  GUARD(kRead, req->camera_id());
   auto runs = engine_.ListRuns(req->camera_id());
   if (!runs.ok()) return ToGrpc(runs.status());
   for (const auto& r : *runs) ToProto(r, resp->add_runs());
   return grpc::Status::OK;
 }
 
-grpc::Status CalibrationService::DeleteRun(grpc::ServerContext*,
+grpc::Status CalibrationService::DeleteRun(grpc::ServerContext* ctx,
                                            const v1::DeleteRunRequest* req,
                                            v1::DeleteRunResponse* resp) {
+  GUARD(kUpload, req->camera_id());
   auto n = engine_.DeleteRun(req->camera_id(), req->run_id());
   if (!n.ok()) return ToGrpc(n.status());
   resp->set_samples_deleted(*n);
   return grpc::Status::OK;
 }
 
-grpc::Status CalibrationService::Detect(grpc::ServerContext*,
+grpc::Status CalibrationService::Detect(grpc::ServerContext* ctx,
                                         const v1::DetectRequest* req,
                                         v1::DetectResponse* resp) {
+  GUARD(kRead, req->camera_id());
   auto start = std::chrono::steady_clock::now();
   auto d = engine_.Detect(req->camera_id(), FromProto(req->frame()));
   if (!d.ok()) return ToGrpc(d.status());
@@ -162,8 +186,9 @@ grpc::Status CalibrationService::Detect(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status ModelService::Train(grpc::ServerContext*, const v1::TrainRequest* req,
+grpc::Status ModelService::Train(grpc::ServerContext* ctx, const v1::TrainRequest* req,
                                  v1::ModelVersion* resp) {
+  GUARD(kTrain, req->camera_id());
   std::optional<std::vector<double>> boundaries;
   if (req->has_boundaries()) {
     boundaries.emplace(req->boundaries().boundaries_lux().begin(),
@@ -176,9 +201,10 @@ grpc::Status ModelService::Train(grpc::ServerContext*, const v1::TrainRequest* r
   return grpc::Status::OK;
 }
 
-grpc::Status ModelService::ListModels(grpc::ServerContext*,
+grpc::Status ModelService::ListModels(grpc::ServerContext* ctx,
                                       const v1::ListModelsRequest* req,
                                       v1::ListModelsResponse* resp) {
+  GUARD(kRead, req->camera_id());
   auto models = engine_.ListModels(req->camera_id());
   if (!models.ok()) return ToGrpc(models.status());
   auto aliases = engine_.Aliases(req->camera_id());
@@ -186,17 +212,20 @@ grpc::Status ModelService::ListModels(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status ModelService::GetModel(grpc::ServerContext*, const v1::GetModelRequest* req,
+grpc::Status ModelService::GetModel(grpc::ServerContext* ctx,
+                                    const v1::GetModelRequest* req,
                                     v1::ModelVersion* resp) {
+  GUARD(kRead, req->camera_id());
   auto model = engine_.GetModel(req->camera_id(), req->version());
   if (!model.ok()) return ToGrpc(model.status());
   ToProto(**model, engine_.Aliases(req->camera_id()), resp);
   return grpc::Status::OK;
 }
 
-grpc::Status ModelService::DeleteModel(grpc::ServerContext*,
+grpc::Status ModelService::DeleteModel(grpc::ServerContext* ctx,
                                        const v1::DeleteModelRequest* req,
                                        v1::DeleteModelResponse*) {
+  GUARD(kTrain, req->camera_id());
   return ToGrpc(engine_.DeleteModel(req->camera_id(), req->version()));
 }
 
@@ -211,27 +240,31 @@ void ToProto(const storage::AliasMove& m, v1::AliasState* p) {
 
 }  // namespace
 
-grpc::Status ModelService::ActivateModel(grpc::ServerContext*,
+grpc::Status ModelService::ActivateModel(grpc::ServerContext* ctx,
                                          const v1::ActivateModelRequest* req,
                                          v1::AliasState* resp) {
+  GUARD(kActivate, req->camera_id());
   auto move = engine_.Activate(req->camera_id(), req->version(), req->alias());
   if (!move.ok()) return ToGrpc(move.status());
   ToProto(*move, resp);
   return grpc::Status::OK;
 }
 
-grpc::Status ModelService::RollbackModel(grpc::ServerContext*,
+grpc::Status ModelService::RollbackModel(grpc::ServerContext* ctx,
                                          const v1::RollbackModelRequest* req,
                                          v1::AliasState* resp) {
+  GUARD(kActivate, req->camera_id());
   auto move = engine_.Rollback(req->camera_id(), req->alias());
   if (!move.ok()) return ToGrpc(move.status());
   ToProto(*move, resp);
   return grpc::Status::OK;
 }
 
-grpc::Status ModelService::ImportModel(grpc::ServerContext*,
+grpc::Status ModelService::ImportModel(grpc::ServerContext* ctx,
                                        const v1::ImportModelRequest* req,
                                        v1::ModelVersion* resp) {
+  GUARD(kTrain, req->camera_id());
+  if (req->activate()) GUARD(kActivate, req->camera_id());
   auto domain = FromProto(req->model());
   if (!domain.ok()) return ToGrpc(domain.status());
   auto model =
@@ -244,6 +277,13 @@ grpc::Status ModelService::ImportModel(grpc::ServerContext*,
 grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
                                        const v1::WatchModelsRequest* req,
                                        grpc::ServerWriter<v1::ModelEvent>* writer) {
+  GUARD(kWatch, req->camera_id(), req->cell_id());
+  if (req->camera_id().empty() && req->cell_id().empty() &&
+      !gate_.VisibleCells(ctx).empty()) {
+    return ToGrpc(
+        Status(Code::kPermissionDenied,
+               "this token is limited to some cells: name a camera or a cell to watch"));
+  }
   // Subscribe before reading the current state, so that no move falls in between.
   auto sub = engine_.events().Subscribe();
   auto current = engine_.CurrentAliases(req->camera_id(), req->cell_id());
@@ -283,9 +323,10 @@ grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
              : grpc::Status::OK;
 }
 
-grpc::Status PredictionService::Predict(grpc::ServerContext*,
+grpc::Status PredictionService::Predict(grpc::ServerContext* ctx,
                                         const v1::PredictRequest* req,
                                         v1::Prediction* resp) {
+  GUARD(kPredict, req->camera_id());
   Measurement m = FromProto(req->measurement());
   auto out = engine_.Predict(req->camera_id(), m, {req->version(), req->alias()},
                              req->allow_extrapolation());
@@ -294,9 +335,10 @@ grpc::Status PredictionService::Predict(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status PredictionService::PredictBatch(grpc::ServerContext*,
+grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
                                              const v1::PredictBatchRequest* req,
                                              v1::PredictBatchResponse* resp) {
+  GUARD(kPredict, req->camera_id());
   // One pinned model answers the whole batch.
   auto model = engine_.ModelFor(req->camera_id(), {req->version(), req->alias()});
   if (!model.ok()) return ToGrpc(model.status());
@@ -313,11 +355,12 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext*,
 }
 
 grpc::Status PredictionService::PredictStream(
-    grpc::ServerContext*,
+    grpc::ServerContext* ctx,
     grpc::ServerReaderWriter<v1::Prediction, v1::PredictRequest>* stream) {
   v1::PredictRequest req;
   v1::Prediction resp;
   while (stream->Read(&req)) {
+    GUARD(kPredict, req.camera_id());
     Measurement m = FromProto(req.measurement());
     auto out = engine_.Predict(req.camera_id(), m, {req.version(), req.alias()},
                                req.allow_extrapolation());
@@ -333,9 +376,10 @@ grpc::Status PredictionService::PredictStream(
 
 namespace luxpose::server {
 
-grpc::Status PredictionService::PredictFrame(grpc::ServerContext*,
+grpc::Status PredictionService::PredictFrame(grpc::ServerContext* ctx,
                                              const v1::FramePredictRequest* req,
                                              v1::FramePredictResponse* resp) {
+  GUARD(kPredict, req->camera_id());
   auto out =
       engine_.PredictFrame(req->camera_id(), FromProto(req->frame()), req->lux(),
                            {req->version(), req->alias()}, req->allow_extrapolation());
@@ -359,6 +403,18 @@ grpc::Status PredictionService::PredictFrameStream(
   bool open = true;
   auto req = std::make_shared<v1::FramePredictRequest>();
   while (open && stream->Read(req.get())) {
+    if (Status s = gate_.Check(ctx, Permission::kPredict, req->camera_id()); !s.ok()) {
+      // Answered in order, like any failing frame; the stream goes on.
+      pending.push_back(std::async(std::launch::deferred, [s, seq = sequence++] {
+        v1::FramePredictResponse resp;
+        resp.set_error_code(static_cast<int32_t>(s.code()));
+        resp.set_error_message(s.message());
+        resp.set_sequence(seq);
+        return resp;
+      }));
+      req = std::make_shared<v1::FramePredictRequest>();
+      continue;
+    }
     pending.push_back(std::async(std::launch::async, [this, req, seq = sequence++] {
       v1::FramePredictResponse resp;
       auto out = engine_.PredictFrame(req->camera_id(), FromProto(req->frame()),

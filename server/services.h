@@ -4,6 +4,7 @@
 
 #include "luxpose/v1/luxpose.grpc.pb.h"
 #include "server/engine.h"
+#include "server/gate.h"
 
 namespace luxpose::server {
 
@@ -11,7 +12,7 @@ namespace v1 = ::luxpose::v1;
 
 class CalibrationService final : public v1::CalibrationService::Service {
  public:
-  explicit CalibrationService(Engine& engine) : engine_(engine) {}
+  CalibrationService(Engine& engine, const Gate& gate) : engine_(engine), gate_(gate) {}
   grpc::Status RegisterCamera(grpc::ServerContext*, const v1::RegisterCameraRequest* req,
                               v1::Camera* resp) override;
   grpc::Status GetCamera(grpc::ServerContext*, const v1::GetCameraRequest* req,
@@ -32,11 +33,12 @@ class CalibrationService final : public v1::CalibrationService::Service {
 
  private:
   Engine& engine_;
+  const Gate& gate_;
 };
 
 class ModelService final : public v1::ModelService::Service {
  public:
-  explicit ModelService(Engine& engine) : engine_(engine) {}
+  ModelService(Engine& engine, const Gate& gate) : engine_(engine), gate_(gate) {}
   grpc::Status Train(grpc::ServerContext*, const v1::TrainRequest* req,
                      v1::ModelVersion* resp) override;
   grpc::Status ListModels(grpc::ServerContext*, const v1::ListModelsRequest* req,
@@ -57,12 +59,13 @@ class ModelService final : public v1::ModelService::Service {
 
  private:
   Engine& engine_;
+  const Gate& gate_;
 };
 
 class PredictionService final : public v1::PredictionService::Service {
  public:
-  PredictionService(Engine& engine, int frame_window)
-      : engine_(engine), frame_window_(frame_window) {}
+  PredictionService(Engine& engine, const Gate& gate, int frame_window)
+      : engine_(engine), gate_(gate), frame_window_(frame_window) {}
   grpc::Status Predict(grpc::ServerContext*, const v1::PredictRequest* req,
                        v1::Prediction* resp) override;
   grpc::Status PredictBatch(grpc::ServerContext*, const v1::PredictBatchRequest* req,
@@ -82,6 +85,7 @@ class PredictionService final : public v1::PredictionService::Service {
 
  private:
   Engine& engine_;
+  const Gate& gate_;
   int frame_window_;
 };
 

@@ -53,3 +53,8 @@ target_link_libraries(shutdown_test PRIVATE luxpose_test_support luxpose_client)
 
 luxpose_test(crash_test crash_test.cc)
 target_link_libraries(crash_test PRIVATE luxpose_test_support luxpose_client SQLite::SQLite3)
+
+luxpose_test(auth_test auth_test.cc)
+target_link_libraries(auth_test PRIVATE luxpose_test_support luxpose_client luxpose_server_lib
+                                        nlohmann_json::nlohmann_json)
+target_compile_definitions(auth_test PRIVATE LUXPOSE_SERVER_BIN="$<TARGET_FILE:luxpose-server>")

@@ -38,6 +38,7 @@ ServerProcess::ServerProcess(const std::string& db_path,
   // LUXPOSE_TEST_SERVER_LOG keeps the server's log at that path, for debugging.
   const char* keep = std::getenv("LUXPOSE_TEST_SERVER_LOG");
   std::string log_file = keep ? keep : (dir_.path() / "server.log").string();
+  log_file_ = log_file;
   std::vector<std::string> args = {LUXPOSE_SERVER_BIN,
                                    "--listen",
                                    "127.0.0.1:0",
@@ -84,6 +85,11 @@ ServerProcess::ServerProcess(const std::string& db_path,
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ADD_FAILURE() << "luxpose-server did not start listening within 20 s";
+}
+
+std::string ServerProcess::Log() const {
+  std::ifstream in(log_file_);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
 void ServerProcess::Terminate() {

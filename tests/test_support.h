@@ -35,6 +35,8 @@ class ServerProcess {
   const std::string& address() const { return address_; }
   int metrics_port() const { return metrics_port_; }
   int pid() const { return pid_; }
+  // What the server has logged so far.
+  std::string Log() const;
   // Sends SIGTERM and returns the exit status (-1 if it had to be killed).
   int Stop();
   // Sends SIGTERM and returns at once; Wait() then collects the exit status.
@@ -48,6 +50,7 @@ class ServerProcess {
   int pid_ = -1;
   std::string address_;
   int metrics_port_ = 0;
+  std::string log_file_;
   TempDir dir_;
 };
 

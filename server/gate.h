@@ -1,0 +1,38 @@
+// Gate: who is calling, and may they. Every RPC handler asks it first.
+//
+// Without a token table the server is open (it then listens on loopback only, see
+// main). With one, a call must carry `authorization: Bearer <token>`. Thread-safe.
+#pragma once
+
+#include <grpcpp/server_context.h>
+
+#include <memory>
+#include <string>
+
+#include "server/auth.h"
+#include "server/engine.h"
+
+namespace luxpose::server {
+
+class Gate {
+ public:
+  Gate(Engine& engine, std::shared_ptr<const TokenTable> tokens)
+      : engine_(engine), tokens_(std::move(tokens)) {}
+
+  bool open() const { return tokens_ == nullptr; }
+  // UNAUTHENTICATED without a known token; PERMISSION_DENIED when the token may not do
+  // `what` to `camera_id` (its cell is looked up) or, for a call about no one camera,
+  // in `cell`.
+  Status Check(const grpc::ServerContext* ctx, Permission what,
+               const std::string& camera_id, const std::string& cell = "") const;
+  // The cells the caller may see (empty: all); call after a successful Check.
+  std::vector<std::string> VisibleCells(const grpc::ServerContext* ctx) const;
+
+ private:
+  Result<const Principal*> Authenticate(const grpc::ServerContext* ctx) const;
+
+  Engine& engine_;
+  std::shared_ptr<const TokenTable> tokens_;
+};
+
+}  // namespace luxpose::server
