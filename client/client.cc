@@ -25,9 +25,29 @@ Result<Resp> Call(Fn&& fn) {
 
 }  // namespace
 
+namespace {
+
+std::shared_ptr<grpc::ChannelCredentials> ChannelCredentials(const ClientOptions& o) {
+  if (o.tls_ca.empty() && o.tls_cert.empty()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = o.tls_ca;
+  ssl.pem_cert_chain = o.tls_cert;
+  ssl.pem_private_key = o.tls_key;
+  return grpc::SslCredentials(ssl);
+}
+
+}  // namespace
+
+static grpc::ChannelArguments ChannelArguments(const ClientOptions& o) {
+  grpc::ChannelArguments args;
+  if (!o.tls_server_name.empty()) args.SetSslTargetNameOverride(o.tls_server_name);
+  return args;
+}
+
 Client::Client(ClientOptions options)
     : options_(std::move(options)),
-      channel_(grpc::CreateChannel(options_.target, grpc::InsecureChannelCredentials())),
+      channel_(grpc::CreateCustomChannel(options_.target, ChannelCredentials(options_),
+                                         ChannelArguments(options_))),
       calibration_(v1::CalibrationService::NewStub(channel_)),
       models_(v1::ModelService::NewStub(channel_)),
       prediction_(v1::PredictionService::NewStub(channel_)) {}

@@ -36,6 +36,15 @@ struct ClientOptions {
   size_t upload_batch = 4096;
   // Sent as `authorization: Bearer <token>` on every call when not empty.
   std::string token;
+  // PEM contents (not paths). With a CA the channel is TLS; with a certificate and key
+  // too, the client presents them (mutual TLS).
+  std::string tls_ca;
+  std::string tls_cert;
+  std::string tls_key;
+  // The name to check the server's certificate against, when not the target's host
+  // (say "localhost" for a server reached as 127.0.0.1 whose certificate names only
+  // localhost).
+  std::string tls_server_name;
 };
 
 class Client {

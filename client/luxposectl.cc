@@ -25,6 +25,8 @@ using nlohmann::json;
 struct Options {
   std::string server = "127.0.0.1:50051";
   std::string token;
+  std::string tls_ca, tls_cert, tls_key;  // paths
+  std::string tls_server_name;
   bool json = false;
   int timeout_ms = 30'000;
 
@@ -74,10 +76,27 @@ std::string Hi(double v) {
 
 class Cli {
  public:
-  explicit Cli(const Options& o)
-      : o_(o),
-        client_(
-            ClientOptions(o.server, std::chrono::milliseconds(o.timeout_ms), o.token)) {}
+  explicit Cli(const Options& o) : o_(o), client_(ClientOptionsOf(o)) {}
+
+  // The client's options, with the TLS files read (a file that cannot be read ends the
+  // program).
+  static ClientOptions ClientOptionsOf(const Options& o) {
+    ClientOptions c(o.server, std::chrono::milliseconds(o.timeout_ms), o.token);
+    auto pem = [](const std::string& path) -> std::string {
+      if (path.empty()) return "";
+      auto text = ReadFile(path);
+      if (!text.ok()) {
+        std::cerr << "error: " << text.status().ToString() << "\n";
+        std::exit(1);
+      }
+      return *text;
+    };
+    c.tls_ca = pem(o.tls_ca);
+    c.tls_cert = pem(o.tls_cert);
+    c.tls_key = pem(o.tls_key);
+    c.tls_server_name = o.tls_server_name;
+    return c;
+  }
 
   int CameraAdd() {
     v1::RegisterCameraRequest req;
@@ -705,6 +724,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--json", o.json, "print exactly one JSON document");
   app.add_option("--token", o.token, "bearer token (env LUXPOSE_TOKEN)");
+  app.add_option("--tls-ca", o.tls_ca,
+                 "PEM CA of the server's certificate: connect with TLS");
+  app.add_option("--tls-cert", o.tls_cert, "PEM client certificate (mutual TLS)");
+  app.add_option("--tls-key", o.tls_key, "PEM private key of --tls-cert");
+  app.add_option("--tls-server-name", o.tls_server_name,
+                 "name to check the server certificate against (default: the host)");
   app.add_option("--timeout-ms", o.timeout_ms, "deadline of each call")
       ->capture_default_str();
   std::function<int(Cli&)> action;

@@ -18,6 +18,11 @@ struct ServerConfig {
   std::string tokens_file;
   // Allow an open server on an address other than loopback.
   bool insecure = false;
+  // PEM files. With cert and key the server speaks TLS only; with a client CA as well,
+  // clients must present a certificate that CA signed (mutual TLS).
+  std::string tls_cert;
+  std::string tls_key;
+  std::string tls_client_ca;
   // host:port of the Prometheus /metrics endpoint; empty turns it off.
   std::string metrics_listen = "127.0.0.1:9464";
   std::string metrics_port_file;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "server/auth.h"
@@ -23,6 +24,47 @@
 
 namespace luxpose::server {
 namespace {
+
+std::string ReadPem(const std::string& path, const char* what) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in || text.str().find("-----BEGIN") == std::string::npos) {
+    spdlog::critical("cannot read {} '{}' as PEM", what, path);
+    return "";
+  }
+  return text.str();
+}
+
+// Plaintext, TLS, or mutual TLS, from the flags; null (logged) when a file is bad.
+std::shared_ptr<grpc::ServerCredentials> ServerCredentials(const ServerConfig& config) {
+  if (config.tls_cert.empty() && config.tls_key.empty()) {
+    if (!config.tls_client_ca.empty()) {
+      spdlog::critical("--tls-client-ca needs --tls-cert and --tls-key");
+      return nullptr;
+    }
+    return grpc::InsecureServerCredentials();
+  }
+  if (config.tls_cert.empty() || config.tls_key.empty()) {
+    spdlog::critical("TLS needs both --tls-cert and --tls-key");
+    return nullptr;
+  }
+  grpc::SslServerCredentialsOptions options(
+      config.tls_client_ca.empty()
+          ? GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE
+          : GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY);
+  std::string cert = ReadPem(config.tls_cert, "certificate");
+  std::string key = ReadPem(config.tls_key, "private key");
+  if (cert.empty() || key.empty()) return nullptr;
+  options.pem_key_cert_pairs.push_back({key, cert});
+  if (!config.tls_client_ca.empty()) {
+    options.pem_root_certs = ReadPem(config.tls_client_ca, "client CA");
+    if (options.pem_root_certs.empty()) return nullptr;
+  }
+  spdlog::info("TLS on{}",
+               config.tls_client_ca.empty() ? "" : ", client certificates required");
+  return grpc::SslServerCredentials(options);
+}
 
 bool IsLoopback(const std::string& listen) {
   for (const char* prefix :
@@ -98,7 +140,9 @@ int Run(const ServerConfig& config) {
   interceptors.push_back(metrics.InterceptorFactory());
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
   int port = 0;
-  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &port);
+  auto credentials = ServerCredentials(config);
+  if (!credentials) return 1;
+  builder.AddListeningPort(config.listen, credentials, &port);
   builder.SetMaxReceiveMessageSize(config.max_message_bytes);
   builder.RegisterService(&calibration);
   builder.RegisterService(&models);
@@ -153,6 +197,10 @@ int main(int argc, char** argv) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--db", config.engine.db_path, "SQLite database file")
       ->capture_default_str();
+  app.add_option("--tls-cert", config.tls_cert, "PEM certificate chain: serve TLS");
+  app.add_option("--tls-key", config.tls_key, "PEM private key of --tls-cert");
+  app.add_option("--tls-client-ca", config.tls_client_ca,
+                 "PEM CA: require client certificates it signed (mutual TLS)");
   app.add_option("--tokens", config.tokens_file,
                  "JSON file of token hashes and roles; without it the server is open");
   app.add_flag("--insecure", config.insecure,

@@ -58,3 +58,7 @@ luxpose_test(auth_test auth_test.cc)
 target_link_libraries(auth_test PRIVATE luxpose_test_support luxpose_client luxpose_server_lib
                                         nlohmann_json::nlohmann_json)
 target_compile_definitions(auth_test PRIVATE LUXPOSE_SERVER_BIN="$<TARGET_FILE:luxpose-server>")
+
+luxpose_test(tls_test tls_test.cc)
+target_link_libraries(tls_test PRIVATE luxpose_test_support luxpose_client)
+target_compile_definitions(tls_test PRIVATE LUXPOSE_SERVER_BIN="$<TARGET_FILE:luxpose-server>")
