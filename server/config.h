@@ -28,6 +28,8 @@ struct ServerConfig {
   std::string metrics_port_file;
   // Largest gRPC message accepted, in bytes.
   int max_message_bytes = 64 << 20;
+  // Concurrent calls (streams) one client connection may have open.
+  int max_streams_per_connection = 100;
   // In-flight RPCs get this long to finish on SIGINT/SIGTERM.
   int shutdown_grace_ms = 10'000;
   // On SIGTERM, health reports NOT_SERVING this long while calls are still served.

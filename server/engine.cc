@@ -169,7 +169,7 @@ Result<int64_t> Engine::DeleteRun(const std::string& camera_id, int64_t run_id) 
 Result<ModelHandle> Engine::Train(const std::string& camera_id,
                                   const std::vector<int64_t>& run_ids,
                                   const std::optional<std::vector<double>>& boundaries,
-                                  bool activate) {
+                                  bool activate, const std::function<bool()>& abandoned) {
   auto start = std::chrono::steady_clock::now();
   auto seconds = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
@@ -202,6 +202,12 @@ Result<ModelHandle> Engine::Train(const std::string& camera_id,
   model.run_ids = set->run_ids;
   model.server_build = options_.server_build;
   model.trained_at_unix = NowUnix();
+  // A caller that gave up (deadline passed, cancelled) gets no version stored behind
+  // its back.
+  if (abandoned && abandoned()) {
+    return fail(Status(Code::kDeadlineExceeded,
+                       "the caller's deadline passed or it cancelled; nothing stored"));
+  }
   auto handle = StoreVersion(std::move(model), activate);
   if (!handle.ok()) return fail(handle.status());
   observer_->OnTraining(seconds(), true);

@@ -4,6 +4,7 @@
 // it at once. Predict reads only in-memory models; it never waits on training.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -105,7 +106,8 @@ class Engine {
   Result<ModelHandle> Train(const std::string& camera_id,
                             const std::vector<int64_t>& run_ids,
                             const std::optional<std::vector<double>>& boundaries,
-                            bool activate = false);
+                            bool activate = false,
+                            const std::function<bool()>& abandoned = nullptr);
   // Stores a version trained elsewhere under the camera's next number, keeping where it
   // came from. INVALID_ARGUMENT when its ranges, coefficients or spans do not hold up.
   Result<ModelHandle> Import(const std::string& camera_id, ModelVersion model,

@@ -144,6 +144,8 @@ int Run(const ServerConfig& config) {
   if (!credentials) return 1;
   builder.AddListeningPort(config.listen, credentials, &port);
   builder.SetMaxReceiveMessageSize(config.max_message_bytes);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS,
+                             config.max_streams_per_connection);
   builder.RegisterService(&calibration);
   builder.RegisterService(&models);
   builder.RegisterService(&prediction);
@@ -214,6 +216,10 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", config.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   app.add_option("--max-message-bytes", config.max_message_bytes, "largest gRPC message")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-streams-per-connection", config.max_streams_per_connection,
+                 "concurrent calls one client connection may have open")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--max-samples-per-run", config.engine.max_samples_per_run,

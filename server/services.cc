@@ -123,6 +123,10 @@ grpc::Status CalibrationService::UploadRun(
       samples.push_back(std::move(s));
     }
   }
+  if (ctx->IsCancelled()) {
+    return ToGrpc(Status(Code::kCancelled,
+                         "the upload was cancelled before it ended; nothing stored"));
+  }
   auto out = engine_.UploadRun(header.camera_id(), {header.note(), header.source_file()},
                                samples, header.skip_invalid(), problems);
   if (!out.ok()) return ToGrpc(out.status());
@@ -195,7 +199,8 @@ grpc::Status ModelService::Train(grpc::ServerContext* ctx, const v1::TrainReques
                        req->boundaries().boundaries_lux().end());
   }
   std::vector<int64_t> runs(req->run_ids().begin(), req->run_ids().end());
-  auto model = engine_.Train(req->camera_id(), runs, boundaries, req->activate());
+  auto model = engine_.Train(req->camera_id(), runs, boundaries, req->activate(),
+                             [ctx] { return ctx->IsCancelled(); });
   if (!model.ok()) return ToGrpc(model.status());
   ToProto(**model, engine_.Aliases(req->camera_id()), resp);
   return grpc::Status::OK;

@@ -182,6 +182,8 @@ Status Store::Migrate() {
                   "database schema version " + std::to_string(applied) +
                       " is newer than this build's " + std::to_string(migrations.size()));
   }
+  // An up-to-date file is not written at all (the transaction rolls back).
+  if (applied == static_cast<int>(migrations.size())) return Status::Ok();
   for (int i = applied; i < static_cast<int>(migrations.size()); ++i) {
     LUXPOSE_RETURN_IF_ERROR(db_.Exec(migrations[i]));
   }

@@ -62,3 +62,6 @@ target_compile_definitions(auth_test PRIVATE LUXPOSE_SERVER_BIN="$<TARGET_FILE:l
 luxpose_test(tls_test tls_test.cc)
 target_link_libraries(tls_test PRIVATE luxpose_test_support luxpose_client)
 target_compile_definitions(tls_test PRIVATE LUXPOSE_SERVER_BIN="$<TARGET_FILE:luxpose-server>")
+
+luxpose_test(validation_test validation_test.cc)
+target_link_libraries(validation_test PRIVATE luxpose_test_support luxpose_client)
