@@ -65,3 +65,6 @@ target_compile_definitions(tls_test PRIVATE LUXPOSE_SERVER_BIN="$<TARGET_FILE:lu
 
 luxpose_test(validation_test validation_test.cc)
 target_link_libraries(validation_test PRIVATE luxpose_test_support luxpose_client)
+
+luxpose_test(load_test load_test.cc)
+target_link_libraries(load_test PRIVATE luxpose_test_support luxpose_client)
