@@ -16,6 +16,14 @@ endif()
 
 add_compile_options(-Wall -Wextra)
 
+# Fuzzing build (clang): every target instrumented with ASan and UBSan for the harnesses.
+option(LUXPOSE_FUZZ "build the libFuzzer harnesses in fuzz/ (clang)" OFF)
+if(LUXPOSE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
@@ -45,6 +53,10 @@ add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(rig)
 add_subdirectory(bench)
+
+if(LUXPOSE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)
