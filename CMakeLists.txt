@@ -16,9 +16,11 @@ endif()
 
 add_compile_options(-Wall -Wextra)
 
-# Fuzzing build (clang): every target instrumented with ASan and UBSan for the harnesses.
+# Sanitizer builds (scripts/sanitize): every target with ASan and UBSan. The fuzzing
+# build (clang) is one too, and adds the libFuzzer harnesses.
+option(LUXPOSE_SANITIZE "instrument everything with AddressSanitizer and UBSan" OFF)
 option(LUXPOSE_FUZZ "build the libFuzzer harnesses in fuzz/ (clang)" OFF)
-if(LUXPOSE_FUZZ)
+if(LUXPOSE_SANITIZE OR LUXPOSE_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

@@ -85,7 +85,7 @@ int Run(const ServerConfig& config) {
   // Lives until the process ends, on purpose: stopping the metrics HTTP server
   // (civetweb's mg_stop) takes up to 2 s, and it holds nothing to save. Everything that
   // does (the database) is closed before main returns.
-  Metrics& metrics = *new Metrics();
+  static Metrics& metrics = *new Metrics();
   auto engine = Engine::Open(config.engine, &metrics);
   if (!engine.ok()) {
     spdlog::critical("cannot open {}: {}", config.engine.db_path,

@@ -384,5 +384,28 @@ TEST(Validation, TrainingPastItsDeadlineStoresNoVersion) {
   EXPECT_TRUE(c.Train(t).ok());  // with time enough it trains
 }
 
+// With one stream per connection, a second call on the same connection waits for the
+// first to end, while another connection is served at once.
+TEST(Validation, StreamsPerConnectionAreLimited) {
+  testing::TempDir dir;
+  testing::ServerProcess server((dir.path() / "luxpose.db").string(),
+                                {"--max-streams-per-connection", "1"});
+  Client c(ClientOptions(server.address(), std::chrono::milliseconds(1500)));
+  ASSERT_TRUE(c.ListCameras().ok());
+  v1::ModelService::Stub stub(c.channel());
+  grpc::ClientContext watch_ctx;
+  v1::WatchModelsRequest req;
+  auto watch = stub.WatchModels(&watch_ctx, req);
+  v1::ModelEvent e;
+  ASSERT_TRUE(watch->Read(&e));  // SYNCED: the stream is open and holds the one slot
+  EXPECT_EQ(c.ListCameras().status().code(), Code::kDeadlineExceeded);
+  // Channels of one process share a connection; another process has its own.
+  auto other = testing::RunCtl(server.address(), {"camera", "list", "--timeout-ms", "1500"});
+  EXPECT_EQ(other.exit_code, 0) << other.err;
+  watch_ctx.TryCancel();
+  watch->Finish();
+  EXPECT_TRUE(c.ListCameras().ok());
+}
+
 }  // namespace
 }  // namespace luxpose
