@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   vision::FrameView encoded;
   encoded.encoded = bytes;
   auto image = vision::DecodeFrame(encoded, limits);
-  if (image.ok() && image->cols == 32 && image->rows == 32) (void)detector->Detect(*image);
+  if (image.ok() && image->cols == 32 && image->rows == 32)
+    (void)detector->Detect(*image);
 
   if (size >= 3) {
     vision::FrameView raw;

@@ -9,25 +9,11 @@
 #include "model/camera.h"
 #include "model/correction.h"
 #include "model/trainer.h"
+#include "server/sample_proto.h"
 #include "storage/store.h"
 
-namespace {
-
-using namespace luxpose;
-
-Sample SampleOf(const v1::Sample& p) {
-  Sample s;
-  s.measured = {p.measured_x_mm(), p.measured_y_mm(), p.measured_z_mm(), p.lux()};
-  s.true_x_mm = p.true_x_mm();
-  s.true_y_mm = p.true_y_mm();
-  s.true_z_mm = p.true_z_mm();
-  if (p.has_stop()) s.stop = p.stop();
-  return s;
-}
-
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace luxpose;
   static auto store = std::move(storage::Store::Open(":memory:")).value();
   std::string bytes(reinterpret_cast<const char*>(data), size);
 
@@ -49,7 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (batch.ParseFromString(bytes) && batch.samples_size() > 0) {
     std::vector<Sample> samples;
     for (const auto& p : batch.samples()) {
-      Sample s = SampleOf(p);
+      Sample s = server::FromProto(p);
       if (!CheckSample(s)) samples.push_back(s);
     }
     Camera target;
@@ -57,7 +43,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     (void)store->CreateCamera(target);
     if (!samples.empty()) {
       auto run = store->InsertRun("fuzz", {}, samples);
-      if (run.ok() && run->samples != static_cast<int64_t>(samples.size())) __builtin_trap();
+      if (run.ok() && run->samples != static_cast<int64_t>(samples.size()))
+        __builtin_trap();
       TrainOptions options;
       options.light_ranges = LightRanges::Default();
       auto model = TrainModel(samples, options);

@@ -81,16 +81,6 @@ Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
   return m;
 }
 
-Sample FromProto(const v1::Sample& p) {
-  Sample s;
-  s.measured = {p.measured_x_mm(), p.measured_y_mm(), p.measured_z_mm(), p.lux()};
-  s.true_x_mm = p.true_x_mm();
-  s.true_y_mm = p.true_y_mm();
-  s.true_z_mm = p.true_z_mm();
-  if (p.has_stop()) s.stop = p.stop();
-  return s;
-}
-
 std::optional<VisionConfig> VisionFromProto(const v1::Camera& p) {
   if (!p.has_intrinsics() && !p.has_marker()) return std::nullopt;
   const v1::Intrinsics& i = p.intrinsics();
@@ -145,10 +135,6 @@ void ToProto(const FramePrediction& f, double lux, v1::FramePredictResponse* p) 
   }
   p->set_rejected_candidates(f.rejected_candidates);
   p->set_found(!f.markers.empty());
-}
-
-Measurement FromProto(const v1::Measurement& p) {
-  return {p.x_mm(), p.y_mm(), p.z_mm(), p.lux()};
 }
 
 void ToProto(const Measurement& m, v1::Measurement* p) {

@@ -6,13 +6,13 @@
 #include "model/model_version.h"
 #include "model/sample.h"
 #include "server/engine.h"
+#include "server/sample_proto.h"
 #include "storage/store.h"
 
 namespace luxpose::server {
 
 namespace v1 = ::luxpose::v1;
 
-Sample FromProto(const v1::Sample& p);
 // The camera's vision config, when the message carries intrinsics and a marker.
 std::optional<VisionConfig> VisionFromProto(const v1::Camera& p);
 // A view of the frame's bytes, valid while `p` is.
@@ -20,7 +20,6 @@ vision::FrameView FromProto(const v1::Frame& p);
 void ToProto(const vision::MarkerPose& m, v1::MarkerDetection* p);
 void ToProto(const vision::Detection& d, v1::DetectResponse* p);
 void ToProto(const FramePrediction& f, double lux, v1::FramePredictResponse* p);
-Measurement FromProto(const v1::Measurement& p);
 void ToProto(const Measurement& m, v1::Measurement* p);
 void ToProto(const CameraView& c, v1::Camera* p);
 void ToProto(const storage::Run& r, v1::Run* p);
