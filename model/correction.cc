@@ -1,5 +1,7 @@
 #include "model/correction.h"
 
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace luxpose {
@@ -36,6 +38,63 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
   c.lux_hi = range.lux_hi;
   c.extrapolated = !inside;
   return c;
+}
+
+size_t CorrectBatch(const ModelVersion& model, const MeasurementColumns& in,
+                    bool allow_extrapolation, double* z_out, int32_t* range_out,
+                    BatchOutcome* outcome_out) {
+  // The ranges flattened into small arrays, so that the loop below is only arithmetic
+  // and compares.
+  constexpr int kMaxFlat = 16;
+  const std::vector<double>& bounds = model.light_ranges.boundaries();
+  const int ranges = static_cast<int>(model.ranges.size());
+  if (ranges > kMaxFlat || static_cast<int>(bounds.size()) + 1 != ranges) {
+    // Not a shape the fast loop handles: row by row.
+    size_t refused = 0;
+    for (size_t i = 0; i < in.size; ++i) {
+      Measurement m{in.x_mm[i], in.y_mm[i], in.z_mm[i], in.lux[i]};
+      auto c = Correct(model, m, allow_extrapolation);
+      range_out[i] = model.light_ranges.RangeOf(m.lux);
+      z_out[i] = c.ok() ? c->z_mm : std::numeric_limits<double>::quiet_NaN();
+      outcome_out[i] = !c.ok()           ? BatchOutcome::kRefused
+                       : c->extrapolated ? BatchOutcome::kExtrapolated
+                                         : BatchOutcome::kCorrected;
+      refused += !c.ok();
+    }
+    return refused;
+  }
+  double b0[kMaxFlat], bx[kMaxFlat], by[kMaxFlat], bz[kMaxFlat], bl[kMaxFlat];
+  double lux_lo[kMaxFlat], lux_hi[kMaxFlat], z_lo[kMaxFlat], z_hi[kMaxFlat];
+  bool fitted[kMaxFlat];
+  for (int r = 0; r < ranges; ++r) {
+    const auto& fit = model.ranges[r].fit;
+    fitted[r] = fit.has_value();
+    Coefficients c = fit ? fit->coef : Coefficients{};
+    Span sp = fit ? fit->span : Span{};
+    b0[r] = c.intercept, bx[r] = c.x, by[r] = c.y, bz[r] = c.z, bl[r] = c.lux;
+    lux_lo[r] = sp.lux_min, lux_hi[r] = sp.lux_max, z_lo[r] = sp.z_min_mm,
+    z_hi[r] = sp.z_max_mm;
+  }
+  const int nb = static_cast<int>(bounds.size());
+  size_t refused = 0;
+  for (size_t i = 0; i < in.size; ++i) {
+    const double x = in.x_mm[i], y = in.y_mm[i], z = in.z_mm[i], lux = in.lux[i];
+    int r = 0;
+    for (int k = 0; k < nb; ++k) r += lux >= bounds[k];
+    const bool valid = std::isfinite(x) && std::isfinite(y) && std::isfinite(z) &&
+                       std::isfinite(lux) && lux >= 0 && z > 0;
+    const bool inside =
+        lux >= lux_lo[r] && lux <= lux_hi[r] && z >= z_lo[r] && z <= z_hi[r];
+    const bool ok = valid && fitted[r] && (inside || allow_extrapolation);
+    range_out[i] = r;
+    z_out[i] = ok ? b0[r] + bx[r] * x + by[r] * y + bz[r] * z + bl[r] * lux
+                  : std::numeric_limits<double>::quiet_NaN();
+    outcome_out[i] = !ok      ? BatchOutcome::kRefused
+                     : inside ? BatchOutcome::kCorrected
+                              : BatchOutcome::kExtrapolated;
+    refused += !ok;
+  }
+  return refused;
 }
 
 const char* RefusalReason(const ModelVersion& model, const Measurement& m) {

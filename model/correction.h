@@ -3,6 +3,8 @@
 // Pure and lock-free; safe to call from any thread on a shared ModelVersion.
 #pragma once
 
+#include <cstdint>
+
 #include "common/status.h"
 #include "model/model_version.h"
 #include "model/sample.h"
@@ -26,6 +28,29 @@ struct Correction {
 // lux or z span unless `allow_extrapolation`.
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                            bool allow_extrapolation);
+
+// Measurements as columns, for correcting many at once.
+struct MeasurementColumns {
+  const double* x_mm = nullptr;
+  const double* y_mm = nullptr;
+  const double* z_mm = nullptr;
+  const double* lux = nullptr;
+  size_t size = 0;
+};
+
+// What CorrectBatch did with one measurement.
+enum class BatchOutcome : uint8_t {
+  kCorrected = 0,
+  kExtrapolated = 1,  // outside the range model's span, answered as allowed
+  kRefused = 2,       // Correct would have failed: call it for the reason
+};
+
+// Correct over columns, without allocating: writes the corrected z, the range index and
+// the outcome of every measurement (z is NaN where refused) and returns how many were
+// refused. The same rules as Correct, row by row. Outputs hold `in.size` elements.
+size_t CorrectBatch(const ModelVersion& model, const MeasurementColumns& in,
+                    bool allow_extrapolation, double* z_out, int32_t* range_out,
+                    BatchOutcome* outcome_out);
 
 // Why Correct refused `m`, as a metric label: outside_lux_span, outside_z_span,
 // skipped_range or invalid_measurement ("" when it would not refuse).

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace luxpose {
 namespace {
@@ -60,98 +61,121 @@ Span SpanOf(const std::vector<Sample>& samples) {
   return SpanOf(samples, AllRows(samples.size()));
 }
 
-Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
-                            const std::vector<size_t>& rows, size_t min_samples) {
-  const size_t n = rows.size();
+Result<SolvedFit> SolveMoments(const Moments& moments, const Sample& origin,
+                               size_t min_samples) {
+  const size_t n = moments.count();
   if (n < min_samples) {
     return FailedPrecondition("too few samples: " + std::to_string(n) +
                               ", needs at least " + std::to_string(min_samples));
   }
+  constexpr int kF = static_cast<int>(kFeatureNames.size());
+  constexpr int kT = kF + 1;  // the target's index in the sums
+  const Moments::Matrix& m = moments.sums();
+  const double inv_n = 1.0 / static_cast<double>(n);
+  // Means about the origin, and (co)variances; index 0 of the sums is the constant.
+  auto mean = [&](int j) { return m(0, j) * inv_n; };
+  auto cov = [&](int j, int k) {
+    return m(std::min(j, k), std::max(j, k)) * inv_n - mean(j) * mean(k);
+  };
+  const double origin_value[kF] = {origin.measured.x_mm, origin.measured.y_mm,
+                                   origin.measured.z_mm, origin.measured.lux};
 
-  // Standardize each feature so that rank detection is scale-free; a feature whose
-  // spread is negligible against its magnitude is constant and dropped.
-  LinearFit fit;
-  std::vector<size_t> kept;
-  std::vector<double> mean(kFeatureNames.size()), scale(kFeatureNames.size());
-  for (size_t j = 0; j < kFeatureNames.size(); ++j) {
-    double sum = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (size_t r : rows) {
-      double v = Feature(samples[r].measured, j);
-      sum += v;
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-    }
-    mean[j] = sum / n;
-    double ss = 0;
-    for (size_t r : rows) ss += std::pow(Feature(samples[r].measured, j) - mean[j], 2);
-    scale[j] = std::sqrt(ss / n);
-    if (hi - lo <= 1e-9 * std::max({1.0, std::abs(lo), std::abs(hi)})) {
+  SolvedFit fit;
+  std::vector<int> kept;
+  std::vector<double> scale(kF + 1, 0);
+  for (int j = 0; j < kF; ++j) {
+    double sd = std::sqrt(std::max(0.0, cov(j + 1, j + 1)));
+    double magnitude = std::abs(mean(j + 1) + origin_value[j]);
+    if (sd <= 1e-9 * std::max(1.0, magnitude)) {
       fit.dropped_features.push_back(kFeatureNames[j]);
     } else {
       kept.push_back(j);
+      scale[j] = sd;
     }
   }
 
-  Eigen::MatrixXd a(n, kept.size() + 1);
-  Eigen::VectorXd b(n);
-  for (size_t i = 0; i < n; ++i) {
-    const Sample& s = samples[rows[i]];
-    a(i, 0) = 1.0;
-    for (size_t k = 0; k < kept.size(); ++k) {
-      a(i, k + 1) = (Feature(s.measured, kept[k]) - mean[kept[k]]) / scale[kept[k]];
+  const int p = static_cast<int>(kept.size());
+  Eigen::VectorXd beta = Eigen::VectorXd::Zero(p);
+  if (p > 0) {
+    Eigen::MatrixXd corr(p, p);
+    Eigen::VectorXd rhs(p);
+    for (int a = 0; a < p; ++a) {
+      for (int b = 0; b < p; ++b) {
+        corr(a, b) = cov(kept[a] + 1, kept[b] + 1) / (scale[kept[a]] * scale[kept[b]]);
+      }
+      rhs(a) = cov(kept[a] + 1, kT) / scale[kept[a]];
     }
-    b(i) = s.true_z_mm;
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(corr);
+    // The correlation matrix squares the condition of the design: 1e-10 here is a
+    // condition number of about 1e5 for the standardized columns.
+    qr.setThreshold(1e-10);
+    if (qr.rank() < p) {
+      return FailedPrecondition("rank-deficient: " + std::to_string(n) +
+                                " samples determine " + std::to_string(qr.rank() + 1) +
+                                " of " + std::to_string(p + 1) +
+                                " coefficients (features move together)");
+    }
+    beta = qr.solve(rhs);
   }
 
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-  qr.setThreshold(1e-9);
-  if (qr.rank() < a.cols()) {
-    return FailedPrecondition("rank-deficient: " + std::to_string(n) +
-                              " samples determine " + std::to_string(qr.rank()) + " of " +
-                              std::to_string(a.cols()) +
-                              " coefficients (features move together)");
+  fit.coef.intercept = mean(kT) + origin.true_z_mm;
+  for (int a = 0; a < p; ++a) {
+    int j = kept[a];
+    double c = beta(a) / scale[j];
+    *CoefficientOf(fit.coef, static_cast<size_t>(j)) = c;
+    fit.coef.intercept -= c * (mean(j + 1) + origin_value[j]);
   }
-  Eigen::VectorXd beta = qr.solve(b);
+  return fit;
+}
 
-  fit.coef.intercept = beta(0);
-  for (size_t k = 0; k < kept.size(); ++k) {
-    size_t j = kept[k];
-    double c = beta(k + 1) / scale[j];
-    *CoefficientOf(fit.coef, j) = c;
-    fit.coef.intercept -= c * mean[j];
-  }
+void FigureSums::Add(const Sample& s, double predicted_z) {
+  if (n_ == 0) t0_ = s.true_z_mm;
+  ++n_;
+  double e = predicted_z - s.true_z_mm;
+  abs_ += std::abs(e);
+  sq_ += e * e;
+  raw_abs_ += std::abs(s.measured.z_mm - s.true_z_mm);
+  double t = s.true_z_mm - t0_;
+  t_ += t;
+  tt_ += t * t;
+}
+
+Figures FigureSums::Get() const {
+  Figures f;
+  f.samples = n_;
+  if (n_ == 0) return f;
+  double n = static_cast<double>(n_);
+  double tot = tt_ - t_ * t_ / n;
+  f.mae_mm = abs_ / n;
+  f.rmse_mm = std::sqrt(sq_ / n);
+  f.r2 = tot > 0 ? 1.0 - sq_ / tot : std::numeric_limits<double>::quiet_NaN();
+  f.reduction_pct = raw_abs_ > 0 ? 100.0 * (1.0 - abs_ / raw_abs_) : 0.0;
+  return f;
+}
+
+Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
+                            const std::vector<size_t>& rows, size_t min_samples) {
+  Moments moments;
+  const Sample& origin = rows.empty() ? Sample{} : samples[rows[0]];
+  for (size_t r : rows) moments.Add(samples[r], origin);
+  auto solved = SolveMoments(moments, origin, min_samples);
+  if (!solved.ok()) return solved.status();
+  LinearFit fit;
+  fit.coef = solved->coef;
+  fit.dropped_features = std::move(solved->dropped_features);
   fit.span = SpanOf(samples, rows);
-
-  std::vector<double> predicted(n);
-  for (size_t i = 0; i < n; ++i) predicted[i] = fit.coef.Apply(samples[rows[i]].measured);
-  fit.figures = ComputeFigures(samples, rows, predicted);
+  FigureSums sums;
+  for (size_t r : rows) sums.Add(samples[r], fit.coef.Apply(samples[r].measured));
+  fit.figures = sums.Get();
   return fit;
 }
 
 Figures ComputeFigures(const std::vector<Sample>& samples,
                        const std::vector<size_t>& rows,
                        const std::vector<double>& predicted_z) {
-  Figures f;
-  f.samples = rows.size();
-  if (rows.empty()) return f;
-  double mean_true = 0;
-  for (size_t r : rows) mean_true += samples[r].true_z_mm;
-  mean_true /= rows.size();
-
-  double abs_sum = 0, sq_sum = 0, tot_sum = 0, raw_abs_sum = 0;
-  for (size_t i = 0; i < rows.size(); ++i) {
-    const Sample& s = samples[rows[i]];
-    double e = predicted_z[i] - s.true_z_mm;
-    abs_sum += std::abs(e);
-    sq_sum += e * e;
-    tot_sum += std::pow(s.true_z_mm - mean_true, 2);
-    raw_abs_sum += std::abs(s.measured.z_mm - s.true_z_mm);
-  }
-  f.mae_mm = abs_sum / rows.size();
-  f.rmse_mm = std::sqrt(sq_sum / rows.size());
-  f.r2 = tot_sum > 0 ? 1.0 - sq_sum / tot_sum : std::numeric_limits<double>::quiet_NaN();
-  f.reduction_pct = raw_abs_sum > 0 ? 100.0 * (1.0 - abs_sum / raw_abs_sum) : 0.0;
-  return f;
+  FigureSums sums;
+  for (size_t i = 0; i < rows.size(); ++i) sums.Add(samples[rows[i]], predicted_z[i]);
+  return sums.Get();
 }
 
 }  // namespace luxpose

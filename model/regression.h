@@ -3,7 +3,9 @@
 // Pure functions on samples; no I/O. Safe to call from any thread.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -60,6 +62,64 @@ std::vector<size_t> AllRows(size_t n);
 Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows);
 Span SpanOf(const std::vector<Sample>& samples);
 
+// Sufficient statistics of the least-squares problem over some rows: the sums of the
+// outer products of v = [1, x, y, z, lux, true_z] - origin (origin's 1 excepted), so
+// that fits over unions and differences of row sets cost nothing but adding and
+// subtracting. Taking every sum about one origin row of the data keeps the sums small
+// and the centring exact (a feature that never moves sums to exactly 0).
+class Moments {
+ public:
+  static constexpr int kDim = static_cast<int>(kCoefficientCount) + 1;
+  using Matrix = Eigen::Matrix<double, kDim, kDim>;
+
+  void Add(const Sample& s, const Sample& origin) {
+    Eigen::Matrix<double, kDim, 1> v;
+    v << 1.0, s.measured.x_mm - origin.measured.x_mm,
+        s.measured.y_mm - origin.measured.y_mm, s.measured.z_mm - origin.measured.z_mm,
+        s.measured.lux - origin.measured.lux, s.true_z_mm - origin.true_z_mm;
+    sums_.selfadjointView<Eigen::Upper>().rankUpdate(v);
+  }
+  Moments& operator+=(const Moments& o) {
+    sums_ += o.sums_;
+    return *this;
+  }
+  Moments& operator-=(const Moments& o) {
+    sums_ -= o.sums_;
+    return *this;
+  }
+  size_t count() const { return static_cast<size_t>(std::llround(sums_(0, 0))); }
+  // Upper triangle only.
+  const Matrix& sums() const { return sums_; }
+
+ private:
+  Matrix sums_ = Matrix::Zero();
+};
+
+struct SolvedFit {
+  Coefficients coef;
+  std::vector<std::string> dropped_features;
+};
+
+// The least-squares coefficients of moments taken about `origin`: centred and scaled
+// normal equations (the correlation matrix of the features) solved by a column-pivoting
+// QR. A feature whose spread is negligible against its magnitude is constant and
+// dropped. FAILED_PRECONDITION with the reason when there are fewer than `min_samples`
+// rows or the features left are collinear.
+Result<SolvedFit> SolveMoments(const Moments& moments, const Sample& origin,
+                               size_t min_samples);
+
+// Accumulates the figures of predictions against the truth, one row at a time.
+class FigureSums {
+ public:
+  void Add(const Sample& s, double predicted_z);
+  Figures Get() const;
+
+ private:
+  size_t n_ = 0;
+  double abs_ = 0, sq_ = 0, raw_abs_ = 0;
+  double t0_ = 0, t_ = 0, tt_ = 0;  // true z about the first row's, and its square
+};
+
 struct LinearFit {
   Coefficients coef;
   // Features constant over the samples, left out with coefficient 0.
@@ -69,9 +129,8 @@ struct LinearFit {
   Figures figures;
 };
 
-// Fits the samples at `rows` of `samples` with a column-pivoting QR on standardized
-// columns. FAILED_PRECONDITION with the reason when there are fewer than `min_samples`
-// rows or the system stays rank-deficient after dropping constant features.
+// Fits the samples at `rows` of `samples` (SolveMoments on their moments), with the
+// span and in-sample figures.
 Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
                             const std::vector<size_t>& rows, size_t min_samples);
 

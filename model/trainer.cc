@@ -1,84 +1,106 @@
 #include "model/trainer.h"
 
-#include <map>
+#include <algorithm>
+#include <limits>
+#include <optional>
+#include <unordered_map>
 #include <utility>
 
 namespace luxpose {
 namespace {
 
-// Row indices of the samples, grouped by rail stop, in a deterministic order.
-std::vector<std::vector<size_t>> GroupByStop(const std::vector<Sample>& samples) {
-  std::map<std::pair<int, int64_t>, std::vector<size_t>> groups;
-  for (size_t i = 0; i < samples.size(); ++i) {
-    auto key = samples[i].stop ? std::make_pair(0, int64_t{*samples[i].stop})
-                               : std::make_pair(1, static_cast<int64_t>(i));
-    groups[key].push_back(i);
+// The fold of every row: rows that share a rail stop share a fold. Stops are taken in
+// ascending order, then stop-less rows (each a stop of its own) in row order; with up
+// to max_leave_one_out_stops stops every stop is a fold of its own, otherwise stop g
+// goes to fold g % k_folds.
+std::vector<int> FoldOfRows(const std::vector<Sample>& samples,
+                            const TrainOptions& options, Holdout& h) {
+  std::vector<int32_t> stops;
+  size_t stopless = 0;
+  for (const Sample& s : samples) {
+    if (s.stop) {
+      stops.push_back(*s.stop);
+    } else {
+      ++stopless;
+    }
   }
-  std::vector<std::vector<size_t>> out;
-  out.reserve(groups.size());
-  for (auto& [key, rows] : groups) out.push_back(std::move(rows));
-  return out;
-}
-
-// Rows of the training set per light range.
-std::vector<std::vector<size_t>> SplitByRange(const std::vector<Sample>& samples,
-                                              const std::vector<size_t>& rows,
-                                              const LightRanges& ranges) {
-  std::vector<std::vector<size_t>> out(ranges.count());
-  for (size_t r : rows) out[ranges.RangeOf(samples[r].measured.lux)].push_back(r);
-  return out;
-}
-
-// Collects (row, prediction) pairs and turns them into figures.
-struct Predictions {
-  std::vector<size_t> rows;
-  std::vector<double> z;
-  void Add(size_t row, double value) {
-    rows.push_back(row);
-    z.push_back(value);
-  }
-  Figures Of(const std::vector<Sample>& samples) const {
-    return ComputeFigures(samples, rows, z);
-  }
-};
-
-Holdout CrossValidate(const std::vector<Sample>& samples, const TrainOptions& options) {
-  auto groups = GroupByStop(samples);
-  Holdout h;
-  bool one_out = groups.size() <= options.max_leave_one_out_stops;
-  h.folds = one_out ? static_cast<int>(groups.size()) : options.k_folds;
+  std::sort(stops.begin(), stops.end());
+  stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
+  const size_t groups = stops.size() + stopless;
+  const bool one_out = groups <= options.max_leave_one_out_stops;
+  h.folds = one_out ? static_cast<int>(groups) : options.k_folds;
   h.scheme = one_out ? "leave-one-stop-out" : "k-fold by stop";
 
-  std::vector<int> fold_of(samples.size());
-  for (size_t g = 0; g < groups.size(); ++g) {
-    for (size_t r : groups[g]) fold_of[r] = one_out ? static_cast<int>(g) : g % h.folds;
+  std::unordered_map<int32_t, size_t> group_of_stop;
+  group_of_stop.reserve(stops.size());
+  for (size_t g = 0; g < stops.size(); ++g) group_of_stop[stops[g]] = g;
+  std::vector<int> fold(samples.size());
+  size_t next_stopless = stops.size();
+  for (size_t i = 0; i < samples.size(); ++i) {
+    size_t g = samples[i].stop ? group_of_stop[*samples[i].stop] : next_stopless++;
+    fold[i] = one_out ? static_cast<int>(g) : static_cast<int>(g % h.folds);
   }
+  return fold;
+}
 
-  Predictions simple, ranged;
+// Moments of the simple model and of each range, per fold, and their totals.
+struct FoldMoments {
+  std::vector<Moments> simple;               // [fold]
+  std::vector<std::vector<Moments>> ranged;  // [fold][range]
+  Moments simple_total;
+  std::vector<Moments> ranged_total;  // [range]
+};
+
+FoldMoments Accumulate(const std::vector<Sample>& samples, const std::vector<int>& fold,
+                       const std::vector<int>& range, int folds, size_t ranges,
+                       const Sample& origin) {
+  FoldMoments fm;
+  fm.simple.resize(folds);
+  fm.ranged.assign(folds, std::vector<Moments>(ranges));
+  fm.ranged_total.resize(ranges);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    fm.simple[fold[i]].Add(samples[i], origin);
+    fm.ranged[fold[i]][range[i]].Add(samples[i], origin);
+  }
+  for (int f = 0; f < folds; ++f) {
+    fm.simple_total += fm.simple[f];
+    for (size_t k = 0; k < ranges; ++k) fm.ranged_total[k] += fm.ranged[f][k];
+  }
+  return fm;
+}
+
+// Each fold's rows predicted by fits on all the other folds: the total moments minus
+// the fold's.
+void CrossValidate(const std::vector<Sample>& samples, const std::vector<int>& fold,
+                   const std::vector<int>& range, const FoldMoments& fm,
+                   const Sample& origin, size_t min_samples, Holdout& h) {
+  const size_t ranges = fm.ranged_total.size();
+  std::vector<std::optional<Coefficients>> simple(h.folds);
+  std::vector<std::vector<std::optional<Coefficients>>> ranged(
+      h.folds, std::vector<std::optional<Coefficients>>(ranges));
   for (int f = 0; f < h.folds; ++f) {
-    std::vector<size_t> train, test;
-    for (size_t i = 0; i < samples.size(); ++i)
-      (fold_of[i] == f ? test : train).push_back(i);
-    if (test.empty()) continue;
-
-    auto simple_fit = FitLinear(samples, train, options.min_samples_per_range);
-    auto train_by_range = SplitByRange(samples, train, options.light_ranges);
-    auto test_by_range = SplitByRange(samples, test, options.light_ranges);
-    for (size_t r : test) {
-      if (simple_fit.ok()) simple.Add(r, simple_fit->coef.Apply(samples[r].measured));
-    }
-    for (size_t k = 0; k < test_by_range.size(); ++k) {
-      if (test_by_range[k].empty()) continue;
-      auto fit = FitLinear(samples, train_by_range[k], options.min_samples_per_range);
-      if (!fit.ok()) continue;
-      for (size_t r : test_by_range[k])
-        ranged.Add(r, fit->coef.Apply(samples[r].measured));
+    if (fm.simple[f].count() == 0) continue;
+    Moments train = fm.simple_total;
+    train -= fm.simple[f];
+    if (auto fit = SolveMoments(train, origin, min_samples); fit.ok())
+      simple[f] = fit->coef;
+    for (size_t k = 0; k < ranges; ++k) {
+      if (fm.ranged[f][k].count() == 0) continue;
+      Moments range_train = fm.ranged_total[k];
+      range_train -= fm.ranged[f][k];
+      if (auto fit = SolveMoments(range_train, origin, min_samples); fit.ok())
+        ranged[f][k] = fit->coef;
     }
   }
-
-  h.simple = simple.Of(samples);
-  h.ranged = ranged.Of(samples);
-  return h;
+  FigureSums simple_sums, ranged_sums;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Measurement& m = samples[i].measured;
+    if (const auto& c = simple[fold[i]]) simple_sums.Add(samples[i], c->Apply(m));
+    if (const auto& c = ranged[fold[i]][range[i]])
+      ranged_sums.Add(samples[i], c->Apply(m));
+  }
+  h.simple = simple_sums.Get();
+  h.ranged = ranged_sums.Get();
 }
 
 }  // namespace
@@ -101,45 +123,86 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   ModelVersion model;
   model.light_ranges = options.light_ranges;
   model.sample_count = samples.size();
+  if (samples.empty()) return FailedPrecondition("cannot train on no samples");
 
-  const std::vector<size_t> all = AllRows(samples.size());
-  auto simple = FitLinear(samples, all, options.min_samples_per_range);
+  const LightRanges& lr = options.light_ranges;
+  std::vector<int> range(samples.size());
+  for (size_t i = 0; i < samples.size(); ++i)
+    range[i] = lr.RangeOf(samples[i].measured.lux);
+  std::vector<int> fold = FoldOfRows(samples, options, model.holdout);
+  const Sample& origin = samples.front();
+  FoldMoments fm =
+      Accumulate(samples, fold, range, model.holdout.folds, lr.count(), origin);
+
+  auto simple = SolveMoments(fm.simple_total, origin, options.min_samples_per_range);
   if (!simple.ok()) {
     return FailedPrecondition("cannot fit the simple model on " +
                               std::to_string(samples.size()) +
                               " samples: " + simple.status().message());
   }
-  model.simple = std::move(simple).value();
+  model.simple.coef = simple->coef;
+  model.simple.dropped_features = std::move(simple->dropped_features);
 
-  std::vector<double> raw_z;
-  for (const Sample& s : samples) raw_z.push_back(s.measured.z_mm);
-  model.raw = ComputeFigures(samples, all, raw_z);
-
-  Predictions ranged;
   std::string reasons;
-  auto by_range = SplitByRange(samples, all, options.light_ranges);
-  for (size_t k = 0; k < by_range.size(); ++k) {
+  bool any_range = false;
+  for (size_t k = 0; k < lr.count(); ++k) {
     RangeModel rm;
     rm.index = static_cast<int>(k);
-    rm.lux_lo = options.light_ranges.lo(rm.index);
-    rm.lux_hi = options.light_ranges.hi(rm.index);
-    rm.samples = by_range[k].size();
-    auto fit = FitLinear(samples, by_range[k], options.min_samples_per_range);
+    rm.lux_lo = lr.lo(rm.index);
+    rm.lux_hi = lr.hi(rm.index);
+    rm.samples = fm.ranged_total[k].count();
+    auto fit = SolveMoments(fm.ranged_total[k], origin, options.min_samples_per_range);
     if (fit.ok()) {
-      for (size_t r : by_range[k]) ranged.Add(r, fit->coef.Apply(samples[r].measured));
-      rm.fit = std::move(fit).value();
+      LinearFit lf;
+      lf.coef = fit->coef;
+      lf.dropped_features = std::move(fit->dropped_features);
+      rm.fit = std::move(lf);
+      any_range = true;
     } else {
       rm.skipped_reason = fit.status().message();
-      reasons +=
-          "; range " + options.light_ranges.Describe(rm.index) + ": " + rm.skipped_reason;
+      reasons += "; range " + lr.Describe(rm.index) + ": " + rm.skipped_reason;
     }
     model.ranges.push_back(std::move(rm));
   }
-  if (ranged.rows.empty()) {
-    return FailedPrecondition("no light range could be fitted" + reasons);
+  if (!any_range) return FailedPrecondition("no light range could be fitted" + reasons);
+
+  // One pass for the spans and the in-sample figures of every fit.
+  const double inf = std::numeric_limits<double>::infinity();
+  const Span empty{inf, -inf, inf, -inf};
+  Span simple_span = empty;
+  std::vector<Span> spans(lr.count(), empty);
+  std::vector<FigureSums> range_sums(lr.count());
+  FigureSums raw_sums, simple_sums, ranged_sums;
+  auto widen = [](Span& sp, const Measurement& m) {
+    sp.lux_min = std::min(sp.lux_min, m.lux);
+    sp.lux_max = std::max(sp.lux_max, m.lux);
+    sp.z_min_mm = std::min(sp.z_min_mm, m.z_mm);
+    sp.z_max_mm = std::max(sp.z_max_mm, m.z_mm);
+  };
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Sample& s = samples[i];
+    widen(simple_span, s.measured);
+    raw_sums.Add(s, s.measured.z_mm);
+    simple_sums.Add(s, model.simple.coef.Apply(s.measured));
+    const auto& fit = model.ranges[range[i]].fit;
+    if (!fit) continue;
+    widen(spans[range[i]], s.measured);
+    double z = fit->coef.Apply(s.measured);
+    range_sums[range[i]].Add(s, z);
+    ranged_sums.Add(s, z);
   }
-  model.ranged = ranged.Of(samples);
-  model.holdout = CrossValidate(samples, options);
+  model.simple.span = simple_span;
+  model.simple.figures = simple_sums.Get();
+  for (size_t k = 0; k < lr.count(); ++k) {
+    if (!model.ranges[k].fit) continue;
+    model.ranges[k].fit->span = spans[k];
+    model.ranges[k].fit->figures = range_sums[k].Get();
+  }
+  model.raw = raw_sums.Get();
+  model.ranged = ranged_sums.Get();
+
+  CrossValidate(samples, fold, range, fm, origin, options.min_samples_per_range,
+                model.holdout);
   model.holdout.raw =
       model.raw;  // the raw tracker fits nothing: held out, it is the same
   return model;

@@ -2,7 +2,7 @@
 
 namespace luxpose::server {
 
-Result<const Principal*> Gate::Authenticate(const grpc::ServerContext* ctx) const {
+Result<const Principal*> Gate::Authenticate(const grpc::ServerContextBase* ctx) const {
   const auto& metadata = ctx->client_metadata();
   auto it = metadata.find("authorization");
   if (it == metadata.end()) {
@@ -20,7 +20,7 @@ Result<const Principal*> Gate::Authenticate(const grpc::ServerContext* ctx) cons
   return who;
 }
 
-Status Gate::Check(const grpc::ServerContext* ctx, Permission what,
+Status Gate::Check(const grpc::ServerContextBase* ctx, Permission what,
                    const std::string& camera_id, const std::string& cell) const {
   if (open()) return Status::Ok();
   auto who = Authenticate(ctx);
@@ -30,7 +30,7 @@ Status Gate::Check(const grpc::ServerContext* ctx, Permission what,
   return Authorize(**who, what, camera_id, where);
 }
 
-std::vector<std::string> Gate::VisibleCells(const grpc::ServerContext* ctx) const {
+std::vector<std::string> Gate::VisibleCells(const grpc::ServerContextBase* ctx) const {
   if (open()) return {};
   auto who = Authenticate(ctx);
   if (!who.ok() || (*who)->role == Role::kAdmin) return {};

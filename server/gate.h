@@ -23,13 +23,18 @@ class Gate {
   // UNAUTHENTICATED without a known token; PERMISSION_DENIED when the token may not do
   // `what` to `camera_id` (its cell is looked up) or, for a call about no one camera,
   // in `cell`.
-  Status Check(const grpc::ServerContext* ctx, Permission what,
+  Status Check(const grpc::ServerContextBase* ctx, Permission what,
                const std::string& camera_id, const std::string& cell = "") const;
+  // UNAUTHENTICATED without a known token; any role passes.
+  Status CheckAuthenticated(const grpc::ServerContextBase* ctx) const {
+    if (open()) return Status::Ok();
+    return Authenticate(ctx).status();
+  }
   // The cells the caller may see (empty: all); call after a successful Check.
-  std::vector<std::string> VisibleCells(const grpc::ServerContext* ctx) const;
+  std::vector<std::string> VisibleCells(const grpc::ServerContextBase* ctx) const;
 
  private:
-  Result<const Principal*> Authenticate(const grpc::ServerContext* ctx) const;
+  Result<const Principal*> Authenticate(const grpc::ServerContextBase* ctx) const;
 
   Engine& engine_;
   std::shared_ptr<const TokenTable> tokens_;

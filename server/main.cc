@@ -123,6 +123,7 @@ int Run(const ServerConfig& config) {
           ? config.frame_window
           : 2 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   PredictionService prediction(**engine, gate, window);
+  DiagnosticsService diagnostics(gate);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -149,6 +150,7 @@ int Run(const ServerConfig& config) {
   builder.RegisterService(&calibration);
   builder.RegisterService(&models);
   builder.RegisterService(&prediction);
+  builder.RegisterService(&diagnostics);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     spdlog::critical("cannot listen on {}", config.listen);

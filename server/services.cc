@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <deque>
+#include <functional>
 #include <future>
+#include <mutex>
 
 #include "server/convert.h"
 #include "server/status_map.h"
@@ -16,6 +18,111 @@ namespace luxpose::server {
     Status _gate = gate_.Check(ctx, Permission::permission, __VA_ARGS__); \
     if (!_gate.ok()) return ToGrpc(_gate);                                \
   } while (0)
+
+namespace {
+
+// A bidirectional stream of one answer per request, in order. Reading runs ahead of
+// writing: while one answer is on its way out the next requests are read and answered,
+// up to kReadAhead waiting answers, so that a client keeping several requests in flight
+// has its answers sent together. The first failing request ends the stream with its
+// status, after the answers before it.
+class AnswerEachReactor final
+    : public grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction> {
+ public:
+  using AnswerFn =
+      std::function<grpc::Status(const v1::PredictRequest&, v1::Prediction*)>;
+  static constexpr size_t kReadAhead = 64;
+
+  explicit AnswerEachReactor(AnswerFn answer) : answer_(std::move(answer)) {
+    reading_ = true;
+    StartRead(&req_);
+  }
+
+  void OnReadDone(bool ok) override {
+    grpc::Status failed;
+    v1::Prediction resp;
+    if (ok) failed = answer_(req_, &resp);
+    Next next;
+    {
+      std::lock_guard lock(mu_);
+      reading_ = false;
+      if (!ok) {
+        input_done_ = true;  // the client is done (or gone)
+      } else if (!failed.ok()) {
+        input_done_ = true;
+        status_ = failed;
+      } else {
+        answers_.push_back(std::move(resp));
+      }
+      next = Decide();
+    }
+    Act(next);
+  }
+
+  void OnWriteDone(bool ok) override {
+    Next next;
+    {
+      std::lock_guard lock(mu_);
+      writing_ = false;
+      answers_.pop_front();
+      if (!ok) {
+        // The client went away: nothing more can reach it.
+        input_done_ = true;
+        answers_.clear();
+        status_ = grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
+      }
+      next = Decide();
+    }
+    Act(next);
+  }
+
+  void OnDone() override { delete this; }
+
+ private:
+  struct Next {
+    const v1::Prediction* write = nullptr;
+    bool read = false;
+    bool finish = false;
+  };
+
+  // What to start next; called with mu_ held. gRPC calls are started after it is
+  // released (Act).
+  Next Decide() {
+    Next next;
+    if (finished_) return next;
+    if (!writing_ && !answers_.empty()) {
+      writing_ = true;
+      next.write = &answers_.front();  // a deque keeps it in place until popped
+    }
+    if (!reading_ && !input_done_ && answers_.size() < kReadAhead) {
+      reading_ = true;
+      next.read = true;
+    }
+    if (input_done_ && !writing_ && !reading_ && answers_.empty()) {
+      finished_ = true;
+      next.finish = true;
+    }
+    return next;
+  }
+
+  void Act(const Next& next) {
+    if (next.write) StartWrite(next.write);
+    if (next.read) StartRead(&req_);
+    if (next.finish) Finish(status_);
+  }
+
+  AnswerFn answer_;
+  v1::PredictRequest req_;  // only touched by the one read in flight
+  std::mutex mu_;
+  std::deque<v1::Prediction> answers_;  // answered, not yet written; front is writing
+  bool reading_ = false;
+  bool writing_ = false;
+  bool input_done_ = false;
+  bool finished_ = false;
+  grpc::Status status_;
+};
+
+}  // namespace
 
 grpc::Status CalibrationService::RegisterCamera(grpc::ServerContext* ctx,
                                                 const v1::RegisterCameraRequest* req,
@@ -328,16 +435,25 @@ grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
              : grpc::Status::OK;
 }
 
-grpc::Status PredictionService::Predict(grpc::ServerContext* ctx,
-                                        const v1::PredictRequest* req,
-                                        v1::Prediction* resp) {
-  GUARD(kPredict, req->camera_id());
-  Measurement m = FromProto(req->measurement());
-  auto out = engine_.Predict(req->camera_id(), m, {req->version(), req->alias()},
-                             req->allow_extrapolation());
+grpc::Status PredictionService::Answer(const grpc::ServerContextBase* ctx,
+                                       const v1::PredictRequest& req,
+                                       v1::Prediction* resp) const {
+  if (Status s = gate_.Check(ctx, Permission::kPredict, req.camera_id()); !s.ok())
+    return ToGrpc(s);
+  Measurement m = FromProto(req.measurement());
+  auto out = engine_.Predict(req.camera_id(), m, {req.version(), req.alias()},
+                             req.allow_extrapolation());
   if (!out.ok()) return ToGrpc(out.status());
   ToProto(*out, m, resp);
   return grpc::Status::OK;
+}
+
+grpc::ServerUnaryReactor* PredictionService::Predict(grpc::CallbackServerContext* ctx,
+                                                     const v1::PredictRequest* req,
+                                                     v1::Prediction* resp) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(Answer(ctx, *req, resp));
+  return reactor;
 }
 
 grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
@@ -359,27 +475,13 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
-grpc::Status PredictionService::PredictStream(
-    grpc::ServerContext* ctx,
-    grpc::ServerReaderWriter<v1::Prediction, v1::PredictRequest>* stream) {
-  v1::PredictRequest req;
-  v1::Prediction resp;
-  while (stream->Read(&req)) {
-    GUARD(kPredict, req.camera_id());
-    Measurement m = FromProto(req.measurement());
-    auto out = engine_.Predict(req.camera_id(), m, {req.version(), req.alias()},
-                               req.allow_extrapolation());
-    if (!out.ok()) return ToGrpc(out.status());
-    resp.Clear();
-    ToProto(*out, m, &resp);
-    if (!stream->Write(resp)) break;
-  }
-  return grpc::Status::OK;
+grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction>*
+PredictionService::PredictStream(grpc::CallbackServerContext* ctx) {
+  return new AnswerEachReactor(
+      [this, ctx](const v1::PredictRequest& req, v1::Prediction* resp) {
+        return Answer(ctx, req, resp);
+      });
 }
-
-}  // namespace luxpose::server
-
-namespace luxpose::server {
 
 grpc::Status PredictionService::PredictFrame(grpc::ServerContext* ctx,
                                              const v1::FramePredictRequest* req,
@@ -442,6 +544,43 @@ grpc::Status PredictionService::PredictFrameStream(
   for (auto& p : pending) p.wait();  // the client went away: finish, then drop
   if (ctx->IsCancelled()) return grpc::Status::CANCELLED;
   return grpc::Status::OK;
+}
+
+namespace {
+
+void EchoOf(const v1::PredictRequest& req, v1::Prediction* resp) {
+  const v1::Measurement& m = req.measurement();
+  resp->set_x_mm(m.x_mm());
+  resp->set_y_mm(m.y_mm());
+  resp->set_z_mm(m.z_mm());
+  *resp->mutable_measured() = m;
+  resp->set_version(req.version());
+}
+
+}  // namespace
+
+grpc::ServerUnaryReactor* DiagnosticsService::Echo(grpc::CallbackServerContext* ctx,
+                                                   const v1::PredictRequest* req,
+                                                   v1::Prediction* resp) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  if (Status s = gate_.CheckAuthenticated(ctx); !s.ok()) {
+    reactor->Finish(ToGrpc(s));
+    return reactor;
+  }
+  EchoOf(*req, resp);
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction>*
+DiagnosticsService::EchoStream(grpc::CallbackServerContext* ctx) {
+  Status gate = gate_.CheckAuthenticated(ctx);
+  return new AnswerEachReactor(
+      [gate](const v1::PredictRequest& req, v1::Prediction* resp) {
+        if (!gate.ok()) return ToGrpc(gate);
+        EchoOf(req, resp);
+        return grpc::Status::OK;
+      });
 }
 
 }  // namespace luxpose::server

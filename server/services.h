@@ -62,17 +62,23 @@ class ModelService final : public v1::ModelService::Service {
   const Gate& gate_;
 };
 
-class PredictionService final : public v1::PredictionService::Service {
+// Predict and PredictStream, the hot path, use the callback API (see the README's
+// "Threading" for the measurements behind it); the rest are synchronous handlers.
+class PredictionService final
+    : public v1::PredictionService::WithCallbackMethod_Predict<
+          v1::PredictionService::WithCallbackMethod_PredictStream<
+              v1::PredictionService::Service>> {
  public:
   PredictionService(Engine& engine, const Gate& gate, int frame_window)
       : engine_(engine), gate_(gate), frame_window_(frame_window) {}
-  grpc::Status Predict(grpc::ServerContext*, const v1::PredictRequest* req,
-                       v1::Prediction* resp) override;
+  grpc::ServerUnaryReactor* Predict(grpc::CallbackServerContext* ctx,
+                                    const v1::PredictRequest* req,
+                                    v1::Prediction* resp) override;
   grpc::Status PredictBatch(grpc::ServerContext*, const v1::PredictBatchRequest* req,
                             v1::PredictBatchResponse* resp) override;
-  grpc::Status PredictStream(
-      grpc::ServerContext*,
-      grpc::ServerReaderWriter<v1::Prediction, v1::PredictRequest>* stream) override;
+  // A failing request ends the stream with its status.
+  grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction>* PredictStream(
+      grpc::CallbackServerContext* ctx) override;
   grpc::Status PredictFrame(grpc::ServerContext*, const v1::FramePredictRequest* req,
                             v1::FramePredictResponse* resp) override;
 
@@ -84,9 +90,28 @@ class PredictionService final : public v1::PredictionService::Service {
       override;
 
  private:
+  // The answer to one request, for Predict and each message of PredictStream.
+  grpc::Status Answer(const grpc::ServerContextBase* ctx, const v1::PredictRequest& req,
+                      v1::Prediction* resp) const;
+
   Engine& engine_;
   const Gate& gate_;
   int frame_window_;
+};
+
+// The no-op baseline: Echo answers with the measurement unchanged, doing no work beyond
+// authentication. Callback API, like the prediction hot path.
+class DiagnosticsService final : public v1::DiagnosticsService::CallbackService {
+ public:
+  explicit DiagnosticsService(const Gate& gate) : gate_(gate) {}
+  grpc::ServerUnaryReactor* Echo(grpc::CallbackServerContext* ctx,
+                                 const v1::PredictRequest* req,
+                                 v1::Prediction* resp) override;
+  grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction>* EchoStream(
+      grpc::CallbackServerContext* ctx) override;
+
+ private:
+  const Gate& gate_;
 };
 
 }  // namespace luxpose::server
