@@ -69,6 +69,7 @@ inline Status ResourceExhausted(std::string m) {
   return {Code::kResourceExhausted, std::move(m)};
 }
 inline Status Internal(std::string m) { return {Code::kInternal, std::move(m)}; }
+inline Status Aborted(std::string m) { return {Code::kAborted, std::move(m)}; }
 
 template <typename T>
 class Result {

@@ -9,19 +9,6 @@
 namespace luxpose {
 namespace {
 
-double Feature(const Measurement& m, size_t j) {
-  switch (j) {
-    case 0:
-      return m.x_mm;
-    case 1:
-      return m.y_mm;
-    case 2:
-      return m.z_mm;
-    default:
-      return m.lux;
-  }
-}
-
 double* CoefficientOf(Coefficients& c, size_t j) {
   switch (j) {
     case 0:

@@ -99,59 +99,18 @@ Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_i
   return deleted;
 }
 
-Result<UploadOutcome> Engine::UploadRun(
-    const std::string& camera_id, const storage::RunMeta& meta,
-    const std::vector<Sample>& samples, bool skip_invalid,
-    const std::vector<SampleProblem>& known_problems) {
+Result<std::unique_ptr<RunUpload>> Engine::BeginUpload(const std::string& camera_id,
+                                                       const storage::RunMeta& meta,
+                                                       bool skip_invalid) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
-  if (samples.size() > options_.max_samples_per_run) {
-    return ResourceExhausted("run has more than " +
-                             std::to_string(options_.max_samples_per_run) +
-                             " samples, the server's maximum per run");
-  }
-  UploadOutcome out;
-  std::vector<Sample> valid;
-  valid.reserve(samples.size());
-  auto known = known_problems.begin();
-  for (size_t i = 0; i < samples.size(); ++i) {
-    std::optional<FieldError> e;
-    if (known != known_problems.end() && known->row == i + 1) {
-      e = (known++)->error;
-    } else {
-      e = CheckSample(samples[i]);
-    }
-    if (e) {
-      ++out.rejected;
-      if (out.problems.size() < options_.max_listed_errors)
-        out.problems.push_back({i + 1, *e});
-      continue;
-    }
-    if (samples[i].detection) out.detected_rows.push_back(i + 1);
-    valid.push_back(samples[i]);
-  }
-  if (out.rejected > 0 && !skip_invalid) {
-    std::string msg = "run rejected, nothing stored: " + std::to_string(out.rejected) +
-                      " of " + std::to_string(samples.size()) + " samples are invalid";
-    for (size_t i = 0; i < out.problems.size() && i < 5; ++i) {
-      const auto& p = out.problems[i];
-      msg += "; sample " + std::to_string(p.row) + " " + p.error.field + ": " +
-             p.error.reason;
-    }
-    if (out.problems.size() > 5) msg += "; ...";
-    return InvalidArgument(msg + " (upload with skip_invalid to drop invalid samples)");
-  }
-  if (valid.empty()) {
-    return InvalidArgument(samples.empty() ? "run has no samples; accepted: at least one"
-                                           : "run has no valid samples; nothing stored");
-  }
-  auto run = store_->InsertRun(camera_id, meta, valid);
-  if (!run.ok()) return run.status();
-  out.run = std::move(run).value();
-  out.accepted = valid.size();
+  if (auto c = store_->GetCamera(camera_id); !c.ok()) return c.status();
+  return std::make_unique<RunUpload>(*this, *store_, camera_id, meta, skip_invalid);
+}
+
+void Engine::RunStored(const std::string& camera_id, const UploadOutcome& out) {
   ReportStoredCounts();
   spdlog::info("camera {}: stored run {} ({} samples, {} rejected)", camera_id,
                out.run.id, out.accepted, out.rejected);
-  return out;
 }
 
 Result<std::vector<storage::Run>> Engine::ListRuns(const std::string& camera_id) {

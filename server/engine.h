@@ -19,6 +19,7 @@
 #include "server/engine_observer.h"
 #include "server/model_events.h"
 #include "server/model_manager.h"
+#include "server/run_upload.h"
 #include "server/vision/detector.h"
 #include "server/vision/frame.h"
 #include "storage/store.h"
@@ -39,20 +40,6 @@ struct EngineOptions {
 struct PredictOutcome {
   Correction correction;
   int64_t version = 0;
-};
-
-struct SampleProblem {
-  size_t row = 0;  // 1-based position in the upload
-  FieldError error;
-};
-
-struct UploadOutcome {
-  storage::Run run;
-  size_t accepted = 0;
-  size_t rejected = 0;
-  std::vector<SampleProblem> problems;
-  // 1-based rows of the stored samples that were measured from frames.
-  std::vector<size_t> detected_rows;
 };
 
 // One tracked marker found in a frame, and its correction.
@@ -94,10 +81,11 @@ class Engine {
   // the first offending rows). With `skip_invalid`, bad rows are dropped and counted.
   // `known_problems` (ordered by row) are rows already found invalid, such as stops
   // whose frames never showed the marker.
-  Result<UploadOutcome> UploadRun(const std::string& camera_id,
-                                  const storage::RunMeta& meta,
-                                  const std::vector<Sample>& samples, bool skip_invalid,
-                                  const std::vector<SampleProblem>& known_problems = {});
+  // An upload of a run to the camera: add its samples, then Finish (see RunUpload).
+  // NOT_FOUND for an unknown camera.
+  Result<std::unique_ptr<RunUpload>> BeginUpload(const std::string& camera_id,
+                                                 const storage::RunMeta& meta,
+                                                 bool skip_invalid);
   Result<std::vector<storage::Run>> ListRuns(const std::string& camera_id);
   Result<int64_t> DeleteRun(const std::string& camera_id, int64_t run_id);
 
@@ -173,6 +161,9 @@ class Engine {
   // After an alias moved in the store: the same in memory, then events and metrics.
   Status PublishAlias(const storage::AliasMove& move);
   void ReportStoredCounts();
+  friend class RunUpload;
+  // Called by RunUpload once its run is stored.
+  void RunStored(const std::string& camera_id, const UploadOutcome& out);
 
   EngineOptions options_;
   std::unique_ptr<storage::Store> store_;

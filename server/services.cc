@@ -203,39 +203,36 @@ grpc::Status CalibrationService::UploadRun(
   }
   const v1::RunHeader header = msg.header();
   GUARD(kUpload, header.camera_id());
-  const size_t limit = engine_.options().max_samples_per_run;
-  std::vector<Sample> samples;
-  std::vector<SampleProblem> problems;
+  auto upload = engine_.BeginUpload(
+      header.camera_id(), {header.note(), header.source_file()}, header.skip_invalid());
+  if (!upload.ok()) return ToGrpc(upload.status());
+  // Samples are stored as they arrive; returning before Finish deletes what was.
   while (reader->Read(&msg)) {
     if (!msg.has_samples()) {
       return ToGrpc(
           InvalidArgument("UploadRun takes one header, then only sample batches"));
     }
-    if (samples.size() + msg.samples().samples_size() > limit) {
-      return ToGrpc(
-          ResourceExhausted("run has more than " + std::to_string(limit) +
-                            " samples, the server's maximum per run; nothing stored"));
-    }
     for (const v1::Sample& p : msg.samples().samples()) {
       Sample s = FromProto(p);
+      std::optional<FieldError> problem;
       if (p.frames_size() > 0) {
         // Measured now, as the stop arrives: only its pose is kept, not its frames.
         std::vector<vision::FrameView> frames;
         for (const v1::Frame& f : p.frames()) frames.push_back(FromProto(f));
-        auto problem = engine_.MeasureStop(header.camera_id(), frames,
-                                           header.drop_first_frames(), s);
-        if (!problem.ok()) return ToGrpc(problem.status());
-        if (*problem) problems.push_back({samples.size() + 1, **problem});
+        auto found = engine_.MeasureStop(header.camera_id(), frames,
+                                         header.drop_first_frames(), s);
+        if (!found.ok()) return ToGrpc(found.status());
+        problem = *found;
       }
-      samples.push_back(std::move(s));
+      if (Status added = (*upload)->Add(std::move(s), problem); !added.ok())
+        return ToGrpc(added);
     }
   }
   if (ctx->IsCancelled()) {
     return ToGrpc(Status(Code::kCancelled,
                          "the upload was cancelled before it ended; nothing stored"));
   }
-  auto out = engine_.UploadRun(header.camera_id(), {header.note(), header.source_file()},
-                               samples, header.skip_invalid(), problems);
+  auto out = (*upload)->Finish();
   if (!out.ok()) return ToGrpc(out.status());
   resp->set_run_id(out->run.id);
   resp->set_accepted(static_cast<int64_t>(out->accepted));
@@ -246,10 +243,10 @@ grpc::Status CalibrationService::UploadRun(
     e->set_field(p.error.field);
     e->set_reason(p.error.reason);
   }
-  for (size_t row : out->detected_rows) {
-    const Sample& s = samples[row - 1];
+  for (const DetectedStop& stop : out->detected) {
+    const Sample& s = stop.sample;
     v1::StopDetection* d = resp->add_detections();
-    d->set_row(static_cast<int64_t>(row));
+    d->set_row(static_cast<int64_t>(stop.row));
     d->set_frames(s.detection->frames);
     d->set_frames_used(s.detection->frames_used);
     d->set_frames_found(s.detection->frames_found);

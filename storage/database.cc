@@ -86,6 +86,7 @@ Result<Database> Database::Open(const std::string& path) {
                                           (raw ? sqlite3_errmsg(raw) : "out of memory"));
   }
   sqlite3_busy_timeout(raw, 5000);
+  LUXPOSE_RETURN_IF_ERROR(db.Exec("PRAGMA page_size=16384"));
   LUXPOSE_RETURN_IF_ERROR(db.Exec("PRAGMA journal_mode=WAL"));
   LUXPOSE_RETURN_IF_ERROR(db.Exec("PRAGMA synchronous=FULL"));
   LUXPOSE_RETURN_IF_ERROR(db.Exec("PRAGMA foreign_keys=ON"));

@@ -151,6 +151,12 @@ ALTER TABLE model_versions ADD COLUMN origin_server_build TEXT;
 ALTER TABLE model_versions ADD COLUMN origin_trained_at INTEGER;
 ALTER TABLE model_versions ADD COLUMN imported_at INTEGER;
 )sql",
+      // 4: runs stored as they stream in. A run is written batch by batch with
+      // complete = 0 and only becomes visible when its last batch is in; incomplete
+      // runs (an upload that failed or a server that died) are deleted on open.
+      R"sql(
+ALTER TABLE runs ADD COLUMN complete INTEGER NOT NULL DEFAULT 1;
+)sql",
   };
   return migrations;
 }

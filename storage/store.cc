@@ -155,6 +155,7 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   if (!db.ok()) return db.status();
   std::unique_ptr<Store> store(new Store(std::move(db).value()));
   LUXPOSE_RETURN_IF_ERROR(store->Migrate());
+  LUXPOSE_RETURN_IF_ERROR(store->DeleteIncompleteRuns());
   return store;
 }
 
@@ -263,8 +264,9 @@ Result<CameraDeletion> Store::DeleteCamera(const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
   auto counts = db_.Prepare(
-      "SELECT (SELECT COUNT(*) FROM runs WHERE camera_id = ?1), "
-      "(SELECT COALESCE(SUM(sample_count), 0) FROM runs WHERE camera_id = ?1), "
+      "SELECT (SELECT COUNT(*) FROM runs WHERE camera_id = ?1 AND complete = 1), "
+      "(SELECT COALESCE(SUM(sample_count), 0) FROM runs WHERE camera_id = ?1 AND "
+      "complete = 1), "
       "(SELECT COUNT(*) FROM model_versions WHERE camera_id = ?1)");
   if (!counts.ok()) return counts.status();
   counts->Bind(1, camera_id);
@@ -278,48 +280,31 @@ Result<CameraDeletion> Store::DeleteCamera(const std::string& camera_id) {
   return d;
 }
 
-Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
-                             const std::vector<Sample>& samples) {
-  if (samples.empty()) return InvalidArgument("a run needs at least one sample");
-  Run run;
-  run.camera_id = camera_id;
-  run.meta = meta;
-  run.created_at_unix = NowUnix();
-  run.samples = static_cast<int64_t>(samples.size());
-  Span span = SpanOf(samples);
-  run.lux_min = span.lux_min;
-  run.lux_max = span.lux_max;
-  run.measured_z_min_mm = span.z_min_mm;
-  run.measured_z_max_mm = span.z_max_mm;
-
-  std::lock_guard lock(mu_);
-  Transaction txn(db_);
-  LUXPOSE_RETURN_IF_ERROR(txn.status());
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+Result<int64_t> Store::InsertRunRow(const std::string& camera_id, const RunMeta& meta,
+                                    bool complete) {
   auto ins = db_.Prepare(
       "INSERT INTO runs (camera_id, note, source_file, created_at, sample_count, "
-      "lux_min, "
-      "lux_max, measured_z_min_mm, measured_z_max_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, "
-      "?)");
+      "lux_min, lux_max, measured_z_min_mm, measured_z_max_mm, complete) "
+      "VALUES (?, ?, ?, ?, 0, 0, 0, 0, 0, ?)");
   if (!ins.ok()) return ins.status();
   ins->Bind(1, camera_id).Bind(2, meta.note).Bind(3, meta.source_file);
-  ins->Bind(4, run.created_at_unix).Bind(5, run.samples).Bind(6, run.lux_min);
-  ins->Bind(7, run.lux_max).Bind(8, run.measured_z_min_mm).Bind(9, run.measured_z_max_mm);
+  ins->Bind(4, NowUnix()).Bind(5, int64_t{complete ? 1 : 0});
   LUXPOSE_RETURN_IF_ERROR(ins->Run());
-  run.id = db_.LastInsertRowId();
+  return db_.LastInsertRowId();
+}
 
+Status Store::InsertSamples(int64_t run_id, int64_t first_row,
+                            const std::vector<Sample>& samples) {
   auto row = db_.Prepare(
       "INSERT INTO samples (run_id, row, stop, measured_x_mm, measured_y_mm, "
-      "measured_z_mm, "
-      "lux, true_x_mm, true_y_mm, true_z_mm, frames, frames_used, frames_found, "
-      "x_spread_mm, "
-      "y_spread_mm, z_spread_mm, reprojection_px, ambiguity) "
+      "measured_z_mm, lux, true_x_mm, true_y_mm, true_z_mm, frames, frames_used, "
+      "frames_found, x_spread_mm, y_spread_mm, z_spread_mm, reprojection_px, ambiguity) "
       "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!row.ok()) return row.status();
   for (size_t i = 0; i < samples.size(); ++i) {
     const Sample& s = samples[i];
     row->Reset();
-    row->Bind(1, run.id).Bind(2, static_cast<int64_t>(i));
+    row->Bind(1, run_id).Bind(2, first_row + static_cast<int64_t>(i));
     row->Bind(3, s.stop ? std::optional<int64_t>(*s.stop) : std::nullopt);
     row->Bind(4, s.measured.x_mm).Bind(5, s.measured.y_mm).Bind(6, s.measured.z_mm);
     row->Bind(7, s.measured.lux).Bind(8, s.true_x_mm).Bind(9, s.true_y_mm);
@@ -331,18 +316,115 @@ Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
           .Bind(14, d.x_spread_mm)
           .Bind(15, d.y_spread_mm);
       row->Bind(16, d.z_spread_mm).Bind(17, d.reprojection_px).Bind(18, d.ambiguity);
+    } else {
+      for (int k = 11; k <= 18; ++k) row->BindNull(k);
     }
     LUXPOSE_RETURN_IF_ERROR(row->Run());
   }
+  return Status::Ok();
+}
+
+Result<Run> Store::CompleteRunRow(int64_t run_id, int64_t samples, const Span& span) {
+  auto up = db_.Prepare(
+      "UPDATE runs SET complete = 1, sample_count = ?, lux_min = ?, lux_max = ?, "
+      "measured_z_min_mm = ?, measured_z_max_mm = ? WHERE id = ? AND complete = 0");
+  if (!up.ok()) return up.status();
+  up->Bind(1, samples).Bind(2, span.lux_min).Bind(3, span.lux_max);
+  up->Bind(4, span.z_min_mm).Bind(5, span.z_max_mm).Bind(6, run_id);
+  LUXPOSE_RETURN_IF_ERROR(up->Run());
+  if (db_.Changes() != 1)
+    return Aborted("run " + std::to_string(run_id) +
+                   " is gone: it was deleted meanwhile");
+  auto s = db_.Prepare(std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?");
+  if (!s.ok()) return s.status();
+  s->Bind(1, run_id);
+  if (!s->Step()) return db_.Error("read run back");
+  return ReadRun(*s);
+}
+
+Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
+                             const std::vector<Sample>& samples) {
+  if (samples.empty()) return InvalidArgument("a run needs at least one sample");
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  auto id = InsertRunRow(camera_id, meta, false);
+  if (!id.ok()) return id.status();
+  LUXPOSE_RETURN_IF_ERROR(InsertSamples(*id, 0, samples));
+  auto run = CompleteRunRow(*id, static_cast<int64_t>(samples.size()), SpanOf(samples));
+  if (!run.ok()) return run.status();
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return run;
+}
+
+Result<int64_t> Store::BeginRun(const std::string& camera_id, const RunMeta& meta) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  auto id = InsertRunRow(camera_id, meta, false);
+  if (!id.ok()) return id.status();
+  LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+  return id;
+}
+
+Status Store::AppendSamples(int64_t run_id, int64_t first_row,
+                            const std::vector<Sample>& samples) {
+  std::lock_guard lock(mu_);
+  // Not durable on its own: the commit of CompleteRun makes the whole run durable at
+  // once, and a run that never completes is deleted on the next open.
+  LUXPOSE_RETURN_IF_ERROR(db_.Exec("PRAGMA synchronous=NORMAL"));
+  Status s = [&]() -> Status {
+    Transaction txn(db_);
+    LUXPOSE_RETURN_IF_ERROR(txn.status());
+    auto live = db_.Prepare("SELECT 1 FROM runs WHERE id = ? AND complete = 0");
+    if (!live.ok()) return live.status();
+    live->Bind(1, run_id);
+    if (!live->Step()) {
+      LUXPOSE_RETURN_IF_ERROR(live->status());
+      return Aborted("run " + std::to_string(run_id) +
+                     " is gone: its camera was deleted meanwhile");
+    }
+    LUXPOSE_RETURN_IF_ERROR(InsertSamples(run_id, first_row, samples));
+    return txn.Commit();
+  }();
+  Status back = db_.Exec("PRAGMA synchronous=FULL");
+  return s.ok() ? back : s;
+}
+
+Result<Run> Store::CompleteRun(int64_t run_id, int64_t samples, const Span& span) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  auto run = CompleteRunRow(run_id, samples, span);
+  if (!run.ok()) return run.status();
+  LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+  return run;
+}
+
+Status Store::AbandonRun(int64_t run_id) {
+  std::lock_guard lock(mu_);
+  auto del = db_.Prepare("DELETE FROM runs WHERE id = ? AND complete = 0");
+  if (!del.ok()) return del.status();
+  del->Bind(1, run_id);
+  return del->Run();
+}
+
+Status Store::DeleteIncompleteRuns() {
+  std::lock_guard lock(mu_);
+  auto any = db_.Prepare("SELECT EXISTS (SELECT 1 FROM runs WHERE complete = 0)");
+  if (!any.ok()) return any.status();
+  if (!any->Step()) return db_.Error("look for incomplete runs");
+  if (any->Int(0) == 0) return Status::Ok();  // nothing to do: write nothing
+  return db_.Exec("DELETE FROM runs WHERE complete = 0");
 }
 
 Result<std::vector<Run>> Store::ListRuns(const std::string& camera_id) {
   std::lock_guard lock(mu_);
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
   auto s = db_.Prepare(std::string("SELECT ") + kRunColumns +
-                       " FROM runs WHERE camera_id = ? ORDER BY id");
+                       " FROM runs WHERE camera_id = ? AND complete = 1 ORDER BY id");
   if (!s.ok()) return s.status();
   s->Bind(1, camera_id);
   std::vector<Run> out;
@@ -356,7 +438,8 @@ Result<int64_t> Store::DeleteRun(const std::string& camera_id, int64_t run_id) {
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto s = db_.Prepare("SELECT sample_count FROM runs WHERE id = ? AND camera_id = ?");
+  auto s = db_.Prepare(
+      "SELECT sample_count FROM runs WHERE id = ? AND camera_id = ? AND complete = 1");
   if (!s.ok()) return s.status();
   s->Bind(1, run_id).Bind(2, camera_id);
   if (!s->Step()) {
@@ -377,7 +460,8 @@ Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
                                            const std::vector<int64_t>& run_ids) {
   std::lock_guard lock(mu_);
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto runs = db_.Prepare("SELECT id FROM runs WHERE camera_id = ? ORDER BY id");
+  auto runs =
+      db_.Prepare("SELECT id FROM runs WHERE camera_id = ? AND complete = 1 ORDER BY id");
   if (!runs.ok()) return runs.status();
   runs->Bind(1, camera_id);
   std::set<int64_t> owned;
@@ -683,7 +767,8 @@ Result<AliasMove> Store::RollbackAlias(const std::string& camera_id,
 
 Result<std::pair<int64_t, int64_t>> Store::CountRunsAndSamples() {
   std::lock_guard lock(mu_);
-  auto s = db_.Prepare("SELECT COUNT(*), COALESCE(SUM(sample_count), 0) FROM runs");
+  auto s = db_.Prepare(
+      "SELECT COUNT(*), COALESCE(SUM(sample_count), 0) FROM runs WHERE complete = 1");
   if (!s.ok()) return s.status();
   if (!s->Step()) return db_.Error("count");
   return std::make_pair(s->Int(0), s->Int(1));

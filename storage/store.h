@@ -80,6 +80,17 @@ class Store {
   // Stores the run and all its samples in one transaction (all or nothing).
   Result<Run> InsertRun(const std::string& camera_id, const RunMeta& meta,
                         const std::vector<Sample>& samples);
+  // A run stored as it streams in, without holding the store between batches:
+  // BeginRun makes an invisible run, AppendSamples adds a batch in a transaction of its
+  // own, and CompleteRun makes the run visible (durably, all at once) with its count and
+  // span. AbandonRun deletes a run that will not complete. Runs never completed (the
+  // server died mid-upload) are deleted when the store is next opened. ABORTED when the
+  // run was deleted meanwhile (its camera was).
+  Result<int64_t> BeginRun(const std::string& camera_id, const RunMeta& meta);
+  Status AppendSamples(int64_t run_id, int64_t first_row,
+                       const std::vector<Sample>& samples);
+  Result<Run> CompleteRun(int64_t run_id, int64_t samples, const Span& span);
+  Status AbandonRun(int64_t run_id);
   Result<std::vector<Run>> ListRuns(const std::string& camera_id);
   // The number of samples deleted; NOT_FOUND unless the run belongs to the camera.
   Result<int64_t> DeleteRun(const std::string& camera_id, int64_t run_id);
@@ -116,6 +127,13 @@ class Store {
  private:
   explicit Store(Database db) : db_(std::move(db)) {}
   Status Migrate();
+  Status DeleteIncompleteRuns();
+  // Pieces of run writes; called with mu_ held, inside a transaction.
+  Result<int64_t> InsertRunRow(const std::string& camera_id, const RunMeta& meta,
+                               bool complete);
+  Status InsertSamples(int64_t run_id, int64_t first_row,
+                       const std::vector<Sample>& samples);
+  Result<Run> CompleteRunRow(int64_t run_id, int64_t samples, const Span& span);
   Status RequireCamera(const std::string& camera_id);
   Status RequireVersion(const std::string& camera_id, int64_t version);
   // Inside a transaction: sets the alias and records the move.

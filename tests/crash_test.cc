@@ -20,6 +20,9 @@ struct DbState {
   std::string integrity;
   std::map<int64_t, std::pair<int64_t, int64_t>>
       runs;  // id -> (declared, actual samples)
+  // Runs whose upload was cut short, written in part: invisible, deleted on open.
+  int64_t incomplete_runs = 0;
+  int64_t incomplete_samples = 0;
   int64_t production = 0;
   int64_t production_range_rows = 0;  // range_models rows of the production version
   int64_t production_figure_rows = 0;
@@ -41,10 +44,17 @@ DbState ReadDb(const std::string& path) {
   query(
       "SELECT r.id, r.sample_count, (SELECT COUNT(*) FROM samples s WHERE s.run_id = "
       "r.id) "
-      "FROM runs r",
+      "FROM runs r WHERE r.complete = 1",
       [&](sqlite3_stmt* s) {
         st.runs[sqlite3_column_int64(s, 0)] = {sqlite3_column_int64(s, 1),
                                                sqlite3_column_int64(s, 2)};
+      });
+  query(
+      "SELECT COUNT(*), (SELECT COUNT(*) FROM samples s JOIN runs r ON s.run_id = r.id "
+      "WHERE r.complete = 0) FROM runs WHERE complete = 0",
+      [&](sqlite3_stmt* s) {
+        st.incomplete_runs = sqlite3_column_int64(s, 0);
+        st.incomplete_samples = sqlite3_column_int64(s, 1);
       });
   query("SELECT version FROM aliases WHERE camera_id = 'cam' AND name = 'production'",
         [&](sqlite3_stmt* s) { st.production = sqlite3_column_int64(s, 0); });
@@ -139,11 +149,14 @@ TEST_F(CrashTest, KilledDuringLargeUploadsLosesNothingAcknowledged) {
                                      .count());
     acknowledged_[r->run_id()] = r->accepted();
   }
-  int kills = 0, acked = 0;
+  int kills = 0, acked = 0, partial = 0;
   for (int i = 0; i < 20; ++i) {
     testing::ServerProcess server(db_);
     ASSERT_FALSE(server.address().empty());
-    int64_t production = ReadDb(db_).production;
+    DbState opened = ReadDb(db_);
+    EXPECT_EQ(opened.incomplete_runs, 0) << "kill " << i - 1 << ": not cleaned on open";
+    EXPECT_EQ(opened.incomplete_samples, 0) << "kill " << i - 1;
+    int64_t production = opened.production;
     std::atomic<int64_t> run_id{0}, accepted{0};
     std::thread upload([&] {
       Client client(ClientOptions{server.address()});
@@ -165,6 +178,7 @@ TEST_F(CrashTest, KilledDuringLargeUploadsLosesNothingAcknowledged) {
       ++acked;
     }
     ExpectConsistent(i, production, false);
+    partial += ReadDb(db_).incomplete_runs > 0;
   }
   // A run committed just before a kill may never have been acknowledged: it is whole,
   // and it is there.
@@ -176,7 +190,8 @@ TEST_F(CrashTest, KilledDuringLargeUploadsLosesNothingAcknowledged) {
   std::cout << kills << " kills during uploads of 150000 samples (one upload takes "
             << upload_ms << " ms): " << acked << " acknowledged before their kill, "
             << runs->runs_size() - static_cast<int>(acknowledged_.size())
-            << " committed but not acknowledged, the rest rolled back\n";
+            << " committed but not acknowledged, the rest rolled back (" << partial
+            << " of them left a partial invisible run, deleted on the next start)\n";
 }
 
 TEST_F(CrashTest, KilledDuringTrainingMovesProductionCompletelyOrNotAtAll) {
@@ -206,7 +221,10 @@ TEST_F(CrashTest, KilledDuringTrainingMovesProductionCompletelyOrNotAtAll) {
   for (int i = 0; i < 20; ++i) {
     testing::ServerProcess server(db_);
     ASSERT_FALSE(server.address().empty());
-    int64_t production = ReadDb(db_).production;
+    DbState opened = ReadDb(db_);
+    EXPECT_EQ(opened.incomplete_runs, 0) << "kill " << i - 1 << ": not cleaned on open";
+    EXPECT_EQ(opened.incomplete_samples, 0) << "kill " << i - 1;
+    int64_t production = opened.production;
     std::atomic<bool> done{false};
     std::thread train([&] {
       Client client(ClientOptions{server.address()});

@@ -122,6 +122,50 @@ TEST_F(StoreTest, UploadToUnknownCameraIsNotFound) {
   EXPECT_EQ(CountRows("runs"), 0);
 }
 
+TEST_F(StoreTest, StreamedRunIsInvisibleUntilCompleteAndGoneIfNeverCompleted) {
+  AddCamera("cam-1");
+  auto samples = Acteck();
+  std::vector<Sample> head(samples.begin(), samples.begin() + 20);
+  std::vector<Sample> tail(samples.begin() + 20, samples.end());
+
+  auto id = store_->BeginRun("cam-1", {"streamed", ""});
+  ASSERT_TRUE(id.ok()) << id.status().ToString();
+  ASSERT_TRUE(store_->AppendSamples(*id, 0, head).ok());
+  EXPECT_TRUE(store_->ListRuns("cam-1")->empty());
+  EXPECT_TRUE(store_->LoadTrainingSet("cam-1", {})->samples.empty());
+  EXPECT_EQ(store_->LoadTrainingSet("cam-1", {*id}).status().code(), Code::kNotFound);
+  EXPECT_EQ(store_->CountRunsAndSamples()->second, 0);
+  ASSERT_TRUE(store_->AppendSamples(*id, 20, tail).ok());
+  auto run = store_->CompleteRun(*id, 41, SpanOf(samples));
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  EXPECT_EQ(run->samples, 41);
+  EXPECT_EQ(run->lux_min, 26);
+  auto set = store_->LoadTrainingSet("cam-1", {});
+  ASSERT_EQ(set->samples.size(), 41u);
+  for (size_t i = 0; i < samples.size(); ++i)
+    EXPECT_EQ(set->samples[i].measured.z_mm, samples[i].measured.z_mm) << i;
+  // Completing twice is refused; the run stays as it was.
+  EXPECT_EQ(store_->CompleteRun(*id, 1, SpanOf(head)).status().code(), Code::kAborted);
+  EXPECT_EQ(store_->ListRuns("cam-1")->at(0).samples, 41);
+
+  // A run abandoned on purpose, and one left behind by a server that died.
+  auto abandoned = store_->BeginRun("cam-1", {});
+  ASSERT_TRUE(store_->AppendSamples(*abandoned, 0, head).ok());
+  ASSERT_TRUE(store_->AbandonRun(*abandoned).ok());
+  auto left = store_->BeginRun("cam-1", {});
+  ASSERT_TRUE(store_->AppendSamples(*left, 0, head).ok());
+  EXPECT_EQ(CountRows("samples"), 41 + 20);
+  Reopen();
+  EXPECT_EQ(CountRows("runs"), 1);
+  EXPECT_EQ(CountRows("samples"), 41);
+
+  // A camera deleted during an upload: the next batch is refused.
+  auto orphan = store_->BeginRun("cam-1", {});
+  ASSERT_TRUE(store_->DeleteCamera("cam-1").ok());
+  EXPECT_EQ(store_->AppendSamples(*orphan, 0, head).code(), Code::kAborted);
+  EXPECT_EQ(CountRows("samples"), 0);
+}
+
 TEST_F(StoreTest, QueriesAreScopedByCamera) {
   AddCamera("cam-1");
   AddCamera("cam-2");

@@ -1,0 +1,177 @@
+#include "server/run_upload.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "server/engine.h"
+
+namespace luxpose::server {
+
+RunUpload::RunUpload(Engine& engine, storage::Store& store, std::string camera_id,
+                     storage::RunMeta meta, bool skip_invalid)
+    : engine_(engine),
+      store_(store),
+      camera_id_(std::move(camera_id)),
+      meta_(std::move(meta)),
+      skip_invalid_(skip_invalid),
+      limit_(engine.options().max_samples_per_run) {
+  const double inf = std::numeric_limits<double>::infinity();
+  span_ = {inf, -inf, inf, -inf};
+  batch_.reserve(kBatch);
+}
+
+RunUpload::~RunUpload() {
+  if (!finished_) Abandon();
+}
+
+Status RunUpload::Add(Sample sample, std::optional<FieldError> problem) {
+  if (rows_ >= limit_) {
+    return ResourceExhausted("run has more than " + std::to_string(limit_) +
+                             " samples, the server's maximum per run; nothing stored");
+  }
+  ++rows_;
+  if (!problem) problem = CheckSample(sample);
+  if (problem) {
+    ++out_.rejected;
+    if (out_.problems.size() < engine_.options().max_listed_errors)
+      out_.problems.push_back({rows_, *problem});
+    return Status::Ok();
+  }
+  if (out_.rejected > 0 && !skip_invalid_) return Status::Ok();  // rejected at Finish
+  ++out_.accepted;
+  const Measurement& m = sample.measured;
+  span_.lux_min = std::min(span_.lux_min, m.lux);
+  span_.lux_max = std::max(span_.lux_max, m.lux);
+  span_.z_min_mm = std::min(span_.z_min_mm, m.z_mm);
+  span_.z_max_mm = std::max(span_.z_max_mm, m.z_mm);
+  if (sample.detection) out_.detected.push_back({rows_, sample});
+  batch_.push_back(std::move(sample));
+  if (batch_.size() >= kBatch) {
+    std::vector<Sample> full;
+    full.reserve(kBatch);
+    full.swap(batch_);
+    Hand(std::move(full));
+    std::lock_guard lock(mu_);
+    if (!writer_status_.ok()) return writer_status_;
+  }
+  return Status::Ok();
+}
+
+void RunUpload::Hand(std::vector<Sample> batch) {
+  if (!handed_any_) {
+    handed_any_ = true;
+    writer_ = std::thread([this] { WriterLoop(); });
+  }
+  std::unique_lock lock(mu_);
+  cv_.wait(lock, [&] { return queue_.size() < kQueued || !writer_status_.ok(); });
+  if (!writer_status_.ok()) return;  // the run is failing: drop the batch
+  queue_.push_back(std::move(batch));
+  cv_.notify_all();
+}
+
+void RunUpload::WriterLoop() {
+  for (;;) {
+    std::vector<Sample> batch;
+    {
+      std::unique_lock lock(mu_);
+      cv_.wait(lock, [&] { return !queue_.empty() || closing_; });
+      if (queue_.empty()) return;  // closing, and all written
+      batch = std::move(queue_.front());
+      queue_.pop_front();
+      cv_.notify_all();
+    }
+    Status s;
+    if (!run_id_) {
+      auto id = store_.BeginRun(camera_id_, meta_);
+      if (id.ok()) {
+        std::lock_guard lock(mu_);
+        run_id_ = *id;
+      } else {
+        s = id.status();
+      }
+    }
+    if (s.ok()) s = store_.AppendSamples(*run_id_, written_, batch);
+    std::lock_guard lock(mu_);
+    if (!s.ok()) {
+      writer_status_ = s;
+      queue_.clear();
+      cv_.notify_all();
+      return;
+    }
+    written_ += static_cast<int64_t>(batch.size());
+  }
+}
+
+Status RunUpload::StopWriter() {
+  {
+    std::lock_guard lock(mu_);
+    closing_ = true;
+    cv_.notify_all();
+  }
+  if (writer_.joinable()) writer_.join();
+  std::lock_guard lock(mu_);
+  return writer_status_;
+}
+
+void RunUpload::Abandon() {
+  finished_ = true;
+  {
+    std::lock_guard lock(mu_);
+    queue_.clear();  // nothing more is worth writing
+  }
+  (void)StopWriter();
+  if (run_id_) {
+    if (Status s = store_.AbandonRun(*run_id_); !s.ok())
+      spdlog::warn(
+          "camera {}: cannot delete the unfinished run {}: {} (deleted on restart)",
+          camera_id_, *run_id_, s.ToString());
+  }
+}
+
+Result<UploadOutcome> RunUpload::Finish() {
+  if (out_.rejected > 0 && !skip_invalid_) {
+    Abandon();
+    std::string msg = "run rejected, nothing stored: " + std::to_string(out_.rejected) +
+                      " of " + std::to_string(rows_) + " samples are invalid";
+    for (size_t i = 0; i < out_.problems.size() && i < 5; ++i) {
+      const auto& p = out_.problems[i];
+      msg += "; sample " + std::to_string(p.row) + " " + p.error.field + ": " +
+             p.error.reason;
+    }
+    if (out_.problems.size() > 5) msg += "; ...";
+    return InvalidArgument(msg + " (upload with skip_invalid to drop invalid samples)");
+  }
+  if (out_.accepted == 0) {
+    Abandon();
+    return InvalidArgument(rows_ == 0 ? "run has no samples; accepted: at least one"
+                                      : "run has no valid samples; nothing stored");
+  }
+  auto commit = [&]() -> Result<storage::Run> {
+    if (!handed_any_) {
+      finished_ = true;  // a small run: one transaction, nothing left behind on failure
+      return store_.InsertRun(camera_id_, meta_, batch_);
+    }
+    if (!batch_.empty()) Hand(std::move(batch_));
+    Status written = StopWriter();
+    if (!written.ok()) {
+      Abandon();
+      return written;
+    }
+    auto run = store_.CompleteRun(*run_id_, static_cast<int64_t>(out_.accepted), span_);
+    if (!run.ok()) {
+      Abandon();
+      return run.status();
+    }
+    finished_ = true;
+    return run;
+  };
+  auto run = commit();
+  if (!run.ok()) return run.status();
+  out_.run = std::move(run).value();
+  engine_.RunStored(camera_id_, out_);
+  return std::move(out_);
+}
+
+}  // namespace luxpose::server

@@ -1,0 +1,99 @@
+// RunUpload: a calibration run stored as it streams in.
+//
+// Samples are checked as they arrive; valid ones are handed, a batch at a time, to a
+// writer thread that appends them to an invisible run in the store while the next
+// batch arrives. Finish makes the run visible in one durable commit, or deletes it and
+// says why; so does destroying an upload that was never finished (a cancelled or
+// failed call). Memory stays at a few batches whatever the size of the run.
+//
+// One caller thread per upload (the writer is internal).
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "common/status.h"
+#include "model/regression.h"
+#include "model/sample.h"
+#include "storage/store.h"
+
+namespace luxpose::server {
+
+class Engine;
+
+struct SampleProblem {
+  size_t row = 0;  // 1-based position in the upload
+  FieldError error;
+};
+
+// A stop the server measured from frames: its row in the upload and what was found.
+struct DetectedStop {
+  size_t row = 0;
+  Sample sample;
+};
+
+struct UploadOutcome {
+  storage::Run run;
+  size_t accepted = 0;
+  size_t rejected = 0;
+  std::vector<SampleProblem> problems;
+  std::vector<DetectedStop> detected;
+};
+
+class RunUpload {
+ public:
+  // Samples handed to the writer at a time.
+  static constexpr size_t kBatch = 4096;
+  // Batches waiting for the writer before Add waits too.
+  static constexpr size_t kQueued = 4;
+
+  RunUpload(Engine& engine, storage::Store& store, std::string camera_id,
+            storage::RunMeta meta, bool skip_invalid);
+  ~RunUpload();
+  RunUpload(const RunUpload&) = delete;
+  RunUpload& operator=(const RunUpload&) = delete;
+
+  // The next sample of the upload; `problem` when the server already found it invalid
+  // (a stop whose frames had no marker). RESOURCE_EXHAUSTED past the server's maximum
+  // per run; the store's error when writing failed.
+  Status Add(Sample sample, std::optional<FieldError> problem = std::nullopt);
+  // Commits the run, or deletes it: INVALID_ARGUMENT when samples were invalid (unless
+  // skip_invalid) or none was valid.
+  Result<UploadOutcome> Finish();
+
+ private:
+  void Hand(std::vector<Sample> batch);
+  void WriterLoop();
+  // Stops the writer and waits for it; the writer's status.
+  Status StopWriter();
+  void Abandon();
+
+  Engine& engine_;
+  storage::Store& store_;
+  const std::string camera_id_;
+  const storage::RunMeta meta_;
+  const bool skip_invalid_;
+  const size_t limit_;
+
+  size_t rows_ = 0;  // samples seen
+  UploadOutcome out_;
+  Span span_;
+  std::vector<Sample> batch_;  // valid samples not yet handed to the writer
+  bool handed_any_ = false;
+  bool finished_ = false;
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::vector<Sample>> queue_;
+  bool closing_ = false;
+  Status writer_status_;
+  std::optional<int64_t> run_id_;  // set once the writer began the run
+  int64_t written_ = 0;
+  std::thread writer_;
+};
+
+}  // namespace luxpose::server
