@@ -15,3 +15,4 @@ target_link_libraries(luxpose-loadgen PRIVATE luxpose_bench_synthetic)
 add_executable(luxpose-bench-model model_bench.cc)
 target_link_libraries(luxpose-bench-model PRIVATE luxpose_bench_synthetic luxpose_storage
                                                   benchmark::benchmark)
+
