@@ -362,6 +362,8 @@ struct RpcArgs {
   double warmup = 0.3;
   int reps = 3;
   int stream_window = 8;
+  // Measure the no-op Echo next to Predict (off for servers without it).
+  bool noop = true;
 };
 
 int RunRpc(const RpcArgs& a, Results& results) {
@@ -390,6 +392,7 @@ int RunRpc(const RpcArgs& a, Results& results) {
       std::string first_error;
       for (int r = 0; r < a.reps; ++r) {
         for (Rpc rpc : {Rpc::kEcho, Rpc::kPredict}) {
+          if (rpc == Rpc::kEcho && !a.noop) continue;
           LoadFigures f =
               shape.stream
                   ? RunStreams(stubs, rpc, req, n, a.stream_window, a.warmup, a.seconds)
@@ -410,6 +413,13 @@ int RunRpc(const RpcArgs& a, Results& results) {
       }
       std::string mode = shape.mode;
       std::string suffix = "_" + std::to_string(n);
+      if (!a.noop) {
+        results.Add("predict_" + mode + "_qps" + suffix, Median(of["predict_qps"]),
+                    "1/s");
+        results.Add("predict_" + mode + "_p50_us" + suffix, Median(of["predict_p50"]),
+                    "us");
+        continue;
+      }
       double noop_qps = Median(of["noop_qps"]);
       double noop_p50 = Median(of["noop_p50"]);
       double noop_p99 = Median(of["noop_p99"]);
@@ -528,6 +538,7 @@ int main(int argc, char** argv) {
       ->add_option("--stream-window", rpc.stream_window,
                    "requests one stream keeps unanswered")
       ->capture_default_str();
+  rpc_cmd->add_flag("!--no-noop", rpc.noop, "Predict alone, without the Echo baseline");
   rpc_cmd->add_option("--seconds", rpc.seconds, "measured seconds per repetition")
       ->capture_default_str();
   rpc_cmd->add_option("--warmup", rpc.warmup, "unmeasured seconds first")
