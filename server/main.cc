@@ -25,6 +25,16 @@
 namespace luxpose::server {
 namespace {
 
+// A database URL as it may be logged: a password in it is replaced by ***.
+std::string Redacted(const std::string& db) {
+  size_t scheme = db.find("://");
+  size_t at = db.find('@');
+  if (scheme == std::string::npos || at == std::string::npos || at < scheme) return db;
+  size_t colon = db.find(':', scheme + 3);
+  if (colon == std::string::npos || colon > at) return db;
+  return db.substr(0, colon + 1) + "***" + db.substr(at);
+}
+
 std::string ReadPem(const std::string& path, const char* what) {
   std::ifstream in(path);
   std::stringstream text;
@@ -88,7 +98,7 @@ int Run(const ServerConfig& config) {
   static Metrics& metrics = *new Metrics();
   auto engine = Engine::Open(config.engine, &metrics);
   if (!engine.ok()) {
-    spdlog::critical("cannot open {}: {}", config.engine.db_path,
+    spdlog::critical("cannot open {}: {}", Redacted(config.engine.db_path),
                      engine.status().ToString());
     return 1;
   }
@@ -157,7 +167,7 @@ int Run(const ServerConfig& config) {
     return 1;
   }
   spdlog::info("{} serving on {} (port {}), database {}", LUXPOSE_BUILD, config.listen,
-               port, config.engine.db_path);
+               port, Redacted(config.engine.db_path));
   WritePortFile(config.metrics_port_file, metrics_port);
   WritePortFile(config.port_file, port);
 
@@ -199,7 +209,8 @@ int main(int argc, char** argv) {
                  "host:port to serve on (port 0: any free port)")
       ->capture_default_str()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-  app.add_option("--db", config.engine.db_path, "SQLite database file")
+  app.add_option("--db", config.engine.db_path,
+                 "SQLite database file, or postgresql://user@host:port/dbname")
       ->capture_default_str();
   app.add_option("--tls-cert", config.tls_cert, "PEM certificate chain: serve TLS");
   app.add_option("--tls-key", config.tls_key, "PEM private key of --tls-cert");

@@ -1,3 +1,9 @@
-# SQL only: SQLite and the domain types, nothing of gRPC.
-add_library(luxpose_storage database.cc migrations.cc store.cc)
-target_link_libraries(luxpose_storage PUBLIC luxpose_model SQLite::SQLite3)
+# SQL only: the domain types on SQLite (embedded, the default) or PostgreSQL (libpq);
+# nothing of gRPC.
+find_path(LIBPQ_INCLUDE_DIR libpq-fe.h PATH_SUFFIXES postgresql REQUIRED)
+find_library(LIBPQ_LIBRARY pq REQUIRED)
+add_library(luxpose_storage database.cc sqlite_backend.cc postgres_backend.cc migrations.cc
+                            store.cc)
+target_include_directories(luxpose_storage PRIVATE ${LIBPQ_INCLUDE_DIR})
+target_link_libraries(luxpose_storage PUBLIC luxpose_model SQLite::SQLite3
+                                      PRIVATE ${LIBPQ_LIBRARY})

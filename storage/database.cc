@@ -2,32 +2,27 @@
 
 namespace luxpose::storage {
 
-Statement::Statement(Statement&& other) noexcept
-    : db_(other.db_), stmt_(other.stmt_), status_(std::move(other.status_)) {
-  other.stmt_ = nullptr;
+void Statement::Check(const Status& s) {
+  if (!s.ok() && status_.ok()) status_ = s;
 }
 
-Statement::~Statement() { sqlite3_finalize(stmt_); }
-
 Statement& Statement::Bind(int index, int64_t value) {
-  Check(sqlite3_bind_int64(stmt_, index, value), index);
+  Check(impl_->BindInt(index, value));
   return *this;
 }
 
 Statement& Statement::Bind(int index, double value) {
-  Check(sqlite3_bind_double(stmt_, index, value), index);
+  Check(impl_->BindDouble(index, value));
   return *this;
 }
 
 Statement& Statement::Bind(int index, const std::string& value) {
-  Check(sqlite3_bind_text(stmt_, index, value.data(), static_cast<int>(value.size()),
-                          SQLITE_TRANSIENT),
-        index);
+  Check(impl_->BindText(index, value));
   return *this;
 }
 
 Statement& Statement::BindNull(int index) {
-  Check(sqlite3_bind_null(stmt_, index), index);
+  Check(impl_->BindNull(index));
   return *this;
 }
 
@@ -39,21 +34,14 @@ Statement& Statement::Bind(int index, std::optional<double> value) {
   return value ? Bind(index, *value) : BindNull(index);
 }
 
-void Statement::Check(int rc, int index) {
-  if (rc != SQLITE_OK && status_.ok()) {
-    status_ = Internal("sqlite bind of parameter " + std::to_string(index) + ": " +
-                       sqlite3_errstr(rc));
-  }
-}
-
 bool Statement::Step() {
   if (!status_.ok()) return false;
-  int rc = sqlite3_step(stmt_);
-  if (rc == SQLITE_ROW) return true;
-  if (rc != SQLITE_DONE) {
-    status_ = Internal(std::string("sqlite: ") + sqlite3_errmsg(db_));
+  auto row = impl_->Step();
+  if (!row.ok()) {
+    status_ = row.status();
+    return false;
   }
-  return false;
+  return *row;
 }
 
 Status Statement::Run() {
@@ -64,70 +52,43 @@ Status Statement::Run() {
 
 void Statement::Reset() {
   status_ = Status::Ok();
-  sqlite3_reset(stmt_);
-  sqlite3_clear_bindings(stmt_);
+  impl_->Reset();
 }
 
-std::string Statement::Text(int column) const {
-  const unsigned char* text = sqlite3_column_text(stmt_, column);
-  if (text == nullptr) return "";
-  return std::string(reinterpret_cast<const char*>(text),
-                     sqlite3_column_bytes(stmt_, column));
+bool Database::IsPostgresUrl(const std::string& where) {
+  return where.rfind("postgresql://", 0) == 0 || where.rfind("postgres://", 0) == 0;
 }
 
-Result<Database> Database::Open(const std::string& path) {
-  sqlite3* raw = nullptr;
-  int rc = sqlite3_open_v2(
-      path.c_str(), &raw,
-      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
-  Database db(raw);
-  if (rc != SQLITE_OK) {
-    return Status(Code::kUnavailable, "cannot open database '" + path + "': " +
-                                          (raw ? sqlite3_errmsg(raw) : "out of memory"));
-  }
-  sqlite3_busy_timeout(raw, 5000);
-  LUXPOSE_RETURN_IF_ERROR(db.Exec("PRAGMA page_size=16384"));
-  LUXPOSE_RETURN_IF_ERROR(db.Exec("PRAGMA journal_mode=WAL"));
-  LUXPOSE_RETURN_IF_ERROR(db.Exec("PRAGMA synchronous=FULL"));
-  LUXPOSE_RETURN_IF_ERROR(db.Exec("PRAGMA foreign_keys=ON"));
-  return db;
-}
-
-Database::~Database() { sqlite3_close_v2(db_); }
-
-Status Database::Exec(const std::string& sql) {
-  char* err = nullptr;
-  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) == SQLITE_OK)
-    return Status::Ok();
-  std::string message = err ? err : "unknown error";
-  sqlite3_free(err);
-  return Internal("sqlite: " + message);
+Result<Database> Database::Open(const std::string& where) {
+  auto impl =
+      IsPostgresUrl(where) ? backend::OpenPostgres(where) : backend::OpenSqlite(where);
+  if (!impl.ok()) return impl.status();
+  return Database(std::move(impl).value());
 }
 
 Result<Statement> Database::Prepare(const std::string& sql) {
-  sqlite3_stmt* stmt = nullptr;
-  if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &stmt, nullptr) != SQLITE_OK) {
-    return Error("prepare");
-  }
-  return Statement(db_, stmt);
+  auto impl = impl_->Prepare(sql);
+  if (!impl.ok()) return impl.status();
+  return Statement(std::move(impl).value());
 }
 
 Status Database::Error(const std::string& what) const {
-  return Internal("sqlite " + what + ": " + sqlite3_errmsg(db_));
+  return Internal(std::string(dialect() == Dialect::kSqlite ? "sqlite " : "postgres ") +
+                  what + ": " + impl_->LastError());
 }
 
-Transaction::Transaction(Database& db) : db_(db) {
-  status_ = db_.Exec("BEGIN IMMEDIATE");
+Transaction::Transaction(Database& db, Durability durability) : db_(db) {
+  status_ = db_.impl_->Begin(durability == Durability::kDurable);
   open_ = status_.ok();
 }
 
 Transaction::~Transaction() {
-  if (open_) db_.Exec("ROLLBACK");
+  if (open_) (void)db_.impl_->Rollback();
 }
 
 Status Transaction::Commit() {
   LUXPOSE_RETURN_IF_ERROR(status_);
-  Status st = db_.Exec("COMMIT");
+  Status st = db_.impl_->Commit();
   if (st.ok()) open_ = false;
   return st;
 }

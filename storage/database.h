@@ -1,26 +1,25 @@
-// A thin RAII layer over one SQLite connection: open, execute, prepared statements and
-// transactions, with errors as Status values.
+// Database: one connection to the registry's SQL engine, SQLite (a file, the default) or
+// PostgreSQL (a postgresql:// URL), with errors as Status values. Statements are
+// written in SQLite's dialect with ? placeholders; what differs between the engines
+// (placeholders, schema version, durability of a commit) is handled here.
 //
 // Not thread-safe: the owner (Store) serializes all use of one Database.
 #pragma once
 
-#include <sqlite3.h>
-
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "common/status.h"
+#include "storage/backend.h"
 
 namespace luxpose::storage {
 
 class Statement {
  public:
-  Statement(sqlite3* db, sqlite3_stmt* stmt) : db_(db), stmt_(stmt) {}
-  Statement(Statement&& other) noexcept;
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  ~Statement();
+  explicit Statement(std::unique_ptr<backend::StatementImpl> impl)
+      : impl_(std::move(impl)) {}
 
   // Parameters are 1-based, as in SQLite. A failed bind (say, an index past the
   // statement's parameters) makes the next Step or Run fail.
@@ -40,48 +39,50 @@ class Statement {
   void Reset();
   const Status& status() const { return status_; }
 
-  int64_t Int(int column) const { return sqlite3_column_int64(stmt_, column); }
-  double Double(int column) const { return sqlite3_column_double(stmt_, column); }
-  bool IsNull(int column) const {
-    return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
-  }
-  std::string Text(int column) const;
+  int64_t Int(int column) const { return impl_->Int(column); }
+  double Double(int column) const { return impl_->Double(column); }
+  bool IsNull(int column) const { return impl_->IsNull(column); }
+  std::string Text(int column) const { return impl_->Text(column); }
 
  private:
   // Keeps the first failed bind in status(), so that Step and Run fail on it.
-  void Check(int rc, int index);
+  void Check(const Status& s);
 
-  sqlite3* db_;
-  sqlite3_stmt* stmt_;
+  std::unique_ptr<backend::StatementImpl> impl_;
   Status status_;
 };
 
 class Database {
  public:
-  // Opens (creating if needed) the file with WAL journaling, synchronous=FULL and
-  // foreign keys on.
-  static Result<Database> Open(const std::string& path);
-  Database(Database&& other) noexcept : db_(other.db_) { other.db_ = nullptr; }
-  Database(const Database&) = delete;
-  Database& operator=(const Database&) = delete;
-  ~Database();
+  // A path opens (creating if needed) a SQLite file with WAL journaling,
+  // synchronous=FULL and foreign keys on. postgresql://user@host:port/dbname (or
+  // postgres://) connects to PostgreSQL. UNAVAILABLE when it cannot.
+  static Result<Database> Open(const std::string& where);
+  static bool IsPostgresUrl(const std::string& where);
 
-  Status Exec(const std::string& sql);
+  Dialect dialect() const { return impl_->dialect(); }
+  Status Exec(const std::string& sql) { return impl_->Exec(sql); }
   Result<Statement> Prepare(const std::string& sql);
-  int64_t LastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }
-  int64_t Changes() const { return sqlite3_changes64(db_); }
+  int64_t Changes() const { return impl_->Changes(); }
+  Result<int> SchemaVersion() { return impl_->SchemaVersion(); }
+  Status SetSchemaVersion(int version) { return impl_->SetSchemaVersion(version); }
   // The last error of this connection as an INTERNAL status, prefixed with `what`.
   Status Error(const std::string& what) const;
 
  private:
-  explicit Database(sqlite3* db) : db_(db) {}
-  sqlite3* db_;
+  friend class Transaction;
+  explicit Database(std::unique_ptr<backend::ConnectionImpl> impl)
+      : impl_(std::move(impl)) {}
+  std::unique_ptr<backend::ConnectionImpl> impl_;
 };
 
-// BEGIN IMMEDIATE on construction; ROLLBACK on destruction unless Commit() succeeded.
+// A write transaction: begun on construction, rolled back on destruction unless Commit()
+// succeeded. kDeferred commits need not be on disk when Commit returns; the next
+// durable commit takes them along.
 class Transaction {
  public:
-  explicit Transaction(Database& db);
+  enum class Durability { kDurable, kDeferred };
+  explicit Transaction(Database& db, Durability durability = Durability::kDurable);
   ~Transaction();
   const Status& status() const { return status_; }
   Status Commit();

@@ -159,42 +159,44 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   return store;
 }
 
-int Store::SchemaVersion() { return static_cast<int>(Migrations().size()); }
+int Store::SchemaVersion() const {
+  return static_cast<int>(Migrations(db_.dialect()).size());
+}
 
 Result<int> Store::AppliedSchemaVersion() {
   std::lock_guard lock(mu_);
-  auto s = db_.Prepare("PRAGMA user_version");
-  if (!s.ok()) return s.status();
-  if (!s->Step()) return db_.Error("user_version");
-  return static_cast<int>(s->Int(0));
+  return db_.SchemaVersion();
 }
 
 Status Store::Migrate() {
   std::lock_guard lock(mu_);
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
-  auto s = db_.Prepare("PRAGMA user_version");
-  if (!s.ok()) return s.status();
-  if (!s->Step()) return db_.Error("user_version");
-  int applied = static_cast<int>(s->Int(0));
-  const auto& migrations = Migrations();
-  if (applied > static_cast<int>(migrations.size())) {
+  auto applied = db_.SchemaVersion();
+  if (!applied.ok()) return applied.status();
+  const auto& migrations = Migrations(db_.dialect());
+  const int latest = static_cast<int>(migrations.size());
+  if (*applied > latest) {
     return Status(Code::kFailedPrecondition,
-                  "database schema version " + std::to_string(applied) +
-                      " is newer than this build's " + std::to_string(migrations.size()));
+                  "database schema version " + std::to_string(*applied) +
+                      " is newer than this build's " + std::to_string(latest));
   }
-  // An up-to-date file is not written at all (the transaction rolls back).
-  if (applied == static_cast<int>(migrations.size())) return Status::Ok();
-  for (int i = applied; i < static_cast<int>(migrations.size()); ++i) {
+  // An up-to-date database is not written at all (the transaction rolls back).
+  if (*applied == latest) return Status::Ok();
+  for (int i = *applied; i < latest; ++i) {
     LUXPOSE_RETURN_IF_ERROR(db_.Exec(migrations[i]));
   }
-  LUXPOSE_RETURN_IF_ERROR(
-      db_.Exec("PRAGMA user_version = " + std::to_string(migrations.size())));
+  LUXPOSE_RETURN_IF_ERROR(db_.SetSchemaVersion(latest));
   return txn.Commit();
 }
 
 Status Store::RequireCamera(const std::string& camera_id) {
-  auto s = db_.Prepare("SELECT 1 FROM cameras WHERE id = ?");
+  // On PostgreSQL the camera's row is locked for the rest of the transaction: writes to
+  // one camera from several replicas (versions, alias moves, runs) take turns. SQLite's
+  // BEGIN IMMEDIATE already lets one writer in at a time.
+  auto s = db_.Prepare(db_.dialect() == Dialect::kPostgres
+                           ? "SELECT 1 FROM cameras WHERE id = ? FOR UPDATE"
+                           : "SELECT 1 FROM cameras WHERE id = ?");
   if (!s.ok()) return s.status();
   s->Bind(1, camera_id);
   if (s->Step()) return Status::Ok();
@@ -285,12 +287,17 @@ Result<int64_t> Store::InsertRunRow(const std::string& camera_id, const RunMeta&
   auto ins = db_.Prepare(
       "INSERT INTO runs (camera_id, note, source_file, created_at, sample_count, "
       "lux_min, lux_max, measured_z_min_mm, measured_z_max_mm, complete) "
-      "VALUES (?, ?, ?, ?, 0, 0, 0, 0, 0, ?)");
+      "VALUES (?, ?, ?, ?, 0, 0, 0, 0, 0, ?) RETURNING id");
   if (!ins.ok()) return ins.status();
   ins->Bind(1, camera_id).Bind(2, meta.note).Bind(3, meta.source_file);
   ins->Bind(4, NowUnix()).Bind(5, int64_t{complete ? 1 : 0});
-  LUXPOSE_RETURN_IF_ERROR(ins->Run());
-  return db_.LastInsertRowId();
+  if (!ins->Step()) {
+    LUXPOSE_RETURN_IF_ERROR(ins->status());
+    return db_.Error("insert run");
+  }
+  int64_t id = ins->Int(0);
+  LUXPOSE_RETURN_IF_ERROR(ins->Run());  // finish the statement
+  return id;
 }
 
 Status Store::InsertSamples(int64_t run_id, int64_t first_row,
@@ -374,23 +381,18 @@ Status Store::AppendSamples(int64_t run_id, int64_t first_row,
   std::lock_guard lock(mu_);
   // Not durable on its own: the commit of CompleteRun makes the whole run durable at
   // once, and a run that never completes is deleted on the next open.
-  LUXPOSE_RETURN_IF_ERROR(db_.Exec("PRAGMA synchronous=NORMAL"));
-  Status s = [&]() -> Status {
-    Transaction txn(db_);
-    LUXPOSE_RETURN_IF_ERROR(txn.status());
-    auto live = db_.Prepare("SELECT 1 FROM runs WHERE id = ? AND complete = 0");
-    if (!live.ok()) return live.status();
-    live->Bind(1, run_id);
-    if (!live->Step()) {
-      LUXPOSE_RETURN_IF_ERROR(live->status());
-      return Aborted("run " + std::to_string(run_id) +
-                     " is gone: its camera was deleted meanwhile");
-    }
-    LUXPOSE_RETURN_IF_ERROR(InsertSamples(run_id, first_row, samples));
-    return txn.Commit();
-  }();
-  Status back = db_.Exec("PRAGMA synchronous=FULL");
-  return s.ok() ? back : s;
+  Transaction txn(db_, Transaction::Durability::kDeferred);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  auto live = db_.Prepare("SELECT 1 FROM runs WHERE id = ? AND complete = 0");
+  if (!live.ok()) return live.status();
+  live->Bind(1, run_id);
+  if (!live->Step()) {
+    LUXPOSE_RETURN_IF_ERROR(live->status());
+    return Aborted("run " + std::to_string(run_id) +
+                   " is gone: its camera was deleted meanwhile");
+  }
+  LUXPOSE_RETURN_IF_ERROR(InsertSamples(run_id, first_row, samples));
+  return txn.Commit();
 }
 
 Result<Run> Store::CompleteRun(int64_t run_id, int64_t samples, const Span& span) {

@@ -65,7 +65,8 @@ class Store {
   static Result<std::unique_ptr<Store>> Open(const std::string& path);
 
   // The schema version this build writes.
-  static int SchemaVersion();
+  // The schema version of this build for the store's SQL engine.
+  int SchemaVersion() const;
   Result<int> AppliedSchemaVersion();
 
   // ALREADY_EXISTS if the id is taken. Sets created_at_unix.

@@ -1,13 +1,17 @@
-// Storage on a real temporary SQLite file.
+// Storage on a real temporary SQLite file and on a real PostgreSQL server.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <set>
+#include <thread>
 
 #include "client/run_csv.h"
 #include "model/trainer.h"
+#include "storage/database.h"
 #include "storage/migrations.h"
 #include "storage/store.h"
 
@@ -16,24 +20,53 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class StoreTest : public ::testing::Test {
+// The whole suite runs on both engines: SQLite on a temporary file, and PostgreSQL on
+// the server named by LUXPOSE_TEST_PG_URL (scripts/test starts a throwaway cluster), in
+// a schema of its own per test so that tests may run in parallel.
+class StoreTest : public ::testing::TestWithParam<Dialect> {
  protected:
+  bool postgres() const { return GetParam() == Dialect::kPostgres; }
+
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("luxpose-store-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    path_ = (dir_ / "luxpose.db").string();
+    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    name = name.substr(0, name.find('/'));
+    if (postgres()) {
+      const char* url = std::getenv("LUXPOSE_TEST_PG_URL");
+      if (url == nullptr || *url == 0) {
+        if (std::getenv("LUXPOSE_REQUIRE_PG"))
+          FAIL() << "LUXPOSE_REQUIRE_PG is set but LUXPOSE_TEST_PG_URL is not";
+        GTEST_SKIP() << "no PostgreSQL: set LUXPOSE_TEST_PG_URL (scripts/test does)";
+      }
+      schema_ = "t" + std::to_string(::getpid());
+      admin_url_ = url;
+      auto admin = Database::Open(admin_url_);
+      ASSERT_TRUE(admin.ok()) << admin.status().ToString();
+      ASSERT_TRUE(admin
+                      ->Exec("DROP SCHEMA IF EXISTS " + schema_ +
+                             " CASCADE; CREATE SCHEMA " + schema_)
+                      .ok());
+      where_ = admin_url_ + (admin_url_.find('?') == std::string::npos ? "?" : "&") +
+               "options=-csearch_path%3D" + schema_;
+    } else {
+      dir_ = fs::temp_directory_path() /
+             ("luxpose-store-" + std::to_string(::getpid()) + "-" + name);
+      fs::remove_all(dir_);
+      fs::create_directories(dir_);
+      where_ = (dir_ / "luxpose.db").string();
+    }
     Reopen();
   }
   void TearDown() override {
     store_.reset();
-    fs::remove_all(dir_);
+    if (!schema_.empty()) {
+      auto admin = Database::Open(admin_url_);
+      if (admin.ok()) (void)admin->Exec("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
+    }
+    if (!dir_.empty()) fs::remove_all(dir_);
   }
   void Reopen() {
     store_.reset();
-    auto s = Store::Open(path_);
+    auto s = Store::Open(where_);
     ASSERT_TRUE(s.ok()) << s.status().ToString();
     store_ = std::move(s).value();
   }
@@ -49,24 +82,26 @@ class StoreTest : public ::testing::Test {
   static std::vector<Sample> Acteck() {
     return *ReadRunCsv(std::string(LUXPOSE_DATA_DIR) + "/acteck_cw760.csv");
   }
+  // A second connection, beside the store's.
+  Database Raw() {
+    auto db = Database::Open(where_);
+    EXPECT_TRUE(db.ok()) << db.status().ToString();
+    return std::move(db).value();
+  }
   int64_t CountRows(const std::string& table) {
-    sqlite3* db = nullptr;
-    sqlite3_open(path_.c_str(), &db);
-    sqlite3_stmt* st = nullptr;
-    sqlite3_prepare_v2(db, ("SELECT COUNT(*) FROM " + table).c_str(), -1, &st, nullptr);
-    sqlite3_step(st);
-    int64_t n = sqlite3_column_int64(st, 0);
-    sqlite3_finalize(st);
-    sqlite3_close(db);
-    return n;
+    Database db = Raw();
+    auto st = db.Prepare("SELECT COUNT(*) FROM " + table);
+    EXPECT_TRUE(st.ok() && st->Step());
+    return st->Int(0);
   }
 
+  std::string where_;
+  std::string admin_url_, schema_;
   fs::path dir_;
-  std::string path_;
   std::unique_ptr<Store> store_;
 };
 
-TEST_F(StoreTest, CameraRoundTripAndDuplicate) {
+TEST_P(StoreTest, CameraRoundTripAndDuplicate) {
   AddCamera("cam-1");
   auto got = store_->GetCamera("cam-1");
   ASSERT_TRUE(got.ok());
@@ -79,7 +114,7 @@ TEST_F(StoreTest, CameraRoundTripAndDuplicate) {
   EXPECT_EQ(store_->GetCamera("nope").status().code(), Code::kNotFound);
 }
 
-TEST_F(StoreTest, RunRoundTripKeepsEverySample) {
+TEST_P(StoreTest, RunRoundTripKeepsEverySample) {
   AddCamera("cam-1");
   auto samples = Acteck();
   samples[3].stop = 3;
@@ -103,7 +138,7 @@ TEST_F(StoreTest, RunRoundTripKeepsEverySample) {
   EXPECT_NEAR((*runs)[0].measured_z_min_mm, 322.78812, 1e-9);
 }
 
-TEST_F(StoreTest, FailedUploadLeavesNothing) {
+TEST_P(StoreTest, FailedUploadLeavesNothing) {
   AddCamera("cam-1");
   // The samples table has NOT NULL columns; a NaN binds as NULL and fails the insert
   // part-way through the run.
@@ -117,12 +152,12 @@ TEST_F(StoreTest, FailedUploadLeavesNothing) {
   EXPECT_EQ(CountRows("samples"), 41);
 }
 
-TEST_F(StoreTest, UploadToUnknownCameraIsNotFound) {
+TEST_P(StoreTest, UploadToUnknownCameraIsNotFound) {
   EXPECT_EQ(store_->InsertRun("ghost", {}, Acteck()).status().code(), Code::kNotFound);
   EXPECT_EQ(CountRows("runs"), 0);
 }
 
-TEST_F(StoreTest, StreamedRunIsInvisibleUntilCompleteAndGoneIfNeverCompleted) {
+TEST_P(StoreTest, StreamedRunIsInvisibleUntilCompleteAndGoneIfNeverCompleted) {
   AddCamera("cam-1");
   auto samples = Acteck();
   std::vector<Sample> head(samples.begin(), samples.begin() + 20);
@@ -166,7 +201,7 @@ TEST_F(StoreTest, StreamedRunIsInvisibleUntilCompleteAndGoneIfNeverCompleted) {
   EXPECT_EQ(CountRows("samples"), 0);
 }
 
-TEST_F(StoreTest, QueriesAreScopedByCamera) {
+TEST_P(StoreTest, QueriesAreScopedByCamera) {
   AddCamera("cam-1");
   AddCamera("cam-2");
   auto run = store_->InsertRun("cam-1", {}, Acteck());
@@ -180,7 +215,7 @@ TEST_F(StoreTest, QueriesAreScopedByCamera) {
   EXPECT_EQ(CountRows("samples"), 0);
 }
 
-TEST_F(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
+TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
   AddCamera("cam-1");
   auto run = store_->InsertRun("cam-1", {}, Acteck());
   TrainOptions options;
@@ -218,18 +253,12 @@ TEST_F(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
   EXPECT_EQ(store_->ListModelVersions("cam-1")->size(), 2u);
   EXPECT_EQ(store_->GetModelVersion("cam-1", 9).status().code(), Code::kNotFound);
 
-  sqlite3* db = nullptr;
-  sqlite3_open(path_.c_str(), &db);
-  char* err = nullptr;
-  EXPECT_NE(
-      sqlite3_exec(db, "UPDATE range_models SET intercept = 0", nullptr, nullptr, &err),
-      SQLITE_OK);
-  EXPECT_NE(std::string(err ? err : "").find("immutable"), std::string::npos);
-  sqlite3_free(err);
-  sqlite3_close(db);
+  Status update = Raw().Exec("UPDATE range_models SET intercept = 0");
+  EXPECT_FALSE(update.ok());
+  EXPECT_NE(update.message().find("immutable"), std::string::npos) << update.ToString();
 }
 
-TEST_F(StoreTest, DeletingACameraCascades) {
+TEST_P(StoreTest, DeletingACameraCascades) {
   AddCamera("cam-1");
   AddCamera("cam-2");
   ASSERT_TRUE(store_->InsertRun("cam-1", {}, Acteck()).ok());
@@ -249,15 +278,15 @@ TEST_F(StoreTest, DeletingACameraCascades) {
   EXPECT_TRUE(store_->GetCamera("cam-2").ok());
 }
 
-TEST_F(StoreTest, MigrationsAreIdempotentAcrossReopen) {
+TEST_P(StoreTest, MigrationsAreIdempotentAcrossReopen) {
   AddCamera("cam-1");
   Reopen();
   Reopen();
-  EXPECT_EQ(*store_->AppliedSchemaVersion(), Store::SchemaVersion());
+  EXPECT_EQ(*store_->AppliedSchemaVersion(), store_->SchemaVersion());
   EXPECT_TRUE(store_->GetCamera("cam-1").ok());
 }
 
-TEST_F(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
+TEST_P(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
   Camera c;
   c.id = "cam-v";
   c.vision =
@@ -286,12 +315,14 @@ TEST_F(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
 }
 
 // A database written by the first schema version opens with everything in it kept.
-TEST_F(StoreTest, MigratesAFirstVersionDatabase) {
+TEST_P(StoreTest, MigratesAFirstVersionDatabase) {
+  if (postgres()) GTEST_SKIP() << "PostgreSQL starts at the current schema";
   store_.reset();
-  std::filesystem::remove(path_);
+  std::filesystem::remove(where_);
   sqlite3* db = nullptr;
-  sqlite3_open(path_.c_str(), &db);
-  ASSERT_EQ(sqlite3_exec(db, Migrations()[0], nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_open(where_.c_str(), &db);
+  ASSERT_EQ(sqlite3_exec(db, Migrations(Dialect::kSqlite)[0], nullptr, nullptr, nullptr),
+            SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(
                 db,
                 "INSERT INTO cameras (id, cell_id, description, boundaries_lux, "
@@ -301,7 +332,7 @@ TEST_F(StoreTest, MigratesAFirstVersionDatabase) {
             SQLITE_OK);
   sqlite3_close(db);
   Reopen();
-  EXPECT_EQ(*store_->AppliedSchemaVersion(), Store::SchemaVersion());
+  EXPECT_EQ(*store_->AppliedSchemaVersion(), store_->SchemaVersion());
   auto old = store_->GetCamera("old");
   ASSERT_TRUE(old.ok()) << old.status().ToString();
   EXPECT_EQ(old->boundaries_lux, (std::vector<double>{165, 200}));
@@ -309,16 +340,88 @@ TEST_F(StoreTest, MigratesAFirstVersionDatabase) {
   EXPECT_TRUE(store_->InsertRun("old", {}, Acteck()).ok());
 }
 
-TEST_F(StoreTest, RefusesNewerSchema) {
+// Two replicas (two stores on one database) train and move aliases of the same camera at
+// the same moment: every version number is handed out once, and no alias move is lost.
+TEST_P(StoreTest, TwoReplicasWritingOneCameraTakeTurns) {
+  AddCamera("cam-1");
+  auto run = store_->InsertRun("cam-1", {}, Acteck());
+  TrainOptions options;
+  options.light_ranges = *LightRanges::Make({165, 200});
+  auto model = TrainModel(Acteck(), options);
+  ASSERT_TRUE(model.ok());
+  model->camera_id = "cam-1";
+  model->run_ids = {run->id};
+  model->server_build = "test";
+
+  auto other = Store::Open(where_);
+  ASSERT_TRUE(other.ok()) << other.status().ToString();
+  constexpr int kEach = 15;
+  std::vector<int64_t> versions[2];
+  std::vector<int64_t> moved[2];
+  Status failed[2];
+  auto replica = [&](int r, Store& store) {
+    for (int i = 0; i < kEach; ++i) {
+      auto v = store.InsertModelVersion(*model);
+      if (!v.ok()) {
+        failed[r] = v.status();
+        return;
+      }
+      versions[r].push_back(*v);
+      auto m = store.MoveAlias("cam-1", "staging", *v);
+      if (!m.ok()) {
+        failed[r] = m.status();
+        return;
+      }
+      moved[r].push_back(*v);
+    }
+  };
+  std::thread a(replica, 0, std::ref(*store_));
+  std::thread b(replica, 1, std::ref(**other));
+  a.join();
+  b.join();
+  ASSERT_TRUE(failed[0].ok()) << failed[0].ToString();
+  ASSERT_TRUE(failed[1].ok()) << failed[1].ToString();
+
+  std::set<int64_t> all(versions[0].begin(), versions[0].end());
+  all.insert(versions[1].begin(), versions[1].end());
+  EXPECT_EQ(all.size(), 2u * kEach) << "a version number was handed out twice";
+  EXPECT_EQ(*all.begin(), 1);
+  EXPECT_EQ(*all.rbegin(), 2 * kEach);
+  EXPECT_EQ(store_->ListModelVersions("cam-1")->size(), 2u * kEach);
+  // Every move is in the history; the alias points where the last one did.
+  Database db = Raw();
+  auto moves = db.Prepare(
+      "SELECT version FROM alias_moves WHERE camera_id = 'cam-1' AND name = 'staging' "
+      "ORDER BY id");
+  ASSERT_TRUE(moves.ok());
+  std::vector<int64_t> history;
+  while (moves->Step()) history.push_back(moves->Int(0));
+  ASSERT_EQ(history.size(), 2u * kEach);
+  auto aliases = store_->ListAliases("cam-1");
+  ASSERT_TRUE(aliases.ok());
+  int64_t staging = 0;
+  for (const auto& a : *aliases)
+    if (a.alias == "staging") staging = a.version;
+  EXPECT_EQ(staging, history.back());
+}
+
+TEST_P(StoreTest, RefusesNewerSchema) {
   store_.reset();
-  sqlite3* db = nullptr;
-  sqlite3_open(path_.c_str(), &db);
-  sqlite3_exec(db, "PRAGMA user_version = 99", nullptr, nullptr, nullptr);
-  sqlite3_close(db);
-  auto s = Store::Open(path_);
+  ASSERT_TRUE(Raw()
+                  .Exec(postgres() ? "UPDATE luxpose_schema SET version = 99"
+                                   : "PRAGMA user_version = 99")
+                  .ok());
+  auto s = Store::Open(where_);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), Code::kFailedPrecondition);
 }
+
+INSTANTIATE_TEST_SUITE_P(Engines, StoreTest,
+                         ::testing::Values(Dialect::kSqlite, Dialect::kPostgres),
+                         [](const auto& info) {
+                           return std::string(
+                               info.param == Dialect::kSqlite ? "Sqlite" : "Postgres");
+                         });
 
 }  // namespace
 }  // namespace luxpose::storage
