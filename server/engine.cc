@@ -2,12 +2,15 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
 #include "common/clock.h"
 #include "model/trainer.h"
 #include "server/vision/dictionary.h"
+#include "storage/change_feed.h"
+#include "storage/database.h"
 
 namespace luxpose::server {
 
@@ -18,7 +21,83 @@ Result<std::unique_ptr<Engine>> Engine::Open(const EngineOptions& options,
   std::unique_ptr<Engine> engine(new Engine(options, std::move(store).value(), observer));
   LUXPOSE_RETURN_IF_ERROR(engine->LoadServingModels());
   engine->ReportStoredCounts();
+  if (storage::Database::IsPostgresUrl(options.db_path)) {
+    Engine* e = engine.get();
+    engine->follower_ = std::thread([e] { e->FollowChanges(); });
+  }
   return engine;
+}
+
+Engine::~Engine() {
+  stopping_ = true;
+  if (follower_.joinable()) follower_.join();
+}
+
+void Engine::FollowChanges() {
+  using namespace std::chrono_literals;
+  std::unique_ptr<storage::ChangeFeed> feed;
+  bool warned = false;
+  while (!stopping_) {
+    if (!feed) {
+      auto opened = storage::ChangeFeed::Open(options_.db_path);
+      if (!opened.ok()) {
+        if (!warned) spdlog::warn("{}; retrying", opened.status().message());
+        warned = true;
+        for (int i = 0; i < 5 && !stopping_; ++i) std::this_thread::sleep_for(100ms);
+        continue;
+      }
+      feed = std::move(opened).value();
+      warned = false;
+      // Notifications sent while not listening are lost: take everything from the store.
+      if (Status s = SyncAll(); !s.ok()) spdlog::warn("resync: {}", s.ToString());
+      spdlog::info("following the model changes of other servers");
+    }
+    auto cameras = feed->Wait(200ms);
+    if (!cameras.ok()) {
+      spdlog::warn("{}; reconnecting", cameras.status().message());
+      feed.reset();
+      continue;
+    }
+    std::sort(cameras->begin(), cameras->end());
+    cameras->erase(std::unique(cameras->begin(), cameras->end()), cameras->end());
+    for (const std::string& camera_id : *cameras) {
+      if (Status s = SyncCamera(camera_id); !s.ok())
+        spdlog::warn("camera {}: sync: {}", camera_id, s.ToString());
+    }
+  }
+}
+
+Status Engine::SyncCamera(const std::string& camera_id) {
+  std::lock_guard lock(aliases_mu_);
+  auto camera = store_->GetCamera(camera_id);
+  if (!camera.ok()) {
+    if (camera.status().code() != Code::kNotFound) return camera.status();
+    if (!models_.Aliases(camera_id).empty()) Forget(camera_id);
+    return Status::Ok();
+  }
+  auto stored = store_->ListAliases(camera_id);
+  if (!stored.ok()) return stored.status();
+  std::map<std::string, int64_t> memory = models_.Aliases(camera_id);
+  for (const storage::AliasMove& a : *stored) {
+    auto it = memory.find(a.alias);
+    if (it != memory.end() && it->second == a.version) continue;
+    auto model = LoadVersion(camera_id, a.version);
+    if (!model.ok()) return model.status();
+    if (it == memory.end()) observer_->OnVersion(**model);
+    LUXPOSE_RETURN_IF_ERROR(PublishAlias(
+        {camera_id, a.alias, a.version, it == memory.end() ? 0 : it->second}));
+  }
+  return Status::Ok();
+}
+
+Status Engine::SyncAll() {
+  auto aliases = store_->ListAliases();
+  if (!aliases.ok()) return aliases.status();
+  std::vector<std::string> cameras;
+  for (const auto& a : *aliases) cameras.push_back(a.camera_id);
+  cameras.erase(std::unique(cameras.begin(), cameras.end()), cameras.end());
+  for (const std::string& c : cameras) LUXPOSE_RETURN_IF_ERROR(SyncCamera(c));
+  return Status::Ok();
 }
 
 Status Engine::LoadServingModels() {
@@ -82,6 +161,14 @@ Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_i
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   auto deleted = store_->DeleteCamera(camera_id);
   if (!deleted.ok()) return deleted.status();
+  Forget(camera_id);
+  ReportStoredCounts();
+  spdlog::info("deleted camera {}: {} runs, {} samples, {} versions", camera_id,
+               deleted->runs, deleted->samples, deleted->versions);
+  return deleted;
+}
+
+void Engine::Forget(const std::string& camera_id) {
   models_.Forget(camera_id);
   {
     std::lock_guard lock(detectors_mu_);
@@ -93,10 +180,6 @@ Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_i
   }
   events_.Publish({ModelEvent::kCameraDeleted, camera_id, "", 0, 0, 0});
   observer_->OnCameraDeleted(camera_id);
-  ReportStoredCounts();
-  spdlog::info("deleted camera {}: {} runs, {} samples, {} versions", camera_id,
-               deleted->runs, deleted->samples, deleted->versions);
-  return deleted;
 }
 
 Result<std::unique_ptr<RunUpload>> Engine::BeginUpload(const std::string& camera_id,

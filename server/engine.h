@@ -4,12 +4,14 @@
 // it at once. Predict reads only in-memory models; it never waits on training.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <unordered_map>
 #include <vector>
 
@@ -144,6 +146,18 @@ class Engine {
 
   const EngineOptions& options() const { return options_; }
 
+  // Servers sharing one PostgreSQL database: brings the camera's aliases in memory to
+  // what the store holds (moves made by other servers), publishing each move as if made
+  // here; a camera deleted elsewhere is forgotten. SyncAll does every camera with an
+  // alias. On PostgreSQL a thread calls these on every change notification, and SyncAll
+  // after every (re)connection of its feed.
+  Status SyncCamera(const std::string& camera_id);
+  Status SyncAll();
+
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
  private:
   Engine(EngineOptions options, std::unique_ptr<storage::Store> store,
          EngineObserver* observer)
@@ -161,6 +175,10 @@ class Engine {
   // After an alias moved in the store: the same in memory, then events and metrics.
   Status PublishAlias(const storage::AliasMove& move);
   void ReportStoredCounts();
+  // The thread that follows other servers' changes (PostgreSQL only).
+  void FollowChanges();
+  // Forgets a deleted camera in memory and says so.
+  void Forget(const std::string& camera_id);
   friend class RunUpload;
   // Called by RunUpload once its run is stored.
   void RunStored(const std::string& camera_id, const UploadOutcome& out);
@@ -180,6 +198,8 @@ class Engine {
   std::mutex detectors_mu_;
   std::unordered_map<std::string, std::shared_ptr<const vision::MarkerDetector>>
       detectors_;
+  std::atomic<bool> stopping_{false};
+  std::thread follower_;
 };
 
 }  // namespace luxpose::server

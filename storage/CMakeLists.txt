@@ -2,7 +2,7 @@
 # nothing of gRPC.
 find_path(LIBPQ_INCLUDE_DIR libpq-fe.h PATH_SUFFIXES postgresql REQUIRED)
 find_library(LIBPQ_LIBRARY pq REQUIRED)
-add_library(luxpose_storage database.cc sqlite_backend.cc postgres_backend.cc migrations.cc
+add_library(luxpose_storage database.cc sqlite_backend.cc postgres_backend.cc change_feed.cc migrations.cc
                             store.cc)
 target_include_directories(luxpose_storage PRIVATE ${LIBPQ_INCLUDE_DIR})
 target_link_libraries(luxpose_storage PUBLIC luxpose_model SQLite::SQLite3

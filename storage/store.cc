@@ -190,6 +190,14 @@ Status Store::Migrate() {
   return txn.Commit();
 }
 
+Status Store::NotifyModelsChanged(const std::string& camera_id) {
+  if (db_.dialect() != Dialect::kPostgres) return Status::Ok();
+  auto s = db_.Prepare(std::string("SELECT pg_notify('") + kModelsChannel + "', ?)");
+  if (!s.ok()) return s.status();
+  s->Bind(1, camera_id);
+  return s->Run();
+}
+
 Status Store::RequireCamera(const std::string& camera_id) {
   // On PostgreSQL the camera's row is locked for the rest of the transaction: writes to
   // one camera from several replicas (versions, alias moves, runs) take turns. SQLite's
@@ -278,6 +286,7 @@ Result<CameraDeletion> Store::DeleteCamera(const std::string& camera_id) {
   if (!del.ok()) return del.status();
   del->Bind(1, camera_id);
   LUXPOSE_RETURN_IF_ERROR(del->Run());
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return d;
 }
@@ -593,6 +602,7 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
     if (!moved.ok()) return moved.status();
     if (production_moved) *production_moved = *moved;
   }
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(model.camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return version;
 }
@@ -729,6 +739,7 @@ Result<AliasMove> Store::MoveAlias(const std::string& camera_id, const std::stri
   LUXPOSE_RETURN_IF_ERROR(RequireVersion(camera_id, version));
   auto move = SetAliasLocked(camera_id, alias, version);
   if (!move.ok()) return move.status();
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return move;
 }
@@ -763,6 +774,7 @@ Result<AliasMove> Store::RollbackAlias(const std::string& camera_id,
   if (!set.ok()) return set.status();
   set->Bind(1, live[1].second).Bind(2, NowUnix()).Bind(3, camera_id).Bind(4, alias);
   LUXPOSE_RETURN_IF_ERROR(set->Run());
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return AliasMove{camera_id, alias, live[1].second, live[0].second};
 }
@@ -812,6 +824,7 @@ Status Store::DeleteModelVersion(const std::string& camera_id, int64_t version) 
   if (!del.ok()) return del.status();
   del->Bind(1, camera_id).Bind(2, version);
   LUXPOSE_RETURN_IF_ERROR(del->Run());
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
   return txn.Commit();
 }
 

@@ -46,6 +46,9 @@ struct AliasMove {
 };
 
 inline constexpr const char* kProductionAlias = "production";
+// The PostgreSQL channel on which a store announces a camera whose versions or aliases
+// changed; the payload is the camera id.
+inline constexpr const char* kModelsChannel = "luxpose_models";
 
 struct CameraDeletion {
   int64_t runs = 0;
@@ -128,6 +131,9 @@ class Store {
  private:
   explicit Store(Database db) : db_(std::move(db)) {}
   Status Migrate();
+  // On PostgreSQL, tells the other servers sharing the database that the camera's
+  // versions or aliases changed (NOTIFY on kModelsChannel, sent at commit).
+  Status NotifyModelsChanged(const std::string& camera_id);
   Status DeleteIncompleteRuns();
   // Pieces of run writes; called with mu_ held, inside a transaction.
   Result<int64_t> InsertRunRow(const std::string& camera_id, const RunMeta& meta,

@@ -76,3 +76,6 @@ add_test(NAME bench_smoke
                  BENCH_OUT=${CMAKE_BINARY_DIR}/bench-smoke.json
                  ${PROJECT_SOURCE_DIR}/scripts/bench)
 set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
+
+luxpose_test(replicas_test replicas_test.cc)
+target_link_libraries(replicas_test PRIVATE luxpose_test_support luxpose_client luxpose_storage)

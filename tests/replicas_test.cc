@@ -1,0 +1,168 @@
+// Several servers on one PostgreSQL database (started by scripts/with-postgres): a model
+// change made through one reaches the others, which serve it from memory.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <optional>
+#include <thread>
+
+#include "client/client.h"
+#include "storage/database.h"
+#include "tests/test_support.h"
+
+namespace luxpose {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+class ReplicasTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const char* url = std::getenv("LUXPOSE_TEST_PG_URL");
+    if (url == nullptr || *url == 0) {
+      if (std::getenv("LUXPOSE_REQUIRE_PG"))
+        FAIL() << "LUXPOSE_REQUIRE_PG is set but LUXPOSE_TEST_PG_URL is not";
+      GTEST_SKIP() << "no PostgreSQL: set LUXPOSE_TEST_PG_URL (scripts/test does)";
+    }
+    admin_url_ = url;
+    schema_ = "r" + std::to_string(::getpid());
+    auto admin = storage::Database::Open(admin_url_);
+    ASSERT_TRUE(admin.ok()) << admin.status().ToString();
+    ASSERT_TRUE(admin
+                    ->Exec("DROP SCHEMA IF EXISTS " + schema_ +
+                           " CASCADE; CREATE SCHEMA " + schema_)
+                    .ok());
+    db_ = admin_url_ + "?options=-csearch_path%3D" + schema_;
+  }
+  void TearDown() override {
+    if (schema_.empty()) return;
+    auto admin = storage::Database::Open(admin_url_);
+    if (admin.ok()) (void)admin->Exec("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
+  }
+
+  std::string admin_url_, schema_, db_;
+};
+
+v1::PredictRequest Request() {
+  v1::PredictRequest req;
+  req.set_camera_id("cam");
+  req.mutable_measurement()->set_x_mm(12);
+  req.mutable_measurement()->set_y_mm(-30);
+  req.mutable_measurement()->set_z_mm(560);
+  req.mutable_measurement()->set_lux(180);
+  return req;
+}
+
+// How long until `client` answers Predict with `version` (at most `limit`).
+std::chrono::milliseconds UntilServed(Client& client, int64_t version,
+                                      Clock::time_point since,
+                                      std::chrono::milliseconds limit) {
+  while (Clock::now() - since < limit) {
+    auto p = client.Predict(Request());
+    if (p.ok() && p->version() == version) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - since);
+}
+
+TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
+  testing::ServerProcess a(db_), b(db_), c(db_);
+  ASSERT_FALSE(a.address().empty() || b.address().empty() || c.address().empty());
+  Client ca(ClientOptions{a.address()}), cb(ClientOptions{b.address()}),
+      cc(ClientOptions{c.address()});
+
+  v1::RegisterCameraRequest reg;
+  reg.mutable_camera()->set_id("cam");
+  for (double x : {165.0, 200.0}) reg.mutable_camera()->add_boundaries_lux(x);
+  ASSERT_TRUE(ca.RegisterCamera(reg).ok());
+  v1::RunHeader h;
+  h.set_camera_id("cam");
+  ASSERT_TRUE(ca.UploadRun(h, testing::ActeckRun()).ok());
+  v1::TrainRequest t;
+  t.set_camera_id("cam");
+  auto first = Clock::now();
+  ASSERT_TRUE(ca.Train(t).ok());  // version 1, production: the camera's first
+  auto first_b = UntilServed(cb, 1, first, std::chrono::milliseconds(5000));
+  auto first_c = UntilServed(cc, 1, first, std::chrono::milliseconds(5000));
+  ASSERT_LT(first_b.count(), 5000) << "B never served the first version";
+  ASSERT_LT(first_c.count(), 5000) << "C never served the first version";
+
+  auto v2 = ca.Train(t);  // not activated: production stays at 1 everywhere
+  ASSERT_TRUE(v2.ok());
+  ASSERT_EQ(v2->version(), 2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(cb.Predict(Request())->version(), 1);
+
+  // B's WatchModels stream reports the move made through A.
+  grpc::ClientContext watch_ctx;
+  watch_ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  auto watch_stub = v1::ModelService::NewStub(cb.channel());
+  v1::WatchModelsRequest watch_req;
+  watch_req.set_camera_id("cam");
+  auto watch = watch_stub->WatchModels(&watch_ctx, watch_req);
+  v1::ModelEvent event;
+  while (watch->Read(&event) && event.kind() != v1::ModelEvent::SYNCED) {
+  }
+  ASSERT_EQ(event.kind(), v1::ModelEvent::SYNCED);
+  std::optional<v1::ModelEvent> seen;
+  std::thread watcher([&] {
+    v1::ModelEvent e;
+    while (watch->Read(&e)) {
+      if (e.kind() == v1::ModelEvent::ALIAS_MOVED) {
+        seen = e;
+        break;
+      }
+    }
+  });
+
+  auto moved = Clock::now();
+  ASSERT_TRUE(ca.ActivateModel("cam", 2).ok());
+  auto lag_b = UntilServed(cb, 2, moved, std::chrono::milliseconds(3000));
+  auto lag_c = UntilServed(cc, 2, moved, std::chrono::milliseconds(3000));
+  EXPECT_LT(lag_b.count(), 1000);
+  EXPECT_LT(lag_c.count(), 1000);
+  watcher.join();
+  watch_ctx.TryCancel();
+  ASSERT_TRUE(seen.has_value()) << "B's WatchModels did not report the move";
+  EXPECT_EQ(seen->alias(), "production");
+  EXPECT_EQ(seen->version(), 2);
+  EXPECT_EQ(seen->previous_version(), 1);
+  // And back: a rollback through C reaches A and B.
+  auto back = Clock::now();
+  ASSERT_TRUE(cc.RollbackModel("cam").ok());
+  auto lag_a = UntilServed(ca, 1, back, std::chrono::milliseconds(3000));
+  auto lag_b2 = UntilServed(cb, 1, back, std::chrono::milliseconds(3000));
+  EXPECT_LT(lag_a.count(), 1000);
+  EXPECT_LT(lag_b2.count(), 1000);
+  // Every server's feed connection is cut, and production moves meanwhile: on
+  // reconnecting, each resyncs from the store, so the move is not lost.
+  {
+    auto admin = storage::Database::Open(admin_url_);
+    ASSERT_TRUE(admin.ok());
+    auto cut = admin->Prepare(
+        "SELECT COUNT(pg_terminate_backend(pid)) FROM pg_stat_activity WHERE query = "
+        "'LISTEN luxpose_models'");
+    ASSERT_TRUE(cut.ok() && cut->Step());
+    EXPECT_EQ(cut->Int(0), 3);
+  }
+  auto cut_at = Clock::now();
+  ASSERT_TRUE(ca.ActivateModel("cam", 2).ok());
+  auto resync_b = UntilServed(cb, 2, cut_at, std::chrono::milliseconds(5000));
+  auto resync_c = UntilServed(cc, 2, cut_at, std::chrono::milliseconds(5000));
+  EXPECT_LT(resync_b.count(), 5000) << "B did not resync after losing its feed";
+  EXPECT_LT(resync_c.count(), 5000) << "C did not resync after losing its feed";
+  EXPECT_NE(b.Log().find("reconnecting"), std::string::npos) << b.Log();
+  std::cout << "after every feed was cut: B served the move after " << resync_b.count()
+            << " ms, C after " << resync_c.count() << " ms\n";
+  std::cout << "propagation lag: first version to B " << first_b.count() << " ms, to C "
+            << first_c.count() << " ms; activate on A, served by B after "
+            << lag_b.count() << " ms and C after " << lag_c.count()
+            << " ms; rollback on C, served by A after " << lag_a.count()
+            << " ms and B after " << lag_b2.count() << " ms\n";
+}
+
+}  // namespace
+}  // namespace luxpose
