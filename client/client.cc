@@ -3,6 +3,8 @@
 #include <google/protobuf/util/json_util.h>
 #include <grpcpp/generic/generic_stub.h>
 
+#include <nlohmann/json.hpp>
+
 #include "client/csv.h"
 
 namespace luxpose {
@@ -38,9 +40,46 @@ std::shared_ptr<grpc::ChannelCredentials> ChannelCredentials(const ClientOptions
 
 }  // namespace
 
+// Calls spread over every address the target resolves to (round_robin), and the
+// idempotent ones (Predict and reads) are retried on UNAVAILABLE, up to 5 attempts:
+// a replica that dies or drains costs a retry on another, not a failed call.
+static std::string ServiceConfig() {
+  struct Method {
+    const char* service;
+    const char* method;
+  };
+  const Method idempotent[] = {
+      {"luxpose.v1.PredictionService", "Predict"},
+      {"luxpose.v1.PredictionService", "PredictBatch"},
+      {"luxpose.v1.PredictionService", "PredictFrame"},
+      {"luxpose.v1.CalibrationService", "GetCamera"},
+      {"luxpose.v1.CalibrationService", "ListCameras"},
+      {"luxpose.v1.CalibrationService", "ListRuns"},
+      {"luxpose.v1.CalibrationService", "Detect"},
+      {"luxpose.v1.ModelService", "GetModel"},
+      {"luxpose.v1.ModelService", "ListModels"},
+      {"grpc.health.v1.Health", "Check"},
+  };
+  nlohmann::json names = nlohmann::json::array();
+  for (const Method& m : idempotent)
+    names.push_back({{"service", m.service}, {"method", m.method}});
+  nlohmann::json config = {
+      {"loadBalancingConfig", {{{"round_robin", nlohmann::json::object()}}}},
+      {"methodConfig",
+       {{{"name", names},
+         {"retryPolicy",
+          {{"maxAttempts", 5},
+           {"initialBackoff", "0.01s"},
+           {"maxBackoff", "0.3s"},
+           {"backoffMultiplier", 2},
+           {"retryableStatusCodes", {"UNAVAILABLE"}}}}}}}};
+  return config.dump();
+}
+
 static grpc::ChannelArguments ChannelArguments(const ClientOptions& o) {
   grpc::ChannelArguments args;
   if (!o.tls_server_name.empty()) args.SetSslTargetNameOverride(o.tls_server_name);
+  args.SetServiceConfigJSON(ServiceConfig());
   return args;
 }
 

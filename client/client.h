@@ -28,7 +28,9 @@ struct ClientOptions {
       : target(std::move(target_)), timeout(timeout_), token(std::move(token_)) {}
   static constexpr std::chrono::milliseconds kDefaultTimeout{30'000};
 
-  // Any gRPC target: "127.0.0.1:50051", "dns:///luxpose:50051", ...
+  // Any gRPC target: "127.0.0.1:50051", "dns:///luxpose:50051",
+  // "ipv4:127.0.0.1:50051,127.0.0.1:50052", ... Calls are balanced round-robin over the
+  // addresses it resolves to; Predict and reads are retried on UNAVAILABLE.
   std::string target = "127.0.0.1:50051";
   // Deadline of each call.
   std::chrono::milliseconds timeout = kDefaultTimeout;

@@ -30,6 +30,9 @@ struct ServerConfig {
   int max_message_bytes = 64 << 20;
   // Concurrent calls (streams) one client connection may have open.
   int max_streams_per_connection = 100;
+  // A client connection is closed (gracefully) after this long, so that long-lived
+  // clients re-resolve and spread over replicas started since; 0: never.
+  int max_connection_age_ms = 0;
   // In-flight RPCs get this long to finish on SIGINT/SIGTERM.
   int shutdown_grace_ms = 10'000;
   // On SIGTERM, health reports NOT_SERVING this long while calls are still served.

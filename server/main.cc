@@ -157,6 +157,13 @@ int Run(const ServerConfig& config) {
   builder.SetMaxReceiveMessageSize(config.max_message_bytes);
   builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS,
                              config.max_streams_per_connection);
+  if (config.max_connection_age_ms > 0) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS,
+                               config.max_connection_age_ms);
+    // Calls in flight when the age is reached get the shutdown grace to finish.
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                               config.shutdown_grace_ms);
+  }
   builder.RegisterService(&calibration);
   builder.RegisterService(&models);
   builder.RegisterService(&prediction);
@@ -245,6 +252,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--frame-window", config.frame_window,
                  "frames of one video stream worked on at once (0: twice the cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-connection-age-ms", config.max_connection_age_ms,
+                 "close client connections this old, so clients re-resolve (0: never)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--drain-ms", config.drain_ms,

@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <mutex>
 #include <optional>
 #include <thread>
 
@@ -162,6 +165,123 @@ TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
             << lag_b.count() << " ms and C after " << lag_c.count()
             << " ms; rollback on C, served by A after " << lag_a.count()
             << " ms and B after " << lag_b2.count() << " ms\n";
+}
+
+// Predictions counted by a server's /metrics, over all ranges of camera "cam".
+int64_t PredictionsServed(const testing::ServerProcess& server) {
+  std::string body = testing::HttpGet(server.metrics_port(), "/metrics");
+  int64_t total = 0;
+  size_t at = 0;
+  const std::string series = "luxpose_predictions_total{";
+  while ((at = body.find(series, at)) != std::string::npos) {
+    size_t end = body.find('\n', at);
+    std::string line = body.substr(at, end - at);
+    if (line.find("camera=\"cam\"") != std::string::npos)
+      total += std::llround(std::stod(line.substr(line.rfind(' ') + 1)));
+    at = end;
+  }
+  return total;
+}
+
+// A client balances over three replicas; one is SIGKILLed under load. Not one Predict
+// fails (retried on the others), and the load goes on over the two that remain.
+TEST_F(ReplicasTest, AReplicaKilledUnderLoadCostsNoPredict) {
+  testing::ServerProcess a(db_), b(db_), c(db_);
+  Client ca(ClientOptions{a.address()});
+  v1::RegisterCameraRequest reg;
+  reg.mutable_camera()->set_id("cam");
+  for (double x : {165.0, 200.0}) reg.mutable_camera()->add_boundaries_lux(x);
+  ASSERT_TRUE(ca.RegisterCamera(reg).ok());
+  v1::RunHeader h;
+  h.set_camera_id("cam");
+  ASSERT_TRUE(ca.UploadRun(h, testing::ActeckRun()).ok());
+  v1::TrainRequest t;
+  t.set_camera_id("cam");
+  auto trained = Clock::now();
+  ASSERT_TRUE(ca.Train(t).ok());
+  for (auto* s : {&a, &b, &c}) {
+    Client direct(ClientOptions{s->address()});
+    ASSERT_LT(UntilServed(direct, 1, trained, std::chrono::milliseconds(5000)).count(),
+              5000);
+  }
+
+  Client client(
+      ClientOptions{"ipv4:" + a.address() + "," + b.address() + "," + c.address()});
+  std::atomic<bool> stop{false};
+  std::atomic<int64_t> ok{0}, failed{0};
+  std::mutex mu;
+  std::string first_error;
+  std::vector<std::thread> robots;
+  for (int r = 0; r < 4; ++r) {
+    robots.emplace_back([&] {
+      while (!stop) {
+        auto p = client.Predict(Request());
+        if (p.ok()) {
+          ++ok;
+          continue;
+        }
+        ++failed;
+        std::lock_guard lock(mu);
+        if (first_error.empty()) first_error = p.status().ToString();
+      }
+    });
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  int64_t a0 = PredictionsServed(a), b0 = PredictionsServed(b), c0 = PredictionsServed(c);
+  b.Kill();
+  int64_t ok_at_kill = ok;
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  stop = true;
+  for (auto& t : robots) t.join();
+  int64_t a1 = PredictionsServed(a), c1 = PredictionsServed(c);
+
+  EXPECT_EQ(failed.load(), 0) << first_error;
+  EXPECT_GT(b0, 0) << "the load never reached B before it was killed";
+  EXPECT_GT(a1 - a0, 0) << "A took no load after B was killed";
+  EXPECT_GT(c1 - c0, 0) << "C took no load after B was killed";
+  EXPECT_GT(ok.load(), ok_at_kill) << "the load stopped with B";
+  std::cout << "failover: " << ok.load() << " predictions, " << failed.load()
+            << " failed. Before B was killed: A " << a0 << ", B " << b0 << ", C " << c0
+            << "; after: A " << a1 - a0 << ", C " << c1 - c0 << "\n";
+}
+
+// With a maximum connection age the server closes client connections as they age
+// (so that clients re-resolve); calls on them keep succeeding across the closes.
+TEST(ConnectionAge, CallsSurviveTheServerClosingAgedConnections) {
+  testing::TempDir dir;
+  testing::ServerProcess server((dir.path() / "luxpose.db").string(),
+                                {"--max-connection-age-ms", "200"});
+  Client client(ClientOptions{server.address()});
+  v1::RegisterCameraRequest reg;
+  reg.mutable_camera()->set_id("cam");
+  for (double x : {165.0, 200.0}) reg.mutable_camera()->add_boundaries_lux(x);
+  ASSERT_TRUE(client.RegisterCamera(reg).ok());
+  v1::RunHeader h;
+  h.set_camera_id("cam");
+  ASSERT_TRUE(client.UploadRun(h, testing::ActeckRun()).ok());
+  v1::TrainRequest t;
+  t.set_camera_id("cam");
+  ASSERT_TRUE(client.Train(t).ok());
+  int ok = 0, failed = 0;
+  std::string first_error;
+  auto until = Clock::now() + std::chrono::milliseconds(1500);
+  while (Clock::now() < until) {
+    auto p = client.Predict(Request());
+    if (p.ok()) {
+      ++ok;
+    } else if (failed++ == 0) {
+      first_error = p.status().ToString();
+    }
+  }
+  EXPECT_EQ(failed, 0) << first_error;
+  EXPECT_GT(ok, 100);
+  // The age is enforced: the channel's connection is closed (GOAWAY) and made again,
+  // so a READY channel does not stay READY for a second.
+  ASSERT_TRUE(client.Predict(Request()).ok());
+  ASSERT_EQ(client.channel()->GetState(false), GRPC_CHANNEL_READY);
+  EXPECT_TRUE(client.channel()->WaitForStateChange(
+      GRPC_CHANNEL_READY, std::chrono::system_clock::now() + std::chrono::seconds(1)))
+      << "the connection outlived --max-connection-age-ms";
 }
 
 }  // namespace
