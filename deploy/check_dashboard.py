@@ -33,7 +33,7 @@ def main():
     problems = []
     for path in sorted(deploy.rglob("*.yml")) + sorted(deploy.rglob("*.yaml")):
         try:
-            yaml.safe_load(path.read_text())
+            list(yaml.safe_load_all(path.read_text()))
         except yaml.YAMLError as e:
             problems.append(f"{path}: YAML does not parse: {e}")
     exprs = []

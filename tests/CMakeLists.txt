@@ -79,3 +79,8 @@ set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
 
 luxpose_test(replicas_test replicas_test.cc)
 target_link_libraries(replicas_test PRIVATE luxpose_test_support luxpose_client luxpose_storage)
+
+# The deployment files against each other and against the server's flags; yamllint.
+add_test(NAME deploy_manifests
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deploy.py
+                 --server $<TARGET_FILE:luxpose-server> --root ${PROJECT_SOURCE_DIR})
