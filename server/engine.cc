@@ -72,9 +72,27 @@ Status Engine::SyncCamera(const std::string& camera_id) {
   auto camera = store_->GetCamera(camera_id);
   if (!camera.ok()) {
     if (camera.status().code() != Code::kNotFound) return camera.status();
-    if (!models_.Aliases(camera_id).empty()) Forget(camera_id);
+    if (!models_.Aliases(camera_id).empty() || versions_.count(camera_id))
+      Forget(camera_id);
     return Status::Ok();
   }
+  // Versions made or deleted elsewhere, before the alias moves that may follow them.
+  auto numbers = store_->ListVersionNumbers(camera_id);
+  if (!numbers.ok()) return numbers.status();
+  std::set<int64_t> now;
+  for (const auto& n : *numbers) now.insert(n.second);
+  std::set<int64_t>& known = versions_[camera_id];
+  for (int64_t v : now) {
+    if (!known.count(v))
+      events_.Publish({ModelEvent::kVersionCreated, camera_id, "", v, 0, 0});
+  }
+  for (int64_t v : known) {
+    if (now.count(v)) continue;
+    models_.Unload(camera_id, v);
+    events_.Publish({ModelEvent::kVersionDeleted, camera_id, "", v, 0, 0});
+    observer_->OnVersionDeleted(camera_id, v);
+  }
+  known = std::move(now);
   auto stored = store_->ListAliases(camera_id);
   if (!stored.ok()) return stored.status();
   std::map<std::string, int64_t> memory = models_.Aliases(camera_id);
@@ -109,6 +127,13 @@ Status Engine::LoadServingModels() {
     LUXPOSE_RETURN_IF_ERROR(models_.SetAlias(a.camera_id, a.alias, a.version));
     observer_->OnVersion(**model);
     if (a.alias == storage::kProductionAlias) observer_->OnProduction(**model);
+  }
+  auto numbers = store_->ListVersionNumbers();
+  if (!numbers.ok()) return numbers.status();
+  {
+    std::lock_guard lock(aliases_mu_);
+    for (const auto& [camera_id, version] : *numbers)
+      versions_[camera_id].insert(version);
   }
   spdlog::info("loaded {} aliased model versions", aliases->size());
   return Status::Ok();
@@ -159,9 +184,11 @@ Result<std::vector<CameraView>> Engine::ListCameras(const std::string& cell_id) 
 
 Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  std::unique_lock lock(aliases_mu_);
   auto deleted = store_->DeleteCamera(camera_id);
   if (!deleted.ok()) return deleted.status();
   Forget(camera_id);
+  lock.unlock();
   ReportStoredCounts();
   spdlog::info("deleted camera {}: {} runs, {} samples, {} versions", camera_id,
                deleted->runs, deleted->samples, deleted->versions);
@@ -170,6 +197,7 @@ Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_i
 
 void Engine::Forget(const std::string& camera_id) {
   models_.Forget(camera_id);
+  versions_.erase(camera_id);
   {
     std::lock_guard lock(detectors_mu_);
     detectors_.erase(camera_id);
@@ -268,6 +296,7 @@ Result<ModelHandle> Engine::StoreVersion(ModelVersion model, bool activate) {
   model.version = *version;
   auto handle = std::make_shared<const ModelVersion>(std::move(model));
   models_.Load(handle);
+  versions_[handle->camera_id].insert(handle->version);
   observer_->OnVersion(*handle);
   events_.Publish(
       {ModelEvent::kVersionCreated, handle->camera_id, "", handle->version, 0, 0});
@@ -367,6 +396,7 @@ Status Engine::DeleteModel(const std::string& camera_id, int64_t version) {
   std::lock_guard lock(aliases_mu_);
   LUXPOSE_RETURN_IF_ERROR(store_->DeleteModelVersion(camera_id, version));
   models_.Unload(camera_id, version);
+  versions_[camera_id].erase(version);
   events_.Publish({ModelEvent::kVersionDeleted, camera_id, "", version, 0, 0});
   observer_->OnVersionDeleted(camera_id, version);
   return Status::Ok();

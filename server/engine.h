@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -198,6 +199,9 @@ class Engine {
   std::mutex detectors_mu_;
   std::unordered_map<std::string, std::shared_ptr<const vision::MarkerDetector>>
       detectors_;
+  // The version numbers of every camera this server knows of (guarded by aliases_mu_),
+  // so that a sync can tell versions made or deleted by other servers.
+  std::map<std::string, std::set<int64_t>> versions_;
   std::atomic<bool> stopping_{false};
   std::thread follower_;
 };

@@ -841,6 +841,22 @@ Result<ModelVersion> Store::GetModelVersion(const std::string& camera_id,
   return std::move(found->front());
 }
 
+Result<std::vector<std::pair<std::string, int64_t>>> Store::ListVersionNumbers(
+    const std::string& camera_id) {
+  std::lock_guard lock(mu_);
+  auto s = db_.Prepare(camera_id.empty()
+                           ? "SELECT camera_id, version FROM model_versions ORDER BY "
+                             "camera_id, version"
+                           : "SELECT camera_id, version FROM model_versions WHERE "
+                             "camera_id = ? ORDER BY version");
+  if (!s.ok()) return s.status();
+  if (!camera_id.empty()) s->Bind(1, camera_id);
+  std::vector<std::pair<std::string, int64_t>> out;
+  while (s->Step()) out.emplace_back(s->Text(0), s->Int(1));
+  LUXPOSE_RETURN_IF_ERROR(s->status());
+  return out;
+}
+
 Result<std::vector<ModelVersion>> Store::ListModelVersions(const std::string& camera_id) {
   std::lock_guard lock(mu_);
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));

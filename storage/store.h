@@ -125,6 +125,9 @@ class Store {
   Result<ModelVersion> GetModelVersion(const std::string& camera_id, int64_t version);
   // Ordered by version.
   Result<std::vector<ModelVersion>> ListModelVersions(const std::string& camera_id);
+  // (camera, version) of every stored version (or one camera's), ordered.
+  Result<std::vector<std::pair<std::string, int64_t>>> ListVersionNumbers(
+      const std::string& camera_id = "");
   // The highest version, or nothing when the camera has none.
   Result<std::optional<ModelVersion>> LatestModelVersion(const std::string& camera_id);
 

@@ -93,13 +93,7 @@ TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
   ASSERT_LT(first_b.count(), 5000) << "B never served the first version";
   ASSERT_LT(first_c.count(), 5000) << "C never served the first version";
 
-  auto v2 = ca.Train(t);  // not activated: production stays at 1 everywhere
-  ASSERT_TRUE(v2.ok());
-  ASSERT_EQ(v2->version(), 2);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_EQ(cb.Predict(Request())->version(), 1);
-
-  // B's WatchModels stream reports the move made through A.
+  // B's WatchModels stream reports the version made and the move made through A.
   grpc::ClientContext watch_ctx;
   watch_ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
   auto watch_stub = v1::ModelService::NewStub(cb.channel());
@@ -110,16 +104,23 @@ TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
   while (watch->Read(&event) && event.kind() != v1::ModelEvent::SYNCED) {
   }
   ASSERT_EQ(event.kind(), v1::ModelEvent::SYNCED);
-  std::optional<v1::ModelEvent> seen;
+  std::optional<v1::ModelEvent> seen, created;
   std::thread watcher([&] {
     v1::ModelEvent e;
     while (watch->Read(&e)) {
+      if (e.kind() == v1::ModelEvent::VERSION_CREATED && !seen) created = e;
       if (e.kind() == v1::ModelEvent::ALIAS_MOVED) {
         seen = e;
         break;
       }
     }
   });
+
+  auto v2 = ca.Train(t);  // not activated: production stays at 1 everywhere
+  ASSERT_TRUE(v2.ok());
+  ASSERT_EQ(v2->version(), 2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(cb.Predict(Request())->version(), 1);
 
   auto moved = Clock::now();
   ASSERT_TRUE(ca.ActivateModel("cam", 2).ok());
@@ -129,6 +130,8 @@ TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
   EXPECT_LT(lag_c.count(), 1000);
   watcher.join();
   watch_ctx.TryCancel();
+  ASSERT_TRUE(created.has_value()) << "B's WatchModels did not report version 2";
+  EXPECT_EQ(created->version(), 2);
   ASSERT_TRUE(seen.has_value()) << "B's WatchModels did not report the move";
   EXPECT_EQ(seen->alias(), "production");
   EXPECT_EQ(seen->version(), 2);
