@@ -59,6 +59,17 @@ v1::PredictRequest Request() {
   return req;
 }
 
+// Registers camera "cam" (ranges 165,200) and uploads the bundled run to it.
+void AddActeckCamera(Client& client) {
+  v1::RegisterCameraRequest reg;
+  reg.mutable_camera()->set_id("cam");
+  for (double x : {165.0, 200.0}) reg.mutable_camera()->add_boundaries_lux(x);
+  ASSERT_TRUE(client.RegisterCamera(reg).ok());
+  v1::RunHeader h;
+  h.set_camera_id("cam");
+  ASSERT_TRUE(client.UploadRun(h, testing::ActeckRun()).ok());
+}
+
 // How long until `client` answers Predict with `version` (at most `limit`).
 std::chrono::milliseconds UntilServed(Client& client, int64_t version,
                                       Clock::time_point since,
@@ -77,13 +88,7 @@ TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
   Client ca(ClientOptions{a.address()}), cb(ClientOptions{b.address()}),
       cc(ClientOptions{c.address()});
 
-  v1::RegisterCameraRequest reg;
-  reg.mutable_camera()->set_id("cam");
-  for (double x : {165.0, 200.0}) reg.mutable_camera()->add_boundaries_lux(x);
-  ASSERT_TRUE(ca.RegisterCamera(reg).ok());
-  v1::RunHeader h;
-  h.set_camera_id("cam");
-  ASSERT_TRUE(ca.UploadRun(h, testing::ActeckRun()).ok());
+  ASSERT_NO_FATAL_FAILURE(AddActeckCamera(ca));
   v1::TrainRequest t;
   t.set_camera_id("cam");
   auto first = Clock::now();
@@ -191,13 +196,7 @@ int64_t PredictionsServed(const testing::ServerProcess& server) {
 TEST_F(ReplicasTest, AReplicaKilledUnderLoadCostsNoPredict) {
   testing::ServerProcess a(db_), b(db_), c(db_);
   Client ca(ClientOptions{a.address()});
-  v1::RegisterCameraRequest reg;
-  reg.mutable_camera()->set_id("cam");
-  for (double x : {165.0, 200.0}) reg.mutable_camera()->add_boundaries_lux(x);
-  ASSERT_TRUE(ca.RegisterCamera(reg).ok());
-  v1::RunHeader h;
-  h.set_camera_id("cam");
-  ASSERT_TRUE(ca.UploadRun(h, testing::ActeckRun()).ok());
+  ASSERT_NO_FATAL_FAILURE(AddActeckCamera(ca));
   v1::TrainRequest t;
   t.set_camera_id("cam");
   auto trained = Clock::now();
@@ -255,13 +254,7 @@ TEST(ConnectionAge, CallsSurviveTheServerClosingAgedConnections) {
   testing::ServerProcess server((dir.path() / "luxpose.db").string(),
                                 {"--max-connection-age-ms", "200"});
   Client client(ClientOptions{server.address()});
-  v1::RegisterCameraRequest reg;
-  reg.mutable_camera()->set_id("cam");
-  for (double x : {165.0, 200.0}) reg.mutable_camera()->add_boundaries_lux(x);
-  ASSERT_TRUE(client.RegisterCamera(reg).ok());
-  v1::RunHeader h;
-  h.set_camera_id("cam");
-  ASSERT_TRUE(client.UploadRun(h, testing::ActeckRun()).ok());
+  ASSERT_NO_FATAL_FAILURE(AddActeckCamera(client));
   v1::TrainRequest t;
   t.set_camera_id("cam");
   ASSERT_TRUE(client.Train(t).ok());
