@@ -8,3 +8,18 @@ target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_run_csv nlohma
 
 add_executable(luxposectl luxposectl.cc)
 target_link_libraries(luxposectl PRIVATE luxpose_client luxpose_vision CLI11::CLI11)
+
+# The calibration report: one offline HTML page with Chart.js and the data inlined. The
+# template and Chart.js (client/report/) are embedded into a generated source file.
+set(LUXPOSE_REPORT_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cc)
+add_custom_command(
+  OUTPUT ${LUXPOSE_REPORT_ASSETS}
+  COMMAND ${CMAKE_COMMAND} -DTEMPLATE=${CMAKE_CURRENT_SOURCE_DIR}/report/report_template.html
+          -DCHART_JS=${CMAKE_CURRENT_SOURCE_DIR}/report/chart.umd.js
+          -DOUTPUT=${LUXPOSE_REPORT_ASSETS}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/report/embed_assets.cmake
+  DEPENDS report/embed_assets.cmake report/report_template.html report/chart.umd.js
+  COMMENT "Embedding the report template and Chart.js"
+  VERBATIM)
+add_library(luxpose_report report.cc ${LUXPOSE_REPORT_ASSETS})
+target_link_libraries(luxpose_report PUBLIC nlohmann_json::nlohmann_json)

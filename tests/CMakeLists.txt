@@ -84,3 +84,13 @@ target_link_libraries(replicas_test PRIVATE luxpose_test_support luxpose_client 
 add_test(NAME deploy_manifests
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deploy.py
                  --server $<TARGET_FILE:luxpose-server> --root ${PROJECT_SOURCE_DIR})
+
+# The calibration report in headless Chromium (client/report.h): report_check renders a
+# page and reads back what the browser drew; report_render_test uses it on real data.
+add_library(luxpose_report_check report_check.cc)
+target_link_libraries(luxpose_report_check PUBLIC nlohmann_json::nlohmann_json
+                                           PRIVATE opencv_core opencv_imgcodecs)
+
+luxpose_test(report_render_test report_render_test.cc)
+target_link_libraries(report_render_test PRIVATE luxpose_report luxpose_report_check
+                                                 luxpose_run_csv Eigen3::Eigen)

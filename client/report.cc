@@ -1,0 +1,250 @@
+#include "client/report.h"
+
+#include <cstdio>
+#include <ctime>
+#include <map>
+#include <string_view>
+
+// Generated at build time from client/report/ by embed_assets.cmake.
+namespace luxpose::report_assets {
+extern const std::string_view kTemplate;
+extern const std::string_view kChartJs;
+}  // namespace luxpose::report_assets
+
+namespace luxpose {
+namespace {
+
+using nlohmann::json;
+
+const json& Field(const json& object, const char* key) {
+  static const json kNull;
+  if (!object.is_object()) return kNull;
+  auto it = object.find(key);
+  return it == object.end() ? kNull : *it;
+}
+
+std::string Escape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string Dump(const json& value) {
+  return value.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+// A value as plain text: strings as they are, numbers as JSON writes them (165.0 as
+// 165), lists joined with ", " ("none" when empty), null as "n/a".
+std::string Plain(const json& value) {
+  if (value.is_null()) return "n/a";
+  if (value.is_string()) return value.get<std::string>();
+  if (value.is_number_float()) {
+    std::string text = Dump(value);
+    if (text.ends_with(".0")) text.resize(text.size() - 2);
+    return text;
+  }
+  if (!value.is_array()) return Dump(value);
+  if (value.empty()) return "none";
+  std::string out;
+  for (const json& item : value) {
+    if (!out.empty()) out += ", ";
+    out += Plain(item);
+  }
+  return out;
+}
+
+// A number with `digits` decimals (integers as they are); anything else as Plain.
+std::string Fixed(const json& value, int digits) {
+  if (!value.is_number_float()) return Plain(value);
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, value.get<double>());
+  return text;
+}
+
+std::string Percent(const json& value) {
+  if (!value.is_number()) return "n/a";
+  return Fixed(json(value.get<double>() * 100), 1) + "%";
+}
+
+std::string UtcTime(const json& unix_seconds) {
+  if (!unix_seconds.is_number()) return "n/a";
+  std::time_t t = static_cast<std::time_t>(unix_seconds.get<double>());
+  std::tm tm{};
+  if (gmtime_r(&t, &tm) == nullptr) return "n/a";
+  char text[64];
+  std::strftime(text, sizeof text, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return text;
+}
+
+// A numeric table cell: formatted text, and the exact input number in data-value.
+std::string NumberCell(const json& row, const char* key, int digits) {
+  const json& value = Field(row, key);
+  std::string exact = value.is_number() ? Dump(value) : "";
+  return "<td data-key=\"" + std::string(key) + "\" data-value=\"" + exact + "\">" +
+         Escape(Fixed(value, digits)) + "</td>";
+}
+
+std::string TextCell(const json& value) {
+  return "<td class=\"text\">" + Escape(Plain(value)) + "</td>";
+}
+
+std::string SummaryItem(std::string_view term, const std::string& text) {
+  return "<dt>" + Escape(term) + "</dt><dd>" + Escape(text) + "</dd>\n";
+}
+
+std::string Summary(const json& data) {
+  const json& served = Field(data, "served");
+  const json& interval = Field(data, "interval");
+  std::string out = "<h1>Calibration report: camera " +
+                    Escape(Plain(Field(data, "camera_id"))) + ", model version " +
+                    Escape(Plain(Field(data, "version"))) + "</h1>\n";
+  out += "<dl class=\"summary\">\n";
+  out += SummaryItem("trained", UtcTime(Field(data, "trained_at_unix")) + " by " +
+                                    Plain(Field(data, "server_build")));
+  out += SummaryItem("samples", Plain(Field(data, "sample_count")) + " from run(s) " +
+                                    Plain(Field(data, "run_ids")));
+  out += SummaryItem("served method", Plain(Field(served, "method")));
+  out += SummaryItem("served features", Plain(Field(served, "features")));
+  out += SummaryItem("served boundaries (lux)", Plain(Field(served, "boundaries_lux")));
+  out +=
+      SummaryItem("fixed boundaries (lux)", Plain(Field(data, "fixed_boundaries_lux")));
+  const json& lateral = Field(data, "lateral");
+  if (lateral.is_object()) {
+    for (const auto& [axis, note] : lateral.items()) {
+      out += SummaryItem("lateral " + axis, Plain(note));
+    }
+  }
+  out += SummaryItem(
+      "interval", Percent(Field(interval, "confidence")) + " nominal, \u00b1 " +
+                      Fixed(Field(interval, "half_width_mm"), 3) +
+                      " mm; measured coverage " + Percent(Field(interval, "coverage")) +
+                      " on " + Plain(Field(interval, "holdout_samples")) +
+                      " held-out samples");
+  out += "</dl>\n";
+  return out;
+}
+
+std::string FiguresTable(const json& figures) {
+  std::string out =
+      "<h2>Figures</h2>\n"
+      "<p class=\"note\">Mean and root-mean-square |z error| in mm. Held-out: each rail "
+      "stop predicted by a model trained without it. Nested: held-out, with the choice "
+      "of model repeated inside every fold.</p>\n"
+      "<table id=\"figures-table\">\n<thead><tr><th>model</th><th>samples</th>"
+      "<th>MAE mm</th><th>RMSE mm</th><th>R&sup2;</th><th>held-out MAE mm</th>"
+      "<th>nested MAE mm</th></tr></thead>\n<tbody>\n";
+  if (figures.is_array()) {
+    for (const json& row : figures) {
+      const json& model = Field(row, "model");
+      out += "<tr data-model=\"" + Escape(Plain(model)) + "\">" + TextCell(model) +
+             NumberCell(row, "samples", 0) + NumberCell(row, "mae_mm", 3) +
+             NumberCell(row, "rmse_mm", 3) + NumberCell(row, "r2", 4) +
+             NumberCell(row, "holdout_mae_mm", 3) + NumberCell(row, "nested_mae_mm", 3) +
+             "</tr>\n";
+    }
+  }
+  return out + "</tbody>\n</table>\n";
+}
+
+std::string CandidatesTable(const json& candidates) {
+  std::string out =
+      "<h2>Candidates</h2>\n"
+      "<table id=\"candidates-table\">\n<thead><tr><th>method</th><th>boundaries lux</th>"
+      "<th>features</th><th>MAE mm</th><th>held-out MAE mm</th><th>nested MAE mm</th>"
+      "<th>served</th></tr></thead>\n<tbody>\n";
+  if (candidates.is_array()) {
+    for (const json& row : candidates) {
+      bool served = Field(row, "served") == true;
+      out += served ? "<tr class=\"served\" data-served=\"true\">" : "<tr>";
+      out += TextCell(Field(row, "method")) + TextCell(Field(row, "boundaries_lux")) +
+             TextCell(Field(row, "features")) + NumberCell(row, "mae_mm", 3) +
+             NumberCell(row, "holdout_mae_mm", 3) + NumberCell(row, "nested_mae_mm", 3) +
+             "<td>" + (served ? "served" : "") + "</td></tr>\n";
+    }
+  }
+  return out + "</tbody>\n</table>\n";
+}
+
+// The data as JSON that can sit inside a <script> element: '<', '>' and '&' only occur
+// inside JSON strings, where their \u escapes mean the same, so "</script" and "<!--"
+// cannot appear.
+std::string ScriptSafeJson(const json& data) {
+  std::string out;
+  for (char c : Dump(data)) {
+    switch (c) {
+      case '<':
+        out += "\\u003c";
+        break;
+      case '>':
+        out += "\\u003e";
+        break;
+      case '&':
+        out += "\\u0026";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// The template with each {{name}} of `values` replaced; the values are not scanned.
+std::string Fill(std::string_view page,
+                 const std::map<std::string_view, std::string>& values) {
+  std::string out;
+  out.reserve(page.size() + report_assets::kChartJs.size() + 64 * 1024);
+  size_t pos = 0;
+  while (true) {
+    size_t open = page.find("{{", pos);
+    size_t close = open == std::string_view::npos ? open : page.find("}}", open + 2);
+    if (close == std::string_view::npos) break;
+    auto value = values.find(page.substr(open + 2, close - open - 2));
+    if (value == values.end()) {
+      out += page.substr(pos, open + 2 - pos);
+      pos = open + 2;
+      continue;
+    }
+    out += page.substr(pos, open - pos);
+    out += value->second;
+    pos = close + 2;
+  }
+  out += page.substr(pos);
+  return out;
+}
+
+}  // namespace
+
+std::string RenderReportHtml(const json& data) {
+  std::string title = "luxpose calibration report: " + Plain(Field(data, "camera_id")) +
+                      " v" + Plain(Field(data, "version"));
+  return Fill(report_assets::kTemplate,
+              {{"title", Escape(title)},
+               {"summary", Summary(data)},
+               {"tables", FiguresTable(Field(data, "figures")) +
+                              CandidatesTable(Field(data, "candidates"))},
+               {"data", ScriptSafeJson(data)},
+               {"chart_js", std::string(report_assets::kChartJs)}});
+}
+
+}  // namespace luxpose
