@@ -1,5 +1,6 @@
 #include "client/json_output.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace luxpose {
@@ -24,7 +25,9 @@ json FitJson(const v1::Fit& f) {
                {"x", f.coef().x()},
                {"y", f.coef().y()},
                {"z", f.coef().z()},
-               {"lux", f.coef().lux()}};
+               {"lux", f.coef().lux()},
+               {"z2", f.coef().z2()},
+               {"lux_z", f.coef().lux_z()}};
   j["dropped_features"] = json(
       std::vector<std::string>(f.dropped_features().begin(), f.dropped_features().end()));
   j["trained_span"] = {{"lux_min", f.lux_min()},
@@ -32,6 +35,37 @@ json FitJson(const v1::Fit& f) {
                        {"measured_z_min_mm", f.measured_z_min_mm()},
                        {"measured_z_max_mm", f.measured_z_max_mm()}};
   return j;
+}
+
+template <typename Repeated>
+std::vector<std::string> Strings(const Repeated& r) {
+  return {r.begin(), r.end()};
+}
+template <typename Repeated>
+std::vector<double> Doubles(const Repeated& r) {
+  return {r.begin(), r.end()};
+}
+
+json LateralJson(const v1::Lateral& l) {
+  return {
+      {"corrected", l.corrected()},
+      {"note", l.note()},
+      {"in_sample_mae_mm", l.corrected() ? json(l.in_sample().mae_mm()) : json(nullptr)},
+      {"holdout_mae_mm", l.corrected() ? json(l.holdout().mae_mm()) : json(nullptr)}};
+}
+
+// The interval half-width at `confidence` from the stored residuals (the server's rule:
+// the ceil((n + 1) c)-th smallest of n); null when there are too few.
+json HalfWidth(const v1::IntervalCalibration& ic, double confidence) {
+  const double n = static_cast<double>(ic.count());
+  const double rank = std::ceil((n + 1) * confidence - 1e-9);
+  if (ic.count() == 0 || rank > n || ic.abs_residuals_mm().empty()) return nullptr;
+  const size_t stored = static_cast<size_t>(ic.abs_residuals_mm_size());
+  const size_t k = static_cast<size_t>(std::max(1.0, rank)) - 1;
+  const size_t count = static_cast<size_t>(ic.count());
+  size_t i =
+      stored == count || stored == 1 ? k : (k * (stored - 1) + (count - 2)) / (count - 1);
+  return ic.abs_residuals_mm(static_cast<int>(std::min(i, stored - 1)));
 }
 
 }  // namespace
@@ -83,10 +117,45 @@ json ToJson(const v1::ModelVersion& m) {
     j["lux_hi"] = Number(r.lux_hi());
     j["samples"] = r.samples();
     if (!r.skipped_reason().empty()) j["skipped"] = r.skipped_reason();
+    if (r.has_x_fit()) j["x_fit"] = FitJson(r.x_fit());
+    if (r.has_y_fit()) j["y_fit"] = FitJson(r.y_fit());
     ranges.push_back(std::move(j));
   }
   const v1::Holdout& h = m.holdout();
+  json candidates = json::array();
+  for (const auto& c : m.candidates()) {
+    candidates.push_back({{"method", c.method()},
+                          {"boundaries", Doubles(c.boundaries_lux())},
+                          {"features", Strings(c.features())},
+                          {"mae_mm", c.in_sample().mae_mm()},
+                          {"holdout_mae_mm", c.holdout().mae_mm()},
+                          {"nested_mae_mm", c.nested().mae_mm()},
+                          {"chosen", c.chosen()},
+                          {"served", c.served()}});
+  }
+  json methods = json::array();
+  for (const auto& s : m.methods()) {
+    methods.push_back(
+        {{"method", s.method()},
+         {"features", Strings(s.features())},
+         {"boundaries", Doubles(s.boundaries_lux())},
+         {"nested_mae_mm",
+          s.nested().samples() > 0 ? json(s.nested().mae_mm()) : json(nullptr)}});
+  }
+  const v1::IntervalCalibration& ic = m.interval();
   return {
+      {"method", m.method()},
+      {"served", m.method()},
+      {"candidates", candidates},
+      {"methods", methods},
+      {"nested_mae_mm", h.nested().mae_mm()},
+      {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
+      {"interval",
+       {{"confidence", ic.confidence()},
+        {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
+        {"holdout_residuals", ic.count()},
+        {"half_width_mm", HalfWidth(ic, ic.confidence() > 0 ? ic.confidence() : 0.95)}}},
+      {"lateral", {{"x", LateralJson(m.lateral_x())}, {"y", LateralJson(m.lateral_y())}}},
       {"camera_id", m.camera_id()},
       {"version", m.version()},
       {"trained_at_unix", m.trained_at_unix()},
@@ -117,6 +186,8 @@ json ToJson(const v1::ModelVersion& m) {
         {"raw_mae_mm", h.raw().mae_mm()},
         {"simple_mae_mm", h.simple().mae_mm()},
         {"ranged_mae_mm", h.ranged().mae_mm()},
+        {"nested_mae_mm", h.nested().mae_mm()},
+        {"nested", FiguresJson(h.nested())},
         {"raw", FiguresJson(h.raw())},
         {"simple", FiguresJson(h.simple())},
         {"ranged", FiguresJson(h.ranged())}}}};
@@ -134,7 +205,14 @@ json ToJson(const v1::Prediction& p) {
           {"range_lux_lo", Number(p.range_lux_lo())},
           {"range_lux_hi", Number(p.range_lux_hi())},
           {"version", p.version()},
-          {"extrapolated", p.extrapolated()}};
+          {"extrapolated", p.extrapolated()},
+          {"z_lo_mm", p.confidence() > 0 ? json(p.z_lo_mm()) : json(nullptr)},
+          {"z_hi_mm", p.confidence() > 0 ? json(p.z_hi_mm()) : json(nullptr)},
+          {"confidence", p.confidence() > 0 ? json(p.confidence()) : json(nullptr)},
+          {"x_corrected", p.x_corrected()},
+          {"y_corrected", p.y_corrected()},
+          {"filtered", p.filtered()},
+          {"unfiltered_z_mm", p.filtered() ? json(p.unfiltered_z_mm()) : json(nullptr)}};
 }
 
 json ToJson(const v1::UploadRunResponse& r) {

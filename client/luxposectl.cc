@@ -14,6 +14,7 @@
 #include "client/csv.h"
 #include "client/json_output.h"
 #include "client/run_csv.h"
+#include "model/features.h"
 #include "model/light_ranges.h"
 #include "server/vision/intrinsics_yaml.h"
 
@@ -51,6 +52,9 @@ struct Options {
   double x = 0, y = 0, z = 0, lux = 0;
   bool allow_extrapolation = false;
   size_t every = 1;
+  std::string method;
+  std::string features;
+  double confidence = 0;
 
   std::string intrinsics_file;
   std::string dictionary = "DICT_6X6_250";
@@ -304,6 +308,13 @@ class Cli {
       auto* override_ranges = req.mutable_boundaries();
       for (double v : *b) override_ranges->add_boundaries_lux(v);
     }
+    req.set_method(o_.method);
+    if (!o_.features.empty()) {
+      auto f = FeatureSet::Parse(o_.features);
+      if (!f.ok()) return Fail(f.status());
+      for (const std::string& n : f->Names()) req.add_features(n);
+    }
+    req.set_confidence(o_.confidence);
     auto r = client_.Train(req);
     if (!r.ok()) return Fail(r.status());
     if (o_.json) return PrintJson(ToJson(*r)), 0;
@@ -463,6 +474,7 @@ class Cli {
     req.set_version(o_.version);
     req.set_alias(o_.alias);
     req.set_allow_extrapolation(o_.allow_extrapolation);
+    req.set_confidence(o_.confidence);
     auto* m = req.mutable_measurement();
     m->set_x_mm(o_.x);
     m->set_y_mm(o_.y);
@@ -477,6 +489,17 @@ class Cli {
         r->z_mm(), r->measured().z_mm(), r->x_mm(), r->y_mm(), r->range() + 1,
         r->range_lux_lo(), Hi(r->range_lux_hi()).c_str(),
         static_cast<long long>(r->version()), r->extrapolated() ? " (extrapolated)" : "");
+    if (r->confidence() > 0) {
+      std::printf("  %.0f%% interval: z in [%.3f, %.3f] mm\n", 100 * r->confidence(),
+                  r->z_lo_mm(), r->z_hi_mm());
+    }
+    if (!r->x_corrected() || !r->y_corrected()) {
+      std::printf(
+          "  %s passed through as measured (the version's runs did not move it)\n",
+          !r->x_corrected() && !r->y_corrected() ? "x and y"
+          : !r->x_corrected()                    ? "x"
+                                                 : "y");
+    }
     return 0;
   }
 
@@ -651,11 +674,14 @@ class Cli {
                      : FormatBoundaries(std::vector<double>(b.begin(), b.end()));
   }
 
-  static void PrintFitRow(const std::string& name, int64_t samples, const v1::Fit& f) {
+  static void PrintFitRow(const std::string& name, int64_t samples, const v1::Fit& f,
+                          bool extra) {
     const auto& c = f.coef();
-    std::printf("  %-22s %7lld %10.3f %9.4f %9.4f %9.5f %9.5f %7.4f %8.3f %8.3f\n",
-                name.c_str(), static_cast<long long>(samples), c.intercept(), c.x(),
-                c.y(), c.z(), c.lux(), f.figures().r2(), f.figures().mae_mm(),
+    std::printf("  %-22s %7lld %10.3f %9.4f %9.4f %9.5f %9.5f", name.c_str(),
+                static_cast<long long>(samples), c.intercept(), c.x(), c.y(), c.z(),
+                c.lux());
+    if (extra) std::printf(" %11.4g %11.4g", c.z2(), c.lux_z());
+    std::printf(" %7.4f %8.3f %8.3f\n", f.figures().r2(), f.figures().mae_mm(),
                 f.figures().rmse_mm());
     if (!f.dropped_features().empty()) {
       std::string d;
@@ -664,42 +690,85 @@ class Cli {
     }
   }
 
+  template <typename Repeated>
+  static std::string Joined(const Repeated& names) {
+    std::string s;
+    for (const auto& n : names) s += (s.empty() ? "" : ",") + n;
+    return s;
+  }
+
   static void PrintModel(const v1::ModelVersion& m) {
     std::string runs;
     for (int64_t id : m.run_ids()) runs += (runs.empty() ? "" : ",") + std::to_string(id);
     std::printf(
-        "camera %s: model version %lld, %lld samples from run(s) %s, light ranges %s "
-        "lux\n",
+        "camera %s: model version %lld, %lld samples from run(s) %s\n"
+        "  serving: %s, light ranges %s lux, features %s\n",
         m.camera_id().c_str(), static_cast<long long>(m.version()),
-        static_cast<long long>(m.sample_count()), runs.c_str(),
-        BoundariesText(m.boundaries_lux()).c_str());
+        static_cast<long long>(m.sample_count()), runs.c_str(), m.method().c_str(),
+        BoundariesText(m.boundaries_lux()).c_str(), Joined(m.features()).c_str());
+    const bool extra = m.features_size() > 4;
     std::printf(
-        "  true_z = intercept + x*measured_x + y*measured_y + z*measured_z + lux*lux\n");
-    std::printf("  %-22s %7s %10s %9s %9s %9s %9s %7s %8s %8s\n", "model", "samples",
-                "intercept", "x", "y", "z", "lux", "R2", "MAE mm", "RMSE mm");
+        "  true_z = intercept + x*measured_x + y*measured_y + z*measured_z + "
+        "lux*lux%s\n",
+        extra ? " + z2*measured_z^2 + lux_z*lux*measured_z" : "");
+    std::printf("  %-22s %7s %10s %9s %9s %9s %9s", "model", "samples", "intercept", "x",
+                "y", "z", "lux");
+    if (extra) std::printf(" %11s %11s", "z2", "lux_z");
+    std::printf(" %7s %8s %8s\n", "R2", "MAE mm", "RMSE mm");
     for (const auto& r : m.ranges()) {
       std::string name = "#" + std::to_string(r.index() + 1) + " [" +
                          (std::ostringstream() << r.lux_lo()).str() + ", " +
                          Hi(r.lux_hi()) + ") lux";
       if (r.has_fit()) {
-        PrintFitRow(name, r.samples(), r.fit());
+        PrintFitRow(name, r.samples(), r.fit(), extra);
       } else {
         std::printf("  %-22s %7lld  skipped: %s\n", name.c_str(),
                     static_cast<long long>(r.samples()), r.skipped_reason().c_str());
       }
     }
-    PrintFitRow("simple (all lux)", m.sample_count(), m.simple());
+    PrintFitRow("published simple", m.sample_count(), m.simple(), extra);
     const auto& h = m.holdout();
-    std::printf("  mean |z error| (mm)          in-sample   held-out (%s, %d folds)\n",
-                h.scheme().c_str(), h.folds());
+    std::printf(
+        "  mean |z error| (mm)          in-sample   held-out   nested (%s, %d "
+        "folds)\n",
+        h.scheme().c_str(), h.folds());
     std::printf("    raw tracker               %9.3f   %9.3f\n", m.raw().mae_mm(),
                 h.raw().mae_mm());
-    std::printf("    simple regression         %9.3f   %9.3f\n",
+    std::printf("    published simple          %9.3f   %9.3f\n",
                 m.simple().figures().mae_mm(), h.simple().mae_mm());
-    std::printf("    per light range           %9.3f   %9.3f\n", m.ranged().mae_mm(),
-                h.ranged().mae_mm());
-    std::printf("  per-range correction: %.2f%% below raw in-sample, %.2f%% held-out\n",
+    std::printf("    served (%-6s)            %9.3f   %9.3f  %9.3f\n", m.method().c_str(),
+                m.ranged().mae_mm(), h.ranged().mae_mm(), h.nested().mae_mm());
+    std::printf("  served correction: %.2f%% below raw in-sample, %.2f%% held-out\n",
                 m.ranged().reduction_pct(), h.ranged().reduction_pct());
+    if (m.candidates_size() > 0) {
+      std::printf("  candidates (MAE mm)   %-22s %-16s %9s %9s %9s\n", "features",
+                  "boundaries lux", "in-sample", "held-out", "nested");
+      for (const auto& c : m.candidates()) {
+        std::string b = c.boundaries_lux().empty()
+                            ? "-"
+                            : FormatBoundaries(
+                                  {c.boundaries_lux().begin(), c.boundaries_lux().end()});
+        std::printf("    %-19s %-22s %-16s %9.3f %9.3f %9.3f%s\n", c.method().c_str(),
+                    Joined(c.features()).c_str(), b.c_str(), c.in_sample().mae_mm(),
+                    c.holdout().mae_mm(), c.nested().mae_mm(),
+                    c.served()   ? "  <- serves"
+                    : c.chosen() ? "  (method's pick)"
+                                 : "");
+      }
+      std::printf("  methods, choices redone in every fold (nested MAE mm):");
+      for (const auto& s : m.methods())
+        std::printf(" %s %.3f", s.method().c_str(), s.nested().mae_mm());
+      std::printf("\n");
+    }
+    const auto& ic = m.interval();
+    if (ic.count() > 0) {
+      std::printf(
+          "  %.0f%% prediction interval: held-out coverage %.1f%% of %lld samples\n",
+          100 * ic.confidence(), 100 * ic.coverage(), static_cast<long long>(ic.count()));
+    }
+    for (const auto* l : {&m.lateral_x(), &m.lateral_y()}) {
+      if (!l->note().empty()) std::printf("  %s\n", l->note().c_str());
+    }
   }
 
   const Options& o_;
@@ -796,6 +865,15 @@ int main(int argc, char** argv) {
   train->add_option("--ranges", o.ranges,
                     "light-range boundaries for this training, e.g. 165,200");
   train->add_flag("--single-range", o.single_range, "train one range for all lux");
+  train->add_option("--method", o.method,
+                    "force the method: simple, fixed (the camera's ranges) or auto "
+                    "(searched); default: the lowest nested held-out MAE");
+  train->add_option("--features", o.features,
+                    "force the features: x,y,z,lux plus any of z2,lux_z; default: "
+                    "chosen by held-out MAE");
+  train->add_option(
+      "--confidence", o.confidence,
+      "confidence whose held-out interval coverage to report (default 0.95)");
   train->add_flag("--activate", o.activate,
                   "make the new version production (the first version always is)");
   on(train, &Cli::Train);
@@ -866,6 +944,8 @@ int main(int argc, char** argv) {
                       "the version an alias points at (staging, ...)");
   predict->add_flag("--allow-extrapolation", o.allow_extrapolation,
                     "answer outside the trained span (flagged)");
+  predict->add_option("--confidence", o.confidence,
+                      "confidence of the z interval, in (0, 1) (default 0.95)");
   predict->add_flag("--json", o.json, "print exactly one JSON document");
 
   auto* evaluate =

@@ -1,13 +1,36 @@
 #include "model/correction.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 namespace luxpose {
 
+double IntervalHalfWidth(const IntervalCalibration& cal, double confidence) {
+  const size_t n = cal.count;
+  const double rank = std::ceil((static_cast<double>(n) + 1) * confidence - 1e-9);
+  if (n == 0 || cal.abs_residuals.empty() || rank > static_cast<double>(n))
+    return std::numeric_limits<double>::infinity();
+  const size_t k = static_cast<size_t>(std::max(1.0, rank)) - 1;  // 0-based rank
+  const size_t stored = cal.abs_residuals.size();
+  if (stored == n) return cal.abs_residuals[k];
+  // Stored order statistics are evenly spaced by rank: take the next one up.
+  size_t i = stored == 1 ? 0 : (k * (stored - 1) + (n - 2)) / (n - 1);
+  return cal.abs_residuals[std::min(i, stored - 1)];
+}
+
+size_t ResidualsNeeded(double confidence) {
+  // The smallest n with ceil((n + 1) * confidence) <= n.
+  size_t n = 1;
+  while (std::ceil((static_cast<double>(n) + 1) * confidence - 1e-9) >
+         static_cast<double>(n))
+    ++n;
+  return n;
+}
+
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
-                           bool allow_extrapolation) {
+                           bool allow_extrapolation, double confidence) {
   LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement(m));
   int index = model.light_ranges.RangeOf(m.lux);
   const RangeModel& range = model.ranges[index];
@@ -30,9 +53,18 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
     return OutOfRange(msg.str());
   }
   Correction c;
-  c.x_mm = m.x_mm;
-  c.y_mm = m.y_mm;
+  c.x_corrected = range.x_fit.has_value();
+  c.y_corrected = range.y_fit.has_value();
+  c.x_mm = c.x_corrected ? range.x_fit->coef.Apply(m) : m.x_mm;
+  c.y_mm = c.y_corrected ? range.y_fit->coef.Apply(m) : m.y_mm;
   c.z_mm = fit.coef.Apply(m);
+  double half = IntervalHalfWidth(model.interval, confidence);
+  if (std::isfinite(half)) {
+    c.has_interval = true;
+    c.confidence = confidence;
+    c.z_lo_mm = c.z_mm - half;
+    c.z_hi_mm = c.z_mm + half;
+  }
   c.range = index;
   c.lux_lo = range.lux_lo;
   c.lux_hi = range.lux_hi;
@@ -64,6 +96,7 @@ size_t CorrectBatch(const ModelVersion& model, const MeasurementColumns& in,
     return refused;
   }
   double b0[kMaxFlat], bx[kMaxFlat], by[kMaxFlat], bz[kMaxFlat], bl[kMaxFlat];
+  double bzz[kMaxFlat], blz[kMaxFlat];
   double lux_lo[kMaxFlat], lux_hi[kMaxFlat], z_lo[kMaxFlat], z_hi[kMaxFlat];
   bool fitted[kMaxFlat];
   for (int r = 0; r < ranges; ++r) {
@@ -72,6 +105,7 @@ size_t CorrectBatch(const ModelVersion& model, const MeasurementColumns& in,
     Coefficients c = fit ? fit->coef : Coefficients{};
     Span sp = fit ? fit->span : Span{};
     b0[r] = c.intercept, bx[r] = c.x, by[r] = c.y, bz[r] = c.z, bl[r] = c.lux;
+    bzz[r] = c.z2, blz[r] = c.lux_z;
     lux_lo[r] = sp.lux_min, lux_hi[r] = sp.lux_max, z_lo[r] = sp.z_min_mm,
     z_hi[r] = sp.z_max_mm;
   }
@@ -87,7 +121,8 @@ size_t CorrectBatch(const ModelVersion& model, const MeasurementColumns& in,
         lux >= lux_lo[r] && lux <= lux_hi[r] && z >= z_lo[r] && z <= z_hi[r];
     const bool ok = valid && fitted[r] && (inside || allow_extrapolation);
     range_out[i] = r;
-    z_out[i] = ok ? b0[r] + bx[r] * x + by[r] * y + bz[r] * z + bl[r] * lux
+    z_out[i] = ok ? b0[r] + bx[r] * x + by[r] * y + bz[r] * z + bl[r] * lux +
+                        bzz[r] * (z * z) + blz[r] * (lux * z)
                   : std::numeric_limits<double>::quiet_NaN();
     outcome_out[i] = !ok      ? BatchOutcome::kRefused
                      : inside ? BatchOutcome::kCorrected

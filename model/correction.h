@@ -11,11 +11,20 @@
 
 namespace luxpose {
 
+inline constexpr double kDefaultConfidence = 0.95;
+
 struct Correction {
-  // x and y pass through; z is corrected.
+  // x and y are corrected where the version fitted them, else passed through.
   double x_mm = 0;
   double y_mm = 0;
   double z_mm = 0;
+  bool x_corrected = false;
+  bool y_corrected = false;
+  // The prediction interval of z at `confidence`, when the version can give one.
+  bool has_interval = false;
+  double confidence = 0;
+  double z_lo_mm = 0;
+  double z_hi_mm = 0;
   int range = 0;
   double lux_lo = 0;
   double lux_hi = 0;
@@ -27,7 +36,15 @@ struct Correction {
 // range that was skipped at training; OUT_OF_RANGE outside the range model's trained
 // lux or z span unless `allow_extrapolation`.
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
-                           bool allow_extrapolation);
+                           bool allow_extrapolation,
+                           double confidence = kDefaultConfidence);
+
+// The half-width of the version's prediction interval at `confidence` (in (0, 1)): the
+// ceil((n + 1) * confidence)-th smallest of its n held-out absolute residuals; infinity
+// when that rank exceeds n (too few residuals for that confidence).
+double IntervalHalfWidth(const IntervalCalibration& cal, double confidence);
+// The fewest held-out residuals an interval at `confidence` needs.
+size_t ResidualsNeeded(double confidence);
 
 // Measurements as columns, for correcting many at once.
 struct MeasurementColumns {

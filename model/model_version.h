@@ -1,5 +1,6 @@
-// A model version: the per-light-range corrections of one camera from one training,
-// with the simple-regression baseline and the figures that judge them.
+// A model version: the corrections of one camera from one training (the candidate
+// that serves, fitted per light range), the simple-regression baseline, every candidate
+// with the figures that judge it, and the calibration of its prediction intervals.
 //
 // Immutable once built: the server shares it between request threads behind a
 // shared_ptr<const ModelVersion>.
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "model/features.h"
 #include "model/light_ranges.h"
 #include "model/regression.h"
 
@@ -24,6 +26,65 @@ struct RangeModel {
   // Set when the range could not be fitted, with the reason; `fit` is then empty.
   std::string skipped_reason;
   std::optional<LinearFit> fit;
+  // Corrections of x and y, set when the training runs varied them (see Lateral).
+  std::optional<LinearFit> x_fit;
+  std::optional<LinearFit> y_fit;
+};
+
+// How a version chooses its light ranges: none (one range for all lux), the camera's
+// fixed boundaries, or boundaries searched by held-out error.
+enum class Method { kSimple = 0, kFixed = 1, kAuto = 2 };
+const char* MethodName(Method m);
+// INVALID_ARGUMENT unless "simple", "fixed" or "auto".
+Result<Method> ParseMethod(const std::string& name);
+
+// One way to correct a camera, fitted and judged at training.
+struct Candidate {
+  Method method = Method::kSimple;
+  std::vector<double> boundaries;
+  FeatureSet features;
+  // In-sample; held out by stop with these boundaries and features; and nested, with
+  // the boundary search redone inside every fold (for simple and fixed nothing is
+  // chosen, so nested is the held-out figure).
+  Figures in_sample;
+  Figures holdout;
+  Figures nested;
+  // The features this method picks on all the data (held-out MAE, parsimony rule).
+  bool chosen = false;
+  bool served = false;
+};
+
+// A method as a whole procedure: its feature choice (and for auto its boundaries) redone
+// inside every fold; `nested` is what ranks the methods.
+struct MethodSummary {
+  Method method = Method::kSimple;
+  FeatureSet features;  // chosen on all the data
+  std::vector<double> boundaries;
+  Figures nested;
+};
+
+// The correction of x or y: fitted when the training runs moved the marker along that
+// axis, passed through otherwise. `note` says which and why.
+struct Lateral {
+  bool corrected = false;
+  std::string note;
+  Figures in_sample;
+  Figures holdout;
+};
+
+// The held-out absolute residuals of the served correction, for prediction intervals
+// (split-conformal on the cross-validation residuals).
+struct IntervalCalibration {
+  // Sorted ascending; at most kMaxStored order statistics of `count` residuals, evenly
+  // spaced by rank and always including the smallest and the largest.
+  std::vector<double> abs_residuals;
+  size_t count = 0;
+  // Held-out coverage of the `confidence` interval: each stop judged by the interval
+  // calibrated without it.
+  double confidence = 0;
+  double coverage = 0;
+
+  static constexpr size_t kMaxStored = 1001;
 };
 
 // Cross-validated figures: each stop predicted by models fitted without it.
@@ -34,6 +95,8 @@ struct Holdout {
   Figures simple;
   // Over the held-out samples whose range could be refitted without them.
   Figures ranged;
+  // The served method as a whole procedure, its choices redone in every fold.
+  Figures nested;
 };
 
 // Where an imported version was trained.
@@ -55,15 +118,25 @@ struct ModelVersion {
   // Set for a version imported from another server.
   std::optional<Origin> origin;
 
+  // What serves: the method, its light ranges and features, and a fit per range.
+  Method method = Method::kFixed;
   LightRanges light_ranges;
+  FeatureSet features;
   size_t sample_count = 0;
   std::vector<RangeModel> ranges;
+  // The published simple regression (one range, x, y, z, lux), the baseline.
   LinearFit simple;
   // In-sample figures of the raw tracker over all samples.
   Figures raw;
-  // In-sample figures of the per-range correction over the samples of fitted ranges.
+  // In-sample figures of the served correction over the samples of fitted ranges.
   Figures ranged;
   Holdout holdout;
+
+  std::vector<Candidate> candidates;
+  std::vector<MethodSummary> methods;
+  Lateral lateral_x;
+  Lateral lateral_y;
+  IntervalCalibration interval;
 };
 
 }  // namespace luxpose

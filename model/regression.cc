@@ -9,20 +9,129 @@
 namespace luxpose {
 namespace {
 
-double* CoefficientOf(Coefficients& c, size_t j) {
-  switch (j) {
-    case 0:
-      return &c.x;
-    case 1:
-      return &c.y;
-    case 2:
-      return &c.z;
-    default:
-      return &c.lux;
+// The shared core of the solvers; `dropped` and `why` may be null.
+bool Solve(const Moments& moments, const Moments::Vector& origin, size_t min_samples,
+           FeatureSet features, Target target, StandardFit* out,
+           std::vector<std::string>* dropped, std::string* why) {
+  const size_t n = moments.count();
+  const size_t needed = std::max(min_samples, static_cast<size_t>(features.size()) + 2);
+  if (n < needed) {
+    if (why) {
+      *why = "too few samples: " + std::to_string(n) + ", needs at least " +
+             std::to_string(needed);
+    }
+    return false;
   }
+  const int t = Moments::kTargetIndex0 + static_cast<int>(target);
+  const Moments::Matrix& m = moments.sums();
+  const double inv_n = 1.0 / static_cast<double>(n);
+  // Means about the origin, and (co)variances; index 0 of the sums is the constant.
+  auto mean = [&](int j) { return m(0, j) * inv_n; };
+  auto cov = [&](int j, int k) {
+    return m(std::min(j, k), std::max(j, k)) * inv_n - mean(j) * mean(k);
+  };
+
+  StandardFit& fit = *out;
+  fit.n = n;
+  int p = 0;
+  for (int j = 0; j < kFeatureCount; ++j) {
+    if (!features.Uses(j)) continue;
+    double sd = std::sqrt(std::max(0.0, cov(j + 1, j + 1)));
+    double magnitude = std::abs(mean(j + 1) + origin(j + 1));
+    if (sd <= 1e-9 * std::max(1.0, magnitude)) {
+      if (dropped) dropped->push_back(kAllFeatureNames[j]);
+      continue;
+    }
+    fit.kept[p] = j;
+    fit.center[p] = mean(j + 1) + origin(j + 1);
+    fit.scale[p] = sd;
+    ++p;
+  }
+  fit.p = p;
+
+  StandardFit::SmallVector beta = StandardFit::SmallVector::Zero(p);
+  if (p > 0) {
+    StandardFit::Small corr(p, p);
+    StandardFit::SmallVector rhs(p);
+    for (int a = 0; a < p; ++a) {
+      for (int b = 0; b < p; ++b)
+        corr(a, b) =
+            cov(fit.kept[a] + 1, fit.kept[b] + 1) / (fit.scale[a] * fit.scale[b]);
+      rhs(a) = cov(fit.kept[a] + 1, t) / fit.scale[a];
+    }
+    // A pivoted LDLT of the correlation matrix: a pivot below 1e-10 of the largest is
+    // a dependent feature. The correlation matrix squares the condition of the design,
+    // so that is a condition number of about 1e5 for the standardized columns.
+    fit.ldlt.compute(corr);
+    const auto& d = fit.ldlt.vectorD();
+    const double largest = d.cwiseAbs().maxCoeff();
+    int rank = 0;
+    for (int a = 0; a < p; ++a) rank += d(a) > 1e-10 * largest;
+    if (fit.ldlt.info() != Eigen::Success || rank < p) {
+      if (why) {
+        *why = "rank-deficient: " + std::to_string(n) + " samples determine " +
+               std::to_string(rank + 1) + " of " + std::to_string(p + 1) +
+               " coefficients (features move together)";
+      }
+      return false;
+    }
+    beta = fit.ldlt.solve(rhs);
+  }
+
+  Coefficients c;
+  c.intercept = mean(t) + origin(t);
+  for (int a = 0; a < p; ++a) {
+    double w = beta(a) / fit.scale[a];
+    c[fit.kept[a]] = w;
+    c.intercept -= w * fit.center[a];
+  }
+  fit.coef = c;
+  return true;
 }
 
 }  // namespace
+
+Moments::Vector Moments::Origin(const Sample& o) {
+  Vector v;
+  auto f = FeatureValues(o.measured);
+  v << 0.0, f[0], f[1], f[2], f[3], f[4], f[5], o.true_x_mm, o.true_y_mm, o.true_z_mm;
+  return v;
+}
+
+Moments::Vector Moments::Row(const Sample& s, const Vector& origin) {
+  Vector v = Origin(s) - origin;
+  v(0) = 1.0;
+  return v;
+}
+
+Result<SolvedFit> SolveMoments(const Moments& moments, const Sample& origin,
+                               size_t min_samples, FeatureSet features, Target target) {
+  SolvedFit fit;
+  StandardFit standard;
+  std::string why;
+  if (!Solve(moments, Moments::Origin(origin), min_samples, features, target, &standard,
+             &fit.dropped_features, &why)) {
+    return FailedPrecondition(why);
+  }
+  fit.coef = standard.coef;
+  return fit;
+}
+
+bool SolveStandard(const Moments& moments, const Moments::Vector& origin,
+                   size_t min_samples, FeatureSet features, Target target,
+                   StandardFit* out) {
+  return Solve(moments, origin, min_samples, features, target, out, nullptr, nullptr);
+}
+
+bool SolveMomentsFast(const Moments& moments, const Moments::Vector& origin,
+                      size_t min_samples, FeatureSet features, Target target,
+                      Coefficients* out) {
+  StandardFit fit;
+  if (!Solve(moments, origin, min_samples, features, target, &fit, nullptr, nullptr))
+    return false;
+  *out = fit.coef;
+  return true;
+}
 
 Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows) {
   Span s{
@@ -48,81 +157,14 @@ Span SpanOf(const std::vector<Sample>& samples) {
   return SpanOf(samples, AllRows(samples.size()));
 }
 
-Result<SolvedFit> SolveMoments(const Moments& moments, const Sample& origin,
-                               size_t min_samples) {
-  const size_t n = moments.count();
-  if (n < min_samples) {
-    return FailedPrecondition("too few samples: " + std::to_string(n) +
-                              ", needs at least " + std::to_string(min_samples));
-  }
-  constexpr int kF = static_cast<int>(kFeatureNames.size());
-  constexpr int kT = kF + 1;  // the target's index in the sums
-  const Moments::Matrix& m = moments.sums();
-  const double inv_n = 1.0 / static_cast<double>(n);
-  // Means about the origin, and (co)variances; index 0 of the sums is the constant.
-  auto mean = [&](int j) { return m(0, j) * inv_n; };
-  auto cov = [&](int j, int k) {
-    return m(std::min(j, k), std::max(j, k)) * inv_n - mean(j) * mean(k);
-  };
-  const double origin_value[kF] = {origin.measured.x_mm, origin.measured.y_mm,
-                                   origin.measured.z_mm, origin.measured.lux};
-
-  SolvedFit fit;
-  std::vector<int> kept;
-  std::vector<double> scale(kF + 1, 0);
-  for (int j = 0; j < kF; ++j) {
-    double sd = std::sqrt(std::max(0.0, cov(j + 1, j + 1)));
-    double magnitude = std::abs(mean(j + 1) + origin_value[j]);
-    if (sd <= 1e-9 * std::max(1.0, magnitude)) {
-      fit.dropped_features.push_back(kFeatureNames[j]);
-    } else {
-      kept.push_back(j);
-      scale[j] = sd;
-    }
-  }
-
-  const int p = static_cast<int>(kept.size());
-  Eigen::VectorXd beta = Eigen::VectorXd::Zero(p);
-  if (p > 0) {
-    Eigen::MatrixXd corr(p, p);
-    Eigen::VectorXd rhs(p);
-    for (int a = 0; a < p; ++a) {
-      for (int b = 0; b < p; ++b) {
-        corr(a, b) = cov(kept[a] + 1, kept[b] + 1) / (scale[kept[a]] * scale[kept[b]]);
-      }
-      rhs(a) = cov(kept[a] + 1, kT) / scale[kept[a]];
-    }
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(corr);
-    // The correlation matrix squares the condition of the design: 1e-10 here is a
-    // condition number of about 1e5 for the standardized columns.
-    qr.setThreshold(1e-10);
-    if (qr.rank() < p) {
-      return FailedPrecondition("rank-deficient: " + std::to_string(n) +
-                                " samples determine " + std::to_string(qr.rank() + 1) +
-                                " of " + std::to_string(p + 1) +
-                                " coefficients (features move together)");
-    }
-    beta = qr.solve(rhs);
-  }
-
-  fit.coef.intercept = mean(kT) + origin.true_z_mm;
-  for (int a = 0; a < p; ++a) {
-    int j = kept[a];
-    double c = beta(a) / scale[j];
-    *CoefficientOf(fit.coef, static_cast<size_t>(j)) = c;
-    fit.coef.intercept -= c * (mean(j + 1) + origin_value[j]);
-  }
-  return fit;
-}
-
-void FigureSums::Add(const Sample& s, double predicted_z) {
-  if (n_ == 0) t0_ = s.true_z_mm;
+void FigureSums::Add(double predicted, double truth, double raw) {
+  if (n_ == 0) t0_ = truth;
   ++n_;
-  double e = predicted_z - s.true_z_mm;
+  double e = predicted - truth;
   abs_ += std::abs(e);
   sq_ += e * e;
-  raw_abs_ += std::abs(s.measured.z_mm - s.true_z_mm);
-  double t = s.true_z_mm - t0_;
+  raw_abs_ += std::abs(raw - truth);
+  double t = truth - t0_;
   t_ += t;
   tt_ += t * t;
 }

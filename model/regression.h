@@ -1,8 +1,10 @@
-// Least-squares correction of z: true_z ~ 1 + x + y + z + lux (x, y, z measured).
+// Least-squares corrections: true_z ~ 1 + x + y + z + lux (x, y, z measured), the
+// published method, optionally with z² and lux·z; and the same for true x and true y.
 //
 // Pure functions on samples; no I/O. Safe to call from any thread.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
@@ -10,15 +12,20 @@
 #include <vector>
 
 #include "common/status.h"
+#include "model/features.h"
 #include "model/sample.h"
 
 namespace luxpose {
 
-// The regressors besides the intercept, in coefficient order.
+// The published regressors besides the intercept, in coefficient order.
 inline constexpr std::array<const char*, 4> kFeatureNames = {"x", "y", "z", "lux"};
 inline constexpr size_t kCoefficientCount = kFeatureNames.size() + 1;
-// Fewer samples than this can never determine the coefficients with a residual left.
+// Fewer samples than this can never determine the published coefficients with a
+// residual left.
 inline constexpr size_t kMinSamplesFloor = kCoefficientCount + 1;
+
+// What a fit predicts.
+enum class Target { kX = 0, kY = 1, kZ = 2 };
 
 struct Coefficients {
   double intercept = 0;
@@ -26,9 +33,16 @@ struct Coefficients {
   double y = 0;
   double z = 0;
   double lux = 0;
+  double z2 = 0;     // of z², 0 unless the feature set has it
+  double lux_z = 0;  // of lux·z, 0 unless the feature set has it
 
   double Apply(const Measurement& m) const {
-    return intercept + x * m.x_mm + y * m.y_mm + z * m.z_mm + lux * m.lux;
+    return intercept + x * m.x_mm + y * m.y_mm + z * m.z_mm + lux * m.lux +
+           z2 * (m.z_mm * m.z_mm) + lux_z * (m.lux * m.z_mm);
+  }
+  double& operator[](int feature) {
+    double* c[kFeatureCount] = {&x, &y, &z, &lux, &z2, &lux_z};
+    return *c[feature];
   }
 };
 
@@ -62,23 +76,24 @@ std::vector<size_t> AllRows(size_t n);
 Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows);
 Span SpanOf(const std::vector<Sample>& samples);
 
-// Sufficient statistics of the least-squares problem over some rows: the sums of the
-// outer products of v = [1, x, y, z, lux, true_z] - origin (origin's 1 excepted), so
-// that fits over unions and differences of row sets cost nothing but adding and
-// subtracting. Taking every sum about one origin row of the data keeps the sums small
-// and the centring exact (a feature that never moves sums to exactly 0).
+// Sufficient statistics of the least-squares problems over some rows: the sums of the
+// outer products of v = [1, features..., true_x, true_y, true_z] - origin (origin's 1
+// excepted), so that fits over unions and differences of row sets cost nothing but
+// adding and subtracting. Taking every sum about one origin row of the data keeps the
+// sums small and the centring exact (a feature that never moves sums to exactly 0).
 class Moments {
  public:
-  static constexpr int kDim = static_cast<int>(kCoefficientCount) + 1;
+  static constexpr int kDim = 1 + kFeatureCount + 3;
+  static constexpr int kTargetIndex0 = 1 + kFeatureCount;
   using Matrix = Eigen::Matrix<double, kDim, kDim>;
+  using Vector = Eigen::Matrix<double, kDim, 1>;
 
-  void Add(const Sample& s, const Sample& origin) {
-    Eigen::Matrix<double, kDim, 1> v;
-    v << 1.0, s.measured.x_mm - origin.measured.x_mm,
-        s.measured.y_mm - origin.measured.y_mm, s.measured.z_mm - origin.measured.z_mm,
-        s.measured.lux - origin.measured.lux, s.true_z_mm - origin.true_z_mm;
-    sums_.selfadjointView<Eigen::Upper>().rankUpdate(v);
-  }
+  // The vector a sample contributes, about `origin`'s.
+  static Vector Row(const Sample& s, const Vector& origin);
+  static Vector Origin(const Sample& origin);
+
+  void Add(const Vector& row) { sums_.selfadjointView<Eigen::Upper>().rankUpdate(row); }
+  void Add(const Sample& s, const Sample& origin) { Add(Row(s, Origin(origin))); }
   Moments& operator+=(const Moments& o) {
     sums_ += o.sums_;
     return *this;
@@ -100,18 +115,58 @@ struct SolvedFit {
   std::vector<std::string> dropped_features;
 };
 
-// The least-squares coefficients of moments taken about `origin`: centred and scaled
-// normal equations (the correlation matrix of the features) solved by a column-pivoting
-// QR. A feature whose spread is negligible against its magnitude is constant and
-// dropped. FAILED_PRECONDITION with the reason when there are fewer than `min_samples`
-// rows or the features left are collinear.
+// The least-squares coefficients of `target` on `features`, from moments taken about
+// `origin`: centred and scaled normal equations (the correlation matrix of the
+// features) solved by a pivoted LDLT. A feature whose spread is negligible
+// against its magnitude is constant and dropped. FAILED_PRECONDITION with the reason
+// when there are fewer than `min_samples` rows (or too few to leave a residual for the
+// features), or the features left are collinear.
 Result<SolvedFit> SolveMoments(const Moments& moments, const Sample& origin,
-                               size_t min_samples);
+                               size_t min_samples, FeatureSet features = {},
+                               Target target = Target::kZ);
+
+// A fit with its standardized normal equations kept, for the leverage of rows: with
+// z the standardized features of a row and R the features' correlation matrix, a row's
+// leverage against another's is (1 + z_i' R^-1 z_j) / n.
+struct StandardFit {
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kFeatureCount,
+                              kFeatureCount>;
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kFeatureCount, 1>;
+
+  int p = 0;  // features kept
+  int kept[kFeatureCount] = {};
+  double center[kFeatureCount] = {};  // mean of each kept feature
+  double scale[kFeatureCount] = {};   // and its standard deviation
+  size_t n = 0;
+  Eigen::LDLT<Small> ldlt;  // of R
+  Coefficients coef;
+
+  SmallVector Standardize(const Measurement& m) const {
+    auto f = FeatureValues(m);
+    SmallVector z(p);
+    for (int a = 0; a < p; ++a) z(a) = (f[kept[a]] - center[a]) / scale[a];
+    return z;
+  }
+};
+
+// SolveMoments keeping the standardized system; false where SolveMoments would fail.
+bool SolveStandard(const Moments& moments, const Moments::Vector& origin,
+                   size_t min_samples, FeatureSet features, Target target,
+                   StandardFit* out);
+
+// SolveMoments without the messages, for search loops: false where it would fail.
+bool SolveMomentsFast(const Moments& moments, const Moments::Vector& origin,
+                      size_t min_samples, FeatureSet features, Target target,
+                      Coefficients* out);
 
 // Accumulates the figures of predictions against the truth, one row at a time.
 class FigureSums {
  public:
-  void Add(const Sample& s, double predicted_z);
+  void Add(const Sample& s, double predicted_z) {
+    Add(predicted_z, s.true_z_mm, s.measured.z_mm);
+  }
+  // One prediction of any coordinate, with the truth and the tracker's raw value.
+  void Add(double predicted, double truth, double raw);
   Figures Get() const;
 
  private:

@@ -1,10 +1,14 @@
 #include "model/trainer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <unordered_map>
 #include <utility>
+
+#include "model/range_search.h"
 
 namespace luxpose {
 namespace {
@@ -43,64 +47,196 @@ std::vector<int> FoldOfRows(const std::vector<Sample>& samples,
   return fold;
 }
 
-// Moments of the simple model and of each range, per fold, and their totals.
-struct FoldMoments {
-  std::vector<Moments> simple;               // [fold]
-  std::vector<std::vector<Moments>> ranged;  // [fold][range]
-  Moments simple_total;
-  std::vector<Moments> ranged_total;  // [range]
-};
-
-FoldMoments Accumulate(const std::vector<Sample>& samples, const std::vector<int>& fold,
-                       const std::vector<int>& range, int folds, size_t ranges,
-                       const Sample& origin) {
-  FoldMoments fm;
-  fm.simple.resize(folds);
-  fm.ranged.assign(folds, std::vector<Moments>(ranges));
-  fm.ranged_total.resize(ranges);
-  for (size_t i = 0; i < samples.size(); ++i) {
-    fm.simple[fold[i]].Add(samples[i], origin);
-    fm.ranged[fold[i]][range[i]].Add(samples[i], origin);
+// Midpoints between consecutive distinct lux values, thinned to at most `max_cuts` by
+// sample quantile.
+std::vector<double> CandidateCuts(const std::vector<Sample>& samples, size_t max_cuts) {
+  std::vector<double> lux;
+  lux.reserve(samples.size());
+  for (const Sample& s : samples) lux.push_back(s.measured.lux);
+  std::sort(lux.begin(), lux.end());
+  std::vector<double> distinct = lux;
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  std::vector<double> mids;
+  for (size_t i = 1; i < distinct.size(); ++i)
+    mids.push_back(0.5 * (distinct[i - 1] + distinct[i]));
+  if (mids.size() <= max_cuts) return mids;
+  std::vector<double> cuts;
+  for (size_t q = 1; q <= max_cuts; ++q) {
+    double v = lux[q * lux.size() / (max_cuts + 1)];
+    auto it = std::lower_bound(mids.begin(), mids.end(), v);
+    if (it == mids.end()) --it;
+    if (cuts.empty() || *it > cuts.back()) cuts.push_back(*it);
   }
-  for (int f = 0; f < folds; ++f) {
-    fm.simple_total += fm.simple[f];
-    for (size_t k = 0; k < ranges; ++k) fm.ranged_total[k] += fm.ranged[f][k];
-  }
-  return fm;
+  return cuts;
 }
 
-// Each fold's rows predicted by fits on all the other folds: the total moments minus
-// the fold's.
-void CrossValidate(const std::vector<Sample>& samples, const std::vector<int>& fold,
-                   const std::vector<int>& range, const FoldMoments& fm,
-                   const Sample& origin, size_t min_samples, Holdout& h) {
-  const size_t ranges = fm.ranged_total.size();
-  std::vector<std::optional<Coefficients>> simple(h.folds);
-  std::vector<std::vector<std::optional<Coefficients>>> ranged(
-      h.folds, std::vector<std::optional<Coefficients>>(ranges));
-  for (int f = 0; f < h.folds; ++f) {
-    if (fm.simple[f].count() == 0) continue;
-    Moments train = fm.simple_total;
-    train -= fm.simple[f];
-    if (auto fit = SolveMoments(train, origin, min_samples); fit.ok())
-      simple[f] = fit->coef;
-    for (size_t k = 0; k < ranges; ++k) {
-      if (fm.ranged[f][k].count() == 0) continue;
-      Moments range_train = fm.ranged_total[k];
-      range_train -= fm.ranged[f][k];
-      if (auto fit = SolveMoments(range_train, origin, min_samples); fit.ok())
-        ranged[f][k] = fit->coef;
-    }
+// One way to correct: which bins of `set` form each light range, and the features.
+struct Config {
+  const BinnedSet* set = nullptr;
+  std::vector<int> starts;  // segment k is bins [starts[k], starts[k + 1] or bins())
+  FeatureSet features;
+
+  int segments() const { return static_cast<int>(starts.size()); }
+  int end(int k) const { return k + 1 < segments() ? starts[k + 1] : set->bins(); }
+  std::vector<double> Boundaries() const {
+    std::vector<double> b;
+    for (int k = 1; k < segments(); ++k) b.push_back(set->cuts()[starts[k] - 1]);
+    return b;
   }
-  FigureSums simple_sums, ranged_sums;
+  int SegmentOf(double lux) const {
+    const auto& cuts = set->cuts();
+    int bin =
+        static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), lux) - cuts.begin());
+    return static_cast<int>(std::upper_bound(starts.begin(), starts.end(), bin) -
+                            starts.begin()) -
+           1;
+  }
+};
+
+Config EveryBin(const BinnedSet& set, FeatureSet features) {
+  Config c{&set, {}, features};
+  for (int b = 0; b < set.bins(); ++b) c.starts.push_back(b);
+  return c;
+}
+
+double TruthOf(const Sample& s, Target t) {
+  return t == Target::kX ? s.true_x_mm : t == Target::kY ? s.true_y_mm : s.true_z_mm;
+}
+double RawOf(const Sample& s, Target t) {
+  return t == Target::kX   ? s.measured.x_mm
+         : t == Target::kY ? s.measured.y_mm
+                           : s.measured.z_mm;
+}
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Every fold predicted by each range's fit without it, fold `skip` left out; the
+// predictions (NaN where none) go to `pred` when it is not null.
+SegmentHeldOut HeldOutOf(const Config& c, Target t, int skip, size_t min_samples,
+                         bool search_only, std::vector<double>* pred) {
+  SegmentHeldOut sum;
+  for (int k = 0; k < c.segments(); ++k) {
+    SegmentHeldOut h = HeldOutOfSegment(*c.set, c.starts[k], c.end(k), c.features, t,
+                                        skip, min_samples, search_only, pred);
+    sum.abs_sum += h.abs_sum;
+    sum.rows += h.rows;
+    sum.complete = sum.complete && h.complete;
+  }
+  return sum;
+}
+
+double MaeOf(const SegmentHeldOut& h) {
+  return h.rows > 0 ? h.abs_sum / static_cast<double>(h.rows)
+                    : std::numeric_limits<double>::infinity();
+}
+
+std::vector<std::optional<Coefficients>> FitsOf(const Config& c, Target t, int skip,
+                                                size_t min_samples) {
+  std::vector<std::optional<Coefficients>> fits(c.segments());
+  for (int k = 0; k < c.segments(); ++k) {
+    Coefficients coef;
+    if (FitSegment(*c.set, c.starts[k], c.end(k), c.features, t, skip, min_samples,
+                   &coef))
+      fits[k] = coef;
+  }
+  return fits;
+}
+
+Figures FiguresOf(const std::vector<Sample>& samples, const std::vector<double>& pred,
+                  Target t) {
+  FigureSums sums;
   for (size_t i = 0; i < samples.size(); ++i) {
-    const Measurement& m = samples[i].measured;
-    if (const auto& c = simple[fold[i]]) simple_sums.Add(samples[i], c->Apply(m));
-    if (const auto& c = ranged[fold[i]][range[i]])
-      ranged_sums.Add(samples[i], c->Apply(m));
+    if (!std::isnan(pred[i]))
+      sums.Add(pred[i], TruthOf(samples[i], t), RawOf(samples[i], t));
   }
-  h.simple = simple_sums.Get();
-  h.ranged = ranged_sums.Get();
+  return sums.Get();
+}
+
+// In-sample predictions of a config fitted on all rows.
+std::vector<double> InSample(const Config& c, Target t, size_t min_samples) {
+  auto fits = FitsOf(c, t, -1, min_samples);
+  const auto& samples = c.set->samples();
+  std::vector<double> pred(samples.size(), kNaN);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const auto& fit = fits[c.SegmentOf(samples[i].measured.lux)];
+    if (fit) pred[i] = fit->Apply(samples[i].measured);
+  }
+  return pred;
+}
+
+std::vector<double> HeldOutPredictions(const Config& c, Target t, size_t min_samples) {
+  std::vector<double> pred(c.set->samples().size(), kNaN);
+  HeldOutOf(c, t, -1, min_samples, false, &pred);
+  return pred;
+}
+
+// The rows of fold o predicted by `c` fitted without fold o.
+void PredictFold(const Config& c, const std::vector<size_t>& rows, int o,
+                 size_t min_samples, std::vector<double>& pred) {
+  auto fits = FitsOf(c, Target::kZ, o, min_samples);
+  const auto& samples = c.set->samples();
+  for (size_t row : rows) {
+    const auto& fit = fits[c.SegmentOf(samples[row].measured.lux)];
+    if (fit) pred[row] = fit->Apply(samples[row].measured);
+  }
+}
+
+// The conformal quantile: the ceil((n + 1) * confidence)-th smallest of n absolute
+// residuals (sorted); infinity when that rank exceeds n.
+double ConformalQuantile(const std::vector<double>& sorted, double confidence) {
+  size_t n = sorted.size();
+  double rank = std::ceil((static_cast<double>(n) + 1) * confidence - 1e-9);
+  if (n == 0 || rank > static_cast<double>(n))
+    return std::numeric_limits<double>::infinity();
+  return sorted[static_cast<size_t>(std::max(1.0, rank)) - 1];
+}
+
+IntervalCalibration Calibrate(const std::vector<Sample>& samples,
+                              const std::vector<double>& pred,
+                              const std::vector<int>& fold, int folds,
+                              double confidence) {
+  IntervalCalibration cal;
+  cal.confidence = confidence;
+  std::vector<std::pair<double, int>> all;  // |residual|, fold
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (!std::isnan(pred[i]))
+      all.push_back({std::abs(pred[i] - samples[i].true_z_mm), fold[i]});
+  }
+  std::sort(all.begin(), all.end());
+  cal.count = all.size();
+  if (all.empty()) return cal;
+  // Coverage: each fold judged by the interval calibrated on the other folds.
+  size_t covered = 0;
+  std::vector<double> others;
+  for (int f = 0; f < folds; ++f) {
+    others.clear();
+    size_t held = 0;
+    for (const auto& [r, g] : all) {
+      if (g == f) {
+        ++held;
+      } else {
+        others.push_back(r);
+      }
+    }
+    if (held == 0) continue;
+    double q = ConformalQuantile(others, confidence);
+    for (const auto& [r, g] : all) covered += g == f && r <= q;
+  }
+  cal.coverage = static_cast<double>(covered) / static_cast<double>(all.size());
+  size_t n = all.size();
+  size_t stored = std::min(n, IntervalCalibration::kMaxStored);
+  for (size_t k = 0; k < stored; ++k) {
+    size_t rank = stored == 1 ? 0 : k * (n - 1) / (stored - 1);
+    cal.abs_residuals.push_back(all[rank].first);
+  }
+  return cal;
+}
+
+std::string Mm(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v << " mm";
+  return s.str();
 }
 
 }  // namespace
@@ -113,45 +249,200 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
                            " is below the floor of " + std::to_string(kMinSamplesFloor) +
                            " (coefficients + 1)");
   }
+  if (options.max_ranges < 1 || options.max_ranges > 8) {
+    return InvalidArgument("max_ranges " + std::to_string(options.max_ranges) +
+                           " is outside 1..8");
+  }
+  if (!(options.confidence > 0 && options.confidence < 1)) {
+    return InvalidArgument("confidence " + std::to_string(options.confidence) +
+                           " is outside (0, 1)");
+  }
   for (size_t i = 0; i < samples.size(); ++i) {
     if (auto e = CheckSample(samples[i])) {
       return InvalidArgument("sample " + std::to_string(i + 1) + " " + e->field + ": " +
                              e->reason);
     }
   }
-
-  ModelVersion model;
-  model.light_ranges = options.light_ranges;
-  model.sample_count = samples.size();
   if (samples.empty()) return FailedPrecondition("cannot train on no samples");
 
-  const LightRanges& lr = options.light_ranges;
-  std::vector<int> range(samples.size());
-  for (size_t i = 0; i < samples.size(); ++i)
-    range[i] = lr.RangeOf(samples[i].measured.lux);
+  ModelVersion model;
+  model.sample_count = samples.size();
+  const size_t min_samples = options.min_samples_per_range;
   std::vector<int> fold = FoldOfRows(samples, options, model.holdout);
-  const Sample& origin = samples.front();
-  FoldMoments fm =
-      Accumulate(samples, fold, range, model.holdout.folds, lr.count(), origin);
+  const int folds = model.holdout.folds;
+  std::vector<std::vector<size_t>> rows_of_fold(folds);
+  for (size_t i = 0; i < samples.size(); ++i) rows_of_fold[fold[i]].push_back(i);
 
-  auto simple = SolveMoments(fm.simple_total, origin, options.min_samples_per_range);
-  if (!simple.ok()) {
-    return FailedPrecondition("cannot fit the simple model on " +
-                              std::to_string(samples.size()) +
-                              " samples: " + simple.status().message());
+  const size_t stride = std::max<size_t>(1, samples.size() / options.max_search_rows);
+  BinnedSet searched(samples, fold, folds, CandidateCuts(samples, options.max_cuts),
+                     stride);
+  BinnedSet fixed_set(samples, fold, folds, options.light_ranges.boundaries(), 1);
+
+  // The baseline: the published simple regression.
+  Config baseline{&searched, {0}, FeatureSet()};
+  {
+    Moments all = searched.Sum(0, searched.bins());
+    auto simple = SolveMoments(all, samples.front(), min_samples);
+    if (!simple.ok()) {
+      return FailedPrecondition("cannot fit the simple model on " +
+                                std::to_string(samples.size()) +
+                                " samples: " + simple.status().message());
+    }
+    model.simple.coef = simple->coef;
+    model.simple.dropped_features = std::move(simple->dropped_features);
+    model.simple.span = SpanOf(samples);
+    model.simple.figures =
+        FiguresOf(samples, InSample(baseline, Target::kZ, min_samples), Target::kZ);
+    model.holdout.simple = FiguresOf(
+        samples, HeldOutPredictions(baseline, Target::kZ, min_samples), Target::kZ);
   }
-  model.simple.coef = simple->coef;
-  model.simple.dropped_features = std::move(simple->dropped_features);
 
+  std::vector<Method> methods = {Method::kSimple, Method::kAuto};
+  if (!options.light_ranges.boundaries().empty() || options.method == Method::kFixed)
+    methods.insert(methods.begin() + 1, Method::kFixed);
+  if (options.method) methods = {*options.method};
+  const std::vector<FeatureSet> feature_sets =
+      options.features ? std::vector<FeatureSet>{*options.features} : FeatureSet::All();
+  const size_t nf = feature_sets.size();
+
+  // The segment errors of the search on all the data, per feature set: a fold's search
+  // refits only the segments the fold has rows in.
+  std::vector<std::vector<double>> base_errors(nf);
+  if (std::find(methods.begin(), methods.end(), Method::kAuto) != methods.end()) {
+    for (size_t fs = 0; fs < nf; ++fs)
+      base_errors[fs] =
+          SegmentErrors(searched, feature_sets[fs], -1, min_samples, nullptr);
+  }
+
+  // The config of a method and feature set with fold `skip` left out of the search.
+  auto config_of = [&](Method m, size_t fs, int skip, Partition* found) -> Config {
+    FeatureSet f = feature_sets[fs];
+    if (m == Method::kSimple) return Config{&searched, {0}, f};
+    if (m == Method::kFixed) return EveryBin(fixed_set, f);
+    Partition p = BestPartition(
+        searched,
+        skip < 0 ? base_errors[fs]
+                 : SegmentErrors(searched, f, skip, min_samples, &base_errors[fs]),
+        skip, options.max_ranges, options.parsimony_margin);
+    if (found) *found = p;
+    if (!p.found) return Config{&searched, {}, f};
+    return Config{&searched, p.starts, f};
+  };
+  auto inner_mae = [&](Method m, const Config& c, const Partition& p, int skip) {
+    if (m == Method::kAuto) {
+      return p.found ? p.holdout_mae : std::numeric_limits<double>::infinity();
+    }
+    return MaeOf(HeldOutOf(c, Target::kZ, skip, min_samples, true, nullptr));
+  };
+
+  // Nested cross-validation: in every outer fold the search and the feature choice are
+  // redone without it, then the fold is predicted.
+  const size_t nm = methods.size();
+  std::vector<std::vector<double>> nested_pred(nm,
+                                               std::vector<double>(samples.size(), kNaN));
+  std::vector<std::vector<double>> auto_nested(nf,
+                                               std::vector<double>(samples.size(), kNaN));
+  for (int o = 0; o < folds; ++o) {
+    if (rows_of_fold[o].empty()) continue;
+    for (size_t mi = 0; mi < nm; ++mi) {
+      std::vector<Config> configs;
+      std::vector<double> mae;
+      for (size_t fs = 0; fs < nf; ++fs) {
+        Partition p;
+        configs.push_back(config_of(methods[mi], fs, o, &p));
+        mae.push_back(configs.back().starts.empty()
+                          ? std::numeric_limits<double>::infinity()
+                          : inner_mae(methods[mi], configs.back(), p, o));
+        if (methods[mi] == Method::kAuto && p.found)
+          PredictFold(configs.back(), rows_of_fold[o], o, min_samples, auto_nested[fs]);
+      }
+      // Nothing could be judged without this fold: the fewest features.
+      int pick = std::max(0, ChooseParsimonious(mae, options.parsimony_margin));
+      if (!configs[pick].starts.empty())
+        PredictFold(configs[pick], rows_of_fold[o], o, min_samples, nested_pred[mi]);
+    }
+  }
+
+  // Every candidate on all the data.
+  std::vector<Config> chosen_config(nm);
+  for (size_t mi = 0; mi < nm; ++mi) {
+    std::vector<double> holdout_mae;
+    size_t first = model.candidates.size();
+    std::vector<Config> configs;
+    for (size_t fs = 0; fs < nf; ++fs) {
+      Partition p;
+      Config c = config_of(methods[mi], fs, -1, &p);
+      Candidate cand;
+      cand.method = methods[mi];
+      cand.features = feature_sets[fs];
+      if (!c.starts.empty()) {
+        cand.boundaries = c.Boundaries();
+        cand.in_sample =
+            FiguresOf(samples, InSample(c, Target::kZ, min_samples), Target::kZ);
+        cand.holdout = FiguresOf(samples, HeldOutPredictions(c, Target::kZ, min_samples),
+                                 Target::kZ);
+        cand.nested = methods[mi] == Method::kAuto
+                          ? FiguresOf(samples, auto_nested[fs], Target::kZ)
+                          : cand.holdout;
+      }
+      holdout_mae.push_back(cand.holdout.samples > 0
+                                ? cand.holdout.mae_mm
+                                : std::numeric_limits<double>::infinity());
+      model.candidates.push_back(std::move(cand));
+      configs.push_back(std::move(c));
+    }
+    int pick = std::max(0, ChooseParsimonious(holdout_mae, options.parsimony_margin));
+    MethodSummary summary;
+    summary.method = methods[mi];
+    summary.nested = FiguresOf(samples, nested_pred[mi], Target::kZ);
+    if (!configs[pick].starts.empty()) {
+      model.candidates[first + pick].chosen = true;
+      summary.features = feature_sets[pick];
+      summary.boundaries = configs[pick].Boundaries();
+      chosen_config[mi] = configs[pick];
+    }
+    model.methods.push_back(std::move(summary));
+  }
+
+  // The served method: the lowest nested MAE, a tie to the simpler; when no method
+  // could be judged (too few stops), the simplest that can be fitted.
+  int served = -1;
+  for (size_t mi = 0; mi < nm; ++mi) {
+    if (chosen_config[mi].starts.empty() || model.methods[mi].nested.samples == 0)
+      continue;
+    if (served < 0 ||
+        model.methods[mi].nested.mae_mm < model.methods[served].nested.mae_mm)
+      served = static_cast<int>(mi);
+  }
+  for (size_t mi = 0; mi < nm && served < 0; ++mi) {
+    if (!chosen_config[mi].starts.empty()) served = static_cast<int>(mi);
+  }
+  if (served < 0) {
+    return FailedPrecondition(
+        std::string("no candidate could be fitted and judged") +
+        (options.method ? std::string(" for method ") + MethodName(*options.method)
+                        : std::string()) +
+        " on " + std::to_string(samples.size()) + " samples");
+  }
+  const Config& cfg = chosen_config[served];
+  model.method = methods[served];
+  model.features = cfg.features;
+  auto ranges = LightRanges::Make(cfg.Boundaries());
+  if (!ranges.ok()) return Internal("served boundaries: " + ranges.status().message());
+  model.light_ranges = *ranges;
+  for (Candidate& c : model.candidates) c.served = c.chosen && c.method == model.method;
+
+  // The served fits, with the reason of every range that could not be fitted.
   std::string reasons;
   bool any_range = false;
-  for (size_t k = 0; k < lr.count(); ++k) {
+  for (int k = 0; k < cfg.segments(); ++k) {
     RangeModel rm;
-    rm.index = static_cast<int>(k);
-    rm.lux_lo = lr.lo(rm.index);
-    rm.lux_hi = lr.hi(rm.index);
-    rm.samples = fm.ranged_total[k].count();
-    auto fit = SolveMoments(fm.ranged_total[k], origin, options.min_samples_per_range);
+    rm.index = k;
+    rm.lux_lo = model.light_ranges.lo(k);
+    rm.lux_hi = model.light_ranges.hi(k);
+    Moments m = cfg.set->Sum(cfg.starts[k], cfg.end(k));
+    rm.samples = m.count();
+    auto fit = SolveMoments(m, samples.front(), min_samples, cfg.features);
     if (fit.ok()) {
       LinearFit lf;
       lf.coef = fit->coef;
@@ -160,51 +451,77 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
       any_range = true;
     } else {
       rm.skipped_reason = fit.status().message();
-      reasons += "; range " + lr.Describe(rm.index) + ": " + rm.skipped_reason;
+      reasons += "; range " + model.light_ranges.Describe(k) + ": " + rm.skipped_reason;
     }
     model.ranges.push_back(std::move(rm));
   }
   if (!any_range) return FailedPrecondition("no light range could be fitted" + reasons);
 
-  // One pass for the spans and the in-sample figures of every fit.
+  // Spans and in-sample figures per range.
   const double inf = std::numeric_limits<double>::infinity();
-  const Span empty{inf, -inf, inf, -inf};
-  Span simple_span = empty;
-  std::vector<Span> spans(lr.count(), empty);
-  std::vector<FigureSums> range_sums(lr.count());
-  FigureSums raw_sums, simple_sums, ranged_sums;
-  auto widen = [](Span& sp, const Measurement& m) {
-    sp.lux_min = std::min(sp.lux_min, m.lux);
-    sp.lux_max = std::max(sp.lux_max, m.lux);
-    sp.z_min_mm = std::min(sp.z_min_mm, m.z_mm);
-    sp.z_max_mm = std::max(sp.z_max_mm, m.z_mm);
-  };
-  for (size_t i = 0; i < samples.size(); ++i) {
-    const Sample& s = samples[i];
-    widen(simple_span, s.measured);
+  std::vector<Span> spans(model.ranges.size(), Span{inf, -inf, inf, -inf});
+  std::vector<FigureSums> range_sums(model.ranges.size());
+  FigureSums raw_sums, served_sums;
+  for (const Sample& s : samples) {
     raw_sums.Add(s, s.measured.z_mm);
-    simple_sums.Add(s, model.simple.coef.Apply(s.measured));
-    const auto& fit = model.ranges[range[i]].fit;
+    int k = cfg.SegmentOf(s.measured.lux);
+    const auto& fit = model.ranges[k].fit;
     if (!fit) continue;
-    widen(spans[range[i]], s.measured);
+    Span& sp = spans[k];
+    sp.lux_min = std::min(sp.lux_min, s.measured.lux);
+    sp.lux_max = std::max(sp.lux_max, s.measured.lux);
+    sp.z_min_mm = std::min(sp.z_min_mm, s.measured.z_mm);
+    sp.z_max_mm = std::max(sp.z_max_mm, s.measured.z_mm);
     double z = fit->coef.Apply(s.measured);
-    range_sums[range[i]].Add(s, z);
-    ranged_sums.Add(s, z);
+    range_sums[k].Add(s, z);
+    served_sums.Add(s, z);
   }
-  model.simple.span = simple_span;
-  model.simple.figures = simple_sums.Get();
-  for (size_t k = 0; k < lr.count(); ++k) {
+  for (size_t k = 0; k < model.ranges.size(); ++k) {
     if (!model.ranges[k].fit) continue;
     model.ranges[k].fit->span = spans[k];
     model.ranges[k].fit->figures = range_sums[k].Get();
   }
   model.raw = raw_sums.Get();
-  model.ranged = ranged_sums.Get();
+  model.ranged = served_sums.Get();
+  model.holdout.raw = model.raw;  // the raw tracker fits nothing: held out, the same
+  model.holdout.ranged =
+      FiguresOf(samples, HeldOutPredictions(cfg, Target::kZ, min_samples), Target::kZ);
+  model.holdout.nested = model.methods[served].nested;
+  model.interval =
+      Calibrate(samples, nested_pred[served], fold, folds, options.confidence);
 
-  CrossValidate(samples, fold, range, fm, origin, options.min_samples_per_range,
-                model.holdout);
-  model.holdout.raw =
-      model.raw;  // the raw tracker fits nothing: held out, it is the same
+  // x and y: corrected with the same ranges and features where the runs moved them.
+  for (Target t : {Target::kX, Target::kY}) {
+    Lateral& lat = t == Target::kX ? model.lateral_x : model.lateral_y;
+    const char* axis = t == Target::kX ? "x" : "y";
+    double lo = inf, hi = -inf;
+    for (const Sample& s : samples) {
+      lo = std::min(lo, TruthOf(s, t));
+      hi = std::max(hi, TruthOf(s, t));
+    }
+    if (hi - lo <= options.lateral_min_span_mm) {
+      lat.note = std::string("true ") + axis + " spans " + Mm(hi - lo) +
+                 " in the runs (at most " + Mm(options.lateral_min_span_mm) +
+                 "): " + axis + " passes through as measured";
+      continue;
+    }
+    auto fits = FitsOf(cfg, t, -1, min_samples);
+    int fitted = 0;
+    for (size_t k = 0; k < fits.size(); ++k) {
+      if (!fits[k] || !model.ranges[k].fit) continue;
+      LinearFit lf;
+      lf.coef = *fits[k];
+      lf.span = model.ranges[k].fit->span;
+      (t == Target::kX ? model.ranges[k].x_fit : model.ranges[k].y_fit) = lf;
+      ++fitted;
+    }
+    lat.corrected = fitted > 0;
+    lat.in_sample = FiguresOf(samples, InSample(cfg, t, min_samples), t);
+    lat.holdout = FiguresOf(samples, HeldOutPredictions(cfg, t, min_samples), t);
+    lat.note = std::string("true ") + axis + " spans " + Mm(hi - lo) + ": " + axis +
+               " corrected in " + std::to_string(fitted) + " of " +
+               std::to_string(fits.size()) + " light ranges";
+  }
   return model;
 }
 

@@ -1,9 +1,12 @@
-// Training: fits one model per light range plus the simple baseline, and judges both
-// in-sample and by cross-validation over rail stops.
+// Training: fits every candidate (simple, the camera's fixed light ranges, searched
+// light ranges; each with every feature set), judges each in-sample, held out by rail
+// stop and by nested cross-validation, and builds the version from the winner, with
+// x and y corrections where the runs moved them and calibrated prediction intervals.
 //
 // Pure computation; safe to call from any thread.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "common/status.h"
@@ -13,7 +16,26 @@
 namespace luxpose {
 
 struct TrainOptions {
+  // The camera's fixed boundaries: the "fixed" method's light ranges.
   LightRanges light_ranges = LightRanges::Default();
+  // Forces a method or a feature set; unset, each is chosen by held-out error.
+  std::optional<Method> method;
+  std::optional<FeatureSet> features;
+  // The automatic search tries 1 to this many light ranges.
+  int max_ranges = 4;
+  // A method or feature set with more coefficients is chosen only when it lowers the
+  // held-out MAE by more than this fraction of the simpler one's; so is another range.
+  double parsimony_margin = 0.05;
+  // The confidence whose held-out coverage the version reports.
+  double confidence = 0.95;
+  // The boundary search evaluates at most about this many rows (every k-th row); all
+  // rows still go into every fit and every reported figure.
+  size_t max_search_rows = 20000;
+  // At most this many candidate cuts (midpoints between observed lux values, thinned
+  // by quantile when there are more).
+  size_t max_cuts = 40;
+  // x or y is corrected only when its true value spans more than this in the runs.
+  double lateral_min_span_mm = 1.0;
   // A range with fewer samples is skipped. Never below kMinSamplesFloor.
   size_t min_samples_per_range = 8;
   // Up to this many stops, hold out one stop at a time; above it, k folds of stops.

@@ -1,5 +1,7 @@
 #include "server/convert.h"
 
+#include <algorithm>
+
 namespace luxpose::server {
 namespace {
 
@@ -18,12 +20,26 @@ void ToProto(const LinearFit& f, v1::Fit* p) {
   c->set_y(f.coef.y);
   c->set_z(f.coef.z);
   c->set_lux(f.coef.lux);
+  c->set_z2(f.coef.z2);
+  c->set_lux_z(f.coef.lux_z);
   for (const auto& d : f.dropped_features) p->add_dropped_features(d);
   ToProto(f.figures, p->mutable_figures());
   p->set_lux_min(f.span.lux_min);
   p->set_lux_max(f.span.lux_max);
   p->set_measured_z_min_mm(f.span.z_min_mm);
   p->set_measured_z_max_mm(f.span.z_max_mm);
+}
+
+void ToProto(const Lateral& l, v1::Lateral* p) {
+  p->set_corrected(l.corrected);
+  p->set_note(l.note);
+  ToProto(l.in_sample, p->mutable_in_sample());
+  ToProto(l.holdout, p->mutable_holdout());
+}
+
+template <typename Repeated>
+void AddNames(const FeatureSet& f, Repeated* out) {
+  for (const std::string& n : f.Names()) out->Add(std::string(n));
 }
 
 }  // namespace
@@ -37,12 +53,23 @@ Figures FiguresFromProto(const v1::Figures& p) {
 
 LinearFit FitFromProto(const v1::Fit& p) {
   LinearFit f;
-  f.coef = {p.coef().intercept(), p.coef().x(), p.coef().y(), p.coef().z(),
-            p.coef().lux()};
+  f.coef = {p.coef().intercept(), p.coef().x(),  p.coef().y(),    p.coef().z(),
+            p.coef().lux(),       p.coef().z2(), p.coef().lux_z()};
   f.dropped_features.assign(p.dropped_features().begin(), p.dropped_features().end());
   f.span = {p.lux_min(), p.lux_max(), p.measured_z_min_mm(), p.measured_z_max_mm()};
   f.figures = FiguresFromProto(p.figures());
   return f;
+}
+
+Lateral LateralFromProto(const v1::Lateral& p) {
+  return {p.corrected(), p.note(), FiguresFromProto(p.in_sample()),
+          FiguresFromProto(p.holdout())};
+}
+
+Result<FeatureSet> FeaturesFromProto(
+    const google::protobuf::RepeatedPtrField<std::string>& f) {
+  if (f.empty()) return FeatureSet();  // versions from before feature sets
+  return FeatureSet::FromNames({f.begin(), f.end()});
 }
 
 }  // namespace
@@ -68,6 +95,8 @@ Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
     rm.samples = static_cast<size_t>(r.samples());
     rm.skipped_reason = r.skipped_reason();
     if (r.has_fit()) rm.fit = FitFromProto(r.fit());
+    if (r.has_x_fit()) rm.x_fit = FitFromProto(r.x_fit());
+    if (r.has_y_fit()) rm.y_fit = FitFromProto(r.y_fit());
     m.ranges.push_back(std::move(rm));
   }
   m.simple = FitFromProto(p.simple());
@@ -78,6 +107,61 @@ Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
   m.holdout.raw = FiguresFromProto(p.holdout().raw());
   m.holdout.simple = FiguresFromProto(p.holdout().simple());
   m.holdout.ranged = FiguresFromProto(p.holdout().ranged());
+  m.holdout.nested = FiguresFromProto(p.holdout().nested());
+  if (!p.method().empty()) {
+    auto method = ParseMethod(p.method());
+    if (!method.ok()) return method.status();
+    m.method = *method;
+  }
+  auto features = FeaturesFromProto(p.features());
+  if (!features.ok()) return features.status();
+  m.features = *features;
+  for (const v1::Candidate& c : p.candidates()) {
+    Candidate k;
+    auto cm = ParseMethod(c.method());
+    auto cf = FeaturesFromProto(c.features());
+    if (!cm.ok()) return cm.status();
+    if (!cf.ok()) return cf.status();
+    k.method = *cm;
+    k.features = *cf;
+    k.boundaries.assign(c.boundaries_lux().begin(), c.boundaries_lux().end());
+    k.in_sample = FiguresFromProto(c.in_sample());
+    k.holdout = FiguresFromProto(c.holdout());
+    k.nested = FiguresFromProto(c.nested());
+    k.chosen = c.chosen();
+    k.served = c.served();
+    m.candidates.push_back(std::move(k));
+  }
+  for (const v1::MethodSummary& ms : p.methods()) {
+    MethodSummary k;
+    auto km = ParseMethod(ms.method());
+    auto kf = FeaturesFromProto(ms.features());
+    if (!km.ok()) return km.status();
+    if (!kf.ok()) return kf.status();
+    k.method = *km;
+    k.features = *kf;
+    k.boundaries.assign(ms.boundaries_lux().begin(), ms.boundaries_lux().end());
+    k.nested = FiguresFromProto(ms.nested());
+    m.methods.push_back(std::move(k));
+  }
+  m.lateral_x = LateralFromProto(p.lateral_x());
+  m.lateral_y = LateralFromProto(p.lateral_y());
+  const v1::IntervalCalibration& ic = p.interval();
+  m.interval.abs_residuals.assign(ic.abs_residuals_mm().begin(),
+                                  ic.abs_residuals_mm().end());
+  m.interval.count = static_cast<size_t>(ic.count());
+  m.interval.confidence = ic.confidence();
+  m.interval.coverage = ic.coverage();
+  if (!std::is_sorted(m.interval.abs_residuals.begin(), m.interval.abs_residuals.end()) ||
+      m.interval.abs_residuals.size() > IntervalCalibration::kMaxStored ||
+      m.interval.abs_residuals.size() > m.interval.count ||
+      (m.interval.count > 0 && m.interval.abs_residuals.empty())) {
+    return InvalidArgument(
+        "interval.abs_residuals_mm must be sorted ascending, at most " +
+        std::to_string(IntervalCalibration::kMaxStored) +
+        " and at most interval.count (" + std::to_string(m.interval.count) +
+        ") values, and not empty when count > 0");
+  }
   return m;
 }
 
@@ -192,7 +276,33 @@ void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliase
   for (const auto& [name, version] : aliases) {
     if (version == m.version) p->add_aliases(name);
   }
-  for (const char* f : kFeatureNames) p->add_features(f);
+  AddNames(m.features, p->mutable_features());
+  p->set_method(MethodName(m.method));
+  for (const Candidate& c : m.candidates) {
+    v1::Candidate* k = p->add_candidates();
+    k->set_method(MethodName(c.method));
+    for (double b : c.boundaries) k->add_boundaries_lux(b);
+    AddNames(c.features, k->mutable_features());
+    ToProto(c.in_sample, k->mutable_in_sample());
+    ToProto(c.holdout, k->mutable_holdout());
+    ToProto(c.nested, k->mutable_nested());
+    k->set_chosen(c.chosen);
+    k->set_served(c.served);
+  }
+  for (const MethodSummary& ms : m.methods) {
+    v1::MethodSummary* k = p->add_methods();
+    k->set_method(MethodName(ms.method));
+    AddNames(ms.features, k->mutable_features());
+    for (double b : ms.boundaries) k->add_boundaries_lux(b);
+    ToProto(ms.nested, k->mutable_nested());
+  }
+  ToProto(m.lateral_x, p->mutable_lateral_x());
+  ToProto(m.lateral_y, p->mutable_lateral_y());
+  v1::IntervalCalibration* ic = p->mutable_interval();
+  for (double r : m.interval.abs_residuals) ic->add_abs_residuals_mm(r);
+  ic->set_count(static_cast<int64_t>(m.interval.count));
+  ic->set_confidence(m.interval.confidence);
+  ic->set_coverage(m.interval.coverage);
   if (m.origin) {
     v1::Origin* o = p->mutable_origin();
     o->set_camera_id(m.origin->camera_id);
@@ -215,6 +325,8 @@ void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliase
     rp->set_samples(static_cast<int64_t>(r.samples));
     rp->set_skipped_reason(r.skipped_reason);
     if (r.fit) ToProto(*r.fit, rp->mutable_fit());
+    if (r.x_fit) ToProto(*r.x_fit, rp->mutable_x_fit());
+    if (r.y_fit) ToProto(*r.y_fit, rp->mutable_y_fit());
   }
   ToProto(m.simple, p->mutable_simple());
   ToProto(m.raw, p->mutable_raw());
@@ -225,6 +337,7 @@ void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliase
   ToProto(m.holdout.raw, h->mutable_raw());
   ToProto(m.holdout.simple, h->mutable_simple());
   ToProto(m.holdout.ranged, h->mutable_ranged());
+  ToProto(m.holdout.nested, h->mutable_nested());
   p->set_server_build(m.server_build);
 }
 
@@ -239,6 +352,13 @@ void ToProto(const PredictOutcome& o, const Measurement& measured, v1::Predictio
   p->set_range_lux_hi(c.lux_hi);
   p->set_version(o.version);
   p->set_extrapolated(c.extrapolated);
+  p->set_x_corrected(c.x_corrected);
+  p->set_y_corrected(c.y_corrected);
+  if (c.has_interval) {
+    p->set_z_lo_mm(c.z_lo_mm);
+    p->set_z_hi_mm(c.z_hi_mm);
+    p->set_confidence(c.confidence);
+  }
 }
 
 }  // namespace luxpose::server

@@ -239,7 +239,8 @@ Result<int64_t> Engine::DeleteRun(const std::string& camera_id, int64_t run_id) 
 Result<ModelHandle> Engine::Train(const std::string& camera_id,
                                   const std::vector<int64_t>& run_ids,
                                   const std::optional<std::vector<double>>& boundaries,
-                                  bool activate, const std::function<bool()>& abandoned) {
+                                  bool activate, const std::function<bool()>& abandoned,
+                                  const TrainChoice& choice) {
   auto start = std::chrono::steady_clock::now();
   auto seconds = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
@@ -264,6 +265,9 @@ Result<ModelHandle> Engine::Train(const std::string& camera_id,
   TrainOptions options;
   options.light_ranges = *ranges;
   options.min_samples_per_range = camera->min_samples_per_range;
+  options.method = choice.method;
+  options.features = choice.features;
+  options.confidence = choice.confidence;
   auto trained = TrainModel(set->samples, options);
   if (!trained.ok()) return fail(trained.status());
 
@@ -282,9 +286,11 @@ Result<ModelHandle> Engine::Train(const std::string& camera_id,
   if (!handle.ok()) return fail(handle.status());
   observer_->OnTraining(seconds(), true);
   spdlog::info(
-      "camera {}: trained version {} on {} samples (MAE raw {:.3f} -> ranged {:.3f} mm)",
-      camera_id, (*handle)->version, (*handle)->sample_count, (*handle)->raw.mae_mm,
-      (*handle)->ranged.mae_mm);
+      "camera {}: trained version {} on {} samples, serving {} ({}): MAE raw {:.3f} -> "
+      "{:.3f} mm, nested held-out {:.3f} mm",
+      camera_id, (*handle)->version, (*handle)->sample_count,
+      MethodName((*handle)->method), (*handle)->features.ToString(),
+      (*handle)->raw.mae_mm, (*handle)->ranged.mae_mm, (*handle)->holdout.nested.mae_mm);
   return handle;
 }
 
@@ -487,8 +493,8 @@ Result<ModelHandle> Engine::ModelFor(const std::string& camera_id,
 }
 
 Result<PredictOutcome> Engine::CorrectWith(const ModelHandle& model, const Measurement& m,
-                                           bool allow_extrapolation) {
-  auto c = Correct(*model, m, allow_extrapolation);
+                                           bool allow_extrapolation, double confidence) {
+  auto c = Correct(*model, m, allow_extrapolation, confidence);
   if (!c.ok()) {
     observer_->OnRejection(RefusalReason(*model, m));
     return c.status();
@@ -499,14 +505,14 @@ Result<PredictOutcome> Engine::CorrectWith(const ModelHandle& model, const Measu
 
 Result<PredictOutcome> Engine::Predict(const std::string& camera_id, const Measurement& m,
                                        const ModelChoice& choice,
-                                       bool allow_extrapolation) {
+                                       bool allow_extrapolation, double confidence) {
   auto model = ModelFor(camera_id, choice);
   if (!model.ok()) {
     if (model.status().code() == Code::kFailedPrecondition)
       observer_->OnRejection("no_model");
     return model.status();
   }
-  return CorrectWith(*model, m, allow_extrapolation);
+  return CorrectWith(*model, m, allow_extrapolation, confidence);
 }
 
 }  // namespace luxpose::server

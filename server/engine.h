@@ -40,6 +40,13 @@ struct EngineOptions {
   vision::FrameLimits frame_limits;
 };
 
+// What a training may force: the method, the features, the reported confidence.
+struct TrainChoice {
+  std::optional<Method> method;
+  std::optional<FeatureSet> features;
+  double confidence = kDefaultConfidence;
+};
+
 struct PredictOutcome {
   Correction correction;
   int64_t version = 0;
@@ -98,7 +105,8 @@ class Engine {
                             const std::vector<int64_t>& run_ids,
                             const std::optional<std::vector<double>>& boundaries,
                             bool activate = false,
-                            const std::function<bool()>& abandoned = nullptr);
+                            const std::function<bool()>& abandoned = nullptr,
+                            const TrainChoice& choice = TrainChoice());
   // Stores a version trained elsewhere under the camera's next number, keeping where it
   // came from. INVALID_ARGUMENT when its ranges, coefficients or spans do not hold up.
   Result<ModelHandle> Import(const std::string& camera_id, ModelVersion model,
@@ -121,12 +129,14 @@ class Engine {
   ModelEvents& events() { return events_; }
 
   Result<PredictOutcome> Predict(const std::string& camera_id, const Measurement& m,
-                                 const ModelChoice& choice, bool allow_extrapolation);
+                                 const ModelChoice& choice, bool allow_extrapolation,
+                                 double confidence = kDefaultConfidence);
   // The model a Predict with `choice` would use, pinned for the caller.
   Result<ModelHandle> ModelFor(const std::string& camera_id, const ModelChoice& choice);
   // Correct() on a pinned model, reported to the observer.
   Result<PredictOutcome> CorrectWith(const ModelHandle& model, const Measurement& m,
-                                     bool allow_extrapolation);
+                                     bool allow_extrapolation,
+                                     double confidence = kDefaultConfidence);
 
   // Frames (engine_frames.cc).
   // Every marker of the camera's dictionary in the frame. FAILED_PRECONDITION for a

@@ -21,6 +21,27 @@ namespace luxpose::server {
 
 namespace {
 
+// A request's confidence: 0 is the default; anything else must lie in (0, 1).
+Result<double> ConfidenceOf(double requested) {
+  if (requested == 0) return kDefaultConfidence;
+  if (!(requested > 0 && requested < 1)) {
+    return InvalidArgument("confidence " + std::to_string(requested) +
+                           " is outside (0, 1); give e.g. 0.95, or 0 for the default");
+  }
+  return requested;
+}
+
+// An interval asked for explicitly that the version cannot give is an error; the
+// default one is simply left out.
+Status RequireInterval(const PredictOutcome& out, double requested) {
+  if (requested == 0 || out.correction.has_interval) return Status();
+  return FailedPrecondition("version " + std::to_string(out.version) + " cannot give a " +
+                            std::to_string(requested * 100) +
+                            "% interval: that needs at least " +
+                            std::to_string(ResidualsNeeded(requested)) +
+                            " held-out residuals; lower the confidence");
+}
+
 // A bidirectional stream of one answer per request, in order. Reading runs ahead of
 // writing: while one answer is on its way out the next requests are read and answered,
 // up to kReadAhead waiting answers, so that a client keeping several requests in flight
@@ -303,8 +324,24 @@ grpc::Status ModelService::Train(grpc::ServerContext* ctx, const v1::TrainReques
                        req->boundaries().boundaries_lux().end());
   }
   std::vector<int64_t> runs(req->run_ids().begin(), req->run_ids().end());
-  auto model = engine_.Train(req->camera_id(), runs, boundaries, req->activate(),
-                             [ctx] { return ctx->IsCancelled(); });
+  TrainChoice choice;
+  if (!req->method().empty()) {
+    auto method = ParseMethod(req->method());
+    if (!method.ok()) return ToGrpc(method.status());
+    choice.method = *method;
+  }
+  if (!req->features().empty()) {
+    auto features =
+        FeatureSet::FromNames({req->features().begin(), req->features().end()});
+    if (!features.ok()) return ToGrpc(features.status());
+    choice.features = *features;
+  }
+  auto confidence = ConfidenceOf(req->confidence());
+  if (!confidence.ok()) return ToGrpc(confidence.status());
+  choice.confidence = *confidence;
+  auto model = engine_.Train(
+      req->camera_id(), runs, boundaries, req->activate(),
+      [ctx] { return ctx->IsCancelled(); }, choice);
   if (!model.ok()) return ToGrpc(model.status());
   ToProto(**model, engine_.Aliases(req->camera_id()), resp);
   return grpc::Status::OK;
@@ -438,9 +475,12 @@ grpc::Status PredictionService::Answer(const grpc::ServerContextBase* ctx,
   if (Status s = gate_.Check(ctx, Permission::kPredict, req.camera_id()); !s.ok())
     return ToGrpc(s);
   Measurement m = FromProto(req.measurement());
+  auto confidence = ConfidenceOf(req.confidence());
+  if (!confidence.ok()) return ToGrpc(confidence.status());
   auto out = engine_.Predict(req.camera_id(), m, {req.version(), req.alias()},
-                             req.allow_extrapolation());
+                             req.allow_extrapolation(), *confidence);
   if (!out.ok()) return ToGrpc(out.status());
+  if (Status s = RequireInterval(*out, req.confidence()); !s.ok()) return ToGrpc(s);
   ToProto(*out, m, resp);
   return grpc::Status::OK;
 }

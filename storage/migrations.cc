@@ -159,6 +159,12 @@ ALTER TABLE model_versions ADD COLUMN imported_at INTEGER;
       R"sql(
 ALTER TABLE runs ADD COLUMN complete INTEGER NOT NULL DEFAULT 1;
 )sql",
+      // 5: what a version chose and how sure it is: its method, features, candidates,
+      // x and y corrections and interval calibration, as one JSON document (NULL for
+      // versions from before: the camera's fixed ranges, linear features, no interval).
+      R"sql(
+ALTER TABLE model_versions ADD COLUMN details TEXT;
+)sql",
   };
   return migrations;
 }
@@ -296,6 +302,10 @@ CREATE TABLE alias_moves (
   rolled_back BIGINT NOT NULL DEFAULT 0
 );
 CREATE INDEX alias_moves_by_alias ON alias_moves(camera_id, name, id);
+)sql",
+      // 2: as SQLite's 5.
+      R"sql(
+ALTER TABLE model_versions ADD COLUMN details TEXT;
 )sql",
   };
   return migrations;

@@ -10,6 +10,7 @@
 #include "common/clock.h"
 #include "model/regression.h"
 #include "storage/migrations.h"
+#include "storage/version_details.h"
 
 namespace luxpose::storage {
 namespace {
@@ -546,8 +547,8 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
       "INSERT INTO model_versions (camera_id, version, trained_at, run_ids, "
       "boundaries_lux, "
       "sample_count, server_build, holdout_scheme, holdout_folds, origin_camera_id, "
-      "origin_version, origin_server_build, origin_trained_at, imported_at) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "origin_version, origin_server_build, origin_trained_at, imported_at, details) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!v.ok()) return v.status();
   v->Bind(1, model.camera_id).Bind(2, version).Bind(3, model.trained_at_unix);
   v->Bind(4, JoinIds(model.run_ids))
@@ -559,6 +560,7 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
     v->Bind(13, o.trained_at_unix).Bind(14, o.imported_at_unix);
   }
   v->Bind(8, model.holdout.scheme).Bind(9, int64_t{model.holdout.folds});
+  v->Bind(15, EncodeDetails(model));
   LUXPOSE_RETURN_IF_ERROR(v->Run());
 
   auto fit = db_.Prepare(
@@ -614,7 +616,8 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
       "SELECT version, trained_at, run_ids, boundaries_lux, sample_count, server_build, "
       "holdout_scheme, holdout_folds, origin_camera_id, origin_version, "
       "origin_server_build, "
-      "origin_trained_at, imported_at FROM model_versions WHERE camera_id = ?1 " +
+      "origin_trained_at, imported_at, details FROM model_versions WHERE camera_id = "
+      "?1 " +
       where + " ORDER BY version");
   if (!v.ok()) return v.status();
   v->Bind(1, camera_id).Bind(2, arg);
@@ -688,6 +691,7 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
       if (kind == "holdout_ranged") m.holdout.ranged = f;
     }
     LUXPOSE_RETURN_IF_ERROR(fig->status());
+    if (!v->IsNull(13)) LUXPOSE_RETURN_IF_ERROR(DecodeDetails(v->Text(13), m));
     out.push_back(std::move(m));
   }
   LUXPOSE_RETURN_IF_ERROR(v->status());

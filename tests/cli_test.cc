@@ -47,7 +47,7 @@ class CliTest : public ::testing::Test {
 
 TEST_F(CliTest, TrainJsonHoldsTheModelAndItsFigures) {
   Calibrate();
-  json t = CtlJson({"train", "acteck"});
+  json t = CtlJson({"train", "acteck", "--method", "fixed", "--features", "x,y,z,lux"});
   EXPECT_EQ(t["version"], 1);
   ASSERT_EQ(t["ranges"].size(), 3u);
   const json& r1 = t["ranges"][0];
@@ -75,7 +75,7 @@ TEST_F(CliTest, SkippedRangeCarriesItsReason) {
     if (i == 0 || i % 2 == 1) half += line + "\n";  // header, then rows 1, 3, 5, ...
   }
   CtlJson({"upload", "acteck", WriteFile("half.csv", half)});
-  json t = CtlJson({"train", "acteck"});
+  json t = CtlJson({"train", "acteck", "--method", "fixed", "--features", "x,y,z,lux"});
   EXPECT_EQ(t["ranges"][1]["samples"], 4);
   EXPECT_NE(t["ranges"][1]["skipped"].get<std::string>().find("too few samples: 4"),
             std::string::npos);
@@ -85,7 +85,7 @@ TEST_F(CliTest, SkippedRangeCarriesItsReason) {
 
 TEST_F(CliTest, PredictJsonAndHumanOutput) {
   Calibrate();
-  CtlJson({"train", "acteck"});
+  CtlJson({"train", "acteck", "--method", "fixed", "--features", "x,y,z,lux"});
   json p = CtlJson({"predict", "acteck", "--x", "-13.212406", "--y", "23.5685584", "--z",
                     "322.78812", "--lux", "250"});
   EXPECT_EQ(p["version"], 1);
@@ -107,8 +107,9 @@ TEST_F(CliTest, RunsAndModelsListings) {
   EXPECT_EQ(runs[0]["samples"], 41);
   EXPECT_EQ(runs[0]["lux_min"], 26.0);
   EXPECT_EQ(runs[0]["source_file"], "acteck_cw760.csv");
-  CtlJson({"train", "acteck"});
-  CtlJson({"train", "acteck", "--single-range"});
+  CtlJson({"train", "acteck", "--method", "fixed", "--features", "x,y,z,lux"});
+  CtlJson({"train", "acteck", "--method", "fixed", "--features", "x,y,z,lux",
+           "--single-range"});
   json models = CtlJson({"models", "acteck"});
   ASSERT_EQ(models.size(), 2u);
   EXPECT_EQ(models[1]["version"], 2);
@@ -140,7 +141,7 @@ TEST_F(CliTest, ErrorsExitNonZeroWithCodeAndMessage) {
   EXPECT_TRUE(r.out.empty());
 
   Calibrate();
-  CtlJson({"train", "acteck"});
+  CtlJson({"train", "acteck", "--method", "fixed", "--features", "x,y,z,lux"});
   r = Ctl({"predict", "acteck", "--x", "0", "--y", "0", "--z", "5000", "--lux", "100",
            "--json"});
   EXPECT_NE(r.exit_code, 0);
@@ -191,7 +192,7 @@ TEST_F(CliTest, InvalidRowsRejectOrSkip) {
 
 TEST_F(CliTest, DeleteCameraCascades) {
   Calibrate();
-  CtlJson({"train", "acteck"});
+  CtlJson({"train", "acteck", "--method", "fixed", "--features", "x,y,z,lux"});
   json d = CtlJson({"camera", "delete", "acteck"});
   EXPECT_EQ(d["runs_deleted"], 1);
   EXPECT_EQ(d["versions_deleted"], 1);

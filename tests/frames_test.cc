@@ -106,6 +106,8 @@ class FramesTest : public ::testing::Test {
     ASSERT_TRUE(client_->UploadRun(h, samples).ok());
     v1::TrainRequest t;
     t.set_camera_id(id);
+    t.set_method("fixed");  // the published method: the camera's ranges
+    for (const char* f : {"x", "y", "z", "lux"}) t.add_features(f);
     auto model = client_->Train(t);
     ASSERT_TRUE(model.ok()) << model.status().ToString();
   }

@@ -71,6 +71,9 @@ class ServerTest : public ::testing::Test {
     EXPECT_TRUE(up.ok()) << up.status().ToString();
     v1::TrainRequest req;
     req.set_camera_id(id);
+    // The published method: the camera's ranges, the linear features.
+    req.set_method("fixed");
+    for (const char* f : {"x", "y", "z", "lux"}) req.add_features(f);
     auto model = client_->Train(req);
     EXPECT_TRUE(model.ok()) << model.status().ToString();
     return model.ok() ? *model : v1::ModelVersion{};
@@ -79,6 +82,8 @@ class ServerTest : public ::testing::Test {
   static ModelVersion InProcessModel() {
     TrainOptions o;
     o.light_ranges = *LightRanges::Make({165, 200});
+    o.method = Method::kFixed;
+    o.features = FeatureSet();
     return *TrainModel(ActeckRun(), o);
   }
 

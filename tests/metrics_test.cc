@@ -74,6 +74,8 @@ TEST_F(MetricsTest, ValuesMoveAsTheServerWorks) {
   ASSERT_TRUE(client_->UploadRun(h, testing::ActeckRun()).ok());
   v1::TrainRequest t;
   t.set_camera_id("acteck");
+  t.set_method("fixed");  // the published method: the camera's ranges
+  for (const char* f : {"x", "y", "z", "lux"}) t.add_features(f);
   ASSERT_TRUE(client_->Train(t).ok());
   auto samples = testing::ActeckRun();
   for (int i = 0; i < 5; ++i)

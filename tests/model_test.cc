@@ -2,6 +2,7 @@
 // of fitting and correction.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -48,10 +49,37 @@ void ExpectCoefficients(const Coefficients& c, const std::string& b0,
   ExpectPrinted(c.lux, blux);
 }
 
+// The published method: these boundaries, the linear features.
 TrainOptions Boundaries(std::vector<double> b) {
   TrainOptions o;
   o.light_ranges = *LightRanges::Make(std::move(b));
+  o.method = Method::kFixed;
+  o.features = FeatureSet();
   return o;
+}
+
+TEST(Candidates, Explore) {
+  TrainOptions o;
+  o.light_ranges = *LightRanges::Make({165, 200});
+  auto t0 = std::chrono::steady_clock::now();
+  auto model = TrainModel(ActeckRun(), o);
+  auto t1 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  printf("train %.1f ms\n", std::chrono::duration<double, std::milli>(t1 - t0).count());
+  for (const auto& c : model->candidates) {
+    printf("%-6s %-22s %-24s in %.3f held %.3f nested %.3f %s%s\n", MethodName(c.method),
+           c.features.ToString().c_str(), FormatBoundaries(c.boundaries).c_str(),
+           c.in_sample.mae_mm, c.holdout.mae_mm, c.nested.mae_mm,
+           c.chosen ? "chosen " : "", c.served ? "SERVED" : "");
+  }
+  for (const auto& m : model->methods)
+    printf("method %s features %s bounds %s nested %.3f (%zu)\n", MethodName(m.method),
+           m.features.ToString().c_str(), FormatBoundaries(m.boundaries).c_str(),
+           m.nested.mae_mm, m.nested.samples);
+  printf("served %s coverage %.3f n %zu q95 %.3f\n", MethodName(model->method),
+         model->interval.coverage, model->interval.count,
+         IntervalHalfWidth(model->interval, 0.95));
+  printf("%s\n%s\n", model->lateral_x.note.c_str(), model->lateral_y.note.c_str());
 }
 
 TEST(TrainModel, ReproducesPublishedSimpleRegression) {

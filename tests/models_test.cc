@@ -61,6 +61,8 @@ class ModelsTest : public ::testing::Test {
     for (const auto& b : boundaries) {
       v1::TrainRequest t;
       t.set_camera_id(id);
+      t.set_method("fixed");  // the published method: the camera's ranges
+      for (const char* f : {"x", "y", "z", "lux"}) t.add_features(f);
       for (double v : b) t.mutable_boundaries()->add_boundaries_lux(v);
       if (b.empty()) t.mutable_boundaries();
       auto m = client_->Train(t);

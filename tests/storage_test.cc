@@ -220,6 +220,9 @@ TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
   auto run = store_->InsertRun("cam-1", {}, Acteck());
   TrainOptions options;
   options.light_ranges = *LightRanges::Make({165, 200});
+  // Fixed ranges with z² and lux·z: every stored part of a version is exercised.
+  options.method = Method::kFixed;
+  options.features = FeatureSet(true, true);
   auto model = TrainModel(store_->LoadTrainingSet("cam-1", {})->samples, options);
   ASSERT_TRUE(model.ok());
   model->camera_id = "cam-1";
@@ -242,7 +245,25 @@ TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
     EXPECT_EQ(got->ranges[i].fit->coef.intercept, model->ranges[i].fit->coef.intercept);
     EXPECT_EQ(got->ranges[i].fit->coef.lux, model->ranges[i].fit->coef.lux);
     EXPECT_EQ(got->ranges[i].fit->span.z_max_mm, model->ranges[i].fit->span.z_max_mm);
+    EXPECT_EQ(got->ranges[i].fit->coef.z2, model->ranges[i].fit->coef.z2);
+    EXPECT_EQ(got->ranges[i].fit->coef.lux_z, model->ranges[i].fit->coef.lux_z);
+    EXPECT_NE(got->ranges[i].fit->coef.z2, 0);
   }
+  EXPECT_EQ(got->method, Method::kFixed);
+  EXPECT_EQ(got->features, FeatureSet(true, true));
+  ASSERT_EQ(got->candidates.size(), model->candidates.size());
+  for (size_t i = 0; i < got->candidates.size(); ++i) {
+    EXPECT_EQ(got->candidates[i].method, model->candidates[i].method);
+    EXPECT_EQ(got->candidates[i].nested.mae_mm, model->candidates[i].nested.mae_mm);
+    EXPECT_EQ(got->candidates[i].served, model->candidates[i].served);
+  }
+  ASSERT_EQ(got->methods.size(), model->methods.size());
+  EXPECT_EQ(got->holdout.nested.mae_mm, model->holdout.nested.mae_mm);
+  EXPECT_EQ(got->interval.abs_residuals, model->interval.abs_residuals);
+  EXPECT_EQ(got->interval.count, 41u);
+  EXPECT_EQ(got->interval.coverage, model->interval.coverage);
+  EXPECT_EQ(got->lateral_x.note, model->lateral_x.note);
+  EXPECT_FALSE(got->lateral_x.corrected);
   EXPECT_TRUE(std::isinf(got->ranges[2].lux_hi));
   EXPECT_EQ(got->simple.coef.z, model->simple.coef.z);
   EXPECT_EQ(got->holdout.ranged.mae_mm, model->holdout.ranged.mae_mm);

@@ -400,7 +400,8 @@ TEST(Validation, StreamsPerConnectionAreLimited) {
   ASSERT_TRUE(watch->Read(&e));  // SYNCED: the stream is open and holds the one slot
   EXPECT_EQ(c.ListCameras().status().code(), Code::kDeadlineExceeded);
   // Channels of one process share a connection; another process has its own.
-  auto other = testing::RunCtl(server.address(), {"camera", "list", "--timeout-ms", "1500"});
+  auto other =
+      testing::RunCtl(server.address(), {"camera", "list", "--timeout-ms", "1500"});
   EXPECT_EQ(other.exit_code, 0) << other.err;
   watch_ctx.TryCancel();
   watch->Finish();

@@ -1,0 +1,48 @@
+#include "model/features.h"
+
+#include <sstream>
+
+namespace luxpose {
+
+Result<FeatureSet> FeatureSet::FromNames(const std::vector<std::string>& names) {
+  bool seen[kFeatureCount] = {};
+  for (const std::string& name : names) {
+    int j = 0;
+    while (j < kFeatureCount && name != kAllFeatureNames[j]) ++j;
+    if (j == kFeatureCount || seen[j]) {
+      return InvalidArgument("feature '" + name + "' is " +
+                             (j == kFeatureCount ? "unknown" : "repeated") +
+                             "; a feature set is x,y,z,lux plus any of z2 and lux_z");
+    }
+    seen[j] = true;
+  }
+  for (int j = 0; j < kLinearFeatureCount; ++j) {
+    if (!seen[j]) {
+      return InvalidArgument(std::string("feature set lacks '") + kAllFeatureNames[j] +
+                             "'; a feature set is x,y,z,lux plus any of z2 and lux_z");
+    }
+  }
+  return FeatureSet(seen[4], seen[5]);
+}
+
+Result<FeatureSet> FeatureSet::Parse(const std::string& text) {
+  std::vector<std::string> names;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) names.push_back(item);
+  return FromNames(names);
+}
+
+std::vector<std::string> FeatureSet::Names() const {
+  std::vector<std::string> names;
+  for (int j = 0; j < kFeatureCount; ++j)
+    if (Uses(j)) names.push_back(kAllFeatureNames[j]);
+  return names;
+}
+
+std::string FeatureSet::ToString() const {
+  std::string s;
+  for (const std::string& n : Names()) s += (s.empty() ? "" : ",") + n;
+  return s;
+}
+
+}  // namespace luxpose

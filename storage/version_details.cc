@@ -1,0 +1,168 @@
+#include "storage/version_details.h"
+
+#include <nlohmann/json.hpp>
+
+namespace luxpose::storage {
+namespace {
+
+using nlohmann::json;
+
+json FiguresJson(const Figures& f) {
+  return {{"samples", f.samples},
+          {"r2", std::isfinite(f.r2) ? json(f.r2) : json(nullptr)},
+          {"mae_mm", f.mae_mm},
+          {"rmse_mm", f.rmse_mm},
+          {"reduction_pct", f.reduction_pct}};
+}
+
+Figures FiguresOf(const json& j) {
+  Figures f;
+  f.samples = j.at("samples").get<size_t>();
+  f.r2 = j.at("r2").is_null() ? std::numeric_limits<double>::quiet_NaN()
+                              : j.at("r2").get<double>();
+  f.mae_mm = j.at("mae_mm").get<double>();
+  f.rmse_mm = j.at("rmse_mm").get<double>();
+  f.reduction_pct = j.at("reduction_pct").get<double>();
+  return f;
+}
+
+json FitJson(const LinearFit& f) {
+  const Coefficients& c = f.coef;
+  return {{"coef", {c.intercept, c.x, c.y, c.z, c.lux, c.z2, c.lux_z}},
+          {"dropped", f.dropped_features},
+          {"span", {f.span.lux_min, f.span.lux_max, f.span.z_min_mm, f.span.z_max_mm}},
+          {"figures", FiguresJson(f.figures)}};
+}
+
+LinearFit FitOf(const json& j) {
+  LinearFit f;
+  auto c = j.at("coef").get<std::vector<double>>();
+  if (c.size() != 7) throw std::runtime_error("a fit needs 7 coefficients");
+  f.coef = {c[0], c[1], c[2], c[3], c[4], c[5], c[6]};
+  f.dropped_features = j.at("dropped").get<std::vector<std::string>>();
+  auto s = j.at("span").get<std::vector<double>>();
+  if (s.size() != 4) throw std::runtime_error("a span needs 4 numbers");
+  f.span = {s[0], s[1], s[2], s[3]};
+  f.figures = FiguresOf(j.at("figures"));
+  return f;
+}
+
+json LateralJson(const Lateral& l) {
+  return {{"corrected", l.corrected},
+          {"note", l.note},
+          {"in_sample", FiguresJson(l.in_sample)},
+          {"holdout", FiguresJson(l.holdout)}};
+}
+
+Lateral LateralOf(const json& j) {
+  return {j.at("corrected").get<bool>(), j.at("note").get<std::string>(),
+          FiguresOf(j.at("in_sample")), FiguresOf(j.at("holdout"))};
+}
+
+template <typename T>
+T Checked(Result<T> r) {
+  if (!r.ok()) throw std::runtime_error(r.status().message());
+  return *r;
+}
+
+}  // namespace
+
+std::string EncodeDetails(const ModelVersion& m) {
+  json ranges = json::array();
+  for (const RangeModel& r : m.ranges) {
+    json jr = json::object();
+    if (r.fit) jr["z2"] = r.fit->coef.z2, jr["lux_z"] = r.fit->coef.lux_z;
+    if (r.x_fit) jr["x_fit"] = FitJson(*r.x_fit);
+    if (r.y_fit) jr["y_fit"] = FitJson(*r.y_fit);
+    ranges.push_back(jr);
+  }
+  json candidates = json::array();
+  for (const Candidate& c : m.candidates) {
+    candidates.push_back({{"method", MethodName(c.method)},
+                          {"boundaries", c.boundaries},
+                          {"features", c.features.Names()},
+                          {"in_sample", FiguresJson(c.in_sample)},
+                          {"holdout", FiguresJson(c.holdout)},
+                          {"nested", FiguresJson(c.nested)},
+                          {"chosen", c.chosen},
+                          {"served", c.served}});
+  }
+  json methods = json::array();
+  for (const MethodSummary& s : m.methods) {
+    methods.push_back({{"method", MethodName(s.method)},
+                       {"features", s.features.Names()},
+                       {"boundaries", s.boundaries},
+                       {"nested", FiguresJson(s.nested)}});
+  }
+  json j = {{"method", MethodName(m.method)},
+            {"features", m.features.Names()},
+            {"ranges", ranges},
+            {"holdout_nested", FiguresJson(m.holdout.nested)},
+            {"candidates", candidates},
+            {"methods", methods},
+            {"lateral_x", LateralJson(m.lateral_x)},
+            {"lateral_y", LateralJson(m.lateral_y)},
+            {"interval",
+             {{"abs_residuals_mm", m.interval.abs_residuals},
+              {"count", m.interval.count},
+              {"confidence", m.interval.confidence},
+              {"coverage", m.interval.coverage}}}};
+  return j.dump();
+}
+
+Status DecodeDetails(const std::string& text, ModelVersion& m) {
+  try {
+    json j = json::parse(text);
+    m.method = Checked(ParseMethod(j.at("method").get<std::string>()));
+    m.features =
+        Checked(FeatureSet::FromNames(j.at("features").get<std::vector<std::string>>()));
+    const json& ranges = j.at("ranges");
+    if (ranges.size() != m.ranges.size()) throw std::runtime_error("range count differs");
+    for (size_t k = 0; k < m.ranges.size(); ++k) {
+      RangeModel& r = m.ranges[k];
+      const json& jr = ranges[k];
+      if (r.fit && jr.contains("z2")) {
+        r.fit->coef.z2 = jr.at("z2").get<double>();
+        r.fit->coef.lux_z = jr.at("lux_z").get<double>();
+      }
+      if (jr.contains("x_fit")) r.x_fit = FitOf(jr.at("x_fit"));
+      if (jr.contains("y_fit")) r.y_fit = FitOf(jr.at("y_fit"));
+    }
+    m.holdout.nested = FiguresOf(j.at("holdout_nested"));
+    for (const json& c : j.at("candidates")) {
+      Candidate k;
+      k.method = Checked(ParseMethod(c.at("method").get<std::string>()));
+      k.boundaries = c.at("boundaries").get<std::vector<double>>();
+      k.features = Checked(
+          FeatureSet::FromNames(c.at("features").get<std::vector<std::string>>()));
+      k.in_sample = FiguresOf(c.at("in_sample"));
+      k.holdout = FiguresOf(c.at("holdout"));
+      k.nested = FiguresOf(c.at("nested"));
+      k.chosen = c.at("chosen").get<bool>();
+      k.served = c.at("served").get<bool>();
+      m.candidates.push_back(std::move(k));
+    }
+    for (const json& s : j.at("methods")) {
+      MethodSummary k;
+      k.method = Checked(ParseMethod(s.at("method").get<std::string>()));
+      k.features = Checked(
+          FeatureSet::FromNames(s.at("features").get<std::vector<std::string>>()));
+      k.boundaries = s.at("boundaries").get<std::vector<double>>();
+      k.nested = FiguresOf(s.at("nested"));
+      m.methods.push_back(std::move(k));
+    }
+    m.lateral_x = LateralOf(j.at("lateral_x"));
+    m.lateral_y = LateralOf(j.at("lateral_y"));
+    const json& ic = j.at("interval");
+    m.interval.abs_residuals = ic.at("abs_residuals_mm").get<std::vector<double>>();
+    m.interval.count = ic.at("count").get<size_t>();
+    m.interval.confidence = ic.at("confidence").get<double>();
+    m.interval.coverage = ic.at("coverage").get<double>();
+  } catch (const std::exception& e) {
+    return Internal("stored version " + std::to_string(m.version) +
+                    " has malformed details: " + e.what());
+  }
+  return Status();
+}
+
+}  // namespace luxpose::storage
