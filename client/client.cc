@@ -58,6 +58,7 @@ static std::string ServiceConfig() {
       {"luxpose.v1.CalibrationService", "Detect"},
       {"luxpose.v1.ModelService", "GetModel"},
       {"luxpose.v1.ModelService", "ListModels"},
+      {"luxpose.v1.ModelService", "GetReport"},
       {"grpc.health.v1.Health", "Check"},
   };
   nlohmann::json names = nlohmann::json::array();
@@ -232,6 +233,15 @@ Result<v1::ModelVersion> Client::GetModel(const std::string& camera_id, int64_t 
   req.set_version(version);
   return Call<v1::ModelVersion>(
       [&](auto* r) { return models_->GetModel(Context().get(), req, r); });
+}
+
+Result<v1::ReportResponse> Client::GetReport(const std::string& camera_id,
+                                             int64_t version) {
+  v1::ReportRequest req;
+  req.set_camera_id(camera_id);
+  req.set_version(version);
+  return Call<v1::ReportResponse>(
+      [&](auto* r) { return models_->GetReport(Context().get(), req, r); });
 }
 
 Status Client::DeleteModel(const std::string& camera_id, int64_t version) {

@@ -71,6 +71,7 @@ class Client {
   Result<v1::ModelVersion> Train(const v1::TrainRequest& req);
   Result<v1::ListModelsResponse> ListModels(const std::string& camera_id);
   Result<v1::ModelVersion> GetModel(const std::string& camera_id, int64_t version);
+  Result<v1::ReportResponse> GetReport(const std::string& camera_id, int64_t version);
   Status DeleteModel(const std::string& camera_id, int64_t version);
   // `alias` empty: production.
   Result<v1::AliasState> ActivateModel(const std::string& camera_id, int64_t version,

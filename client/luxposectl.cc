@@ -13,6 +13,8 @@
 #include "client/client.h"
 #include "client/csv.h"
 #include "client/json_output.h"
+#include "client/report.h"
+#include "client/report_document.h"
 #include "client/run_csv.h"
 #include "model/features.h"
 #include "model/light_ranges.h"
@@ -659,6 +661,31 @@ class Cli {
     return 0;
   }
 
+  int Report() {
+    auto r = client_.GetReport(o_.camera_id, o_.version);
+    if (!r.ok()) return Fail(r.status());
+    std::string html = RenderReportHtml(ReportDocument(*r));
+    std::ofstream out(o_.out_file, std::ios::binary | std::ios::trunc);
+    out << html;
+    out.close();
+    if (!out) {
+      return Fail(Status(Code::kUnavailable, "cannot write " + o_.out_file));
+    }
+    if (o_.json) {
+      return PrintJson({{"camera_id", r->model().camera_id()},
+                        {"version", r->model().version()},
+                        {"out", o_.out_file},
+                        {"bytes", html.size()},
+                        {"samples", r->samples_size()}}),
+             0;
+    }
+    std::printf("wrote %s: camera %s version %lld, %d samples, %zu bytes\n",
+                o_.out_file.c_str(), r->model().camera_id().c_str(),
+                static_cast<long long>(r->model().version()), r->samples_size(),
+                html.size());
+    return 0;
+  }
+
   int Health() {
     auto r = client_.Health();
     if (!r.ok()) return Fail(r.status());
@@ -877,6 +904,13 @@ int main(int argc, char** argv) {
   train->add_flag("--activate", o.activate,
                   "make the new version production (the first version always is)");
   on(train, &Cli::Train);
+
+  auto* report = app.add_subcommand(
+      "report", "write a version's calibration report: one HTML file that works offline");
+  report->add_option("id", o.camera_id)->required();
+  report->add_option("--version", o.version, "model version (default: production)");
+  report->add_option("--out", o.out_file, "the HTML file to write")->required();
+  on(report, &Cli::Report);
 
   auto* models = app.add_subcommand(
       "models",

@@ -242,7 +242,7 @@ std::string Mm(double v) {
 }  // namespace
 
 Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
-                                const TrainOptions& options) {
+                                const TrainOptions& options, TrainingTrace* trace) {
   if (options.min_samples_per_range < kMinSamplesFloor) {
     return InvalidArgument("minimum samples per range " +
                            std::to_string(options.min_samples_per_range) +
@@ -489,6 +489,20 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   model.holdout.nested = model.methods[served].nested;
   model.interval =
       Calibrate(samples, nested_pred[served], fold, folds, options.confidence);
+  if (trace) {
+    Config ranged = EveryBin(fixed_set, FeatureSet());
+    trace->simple_z = InSample(baseline, Target::kZ, min_samples);
+    trace->simple_holdout_z = HeldOutPredictions(baseline, Target::kZ, min_samples);
+    trace->ranged_z = InSample(ranged, Target::kZ, min_samples);
+    trace->ranged_holdout_z = HeldOutPredictions(ranged, Target::kZ, min_samples);
+    trace->served_holdout_z = nested_pred[served];
+    trace->ranged_range.clear();
+    trace->served_range.clear();
+    for (const Sample& s : samples) {
+      trace->ranged_range.push_back(ranged.SegmentOf(s.measured.lux));
+      trace->served_range.push_back(cfg.SegmentOf(s.measured.lux));
+    }
+  }
 
   // x and y: corrected with the same ranges and features where the runs moved them.
   for (Target t : {Target::kX, Target::kY}) {

@@ -43,9 +43,25 @@ struct TrainOptions {
   int k_folds = 10;
 };
 
-// The model for `samples` (identity and provenance left empty). FAILED_PRECONDITION
-// when no light range can be fitted, INVALID_ARGUMENT for bad options or samples.
+// What a training predicted for each of its samples (NaN where a model could not
+// predict it), for the calibration report.
+struct TrainingTrace {
+  // The published simple regression and the per-range model with the fixed boundaries
+  // (linear features): in-sample and held out by stop.
+  std::vector<double> simple_z, simple_holdout_z;
+  std::vector<double> ranged_z, ranged_holdout_z;
+  std::vector<int> ranged_range;
+  // The served method as a whole procedure, its choices redone without each fold (the
+  // residuals that calibrate the intervals).
+  std::vector<double> served_holdout_z;
+  std::vector<int> served_range;
+};
+
+// The model for `samples` (identity and provenance left empty), and its predictions of
+// every sample into `trace` when not null. FAILED_PRECONDITION when no light range can
+// be fitted, INVALID_ARGUMENT for bad options or samples.
 Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
-                                const TrainOptions& options);
+                                const TrainOptions& options,
+                                TrainingTrace* trace = nullptr);
 
 }  // namespace luxpose

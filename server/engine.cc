@@ -294,6 +294,66 @@ Result<ModelHandle> Engine::Train(const std::string& camera_id,
   return handle;
 }
 
+Result<CalibrationReport> Engine::Report(const std::string& camera_id, int64_t version) {
+  auto model = ModelFor(camera_id, {version, ""});
+  if (!model.ok()) return model.status();
+  const ModelVersion& m = **model;
+  if (m.origin) {
+    return FailedPrecondition("version " + std::to_string(m.version) +
+                              " was imported from camera '" + m.origin->camera_id +
+                              "' (version " + std::to_string(m.origin->version) +
+                              "); its training samples are on the server it came from");
+  }
+  auto camera = store_->GetCamera(camera_id);
+  if (!camera.ok()) return camera.status();
+  auto set = store_->LoadTrainingSet(camera_id, m.run_ids);
+  if (!set.ok()) {
+    return FailedPrecondition(
+        "the runs version " + std::to_string(m.version) +
+        " was trained on cannot be loaded: " + set.status().message());
+  }
+  if (set->samples.size() != m.sample_count) {
+    return FailedPrecondition("version " + std::to_string(m.version) +
+                              " was trained on " + std::to_string(m.sample_count) +
+                              " samples; its runs now hold " +
+                              std::to_string(set->samples.size()));
+  }
+  // The same options as the training: its fixed boundaries and what it forced are in
+  // its candidates.
+  TrainOptions options;
+  options.min_samples_per_range = camera->min_samples_per_range;
+  options.confidence =
+      m.interval.confidence > 0 ? m.interval.confidence : kDefaultConfidence;
+  std::vector<double> fixed;
+  bool one_method = !m.candidates.empty(), one_features = !m.candidates.empty();
+  for (const Candidate& c : m.candidates) {
+    if (c.method == Method::kFixed) fixed = c.boundaries;
+    one_method = one_method && c.method == m.candidates.front().method;
+    one_features = one_features && c.features == m.candidates.front().features;
+  }
+  if (m.candidates.empty()) fixed = m.light_ranges.boundaries();  // an older version
+  auto ranges = LightRanges::Make(fixed);
+  if (!ranges.ok()) return ranges.status();
+  options.light_ranges = *ranges;
+  if (one_method || m.candidates.empty()) options.method = m.method;
+  if (one_features || m.candidates.empty()) options.features = m.features;
+
+  CalibrationReport report;
+  auto again = TrainModel(set->samples, options, &report.trace);
+  if (!again.ok()) return again.status();
+  if (again->method != m.method || again->features != m.features ||
+      again->light_ranges.boundaries() != m.light_ranges.boundaries()) {
+    return Internal("retraining version " + std::to_string(m.version) +
+                    " did not choose what it chose (" + MethodName(again->method) + " " +
+                    again->features.ToString() + " vs " + MethodName(m.method) + " " +
+                    m.features.ToString() + ")");
+  }
+  report.model = *model;
+  report.samples = std::move(set->samples);
+  report.fixed_boundaries = std::move(fixed);
+  return report;
+}
+
 Result<ModelHandle> Engine::StoreVersion(ModelVersion model, bool activate) {
   std::lock_guard lock(aliases_mu_);
   std::optional<storage::AliasMove> moved;

@@ -19,6 +19,7 @@
 #include "common/status.h"
 #include "model/camera.h"
 #include "model/correction.h"
+#include "model/trainer.h"
 #include "server/engine_observer.h"
 #include "server/model_events.h"
 #include "server/model_manager.h"
@@ -38,6 +39,14 @@ struct EngineOptions {
   // Recorded in every model version trained here.
   std::string server_build = "luxpose";
   vision::FrameLimits frame_limits;
+};
+
+// A version with its training samples and what the training predicted for each.
+struct CalibrationReport {
+  ModelHandle model;
+  std::vector<Sample> samples;
+  TrainingTrace trace;
+  std::vector<double> fixed_boundaries;
 };
 
 // What a training may force: the method, the features, the reported confidence.
@@ -107,6 +116,10 @@ class Engine {
                             bool activate = false,
                             const std::function<bool()>& abandoned = nullptr,
                             const TrainChoice& choice = TrainChoice());
+  // The version (0: production) with its training samples, retrained the same way to
+  // recover every sample's predictions. FAILED_PRECONDITION for an imported version
+  // (its samples are elsewhere) or when its runs are gone.
+  Result<CalibrationReport> Report(const std::string& camera_id, int64_t version);
   // Stores a version trained elsewhere under the camera's next number, keeping where it
   // came from. INVALID_ARGUMENT when its ranges, coefficients or spans do not hold up.
   Result<ModelHandle> Import(const std::string& camera_id, ModelVersion model,

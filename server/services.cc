@@ -368,6 +368,38 @@ grpc::Status ModelService::GetModel(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+grpc::Status ModelService::GetReport(grpc::ServerContext* ctx,
+                                     const v1::ReportRequest* req,
+                                     v1::ReportResponse* resp) {
+  GUARD(kRead, req->camera_id());
+  auto report = engine_.Report(req->camera_id(), req->version());
+  if (!report.ok()) return ToGrpc(report.status());
+  const ModelVersion& m = *report->model;
+  ToProto(m, engine_.Aliases(req->camera_id()), resp->mutable_model());
+  for (double b : report->fixed_boundaries) resp->add_fixed_boundaries_lux(b);
+  const double half = IntervalHalfWidth(
+      m.interval, m.interval.confidence > 0 ? m.interval.confidence : kDefaultConfidence);
+  const TrainingTrace& t = report->trace;
+  for (size_t i = 0; i < report->samples.size(); ++i) {
+    const Sample& s = report->samples[i];
+    v1::ReportSample* r = resp->add_samples();
+    if (s.stop) r->set_stop(*s.stop);
+    r->set_lux(s.measured.lux);
+    r->set_true_z_mm(s.true_z_mm);
+    r->set_raw_z_mm(s.measured.z_mm);
+    r->set_simple_z_mm(t.simple_z[i]);
+    r->set_simple_holdout_z_mm(t.simple_holdout_z[i]);
+    r->set_ranged_z_mm(t.ranged_z[i]);
+    r->set_ranged_holdout_z_mm(t.ranged_holdout_z[i]);
+    r->set_ranged_range(t.ranged_range[i]);
+    r->set_served_holdout_z_mm(t.served_holdout_z[i]);
+    r->set_served_range(t.served_range[i]);
+    r->set_z_lo_mm(t.served_holdout_z[i] - half);
+    r->set_z_hi_mm(t.served_holdout_z[i] + half);
+  }
+  return grpc::Status::OK;
+}
+
 grpc::Status ModelService::DeleteModel(grpc::ServerContext* ctx,
                                        const v1::DeleteModelRequest* req,
                                        v1::DeleteModelResponse*) {

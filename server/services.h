@@ -43,6 +43,8 @@ class ModelService final : public v1::ModelService::Service {
                      v1::ModelVersion* resp) override;
   grpc::Status ListModels(grpc::ServerContext*, const v1::ListModelsRequest* req,
                           v1::ListModelsResponse* resp) override;
+  grpc::Status GetReport(grpc::ServerContext*, const v1::ReportRequest* req,
+                         v1::ReportResponse* resp) override;
   grpc::Status GetModel(grpc::ServerContext*, const v1::GetModelRequest* req,
                         v1::ModelVersion* resp) override;
   grpc::Status DeleteModel(grpc::ServerContext*, const v1::DeleteModelRequest* req,

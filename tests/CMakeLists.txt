@@ -29,7 +29,8 @@ luxpose_test(integration_test integration_test.cc)
 target_link_libraries(integration_test PRIVATE luxpose_test_support luxpose_client luxpose_model)
 
 luxpose_test(cli_test cli_test.cc)
-target_link_libraries(cli_test PRIVATE luxpose_test_support nlohmann_json::nlohmann_json)
+target_link_libraries(cli_test PRIVATE luxpose_test_support luxpose_report_check
+                               nlohmann_json::nlohmann_json)
 
 luxpose_test(vision_test vision_test.cc)
 target_link_libraries(vision_test PRIVATE luxpose_vision luxpose_rig)
@@ -94,3 +95,8 @@ target_link_libraries(luxpose_report_check PUBLIC nlohmann_json::nlohmann_json
 luxpose_test(report_render_test report_render_test.cc)
 target_link_libraries(report_render_test PRIVATE luxpose_report luxpose_report_check
                                                  luxpose_run_csv Eigen3::Eigen)
+
+# Light ranges on simulated calibration data: several runs of one camera make per-range
+# models win where one run is too small for them.
+luxpose_test(ranges_test ranges_test.cc)
+target_link_libraries(ranges_test PRIVATE luxpose_rig luxpose_model)

@@ -1,9 +1,12 @@
 // luxposectl against a real server: --json documents, exit codes and error messages.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "tests/report_check.h"
 #include "tests/test_support.h"
 
 namespace luxpose {
@@ -197,6 +200,135 @@ TEST_F(CliTest, DeleteCameraCascades) {
   EXPECT_EQ(d["runs_deleted"], 1);
   EXPECT_EQ(d["versions_deleted"], 1);
   EXPECT_EQ(CtlJson({"camera", "list"}).size(), 0u);
+}
+
+// The default training: every candidate with in-sample, held-out and nested figures;
+// the served one wins on nested held-out error (on this run, the simple model).
+TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
+  Calibrate();
+  json t = CtlJson({"train", "acteck"});
+  ASSERT_TRUE(t["candidates"].is_array());
+  EXPECT_EQ(t["candidates"].size(), 12u);  // 3 methods x 4 feature sets
+  double best_simple_or_fixed = 1e9;
+  for (const json& m : t["methods"]) {
+    if (m["method"] != "auto")
+      best_simple_or_fixed =
+          std::min(best_simple_or_fixed, m["nested_mae_mm"].get<double>());
+  }
+  EXPECT_LE(t["nested_mae_mm"].get<double>(), best_simple_or_fixed);
+  EXPECT_EQ(t["served"], "simple");
+  EXPECT_EQ(t["ranges"].size(), 1u);
+  int served = 0;
+  for (const json& c : t["candidates"]) {
+    for (const char* key : {"method", "boundaries", "features", "mae_mm",
+                            "holdout_mae_mm", "nested_mae_mm"}) {
+      EXPECT_TRUE(c.contains(key)) << key;
+    }
+    if (c["served"].get<bool>()) {
+      ++served;
+      EXPECT_EQ(c["method"], t["served"]);
+      EXPECT_DOUBLE_EQ(c["mae_mm"].get<double>(), t["corrected_mae_mm"].get<double>());
+    }
+  }
+  EXPECT_EQ(served, 1);
+  // 95% intervals from 41 held-out stops: coverage within the binomial noise of 95%
+  // (two standard deviations: 0.95 +- 0.068).
+  double coverage = t["coverage"].get<double>();
+  EXPECT_NEAR(coverage, 0.95, 2 * std::sqrt(0.95 * 0.05 / 41)) << coverage;
+  EXPECT_FALSE(t["lateral"]["x"]["corrected"].get<bool>());
+  EXPECT_NE(t["lateral"]["x"]["note"].get<std::string>().find("passes through"),
+            std::string::npos);
+
+  CommandResult human = Ctl({"models", "acteck", "--version", "1"});
+  EXPECT_NE(human.out.find("candidates"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("<- serves"), std::string::npos) << human.out;
+
+  json forced = CtlJson({"train", "acteck", "--method", "auto"});
+  EXPECT_EQ(forced["served"], "auto");
+  for (const json& c : forced["candidates"]) EXPECT_EQ(c["method"], "auto");
+  CommandResult bad = Ctl({"train", "acteck", "--method", "best"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("INVALID_ARGUMENT"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("simple"), std::string::npos) << bad.err;
+  CommandResult bad_features = Ctl({"train", "acteck", "--features", "x,y,z"});
+  EXPECT_NE(bad_features.exit_code, 0);
+  EXPECT_NE(bad_features.err.find("lux"), std::string::npos) << bad_features.err;
+}
+
+TEST_F(CliTest, PredictGivesAnIntervalAtTheAskedConfidence) {
+  Calibrate();
+  CtlJson({"train", "acteck"});
+  const std::vector<std::string> at = {"predict", "acteck", "--x", "-13",   "--y",
+                                       "38",      "--z",    "600", "--lux", "180"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = at;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  json p = CtlJson(at);
+  ASSERT_FALSE(p["z_lo_mm"].is_null());
+  EXPECT_DOUBLE_EQ(p["confidence"].get<double>(), 0.95);
+  EXPECT_LT(p["z_lo_mm"].get<double>(), p["z_mm"].get<double>());
+  EXPECT_GT(p["z_hi_mm"].get<double>(), p["z_mm"].get<double>());
+  EXPECT_FALSE(p["x_corrected"].get<bool>());
+  EXPECT_DOUBLE_EQ(p["x_mm"].get<double>(), -13);
+  json narrow = CtlJson(with({"--confidence", "0.5"}));
+  EXPECT_LT(narrow["z_hi_mm"].get<double>() - narrow["z_lo_mm"].get<double>(),
+            p["z_hi_mm"].get<double>() - p["z_lo_mm"].get<double>());
+  // 41 held-out residuals cannot give a 99% interval (that needs 99).
+  CommandResult too_sure = Ctl(with({"--confidence", "0.99"}));
+  EXPECT_NE(too_sure.exit_code, 0);
+  EXPECT_NE(too_sure.err.find("FAILED_PRECONDITION"), std::string::npos) << too_sure.err;
+  EXPECT_NE(too_sure.err.find("99 held-out residuals"), std::string::npos)
+      << too_sure.err;
+  CommandResult bad = Ctl(with({"--confidence", "1.5"}));
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("INVALID_ARGUMENT"), std::string::npos) << bad.err;
+  CommandResult human = Ctl(at);
+  EXPECT_NE(human.out.find("95% interval"), std::string::npos) << human.out;
+}
+
+// The report in a real browser: every chart drew and its figures table is the
+// version's figures.
+TEST_F(CliTest, ReportRendersOfflineWithTheVersionsFigures) {
+  Calibrate();
+  CtlJson({"train", "acteck"});
+  json v = CtlJson({"models", "acteck", "--version", "1"});
+  std::string out = (dir_.path() / "report.html").string();
+  json r = CtlJson({"report", "acteck", "--out", out});
+  EXPECT_EQ(r["samples"], 41);
+  testing::ReportCheck check = testing::CheckReportHtml(out);
+  ASSERT_TRUE(check.ok()) << check.Describe();
+  ASSERT_EQ(check.charts.size(), 4u) << check.Describe();
+  for (const auto& c : check.charts) {
+    EXPECT_TRUE(c.drawn) << c.id;
+    EXPECT_GE(c.points, 41) << c.id;
+  }
+  auto cell = [&](const std::string& model, const std::string& key) {
+    auto row = check.figures.find(model);
+    if (row == check.figures.end() || !row->second.count(key) || !row->second.at(key))
+      return std::nan("");
+    return *row->second.at(key);
+  };
+  EXPECT_DOUBLE_EQ(cell("raw tracker", "mae_mm"), v["raw_mae_mm"].get<double>());
+  EXPECT_DOUBLE_EQ(cell("published simple", "holdout_mae_mm"),
+                   v["holdout"]["simple_mae_mm"].get<double>());
+  const std::string served = "served: " + v["served"].get<std::string>();
+  EXPECT_DOUBLE_EQ(cell(served, "mae_mm"), v["corrected_mae_mm"].get<double>());
+  EXPECT_DOUBLE_EQ(cell(served, "holdout_mae_mm"),
+                   v["holdout"]["ranged_mae_mm"].get<double>());
+  EXPECT_DOUBLE_EQ(cell(served, "nested_mae_mm"), v["nested_mae_mm"].get<double>());
+  for (const json& c : v["candidates"]) {
+    if (c["method"] == "fixed" && c["features"].size() == 4) {
+      EXPECT_DOUBLE_EQ(cell("per-range 165,200", "holdout_mae_mm"),
+                       c["holdout_mae_mm"].get<double>());
+      EXPECT_DOUBLE_EQ(cell("per-range 165,200", "nested_mae_mm"),
+                       c["nested_mae_mm"].get<double>());
+    }
+  }
+  CommandResult missing = Ctl({"report", "acteck", "--version", "7", "--out", out});
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("NOT_FOUND"), std::string::npos) << missing.err;
 }
 
 TEST_F(CliTest, HealthReportsServing) {

@@ -1,0 +1,109 @@
+#include "client/report_document.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "model/light_ranges.h"
+
+namespace luxpose {
+namespace {
+
+using nlohmann::json;
+
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json Row(const std::string& name, const v1::Figures& in_sample,
+         const v1::Figures& holdout, const v1::Figures& nested) {
+  return {{"model", name},
+          {"samples", in_sample.samples()},
+          {"mae_mm", Number(in_sample.mae_mm())},
+          {"rmse_mm", Number(in_sample.rmse_mm())},
+          {"r2", Number(in_sample.r2())},
+          {"holdout_mae_mm", Number(holdout.mae_mm())},
+          {"nested_mae_mm", Number(nested.mae_mm())}};
+}
+
+template <typename Repeated>
+std::vector<std::string> Strings(const Repeated& r) {
+  return {r.begin(), r.end()};
+}
+template <typename Repeated>
+std::vector<double> Doubles(const Repeated& r) {
+  return {r.begin(), r.end()};
+}
+
+}  // namespace
+
+json ReportDocument(const v1::ReportResponse& report) {
+  const v1::ModelVersion& m = report.model();
+  const v1::Holdout& h = m.holdout();
+  json figures = json::array();
+  figures.push_back(Row("raw tracker", m.raw(), h.raw(), h.raw()));
+  figures.push_back(
+      Row("published simple", m.simple().figures(), h.simple(), h.simple()));
+  for (const auto& c : m.candidates()) {
+    if (c.method() == "fixed" && c.features_size() == 4) {
+      figures.push_back(Row("per-range " + FormatBoundaries(Doubles(c.boundaries_lux())),
+                            c.in_sample(), c.holdout(), c.nested()));
+    }
+  }
+  figures.push_back(Row("served: " + m.method(), m.ranged(), h.ranged(), h.nested()));
+
+  json candidates = json::array();
+  for (const auto& c : m.candidates()) {
+    candidates.push_back({{"method", c.method()},
+                          {"boundaries_lux", Doubles(c.boundaries_lux())},
+                          {"features", Strings(c.features())},
+                          {"mae_mm", Number(c.in_sample().mae_mm())},
+                          {"holdout_mae_mm", Number(c.holdout().mae_mm())},
+                          {"nested_mae_mm", Number(c.nested().mae_mm())},
+                          {"served", c.served()}});
+  }
+  json samples = json::array();
+  for (const auto& s : report.samples()) {
+    samples.push_back({{"stop", s.has_stop() ? json(s.stop()) : json(nullptr)},
+                       {"lux", s.lux()},
+                       {"true_z_mm", s.true_z_mm()},
+                       {"raw_z_mm", s.raw_z_mm()},
+                       {"simple_z_mm", Number(s.simple_z_mm())},
+                       {"simple_holdout_z_mm", Number(s.simple_holdout_z_mm())},
+                       {"ranged_z_mm", Number(s.ranged_z_mm())},
+                       {"ranged_holdout_z_mm", Number(s.ranged_holdout_z_mm())},
+                       {"ranged_range", s.ranged_range()},
+                       {"served_holdout_z_mm", Number(s.served_holdout_z_mm())},
+                       {"served_range", s.served_range()},
+                       {"z_lo_mm", Number(s.z_lo_mm())},
+                       {"z_hi_mm", Number(s.z_hi_mm())}});
+  }
+  const v1::IntervalCalibration& ic = m.interval();
+  double half = std::nan("");
+  for (const auto& s : report.samples()) {
+    if (std::isfinite(s.z_hi_mm()) && std::isfinite(s.served_holdout_z_mm())) {
+      half = s.z_hi_mm() - s.served_holdout_z_mm();
+      break;
+    }
+  }
+  return {{"camera_id", m.camera_id()},
+          {"version", m.version()},
+          {"trained_at_unix", m.trained_at_unix()},
+          {"server_build", m.server_build()},
+          {"sample_count", m.sample_count()},
+          {"run_ids", std::vector<int64_t>(m.run_ids().begin(), m.run_ids().end())},
+          {"served",
+           {{"method", m.method()},
+            {"boundaries_lux", Doubles(m.boundaries_lux())},
+            {"features", Strings(m.features())}}},
+          {"fixed_boundaries_lux", Doubles(report.fixed_boundaries_lux())},
+          {"interval",
+           {{"confidence", ic.confidence()},
+            {"half_width_mm", Number(half)},
+            {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
+            {"holdout_samples", ic.count()}}},
+          {"lateral", {{"x", m.lateral_x().note()}, {"y", m.lateral_y().note()}}},
+          {"figures", figures},
+          {"candidates", candidates},
+          {"samples", samples}};
+}
+
+}  // namespace luxpose
