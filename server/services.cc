@@ -9,6 +9,7 @@
 
 #include "server/convert.h"
 #include "server/status_map.h"
+#include "server/stream_filter.h"
 
 namespace luxpose::server {
 
@@ -546,9 +547,13 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
 
 grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction>*
 PredictionService::PredictStream(grpc::CallbackServerContext* ctx) {
+  // The stream's reads, hence its answers, come one at a time: the filter needs no lock.
+  auto filter = std::make_shared<StreamFilter>();
   return new AnswerEachReactor(
-      [this, ctx](const v1::PredictRequest& req, v1::Prediction* resp) {
-        return Answer(ctx, req, resp);
+      [this, ctx, filter](const v1::PredictRequest& req, v1::Prediction* resp) {
+        grpc::Status s = Answer(ctx, req, resp);
+        if (!s.ok()) return s;
+        return ToGrpc(filter->Apply(req, resp));
       });
 }
 

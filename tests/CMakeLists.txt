@@ -100,3 +100,7 @@ target_link_libraries(report_render_test PRIVATE luxpose_report luxpose_report_c
 # models win where one run is too small for them.
 luxpose_test(ranges_test ranges_test.cc)
 target_link_libraries(ranges_test PRIVATE luxpose_rig luxpose_model)
+
+# The One Euro filter of PredictStream on rig-simulated video, through a real server.
+luxpose_test(filter_test filter_test.cc)
+target_link_libraries(filter_test PRIVATE luxpose_test_support luxpose_client luxpose_rig)
