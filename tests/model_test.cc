@@ -2,8 +2,9 @@
 // of fitting and correction.
 #include <gtest/gtest.h>
 
-#include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -56,30 +57,6 @@ TrainOptions Boundaries(std::vector<double> b) {
   o.method = Method::kFixed;
   o.features = FeatureSet();
   return o;
-}
-
-TEST(Candidates, Explore) {
-  TrainOptions o;
-  o.light_ranges = *LightRanges::Make({165, 200});
-  auto t0 = std::chrono::steady_clock::now();
-  auto model = TrainModel(ActeckRun(), o);
-  auto t1 = std::chrono::steady_clock::now();
-  ASSERT_TRUE(model.ok()) << model.status().ToString();
-  printf("train %.1f ms\n", std::chrono::duration<double, std::milli>(t1 - t0).count());
-  for (const auto& c : model->candidates) {
-    printf("%-6s %-22s %-24s in %.3f held %.3f nested %.3f %s%s\n", MethodName(c.method),
-           c.features.ToString().c_str(), FormatBoundaries(c.boundaries).c_str(),
-           c.in_sample.mae_mm, c.holdout.mae_mm, c.nested.mae_mm,
-           c.chosen ? "chosen " : "", c.served ? "SERVED" : "");
-  }
-  for (const auto& m : model->methods)
-    printf("method %s features %s bounds %s nested %.3f (%zu)\n", MethodName(m.method),
-           m.features.ToString().c_str(), FormatBoundaries(m.boundaries).c_str(),
-           m.nested.mae_mm, m.nested.samples);
-  printf("served %s coverage %.3f n %zu q95 %.3f\n", MethodName(model->method),
-         model->interval.coverage, model->interval.count,
-         IntervalHalfWidth(model->interval, 0.95));
-  printf("%s\n%s\n", model->lateral_x.note.c_str(), model->lateral_y.note.c_str());
 }
 
 TEST(TrainModel, ReproducesPublishedSimpleRegression) {
@@ -334,6 +311,193 @@ TEST(RunCsv, ColumnsInAnyOrderWithOptionalStop) {
   EXPECT_EQ((*r)[0].measured.lux, 100);
   EXPECT_EQ((*r)[0].measured.z_mm, 300);
   EXPECT_EQ((*r)[0].true_z_mm, 250);
+}
+
+// The default training on the bundled run: the per-range model overfits (10-16 stops
+// per range), so the served candidate must be the one honest held-out error favours.
+TEST(Candidates, ServedIsNoWorseHeldOutThanSimpleOrFixed) {
+  TrainOptions o;
+  o.light_ranges = *LightRanges::Make({165, 200});
+  auto model = TrainModel(ActeckRun(), o);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  ASSERT_EQ(model->methods.size(), 3u);
+  std::printf("%-6s %-20s %-10s %9s %9s %9s\n", "method", "features", "boundaries",
+              "in-sample", "held-out", "nested");
+  for (const Candidate& c : model->candidates) {
+    std::printf("%-6s %-20s %-10s %9.3f %9.3f %9.3f%s\n", MethodName(c.method),
+                c.features.ToString().c_str(), FormatBoundaries(c.boundaries).c_str(),
+                c.in_sample.mae_mm, c.holdout.mae_mm, c.nested.mae_mm,
+                c.served ? " serves" : "");
+  }
+  double best = 1e9;
+  for (const MethodSummary& m : model->methods) {
+    std::printf("method %s nested %.3f\n", MethodName(m.method), m.nested.mae_mm);
+    if (m.method != Method::kAuto) best = std::min(best, m.nested.mae_mm);
+    EXPECT_EQ(m.nested.samples, 41u);
+  }
+  EXPECT_LE(model->holdout.nested.mae_mm, best);
+  EXPECT_EQ(model->method, Method::kSimple);
+  EXPECT_EQ(model->candidates.size(), 12u);
+  // Simple and fixed choose nothing: nested is held-out. The published figures stand.
+  for (const Candidate& c : model->candidates) {
+    if (c.method != Method::kAuto) {
+      EXPECT_EQ(c.nested.mae_mm, c.holdout.mae_mm);
+    }
+    if (c.method == Method::kFixed && c.features == FeatureSet()) {
+      ExpectPrinted(c.in_sample.mae_mm, "2.225");
+      ExpectPrinted(c.holdout.mae_mm, "4.027");
+    }
+  }
+  // The searched boundaries are optimistic held out, and nested says by how much.
+  for (const Candidate& c : model->candidates) {
+    if (c.method == Method::kAuto && c.features == FeatureSet()) {
+      EXPECT_LT(c.holdout.mae_mm, 3.302);
+      EXPECT_GT(c.nested.mae_mm, c.holdout.mae_mm);
+    }
+  }
+  // Exactly one candidate serves, and the top-level in-sample figure is its own.
+  int served = 0;
+  for (const Candidate& c : model->candidates) {
+    if (!c.served) continue;
+    ++served;
+    EXPECT_EQ(c.in_sample.mae_mm, model->ranged.mae_mm);
+  }
+  EXPECT_EQ(served, 1);
+}
+
+TEST(Candidates, SearchIsDeterministic) {
+  TrainOptions o;
+  o.light_ranges = *LightRanges::Make({165, 200});
+  auto a = TrainModel(ActeckRun(), o);
+  auto b = TrainModel(ActeckRun(), o);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->candidates.size(), b->candidates.size());
+  for (size_t i = 0; i < a->candidates.size(); ++i) {
+    EXPECT_EQ(a->candidates[i].boundaries, b->candidates[i].boundaries);
+    EXPECT_EQ(a->candidates[i].nested.mae_mm, b->candidates[i].nested.mae_mm);
+  }
+  EXPECT_EQ(a->interval.abs_residuals, b->interval.abs_residuals);
+}
+
+// The search's closed-form held-out errors equal refitting without each stop.
+TEST(Candidates, SearchedPartitionHeldOutMatchesTheReportedFigure) {
+  auto samples = ActeckRun();
+  TrainOptions o;
+  o.method = Method::kAuto;
+  o.features = FeatureSet();
+  o.parsimony_margin = 0;  // the lowest held-out MAE, however many ranges
+  auto model = TrainModel(samples, o);
+  ASSERT_TRUE(model.ok());
+  ASSERT_EQ(model->candidates.size(), 1u);
+  const Candidate& c = model->candidates[0];
+  // The data's own figure: the best two-split is 97 / 204.5 lux, held-out 2.84 mm.
+  EXPECT_EQ(c.boundaries, (std::vector<double>{97, 204.5}));
+  EXPECT_NEAR(c.holdout.mae_mm, 2.84, 0.005);
+}
+
+// Split-conformal intervals from the held-out residuals cover what they claim, where
+// the classical OLS t-interval of the per-range fits does not.
+TEST(Intervals, HeldOutCoverageIsNearTheConfidence) {
+  TrainOptions o;
+  o.light_ranges = *LightRanges::Make({165, 200});
+  auto model = TrainModel(ActeckRun(), o);
+  ASSERT_TRUE(model.ok());
+  const double sd = std::sqrt(0.95 * 0.05 / 41);
+  EXPECT_NEAR(model->interval.coverage, 0.95, 2 * sd);
+  EXPECT_EQ(model->interval.count, 41u);
+  EXPECT_EQ(model->interval.confidence, 0.95);
+  double q95 = IntervalHalfWidth(model->interval, 0.95);
+  double q80 = IntervalHalfWidth(model->interval, 0.80);
+  EXPECT_GT(q95, q80);
+  EXPECT_TRUE(std::isinf(IntervalHalfWidth(model->interval, 0.99)));
+  EXPECT_EQ(ResidualsNeeded(0.99), 99u);
+  EXPECT_EQ(ResidualsNeeded(0.95), 19u);
+  auto c = Correct(*model, {-13, 38, 600, 180}, false);
+  ASSERT_TRUE(c.ok());
+  EXPECT_TRUE(c->has_interval);
+  EXPECT_DOUBLE_EQ(c->z_hi_mm - c->z_mm, q95);
+  EXPECT_FALSE(Correct(*model, {-13, 38, 600, 180}, false, 0.99)->has_interval);
+
+  // The classical t-interval of the fixed per-range model, judged on held-out stops.
+  auto samples = ActeckRun();
+  auto fixed = TrainModel(samples, Boundaries({165, 200}));
+  ASSERT_TRUE(fixed.ok());
+  size_t covered = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    std::vector<Sample> rest = samples;
+    rest.erase(rest.begin() + static_cast<long>(i));
+    auto m = TrainModel(rest, Boundaries({165, 200}));
+    ASSERT_TRUE(m.ok());
+    int r = m->light_ranges.RangeOf(samples[i].measured.lux);
+    const LinearFit& fit = *m->ranges[r].fit;
+    double dof = static_cast<double>(fit.figures.samples) - 5;
+    double s = fit.figures.rmse_mm * std::sqrt(fit.figures.samples / dof);
+    // t(0.975) for 5..11 degrees of freedom, from the table.
+    const double t_table[] = {2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201};
+    double t = t_table[std::min<size_t>(6, static_cast<size_t>(dof) - 5)];
+    // Without the leverage term: the interval a naive service would serve.
+    covered +=
+        std::abs(fit.coef.Apply(samples[i].measured) - samples[i].true_z_mm) <= t * s;
+  }
+  double t_coverage = static_cast<double>(covered) / samples.size();
+  std::printf("held-out coverage at 95%%: conformal %.3f, OLS t-interval %.3f\n",
+              model->interval.coverage, t_coverage);
+  EXPECT_LT(t_coverage, model->interval.coverage);
+}
+
+// A run that moves the marker along x gets x corrected; one that does not passes x
+// through and says so.
+TEST(Lateral, XIsCorrectedOnlyWhenTheRunsMoveIt) {
+  std::vector<Sample> samples;
+  for (int i = 0; i < 40; ++i) {
+    Sample s;
+    s.true_x_mm = -100 + 5.0 * i;
+    s.true_z_mm = 300 + 10.0 * ((i * 7) % 40);
+    double lux = 60 + 4.0 * ((i * 3) % 40);
+    // The tracker overreads x by 8% plus an offset growing with distance.
+    s.measured = {1.08 * s.true_x_mm + 0.01 * s.true_z_mm + 0.2 * std::sin(i), 0,
+                  1.2 * s.true_z_mm + 0.1 * lux + 0.5 * std::cos(i), lux};
+    samples.push_back(s);
+  }
+  TrainOptions o;
+  o.light_ranges = LightRanges();
+  auto model = TrainModel(samples, o);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  EXPECT_TRUE(model->lateral_x.corrected) << model->lateral_x.note;
+  EXPECT_FALSE(model->lateral_y.corrected);
+  EXPECT_NE(model->lateral_y.note.find("passes through"), std::string::npos);
+  EXPECT_LT(model->lateral_x.holdout.mae_mm, 0.5);
+  EXPECT_GT(model->lateral_x.holdout.reduction_pct, 90);
+  auto c = Correct(*model, samples[10].measured, false);
+  ASSERT_TRUE(c.ok());
+  EXPECT_TRUE(c->x_corrected);
+  EXPECT_FALSE(c->y_corrected);
+  EXPECT_NEAR(c->x_mm, samples[10].true_x_mm, 1.0);
+  EXPECT_EQ(c->y_mm, samples[10].measured.y_mm);
+}
+
+// z² earns its place where the tracker's error grows with the square of the distance.
+TEST(Features, SquareOfDistanceIsChosenWhenTheErrorIsQuadratic) {
+  std::vector<Sample> samples;
+  for (int i = 0; i < 60; ++i) {
+    Sample s;
+    s.true_z_mm = 250 + 10.0 * i;
+    double lux = 50 + 3.0 * ((i * 7) % 60);
+    s.measured = {0.3 * std::sin(i), 0.3 * std::cos(i),
+                  s.true_z_mm + 4e-4 * s.true_z_mm * s.true_z_mm + 0.3 * std::sin(3 * i),
+                  lux};
+    samples.push_back(s);
+  }
+  TrainOptions o;
+  o.light_ranges = LightRanges();
+  o.method = Method::kSimple;
+  auto model = TrainModel(samples, o);
+  ASSERT_TRUE(model.ok());
+  EXPECT_TRUE(model->features.Uses(4)) << model->features.ToString();
+  EXPECT_LT(model->holdout.ranged.mae_mm, 0.5 * model->holdout.simple.mae_mm);
+  EXPECT_FALSE(FeatureSet::Parse("x,y,z").ok());
+  EXPECT_FALSE(FeatureSet::Parse("x,y,z,lux,w").ok());
+  EXPECT_EQ(FeatureSet::Parse("x,y,z,lux,lux_z")->ToString(), "x,y,z,lux,lux_z");
 }
 
 }  // namespace
