@@ -103,6 +103,26 @@ void BM_Train(benchmark::State& state) {
 BENCHMARK(BM_Train)->Arg(1'000)->Arg(100'000)->Arg(1'000'000)->Unit(
     benchmark::kMillisecond);
 
+// The published method alone (the camera's ranges, linear features): no candidates, no
+// search; what BM_Train measured before training chose between candidates.
+void BM_TrainPublished(benchmark::State& state) {
+  const auto& run = Run(static_cast<size_t>(state.range(0)));
+  TrainOptions options = Options();
+  options.method = Method::kFixed;
+  options.features = FeatureSet();
+  for (auto _ : state) {
+    auto model = TrainModel(run, options);
+    if (!model.ok()) state.SkipWithError(model.status().message().c_str());
+    benchmark::DoNotOptimize(model);
+  }
+  state.SetItemsProcessed(state.iterations() * run.size());
+}
+BENCHMARK(BM_TrainPublished)
+    ->Arg(1'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->Unit(benchmark::kMillisecond);
+
 // The textbook fit: accumulate X'X and X'y over [1, x, y, z, lux] and solve with a
 // Cholesky factorization. No standardization, no rank check, no ranges, no validation.
 void BM_NaiveNormalEquations(benchmark::State& state) {

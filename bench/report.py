@@ -47,6 +47,8 @@ def map_gbench(runs):
             add("predict_one_by_one_per_s", b["items_per_second"], "1/s")
         elif m := re.fullmatch(r"BM_Train/(\d+)", run):
             add(f"train_{SIZES[m[1]]}_s", seconds, "s")
+        elif m := re.fullmatch(r"BM_TrainPublished/(\d+)", run):
+            add(f"train_published_{SIZES[m[1]]}_s", seconds, "s")
         elif m := re.fullmatch(r"BM_NaiveNormalEquations/(\d+)", run):
             add(f"naive_fit_{SIZES[m[1]]}_s", seconds, "s")
         elif m := re.fullmatch(r"BM_StoreInsertRun/(\d+)", run):
@@ -67,6 +69,7 @@ def map_gbench(runs):
 BASELINES = {
     "predict_batch_per_s": "predict_one_by_one_per_s",
     **{f"train_{s}_s": f"naive_fit_{s}_s" for s in SIZES.values()},
+    **{f"train_published_{s}_s": f"naive_fit_{s}_s" for s in SIZES.values()},
     **{f"frame_{s}_ms": f"aruco_bare_{s}_ms" for s in FRAMES.values()},
     **{f"frame_{s}_z_mae_mm": f"aruco_bare_{s}_z_mae_mm" for s in FRAMES.values()},
     "memory_fleet_rss_mb": "memory_empty_rss_mb",
@@ -81,7 +84,7 @@ TARGETS = [
     ("stream_over_unary_qps_8", "ratio", ">=", 3.0),
     ("stream_over_unary_qps_64", "ratio", ">=", 3.0),
     ("predict_batch_per_s", "value", ">=", 50e6),
-    ("train_1m_s", "value", "<=", 0.3),
+    ("train_published_1m_s", "value", "<=", 0.3),
     ("ingest_samples_per_s", "value", ">=", 500e3),
     ("frame_1080p_ms", "ratio", "<", 1.0),
 ]

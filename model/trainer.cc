@@ -15,7 +15,8 @@ namespace {
 
 // The fold of every row: rows that share a rail stop share a fold. Stops are taken in
 // ascending order, then stop-less rows (each a stop of its own) in row order; with up
-// to max_leave_one_out_stops stops every stop is a fold of its own, otherwise stop g
+// to max_leave_one_out_stops stops (and max_leave_one_out_samples samples) every stop
+// is a fold of its own, otherwise stop g
 // goes to fold g % k_folds.
 std::vector<int> FoldOfRows(const std::vector<Sample>& samples,
                             const TrainOptions& options, Holdout& h) {
@@ -31,7 +32,8 @@ std::vector<int> FoldOfRows(const std::vector<Sample>& samples,
   std::sort(stops.begin(), stops.end());
   stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
   const size_t groups = stops.size() + stopless;
-  const bool one_out = groups <= options.max_leave_one_out_stops;
+  const bool one_out = groups <= options.max_leave_one_out_stops &&
+                       samples.size() <= options.max_leave_one_out_samples;
   h.folds = one_out ? static_cast<int>(groups) : options.k_folds;
   h.scheme = one_out ? "leave-one-stop-out" : "k-fold by stop";
 
@@ -164,9 +166,32 @@ std::vector<double> InSample(const Config& c, Target t, size_t min_samples) {
   return pred;
 }
 
-std::vector<double> HeldOutPredictions(const Config& c, Target t, size_t min_samples) {
-  std::vector<double> pred(c.set->samples().size(), kNaN);
-  HeldOutOf(c, t, -1, min_samples, false, &pred);
+// Each fold's rows predicted by each range's fit without that fold: a table of fits,
+// then one pass over the rows in order.
+std::vector<double> HeldOutPredictions(const Config& c, Target t, size_t min_samples,
+                                       const std::vector<int>& fold) {
+  const BinnedSet& set = *c.set;
+  const int folds = set.folds();
+  std::vector<std::optional<Coefficients>> fits(static_cast<size_t>(c.segments()) *
+                                                folds);
+  for (int k = 0; k < c.segments(); ++k) {
+    Moments total = set.Sum(c.starts[k], c.end(k));
+    for (int f = 0; f < folds; ++f) {
+      if (set.Count(c.starts[k], c.end(k), f) == 0) continue;
+      Moments train = total;
+      train -= set.SumFold(c.starts[k], c.end(k), f);
+      Coefficients coef;
+      if (SolveMomentsFast(train, set.origin(), min_samples, c.features, t, &coef))
+        fits[static_cast<size_t>(k) * folds + f] = coef;
+    }
+  }
+  const auto& samples = set.samples();
+  std::vector<double> pred(samples.size(), kNaN);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const auto& fit =
+        fits[static_cast<size_t>(c.SegmentOf(samples[i].measured.lux)) * folds + fold[i]];
+    if (fit) pred[i] = fit->Apply(samples[i].measured);
+  }
   return pred;
 }
 
@@ -276,7 +301,7 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   const size_t stride = std::max<size_t>(1, samples.size() / options.max_search_rows);
   BinnedSet searched(samples, fold, folds, CandidateCuts(samples, options.max_cuts),
                      stride);
-  BinnedSet fixed_set(samples, fold, folds, options.light_ranges.boundaries(), 1);
+  BinnedSet fixed_set(samples, fold, folds, options.light_ranges.boundaries(), stride);
 
   // The baseline: the published simple regression.
   Config baseline{&searched, {0}, FeatureSet()};
@@ -294,7 +319,7 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
     model.simple.figures =
         FiguresOf(samples, InSample(baseline, Target::kZ, min_samples), Target::kZ);
     model.holdout.simple = FiguresOf(
-        samples, HeldOutPredictions(baseline, Target::kZ, min_samples), Target::kZ);
+        samples, HeldOutPredictions(baseline, Target::kZ, min_samples, fold), Target::kZ);
   }
 
   std::vector<Method> methods = {Method::kSimple, Method::kAuto};
@@ -379,8 +404,8 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
         cand.boundaries = c.Boundaries();
         cand.in_sample =
             FiguresOf(samples, InSample(c, Target::kZ, min_samples), Target::kZ);
-        cand.holdout = FiguresOf(samples, HeldOutPredictions(c, Target::kZ, min_samples),
-                                 Target::kZ);
+        cand.holdout = FiguresOf(
+            samples, HeldOutPredictions(c, Target::kZ, min_samples, fold), Target::kZ);
         cand.nested = methods[mi] == Method::kAuto
                           ? FiguresOf(samples, auto_nested[fs], Target::kZ)
                           : cand.holdout;
@@ -404,11 +429,17 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
     model.methods.push_back(std::move(summary));
   }
 
-  // The served method: the lowest nested MAE, a tie to the simpler; when no method
-  // could be judged (too few stops), the simplest that can be fitted.
+  // The served method: the lowest nested MAE, a tie to the simpler, among the methods
+  // judged on every stop any method was judged on (a method whose ranges cannot be
+  // refitted without some stops is not compared on the easier rest); when none could be
+  // judged (too few stops), the simplest that can be fitted.
+  size_t judged = 0;
+  for (const MethodSummary& m : model.methods)
+    judged = std::max(judged, m.nested.samples);
   int served = -1;
   for (size_t mi = 0; mi < nm; ++mi) {
-    if (chosen_config[mi].starts.empty() || model.methods[mi].nested.samples == 0)
+    if (chosen_config[mi].starts.empty() || model.methods[mi].nested.samples == 0 ||
+        model.methods[mi].nested.samples < judged)
       continue;
     if (served < 0 ||
         model.methods[mi].nested.mae_mm < model.methods[served].nested.mae_mm)
@@ -484,17 +515,17 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   model.raw = raw_sums.Get();
   model.ranged = served_sums.Get();
   model.holdout.raw = model.raw;  // the raw tracker fits nothing: held out, the same
-  model.holdout.ranged =
-      FiguresOf(samples, HeldOutPredictions(cfg, Target::kZ, min_samples), Target::kZ);
+  model.holdout.ranged = FiguresOf(
+      samples, HeldOutPredictions(cfg, Target::kZ, min_samples, fold), Target::kZ);
   model.holdout.nested = model.methods[served].nested;
   model.interval =
       Calibrate(samples, nested_pred[served], fold, folds, options.confidence);
   if (trace) {
     Config ranged = EveryBin(fixed_set, FeatureSet());
     trace->simple_z = InSample(baseline, Target::kZ, min_samples);
-    trace->simple_holdout_z = HeldOutPredictions(baseline, Target::kZ, min_samples);
+    trace->simple_holdout_z = HeldOutPredictions(baseline, Target::kZ, min_samples, fold);
     trace->ranged_z = InSample(ranged, Target::kZ, min_samples);
-    trace->ranged_holdout_z = HeldOutPredictions(ranged, Target::kZ, min_samples);
+    trace->ranged_holdout_z = HeldOutPredictions(ranged, Target::kZ, min_samples, fold);
     trace->served_holdout_z = nested_pred[served];
     trace->ranged_range.clear();
     trace->served_range.clear();
@@ -531,7 +562,7 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
     }
     lat.corrected = fitted > 0;
     lat.in_sample = FiguresOf(samples, InSample(cfg, t, min_samples), t);
-    lat.holdout = FiguresOf(samples, HeldOutPredictions(cfg, t, min_samples), t);
+    lat.holdout = FiguresOf(samples, HeldOutPredictions(cfg, t, min_samples, fold), t);
     lat.note = std::string("true ") + axis + " spans " + Mm(hi - lo) + ": " + axis +
                " corrected in " + std::to_string(fitted) + " of " +
                std::to_string(fits.size()) + " light ranges";

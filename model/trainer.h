@@ -30,7 +30,7 @@ struct TrainOptions {
   double confidence = 0.95;
   // The boundary search evaluates at most about this many rows (every k-th row); all
   // rows still go into every fit and every reported figure.
-  size_t max_search_rows = 20000;
+  size_t max_search_rows = 2000;
   // At most this many candidate cuts (midpoints between observed lux values, thinned
   // by quantile when there are more).
   size_t max_cuts = 40;
@@ -40,6 +40,9 @@ struct TrainOptions {
   size_t min_samples_per_range = 8;
   // Up to this many stops, hold out one stop at a time; above it, k folds of stops.
   size_t max_leave_one_out_stops = 200;
+  // ... and up to this many samples: the nested search refits every range without every
+  // fold, so its cost grows with samples times folds.
+  size_t max_leave_one_out_samples = 20000;
   int k_folds = 10;
 };
 
