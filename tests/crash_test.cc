@@ -100,6 +100,7 @@ class CrashTest : public ::testing::Test {
     acknowledged_[first->run_id()] = first->accepted();
     v1::TrainRequest t;
     t.set_camera_id("cam");
+    t.set_method("fixed");  // 3 ranges: the row counts checked below
     ASSERT_TRUE(client.Train(t).ok());
   }
 
@@ -210,6 +211,7 @@ TEST_F(CrashTest, KilledDuringTrainingMovesProductionCompletelyOrNotAtAll) {
     Client client(ClientOptions{server.address()});
     v1::TrainRequest t;
     t.set_camera_id("cam");
+    t.set_method("fixed");  // 3 ranges: the row counts checked below
     auto start = std::chrono::steady_clock::now();
     ASSERT_TRUE(client.Train(t).ok());
     train_ms = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -230,6 +232,7 @@ TEST_F(CrashTest, KilledDuringTrainingMovesProductionCompletelyOrNotAtAll) {
       Client client(ClientOptions{server.address()});
       v1::TrainRequest t;
       t.set_camera_id("cam");
+      t.set_method("fixed");  // 3 ranges: the row counts checked below
       t.set_activate(true);
       done = client.Train(t).ok();
     });

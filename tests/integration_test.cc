@@ -345,6 +345,7 @@ TEST_F(ServerTest, SkippedRangeAnswersFailedPrecondition) {
   ASSERT_TRUE(client_->UploadRun(Header("half"), half).ok());
   v1::TrainRequest req;
   req.set_camera_id("half");
+  req.set_method("fixed");  // by default the simple model serves these 21 stops
   auto model = client_->Train(req);
   ASSERT_TRUE(model.ok()) << model.status().ToString();
   EXPECT_NE(model->ranges(1).skipped_reason().find("too few samples: 4"),
