@@ -763,18 +763,18 @@ class Cli {
                 h.raw().mae_mm());
     std::printf("    published simple          %9.3f   %9.3f\n",
                 m.simple().figures().mae_mm(), h.simple().mae_mm());
-    std::printf("    served (%-6s)            %9.3f   %9.3f  %9.3f\n", m.method().c_str(),
-                m.ranged().mae_mm(), h.ranged().mae_mm(), h.nested().mae_mm());
+    std::printf("    %-26s%9.3f   %9.3f  %9.3f\n",
+                ("served (" + m.method() + ")").c_str(), m.ranged().mae_mm(),
+                h.ranged().mae_mm(), h.nested().mae_mm());
     std::printf("  served correction: %.2f%% below raw in-sample, %.2f%% held-out\n",
                 m.ranged().reduction_pct(), h.ranged().reduction_pct());
     if (m.candidates_size() > 0) {
       std::printf("  candidates (MAE mm)   %-22s %-16s %9s %9s %9s\n", "features",
                   "boundaries lux", "in-sample", "held-out", "nested");
       for (const auto& c : m.candidates()) {
-        std::string b = c.boundaries_lux().empty()
-                            ? "-"
-                            : FormatBoundaries(
-                                  {c.boundaries_lux().begin(), c.boundaries_lux().end()});
+        std::string b = c.boundaries_lux().empty() ? "-" : "";
+        for (double v : c.boundaries_lux())
+          b += (b.empty() ? "" : ",") + (std::ostringstream() << v).str();
         std::printf("    %-19s %-22s %-16s %9.3f %9.3f %9.3f%s\n", c.method().c_str(),
                     Joined(c.features()).c_str(), b.c_str(), c.in_sample().mae_mm(),
                     c.holdout().mae_mm(), c.nested().mae_mm(),
