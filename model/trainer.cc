@@ -206,16 +206,6 @@ void PredictFold(const Config& c, const std::vector<size_t>& rows, int o,
   }
 }
 
-// The conformal quantile: the ceil((n + 1) * confidence)-th smallest of n absolute
-// residuals (sorted); infinity when that rank exceeds n.
-double ConformalQuantile(const std::vector<double>& sorted, double confidence) {
-  size_t n = sorted.size();
-  double rank = std::ceil((static_cast<double>(n) + 1) * confidence - 1e-9);
-  if (n == 0 || rank > static_cast<double>(n))
-    return std::numeric_limits<double>::infinity();
-  return sorted[static_cast<size_t>(std::max(1.0, rank)) - 1];
-}
-
 IntervalCalibration Calibrate(const std::vector<Sample>& samples,
                               const std::vector<double>& pred,
                               const std::vector<int>& fold, int folds,
@@ -230,25 +220,37 @@ IntervalCalibration Calibrate(const std::vector<Sample>& samples,
   std::sort(all.begin(), all.end());
   cal.count = all.size();
   if (all.empty()) return cal;
-  // Coverage: each fold judged by the interval calibrated on the other folds.
+  // Coverage: each fold judged by the interval calibrated on the other folds. With
+  // at[f] the positions of fold f's residuals in the sorted list, the k-th smallest of
+  // the others is at the first position i with (i + 1) - |at[f] <= i| >= k.
+  const size_t n = all.size();
+  std::vector<std::vector<size_t>> at(folds);
+  for (size_t i = 0; i < n; ++i) at[all[i].second].push_back(i);
   size_t covered = 0;
-  std::vector<double> others;
   for (int f = 0; f < folds; ++f) {
-    others.clear();
-    size_t held = 0;
-    for (const auto& [r, g] : all) {
-      if (g == f) {
-        ++held;
+    const std::vector<size_t>& mine = at[f];
+    if (mine.empty()) continue;
+    const size_t others = n - mine.size();
+    const double rank = std::ceil((static_cast<double>(others) + 1) * confidence - 1e-9);
+    if (others == 0 || rank > static_cast<double>(others)) {
+      covered += mine.size();  // no interval without this fold: infinite, it covers
+      continue;
+    }
+    const size_t k = static_cast<size_t>(std::max(1.0, rank));
+    size_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+      size_t mid = (lo + hi) / 2;
+      size_t in_fold = std::upper_bound(mine.begin(), mine.end(), mid) - mine.begin();
+      if (mid + 1 - in_fold >= k) {
+        hi = mid;
       } else {
-        others.push_back(r);
+        lo = mid + 1;
       }
     }
-    if (held == 0) continue;
-    double q = ConformalQuantile(others, confidence);
-    for (const auto& [r, g] : all) covered += g == f && r <= q;
+    const double q = all[lo].first;
+    for (size_t i : mine) covered += all[i].first <= q;
   }
-  cal.coverage = static_cast<double>(covered) / static_cast<double>(all.size());
-  size_t n = all.size();
+  cal.coverage = static_cast<double>(covered) / static_cast<double>(n);
   size_t stored = std::min(n, IntervalCalibration::kMaxStored);
   for (size_t k = 0; k < stored; ++k) {
     size_t rank = stored == 1 ? 0 : k * (n - 1) / (stored - 1);
@@ -298,9 +300,21 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   std::vector<std::vector<size_t>> rows_of_fold(folds);
   for (size_t i = 0; i < samples.size(); ++i) rows_of_fold[fold[i]].push_back(i);
 
+  std::vector<Method> methods = {Method::kSimple, Method::kAuto};
+  if (!options.light_ranges.boundaries().empty() || options.method == Method::kFixed)
+    methods.insert(methods.begin() + 1, Method::kFixed);
+  if (options.method) methods = {*options.method};
+  const std::vector<FeatureSet> feature_sets =
+      options.features ? std::vector<FeatureSet>{*options.features} : FeatureSet::All();
+  const size_t nf = feature_sets.size();
+  const bool searching =
+      std::find(methods.begin(), methods.end(), Method::kAuto) != methods.end();
+
   const size_t stride = std::max<size_t>(1, samples.size() / options.max_search_rows);
-  BinnedSet searched(samples, fold, folds, CandidateCuts(samples, options.max_cuts),
-                     stride);
+  BinnedSet searched(
+      samples, fold, folds,
+      searching ? CandidateCuts(samples, options.max_cuts) : std::vector<double>(),
+      stride);
   BinnedSet fixed_set(samples, fold, folds, options.light_ranges.boundaries(), stride);
 
   // The baseline: the published simple regression.
@@ -322,18 +336,10 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
         samples, HeldOutPredictions(baseline, Target::kZ, min_samples, fold), Target::kZ);
   }
 
-  std::vector<Method> methods = {Method::kSimple, Method::kAuto};
-  if (!options.light_ranges.boundaries().empty() || options.method == Method::kFixed)
-    methods.insert(methods.begin() + 1, Method::kFixed);
-  if (options.method) methods = {*options.method};
-  const std::vector<FeatureSet> feature_sets =
-      options.features ? std::vector<FeatureSet>{*options.features} : FeatureSet::All();
-  const size_t nf = feature_sets.size();
-
   // The segment errors of the search on all the data, per feature set: a fold's search
   // refits only the segments the fold has rows in.
   std::vector<std::vector<double>> base_errors(nf);
-  if (std::find(methods.begin(), methods.end(), Method::kAuto) != methods.end()) {
+  if (searching) {
     for (size_t fs = 0; fs < nf; ++fs)
       base_errors[fs] =
           SegmentErrors(searched, feature_sets[fs], -1, min_samples, nullptr);
@@ -370,6 +376,8 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   for (int o = 0; o < folds; ++o) {
     if (rows_of_fold[o].empty()) continue;
     for (size_t mi = 0; mi < nm; ++mi) {
+      // Nothing to choose: nested is held-out (filled in below).
+      if (nf == 1 && methods[mi] != Method::kAuto) continue;
       std::vector<Config> configs;
       std::vector<double> mae;
       for (size_t fs = 0; fs < nf; ++fs) {
@@ -404,8 +412,9 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
         cand.boundaries = c.Boundaries();
         cand.in_sample =
             FiguresOf(samples, InSample(c, Target::kZ, min_samples), Target::kZ);
-        cand.holdout = FiguresOf(
-            samples, HeldOutPredictions(c, Target::kZ, min_samples, fold), Target::kZ);
+        std::vector<double> held = HeldOutPredictions(c, Target::kZ, min_samples, fold);
+        cand.holdout = FiguresOf(samples, held, Target::kZ);
+        if (nf == 1 && methods[mi] != Method::kAuto) nested_pred[mi] = std::move(held);
         cand.nested = methods[mi] == Method::kAuto
                           ? FiguresOf(samples, auto_nested[fs], Target::kZ)
                           : cand.holdout;
