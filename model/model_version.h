@@ -85,6 +85,9 @@ struct IntervalCalibration {
   double coverage = 0;
 
   static constexpr size_t kMaxStored = 1001;
+  // Residuals beyond this many are thinned to every k-th (in row order) first; `count`
+  // is then the number kept.
+  static constexpr size_t kMaxResiduals = 100000;
 };
 
 // Cross-validated figures: each stop predicted by models fitted without it.

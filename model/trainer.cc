@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -206,6 +208,34 @@ void PredictFold(const Config& c, const std::vector<size_t>& rows, int o,
   }
 }
 
+// Sorts (|residual|, fold) pairs by residual: an LSD radix sort on the residuals' bits
+// (a non-negative double orders as its bit pattern), 16 bits a pass, stable.
+void SortByResidual(std::vector<std::pair<double, int>>& v) {
+  if (v.size() < 4096) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  std::vector<std::pair<double, int>> tmp(v.size());
+  std::vector<size_t> count(1 << 16);
+  for (int shift = 0; shift < 64; shift += 16) {
+    std::fill(count.begin(), count.end(), 0);
+    auto digit = [shift](double d) {
+      uint64_t bits;
+      std::memcpy(&bits, &d, sizeof bits);
+      return static_cast<size_t>((bits >> shift) & 0xffff);
+    };
+    for (const auto& e : v) ++count[digit(e.first)];
+    size_t sum = 0;
+    for (size_t& c : count) {
+      size_t here = c;
+      c = sum;
+      sum += here;
+    }
+    for (const auto& e : v) tmp[count[digit(e.first)]++] = e;
+    v.swap(tmp);
+  }
+}
+
 IntervalCalibration Calibrate(const std::vector<Sample>& samples,
                               const std::vector<double>& pred,
                               const std::vector<int>& fold, int folds,
@@ -217,7 +247,16 @@ IntervalCalibration Calibrate(const std::vector<Sample>& samples,
     if (!std::isnan(pred[i]))
       all.push_back({std::abs(pred[i] - samples[i].true_z_mm), fold[i]});
   }
-  std::sort(all.begin(), all.end());
+  // Beyond kMaxResiduals, every k-th residual in row order: the quantiles
+  // and the coverage are then within a fraction of a percent, at a fraction of the cost.
+  if (all.size() > IntervalCalibration::kMaxResiduals) {
+    const size_t k = (all.size() + IntervalCalibration::kMaxResiduals - 1) /
+                     IntervalCalibration::kMaxResiduals;
+    size_t kept = 0;
+    for (size_t i = 0; i < all.size(); i += k) all[kept++] = all[i];
+    all.resize(kept);
+  }
+  SortByResidual(all);
   cal.count = all.size();
   if (all.empty()) return cal;
   // Coverage: each fold judged by the interval calibrated on the other folds. With
@@ -311,11 +350,14 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
       std::find(methods.begin(), methods.end(), Method::kAuto) != methods.end();
 
   const size_t stride = std::max<size_t>(1, samples.size() / options.max_search_rows);
-  BinnedSet searched(
-      samples, fold, folds,
-      searching ? CandidateCuts(samples, options.max_cuts) : std::vector<double>(),
-      stride);
   BinnedSet fixed_set(samples, fold, folds, options.light_ranges.boundaries(), stride);
+  // The search's bins; without a search, one range over the fixed bins is all a fit
+  // needs.
+  std::optional<BinnedSet> search_set;
+  if (searching)
+    search_set.emplace(samples, fold, folds, CandidateCuts(samples, options.max_cuts),
+                       stride);
+  const BinnedSet& searched = searching ? *search_set : fixed_set;
 
   // The baseline: the published simple regression.
   Config baseline{&searched, {0}, FeatureSet()};
@@ -371,7 +413,7 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   const size_t nm = methods.size();
   std::vector<std::vector<double>> nested_pred(nm,
                                                std::vector<double>(samples.size(), kNaN));
-  std::vector<std::vector<double>> auto_nested(nf,
+  std::vector<std::vector<double>> auto_nested(searching ? nf : 0,
                                                std::vector<double>(samples.size(), kNaN));
   for (int o = 0; o < folds; ++o) {
     if (rows_of_fold[o].empty()) continue;
