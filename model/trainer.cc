@@ -26,7 +26,8 @@ std::vector<int> FoldOfRows(const std::vector<Sample>& samples,
   size_t stopless = 0;
   for (const Sample& s : samples) {
     if (s.stop) {
-      stops.push_back(*s.stop);
+      // A run's frames of one stop come together: the repeats need no sorting.
+      if (stops.empty() || stops.back() != *s.stop) stops.push_back(*s.stop);
     } else {
       ++stopless;
     }
@@ -44,8 +45,15 @@ std::vector<int> FoldOfRows(const std::vector<Sample>& samples,
   for (size_t g = 0; g < stops.size(); ++g) group_of_stop[stops[g]] = g;
   std::vector<int> fold(samples.size());
   size_t next_stopless = stops.size();
+  std::optional<int32_t> last_stop;
+  size_t last_group = 0;
   for (size_t i = 0; i < samples.size(); ++i) {
-    size_t g = samples[i].stop ? group_of_stop[*samples[i].stop] : next_stopless++;
+    const auto& stop = samples[i].stop;
+    if (stop && stop != last_stop) {
+      last_stop = stop;
+      last_group = group_of_stop[*stop];
+    }
+    size_t g = stop ? last_group : next_stopless++;
     fold[i] = one_out ? static_cast<int>(g) : static_cast<int>(g % h.folds);
   }
   return fold;
@@ -156,22 +164,22 @@ Figures FiguresOf(const std::vector<Sample>& samples, const std::vector<double>&
   return sums.Get();
 }
 
-// In-sample predictions of a config fitted on all rows.
-std::vector<double> InSample(const Config& c, Target t, size_t min_samples) {
+// Calls visit(row, prediction) for every row a config fitted on all rows predicts.
+template <typename Visit>
+void ForEachInSample(const Config& c, Target t, size_t min_samples, Visit visit) {
   auto fits = FitsOf(c, t, -1, min_samples);
   const auto& samples = c.set->samples();
-  std::vector<double> pred(samples.size(), kNaN);
   for (size_t i = 0; i < samples.size(); ++i) {
     const auto& fit = fits[c.SegmentOf(samples[i].measured.lux)];
-    if (fit) pred[i] = fit->Apply(samples[i].measured);
+    if (fit) visit(i, fit->Apply(samples[i].measured));
   }
-  return pred;
 }
 
-// Each fold's rows predicted by each range's fit without that fold: a table of fits,
-// then one pass over the rows in order.
-std::vector<double> HeldOutPredictions(const Config& c, Target t, size_t min_samples,
-                                       const std::vector<int>& fold) {
+// Calls visit(row, prediction) for every row of every fold that each range's fit
+// without that fold predicts: a table of fits, then one pass over the rows in order.
+template <typename Visit>
+void ForEachHeldOut(const Config& c, Target t, size_t min_samples,
+                    const std::vector<int>& fold, Visit visit) {
   const BinnedSet& set = *c.set;
   const int folds = set.folds();
   std::vector<std::optional<Coefficients>> fits(static_cast<size_t>(c.segments()) *
@@ -188,13 +196,45 @@ std::vector<double> HeldOutPredictions(const Config& c, Target t, size_t min_sam
     }
   }
   const auto& samples = set.samples();
-  std::vector<double> pred(samples.size(), kNaN);
   for (size_t i = 0; i < samples.size(); ++i) {
     const auto& fit =
         fits[static_cast<size_t>(c.SegmentOf(samples[i].measured.lux)) * folds + fold[i]];
-    if (fit) pred[i] = fit->Apply(samples[i].measured);
+    if (fit) visit(i, fit->Apply(samples[i].measured));
   }
+}
+
+// The predictions of a config fitted on all rows (NaN where none).
+std::vector<double> InSample(const Config& c, Target t, size_t min_samples) {
+  std::vector<double> pred(c.set->samples().size(), kNaN);
+  ForEachInSample(c, t, min_samples, [&](size_t i, double p) { pred[i] = p; });
   return pred;
+}
+
+// Each fold's rows predicted without that fold (NaN where none).
+std::vector<double> HeldOutPredictions(const Config& c, Target t, size_t min_samples,
+                                       const std::vector<int>& fold) {
+  std::vector<double> pred(c.set->samples().size(), kNaN);
+  ForEachHeldOut(c, t, min_samples, fold, [&](size_t i, double p) { pred[i] = p; });
+  return pred;
+}
+
+// The figures of InSample and HeldOutPredictions, without keeping the predictions.
+Figures InSampleFigures(const Config& c, Target t, size_t min_samples) {
+  const auto& samples = c.set->samples();
+  FigureSums sums;
+  ForEachInSample(c, t, min_samples, [&](size_t i, double p) {
+    sums.Add(p, TruthOf(samples[i], t), RawOf(samples[i], t));
+  });
+  return sums.Get();
+}
+Figures HeldOutFigures(const Config& c, Target t, size_t min_samples,
+                       const std::vector<int>& fold) {
+  const auto& samples = c.set->samples();
+  FigureSums sums;
+  ForEachHeldOut(c, t, min_samples, fold, [&](size_t i, double p) {
+    sums.Add(p, TruthOf(samples[i], t), RawOf(samples[i], t));
+  });
+  return sums.Get();
 }
 
 // The rows of fold o predicted by `c` fitted without fold o.
@@ -242,19 +282,19 @@ IntervalCalibration Calibrate(const std::vector<Sample>& samples,
                               double confidence) {
   IntervalCalibration cal;
   cal.confidence = confidence;
-  std::vector<std::pair<double, int>> all;  // |residual|, fold
-  for (size_t i = 0; i < samples.size(); ++i) {
-    if (!std::isnan(pred[i]))
-      all.push_back({std::abs(pred[i] - samples[i].true_z_mm), fold[i]});
-  }
   // Beyond kMaxResiduals, every k-th residual in row order: the quantiles
   // and the coverage are then within a fraction of a percent, at a fraction of the cost.
-  if (all.size() > IntervalCalibration::kMaxResiduals) {
-    const size_t k = (all.size() + IntervalCalibration::kMaxResiduals - 1) /
-                     IntervalCalibration::kMaxResiduals;
-    size_t kept = 0;
-    for (size_t i = 0; i < all.size(); i += k) all[kept++] = all[i];
-    all.resize(kept);
+  const size_t residuals = static_cast<size_t>(
+      std::count_if(pred.begin(), pred.end(), [](double p) { return !std::isnan(p); }));
+  const size_t every = (residuals + IntervalCalibration::kMaxResiduals - 1) /
+                       IntervalCalibration::kMaxResiduals;
+  std::vector<std::pair<double, int>> all;  // |residual|, fold
+  all.reserve(residuals / std::max<size_t>(1, every) + 1);
+  size_t seen = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (std::isnan(pred[i])) continue;
+    if (seen++ % std::max<size_t>(1, every) == 0)
+      all.push_back({std::abs(pred[i] - samples[i].true_z_mm), fold[i]});
   }
   SortByResidual(all);
   cal.count = all.size();
@@ -336,9 +376,6 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   const size_t min_samples = options.min_samples_per_range;
   std::vector<int> fold = FoldOfRows(samples, options, model.holdout);
   const int folds = model.holdout.folds;
-  std::vector<std::vector<size_t>> rows_of_fold(folds);
-  for (size_t i = 0; i < samples.size(); ++i) rows_of_fold[fold[i]].push_back(i);
-
   std::vector<Method> methods = {Method::kSimple, Method::kAuto};
   if (!options.light_ranges.boundaries().empty() || options.method == Method::kFixed)
     methods.insert(methods.begin() + 1, Method::kFixed);
@@ -348,6 +385,12 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   const size_t nf = feature_sets.size();
   const bool searching =
       std::find(methods.begin(), methods.end(), Method::kAuto) != methods.end();
+  // With one feature set and no search there is nothing to choose inside a fold.
+  const bool choosing = searching || nf > 1;
+  std::vector<std::vector<size_t>> rows_of_fold(choosing ? folds : 0);
+  if (choosing) {
+    for (size_t i = 0; i < samples.size(); ++i) rows_of_fold[fold[i]].push_back(i);
+  }
 
   const size_t stride = std::max<size_t>(1, samples.size() / options.max_search_rows);
   BinnedSet fixed_set(samples, fold, folds, options.light_ranges.boundaries(), stride);
@@ -372,10 +415,8 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
     model.simple.coef = simple->coef;
     model.simple.dropped_features = std::move(simple->dropped_features);
     model.simple.span = SpanOf(samples);
-    model.simple.figures =
-        FiguresOf(samples, InSample(baseline, Target::kZ, min_samples), Target::kZ);
-    model.holdout.simple = FiguresOf(
-        samples, HeldOutPredictions(baseline, Target::kZ, min_samples, fold), Target::kZ);
+    model.simple.figures = InSampleFigures(baseline, Target::kZ, min_samples);
+    model.holdout.simple = HeldOutFigures(baseline, Target::kZ, min_samples, fold);
   }
 
   // The segment errors of the search on all the data, per feature set: a fold's search
@@ -411,11 +452,12 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   // Nested cross-validation: in every outer fold the search and the feature choice are
   // redone without it, then the fold is predicted.
   const size_t nm = methods.size();
-  std::vector<std::vector<double>> nested_pred(nm,
-                                               std::vector<double>(samples.size(), kNaN));
+  // Without a choice the held-out predictions fill it in below.
+  std::vector<std::vector<double>> nested_pred(
+      nm, std::vector<double>(choosing ? samples.size() : 0, kNaN));
   std::vector<std::vector<double>> auto_nested(searching ? nf : 0,
                                                std::vector<double>(samples.size(), kNaN));
-  for (int o = 0; o < folds; ++o) {
+  for (int o = 0; o < folds && choosing; ++o) {
     if (rows_of_fold[o].empty()) continue;
     for (size_t mi = 0; mi < nm; ++mi) {
       // Nothing to choose: nested is held-out (filled in below).
@@ -440,6 +482,7 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
 
   // Every candidate on all the data.
   std::vector<Config> chosen_config(nm);
+  std::vector<size_t> chosen_candidate(nm);
   for (size_t mi = 0; mi < nm; ++mi) {
     std::vector<double> holdout_mae;
     size_t first = model.candidates.size();
@@ -452,11 +495,14 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
       cand.features = feature_sets[fs];
       if (!c.starts.empty()) {
         cand.boundaries = c.Boundaries();
-        cand.in_sample =
-            FiguresOf(samples, InSample(c, Target::kZ, min_samples), Target::kZ);
-        std::vector<double> held = HeldOutPredictions(c, Target::kZ, min_samples, fold);
-        cand.holdout = FiguresOf(samples, held, Target::kZ);
-        if (nf == 1 && methods[mi] != Method::kAuto) nested_pred[mi] = std::move(held);
+        cand.in_sample = InSampleFigures(c, Target::kZ, min_samples);
+        if (nf == 1 && methods[mi] != Method::kAuto) {
+          // Nothing chosen: the held-out predictions are the nested ones.
+          nested_pred[mi] = HeldOutPredictions(c, Target::kZ, min_samples, fold);
+          cand.holdout = FiguresOf(samples, nested_pred[mi], Target::kZ);
+        } else {
+          cand.holdout = HeldOutFigures(c, Target::kZ, min_samples, fold);
+        }
         cand.nested = methods[mi] == Method::kAuto
                           ? FiguresOf(samples, auto_nested[fs], Target::kZ)
                           : cand.holdout;
@@ -467,12 +513,14 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
       model.candidates.push_back(std::move(cand));
       configs.push_back(std::move(c));
     }
+    if (nested_pred[mi].empty()) nested_pred[mi].assign(samples.size(), kNaN);
     int pick = std::max(0, ChooseParsimonious(holdout_mae, options.parsimony_margin));
     MethodSummary summary;
     summary.method = methods[mi];
     summary.nested = FiguresOf(samples, nested_pred[mi], Target::kZ);
     if (!configs[pick].starts.empty()) {
       model.candidates[first + pick].chosen = true;
+      chosen_candidate[mi] = first + pick;
       summary.features = feature_sets[pick];
       summary.boundaries = configs[pick].Boundaries();
       chosen_config[mi] = configs[pick];
@@ -566,8 +614,7 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   model.raw = raw_sums.Get();
   model.ranged = served_sums.Get();
   model.holdout.raw = model.raw;  // the raw tracker fits nothing: held out, the same
-  model.holdout.ranged = FiguresOf(
-      samples, HeldOutPredictions(cfg, Target::kZ, min_samples, fold), Target::kZ);
+  model.holdout.ranged = model.candidates[chosen_candidate[served]].holdout;
   model.holdout.nested = model.methods[served].nested;
   model.interval =
       Calibrate(samples, nested_pred[served], fold, folds, options.confidence);
@@ -612,8 +659,8 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
       ++fitted;
     }
     lat.corrected = fitted > 0;
-    lat.in_sample = FiguresOf(samples, InSample(cfg, t, min_samples), t);
-    lat.holdout = FiguresOf(samples, HeldOutPredictions(cfg, t, min_samples, fold), t);
+    lat.in_sample = InSampleFigures(cfg, t, min_samples);
+    lat.holdout = HeldOutFigures(cfg, t, min_samples, fold);
     lat.note = std::string("true ") + axis + " spans " + Mm(hi - lo) + ": " + axis +
                " corrected in " + std::to_string(fitted) + " of " +
                std::to_string(fits.size()) + " light ranges";
