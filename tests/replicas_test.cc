@@ -38,7 +38,10 @@ class ReplicasTest : public ::testing::Test {
                     ->Exec("DROP SCHEMA IF EXISTS " + schema_ +
                            " CASCADE; CREATE SCHEMA " + schema_)
                     .ok());
-    db_ = admin_url_ + "?options=-csearch_path%3D" + schema_;
+    // The application name tells this test's connections from those of tests running
+    // alongside on the same cluster.
+    db_ = admin_url_ + "?options=-csearch_path%3D" + schema_ +
+          "&application_name=" + schema_;
   }
   void TearDown() override {
     if (schema_.empty()) return;
@@ -155,7 +158,8 @@ TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
     ASSERT_TRUE(admin.ok());
     auto cut = admin->Prepare(
         "SELECT COUNT(pg_terminate_backend(pid)) FROM pg_stat_activity WHERE query = "
-        "'LISTEN luxpose_models'");
+        "'LISTEN luxpose_models' AND application_name = '" +
+        schema_ + "'");
     ASSERT_TRUE(cut.ok() && cut->Step());
     EXPECT_EQ(cut->Int(0), 3);
   }
