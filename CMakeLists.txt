@@ -20,6 +20,8 @@ add_compile_options(-Wall -Wextra)
 # build (clang) is one too, and adds the libFuzzer harnesses.
 option(LUXPOSE_SANITIZE "instrument everything with AddressSanitizer and UBSan" OFF)
 option(LUXPOSE_FUZZ "build the libFuzzer harnesses in fuzz/ (clang)" OFF)
+# The sanitizer build leaves the benchmarks out: their figures mean nothing there.
+option(LUXPOSE_BENCH "build the benchmarks in bench/ and their smoke test" ON)
 if(LUXPOSE_SANITIZE OR LUXPOSE_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
@@ -54,7 +56,9 @@ add_subdirectory(storage)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(rig)
-add_subdirectory(bench)
+if(LUXPOSE_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(LUXPOSE_FUZZ)
   add_subdirectory(fuzz)

@@ -491,10 +491,7 @@ class Cli {
         r->z_mm(), r->measured().z_mm(), r->x_mm(), r->y_mm(), r->range() + 1,
         r->range_lux_lo(), Hi(r->range_lux_hi()).c_str(),
         static_cast<long long>(r->version()), r->extrapolated() ? " (extrapolated)" : "");
-    if (r->confidence() > 0) {
-      std::printf("  %.0f%% interval: z in [%.3f, %.3f] mm\n", 100 * r->confidence(),
-                  r->z_lo_mm(), r->z_hi_mm());
-    }
+    PrintInterval(*r);
     if (!r->x_corrected() || !r->y_corrected()) {
       std::printf(
           "  %s passed through as measured (the version's runs did not move it)\n",
@@ -605,6 +602,13 @@ class Cli {
     return Status::Ok();
   }
 
+  static void PrintInterval(const v1::Prediction& p) {
+    if (p.confidence() > 0) {
+      std::printf("  %.0f%% interval: z in [%.3f, %.3f] mm\n", 100 * p.confidence(),
+                  p.z_lo_mm(), p.z_hi_mm());
+    }
+  }
+
   int PredictFrame() {
     if (o_.has_pose) return Fail(InvalidArgument("--frame excludes --x, --y and --z"));
     auto frame = FrameFromFile(o_.frame);
@@ -616,6 +620,7 @@ class Cli {
     req.set_version(o_.version);
     req.set_alias(o_.alias);
     req.set_allow_extrapolation(o_.allow_extrapolation);
+    req.set_confidence(o_.confidence);
     auto r = client_.PredictFrame(req);
     if (!r.ok()) return Fail(r.status());
     if (o_.json) PrintJson(ToJson(*r));
@@ -633,6 +638,7 @@ class Cli {
           m.detection().id(), p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(),
           p.range() + 1, static_cast<long long>(p.version()),
           p.extrapolated() ? " (extrapolated)" : "");
+      PrintInterval(p);
     }
     return 0;
   }

@@ -166,7 +166,8 @@ class Engine {
   Result<FramePrediction> PredictFrame(const std::string& camera_id,
                                        const vision::FrameView& frame, double lux,
                                        const ModelChoice& choice,
-                                       bool allow_extrapolation);
+                                       bool allow_extrapolation,
+                                       double confidence = kDefaultConfidence);
 
   const EngineOptions& options() const { return options_; }
 

@@ -89,7 +89,8 @@ Result<std::optional<FieldError>> Engine::MeasureStop(
 Result<FramePrediction> Engine::PredictFrame(const std::string& camera_id,
                                              const vision::FrameView& frame, double lux,
                                              const ModelChoice& choice,
-                                             bool allow_extrapolation) {
+                                             bool allow_extrapolation,
+                                             double confidence) {
   // Check the light and the model before spending time on the image.
   LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement({0, 0, 1, lux}));
   auto model = ModelFor(camera_id, choice);
@@ -107,8 +108,8 @@ Result<FramePrediction> Engine::PredictFrame(const std::string& camera_id,
   out.rejected_candidates = detection->rejected_candidates;
   for (const vision::MarkerPose& pose : detection->markers) {
     if (!pose.tracked) continue;
-    auto c =
-        CorrectWith(*model, {pose.x_mm, pose.y_mm, pose.z_mm, lux}, allow_extrapolation);
+    auto c = CorrectWith(*model, {pose.x_mm, pose.y_mm, pose.z_mm, lux},
+                         allow_extrapolation, confidence);
     if (!c.ok()) {
       return Status(c.status().code(),
                     "marker " + std::to_string(pose.id) + ": " + c.status().message());

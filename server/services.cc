@@ -5,7 +5,9 @@
 #include <deque>
 #include <functional>
 #include <future>
+#include <map>
 #include <mutex>
+#include <optional>
 
 #include "server/convert.h"
 #include "server/status_map.h"
@@ -522,6 +524,15 @@ grpc::ServerUnaryReactor* PredictionService::Predict(grpc::CallbackServerContext
                                                      const v1::PredictRequest* req,
                                                      v1::Prediction* resp) {
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  if (req->has_filter() || req->reset_filter()) {
+    // Silently answering unsmoothed would hide a client's mistake.
+    reactor->Finish(grpc::Status(
+        grpc::StatusCode::INVALID_ARGUMENT,
+        "filter and reset_filter apply to PredictStream only: a unary Predict has no "
+        "stream of measurements to smooth; send them over PredictStream, or drop the "
+        "filter"));
+    return reactor;
+  }
   reactor->Finish(Answer(ctx, *req, resp));
   return reactor;
 }
@@ -531,15 +542,18 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
                                              v1::PredictBatchResponse* resp) {
   GUARD(kPredict, req->camera_id());
   // One pinned model answers the whole batch.
+  auto confidence = ConfidenceOf(req->confidence());
+  if (!confidence.ok()) return ToGrpc(confidence.status());
   auto model = engine_.ModelFor(req->camera_id(), {req->version(), req->alias()});
   if (!model.ok()) return ToGrpc(model.status());
   for (int i = 0; i < req->measurements_size(); ++i) {
     Measurement m = FromProto(req->measurements(i));
-    auto c = engine_.CorrectWith(*model, m, req->allow_extrapolation());
+    auto c = engine_.CorrectWith(*model, m, req->allow_extrapolation(), *confidence);
     if (!c.ok()) {
       return ToGrpc(Status(c.status().code(), "measurement " + std::to_string(i) + ": " +
                                                   c.status().message()));
     }
+    if (Status s = RequireInterval(*c, req->confidence()); !s.ok()) return ToGrpc(s);
     ToProto(*c, m, resp->add_predictions());
   }
   return grpc::Status::OK;
@@ -557,13 +571,93 @@ PredictionService::PredictStream(grpc::CallbackServerContext* ctx) {
       });
 }
 
+namespace {
+
+// A frame's detection and correction, with its interval at the request's confidence.
+Result<FramePrediction> PredictFrameOf(Engine& engine, const v1::FramePredictRequest& req,
+                                       double confidence) {
+  auto out = engine.PredictFrame(req.camera_id(), FromProto(req.frame()), req.lux(),
+                                 {req.version(), req.alias()}, req.allow_extrapolation(),
+                                 confidence);
+  if (!out.ok()) return out.status();
+  for (const MarkerCorrection& m : out->markers) {
+    if (Status s = RequireInterval(m.outcome, req.confidence()); !s.ok()) {
+      return Status(s.code(), "marker " + std::to_string(m.pose.id) + ": " + s.message());
+    }
+  }
+  return out;
+}
+
+// The filters of one PredictFrameStream: one StreamFilter per tracked marker id, fed the
+// frames' answers in order. A marker missing from a frame that succeeded was lost: its
+// filter starts again when it is found.
+class FrameStreamFilter {
+ public:
+  // Smooths `resp`, the answer to `req`; on a bad timestamp, turns it into that error.
+  void Apply(const v1::FramePredictRequest& req, v1::FramePredictResponse* resp) {
+    if (resp->error_code() != 0) return;  // no observation: the filters wait
+    if (req.has_filter()) params_ = req.filter();
+    if (!params_) return;
+    const int64_t ts = req.timestamp_us();
+    if (ts != 0 && last_us_ != 0 && ts <= last_us_) {
+      Fail(InvalidArgument("timestamp_us " + std::to_string(ts) +
+                           " is not after the previous frame's, " +
+                           std::to_string(last_us_) + "; timestamps must increase"),
+           resp);
+      return;
+    }
+    if (ts != 0) last_us_ = ts;
+    std::map<int32_t, StreamFilter> kept;
+    for (v1::MarkerPrediction& m : *resp->mutable_markers()) {
+      const int32_t id = m.detection().id();
+      auto it = filters_.find(id);
+      StreamFilter f = it != filters_.end() ? it->second : StreamFilter();
+      if (Status s = f.Apply(&*params_, ts, false, m.mutable_prediction()); !s.ok()) {
+        Fail(s, resp);
+        return;
+      }
+      kept[id] = f;
+    }
+    filters_ = std::move(kept);
+  }
+
+  static void Fail(const Status& s, v1::FramePredictResponse* resp) {
+    const int64_t sequence = resp->sequence();
+    resp->Clear();
+    resp->set_error_code(static_cast<int32_t>(s.code()));
+    resp->set_error_message(s.message());
+    resp->set_sequence(sequence);
+  }
+
+ private:
+  std::optional<v1::OneEuroFilter> params_;
+  int64_t last_us_ = 0;
+  std::map<int32_t, StreamFilter> filters_;
+};
+
+// What must be refused before a frame is looked at: the caller's rights, the
+// confidence, the filter's parameters.
+Result<double> CheckFrameRequest(const Gate& gate, const grpc::ServerContextBase* ctx,
+                                 const v1::FramePredictRequest& req) {
+  LUXPOSE_RETURN_IF_ERROR(gate.Check(ctx, Permission::kPredict, req.camera_id()));
+  if (req.has_filter()) LUXPOSE_RETURN_IF_ERROR(StreamFilter::Check(req.filter()));
+  return ConfidenceOf(req.confidence());
+}
+
+}  // namespace
+
 grpc::Status PredictionService::PredictFrame(grpc::ServerContext* ctx,
                                              const v1::FramePredictRequest* req,
                                              v1::FramePredictResponse* resp) {
   GUARD(kPredict, req->camera_id());
-  auto out =
-      engine_.PredictFrame(req->camera_id(), FromProto(req->frame()), req->lux(),
-                           {req->version(), req->alias()}, req->allow_extrapolation());
+  if (req->has_filter()) {
+    return ToGrpc(InvalidArgument(
+        "filter applies to PredictFrameStream only: a single frame has nothing to "
+        "smooth; send the frames over PredictFrameStream, or drop the filter"));
+  }
+  auto confidence = ConfidenceOf(req->confidence());
+  if (!confidence.ok()) return ToGrpc(confidence.status());
+  auto out = PredictFrameOf(engine_, *req, *confidence);
   if (!out.ok()) return ToGrpc(out.status());
   ToProto(*out, req->lux(), resp);
   return grpc::Status::OK;
@@ -572,11 +666,18 @@ grpc::Status PredictionService::PredictFrame(grpc::ServerContext* ctx,
 grpc::Status PredictionService::PredictFrameStream(
     grpc::ServerContext* ctx,
     grpc::ServerReaderWriter<v1::FramePredictResponse, v1::FramePredictRequest>* stream) {
-  // Each frame is detected on its own thread; answers leave in arrival order. The
-  // request lives in the task, so the frame's bytes outlive the work on them.
-  std::deque<std::future<v1::FramePredictResponse>> pending;
+  // Each frame is detected on its own thread; answers leave in arrival order, through
+  // the stream's filters. The request lives in the task, so the frame's bytes outlive
+  // the work on them.
+  struct Pending {
+    std::shared_ptr<v1::FramePredictRequest> req;
+    std::future<v1::FramePredictResponse> answer;
+  };
+  std::deque<Pending> pending;
+  FrameStreamFilter filter;
   auto write_oldest = [&] {
-    v1::FramePredictResponse resp = pending.front().get();
+    v1::FramePredictResponse resp = pending.front().answer.get();
+    filter.Apply(*pending.front().req, &resp);
     pending.pop_front();
     return stream->Write(resp);
   };
@@ -584,38 +685,36 @@ grpc::Status PredictionService::PredictFrameStream(
   bool open = true;
   auto req = std::make_shared<v1::FramePredictRequest>();
   while (open && stream->Read(req.get())) {
-    if (Status s = gate_.Check(ctx, Permission::kPredict, req->camera_id()); !s.ok()) {
+    auto confidence = CheckFrameRequest(gate_, ctx, *req);
+    if (!confidence.ok()) {
       // Answered in order, like any failing frame; the stream goes on.
-      pending.push_back(std::async(std::launch::deferred, [s, seq = sequence++] {
-        v1::FramePredictResponse resp;
-        resp.set_error_code(static_cast<int32_t>(s.code()));
-        resp.set_error_message(s.message());
-        resp.set_sequence(seq);
-        return resp;
-      }));
-      req = std::make_shared<v1::FramePredictRequest>();
-      continue;
+      pending.push_back({req, std::async(std::launch::deferred,
+                                         [s = confidence.status(), seq = sequence++] {
+                                           v1::FramePredictResponse resp;
+                                           resp.set_sequence(seq);
+                                           FrameStreamFilter::Fail(s, &resp);
+                                           return resp;
+                                         })});
+    } else {
+      pending.push_back({req, std::async(std::launch::async,
+                                         [this, req, c = *confidence, seq = sequence++] {
+                                           v1::FramePredictResponse resp;
+                                           auto out = PredictFrameOf(engine_, *req, c);
+                                           if (out.ok()) {
+                                             ToProto(*out, req->lux(), &resp);
+                                           } else {
+                                             FrameStreamFilter::Fail(out.status(), &resp);
+                                           }
+                                           resp.set_sequence(seq);
+                                           return resp;
+                                         })});
     }
-    pending.push_back(std::async(std::launch::async, [this, req, seq = sequence++] {
-      v1::FramePredictResponse resp;
-      auto out = engine_.PredictFrame(req->camera_id(), FromProto(req->frame()),
-                                      req->lux(), {req->version(), req->alias()},
-                                      req->allow_extrapolation());
-      if (out.ok()) {
-        ToProto(*out, req->lux(), &resp);
-      } else {
-        resp.set_error_code(static_cast<int32_t>(out.status().code()));
-        resp.set_error_message(out.status().message());
-      }
-      resp.set_sequence(seq);
-      return resp;
-    }));
     req = std::make_shared<v1::FramePredictRequest>();
     while (open && static_cast<int>(pending.size()) >= frame_window_)
       open = write_oldest();
   }
   while (open && !pending.empty()) open = write_oldest();
-  for (auto& p : pending) p.wait();  // the client went away: finish, then drop
+  for (auto& p : pending) p.answer.wait();  // the client went away: finish, then drop
   if (ctx->IsCancelled()) return grpc::Status::CANCELLED;
   return grpc::Status::OK;
 }

@@ -14,17 +14,22 @@ Status CheckParameter(const char* name, double v) {
 
 }  // namespace
 
-Status StreamFilter::Apply(const v1::PredictRequest& req, v1::Prediction* answer) {
-  if (req.has_filter()) {
-    const v1::OneEuroFilter& f = req.filter();
-    LUXPOSE_RETURN_IF_ERROR(CheckParameter("min_cutoff_hz", f.min_cutoff_hz()));
-    LUXPOSE_RETURN_IF_ERROR(CheckParameter("beta", f.beta()));
-    LUXPOSE_RETURN_IF_ERROR(CheckParameter("d_cutoff_hz", f.d_cutoff_hz()));
-    if (f.reset_after_ms() < 0) {
-      return InvalidArgument("filter.reset_after_ms " +
-                             std::to_string(f.reset_after_ms()) +
-                             " is negative (0: the default, 500 ms)");
-    }
+Status StreamFilter::Check(const v1::OneEuroFilter& f) {
+  LUXPOSE_RETURN_IF_ERROR(CheckParameter("min_cutoff_hz", f.min_cutoff_hz()));
+  LUXPOSE_RETURN_IF_ERROR(CheckParameter("beta", f.beta()));
+  LUXPOSE_RETURN_IF_ERROR(CheckParameter("d_cutoff_hz", f.d_cutoff_hz()));
+  if (f.reset_after_ms() < 0) {
+    return InvalidArgument("filter.reset_after_ms " + std::to_string(f.reset_after_ms()) +
+                           " is negative (0: the default, 500 ms)");
+  }
+  return Status();
+}
+
+Status StreamFilter::Apply(const v1::OneEuroFilter* params, int64_t timestamp_us,
+                           bool reset, v1::Prediction* answer) {
+  if (params) {
+    const v1::OneEuroFilter& f = *params;
+    LUXPOSE_RETURN_IF_ERROR(Check(f));
     OneEuroParams p;
     if (f.min_cutoff_hz() > 0) p.min_cutoff_hz = f.min_cutoff_hz();
     p.beta = f.beta();
@@ -37,16 +42,16 @@ Status StreamFilter::Apply(const v1::PredictRequest& req, v1::Prediction* answer
   if (!active_) return Status();
 
   double dt_s = kDefaultFrameS;
-  if (req.timestamp_us() != 0) {
-    if (last_us_ != 0 && req.timestamp_us() <= last_us_) {
-      return InvalidArgument("timestamp_us " + std::to_string(req.timestamp_us()) +
+  if (timestamp_us != 0) {
+    if (last_us_ != 0 && timestamp_us <= last_us_) {
+      return InvalidArgument("timestamp_us " + std::to_string(timestamp_us) +
                              " is not after the previous one, " +
                              std::to_string(last_us_) + "; timestamps must increase");
     }
-    if (last_us_ != 0) dt_s = static_cast<double>(req.timestamp_us() - last_us_) * 1e-6;
-    last_us_ = req.timestamp_us();
+    if (last_us_ != 0) dt_s = static_cast<double>(timestamp_us - last_us_) * 1e-6;
+    last_us_ = timestamp_us;
   }
-  if (req.reset_filter() || dt_s * 1e6 > static_cast<double>(reset_after_us_)) {
+  if (reset || dt_s * 1e6 > static_cast<double>(reset_after_us_)) {
     for (OneEuroFilter* axis : {&x_, &y_, &z_}) axis->Reset();
   }
   const double z = answer->z_mm();

@@ -1,7 +1,8 @@
-// The temporal filter of one PredictStream: One Euro filters on the corrected x, y and z
-// of a stream's answers, configured by the stream's requests.
+// The temporal filter of one PredictStream, or of one marker in a PredictFrameStream:
+// One Euro filters on the corrected x, y and z of the answers, configured by the
+// stream's requests.
 //
-// One per stream; not thread-safe (a stream answers its requests in order).
+// One per stream (per marker); not thread-safe (a stream answers in order).
 #pragma once
 
 #include <cstdint>
@@ -21,7 +22,15 @@ class StreamFilter {
   // filter's reset_after_ms, starts the filter again from the request.
   // INVALID_ARGUMENT for negative or non-finite parameters, or a timestamp that does
   // not increase; nothing is changed then.
-  Status Apply(const v1::PredictRequest& req, v1::Prediction* answer);
+  Status Apply(const v1::PredictRequest& req, v1::Prediction* answer) {
+    return Apply(req.has_filter() ? &req.filter() : nullptr, req.timestamp_us(),
+                 req.reset_filter(), answer);
+  }
+  // The same with the request's parts: `params` null when the request has none.
+  Status Apply(const v1::OneEuroFilter* params, int64_t timestamp_us, bool reset,
+               v1::Prediction* answer);
+  // Checks a request's filter parameters without applying them.
+  static Status Check(const v1::OneEuroFilter& params);
 
   static constexpr double kDefaultFrameS = 1.0 / 30;
   static constexpr int64_t kDefaultResetAfterMs = 500;

@@ -70,13 +70,15 @@ target_link_libraries(validation_test PRIVATE luxpose_test_support luxpose_clien
 luxpose_test(load_test load_test.cc)
 target_link_libraries(load_test PRIVATE luxpose_test_support luxpose_client)
 
-# The whole benchmark script at tiny sizes: everything runs and every result is written.
-# Figures are not checked (these machines are noisy); see scripts/bench.
-add_test(NAME bench_smoke
-         COMMAND env BENCH_SMOKE=1 BENCH_BUILD=0 BUILD_DIR=${CMAKE_BINARY_DIR}
-                 BENCH_OUT=${CMAKE_BINARY_DIR}/bench-smoke.json
-                 ${PROJECT_SOURCE_DIR}/scripts/bench)
-set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
+if(LUXPOSE_BENCH)
+  # The whole benchmark script at tiny sizes: everything runs and every result is written.
+  # Figures are not checked (these machines are noisy); see scripts/bench.
+  add_test(NAME bench_smoke
+           COMMAND env BENCH_SMOKE=1 BENCH_BUILD=0 BUILD_DIR=${CMAKE_BINARY_DIR}
+                   BENCH_OUT=${CMAKE_BINARY_DIR}/bench-smoke.json
+                   ${PROJECT_SOURCE_DIR}/scripts/bench)
+  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()
 
 luxpose_test(replicas_test replicas_test.cc)
 target_link_libraries(replicas_test PRIVATE luxpose_test_support luxpose_client luxpose_storage)

@@ -179,7 +179,7 @@ TEST_F(FilterTest, OneEuroCutsJitterOnAStillMarkerAndLagsLittleOnAMovingOne) {
   EXPECT_LT(lag_one_euro, lag_low_pass / 3);
 }
 
-TEST_F(FilterTest, ResetStartsAgainAndBadParametersEndTheStream) {
+TEST_F(FilterTest, ResetStartsAgainAndBadParametersAreRefused) {
   std::vector<Measurement> still = Track(std::vector<double>(6, 500), 120, 3);
   v1::PredictionService::Stub stub(client_->channel());
   grpc::ClientContext ctx;
@@ -225,6 +225,15 @@ TEST_F(FilterTest, ResetStartsAgainAndBadParametersEndTheStream) {
   s = again->Finish();
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("timestamps must increase"), std::string::npos)
+      << s.error_message();
+
+  // A unary call has nothing to smooth: a filter there is refused, not ignored.
+  grpc::ClientContext ctx3;
+  v1::PredictRequest unary = bad;
+  unary.mutable_filter()->set_beta(0.05);
+  s = stub.Predict(&ctx3, unary, &p);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("PredictStream only"), std::string::npos)
       << s.error_message();
 }
 

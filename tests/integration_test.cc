@@ -140,6 +140,28 @@ TEST_F(ServerTest, BatchAndStreamAnswerLikeUnary) {
   }
   stream->WritesDone();
   EXPECT_TRUE(stream->Finish().ok());
+
+  // Intervals at the batch's confidence, as unary gives them; one the 41 held-out
+  // residuals cannot give fails the batch.
+  batch.set_confidence(0.8);
+  b = client_->PredictBatch(batch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  for (size_t i = 0; i < samples.size(); ++i) {
+    v1::PredictRequest one = PredictOf("acteck", samples[i].measured);
+    one.set_confidence(0.8);
+    auto unary = client_->Predict(one);
+    ASSERT_TRUE(unary.ok());
+    const v1::Prediction& p = b->predictions(static_cast<int>(i));
+    EXPECT_EQ(p.confidence(), 0.8);
+    EXPECT_EQ(p.z_lo_mm(), unary->z_lo_mm());
+    EXPECT_EQ(p.z_hi_mm(), unary->z_hi_mm());
+  }
+  batch.set_confidence(0.99);
+  ExpectStatus(client_->PredictBatch(batch).status(), Code::kFailedPrecondition,
+               "held-out residuals");
+  batch.set_confidence(1.5);
+  ExpectStatus(client_->PredictBatch(batch).status(), Code::kInvalidArgument,
+               "outside (0, 1)");
 }
 
 TEST_F(ServerTest, RestartServesTheSameModelImmediately) {
