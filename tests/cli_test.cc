@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -286,6 +287,50 @@ TEST_F(CliTest, PredictGivesAnIntervalAtTheAskedConfidence) {
   EXPECT_NE(bad.err.find("INVALID_ARGUMENT"), std::string::npos) << bad.err;
   CommandResult human = Ctl(at);
   EXPECT_NE(human.out.find("95% interval"), std::string::npos) << human.out;
+}
+
+// A rail that moves the marker sideways as well as in depth: x and y are corrected like
+// z, and the model and every answer say so; a rail that does not move y passes y through.
+TEST_F(CliTest, LateralRunsCorrectXAndSayWhatPassesThrough) {
+  CtlJson({"camera", "add", "side", "--single-range"});
+  // The tracker reads x 4% wide and 3 mm off, y as it is; z 3% too far. Stops on a
+  // grid of x and z, under light that does not follow either.
+  std::string csv =
+      "true_x_mm,true_y_mm,true_z_mm,measured_x_mm,measured_y_mm,"
+      "measured_z_mm,lux\n";
+  int i = 0;
+  for (double x = -60; x <= 60; x += 30) {
+    for (double z = 300; z <= 700; z += 100, ++i) {
+      double wobble = 0.3 * ((i * 7) % 5 - 2);
+      char row[200];
+      std::snprintf(row, sizeof row, "%g,0,%g,%.4f,%.4f,%.4f,%g\n", x, z,
+                    1.04 * x + 3 + wobble, 0.1 * (i % 3), 1.03 * z + 2 * wobble,
+                    60.0 + 40 * (i % 4));
+      csv += row;
+    }
+  }
+  CtlJson({"upload", "side", WriteFile("side.csv", csv)});
+  json t = CtlJson({"train", "side", "--method", "simple"});
+  EXPECT_TRUE(t["lateral"]["x"]["corrected"].get<bool>()) << t["lateral"].dump();
+  EXPECT_NE(t["lateral"]["x"]["note"].get<std::string>().find("corrected in 1 of 1"),
+            std::string::npos)
+      << t["lateral"]["x"]["note"];
+  EXPECT_FALSE(t["lateral"]["y"]["corrected"].get<bool>());
+  EXPECT_NE(t["lateral"]["y"]["note"].get<std::string>().find("passes through"),
+            std::string::npos);
+
+  // A marker at true x 45, z 550: measured x 49.8 is corrected back to about 45.
+  json p = CtlJson(
+      {"predict", "side", "--x", "49.8", "--y", "0.1", "--z", "566.5", "--lux", "100"});
+  EXPECT_TRUE(p["x_corrected"].get<bool>());
+  EXPECT_FALSE(p["y_corrected"].get<bool>());
+  EXPECT_NEAR(p["x_mm"].get<double>(), 45, 1.0);
+  EXPECT_DOUBLE_EQ(p["y_mm"].get<double>(), 0.1);
+  EXPECT_NEAR(p["z_mm"].get<double>(), 550, 2.0);
+  CommandResult human = Ctl(
+      {"predict", "side", "--x", "49.8", "--y", "0.1", "--z", "566.5", "--lux", "100"});
+  EXPECT_NE(human.out.find("y passed through as measured"), std::string::npos)
+      << human.out;
 }
 
 // The report in a real browser: every chart drew and its figures table is the
