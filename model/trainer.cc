@@ -218,23 +218,25 @@ std::vector<double> HeldOutPredictions(const Config& c, Target t, size_t min_sam
   return pred;
 }
 
-// The figures of InSample and HeldOutPredictions, without keeping the predictions.
-Figures InSampleFigures(const Config& c, Target t, size_t min_samples) {
+// The figures of InSample and HeldOutPredictions, without keeping the predictions:
+// `for_each` is ForEachInSample or ForEachHeldOut with its arguments bound.
+template <typename ForEach>
+Figures FiguresOfEach(const Config& c, Target t, ForEach for_each) {
   const auto& samples = c.set->samples();
   FigureSums sums;
-  ForEachInSample(c, t, min_samples, [&](size_t i, double p) {
+  for_each([&](size_t i, double p) {
     sums.Add(p, TruthOf(samples[i], t), RawOf(samples[i], t));
   });
   return sums.Get();
 }
+Figures InSampleFigures(const Config& c, Target t, size_t min_samples) {
+  return FiguresOfEach(c, t,
+                       [&](auto visit) { ForEachInSample(c, t, min_samples, visit); });
+}
 Figures HeldOutFigures(const Config& c, Target t, size_t min_samples,
                        const std::vector<int>& fold) {
-  const auto& samples = c.set->samples();
-  FigureSums sums;
-  ForEachHeldOut(c, t, min_samples, fold, [&](size_t i, double p) {
-    sums.Add(p, TruthOf(samples[i], t), RawOf(samples[i], t));
-  });
-  return sums.Get();
+  return FiguresOfEach(
+      c, t, [&](auto visit) { ForEachHeldOut(c, t, min_samples, fold, visit); });
 }
 
 // The rows of fold o predicted by `c` fitted without fold o.
@@ -286,14 +288,15 @@ IntervalCalibration Calibrate(const std::vector<Sample>& samples,
   // and the coverage are then within a fraction of a percent, at a fraction of the cost.
   const size_t residuals = static_cast<size_t>(
       std::count_if(pred.begin(), pred.end(), [](double p) { return !std::isnan(p); }));
-  const size_t every = (residuals + IntervalCalibration::kMaxResiduals - 1) /
-                       IntervalCalibration::kMaxResiduals;
+  const size_t every =
+      std::max<size_t>(1, (residuals + IntervalCalibration::kMaxResiduals - 1) /
+                              IntervalCalibration::kMaxResiduals);
   std::vector<std::pair<double, int>> all;  // |residual|, fold
-  all.reserve(residuals / std::max<size_t>(1, every) + 1);
+  all.reserve(residuals / every + 1);
   size_t seen = 0;
   for (size_t i = 0; i < samples.size(); ++i) {
     if (std::isnan(pred[i])) continue;
-    if (seen++ % std::max<size_t>(1, every) == 0)
+    if (seen++ % every == 0)
       all.push_back({std::abs(pred[i] - samples[i].true_z_mm), fold[i]});
   }
   SortByResidual(all);
