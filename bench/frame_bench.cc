@@ -11,7 +11,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "rig/render.h"
-#include "server/vision/detector.h"
+#include "vision/detector.h"
 
 namespace luxpose {
 namespace {

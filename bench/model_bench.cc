@@ -1,6 +1,6 @@
 // In-process figures of the model math and the store, each next to a baseline run in
 // the same process:
-//   - batch correction (CorrectBatch) against Correct called once per measurement;
+//   - correction of a batch on one pinned version, as PredictBatch does it;
 //   - training (TrainModel: the simple and per-range fits plus cross-validation)
 //     against a naive normal-equations fit of the simple model alone;
 //   - storing a run and loading a camera's samples back from a SQLite file.
@@ -31,24 +31,6 @@ const std::vector<Sample>& Run(size_t n) {
   return run;
 }
 
-struct Columns {
-  std::vector<double> x, y, z, lux;
-  MeasurementColumns view() const {
-    return {x.data(), y.data(), z.data(), lux.data(), x.size()};
-  }
-};
-
-Columns ColumnsOf(const std::vector<Sample>& samples) {
-  Columns c;
-  for (const Sample& s : samples) {
-    c.x.push_back(s.measured.x_mm);
-    c.y.push_back(s.measured.y_mm);
-    c.z.push_back(s.measured.z_mm);
-    c.lux.push_back(s.measured.lux);
-  }
-  return c;
-}
-
 const ModelVersion& Model() {
   static ModelVersion model = *TrainModel(Run(100'000), Options());
   return model;
@@ -56,26 +38,7 @@ const ModelVersion& Model() {
 
 constexpr size_t kBatch = 4096;
 
-void BM_CorrectBatch(benchmark::State& state) {
-  const ModelVersion& model = Model();
-  Columns in =
-      ColumnsOf(std::vector<Sample>(Run(100'000).begin(), Run(100'000).begin() + kBatch));
-  std::vector<double> z(kBatch);
-  std::vector<int32_t> range(kBatch);
-  std::vector<BatchOutcome> outcome(kBatch);
-  size_t refused = 0;
-  for (auto _ : state) {
-    refused +=
-        CorrectBatch(model, in.view(), false, z.data(), range.data(), outcome.data());
-    benchmark::DoNotOptimize(z.data());
-    benchmark::ClobberMemory();
-  }
-  if (refused > 0) state.SkipWithError("measurements refused");
-  state.SetItemsProcessed(state.iterations() * kBatch);
-}
-BENCHMARK(BM_CorrectBatch);
-
-void BM_CorrectOneByOne(benchmark::State& state) {
+void BM_CorrectEach(benchmark::State& state) {
   const ModelVersion& model = Model();
   const std::vector<Sample>& run = Run(100'000);
   std::vector<double> z(kBatch);
@@ -88,7 +51,7 @@ void BM_CorrectOneByOne(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * kBatch);
 }
-BENCHMARK(BM_CorrectOneByOne);
+BENCHMARK(BM_CorrectEach);
 
 void BM_Train(benchmark::State& state) {
   const auto& run = Run(static_cast<size_t>(state.range(0)));

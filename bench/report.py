@@ -41,10 +41,10 @@ def map_gbench(runs):
         res.append({"name": name, "value": value, "unit": unit})
 
     for run, (seconds, b) in runs.items():
-        if run == "BM_CorrectBatch":
+        if run == "BM_CorrectEach":
+            # What PredictBatch does: Correct on one pinned version, measurement by
+            # measurement.
             add("predict_batch_per_s", b["items_per_second"], "1/s")
-        elif run == "BM_CorrectOneByOne":
-            add("predict_one_by_one_per_s", b["items_per_second"], "1/s")
         elif m := re.fullmatch(r"BM_Train/(\d+)", run):
             add(f"train_{SIZES[m[1]]}_s", seconds, "s")
         elif m := re.fullmatch(r"BM_TrainPublished/(\d+)", run):
@@ -67,7 +67,6 @@ def map_gbench(runs):
 
 # result -> its baseline: ratio = value / baseline.
 BASELINES = {
-    "predict_batch_per_s": "predict_one_by_one_per_s",
     **{f"train_{s}_s": f"naive_fit_{s}_s" for s in SIZES.values()},
     **{f"train_published_{s}_s": f"naive_fit_{s}_s" for s in SIZES.values()},
     **{f"frame_{s}_ms": f"aruco_bare_{s}_ms" for s in FRAMES.values()},

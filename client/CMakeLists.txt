@@ -4,7 +4,7 @@ target_link_libraries(luxpose_run_csv PUBLIC luxpose_model)
 
 # The client library: typed calls over one channel, and JSON forms for the CLI.
 add_library(luxpose_client client.cc json_output.cc report_document.cc)
-target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_run_csv nlohmann_json::nlohmann_json)
+target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_run_csv nlohmann_json::nlohmann_json)
 
 add_executable(luxposectl luxposectl.cc)
 target_link_libraries(luxposectl PRIVATE luxpose_client luxpose_report luxpose_vision CLI11::CLI11)

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "client/csv.h"
+#include "wire/sample.h"
 
 namespace luxpose {
 
@@ -138,16 +139,7 @@ Result<v1::UploadRunResponse> Client::UploadRun(const v1::RunHeader& header,
     msg.Clear();
     auto* batch = msg.mutable_samples();
     for (size_t j = i; j < std::min(samples.size(), i + options_.upload_batch); ++j) {
-      const Sample& s = samples[j];
-      v1::Sample* p = batch->add_samples();
-      p->set_measured_x_mm(s.measured.x_mm);
-      p->set_measured_y_mm(s.measured.y_mm);
-      p->set_measured_z_mm(s.measured.z_mm);
-      p->set_lux(s.measured.lux);
-      p->set_true_x_mm(s.true_x_mm);
-      p->set_true_y_mm(s.true_y_mm);
-      p->set_true_z_mm(s.true_z_mm);
-      if (s.stop) p->set_stop(*s.stop);
+      wire::ToProto(samples[j], batch->add_samples());
     }
     open = writer->Write(msg);
   }
@@ -177,11 +169,7 @@ Result<v1::UploadRunResponse> Client::UploadFrameRun(
     const FrameStop& stop = stops[i];
     msg.Clear();
     v1::Sample* p = msg.mutable_samples()->add_samples();
-    p->set_lux(stop.truth.measured.lux);
-    p->set_true_x_mm(stop.truth.true_x_mm);
-    p->set_true_y_mm(stop.truth.true_y_mm);
-    p->set_true_z_mm(stop.truth.true_z_mm);
-    if (stop.truth.stop) p->set_stop(*stop.truth.stop);
+    wire::ToProto(stop.truth, p);  // the pose is measured by the server: x, y, z are 0
     for (const std::string& path : stop.frame_paths) {
       auto frame = FrameFromFile(path);
       if (!frame.ok()) {

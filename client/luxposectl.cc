@@ -18,7 +18,7 @@
 #include "client/run_csv.h"
 #include "model/features.h"
 #include "model/light_ranges.h"
-#include "server/vision/intrinsics_yaml.h"
+#include "vision/intrinsics_yaml.h"
 
 namespace luxpose {
 namespace {

@@ -99,3 +99,15 @@ class Result {
     ::luxpose::Status _st = (expr);   \
     if (!_st.ok()) return _st;        \
   } while (0)
+
+// Evaluates `expr`, a Result<T>; returns its status from the enclosing function when it
+// is not OK, else moves its value into `lhs` (a declaration such as `auto x` or an
+// existing variable). Usable once per line.
+#define LUXPOSE_ASSIGN_OR_RETURN(lhs, expr) \
+  LUXPOSE_ASSIGN_OR_RETURN_IMPL_(LUXPOSE_STATUS_CONCAT_(_result_, __LINE__), lhs, expr)
+#define LUXPOSE_ASSIGN_OR_RETURN_IMPL_(result, lhs, expr) \
+  auto result = (expr);                                   \
+  if (!result.ok()) return result.status();               \
+  lhs = std::move(result).value()
+#define LUXPOSE_STATUS_CONCAT_(a, b) LUXPOSE_STATUS_CONCAT_IMPL_(a, b)
+#define LUXPOSE_STATUS_CONCAT_IMPL_(a, b) a##b

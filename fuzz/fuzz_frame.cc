@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <string>
 
-#include "server/vision/detector.h"
-#include "server/vision/frame.h"
+#include "vision/detector.h"
+#include "vision/frame.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace luxpose;

@@ -9,8 +9,8 @@
 #include "model/camera.h"
 #include "model/correction.h"
 #include "model/trainer.h"
-#include "server/sample_proto.h"
 #include "storage/store.h"
+#include "wire/sample.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace luxpose;
@@ -35,7 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (batch.ParseFromString(bytes) && batch.samples_size() > 0) {
     std::vector<Sample> samples;
     for (const auto& p : batch.samples()) {
-      Sample s = server::FromProto(p);
+      Sample s = wire::FromProto(p);
       if (!CheckSample(s)) samples.push_back(s);
     }
     Camera target;

@@ -7,28 +7,6 @@
 
 namespace luxpose {
 
-double IntervalHalfWidth(const IntervalCalibration& cal, double confidence) {
-  const size_t n = cal.count;
-  const double rank = std::ceil((static_cast<double>(n) + 1) * confidence - 1e-9);
-  if (n == 0 || cal.abs_residuals.empty() || rank > static_cast<double>(n))
-    return std::numeric_limits<double>::infinity();
-  const size_t k = static_cast<size_t>(std::max(1.0, rank)) - 1;  // 0-based rank
-  const size_t stored = cal.abs_residuals.size();
-  if (stored == n) return cal.abs_residuals[k];
-  // Stored order statistics are evenly spaced by rank: take the next one up.
-  size_t i = stored == 1 ? 0 : (k * (stored - 1) + (n - 2)) / (n - 1);
-  return cal.abs_residuals[std::min(i, stored - 1)];
-}
-
-size_t ResidualsNeeded(double confidence) {
-  // The smallest n with ceil((n + 1) * confidence) <= n.
-  size_t n = 1;
-  while (std::ceil((static_cast<double>(n) + 1) * confidence - 1e-9) >
-         static_cast<double>(n))
-    ++n;
-  return n;
-}
-
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                            bool allow_extrapolation, double confidence) {
   LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement(m));
@@ -70,66 +48,6 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
   c.lux_hi = range.lux_hi;
   c.extrapolated = !inside;
   return c;
-}
-
-size_t CorrectBatch(const ModelVersion& model, const MeasurementColumns& in,
-                    bool allow_extrapolation, double* z_out, int32_t* range_out,
-                    BatchOutcome* outcome_out) {
-  // The ranges flattened into small arrays, so that the loop below is only arithmetic
-  // and compares.
-  constexpr int kMaxFlat = 16;
-  const std::vector<double>& bounds = model.light_ranges.boundaries();
-  const int ranges = static_cast<int>(model.ranges.size());
-  if (ranges > kMaxFlat || static_cast<int>(bounds.size()) + 1 != ranges) {
-    // Not a shape the fast loop handles: row by row.
-    size_t refused = 0;
-    for (size_t i = 0; i < in.size; ++i) {
-      Measurement m{in.x_mm[i], in.y_mm[i], in.z_mm[i], in.lux[i]};
-      auto c = Correct(model, m, allow_extrapolation);
-      range_out[i] = model.light_ranges.RangeOf(m.lux);
-      z_out[i] = c.ok() ? c->z_mm : std::numeric_limits<double>::quiet_NaN();
-      outcome_out[i] = !c.ok()           ? BatchOutcome::kRefused
-                       : c->extrapolated ? BatchOutcome::kExtrapolated
-                                         : BatchOutcome::kCorrected;
-      refused += !c.ok();
-    }
-    return refused;
-  }
-  double b0[kMaxFlat], bx[kMaxFlat], by[kMaxFlat], bz[kMaxFlat], bl[kMaxFlat];
-  double bzz[kMaxFlat], blz[kMaxFlat];
-  double lux_lo[kMaxFlat], lux_hi[kMaxFlat], z_lo[kMaxFlat], z_hi[kMaxFlat];
-  bool fitted[kMaxFlat];
-  for (int r = 0; r < ranges; ++r) {
-    const auto& fit = model.ranges[r].fit;
-    fitted[r] = fit.has_value();
-    Coefficients c = fit ? fit->coef : Coefficients{};
-    Span sp = fit ? fit->span : Span{};
-    b0[r] = c.intercept, bx[r] = c.x, by[r] = c.y, bz[r] = c.z, bl[r] = c.lux;
-    bzz[r] = c.z2, blz[r] = c.lux_z;
-    lux_lo[r] = sp.lux_min, lux_hi[r] = sp.lux_max, z_lo[r] = sp.z_min_mm,
-    z_hi[r] = sp.z_max_mm;
-  }
-  const int nb = static_cast<int>(bounds.size());
-  size_t refused = 0;
-  for (size_t i = 0; i < in.size; ++i) {
-    const double x = in.x_mm[i], y = in.y_mm[i], z = in.z_mm[i], lux = in.lux[i];
-    int r = 0;
-    for (int k = 0; k < nb; ++k) r += lux >= bounds[k];
-    const bool valid = std::isfinite(x) && std::isfinite(y) && std::isfinite(z) &&
-                       std::isfinite(lux) && lux >= 0 && z > 0;
-    const bool inside =
-        lux >= lux_lo[r] && lux <= lux_hi[r] && z >= z_lo[r] && z <= z_hi[r];
-    const bool ok = valid && fitted[r] && (inside || allow_extrapolation);
-    range_out[i] = r;
-    z_out[i] = ok ? b0[r] + bx[r] * x + by[r] * y + bz[r] * z + bl[r] * lux +
-                        bzz[r] * (z * z) + blz[r] * (lux * z)
-                  : std::numeric_limits<double>::quiet_NaN();
-    outcome_out[i] = !ok      ? BatchOutcome::kRefused
-                     : inside ? BatchOutcome::kCorrected
-                              : BatchOutcome::kExtrapolated;
-    refused += !ok;
-  }
-  return refused;
 }
 
 const char* RefusalReason(const ModelVersion& model, const Measurement& m) {

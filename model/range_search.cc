@@ -91,6 +91,75 @@ double TruthOf(const Sample& s, Target target) {
   }
 }
 
+// The closed form applies to folds of at most this many rows.
+constexpr size_t kMaxClosedForm = 8;
+
+// Leave-one-fold-out residuals in closed form: r_G = (I - H_GG)^-1 e_G for the g rows
+// G of fold f in bins [a, b), e their residuals under `full` (the fit on all folds), H
+// their leverages. Adds them to `out` (predictions into `predictions` when not null);
+// false when the fold carries the fit: without it, no fit.
+bool ClosedFormFold(const BinnedSet& set, int a, int b, int f, size_t g,
+                    const StandardFit& full, Target target, SegmentHeldOut& out,
+                    std::vector<double>* predictions) {
+  using Group = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxClosedForm,
+                              kMaxClosedForm>;
+  using GroupVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxClosedForm, 1>;
+  size_t rows_of_group[kMaxClosedForm];
+  StandardFit::SmallVector z[kMaxClosedForm], q[kMaxClosedForm];
+  GroupVector e(g);
+  size_t i = 0;
+  set.ForEachRow(a, b, f, false, [&](size_t row) {
+    const Sample& s = set.samples()[row];
+    rows_of_group[i] = row;
+    z[i] = full.Standardize(s.measured);
+    q[i] = full.p > 0 ? StandardFit::SmallVector(full.ldlt.solve(z[i]))
+                      : StandardFit::SmallVector();
+    e(i) = TruthOf(s, target) - full.coef.Apply(s.measured);
+    ++i;
+  });
+  Group h(g, g);
+  const double inv_n = 1.0 / static_cast<double>(full.n);
+  for (size_t r = 0; r < g; ++r) {
+    for (size_t c = 0; c < g; ++c) {
+      double lev = (1.0 + (full.p > 0 ? z[r].dot(q[c]) : 0.0)) * inv_n;
+      h(r, c) = (r == c ? 1.0 : 0.0) - lev;
+    }
+  }
+  Eigen::LDLT<Group> solve(h);
+  if (solve.info() != Eigen::Success || solve.vectorD().minCoeff() <= 1e-9) return false;
+  GroupVector r = solve.solve(e);
+  for (size_t k = 0; k < g; ++k) {
+    out.abs_sum += std::abs(r(k));
+    ++out.rows;
+    if (predictions) {
+      const Sample& s = set.samples()[rows_of_group[k]];
+      (*predictions)[rows_of_group[k]] = TruthOf(s, target) - r(k);
+    }
+  }
+  return true;
+}
+
+// Fold f's rows of bins [a, b) (only the search's when `search_only`) predicted by the
+// fit on `total` without the fold, added to `out` (and into `predictions` when not
+// null); false when that fit cannot be made.
+bool RefitFold(const BinnedSet& set, int a, int b, int f, const Moments& total,
+               FeatureSet features, Target target, size_t min_samples, bool search_only,
+               SegmentHeldOut& out, std::vector<double>* predictions) {
+  Moments train = total;
+  train -= set.SumFold(a, b, f);
+  Coefficients c;
+  if (!SolveMomentsFast(train, set.origin(), min_samples, features, target, &c))
+    return false;
+  set.ForEachRow(a, b, f, search_only, [&](size_t row) {
+    const Sample& s = set.samples()[row];
+    double p = c.Apply(s.measured);
+    out.abs_sum += std::abs(p - TruthOf(s, target));
+    ++out.rows;
+    if (predictions) (*predictions)[row] = p;
+  });
+  return true;
+}
+
 }  // namespace
 
 SegmentHeldOut HeldOutOfSegment(const BinnedSet& set, int a, int b, FeatureSet features,
@@ -112,78 +181,28 @@ SegmentHeldOut HeldOutOfSegment(const BinnedSet& set, int a, int b, FeatureSet f
   Moments total = set.Sum(a, b);
   if (skip >= 0) total -= set.SumFold(a, b, skip);
 
-  // Leave-one-fold-out residuals in closed form: r_G = (I - H_GG)^-1 e_G for the rows G
-  // of a fold, e their residuals under the fit on all folds, H their leverages.
-  constexpr size_t kMaxClosedForm = 8;
+  // A search over every row can leave out the folds of few rows in closed form.
   StandardFit full;
   const bool closed =
       search_only && set.search_stride() == 1 &&
       SolveStandard(total, set.origin(), min_samples, features, target, &full);
-  using Group = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxClosedForm,
-                              kMaxClosedForm>;
-  using GroupVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxClosedForm, 1>;
-
   for (int f = 0; f < set.folds(); ++f) {
     if (f == skip) continue;
     const size_t g = set.Count(a, b, f);
     if (g == 0) continue;
     if (closed && g <= kMaxClosedForm) {
-      if (total.count() - g < std::max(min_samples, needed_stops)) {
+      if (total.count() - g < std::max(min_samples, needed_stops) ||
+          !ClosedFormFold(set, a, b, f, g, full, target, out, predictions)) {
         out.complete = false;
         return out;
       }
-      size_t rows_of_group[kMaxClosedForm];
-      StandardFit::SmallVector z[kMaxClosedForm], q[kMaxClosedForm];
-      GroupVector e(g);
-      size_t i = 0;
-      set.ForEachRow(a, b, f, false, [&](size_t row) {
-        const Sample& s = set.samples()[row];
-        rows_of_group[i] = row;
-        z[i] = full.Standardize(s.measured);
-        q[i] = full.p > 0 ? StandardFit::SmallVector(full.ldlt.solve(z[i]))
-                          : StandardFit::SmallVector();
-        e(i) = TruthOf(s, target) - full.coef.Apply(s.measured);
-        ++i;
-      });
-      Group h(g, g);
-      const double inv_n = 1.0 / static_cast<double>(full.n);
-      for (size_t r = 0; r < g; ++r) {
-        for (size_t c = 0; c < g; ++c) {
-          double lev = (1.0 + (full.p > 0 ? z[r].dot(q[c]) : 0.0)) * inv_n;
-          h(r, c) = (r == c ? 1.0 : 0.0) - lev;
-        }
-      }
-      Eigen::LDLT<Group> solve(h);
-      if (solve.info() != Eigen::Success || solve.vectorD().minCoeff() <= 1e-9) {
-        out.complete = false;  // the fold carries the fit: without it, no fit
-        return out;
-      }
-      GroupVector r = solve.solve(e);
-      for (size_t k = 0; k < g; ++k) {
-        out.abs_sum += std::abs(r(k));
-        ++out.rows;
-        if (predictions) {
-          const Sample& s = set.samples()[rows_of_group[k]];
-          (*predictions)[rows_of_group[k]] = TruthOf(s, target) - r(k);
-        }
-      }
       continue;
     }
-    Moments train = total;
-    train -= set.SumFold(a, b, f);
-    Coefficients c;
-    if (!SolveMomentsFast(train, set.origin(), min_samples, features, target, &c)) {
+    if (!RefitFold(set, a, b, f, total, features, target, min_samples, search_only, out,
+                   predictions)) {
       out.complete = false;
       if (search_only) return out;
-      continue;
     }
-    set.ForEachRow(a, b, f, search_only, [&](size_t row) {
-      const Sample& s = set.samples()[row];
-      double p = c.Apply(s.measured);
-      out.abs_sum += std::abs(p - TruthOf(s, target));
-      ++out.rows;
-      if (predictions) (*predictions)[row] = p;
-    });
   }
   return out;
 }

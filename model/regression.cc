@@ -9,6 +9,74 @@
 namespace luxpose {
 namespace {
 
+// The means and (co)variances of the columns of moments of n rows, about the origin;
+// column 0 of the sums is the constant.
+struct Centred {
+  const Moments::Matrix& m;
+  double inv_n;
+
+  double mean(int j) const { return m(0, j) * inv_n; }
+  double cov(int j, int k) const {
+    return m(std::min(j, k), std::max(j, k)) * inv_n - mean(j) * mean(k);
+  }
+};
+
+// Keeps the features of `features` whose spread is not negligible against their
+// magnitude, with their centre and scale, in `fit`; the names of the others (constant)
+// go to `dropped` when it is not null.
+void KeepFeatures(const Centred& c, const Moments::Vector& origin, FeatureSet features,
+                  StandardFit& fit, std::vector<std::string>* dropped) {
+  int p = 0;
+  for (int j = 0; j < kFeatureCount; ++j) {
+    if (!features.Uses(j)) continue;
+    double sd = std::sqrt(std::max(0.0, c.cov(j + 1, j + 1)));
+    double magnitude = std::abs(c.mean(j + 1) + origin(j + 1));
+    if (sd <= 1e-9 * std::max(1.0, magnitude)) {
+      if (dropped) dropped->push_back(kAllFeatureNames[j]);
+      continue;
+    }
+    fit.kept[p] = j;
+    fit.center[p] = c.mean(j + 1) + origin(j + 1);
+    fit.scale[p] = sd;
+    ++p;
+  }
+  fit.p = p;
+}
+
+// The standardized coefficients of column t on the kept features (fit.p > 0) into
+// `beta`, with the LDLT of their correlation matrix kept in `fit`; false (and the
+// reason into `why` when not null) when the features are collinear.
+bool SolveCorrelation(const Centred& c, int t, StandardFit& fit,
+                      StandardFit::SmallVector& beta, std::string* why) {
+  const int p = fit.p;
+  StandardFit::Small corr(p, p);
+  StandardFit::SmallVector rhs(p);
+  for (int a = 0; a < p; ++a) {
+    for (int b = 0; b < p; ++b)
+      corr(a, b) =
+          c.cov(fit.kept[a] + 1, fit.kept[b] + 1) / (fit.scale[a] * fit.scale[b]);
+    rhs(a) = c.cov(fit.kept[a] + 1, t) / fit.scale[a];
+  }
+  // A pivoted LDLT of the correlation matrix: a pivot below 1e-10 of the largest is
+  // a dependent feature. The correlation matrix squares the condition of the design,
+  // so that is a condition number of about 1e5 for the standardized columns.
+  fit.ldlt.compute(corr);
+  const auto& d = fit.ldlt.vectorD();
+  const double largest = d.cwiseAbs().maxCoeff();
+  int rank = 0;
+  for (int a = 0; a < p; ++a) rank += d(a) > 1e-10 * largest;
+  if (fit.ldlt.info() != Eigen::Success || rank < p) {
+    if (why) {
+      *why = "rank-deficient: " + std::to_string(fit.n) + " samples determine " +
+             std::to_string(rank + 1) + " of " + std::to_string(p + 1) +
+             " coefficients (features move together)";
+    }
+    return false;
+  }
+  beta = fit.ldlt.solve(rhs);
+  return true;
+}
+
 // The shared core of the solvers; `dropped` and `why` may be null.
 bool Solve(const Moments& moments, const Moments::Vector& origin, size_t min_samples,
            FeatureSet features, Target target, StandardFit* out,
@@ -23,69 +91,22 @@ bool Solve(const Moments& moments, const Moments::Vector& origin, size_t min_sam
     return false;
   }
   const int t = Moments::kTargetIndex0 + static_cast<int>(target);
-  const Moments::Matrix& m = moments.sums();
-  const double inv_n = 1.0 / static_cast<double>(n);
-  // Means about the origin, and (co)variances; index 0 of the sums is the constant.
-  auto mean = [&](int j) { return m(0, j) * inv_n; };
-  auto cov = [&](int j, int k) {
-    return m(std::min(j, k), std::max(j, k)) * inv_n - mean(j) * mean(k);
-  };
-
+  const Centred c{moments.sums(), 1.0 / static_cast<double>(n)};
   StandardFit& fit = *out;
   fit.n = n;
-  int p = 0;
-  for (int j = 0; j < kFeatureCount; ++j) {
-    if (!features.Uses(j)) continue;
-    double sd = std::sqrt(std::max(0.0, cov(j + 1, j + 1)));
-    double magnitude = std::abs(mean(j + 1) + origin(j + 1));
-    if (sd <= 1e-9 * std::max(1.0, magnitude)) {
-      if (dropped) dropped->push_back(kAllFeatureNames[j]);
-      continue;
-    }
-    fit.kept[p] = j;
-    fit.center[p] = mean(j + 1) + origin(j + 1);
-    fit.scale[p] = sd;
-    ++p;
-  }
-  fit.p = p;
-
+  KeepFeatures(c, origin, features, fit, dropped);
+  const int p = fit.p;
   StandardFit::SmallVector beta = StandardFit::SmallVector::Zero(p);
-  if (p > 0) {
-    StandardFit::Small corr(p, p);
-    StandardFit::SmallVector rhs(p);
-    for (int a = 0; a < p; ++a) {
-      for (int b = 0; b < p; ++b)
-        corr(a, b) =
-            cov(fit.kept[a] + 1, fit.kept[b] + 1) / (fit.scale[a] * fit.scale[b]);
-      rhs(a) = cov(fit.kept[a] + 1, t) / fit.scale[a];
-    }
-    // A pivoted LDLT of the correlation matrix: a pivot below 1e-10 of the largest is
-    // a dependent feature. The correlation matrix squares the condition of the design,
-    // so that is a condition number of about 1e5 for the standardized columns.
-    fit.ldlt.compute(corr);
-    const auto& d = fit.ldlt.vectorD();
-    const double largest = d.cwiseAbs().maxCoeff();
-    int rank = 0;
-    for (int a = 0; a < p; ++a) rank += d(a) > 1e-10 * largest;
-    if (fit.ldlt.info() != Eigen::Success || rank < p) {
-      if (why) {
-        *why = "rank-deficient: " + std::to_string(n) + " samples determine " +
-               std::to_string(rank + 1) + " of " + std::to_string(p + 1) +
-               " coefficients (features move together)";
-      }
-      return false;
-    }
-    beta = fit.ldlt.solve(rhs);
-  }
+  if (p > 0 && !SolveCorrelation(c, t, fit, beta, why)) return false;
 
-  Coefficients c;
-  c.intercept = mean(t) + origin(t);
+  Coefficients coef;
+  coef.intercept = c.mean(t) + origin(t);
   for (int a = 0; a < p; ++a) {
     double w = beta(a) / fit.scale[a];
-    c[fit.kept[a]] = w;
-    c.intercept -= w * fit.center[a];
+    coef[fit.kept[a]] = w;
+    coef.intercept -= w * fit.center[a];
   }
-  fit.coef = c;
+  fit.coef = coef;
   return true;
 }
 

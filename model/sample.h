@@ -3,6 +3,7 @@
 // Plain values; safe to share between threads once built.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -50,6 +51,18 @@ struct Sample {
 struct FieldError {
   std::string field;
   std::string reason;
+};
+
+// A sample of an upload found invalid: its 1-based position in the upload and why.
+struct SampleProblem {
+  size_t row = 0;
+  FieldError error;
+};
+
+// A stop the server measured from frames: its row in the upload and what was found.
+struct DetectedStop {
+  size_t row = 0;
+  Sample sample;
 };
 
 // The first problem of a measurement, or nothing when it is valid: every number finite,

@@ -1,9 +1,7 @@
-// Training: fits every candidate (simple, the camera's fixed light ranges, searched
-// light ranges; each with every feature set), judges each in-sample, held out by rail
-// stop and by nested cross-validation, and builds the version from the winner, with
-// x and y corrections where the runs moved them and calibrated prediction intervals.
+// Training: builds a model version from calibration samples, choosing its method,
+// light ranges and features by held-out error.
 //
-// Pure computation; safe to call from any thread.
+// For the server's engine, tests and benchmarks. Pure computation; safe from any thread.
 #pragma once
 
 #include <optional>
@@ -61,8 +59,12 @@ struct TrainingTrace {
 };
 
 // The model for `samples` (identity and provenance left empty), and its predictions of
-// every sample into `trace` when not null. FAILED_PRECONDITION when no light range can
-// be fitted, INVALID_ARGUMENT for bad options or samples.
+// every sample into `trace` when not null. Fits every candidate (simple, the camera's
+// fixed light ranges, searched light ranges; each with every feature set), judges each
+// in-sample, held out by rail stop and by nested cross-validation, and builds the
+// version from the winner, with x and y corrections where the runs moved them and
+// calibrated prediction intervals. FAILED_PRECONDITION when no light range can be
+// fitted, INVALID_ARGUMENT for bad options or samples.
 Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
                                 const TrainOptions& options,
                                 TrainingTrace* trace = nullptr);

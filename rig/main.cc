@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "rig/render.h"
-#include "server/vision/dictionary.h"
-#include "server/vision/intrinsics_yaml.h"
+#include "vision/dictionary.h"
+#include "vision/intrinsics_yaml.h"
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;

@@ -5,7 +5,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "server/vision/dictionary.h"
+#include "vision/dictionary.h"
 
 namespace luxpose::rig {
 namespace {

@@ -1,19 +1,20 @@
-add_subdirectory(vision)
+# The domain behind every RPC: the Engine (cameras, runs, training, prediction, frames),
+# the VersionManager and ModelManager (model versions and their aliases), the
+# ReplicaSource (following other servers on PostgreSQL) and run uploads. No gRPC.
+add_library(luxpose_engine engine.cc engine_frames.cc run_upload.cc model_events.cc
+                           model_manager.cc version_manager.cc replica_source.cc)
+target_link_libraries(luxpose_engine PUBLIC luxpose_storage luxpose_vision spdlog::spdlog)
 
-# Wire forms of samples and measurements: generated messages and the model, no server.
-add_library(luxpose_sample_proto sample_proto.cc)
-target_link_libraries(luxpose_sample_proto PUBLIC luxpose_proto luxpose_model)
-
-# The service: engine (domain operations), model manager, and the thin gRPC layer.
-add_library(luxpose_server_lib auth.cc gate.cc engine.cc engine_frames.cc run_upload.cc model_events.cc model_manager.cc convert.cc services.cc
-                               stream_filter.cc)
+# The gRPC edge: services that translate (through wire/) and check, the stream
+# reactors and filters, authentication and authorization.
 find_package(OpenSSL REQUIRED)
-target_link_libraries(luxpose_server_lib PUBLIC luxpose_storage luxpose_vision luxpose_sample_proto OpenSSL::Crypto
-                                                spdlog::spdlog)
+add_library(luxpose_grpc auth.cc gate.cc services.cc answer_each_reactor.cc
+                         stream_filter.cc frame_stream_filter.cc)
+target_link_libraries(luxpose_grpc PUBLIC luxpose_engine luxpose_wire OpenSSL::Crypto)
 
 find_package(prometheus-cpp CONFIG REQUIRED)
 add_library(luxpose_metrics metrics.cc)
-target_link_libraries(luxpose_metrics PUBLIC luxpose_server_lib prometheus-cpp::core
+target_link_libraries(luxpose_metrics PUBLIC luxpose_grpc prometheus-cpp::core
                                              prometheus-cpp::pull)
 
 add_executable(luxpose-server main.cc)

@@ -1,18 +1,18 @@
-// Engine: what luxpose does, in the method's own terms, behind every RPC.
+// Engine: what luxpose does, in the method's own terms, behind every RPC: cameras,
+// calibration runs, training, prediction and frames.
 //
-// Owns the Store and the ModelManager. Thread-safe: any number of RPC threads may call
-// it at once. Predict reads only in-memory models; it never waits on training.
+// Owns the Store, the VersionManager (the lifecycle of model versions and their aliases)
+// and, on PostgreSQL, the ReplicaSource that follows other servers. Thread-safe: any
+// number of RPC threads may call it at once. Predict reads only in-memory models; it
+// never waits on training.
 #pragma once
 
-#include <atomic>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <string>
-#include <thread>
 #include <unordered_map>
 #include <vector>
 
@@ -21,12 +21,13 @@
 #include "model/correction.h"
 #include "model/trainer.h"
 #include "server/engine_observer.h"
-#include "server/model_events.h"
 #include "server/model_manager.h"
+#include "server/replica_source.h"
 #include "server/run_upload.h"
-#include "server/vision/detector.h"
-#include "server/vision/frame.h"
+#include "server/version_manager.h"
 #include "storage/store.h"
+#include "vision/detector.h"
+#include "vision/frame.h"
 
 namespace luxpose::server {
 
@@ -96,11 +97,9 @@ class Engine {
   Result<std::vector<CameraView>> ListCameras(const std::string& cell_id);
   Result<storage::CameraDeletion> DeleteCamera(const std::string& camera_id);
 
+  // An upload of a run to the camera: add its samples, then Finish (see RunUpload).
   // Default policy: any invalid sample rejects the whole run (INVALID_ARGUMENT listing
   // the first offending rows). With `skip_invalid`, bad rows are dropped and counted.
-  // `known_problems` (ordered by row) are rows already found invalid, such as stops
-  // whose frames never showed the marker.
-  // An upload of a run to the camera: add its samples, then Finish (see RunUpload).
   // NOT_FOUND for an unknown camera.
   Result<std::unique_ptr<RunUpload>> BeginUpload(const std::string& camera_id,
                                                  const storage::RunMeta& meta,
@@ -124,22 +123,14 @@ class Engine {
   // came from. INVALID_ARGUMENT when its ranges, coefficients or spans do not hold up.
   Result<ModelHandle> Import(const std::string& camera_id, ModelVersion model,
                              bool activate);
-  Result<std::vector<ModelVersion>> ListModels(const std::string& camera_id);
-  Result<ModelHandle> GetModel(const std::string& camera_id, int64_t version);
-  // FAILED_PRECONDITION while an alias points at it.
-  Status DeleteModel(const std::string& camera_id, int64_t version);
-  // Loads the version, then points the alias at it (alias moves are serialized).
-  Result<storage::AliasMove> Activate(const std::string& camera_id, int64_t version,
-                                      const std::string& alias);
-  Result<storage::AliasMove> Rollback(const std::string& camera_id,
-                                      const std::string& alias);
-  std::map<std::string, int64_t> Aliases(const std::string& camera_id) const;
+  // The lifecycle of the versions: list, get, delete, activate, roll back, aliases.
+  VersionManager& versions() { return versions_; }
   // Where every alias of the matching cameras points now (for WatchModels).
   Result<std::vector<storage::AliasMove>> CurrentAliases(const std::string& camera_id,
                                                          const std::string& cell_id);
   // The cell of a camera, or "" when unknown. Cached: a camera's cell never changes.
   std::string CellOf(const std::string& camera_id);
-  ModelEvents& events() { return events_; }
+  ModelEvents& events() { return versions_.events(); }
 
   Result<PredictOutcome> Predict(const std::string& camera_id, const Measurement& m,
                                  const ModelChoice& choice, bool allow_extrapolation,
@@ -171,39 +162,19 @@ class Engine {
 
   const EngineOptions& options() const { return options_; }
 
-  // Servers sharing one PostgreSQL database: brings the camera's aliases in memory to
-  // what the store holds (moves made by other servers), publishing each move as if made
-  // here; a camera deleted elsewhere is forgotten. SyncAll does every camera with an
-  // alias. On PostgreSQL a thread calls these on every change notification, and SyncAll
-  // after every (re)connection of its feed.
-  Status SyncCamera(const std::string& camera_id);
-  Status SyncAll();
-
   ~Engine();
   Engine(const Engine&) = delete;
   Engine& operator=(const Engine&) = delete;
 
  private:
   Engine(EngineOptions options, std::unique_ptr<storage::Store> store,
-         EngineObserver* observer)
-      : options_(std::move(options)),
-        store_(std::move(store)),
-        observer_(observer ? observer : &no_observer_) {}
-  Status LoadServingModels();
+         EngineObserver* observer);
   CameraView View(Camera camera) const;
   Result<std::shared_ptr<const vision::MarkerDetector>> DetectorFor(
       const std::string& camera_id);
-  // The version, from memory or else from the store (then loaded).
-  Result<ModelHandle> LoadVersion(const std::string& camera_id, int64_t version);
-  // Stores a version, loads it, and publishes what changed.
-  Result<ModelHandle> StoreVersion(ModelVersion model, bool activate);
-  // After an alias moved in the store: the same in memory, then events and metrics.
-  Status PublishAlias(const storage::AliasMove& move);
   void ReportStoredCounts();
-  // The thread that follows other servers' changes (PostgreSQL only).
-  void FollowChanges();
-  // Forgets a deleted camera in memory and says so.
-  void Forget(const std::string& camera_id);
+  // Drops the caches of a camera that was deleted, here or elsewhere.
+  void ForgetCaches(const std::string& camera_id);
   friend class RunUpload;
   // Called by RunUpload once its run is stored.
   void RunStored(const std::string& camera_id, const UploadOutcome& out);
@@ -212,22 +183,17 @@ class Engine {
   std::unique_ptr<storage::Store> store_;
   EngineObserver no_observer_;
   EngineObserver* observer_;
-  ModelManager models_;
-  ModelEvents events_;
-  // Serializes alias moves, so that memory and the store move in the same order.
-  std::mutex aliases_mu_;
-  // Detectors of the cameras that sent frames; a camera's config never changes while it
-  // is registered, so an entry stays valid until the camera is deleted.
+  VersionManager versions_;
+  // The camera cells asked for, and the detectors of the cameras that sent frames; a
+  // camera's config never changes while it is registered, so an entry stays valid
+  // until the camera is deleted.
   std::mutex cells_mu_;
   std::unordered_map<std::string, std::string> cells_;
   std::mutex detectors_mu_;
   std::unordered_map<std::string, std::shared_ptr<const vision::MarkerDetector>>
       detectors_;
-  // The version numbers of every camera this server knows of (guarded by aliases_mu_),
-  // so that a sync can tell versions made or deleted by other servers.
-  std::map<std::string, std::set<int64_t>> versions_;
-  std::atomic<bool> stopping_{false};
-  std::thread follower_;
+  // Last, so that it stops before what it syncs goes (PostgreSQL only).
+  std::unique_ptr<ReplicaSource> replicas_;
 };
 
 }  // namespace luxpose::server

@@ -5,7 +5,7 @@
 #include <chrono>
 
 #include "server/engine.h"
-#include "server/vision/stop.h"
+#include "vision/stop.h"
 
 namespace luxpose::server {
 
@@ -17,33 +17,28 @@ Result<std::shared_ptr<const vision::MarkerDetector>> Engine::DetectorFor(
     if (it != detectors_.end()) return it->second;
   }
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
-  auto camera = store_->GetCamera(camera_id);
-  if (!camera.ok()) return camera.status();
-  if (!camera->vision) {
+  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_->GetCamera(camera_id));
+  if (!camera.vision) {
     return FailedPrecondition("camera '" + camera_id +
                               "' has no intrinsics and marker, so it cannot take frames; "
                               "register it with them, or send measured poses");
   }
-  auto detector = vision::MarkerDetector::Make(*camera->vision);
-  if (!detector.ok()) return detector.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto detector, vision::MarkerDetector::Make(*camera.vision));
   std::lock_guard lock(detectors_mu_);
-  return detectors_.try_emplace(camera_id, *detector).first->second;
+  return detectors_.try_emplace(camera_id, detector).first->second;
 }
 
 Result<vision::Detection> Engine::Detect(const std::string& camera_id,
                                          const vision::FrameView& frame) {
-  auto detector = DetectorFor(camera_id);
-  if (!detector.ok()) return detector.status();
-  auto image = vision::DecodeFrame(frame, options_.frame_limits);
-  if (!image.ok()) return image.status();
-  return (*detector)->Detect(*image);
+  LUXPOSE_ASSIGN_OR_RETURN(auto detector, DetectorFor(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto image, vision::DecodeFrame(frame, options_.frame_limits));
+  return detector->Detect(image);
 }
 
 Result<std::optional<FieldError>> Engine::MeasureStop(
     const std::string& camera_id, const std::vector<vision::FrameView>& frames,
     int drop_first, Sample& sample) {
-  auto detector = DetectorFor(camera_id);
-  if (!detector.ok()) return detector.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto detector, DetectorFor(camera_id));
   if (drop_first < 0) {
     return InvalidArgument("drop_first_frames " + std::to_string(drop_first) +
                            " is negative; accepted: 0 or more");
@@ -69,7 +64,7 @@ Result<std::optional<FieldError>> Engine::MeasureStop(
       return std::optional<FieldError>(FieldError{
           "frames", "frame " + std::to_string(i) + ": " + image.status().message()});
     }
-    auto detection = (*detector)->Detect(*image);
+    auto detection = detector->Detect(*image);
     if (!detection.ok()) {
       return std::optional<FieldError>(FieldError{
           "frames", "frame " + std::to_string(i) + ": " + detection.status().message()});
@@ -93,22 +88,20 @@ Result<FramePrediction> Engine::PredictFrame(const std::string& camera_id,
                                              double confidence) {
   // Check the light and the model before spending time on the image.
   LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement({0, 0, 1, lux}));
-  auto model = ModelFor(camera_id, choice);
-  if (!model.ok()) return model.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto model, ModelFor(camera_id, choice));
   auto start = std::chrono::steady_clock::now();
-  auto detection = Detect(camera_id, frame);
-  if (!detection.ok()) return detection.status();
-  bool found = detection->FirstTracked() != nullptr;
+  LUXPOSE_ASSIGN_OR_RETURN(auto detection, Detect(camera_id, frame));
+  bool found = detection.FirstTracked() != nullptr;
   observer_->OnFrame(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
       found);
   if (!found) observer_->OnRejection("no_marker");
 
   FramePrediction out;
-  out.rejected_candidates = detection->rejected_candidates;
-  for (const vision::MarkerPose& pose : detection->markers) {
+  out.rejected_candidates = detection.rejected_candidates;
+  for (const vision::MarkerPose& pose : detection.markers) {
     if (!pose.tracked) continue;
-    auto c = CorrectWith(*model, {pose.x_mm, pose.y_mm, pose.z_mm, lux},
+    auto c = CorrectWith(model, {pose.x_mm, pose.y_mm, pose.z_mm, lux},
                          allow_extrapolation, confidence);
     if (!c.ok()) {
       return Status(c.status().code(),

@@ -23,11 +23,10 @@ Result<const Principal*> Gate::Authenticate(const grpc::ServerContextBase* ctx) 
 Status Gate::Check(const grpc::ServerContextBase* ctx, Permission what,
                    const std::string& camera_id, const std::string& cell) const {
   if (open()) return Status::Ok();
-  auto who = Authenticate(ctx);
-  if (!who.ok()) return who.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto who, Authenticate(ctx));
   std::string where = cell;
   if (!camera_id.empty() && where.empty()) where = engine_.CellOf(camera_id);
-  return Authorize(**who, what, camera_id, where);
+  return Authorize(*who, what, camera_id, where);
 }
 
 std::vector<std::string> Gate::VisibleCells(const grpc::ServerContextBase* ctx) const {

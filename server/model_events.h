@@ -13,25 +13,9 @@
 #include <string>
 #include <vector>
 
-namespace luxpose::server {
+#include "model/model_event.h"
 
-struct ModelEvent {
-  // Numbered as luxpose.v1.ModelEvent.Kind.
-  enum Kind {
-    kAliasCurrent = 1,
-    kAliasMoved,
-    kVersionCreated,
-    kVersionDeleted,
-    kCameraDeleted,
-    kSynced
-  };
-  Kind kind = kAliasMoved;
-  std::string camera_id;
-  std::string alias;
-  int64_t version = 0;
-  int64_t previous_version = 0;
-  int64_t at_unix_ms = 0;
-};
+namespace luxpose::server {
 
 class ModelEvents {
  public:

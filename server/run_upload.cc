@@ -167,9 +167,8 @@ Result<UploadOutcome> RunUpload::Finish() {
     finished_ = true;
     return run;
   };
-  auto run = commit();
-  if (!run.ok()) return run.status();
-  out_.run = std::move(run).value();
+  LUXPOSE_ASSIGN_OR_RETURN(auto run, commit());
+  out_.run = std::move(run);
   engine_.RunStored(camera_id_, out_);
   return std::move(out_);
 }

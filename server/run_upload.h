@@ -25,17 +25,6 @@ namespace luxpose::server {
 
 class Engine;
 
-struct SampleProblem {
-  size_t row = 0;  // 1-based position in the upload
-  FieldError error;
-};
-
-// A stop the server measured from frames: its row in the upload and what was found.
-struct DetectedStop {
-  size_t row = 0;
-  Sample sample;
-};
-
 struct UploadOutcome {
   storage::Run run;
   size_t accepted = 0;

@@ -9,9 +9,16 @@
 #include <mutex>
 #include <optional>
 
-#include "server/convert.h"
+#include "server/answer_each_reactor.h"
+#include "server/frame_stream_filter.h"
 #include "server/status_map.h"
 #include "server/stream_filter.h"
+#include "wire/camera.h"
+#include "wire/events.h"
+#include "wire/model_version.h"
+#include "wire/prediction.h"
+#include "wire/sample.h"
+#include "wire/vision.h"
 
 namespace luxpose::server {
 
@@ -23,6 +30,27 @@ namespace luxpose::server {
   } while (0)
 
 namespace {
+
+using wire::FromProto;
+using wire::ToProto;
+
+// The engine's answers are domain values from the layers below bundled with where the
+// camera's aliases point: the wire converts the parts.
+void ToProto(const CameraView& v, v1::Camera* p) {
+  ToProto(v.camera, v.serving_version, v.aliases, p);
+}
+
+void ToProto(const PredictOutcome& o, const Measurement& measured, v1::Prediction* p) {
+  ToProto(o.correction, o.version, measured, p);
+}
+
+void ToProto(const FramePrediction& f, double lux, v1::FramePredictResponse* p) {
+  for (const MarkerCorrection& m : f.markers) {
+    ToProto(m.pose, m.outcome.correction, m.outcome.version, lux, p->add_markers());
+  }
+  p->set_rejected_candidates(f.rejected_candidates);
+  p->set_found(!f.markers.empty());
+}
 
 // A request's confidence: 0 is the default; anything else must lie in (0, 1).
 Result<double> ConfidenceOf(double requested) {
@@ -45,107 +73,6 @@ Status RequireInterval(const PredictOutcome& out, double requested) {
                             " held-out residuals; lower the confidence");
 }
 
-// A bidirectional stream of one answer per request, in order. Reading runs ahead of
-// writing: while one answer is on its way out the next requests are read and answered,
-// up to kReadAhead waiting answers, so that a client keeping several requests in flight
-// has its answers sent together. The first failing request ends the stream with its
-// status, after the answers before it.
-class AnswerEachReactor final
-    : public grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction> {
- public:
-  using AnswerFn =
-      std::function<grpc::Status(const v1::PredictRequest&, v1::Prediction*)>;
-  static constexpr size_t kReadAhead = 64;
-
-  explicit AnswerEachReactor(AnswerFn answer) : answer_(std::move(answer)) {
-    reading_ = true;
-    StartRead(&req_);
-  }
-
-  void OnReadDone(bool ok) override {
-    grpc::Status failed;
-    v1::Prediction resp;
-    if (ok) failed = answer_(req_, &resp);
-    Next next;
-    {
-      std::lock_guard lock(mu_);
-      reading_ = false;
-      if (!ok) {
-        input_done_ = true;  // the client is done (or gone)
-      } else if (!failed.ok()) {
-        input_done_ = true;
-        status_ = failed;
-      } else {
-        answers_.push_back(std::move(resp));
-      }
-      next = Decide();
-    }
-    Act(next);
-  }
-
-  void OnWriteDone(bool ok) override {
-    Next next;
-    {
-      std::lock_guard lock(mu_);
-      writing_ = false;
-      answers_.pop_front();
-      if (!ok) {
-        // The client went away: nothing more can reach it.
-        input_done_ = true;
-        answers_.clear();
-        status_ = grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
-      }
-      next = Decide();
-    }
-    Act(next);
-  }
-
-  void OnDone() override { delete this; }
-
- private:
-  struct Next {
-    const v1::Prediction* write = nullptr;
-    bool read = false;
-    bool finish = false;
-  };
-
-  // What to start next; called with mu_ held. gRPC calls are started after it is
-  // released (Act).
-  Next Decide() {
-    Next next;
-    if (finished_) return next;
-    if (!writing_ && !answers_.empty()) {
-      writing_ = true;
-      next.write = &answers_.front();  // a deque keeps it in place until popped
-    }
-    if (!reading_ && !input_done_ && answers_.size() < kReadAhead) {
-      reading_ = true;
-      next.read = true;
-    }
-    if (input_done_ && !writing_ && !reading_ && answers_.empty()) {
-      finished_ = true;
-      next.finish = true;
-    }
-    return next;
-  }
-
-  void Act(const Next& next) {
-    if (next.write) StartWrite(next.write);
-    if (next.read) StartRead(&req_);
-    if (next.finish) Finish(status_);
-  }
-
-  AnswerFn answer_;
-  v1::PredictRequest req_;  // only touched by the one read in flight
-  std::mutex mu_;
-  std::deque<v1::Prediction> answers_;  // answered, not yet written; front is writing
-  bool reading_ = false;
-  bool writing_ = false;
-  bool input_done_ = false;
-  bool finished_ = false;
-  grpc::Status status_;
-};
-
 }  // namespace
 
 grpc::Status CalibrationService::RegisterCamera(grpc::ServerContext* ctx,
@@ -154,22 +81,14 @@ grpc::Status CalibrationService::RegisterCamera(grpc::ServerContext* ctx,
   GUARD(kManageCameras, "",
         req->camera().cell_id().empty() ? "(none)" : req->camera().cell_id());
   const v1::Camera& p = req->camera();
-  Camera c;
-  c.id = p.id();
-  c.cell_id = p.cell_id();
-  c.description = p.description();
+  Camera c = FromProto(p);
   if (req->single_range()) {
     if (p.boundaries_lux_size() > 0) {
       return ToGrpc(InvalidArgument(
           "single_range is set but boundaries_lux is not empty; give one or the other"));
     }
     c.boundaries_lux.clear();
-  } else if (p.boundaries_lux_size() > 0) {
-    c.boundaries_lux.assign(p.boundaries_lux().begin(), p.boundaries_lux().end());
   }
-  c.min_samples_per_range = p.min_samples_per_range() == 0 ? kDefaultMinSamplesPerRange
-                                                           : p.min_samples_per_range();
-  c.vision = VisionFromProto(p);
   auto view = engine_.RegisterCamera(std::move(c));
   if (!view.ok()) return ToGrpc(view.status());
   ToProto(*view, resp);
@@ -209,9 +128,7 @@ grpc::Status CalibrationService::DeleteCamera(grpc::ServerContext* ctx,
   GUARD(kManageCameras, req->camera_id());
   auto d = engine_.DeleteCamera(req->camera_id());
   if (!d.ok()) return ToGrpc(d.status());
-  resp->set_runs_deleted(d->runs);
-  resp->set_samples_deleted(d->samples);
-  resp->set_versions_deleted(d->versions);
+  ToProto(*d, resp);
   return grpc::Status::OK;
 }
 
@@ -261,26 +178,8 @@ grpc::Status CalibrationService::UploadRun(
   resp->set_run_id(out->run.id);
   resp->set_accepted(static_cast<int64_t>(out->accepted));
   resp->set_rejected(static_cast<int64_t>(out->rejected));
-  for (const auto& p : out->problems) {
-    v1::SampleError* e = resp->add_errors();
-    e->set_row(static_cast<int64_t>(p.row));
-    e->set_field(p.error.field);
-    e->set_reason(p.error.reason);
-  }
-  for (const DetectedStop& stop : out->detected) {
-    const Sample& s = stop.sample;
-    v1::StopDetection* d = resp->add_detections();
-    d->set_row(static_cast<int64_t>(stop.row));
-    d->set_frames(s.detection->frames);
-    d->set_frames_used(s.detection->frames_used);
-    d->set_frames_found(s.detection->frames_found);
-    d->set_measured_x_mm(s.measured.x_mm);
-    d->set_measured_y_mm(s.measured.y_mm);
-    d->set_measured_z_mm(s.measured.z_mm);
-    d->set_z_spread_mm(s.detection->z_spread_mm);
-    d->set_reprojection_px(s.detection->reprojection_px);
-    d->set_ambiguity(s.detection->ambiguity);
-  }
+  for (const auto& p : out->problems) ToProto(p, resp->add_errors());
+  for (const DetectedStop& stop : out->detected) ToProto(stop, resp->add_detections());
   return grpc::Status::OK;
 }
 
@@ -346,7 +245,7 @@ grpc::Status ModelService::Train(grpc::ServerContext* ctx, const v1::TrainReques
       req->camera_id(), runs, boundaries, req->activate(),
       [ctx] { return ctx->IsCancelled(); }, choice);
   if (!model.ok()) return ToGrpc(model.status());
-  ToProto(**model, engine_.Aliases(req->camera_id()), resp);
+  ToProto(**model, engine_.versions().Aliases(req->camera_id()), resp);
   return grpc::Status::OK;
 }
 
@@ -354,9 +253,9 @@ grpc::Status ModelService::ListModels(grpc::ServerContext* ctx,
                                       const v1::ListModelsRequest* req,
                                       v1::ListModelsResponse* resp) {
   GUARD(kRead, req->camera_id());
-  auto models = engine_.ListModels(req->camera_id());
+  auto models = engine_.versions().List(req->camera_id());
   if (!models.ok()) return ToGrpc(models.status());
-  auto aliases = engine_.Aliases(req->camera_id());
+  auto aliases = engine_.versions().Aliases(req->camera_id());
   for (const auto& m : *models) ToProto(m, aliases, resp->add_versions());
   return grpc::Status::OK;
 }
@@ -365,9 +264,9 @@ grpc::Status ModelService::GetModel(grpc::ServerContext* ctx,
                                     const v1::GetModelRequest* req,
                                     v1::ModelVersion* resp) {
   GUARD(kRead, req->camera_id());
-  auto model = engine_.GetModel(req->camera_id(), req->version());
+  auto model = engine_.versions().Get(req->camera_id(), req->version());
   if (!model.ok()) return ToGrpc(model.status());
-  ToProto(**model, engine_.Aliases(req->camera_id()), resp);
+  ToProto(**model, engine_.versions().Aliases(req->camera_id()), resp);
   return grpc::Status::OK;
 }
 
@@ -378,27 +277,12 @@ grpc::Status ModelService::GetReport(grpc::ServerContext* ctx,
   auto report = engine_.Report(req->camera_id(), req->version());
   if (!report.ok()) return ToGrpc(report.status());
   const ModelVersion& m = *report->model;
-  ToProto(m, engine_.Aliases(req->camera_id()), resp->mutable_model());
+  ToProto(m, engine_.versions().Aliases(req->camera_id()), resp->mutable_model());
   for (double b : report->fixed_boundaries) resp->add_fixed_boundaries_lux(b);
   const double half = IntervalHalfWidth(
       m.interval, m.interval.confidence > 0 ? m.interval.confidence : kDefaultConfidence);
-  const TrainingTrace& t = report->trace;
   for (size_t i = 0; i < report->samples.size(); ++i) {
-    const Sample& s = report->samples[i];
-    v1::ReportSample* r = resp->add_samples();
-    if (s.stop) r->set_stop(*s.stop);
-    r->set_lux(s.measured.lux);
-    r->set_true_z_mm(s.true_z_mm);
-    r->set_raw_z_mm(s.measured.z_mm);
-    r->set_simple_z_mm(t.simple_z[i]);
-    r->set_simple_holdout_z_mm(t.simple_holdout_z[i]);
-    r->set_ranged_z_mm(t.ranged_z[i]);
-    r->set_ranged_holdout_z_mm(t.ranged_holdout_z[i]);
-    r->set_ranged_range(t.ranged_range[i]);
-    r->set_served_holdout_z_mm(t.served_holdout_z[i]);
-    r->set_served_range(t.served_range[i]);
-    r->set_z_lo_mm(t.served_holdout_z[i] - half);
-    r->set_z_hi_mm(t.served_holdout_z[i] + half);
+    ToProto(report->samples[i], report->trace, i, half, resp->add_samples());
   }
   return grpc::Status::OK;
 }
@@ -407,25 +291,14 @@ grpc::Status ModelService::DeleteModel(grpc::ServerContext* ctx,
                                        const v1::DeleteModelRequest* req,
                                        v1::DeleteModelResponse*) {
   GUARD(kTrain, req->camera_id());
-  return ToGrpc(engine_.DeleteModel(req->camera_id(), req->version()));
+  return ToGrpc(engine_.versions().Delete(req->camera_id(), req->version()));
 }
-
-namespace {
-
-void ToProto(const storage::AliasMove& m, v1::AliasState* p) {
-  p->set_camera_id(m.camera_id);
-  p->set_alias(m.alias);
-  p->set_version(m.version);
-  p->set_previous_version(m.previous_version);
-}
-
-}  // namespace
 
 grpc::Status ModelService::ActivateModel(grpc::ServerContext* ctx,
                                          const v1::ActivateModelRequest* req,
                                          v1::AliasState* resp) {
   GUARD(kActivate, req->camera_id());
-  auto move = engine_.Activate(req->camera_id(), req->version(), req->alias());
+  auto move = engine_.versions().Activate(req->camera_id(), req->version(), req->alias());
   if (!move.ok()) return ToGrpc(move.status());
   ToProto(*move, resp);
   return grpc::Status::OK;
@@ -435,7 +308,7 @@ grpc::Status ModelService::RollbackModel(grpc::ServerContext* ctx,
                                          const v1::RollbackModelRequest* req,
                                          v1::AliasState* resp) {
   GUARD(kActivate, req->camera_id());
-  auto move = engine_.Rollback(req->camera_id(), req->alias());
+  auto move = engine_.versions().Rollback(req->camera_id(), req->alias());
   if (!move.ok()) return ToGrpc(move.status());
   ToProto(*move, resp);
   return grpc::Status::OK;
@@ -451,7 +324,7 @@ grpc::Status ModelService::ImportModel(grpc::ServerContext* ctx,
   auto model =
       engine_.Import(req->camera_id(), std::move(domain).value(), req->activate());
   if (!model.ok()) return ToGrpc(model.status());
-  ToProto(**model, engine_.Aliases(req->camera_id()), resp);
+  ToProto(**model, engine_.versions().Aliases(req->camera_id()), resp);
   return grpc::Status::OK;
 }
 
@@ -472,10 +345,8 @@ grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
   v1::ModelEvent event;
   for (const auto& a : *current) {
     event.Clear();
-    event.set_kind(v1::ModelEvent::ALIAS_CURRENT);
-    event.set_camera_id(a.camera_id);
-    event.set_alias(a.alias);
-    event.set_version(a.version);
+    ToProto(ModelEvent{ModelEvent::kAliasCurrent, a.camera_id, a.alias, a.version, 0, 0},
+            &event);
     if (!writer->Write(event)) return grpc::Status::OK;
   }
   event.Clear();
@@ -491,12 +362,7 @@ grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
       continue;
     }
     event.Clear();
-    event.set_kind(static_cast<v1::ModelEvent::Kind>(e.kind));
-    event.set_camera_id(e.camera_id);
-    event.set_alias(e.alias);
-    event.set_version(e.version);
-    event.set_previous_version(e.previous_version);
-    event.set_at_unix_ms(e.at_unix_ms);
+    ToProto(e, &event);
     if (!writer->Write(event)) break;
   }
   return sub->closed()
@@ -576,64 +442,17 @@ namespace {
 // A frame's detection and correction, with its interval at the request's confidence.
 Result<FramePrediction> PredictFrameOf(Engine& engine, const v1::FramePredictRequest& req,
                                        double confidence) {
-  auto out = engine.PredictFrame(req.camera_id(), FromProto(req.frame()), req.lux(),
-                                 {req.version(), req.alias()}, req.allow_extrapolation(),
-                                 confidence);
-  if (!out.ok()) return out.status();
-  for (const MarkerCorrection& m : out->markers) {
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto out, engine.PredictFrame(req.camera_id(), FromProto(req.frame()), req.lux(),
+                                    {req.version(), req.alias()},
+                                    req.allow_extrapolation(), confidence));
+  for (const MarkerCorrection& m : out.markers) {
     if (Status s = RequireInterval(m.outcome, req.confidence()); !s.ok()) {
       return Status(s.code(), "marker " + std::to_string(m.pose.id) + ": " + s.message());
     }
   }
   return out;
 }
-
-// The filters of one PredictFrameStream: one StreamFilter per tracked marker id, fed the
-// frames' answers in order. A marker missing from a frame that succeeded was lost: its
-// filter starts again when it is found.
-class FrameStreamFilter {
- public:
-  // Smooths `resp`, the answer to `req`; on a bad timestamp, turns it into that error.
-  void Apply(const v1::FramePredictRequest& req, v1::FramePredictResponse* resp) {
-    if (resp->error_code() != 0) return;  // no observation: the filters wait
-    if (req.has_filter()) params_ = req.filter();
-    if (!params_) return;
-    const int64_t ts = req.timestamp_us();
-    if (ts != 0 && last_us_ != 0 && ts <= last_us_) {
-      Fail(InvalidArgument("timestamp_us " + std::to_string(ts) +
-                           " is not after the previous frame's, " +
-                           std::to_string(last_us_) + "; timestamps must increase"),
-           resp);
-      return;
-    }
-    if (ts != 0) last_us_ = ts;
-    std::map<int32_t, StreamFilter> kept;
-    for (v1::MarkerPrediction& m : *resp->mutable_markers()) {
-      const int32_t id = m.detection().id();
-      auto it = filters_.find(id);
-      StreamFilter f = it != filters_.end() ? it->second : StreamFilter();
-      if (Status s = f.Apply(&*params_, ts, false, m.mutable_prediction()); !s.ok()) {
-        Fail(s, resp);
-        return;
-      }
-      kept[id] = f;
-    }
-    filters_ = std::move(kept);
-  }
-
-  static void Fail(const Status& s, v1::FramePredictResponse* resp) {
-    const int64_t sequence = resp->sequence();
-    resp->Clear();
-    resp->set_error_code(static_cast<int32_t>(s.code()));
-    resp->set_error_message(s.message());
-    resp->set_sequence(sequence);
-  }
-
- private:
-  std::optional<v1::OneEuroFilter> params_;
-  int64_t last_us_ = 0;
-  std::map<int32_t, StreamFilter> filters_;
-};
 
 // What must be refused before a frame is looked at: the caller's rights, the
 // confidence, the filter's parameters.

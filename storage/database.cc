@@ -60,16 +60,14 @@ bool Database::IsPostgresUrl(const std::string& where) {
 }
 
 Result<Database> Database::Open(const std::string& where) {
-  auto impl =
-      IsPostgresUrl(where) ? backend::OpenPostgres(where) : backend::OpenSqlite(where);
-  if (!impl.ok()) return impl.status();
-  return Database(std::move(impl).value());
+  LUXPOSE_ASSIGN_OR_RETURN(auto impl, IsPostgresUrl(where) ? backend::OpenPostgres(where)
+                                                           : backend::OpenSqlite(where));
+  return Database(std::move(impl));
 }
 
 Result<Statement> Database::Prepare(const std::string& sql) {
-  auto impl = impl_->Prepare(sql);
-  if (!impl.ok()) return impl.status();
-  return Statement(std::move(impl).value());
+  LUXPOSE_ASSIGN_OR_RETURN(auto impl, impl_->Prepare(sql));
+  return Statement(std::move(impl));
 }
 
 Status Database::Error(const std::string& what) const {

@@ -152,9 +152,8 @@ std::optional<LinearFit> ReadFit(const Statement& s) {
 }  // namespace
 
 Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
-  auto db = Database::Open(path);
-  if (!db.ok()) return db.status();
-  std::unique_ptr<Store> store(new Store(std::move(db).value()));
+  LUXPOSE_ASSIGN_OR_RETURN(auto db, Database::Open(path));
+  std::unique_ptr<Store> store(new Store(std::move(db)));
   LUXPOSE_RETURN_IF_ERROR(store->Migrate());
   LUXPOSE_RETURN_IF_ERROR(store->DeleteIncompleteRuns());
   return store;
@@ -173,18 +172,17 @@ Status Store::Migrate() {
   std::lock_guard lock(mu_);
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
-  auto applied = db_.SchemaVersion();
-  if (!applied.ok()) return applied.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto applied, db_.SchemaVersion());
   const auto& migrations = Migrations(db_.dialect());
   const int latest = static_cast<int>(migrations.size());
-  if (*applied > latest) {
+  if (applied > latest) {
     return Status(Code::kFailedPrecondition,
-                  "database schema version " + std::to_string(*applied) +
+                  "database schema version " + std::to_string(applied) +
                       " is newer than this build's " + std::to_string(latest));
   }
   // An up-to-date database is not written at all (the transaction rolls back).
-  if (*applied == latest) return Status::Ok();
-  for (int i = *applied; i < latest; ++i) {
+  if (applied == latest) return Status::Ok();
+  for (int i = applied; i < latest; ++i) {
     LUXPOSE_RETURN_IF_ERROR(db_.Exec(migrations[i]));
   }
   LUXPOSE_RETURN_IF_ERROR(db_.SetSchemaVersion(latest));
@@ -193,23 +191,23 @@ Status Store::Migrate() {
 
 Status Store::NotifyModelsChanged(const std::string& camera_id) {
   if (db_.dialect() != Dialect::kPostgres) return Status::Ok();
-  auto s = db_.Prepare(std::string("SELECT pg_notify('") + kModelsChannel + "', ?)");
-  if (!s.ok()) return s.status();
-  s->Bind(1, camera_id);
-  return s->Run();
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s, db_.Prepare(std::string("SELECT pg_notify('") + kModelsChannel + "', ?)"));
+  s.Bind(1, camera_id);
+  return s.Run();
 }
 
 Status Store::RequireCamera(const std::string& camera_id) {
   // On PostgreSQL the camera's row is locked for the rest of the transaction: writes to
   // one camera from several replicas (versions, alias moves, runs) take turns. SQLite's
   // BEGIN IMMEDIATE already lets one writer in at a time.
-  auto s = db_.Prepare(db_.dialect() == Dialect::kPostgres
-                           ? "SELECT 1 FROM cameras WHERE id = ? FOR UPDATE"
-                           : "SELECT 1 FROM cameras WHERE id = ?");
-  if (!s.ok()) return s.status();
-  s->Bind(1, camera_id);
-  if (s->Step()) return Status::Ok();
-  LUXPOSE_RETURN_IF_ERROR(s->status());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s, db_.Prepare(db_.dialect() == Dialect::kPostgres
+                              ? "SELECT 1 FROM cameras WHERE id = ? FOR UPDATE"
+                              : "SELECT 1 FROM cameras WHERE id = ?"));
+  s.Bind(1, camera_id);
+  if (s.Step()) return Status::Ok();
+  LUXPOSE_RETURN_IF_ERROR(s.status());
   return NotFound("camera '" + camera_id + "' is not registered");
 }
 
@@ -221,51 +219,50 @@ Result<Camera> Store::CreateCamera(Camera camera) {
   if (RequireCamera(camera.id).ok()) {
     return AlreadyExists("camera '" + camera.id + "' is already registered");
   }
-  auto s = db_.Prepare(
-      std::string("INSERT INTO cameras (") + kCameraColumns +
-      ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  if (!s.ok()) return s.status();
-  s->Bind(1, camera.id).Bind(2, camera.cell_id).Bind(3, camera.description);
-  s->Bind(4, FormatBoundaries(camera.boundaries_lux));
-  s->Bind(5, int64_t{camera.min_samples_per_range}).Bind(6, camera.created_at_unix);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s,
+      db_.Prepare(
+          std::string("INSERT INTO cameras (") + kCameraColumns +
+          ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+  s.Bind(1, camera.id).Bind(2, camera.cell_id).Bind(3, camera.description);
+  s.Bind(4, FormatBoundaries(camera.boundaries_lux));
+  s.Bind(5, int64_t{camera.min_samples_per_range}).Bind(6, camera.created_at_unix);
   if (camera.vision) {
     const Intrinsics& in = camera.vision->intrinsics;
-    s->Bind(7, in.fx).Bind(8, in.fy).Bind(9, in.cx).Bind(10, in.cy).Bind(11, in.k1);
-    s->Bind(12, in.k2).Bind(13, in.p1).Bind(14, in.p2).Bind(15, in.k3);
-    s->Bind(16, int64_t{in.width}).Bind(17, int64_t{in.height});
-    s->Bind(18, camera.vision->marker.dictionary)
+    s.Bind(7, in.fx).Bind(8, in.fy).Bind(9, in.cx).Bind(10, in.cy).Bind(11, in.k1);
+    s.Bind(12, in.k2).Bind(13, in.p1).Bind(14, in.p2).Bind(15, in.k3);
+    s.Bind(16, int64_t{in.width}).Bind(17, int64_t{in.height});
+    s.Bind(18, camera.vision->marker.dictionary)
         .Bind(19, JoinIds(camera.vision->marker.ids));
-    s->Bind(20, camera.vision->marker.side_mm);
+    s.Bind(20, camera.vision->marker.side_mm);
   }
-  LUXPOSE_RETURN_IF_ERROR(s->Run());
+  LUXPOSE_RETURN_IF_ERROR(s.Run());
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return camera;
 }
 
 Result<Camera> Store::GetCamera(const std::string& camera_id) {
   std::lock_guard lock(mu_);
-  auto s =
-      db_.Prepare(std::string("SELECT ") + kCameraColumns + " FROM cameras WHERE id = ?");
-  if (!s.ok()) return s.status();
-  s->Bind(1, camera_id);
-  if (s->Step()) return ReadCamera(*s);
-  LUXPOSE_RETURN_IF_ERROR(s->status());
+  LUXPOSE_ASSIGN_OR_RETURN(auto s, db_.Prepare(std::string("SELECT ") + kCameraColumns +
+                                               " FROM cameras WHERE id = ?"));
+  s.Bind(1, camera_id);
+  if (s.Step()) return ReadCamera(s);
+  LUXPOSE_RETURN_IF_ERROR(s.status());
   return NotFound("camera '" + camera_id + "' is not registered");
 }
 
 Result<std::vector<Camera>> Store::ListCameras(const std::string& cell_id) {
   std::lock_guard lock(mu_);
-  auto s = db_.Prepare(std::string("SELECT ") + kCameraColumns +
-                       " FROM cameras WHERE ?1 = '' OR cell_id = ?1 ORDER BY id");
-  if (!s.ok()) return s.status();
-  s->Bind(1, cell_id);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s, db_.Prepare(std::string("SELECT ") + kCameraColumns +
+                          " FROM cameras WHERE ?1 = '' OR cell_id = ?1 ORDER BY id"));
+  s.Bind(1, cell_id);
   std::vector<Camera> out;
-  while (s->Step()) {
-    auto c = ReadCamera(*s);
-    if (!c.ok()) return c.status();
-    out.push_back(std::move(c).value());
+  while (s.Step()) {
+    LUXPOSE_ASSIGN_OR_RETURN(auto c, ReadCamera(s));
+    out.push_back(std::move(c));
   }
-  LUXPOSE_RETURN_IF_ERROR(s->status());
+  LUXPOSE_RETURN_IF_ERROR(s.status());
   return out;
 }
 
@@ -274,19 +271,19 @@ Result<CameraDeletion> Store::DeleteCamera(const std::string& camera_id) {
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto counts = db_.Prepare(
-      "SELECT (SELECT COUNT(*) FROM runs WHERE camera_id = ?1 AND complete = 1), "
-      "(SELECT COALESCE(SUM(sample_count), 0) FROM runs WHERE camera_id = ?1 AND "
-      "complete = 1), "
-      "(SELECT COUNT(*) FROM model_versions WHERE camera_id = ?1)");
-  if (!counts.ok()) return counts.status();
-  counts->Bind(1, camera_id);
-  if (!counts->Step()) return db_.Error("count");
-  CameraDeletion d{counts->Int(0), counts->Int(1), counts->Int(2)};
-  auto del = db_.Prepare("DELETE FROM cameras WHERE id = ?");
-  if (!del.ok()) return del.status();
-  del->Bind(1, camera_id);
-  LUXPOSE_RETURN_IF_ERROR(del->Run());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto counts,
+      db_.Prepare(
+          "SELECT (SELECT COUNT(*) FROM runs WHERE camera_id = ?1 AND complete = 1), "
+          "(SELECT COALESCE(SUM(sample_count), 0) FROM runs WHERE camera_id = ?1 AND "
+          "complete = 1), "
+          "(SELECT COUNT(*) FROM model_versions WHERE camera_id = ?1)"));
+  counts.Bind(1, camera_id);
+  if (!counts.Step()) return db_.Error("count");
+  CameraDeletion d{counts.Int(0), counts.Int(1), counts.Int(2)};
+  LUXPOSE_ASSIGN_OR_RETURN(auto del, db_.Prepare("DELETE FROM cameras WHERE id = ?"));
+  del.Bind(1, camera_id);
+  LUXPOSE_RETURN_IF_ERROR(del.Run());
   LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return d;
@@ -294,69 +291,73 @@ Result<CameraDeletion> Store::DeleteCamera(const std::string& camera_id) {
 
 Result<int64_t> Store::InsertRunRow(const std::string& camera_id, const RunMeta& meta,
                                     bool complete) {
-  auto ins = db_.Prepare(
-      "INSERT INTO runs (camera_id, note, source_file, created_at, sample_count, "
-      "lux_min, lux_max, measured_z_min_mm, measured_z_max_mm, complete) "
-      "VALUES (?, ?, ?, ?, 0, 0, 0, 0, 0, ?) RETURNING id");
-  if (!ins.ok()) return ins.status();
-  ins->Bind(1, camera_id).Bind(2, meta.note).Bind(3, meta.source_file);
-  ins->Bind(4, NowUnix()).Bind(5, int64_t{complete ? 1 : 0});
-  if (!ins->Step()) {
-    LUXPOSE_RETURN_IF_ERROR(ins->status());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto ins,
+      db_.Prepare(
+          "INSERT INTO runs (camera_id, note, source_file, created_at, sample_count, "
+          "lux_min, lux_max, measured_z_min_mm, measured_z_max_mm, complete) "
+          "VALUES (?, ?, ?, ?, 0, 0, 0, 0, 0, ?) RETURNING id"));
+  ins.Bind(1, camera_id).Bind(2, meta.note).Bind(3, meta.source_file);
+  ins.Bind(4, NowUnix()).Bind(5, int64_t{complete ? 1 : 0});
+  if (!ins.Step()) {
+    LUXPOSE_RETURN_IF_ERROR(ins.status());
     return db_.Error("insert run");
   }
-  int64_t id = ins->Int(0);
-  LUXPOSE_RETURN_IF_ERROR(ins->Run());  // finish the statement
+  int64_t id = ins.Int(0);
+  LUXPOSE_RETURN_IF_ERROR(ins.Run());  // finish the statement
   return id;
 }
 
 Status Store::InsertSamples(int64_t run_id, int64_t first_row,
                             const std::vector<Sample>& samples) {
-  auto row = db_.Prepare(
-      "INSERT INTO samples (run_id, row, stop, measured_x_mm, measured_y_mm, "
-      "measured_z_mm, lux, true_x_mm, true_y_mm, true_z_mm, frames, frames_used, "
-      "frames_found, x_spread_mm, y_spread_mm, z_spread_mm, reprojection_px, ambiguity) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  if (!row.ok()) return row.status();
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto row,
+      db_.Prepare(
+          "INSERT INTO samples (run_id, row, stop, measured_x_mm, measured_y_mm, "
+          "measured_z_mm, lux, true_x_mm, true_y_mm, true_z_mm, frames, frames_used, "
+          "frames_found, x_spread_mm, y_spread_mm, z_spread_mm, reprojection_px, "
+          "ambiguity) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   for (size_t i = 0; i < samples.size(); ++i) {
     const Sample& s = samples[i];
-    row->Reset();
-    row->Bind(1, run_id).Bind(2, first_row + static_cast<int64_t>(i));
-    row->Bind(3, s.stop ? std::optional<int64_t>(*s.stop) : std::nullopt);
-    row->Bind(4, s.measured.x_mm).Bind(5, s.measured.y_mm).Bind(6, s.measured.z_mm);
-    row->Bind(7, s.measured.lux).Bind(8, s.true_x_mm).Bind(9, s.true_y_mm);
-    row->Bind(10, s.true_z_mm);
+    row.Reset();
+    row.Bind(1, run_id).Bind(2, first_row + static_cast<int64_t>(i));
+    row.Bind(3, s.stop ? std::optional<int64_t>(*s.stop) : std::nullopt);
+    row.Bind(4, s.measured.x_mm).Bind(5, s.measured.y_mm).Bind(6, s.measured.z_mm);
+    row.Bind(7, s.measured.lux).Bind(8, s.true_x_mm).Bind(9, s.true_y_mm);
+    row.Bind(10, s.true_z_mm);
     if (s.detection) {
       const DetectionStats& d = *s.detection;
-      row->Bind(11, int64_t{d.frames}).Bind(12, int64_t{d.frames_used});
-      row->Bind(13, int64_t{d.frames_found})
+      row.Bind(11, int64_t{d.frames}).Bind(12, int64_t{d.frames_used});
+      row.Bind(13, int64_t{d.frames_found})
           .Bind(14, d.x_spread_mm)
           .Bind(15, d.y_spread_mm);
-      row->Bind(16, d.z_spread_mm).Bind(17, d.reprojection_px).Bind(18, d.ambiguity);
+      row.Bind(16, d.z_spread_mm).Bind(17, d.reprojection_px).Bind(18, d.ambiguity);
     } else {
-      for (int k = 11; k <= 18; ++k) row->BindNull(k);
+      for (int k = 11; k <= 18; ++k) row.BindNull(k);
     }
-    LUXPOSE_RETURN_IF_ERROR(row->Run());
+    LUXPOSE_RETURN_IF_ERROR(row.Run());
   }
   return Status::Ok();
 }
 
 Result<Run> Store::CompleteRunRow(int64_t run_id, int64_t samples, const Span& span) {
-  auto up = db_.Prepare(
-      "UPDATE runs SET complete = 1, sample_count = ?, lux_min = ?, lux_max = ?, "
-      "measured_z_min_mm = ?, measured_z_max_mm = ? WHERE id = ? AND complete = 0");
-  if (!up.ok()) return up.status();
-  up->Bind(1, samples).Bind(2, span.lux_min).Bind(3, span.lux_max);
-  up->Bind(4, span.z_min_mm).Bind(5, span.z_max_mm).Bind(6, run_id);
-  LUXPOSE_RETURN_IF_ERROR(up->Run());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto up,
+      db_.Prepare(
+          "UPDATE runs SET complete = 1, sample_count = ?, lux_min = ?, lux_max = ?, "
+          "measured_z_min_mm = ?, measured_z_max_mm = ? WHERE id = ? AND complete = 0"));
+  up.Bind(1, samples).Bind(2, span.lux_min).Bind(3, span.lux_max);
+  up.Bind(4, span.z_min_mm).Bind(5, span.z_max_mm).Bind(6, run_id);
+  LUXPOSE_RETURN_IF_ERROR(up.Run());
   if (db_.Changes() != 1)
     return Aborted("run " + std::to_string(run_id) +
                    " is gone: it was deleted meanwhile");
-  auto s = db_.Prepare(std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?");
-  if (!s.ok()) return s.status();
-  s->Bind(1, run_id);
-  if (!s->Step()) return db_.Error("read run back");
-  return ReadRun(*s);
+  LUXPOSE_ASSIGN_OR_RETURN(auto s, db_.Prepare(std::string("SELECT ") + kRunColumns +
+                                               " FROM runs WHERE id = ?"));
+  s.Bind(1, run_id);
+  if (!s.Step()) return db_.Error("read run back");
+  return ReadRun(s);
 }
 
 Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
@@ -366,11 +367,11 @@ Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto id = InsertRunRow(camera_id, meta, false);
-  if (!id.ok()) return id.status();
-  LUXPOSE_RETURN_IF_ERROR(InsertSamples(*id, 0, samples));
-  auto run = CompleteRunRow(*id, static_cast<int64_t>(samples.size()), SpanOf(samples));
-  if (!run.ok()) return run.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto id, InsertRunRow(camera_id, meta, false));
+  LUXPOSE_RETURN_IF_ERROR(InsertSamples(id, 0, samples));
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto run,
+      CompleteRunRow(id, static_cast<int64_t>(samples.size()), SpanOf(samples)));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return run;
 }
@@ -380,8 +381,7 @@ Result<int64_t> Store::BeginRun(const std::string& camera_id, const RunMeta& met
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto id = InsertRunRow(camera_id, meta, false);
-  if (!id.ok()) return id.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto id, InsertRunRow(camera_id, meta, false));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return id;
 }
@@ -393,11 +393,11 @@ Status Store::AppendSamples(int64_t run_id, int64_t first_row,
   // once, and a run that never completes is deleted on the next open.
   Transaction txn(db_, Transaction::Durability::kDeferred);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
-  auto live = db_.Prepare("SELECT 1 FROM runs WHERE id = ? AND complete = 0");
-  if (!live.ok()) return live.status();
-  live->Bind(1, run_id);
-  if (!live->Step()) {
-    LUXPOSE_RETURN_IF_ERROR(live->status());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto live, db_.Prepare("SELECT 1 FROM runs WHERE id = ? AND complete = 0"));
+  live.Bind(1, run_id);
+  if (!live.Step()) {
+    LUXPOSE_RETURN_IF_ERROR(live.status());
     return Aborted("run " + std::to_string(run_id) +
                    " is gone: its camera was deleted meanwhile");
   }
@@ -409,39 +409,38 @@ Result<Run> Store::CompleteRun(int64_t run_id, int64_t samples, const Span& span
   std::lock_guard lock(mu_);
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
-  auto run = CompleteRunRow(run_id, samples, span);
-  if (!run.ok()) return run.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto run, CompleteRunRow(run_id, samples, span));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return run;
 }
 
 Status Store::AbandonRun(int64_t run_id) {
   std::lock_guard lock(mu_);
-  auto del = db_.Prepare("DELETE FROM runs WHERE id = ? AND complete = 0");
-  if (!del.ok()) return del.status();
-  del->Bind(1, run_id);
-  return del->Run();
+  LUXPOSE_ASSIGN_OR_RETURN(auto del,
+                           db_.Prepare("DELETE FROM runs WHERE id = ? AND complete = 0"));
+  del.Bind(1, run_id);
+  return del.Run();
 }
 
 Status Store::DeleteIncompleteRuns() {
   std::lock_guard lock(mu_);
-  auto any = db_.Prepare("SELECT EXISTS (SELECT 1 FROM runs WHERE complete = 0)");
-  if (!any.ok()) return any.status();
-  if (!any->Step()) return db_.Error("look for incomplete runs");
-  if (any->Int(0) == 0) return Status::Ok();  // nothing to do: write nothing
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto any, db_.Prepare("SELECT EXISTS (SELECT 1 FROM runs WHERE complete = 0)"));
+  if (!any.Step()) return db_.Error("look for incomplete runs");
+  if (any.Int(0) == 0) return Status::Ok();  // nothing to do: write nothing
   return db_.Exec("DELETE FROM runs WHERE complete = 0");
 }
 
 Result<std::vector<Run>> Store::ListRuns(const std::string& camera_id) {
   std::lock_guard lock(mu_);
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto s = db_.Prepare(std::string("SELECT ") + kRunColumns +
-                       " FROM runs WHERE camera_id = ? AND complete = 1 ORDER BY id");
-  if (!s.ok()) return s.status();
-  s->Bind(1, camera_id);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s, db_.Prepare(std::string("SELECT ") + kRunColumns +
+                          " FROM runs WHERE camera_id = ? AND complete = 1 ORDER BY id"));
+  s.Bind(1, camera_id);
   std::vector<Run> out;
-  while (s->Step()) out.push_back(ReadRun(*s));
-  LUXPOSE_RETURN_IF_ERROR(s->status());
+  while (s.Step()) out.push_back(ReadRun(s));
+  LUXPOSE_RETURN_IF_ERROR(s.status());
   return out;
 }
 
@@ -450,20 +449,19 @@ Result<int64_t> Store::DeleteRun(const std::string& camera_id, int64_t run_id) {
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto s = db_.Prepare(
-      "SELECT sample_count FROM runs WHERE id = ? AND camera_id = ? AND complete = 1");
-  if (!s.ok()) return s.status();
-  s->Bind(1, run_id).Bind(2, camera_id);
-  if (!s->Step()) {
-    LUXPOSE_RETURN_IF_ERROR(s->status());
+  LUXPOSE_ASSIGN_OR_RETURN(auto s, db_.Prepare("SELECT sample_count FROM runs WHERE id = "
+                                               "? AND camera_id = ? AND complete = 1"));
+  s.Bind(1, run_id).Bind(2, camera_id);
+  if (!s.Step()) {
+    LUXPOSE_RETURN_IF_ERROR(s.status());
     return NotFound("run " + std::to_string(run_id) + " is not a run of camera '" +
                     camera_id + "'");
   }
-  int64_t count = s->Int(0);
-  auto del = db_.Prepare("DELETE FROM runs WHERE id = ? AND camera_id = ?");
-  if (!del.ok()) return del.status();
-  del->Bind(1, run_id).Bind(2, camera_id);
-  LUXPOSE_RETURN_IF_ERROR(del->Run());
+  int64_t count = s.Int(0);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto del, db_.Prepare("DELETE FROM runs WHERE id = ? AND camera_id = ?"));
+  del.Bind(1, run_id).Bind(2, camera_id);
+  LUXPOSE_RETURN_IF_ERROR(del.Run());
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return count;
 }
@@ -472,13 +470,14 @@ Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
                                            const std::vector<int64_t>& run_ids) {
   std::lock_guard lock(mu_);
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto runs =
-      db_.Prepare("SELECT id FROM runs WHERE camera_id = ? AND complete = 1 ORDER BY id");
-  if (!runs.ok()) return runs.status();
-  runs->Bind(1, camera_id);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto runs,
+      db_.Prepare(
+          "SELECT id FROM runs WHERE camera_id = ? AND complete = 1 ORDER BY id"));
+  runs.Bind(1, camera_id);
   std::set<int64_t> owned;
-  while (runs->Step()) owned.insert(runs->Int(0));
-  LUXPOSE_RETURN_IF_ERROR(runs->status());
+  while (runs.Step()) owned.insert(runs.Int(0));
+  LUXPOSE_RETURN_IF_ERROR(runs.status());
 
   TrainingSet set;
   if (run_ids.empty()) {
@@ -494,36 +493,38 @@ Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
     set.run_ids.assign(wanted.begin(), wanted.end());
   }
 
-  auto s = db_.Prepare(
-      "SELECT stop, measured_x_mm, measured_y_mm, measured_z_mm, lux, true_x_mm, "
-      "true_y_mm, true_z_mm, frames, frames_used, frames_found, x_spread_mm, "
-      "y_spread_mm, "
-      "z_spread_mm, reprojection_px, ambiguity FROM samples WHERE run_id = ? ORDER BY "
-      "row");
-  if (!s.ok()) return s.status();
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s,
+      db_.Prepare(
+          "SELECT stop, measured_x_mm, measured_y_mm, measured_z_mm, lux, true_x_mm, "
+          "true_y_mm, true_z_mm, frames, frames_used, frames_found, x_spread_mm, "
+          "y_spread_mm, "
+          "z_spread_mm, reprojection_px, ambiguity FROM samples WHERE run_id = ? ORDER "
+          "BY "
+          "row"));
   for (int64_t id : set.run_ids) {
-    s->Reset();
-    s->Bind(1, id);
-    while (s->Step()) {
+    s.Reset();
+    s.Bind(1, id);
+    while (s.Step()) {
       Sample x;
-      if (!s->IsNull(0)) x.stop = static_cast<int32_t>(s->Int(0));
-      x.measured = {s->Double(1), s->Double(2), s->Double(3), s->Double(4)};
-      x.true_x_mm = s->Double(5);
-      x.true_y_mm = s->Double(6);
-      x.true_z_mm = s->Double(7);
-      if (!s->IsNull(8)) {
-        x.detection = DetectionStats{static_cast<int32_t>(s->Int(8)),
-                                     static_cast<int32_t>(s->Int(9)),
-                                     static_cast<int32_t>(s->Int(10)),
-                                     s->Double(11),
-                                     s->Double(12),
-                                     s->Double(13),
-                                     s->Double(14),
-                                     s->Double(15)};
+      if (!s.IsNull(0)) x.stop = static_cast<int32_t>(s.Int(0));
+      x.measured = {s.Double(1), s.Double(2), s.Double(3), s.Double(4)};
+      x.true_x_mm = s.Double(5);
+      x.true_y_mm = s.Double(6);
+      x.true_z_mm = s.Double(7);
+      if (!s.IsNull(8)) {
+        x.detection = DetectionStats{static_cast<int32_t>(s.Int(8)),
+                                     static_cast<int32_t>(s.Int(9)),
+                                     static_cast<int32_t>(s.Int(10)),
+                                     s.Double(11),
+                                     s.Double(12),
+                                     s.Double(13),
+                                     s.Double(14),
+                                     s.Double(15)};
       }
       set.samples.push_back(x);
     }
-    LUXPOSE_RETURN_IF_ERROR(s->status());
+    LUXPOSE_RETURN_IF_ERROR(s.status());
   }
   return set;
 }
@@ -534,50 +535,53 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(model.camera_id));
-  auto bump = db_.Prepare(
-      "UPDATE cameras SET last_version = last_version + 1 WHERE id = ? RETURNING "
-      "last_version");
-  if (!bump.ok()) return bump.status();
-  bump->Bind(1, model.camera_id);
-  if (!bump->Step()) return db_.Error("version number");
-  int64_t version = bump->Int(0);
-  LUXPOSE_RETURN_IF_ERROR(bump->Run());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto bump,
+      db_.Prepare(
+          "UPDATE cameras SET last_version = last_version + 1 WHERE id = ? RETURNING "
+          "last_version"));
+  bump.Bind(1, model.camera_id);
+  if (!bump.Step()) return db_.Error("version number");
+  int64_t version = bump.Int(0);
+  LUXPOSE_RETURN_IF_ERROR(bump.Run());
 
-  auto v = db_.Prepare(
-      "INSERT INTO model_versions (camera_id, version, trained_at, run_ids, "
-      "boundaries_lux, "
-      "sample_count, server_build, holdout_scheme, holdout_folds, origin_camera_id, "
-      "origin_version, origin_server_build, origin_trained_at, imported_at, details) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  if (!v.ok()) return v.status();
-  v->Bind(1, model.camera_id).Bind(2, version).Bind(3, model.trained_at_unix);
-  v->Bind(4, JoinIds(model.run_ids))
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto v,
+      db_.Prepare(
+          "INSERT INTO model_versions (camera_id, version, trained_at, run_ids, "
+          "boundaries_lux, "
+          "sample_count, server_build, holdout_scheme, holdout_folds, origin_camera_id, "
+          "origin_version, origin_server_build, origin_trained_at, imported_at, details) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+  v.Bind(1, model.camera_id).Bind(2, version).Bind(3, model.trained_at_unix);
+  v.Bind(4, JoinIds(model.run_ids))
       .Bind(5, FormatBoundaries(model.light_ranges.boundaries()));
-  v->Bind(6, static_cast<int64_t>(model.sample_count)).Bind(7, model.server_build);
+  v.Bind(6, static_cast<int64_t>(model.sample_count)).Bind(7, model.server_build);
   if (model.origin) {
     const Origin& o = *model.origin;
-    v->Bind(10, o.camera_id).Bind(11, o.version).Bind(12, o.server_build);
-    v->Bind(13, o.trained_at_unix).Bind(14, o.imported_at_unix);
+    v.Bind(10, o.camera_id).Bind(11, o.version).Bind(12, o.server_build);
+    v.Bind(13, o.trained_at_unix).Bind(14, o.imported_at_unix);
   }
-  v->Bind(8, model.holdout.scheme).Bind(9, int64_t{model.holdout.folds});
-  v->Bind(15, EncodeDetails(model));
-  LUXPOSE_RETURN_IF_ERROR(v->Run());
+  v.Bind(8, model.holdout.scheme).Bind(9, int64_t{model.holdout.folds});
+  v.Bind(15, EncodeDetails(model));
+  LUXPOSE_RETURN_IF_ERROR(v.Run());
 
-  auto fit = db_.Prepare(
-      "INSERT INTO range_models VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-      "?, ?, "
-      "?, ?, ?, ?)");
-  if (!fit.ok()) return fit.status();
-  LUXPOSE_RETURN_IF_ERROR(WriteFit(*fit, model.camera_id, version, -1, 0,
+  LUXPOSE_ASSIGN_OR_RETURN(auto fit,
+                           db_.Prepare("INSERT INTO range_models VALUES (?, ?, ?, ?, ?, "
+                                       "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                                       "?, ?, "
+                                       "?, ?, ?, ?)"));
+  LUXPOSE_RETURN_IF_ERROR(WriteFit(fit, model.camera_id, version, -1, 0,
                                    std::numeric_limits<double>::infinity(),
                                    model.sample_count, "", model.simple));
   for (const RangeModel& r : model.ranges) {
-    LUXPOSE_RETURN_IF_ERROR(WriteFit(*fit, model.camera_id, version, r.index, r.lux_lo,
+    LUXPOSE_RETURN_IF_ERROR(WriteFit(fit, model.camera_id, version, r.index, r.lux_lo,
                                      r.lux_hi, r.samples, r.skipped_reason, r.fit));
   }
 
-  auto fig = db_.Prepare("INSERT INTO version_figures VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
-  if (!fig.ok()) return fig.status();
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto fig,
+      db_.Prepare("INSERT INTO version_figures VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
   const std::pair<const char*, const Figures*> figures[] = {
       {"raw", &model.raw},
       {"ranged", &model.ranged},
@@ -585,24 +589,24 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
       {"holdout_simple", &model.holdout.simple},
       {"holdout_ranged", &model.holdout.ranged}};
   for (const auto& [kind, f] : figures) {
-    fig->Reset();
-    fig->Bind(1, model.camera_id).Bind(2, version).Bind(3, std::string(kind));
-    fig->Bind(4, static_cast<int64_t>(f->samples)).Bind(5, Finite(f->r2));
-    fig->Bind(6, f->mae_mm).Bind(7, f->rmse_mm).Bind(8, f->reduction_pct);
-    LUXPOSE_RETURN_IF_ERROR(fig->Run());
+    fig.Reset();
+    fig.Bind(1, model.camera_id).Bind(2, version).Bind(3, std::string(kind));
+    fig.Bind(4, static_cast<int64_t>(f->samples)).Bind(5, Finite(f->r2));
+    fig.Bind(6, f->mae_mm).Bind(7, f->rmse_mm).Bind(8, f->reduction_pct);
+    LUXPOSE_RETURN_IF_ERROR(fig.Run());
   }
   bool first = true;
   {
-    auto prod = db_.Prepare("SELECT 1 FROM aliases WHERE camera_id = ? AND name = ?");
-    if (!prod.ok()) return prod.status();
-    prod->Bind(1, model.camera_id).Bind(2, std::string(kProductionAlias));
-    first = !prod->Step();
-    LUXPOSE_RETURN_IF_ERROR(prod->status());
+    LUXPOSE_ASSIGN_OR_RETURN(
+        auto prod, db_.Prepare("SELECT 1 FROM aliases WHERE camera_id = ? AND name = ?"));
+    prod.Bind(1, model.camera_id).Bind(2, std::string(kProductionAlias));
+    first = !prod.Step();
+    LUXPOSE_RETURN_IF_ERROR(prod.status());
   }
   if (activate || first) {
-    auto moved = SetAliasLocked(model.camera_id, kProductionAlias, version);
-    if (!moved.ok()) return moved.status();
-    if (production_moved) *production_moved = *moved;
+    LUXPOSE_ASSIGN_OR_RETURN(auto moved,
+                             SetAliasLocked(model.camera_id, kProductionAlias, version));
+    if (production_moved) *production_moved = moved;
   }
   LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(model.camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
@@ -612,15 +616,17 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
 Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camera_id,
                                                         const std::string& where,
                                                         int64_t arg) {
-  auto v = db_.Prepare(
-      "SELECT version, trained_at, run_ids, boundaries_lux, sample_count, server_build, "
-      "holdout_scheme, holdout_folds, origin_camera_id, origin_version, "
-      "origin_server_build, "
-      "origin_trained_at, imported_at, details FROM model_versions WHERE camera_id = "
-      "?1 " +
-      where + " ORDER BY version");
-  if (!v.ok()) return v.status();
-  v->Bind(1, camera_id).Bind(2, arg);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto v,
+      db_.Prepare(
+          "SELECT version, trained_at, run_ids, boundaries_lux, sample_count, "
+          "server_build, "
+          "holdout_scheme, holdout_folds, origin_camera_id, origin_version, "
+          "origin_server_build, "
+          "origin_trained_at, imported_at, details FROM model_versions WHERE camera_id = "
+          "?1 " +
+          where + " ORDER BY version"));
+  v.Bind(1, camera_id).Bind(2, arg);
   auto fit = db_.Prepare(
       "SELECT * FROM range_models WHERE camera_id = ? AND version = ? ORDER BY "
       "range_index");
@@ -631,24 +637,24 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
   if (!fig.ok()) return fig.status();
 
   std::vector<ModelVersion> out;
-  while (v->Step()) {
+  while (v.Step()) {
     ModelVersion m;
     m.camera_id = camera_id;
-    m.version = v->Int(0);
-    m.trained_at_unix = v->Int(1);
-    m.run_ids = SplitIds(v->Text(2));
-    auto boundaries = ParseBoundaries(v->Text(3));
+    m.version = v.Int(0);
+    m.trained_at_unix = v.Int(1);
+    m.run_ids = SplitIds(v.Text(2));
+    auto boundaries = ParseBoundaries(v.Text(3));
     auto ranges = boundaries.ok() ? LightRanges::Make(*boundaries)
                                   : Result<LightRanges>(boundaries.status());
     if (!ranges.ok())
       return Internal("stored version boundaries: " + ranges.status().message());
     m.light_ranges = *ranges;
-    m.sample_count = static_cast<size_t>(v->Int(4));
-    m.server_build = v->Text(5);
-    m.holdout.scheme = v->Text(6);
-    m.holdout.folds = static_cast<int>(v->Int(7));
-    if (!v->IsNull(8)) {
-      m.origin = Origin{v->Text(8), v->Int(9), v->Text(10), v->Int(11), v->Int(12)};
+    m.sample_count = static_cast<size_t>(v.Int(4));
+    m.server_build = v.Text(5);
+    m.holdout.scheme = v.Text(6);
+    m.holdout.folds = static_cast<int>(v.Int(7));
+    if (!v.IsNull(8)) {
+      m.origin = Origin{v.Text(8), v.Int(9), v.Text(10), v.Int(11), v.Int(12)};
     }
 
     fit->Reset();
@@ -691,20 +697,20 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
       if (kind == "holdout_ranged") m.holdout.ranged = f;
     }
     LUXPOSE_RETURN_IF_ERROR(fig->status());
-    if (!v->IsNull(13)) LUXPOSE_RETURN_IF_ERROR(DecodeDetails(v->Text(13), m));
+    if (!v.IsNull(13)) LUXPOSE_RETURN_IF_ERROR(DecodeDetails(v.Text(13), m));
     out.push_back(std::move(m));
   }
-  LUXPOSE_RETURN_IF_ERROR(v->status());
+  LUXPOSE_RETURN_IF_ERROR(v.status());
   return out;
 }
 
 Status Store::RequireVersion(const std::string& camera_id, int64_t version) {
-  auto s =
-      db_.Prepare("SELECT 1 FROM model_versions WHERE camera_id = ? AND version = ?");
-  if (!s.ok()) return s.status();
-  s->Bind(1, camera_id).Bind(2, version);
-  if (s->Step()) return Status::Ok();
-  LUXPOSE_RETURN_IF_ERROR(s->status());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s,
+      db_.Prepare("SELECT 1 FROM model_versions WHERE camera_id = ? AND version = ?"));
+  s.Bind(1, camera_id).Bind(2, version);
+  if (s.Step()) return Status::Ok();
+  LUXPOSE_RETURN_IF_ERROR(s.status());
   return NotFound("camera '" + camera_id + "' has no model version " +
                   std::to_string(version));
 }
@@ -712,25 +718,26 @@ Status Store::RequireVersion(const std::string& camera_id, int64_t version) {
 Result<AliasMove> Store::SetAliasLocked(const std::string& camera_id,
                                         const std::string& alias, int64_t version) {
   AliasMove move{camera_id, alias, version, 0};
-  auto before =
-      db_.Prepare("SELECT version FROM aliases WHERE camera_id = ? AND name = ?");
-  if (!before.ok()) return before.status();
-  before->Bind(1, camera_id).Bind(2, alias);
-  if (before->Step()) move.previous_version = before->Int(0);
-  LUXPOSE_RETURN_IF_ERROR(before->status());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto before,
+      db_.Prepare("SELECT version FROM aliases WHERE camera_id = ? AND name = ?"));
+  before.Bind(1, camera_id).Bind(2, alias);
+  if (before.Step()) move.previous_version = before.Int(0);
+  LUXPOSE_RETURN_IF_ERROR(before.status());
   int64_t now = NowUnix();
-  auto set = db_.Prepare(
-      "INSERT INTO aliases (camera_id, name, version, moved_at) VALUES (?, ?, ?, ?) "
-      "ON CONFLICT (camera_id, name) DO UPDATE SET version = excluded.version, "
-      "moved_at = excluded.moved_at");
-  if (!set.ok()) return set.status();
-  set->Bind(1, camera_id).Bind(2, alias).Bind(3, version).Bind(4, now);
-  LUXPOSE_RETURN_IF_ERROR(set->Run());
-  auto log = db_.Prepare(
-      "INSERT INTO alias_moves (camera_id, name, version, moved_at) VALUES (?, ?, ?, ?)");
-  if (!log.ok()) return log.status();
-  log->Bind(1, camera_id).Bind(2, alias).Bind(3, version).Bind(4, now);
-  LUXPOSE_RETURN_IF_ERROR(log->Run());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto set,
+      db_.Prepare(
+          "INSERT INTO aliases (camera_id, name, version, moved_at) VALUES (?, ?, ?, ?) "
+          "ON CONFLICT (camera_id, name) DO UPDATE SET version = excluded.version, "
+          "moved_at = excluded.moved_at"));
+  set.Bind(1, camera_id).Bind(2, alias).Bind(3, version).Bind(4, now);
+  LUXPOSE_RETURN_IF_ERROR(set.Run());
+  LUXPOSE_ASSIGN_OR_RETURN(auto log,
+                           db_.Prepare("INSERT INTO alias_moves (camera_id, name, "
+                                       "version, moved_at) VALUES (?, ?, ?, ?)"));
+  log.Bind(1, camera_id).Bind(2, alias).Bind(3, version).Bind(4, now);
+  LUXPOSE_RETURN_IF_ERROR(log.Run());
   return move;
 }
 
@@ -741,8 +748,7 @@ Result<AliasMove> Store::MoveAlias(const std::string& camera_id, const std::stri
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
   LUXPOSE_RETURN_IF_ERROR(RequireVersion(camera_id, version));
-  auto move = SetAliasLocked(camera_id, alias, version);
-  if (!move.ok()) return move.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto move, SetAliasLocked(camera_id, alias, version));
   LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return move;
@@ -755,29 +761,30 @@ Result<AliasMove> Store::RollbackAlias(const std::string& camera_id,
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
   // The live moves, newest first, skipping those whose version has been deleted since.
-  auto moves = db_.Prepare(
-      "SELECT m.id, m.version FROM alias_moves m JOIN model_versions v "
-      "ON v.camera_id = m.camera_id AND v.version = m.version "
-      "WHERE m.camera_id = ? AND m.name = ? AND m.rolled_back = 0 ORDER BY m.id DESC "
-      "LIMIT 2");
-  if (!moves.ok()) return moves.status();
-  moves->Bind(1, camera_id).Bind(2, alias);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto moves,
+      db_.Prepare(
+          "SELECT m.id, m.version FROM alias_moves m JOIN model_versions v "
+          "ON v.camera_id = m.camera_id AND v.version = m.version "
+          "WHERE m.camera_id = ? AND m.name = ? AND m.rolled_back = 0 ORDER BY m.id DESC "
+          "LIMIT 2"));
+  moves.Bind(1, camera_id).Bind(2, alias);
   std::vector<std::pair<int64_t, int64_t>> live;
-  while (moves->Step()) live.emplace_back(moves->Int(0), moves->Int(1));
-  LUXPOSE_RETURN_IF_ERROR(moves->status());
+  while (moves.Step()) live.emplace_back(moves.Int(0), moves.Int(1));
+  LUXPOSE_RETURN_IF_ERROR(moves.status());
   if (live.size() < 2) {
     return FailedPrecondition("alias '" + alias + "' of camera '" + camera_id +
                               "' has no earlier version to roll back to");
   }
-  auto mark = db_.Prepare("UPDATE alias_moves SET rolled_back = 1 WHERE id = ?");
-  if (!mark.ok()) return mark.status();
-  mark->Bind(1, live[0].first);
-  LUXPOSE_RETURN_IF_ERROR(mark->Run());
-  auto set = db_.Prepare(
-      "UPDATE aliases SET version = ?, moved_at = ? WHERE camera_id = ? AND name = ?");
-  if (!set.ok()) return set.status();
-  set->Bind(1, live[1].second).Bind(2, NowUnix()).Bind(3, camera_id).Bind(4, alias);
-  LUXPOSE_RETURN_IF_ERROR(set->Run());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto mark, db_.Prepare("UPDATE alias_moves SET rolled_back = 1 WHERE id = ?"));
+  mark.Bind(1, live[0].first);
+  LUXPOSE_RETURN_IF_ERROR(mark.Run());
+  LUXPOSE_ASSIGN_OR_RETURN(auto set,
+                           db_.Prepare("UPDATE aliases SET version = ?, moved_at = ? "
+                                       "WHERE camera_id = ? AND name = ?"));
+  set.Bind(1, live[1].second).Bind(2, NowUnix()).Bind(3, camera_id).Bind(4, alias);
+  LUXPOSE_RETURN_IF_ERROR(set.Run());
   LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return AliasMove{camera_id, alias, live[1].second, live[0].second};
@@ -785,23 +792,24 @@ Result<AliasMove> Store::RollbackAlias(const std::string& camera_id,
 
 Result<std::pair<int64_t, int64_t>> Store::CountRunsAndSamples() {
   std::lock_guard lock(mu_);
-  auto s = db_.Prepare(
-      "SELECT COUNT(*), COALESCE(SUM(sample_count), 0) FROM runs WHERE complete = 1");
-  if (!s.ok()) return s.status();
-  if (!s->Step()) return db_.Error("count");
-  return std::make_pair(s->Int(0), s->Int(1));
+  LUXPOSE_ASSIGN_OR_RETURN(auto s,
+                           db_.Prepare("SELECT COUNT(*), COALESCE(SUM(sample_count), 0) "
+                                       "FROM runs WHERE complete = 1"));
+  if (!s.Step()) return db_.Error("count");
+  return std::make_pair(s.Int(0), s.Int(1));
 }
 
 Result<std::vector<AliasMove>> Store::ListAliases(const std::string& camera_id) {
   std::lock_guard lock(mu_);
-  auto s = db_.Prepare(
-      "SELECT camera_id, name, version FROM aliases WHERE ?1 = '' OR camera_id = ?1 "
-      "ORDER BY camera_id, name");
-  if (!s.ok()) return s.status();
-  s->Bind(1, camera_id);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s,
+      db_.Prepare(
+          "SELECT camera_id, name, version FROM aliases WHERE ?1 = '' OR camera_id = ?1 "
+          "ORDER BY camera_id, name"));
+  s.Bind(1, camera_id);
   std::vector<AliasMove> out;
-  while (s->Step()) out.push_back({s->Text(0), s->Text(1), s->Int(2), 0});
-  LUXPOSE_RETURN_IF_ERROR(s->status());
+  while (s.Step()) out.push_back({s.Text(0), s.Text(1), s.Int(2), 0});
+  LUXPOSE_RETURN_IF_ERROR(s.status());
   return out;
 }
 
@@ -811,23 +819,24 @@ Status Store::DeleteModelVersion(const std::string& camera_id, int64_t version) 
   LUXPOSE_RETURN_IF_ERROR(txn.status());
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
   LUXPOSE_RETURN_IF_ERROR(RequireVersion(camera_id, version));
-  auto pointing = db_.Prepare(
-      "SELECT name FROM aliases WHERE camera_id = ? AND version = ? ORDER BY name");
-  if (!pointing.ok()) return pointing.status();
-  pointing->Bind(1, camera_id).Bind(2, version);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto pointing,
+      db_.Prepare(
+          "SELECT name FROM aliases WHERE camera_id = ? AND version = ? ORDER BY name"));
+  pointing.Bind(1, camera_id).Bind(2, version);
   std::string names;
-  while (pointing->Step()) names += (names.empty() ? "" : ", ") + pointing->Text(0);
-  LUXPOSE_RETURN_IF_ERROR(pointing->status());
+  while (pointing.Step()) names += (names.empty() ? "" : ", ") + pointing.Text(0);
+  LUXPOSE_RETURN_IF_ERROR(pointing.status());
   if (!names.empty()) {
     return FailedPrecondition("version " + std::to_string(version) + " of camera '" +
                               camera_id + "' is what " + names +
                               " points at; move the alias first");
   }
-  auto del =
-      db_.Prepare("DELETE FROM model_versions WHERE camera_id = ? AND version = ?");
-  if (!del.ok()) return del.status();
-  del->Bind(1, camera_id).Bind(2, version);
-  LUXPOSE_RETURN_IF_ERROR(del->Run());
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto del,
+      db_.Prepare("DELETE FROM model_versions WHERE camera_id = ? AND version = ?"));
+  del.Bind(1, camera_id).Bind(2, version);
+  LUXPOSE_RETURN_IF_ERROR(del.Run());
   LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
   return txn.Commit();
 }
@@ -836,28 +845,28 @@ Result<ModelVersion> Store::GetModelVersion(const std::string& camera_id,
                                             int64_t version) {
   std::lock_guard lock(mu_);
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto found = SelectVersions(camera_id, "AND version = ?2", version);
-  if (!found.ok()) return found.status();
-  if (found->empty()) {
+  LUXPOSE_ASSIGN_OR_RETURN(auto found,
+                           SelectVersions(camera_id, "AND version = ?2", version));
+  if (found.empty()) {
     return NotFound("camera '" + camera_id + "' has no model version " +
                     std::to_string(version));
   }
-  return std::move(found->front());
+  return std::move(found.front());
 }
 
 Result<std::vector<std::pair<std::string, int64_t>>> Store::ListVersionNumbers(
     const std::string& camera_id) {
   std::lock_guard lock(mu_);
-  auto s = db_.Prepare(camera_id.empty()
-                           ? "SELECT camera_id, version FROM model_versions ORDER BY "
-                             "camera_id, version"
-                           : "SELECT camera_id, version FROM model_versions WHERE "
-                             "camera_id = ? ORDER BY version");
-  if (!s.ok()) return s.status();
-  if (!camera_id.empty()) s->Bind(1, camera_id);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s, db_.Prepare(camera_id.empty()
+                              ? "SELECT camera_id, version FROM model_versions ORDER BY "
+                                "camera_id, version"
+                              : "SELECT camera_id, version FROM model_versions WHERE "
+                                "camera_id = ? ORDER BY version"));
+  if (!camera_id.empty()) s.Bind(1, camera_id);
   std::vector<std::pair<std::string, int64_t>> out;
-  while (s->Step()) out.emplace_back(s->Text(0), s->Int(1));
-  LUXPOSE_RETURN_IF_ERROR(s->status());
+  while (s.Step()) out.emplace_back(s.Text(0), s.Int(1));
+  LUXPOSE_RETURN_IF_ERROR(s.status());
   return out;
 }
 
@@ -865,19 +874,6 @@ Result<std::vector<ModelVersion>> Store::ListModelVersions(const std::string& ca
   std::lock_guard lock(mu_);
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
   return SelectVersions(camera_id, "AND ?2 = ?2", 0);
-}
-
-Result<std::optional<ModelVersion>> Store::LatestModelVersion(
-    const std::string& camera_id) {
-  std::lock_guard lock(mu_);
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  auto found = SelectVersions(camera_id,
-                              "AND version = (SELECT MAX(version) FROM model_versions "
-                              "WHERE camera_id = ?1 AND ?2 = ?2)",
-                              0);
-  if (!found.ok()) return found.status();
-  if (found->empty()) return std::optional<ModelVersion>();
-  return std::optional<ModelVersion>(std::move(found->front()));
 }
 
 }  // namespace luxpose::storage

@@ -1,5 +1,6 @@
-// The registry of luxpose in SQLite: cameras, calibration runs with their samples, and
-// model versions. Knows SQL and nothing of gRPC.
+// The registry of luxpose: cameras, calibration runs with their samples, and model
+// versions, in SQLite (a file, the default) or PostgreSQL (a postgresql:// URL). Knows
+// SQL and nothing of gRPC.
 //
 // Every query is scoped by camera. Thread-safe: one connection, serialized by a mutex;
 // each write is one transaction. A written model version is never updated.
@@ -64,10 +65,10 @@ struct TrainingSet {
 
 class Store {
  public:
-  // Opens the file and applies pending schema migrations.
+  // Opens the database at `path` (an SQLite file, created when missing, or a
+  // postgresql:// URL) and applies pending schema migrations.
   static Result<std::unique_ptr<Store>> Open(const std::string& path);
 
-  // The schema version this build writes.
   // The schema version of this build for the store's SQL engine.
   int SchemaVersion() const;
   Result<int> AppliedSchemaVersion();
@@ -128,8 +129,6 @@ class Store {
   // (camera, version) of every stored version (or one camera's), ordered.
   Result<std::vector<std::pair<std::string, int64_t>>> ListVersionNumbers(
       const std::string& camera_id = "");
-  // The highest version, or nothing when the camera has none.
-  Result<std::optional<ModelVersion>> LatestModelVersion(const std::string& camera_id);
 
  private:
   explicit Store(Database db) : db_(std::move(db)) {}

@@ -10,6 +10,25 @@ function(luxpose_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
 endfunction()
 
+# Unit tests: in-process, no server, milliseconds each (label "unit", run first by
+# scripts/test). Those of the server's parts sit beside the code they test.
+function(luxpose_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE LUXPOSE_DATA_DIR="${LUXPOSE_DATA_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
+endfunction()
+
+set(SERVER_DIR ${PROJECT_SOURCE_DIR}/server)
+luxpose_unit_test(model_manager_test ${SERVER_DIR}/model_manager_test.cc)
+target_link_libraries(model_manager_test PRIVATE luxpose_engine)
+luxpose_unit_test(version_manager_test ${SERVER_DIR}/version_manager_test.cc)
+target_link_libraries(version_manager_test PRIVATE luxpose_engine luxpose_run_csv)
+luxpose_unit_test(run_upload_test ${SERVER_DIR}/run_upload_test.cc)
+target_link_libraries(run_upload_test PRIVATE luxpose_engine luxpose_run_csv)
+luxpose_unit_test(stream_filter_test ${SERVER_DIR}/stream_filter_test.cc)
+target_link_libraries(stream_filter_test PRIVATE luxpose_grpc)
+
 luxpose_test(model_test model_test.cc)
 target_link_libraries(model_test PRIVATE luxpose_model luxpose_run_csv)
 
@@ -56,7 +75,7 @@ luxpose_test(crash_test crash_test.cc)
 target_link_libraries(crash_test PRIVATE luxpose_test_support luxpose_client SQLite::SQLite3)
 
 luxpose_test(auth_test auth_test.cc)
-target_link_libraries(auth_test PRIVATE luxpose_test_support luxpose_client luxpose_server_lib
+target_link_libraries(auth_test PRIVATE luxpose_test_support luxpose_client luxpose_grpc
                                         nlohmann_json::nlohmann_json)
 target_compile_definitions(auth_test PRIVATE LUXPOSE_SERVER_BIN="$<TARGET_FILE:luxpose-server>")
 

@@ -10,7 +10,7 @@
 #include "client/client.h"
 #include "model/one_euro.h"
 #include "rig/render.h"
-#include "server/vision/detector.h"
+#include "vision/detector.h"
 #include "tests/test_support.h"
 
 namespace luxpose {

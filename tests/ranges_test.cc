@@ -17,8 +17,8 @@
 
 #include "model/trainer.h"
 #include "rig/render.h"
-#include "server/vision/detector.h"
-#include "server/vision/stop.h"
+#include "vision/detector.h"
+#include "vision/stop.h"
 
 namespace luxpose {
 namespace {

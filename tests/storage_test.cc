@@ -268,9 +268,9 @@ TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
   EXPECT_EQ(got->simple.coef.z, model->simple.coef.z);
   EXPECT_EQ(got->holdout.ranged.mae_mm, model->holdout.ranged.mae_mm);
   EXPECT_EQ(got->raw.mae_mm, model->raw.mae_mm);
-  auto latest = store_->LatestModelVersion("cam-1");
-  ASSERT_TRUE(latest.ok() && latest->has_value());
-  EXPECT_EQ((*latest)->version, 2);
+  auto listed = store_->ListModelVersions("cam-1");
+  ASSERT_TRUE(listed.ok() && !listed->empty());
+  EXPECT_EQ(listed->back().version, 2);
   EXPECT_EQ(store_->ListModelVersions("cam-1")->size(), 2u);
   EXPECT_EQ(store_->GetModelVersion("cam-1", 9).status().code(), Code::kNotFound);
 

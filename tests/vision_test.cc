@@ -6,11 +6,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "rig/render.h"
-#include "server/vision/detector.h"
-#include "server/vision/dictionary.h"
-#include "server/vision/frame.h"
-#include "server/vision/intrinsics_yaml.h"
-#include "server/vision/stop.h"
+#include "vision/detector.h"
+#include "vision/dictionary.h"
+#include "vision/frame.h"
+#include "vision/intrinsics_yaml.h"
+#include "vision/stop.h"
 
 namespace luxpose {
 namespace {

@@ -1,11 +1,11 @@
-#include "server/vision/detector.h"
+#include "vision/detector.h"
 
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "server/vision/dictionary.h"
+#include "vision/dictionary.h"
 
 namespace luxpose::vision {
 
@@ -19,11 +19,10 @@ const MarkerPose* Detection::FirstTracked() const {
 Result<std::shared_ptr<const MarkerDetector>> MarkerDetector::Make(
     const VisionConfig& config) {
   LUXPOSE_RETURN_IF_ERROR(ValidateVisionConfig(config));
-  auto dict = DictionaryId(config.marker.dictionary);
-  if (!dict.ok()) return dict.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto dict, DictionaryId(config.marker.dictionary));
 
   std::shared_ptr<MarkerDetector> d(new MarkerDetector(config));
-  d->dictionary_ = cv::aruco::getPredefinedDictionary(*dict);
+  d->dictionary_ = cv::aruco::getPredefinedDictionary(dict);
   d->params_ = cv::aruco::DetectorParameters::create();
   // Corners are refined by RefineCorners, with a window fitted to each marker's cells.
   d->params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;

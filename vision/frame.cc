@@ -1,4 +1,4 @@
-#include "server/vision/frame.h"
+#include "vision/frame.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>

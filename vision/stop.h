@@ -7,7 +7,7 @@
 
 #include "common/status.h"
 #include "model/sample.h"
-#include "server/vision/detector.h"
+#include "vision/detector.h"
 
 namespace luxpose::vision {
 

@@ -1,4 +1,4 @@
-#include "server/vision/stop.h"
+#include "vision/stop.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "server/vision/dictionary.h"
+#include "vision/dictionary.h"
 
 #include <opencv2/aruco.hpp>
 #include <utility>

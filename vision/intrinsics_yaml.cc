@@ -1,4 +1,4 @@
-#include "server/vision/intrinsics_yaml.h"
+#include "vision/intrinsics_yaml.h"
 
 #include <fstream>
 #include <opencv2/core.hpp>

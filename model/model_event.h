@@ -1,0 +1,29 @@
+// ModelEvent: one change to a camera's model versions or aliases, as watchers see it.
+//
+// A plain value; copy it freely.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace luxpose {
+
+struct ModelEvent {
+  // Numbered as luxpose.v1.ModelEvent.Kind.
+  enum Kind {
+    kAliasCurrent = 1,
+    kAliasMoved,
+    kVersionCreated,
+    kVersionDeleted,
+    kCameraDeleted,
+    kSynced
+  };
+  Kind kind = kAliasMoved;
+  std::string camera_id;
+  std::string alias;
+  int64_t version = 0;
+  int64_t previous_version = 0;
+  int64_t at_unix_ms = 0;
+};
+
+}  // namespace luxpose

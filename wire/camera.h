@@ -1,0 +1,34 @@
+// Wire forms of cameras and their runs (luxpose.v1 Camera, Intrinsics, Run, ...), both
+// ways. Pure functions; safe from any thread.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "luxpose/v1/luxpose.pb.h"
+#include "model/camera.h"
+#include "storage/store.h"
+
+namespace luxpose::wire {
+
+namespace v1 = ::luxpose::v1;
+
+void ToProto(const Intrinsics& in, v1::Intrinsics* p);
+// The camera's vision config, when the message carries intrinsics and a marker.
+std::optional<VisionConfig> VisionFromProto(const v1::Camera& p);
+// Sets the message's intrinsics and marker.
+void ToProto(const VisionConfig& v, v1::Camera* p);
+
+// A camera as a client registers it: boundaries left at the default when the message
+// has none, min_samples_per_range 0 meaning the default. Unchecked (ValidateCamera).
+Camera FromProto(const v1::Camera& p);
+// A camera with where its aliases point (`serving_version`: production, 0 when none).
+void ToProto(const Camera& c, int64_t serving_version,
+             const std::map<std::string, int64_t>& aliases, v1::Camera* p);
+
+void ToProto(const storage::Run& r, v1::Run* p);
+void ToProto(const storage::CameraDeletion& d, v1::DeleteCameraResponse* p);
+
+}  // namespace luxpose::wire

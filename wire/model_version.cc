@@ -1,0 +1,302 @@
+#include "wire/model_version.h"
+
+#include <algorithm>
+
+namespace luxpose::wire {
+namespace {
+
+void ToProto(const Figures& f, v1::Figures* p) {
+  p->set_samples(static_cast<int64_t>(f.samples));
+  p->set_r2(f.r2);
+  p->set_mae_mm(f.mae_mm);
+  p->set_rmse_mm(f.rmse_mm);
+  p->set_reduction_pct(f.reduction_pct);
+}
+
+void ToProto(const LinearFit& f, v1::Fit* p) {
+  v1::Coefficients* c = p->mutable_coef();
+  c->set_intercept(f.coef.intercept);
+  c->set_x(f.coef.x);
+  c->set_y(f.coef.y);
+  c->set_z(f.coef.z);
+  c->set_lux(f.coef.lux);
+  c->set_z2(f.coef.z2);
+  c->set_lux_z(f.coef.lux_z);
+  for (const auto& d : f.dropped_features) p->add_dropped_features(d);
+  ToProto(f.figures, p->mutable_figures());
+  p->set_lux_min(f.span.lux_min);
+  p->set_lux_max(f.span.lux_max);
+  p->set_measured_z_min_mm(f.span.z_min_mm);
+  p->set_measured_z_max_mm(f.span.z_max_mm);
+}
+
+void ToProto(const Lateral& l, v1::Lateral* p) {
+  p->set_corrected(l.corrected);
+  p->set_note(l.note);
+  ToProto(l.in_sample, p->mutable_in_sample());
+  ToProto(l.holdout, p->mutable_holdout());
+}
+
+template <typename Repeated>
+void AddNames(const FeatureSet& f, Repeated* out) {
+  for (const std::string& n : f.Names()) out->Add(std::string(n));
+}
+
+void ToProto(const Candidate& c, v1::Candidate* k) {
+  k->set_method(MethodName(c.method));
+  for (double b : c.boundaries) k->add_boundaries_lux(b);
+  AddNames(c.features, k->mutable_features());
+  ToProto(c.in_sample, k->mutable_in_sample());
+  ToProto(c.holdout, k->mutable_holdout());
+  ToProto(c.nested, k->mutable_nested());
+  k->set_chosen(c.chosen);
+  k->set_served(c.served);
+}
+
+void ToProto(const MethodSummary& ms, v1::MethodSummary* k) {
+  k->set_method(MethodName(ms.method));
+  AddNames(ms.features, k->mutable_features());
+  for (double b : ms.boundaries) k->add_boundaries_lux(b);
+  ToProto(ms.nested, k->mutable_nested());
+}
+
+void ToProto(const IntervalCalibration& cal, v1::IntervalCalibration* ic) {
+  for (double r : cal.abs_residuals) ic->add_abs_residuals_mm(r);
+  ic->set_count(static_cast<int64_t>(cal.count));
+  ic->set_confidence(cal.confidence);
+  ic->set_coverage(cal.coverage);
+}
+
+void ToProto(const Origin& origin, v1::Origin* o) {
+  o->set_camera_id(origin.camera_id);
+  o->set_version(origin.version);
+  o->set_server_build(origin.server_build);
+  o->set_trained_at_unix(origin.trained_at_unix);
+  o->set_imported_at_unix(origin.imported_at_unix);
+}
+
+void ToProto(const RangeModel& r, v1::RangeModel* rp) {
+  rp->set_index(r.index);
+  rp->set_lux_lo(r.lux_lo);
+  rp->set_lux_hi(r.lux_hi);
+  rp->set_samples(static_cast<int64_t>(r.samples));
+  rp->set_skipped_reason(r.skipped_reason);
+  if (r.fit) ToProto(*r.fit, rp->mutable_fit());
+  if (r.x_fit) ToProto(*r.x_fit, rp->mutable_x_fit());
+  if (r.y_fit) ToProto(*r.y_fit, rp->mutable_y_fit());
+}
+
+void ToProto(const Holdout& holdout, v1::Holdout* h) {
+  h->set_scheme(holdout.scheme);
+  h->set_folds(holdout.folds);
+  ToProto(holdout.raw, h->mutable_raw());
+  ToProto(holdout.simple, h->mutable_simple());
+  ToProto(holdout.ranged, h->mutable_ranged());
+  ToProto(holdout.nested, h->mutable_nested());
+}
+
+// What the training chose and judged: features, method, candidates, lateral fits and
+// the interval calibration.
+void ChoiceToProto(const ModelVersion& m, v1::ModelVersion* p) {
+  AddNames(m.features, p->mutable_features());
+  p->set_method(MethodName(m.method));
+  for (const Candidate& c : m.candidates) ToProto(c, p->add_candidates());
+  for (const MethodSummary& ms : m.methods) ToProto(ms, p->add_methods());
+  ToProto(m.lateral_x, p->mutable_lateral_x());
+  ToProto(m.lateral_y, p->mutable_lateral_y());
+  ToProto(m.interval, p->mutable_interval());
+}
+
+}  // namespace
+
+void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliases,
+             v1::ModelVersion* p) {
+  for (const auto& [name, version] : aliases) {
+    if (version == m.version) p->add_aliases(name);
+  }
+  ChoiceToProto(m, p);
+  if (m.origin) ToProto(*m.origin, p->mutable_origin());
+  p->set_camera_id(m.camera_id);
+  p->set_version(m.version);
+  p->set_trained_at_unix(m.trained_at_unix);
+  for (int64_t id : m.run_ids) p->add_run_ids(id);
+  for (double b : m.light_ranges.boundaries()) p->add_boundaries_lux(b);
+  p->set_sample_count(static_cast<int64_t>(m.sample_count));
+  for (const RangeModel& r : m.ranges) ToProto(r, p->add_ranges());
+  ToProto(m.simple, p->mutable_simple());
+  ToProto(m.raw, p->mutable_raw());
+  ToProto(m.ranged, p->mutable_ranged());
+  ToProto(m.holdout, p->mutable_holdout());
+  p->set_server_build(m.server_build);
+}
+
+namespace {
+
+Figures FromProto(const v1::Figures& p) {
+  return {static_cast<size_t>(p.samples()), p.r2(), p.mae_mm(), p.rmse_mm(),
+          p.reduction_pct()};
+}
+
+LinearFit FromProto(const v1::Fit& p) {
+  LinearFit f;
+  f.coef = {p.coef().intercept(), p.coef().x(),  p.coef().y(),    p.coef().z(),
+            p.coef().lux(),       p.coef().z2(), p.coef().lux_z()};
+  f.dropped_features.assign(p.dropped_features().begin(), p.dropped_features().end());
+  f.span = {p.lux_min(), p.lux_max(), p.measured_z_min_mm(), p.measured_z_max_mm()};
+  f.figures = FromProto(p.figures());
+  return f;
+}
+
+Lateral FromProto(const v1::Lateral& p) {
+  return {p.corrected(), p.note(), FromProto(p.in_sample()), FromProto(p.holdout())};
+}
+
+Result<FeatureSet> FeaturesFromProto(
+    const google::protobuf::RepeatedPtrField<std::string>& f) {
+  if (f.empty()) return FeatureSet();  // versions from before feature sets
+  return FeatureSet::FromNames({f.begin(), f.end()});
+}
+
+RangeModel FromProto(const v1::RangeModel& r) {
+  RangeModel rm;
+  rm.samples = static_cast<size_t>(r.samples());
+  rm.skipped_reason = r.skipped_reason();
+  if (r.has_fit()) rm.fit = FromProto(r.fit());
+  if (r.has_x_fit()) rm.x_fit = FromProto(r.x_fit());
+  if (r.has_y_fit()) rm.y_fit = FromProto(r.y_fit());
+  return rm;
+}
+
+Holdout FromProto(const v1::Holdout& p) {
+  Holdout h;
+  h.scheme = p.scheme();
+  h.folds = p.folds();
+  h.raw = FromProto(p.raw());
+  h.simple = FromProto(p.simple());
+  h.ranged = FromProto(p.ranged());
+  h.nested = FromProto(p.nested());
+  return h;
+}
+
+Origin FromProto(const v1::Origin& p) {
+  return Origin{p.camera_id(), p.version(), p.server_build(), p.trained_at_unix(),
+                p.imported_at_unix()};
+}
+
+Result<Candidate> FromProto(const v1::Candidate& c) {
+  Candidate k;
+  auto cm = ParseMethod(c.method());
+  auto cf = FeaturesFromProto(c.features());
+  if (!cm.ok()) return cm.status();
+  if (!cf.ok()) return cf.status();
+  k.method = *cm;
+  k.features = *cf;
+  k.boundaries.assign(c.boundaries_lux().begin(), c.boundaries_lux().end());
+  k.in_sample = FromProto(c.in_sample());
+  k.holdout = FromProto(c.holdout());
+  k.nested = FromProto(c.nested());
+  k.chosen = c.chosen();
+  k.served = c.served();
+  return k;
+}
+
+Result<MethodSummary> FromProto(const v1::MethodSummary& ms) {
+  MethodSummary k;
+  auto km = ParseMethod(ms.method());
+  auto kf = FeaturesFromProto(ms.features());
+  if (!km.ok()) return km.status();
+  if (!kf.ok()) return kf.status();
+  k.method = *km;
+  k.features = *kf;
+  k.boundaries.assign(ms.boundaries_lux().begin(), ms.boundaries_lux().end());
+  k.nested = FromProto(ms.nested());
+  return k;
+}
+
+Status CheckStoredResiduals(const IntervalCalibration& cal) {
+  if (!std::is_sorted(cal.abs_residuals.begin(), cal.abs_residuals.end()) ||
+      cal.abs_residuals.size() > IntervalCalibration::kMaxStored ||
+      cal.abs_residuals.size() > cal.count ||
+      (cal.count > 0 && cal.abs_residuals.empty())) {
+    return InvalidArgument(
+        "interval.abs_residuals_mm must be sorted ascending, at most " +
+        std::to_string(IntervalCalibration::kMaxStored) +
+        " and at most interval.count (" + std::to_string(cal.count) +
+        ") values, and not empty when count > 0");
+  }
+  return Status::Ok();
+}
+
+// The method, features, candidates and method summaries of `p` into `m`.
+Status ChoiceFromProto(const v1::ModelVersion& p, ModelVersion& m) {
+  if (!p.method().empty()) {
+    LUXPOSE_ASSIGN_OR_RETURN(auto method, ParseMethod(p.method()));
+    m.method = method;
+  }
+  LUXPOSE_ASSIGN_OR_RETURN(auto features, FeaturesFromProto(p.features()));
+  m.features = features;
+  for (const v1::Candidate& c : p.candidates()) {
+    LUXPOSE_ASSIGN_OR_RETURN(auto k, FromProto(c));
+    m.candidates.push_back(std::move(k));
+  }
+  for (const v1::MethodSummary& ms : p.methods()) {
+    LUXPOSE_ASSIGN_OR_RETURN(auto k, FromProto(ms));
+    m.methods.push_back(std::move(k));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+IntervalCalibration FromProto(const v1::IntervalCalibration& ic) {
+  IntervalCalibration cal;
+  cal.abs_residuals.assign(ic.abs_residuals_mm().begin(), ic.abs_residuals_mm().end());
+  cal.count = static_cast<size_t>(ic.count());
+  cal.confidence = ic.confidence();
+  cal.coverage = ic.coverage();
+  return cal;
+}
+
+Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
+  LUXPOSE_ASSIGN_OR_RETURN(auto ranges, LightRanges::Make({p.boundaries_lux().begin(),
+                                                           p.boundaries_lux().end()}));
+  ModelVersion m;
+  m.camera_id = p.camera_id();
+  m.version = p.version();
+  m.trained_at_unix = p.trained_at_unix();
+  m.run_ids.assign(p.run_ids().begin(), p.run_ids().end());
+  m.server_build = p.server_build();
+  if (p.has_origin()) m.origin = FromProto(p.origin());
+  m.light_ranges = ranges;
+  m.sample_count = static_cast<size_t>(p.sample_count());
+  for (const v1::RangeModel& r : p.ranges()) m.ranges.push_back(FromProto(r));
+  m.simple = FromProto(p.simple());
+  m.raw = FromProto(p.raw());
+  m.ranged = FromProto(p.ranged());
+  m.holdout = FromProto(p.holdout());
+  LUXPOSE_RETURN_IF_ERROR(ChoiceFromProto(p, m));
+  m.lateral_x = FromProto(p.lateral_x());
+  m.lateral_y = FromProto(p.lateral_y());
+  m.interval = FromProto(p.interval());
+  LUXPOSE_RETURN_IF_ERROR(CheckStoredResiduals(m.interval));
+  return m;
+}
+
+void ToProto(const Sample& s, const TrainingTrace& t, size_t i, double half,
+             v1::ReportSample* r) {
+  if (s.stop) r->set_stop(*s.stop);
+  r->set_lux(s.measured.lux);
+  r->set_true_z_mm(s.true_z_mm);
+  r->set_raw_z_mm(s.measured.z_mm);
+  r->set_simple_z_mm(t.simple_z[i]);
+  r->set_simple_holdout_z_mm(t.simple_holdout_z[i]);
+  r->set_ranged_z_mm(t.ranged_z[i]);
+  r->set_ranged_holdout_z_mm(t.ranged_holdout_z[i]);
+  r->set_ranged_range(t.ranged_range[i]);
+  r->set_served_holdout_z_mm(t.served_holdout_z[i]);
+  r->set_served_range(t.served_range[i]);
+  r->set_z_lo_mm(t.served_holdout_z[i] - half);
+  r->set_z_hi_mm(t.served_holdout_z[i] + half);
+}
+
+}  // namespace luxpose::wire

@@ -1,0 +1,34 @@
+#include "wire/prediction.h"
+
+#include "wire/sample.h"
+#include "wire/vision.h"
+
+namespace luxpose::wire {
+
+void ToProto(const Correction& c, int64_t version, const Measurement& measured,
+             v1::Prediction* p) {
+  p->set_x_mm(c.x_mm);
+  p->set_y_mm(c.y_mm);
+  p->set_z_mm(c.z_mm);
+  ToProto(measured, p->mutable_measured());
+  p->set_range(c.range);
+  p->set_range_lux_lo(c.lux_lo);
+  p->set_range_lux_hi(c.lux_hi);
+  p->set_version(version);
+  p->set_extrapolated(c.extrapolated);
+  p->set_x_corrected(c.x_corrected);
+  p->set_y_corrected(c.y_corrected);
+  if (c.has_interval) {
+    p->set_z_lo_mm(c.z_lo_mm);
+    p->set_z_hi_mm(c.z_hi_mm);
+    p->set_confidence(c.confidence);
+  }
+}
+
+void ToProto(const vision::MarkerPose& pose, const Correction& c, int64_t version,
+             double lux, v1::MarkerPrediction* p) {
+  ToProto(pose, p->mutable_detection());
+  ToProto(c, version, {pose.x_mm, pose.y_mm, pose.z_mm, lux}, p->mutable_prediction());
+}
+
+}  // namespace luxpose::wire

@@ -1,0 +1,23 @@
+// Wire forms of corrections (luxpose.v1 Prediction, MarkerPrediction): what a model
+// version answered for a measurement. Pure functions; safe from any thread.
+#pragma once
+
+#include <cstdint>
+
+#include "luxpose/v1/luxpose.pb.h"
+#include "model/correction.h"
+#include "vision/detector.h"
+
+namespace luxpose::wire {
+
+namespace v1 = ::luxpose::v1;
+
+// The correction of `measured` by model version `version`.
+void ToProto(const Correction& c, int64_t version, const Measurement& measured,
+             v1::Prediction* p);
+// A marker found in a frame and its correction: the measurement is the marker's pose
+// with the frame's lux.
+void ToProto(const vision::MarkerPose& pose, const Correction& c, int64_t version,
+             double lux, v1::MarkerPrediction* p);
+
+}  // namespace luxpose::wire
