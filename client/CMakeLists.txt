@@ -6,8 +6,13 @@ target_link_libraries(luxpose_run_csv PUBLIC luxpose_model)
 add_library(luxpose_client client.cc json_output.cc report_document.cc)
 target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_run_csv nlohmann_json::nlohmann_json)
 
-add_executable(luxposectl luxposectl.cc)
-target_link_libraries(luxposectl PRIVATE luxpose_client luxpose_report luxpose_vision CLI11::CLI11)
+# The CLI: a small main, one file per command group in cli/, text forms of the messages
+# beside their JSON forms. fmt comes with spdlog (Debian's libspdlog-dev needs libfmt-dev).
+find_package(fmt CONFIG REQUIRED)
+add_executable(luxposectl luxposectl.cc text_output.cc cli/common.cc cli/camera.cc
+                          cli/runs.cc cli/train.cc cli/models.cc cli/predict.cc cli/health.cc)
+target_link_libraries(luxposectl PRIVATE luxpose_client luxpose_report luxpose_vision
+                                         CLI11::CLI11 fmt::fmt)
 
 # The calibration report: one offline HTML page with Chart.js and the data inlined. The
 # template and Chart.js (client/report/) are embedded into a generated source file.

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "model/interval.h"
+#include "wire/model_version.h"
+
 namespace luxpose {
 namespace {
 
@@ -54,18 +57,10 @@ json LateralJson(const v1::Lateral& l) {
       {"holdout_mae_mm", l.corrected() ? json(l.holdout().mae_mm()) : json(nullptr)}};
 }
 
-// The interval half-width at `confidence` from the stored residuals (the server's rule:
-// the ceil((n + 1) c)-th smallest of n); null when there are too few.
+// The interval half-width at `confidence` from the stored residuals, as the server
+// computes it; null when there are too few.
 json HalfWidth(const v1::IntervalCalibration& ic, double confidence) {
-  const double n = static_cast<double>(ic.count());
-  const double rank = std::ceil((n + 1) * confidence - 1e-9);
-  if (ic.count() == 0 || rank > n || ic.abs_residuals_mm().empty()) return nullptr;
-  const size_t stored = static_cast<size_t>(ic.abs_residuals_mm_size());
-  const size_t k = static_cast<size_t>(std::max(1.0, rank)) - 1;
-  const size_t count = static_cast<size_t>(ic.count());
-  size_t i =
-      stored == count || stored == 1 ? k : (k * (stored - 1) + (count - 2)) / (count - 1);
-  return ic.abs_residuals_mm(static_cast<int>(std::min(i, stored - 1)));
+  return Number(IntervalHalfWidth(wire::FromProto(ic), confidence));
 }
 
 }  // namespace
@@ -108,7 +103,10 @@ json ToJson(const v1::Run& r) {
           {"measured_z_max_mm", r.measured_z_max_mm()}};
 }
 
-json ToJson(const v1::ModelVersion& m) {
+namespace {
+
+// Each light range's fit, or why it was skipped.
+json RangesJson(const v1::ModelVersion& m) {
   json ranges = json::array();
   for (const auto& r : m.ranges()) {
     json j = r.has_fit() ? FitJson(r.fit()) : json::object();
@@ -121,7 +119,10 @@ json ToJson(const v1::ModelVersion& m) {
     if (r.has_y_fit()) j["y_fit"] = FitJson(r.y_fit());
     ranges.push_back(std::move(j));
   }
-  const v1::Holdout& h = m.holdout();
+  return ranges;
+}
+
+json CandidatesJson(const v1::ModelVersion& m) {
   json candidates = json::array();
   for (const auto& c : m.candidates()) {
     candidates.push_back({{"method", c.method()},
@@ -133,6 +134,10 @@ json ToJson(const v1::ModelVersion& m) {
                           {"chosen", c.chosen()},
                           {"served", c.served()}});
   }
+  return candidates;
+}
+
+json MethodsJson(const v1::ModelVersion& m) {
   json methods = json::array();
   for (const auto& s : m.methods()) {
     methods.push_back(
@@ -142,12 +147,19 @@ json ToJson(const v1::ModelVersion& m) {
          {"nested_mae_mm",
           s.nested().samples() > 0 ? json(s.nested().mae_mm()) : json(nullptr)}});
   }
+  return methods;
+}
+
+}  // namespace
+
+json ToJson(const v1::ModelVersion& m) {
+  const v1::Holdout& h = m.holdout();
   const v1::IntervalCalibration& ic = m.interval();
   return {
       {"method", m.method()},
       {"served", m.method()},
-      {"candidates", candidates},
-      {"methods", methods},
+      {"candidates", CandidatesJson(m)},
+      {"methods", MethodsJson(m)},
       {"nested_mae_mm", h.nested().mae_mm()},
       {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
       {"interval",
@@ -173,7 +185,7 @@ json ToJson(const v1::ModelVersion& m) {
                             {"trained_at_unix", m.origin().trained_at_unix()},
                             {"imported_at_unix", m.origin().imported_at_unix()}}
                      : json(nullptr)},
-      {"ranges", ranges},
+      {"ranges", RangesJson(m)},
       {"simple", FitJson(m.simple())},
       {"raw", FiguresJson(m.raw())},
       {"ranged", FiguresJson(m.ranged())},
@@ -274,6 +286,13 @@ json ToJson(const v1::FramePredictResponse& r) {
   out["rejected_candidates"] = r.rejected_candidates();
   out["markers"] = markers;
   return out;
+}
+
+json ToJson(const v1::AliasState& a) {
+  return {{"camera_id", a.camera_id()},
+          {"alias", a.alias()},
+          {"version", a.version()},
+          {"previous_version", a.previous_version()}};
 }
 
 }  // namespace luxpose

@@ -18,5 +18,7 @@ nlohmann::json ToJson(const v1::DetectResponse& d);
 // The first tracked marker's prediction at the top level (z_mm, measured_z_mm, ...),
 // every marker under "markers".
 nlohmann::json ToJson(const v1::FramePredictResponse& r);
+// Where an alias points after `models activate` or `models rollback`.
+nlohmann::json ToJson(const v1::AliasState& a);
 
 }  // namespace luxpose

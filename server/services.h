@@ -64,7 +64,7 @@ class ModelService final : public v1::ModelService::Service {
   const Gate& gate_;
 };
 
-// Predict and PredictStream, the hot path, use the callback API (see the README's
+// Predict and PredictStream, the hot path, use the callback API (see docs/benchmarks.md,
 // "Threading" for the measurements behind it); the rest are synchronous handlers.
 class PredictionService final
     : public v1::PredictionService::WithCallbackMethod_Predict<

@@ -9,6 +9,7 @@
 
 #include "client/client.h"
 #include "tests/test_support.h"
+#include "wire/sample.h"
 
 namespace luxpose {
 namespace {
@@ -83,10 +84,7 @@ class AuthTest : public ::testing::Test {
     v1::PredictRequest req;
     req.set_camera_id(camera);
     Measurement m = testing::ActeckRun()[0].measured;
-    req.mutable_measurement()->set_x_mm(m.x_mm);
-    req.mutable_measurement()->set_y_mm(m.y_mm);
-    req.mutable_measurement()->set_z_mm(m.z_mm);
-    req.mutable_measurement()->set_lux(m.lux);
+    wire::ToProto(m, req.mutable_measurement());
     return req;
   }
 

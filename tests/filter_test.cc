@@ -10,8 +10,9 @@
 #include "client/client.h"
 #include "model/one_euro.h"
 #include "rig/render.h"
-#include "vision/detector.h"
 #include "tests/test_support.h"
+#include "vision/detector.h"
+#include "wire/sample.h"
 
 namespace luxpose {
 namespace {
@@ -105,10 +106,7 @@ class FilterTest : public ::testing::Test {
 
   static v1::Measurement ToRequest(const Measurement& m) {
     v1::Measurement p;
-    p.set_x_mm(m.x_mm);
-    p.set_y_mm(m.y_mm);
-    p.set_z_mm(m.z_mm);
-    p.set_lux(m.lux);
+    wire::ToProto(m, &p);
     return p;
   }
 

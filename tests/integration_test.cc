@@ -9,6 +9,7 @@
 #include "model/correction.h"
 #include "model/trainer.h"
 #include "tests/test_support.h"
+#include "wire/sample.h"
 
 namespace luxpose {
 namespace {
@@ -40,10 +41,7 @@ v1::PredictRequest PredictOf(const std::string& camera_id, const Measurement& m,
   req.set_camera_id(camera_id);
   req.set_version(version);
   req.set_allow_extrapolation(extrapolate);
-  req.mutable_measurement()->set_x_mm(m.x_mm);
-  req.mutable_measurement()->set_y_mm(m.y_mm);
-  req.mutable_measurement()->set_z_mm(m.z_mm);
-  req.mutable_measurement()->set_lux(m.lux);
+  wire::ToProto(m, req.mutable_measurement());
   return req;
 }
 

@@ -11,6 +11,7 @@
 
 #include "client/client.h"
 #include "tests/test_support.h"
+#include "wire/sample.h"
 
 namespace luxpose {
 namespace {
@@ -49,10 +50,7 @@ TEST(Load, RobotsPredictWhileAnOperatorUploadsAndTrains) {
         const Sample& s = samples[(r + i) % samples.size()];
         v1::PredictRequest req;
         req.set_camera_id("cam");
-        req.mutable_measurement()->set_x_mm(s.measured.x_mm);
-        req.mutable_measurement()->set_y_mm(s.measured.y_mm);
-        req.mutable_measurement()->set_z_mm(s.measured.z_mm);
-        req.mutable_measurement()->set_lux(s.measured.lux);
+        wire::ToProto(s.measured, req.mutable_measurement());
         auto start = std::chrono::steady_clock::now();
         auto p = robot.Predict(req);
         mine.push_back(std::chrono::duration<double, std::micro>(

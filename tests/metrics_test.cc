@@ -11,6 +11,7 @@
 #include "client/client.h"
 #include "rig/render.h"
 #include "tests/test_support.h"
+#include "wire/sample.h"
 
 namespace luxpose {
 namespace {
@@ -30,10 +31,7 @@ double Value(const std::string& scrape, const std::string& series) {
 v1::PredictRequest PredictOf(const Measurement& m) {
   v1::PredictRequest req;
   req.set_camera_id("acteck");
-  req.mutable_measurement()->set_x_mm(m.x_mm);
-  req.mutable_measurement()->set_y_mm(m.y_mm);
-  req.mutable_measurement()->set_z_mm(m.z_mm);
-  req.mutable_measurement()->set_lux(m.lux);
+  wire::ToProto(m, req.mutable_measurement());
   return req;
 }
 

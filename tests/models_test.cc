@@ -10,6 +10,7 @@
 
 #include "client/client.h"
 #include "tests/test_support.h"
+#include "wire/sample.h"
 
 namespace luxpose {
 namespace {
@@ -28,10 +29,7 @@ v1::PredictRequest PredictOf(const std::string& camera, const Measurement& m,
   req.set_camera_id(camera);
   req.set_version(version);
   req.set_alias(alias);
-  req.mutable_measurement()->set_x_mm(m.x_mm);
-  req.mutable_measurement()->set_y_mm(m.y_mm);
-  req.mutable_measurement()->set_z_mm(m.z_mm);
-  req.mutable_measurement()->set_lux(m.lux);
+  wire::ToProto(m, req.mutable_measurement());
   return req;
 }
 

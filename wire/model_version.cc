@@ -183,15 +183,18 @@ Origin FromProto(const v1::Origin& p) {
                 p.imported_at_unix()};
 }
 
+// The method, features and boundaries that name a candidate or a method summary.
+template <typename Message, typename Named>
+Status NameFromProto(const Message& p, Named& k) {
+  LUXPOSE_ASSIGN_OR_RETURN(k.method, ParseMethod(p.method()));
+  LUXPOSE_ASSIGN_OR_RETURN(k.features, FeaturesFromProto(p.features()));
+  k.boundaries.assign(p.boundaries_lux().begin(), p.boundaries_lux().end());
+  return Status::Ok();
+}
+
 Result<Candidate> FromProto(const v1::Candidate& c) {
   Candidate k;
-  auto cm = ParseMethod(c.method());
-  auto cf = FeaturesFromProto(c.features());
-  if (!cm.ok()) return cm.status();
-  if (!cf.ok()) return cf.status();
-  k.method = *cm;
-  k.features = *cf;
-  k.boundaries.assign(c.boundaries_lux().begin(), c.boundaries_lux().end());
+  LUXPOSE_RETURN_IF_ERROR(NameFromProto(c, k));
   k.in_sample = FromProto(c.in_sample());
   k.holdout = FromProto(c.holdout());
   k.nested = FromProto(c.nested());
@@ -202,13 +205,7 @@ Result<Candidate> FromProto(const v1::Candidate& c) {
 
 Result<MethodSummary> FromProto(const v1::MethodSummary& ms) {
   MethodSummary k;
-  auto km = ParseMethod(ms.method());
-  auto kf = FeaturesFromProto(ms.features());
-  if (!km.ok()) return km.status();
-  if (!kf.ok()) return kf.status();
-  k.method = *km;
-  k.features = *kf;
-  k.boundaries.assign(ms.boundaries_lux().begin(), ms.boundaries_lux().end());
+  LUXPOSE_RETURN_IF_ERROR(NameFromProto(ms, k));
   k.nested = FromProto(ms.nested());
   return k;
 }

@@ -1,0 +1,25 @@
+// The command groups of luxposectl. Each Add*Commands adds its subcommands to the app, in
+// the order the help lists them, with options of their own; the command given sets
+// globals.action.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include "client/cli/common.h"
+
+namespace luxpose::cli {
+
+// camera add, list, get, delete.
+void AddCameraCommands(CLI::App& app, Globals& globals);
+// upload, runs, delete-run.
+void AddRunCommands(CLI::App& app, Globals& globals);
+// train, report.
+void AddTrainCommands(CLI::App& app, Globals& globals);
+// models (list, show, diff, delete, activate, rollback, export, import).
+void AddModelCommands(CLI::App& app, Globals& globals);
+// predict, evaluate, detect.
+void AddPredictCommands(CLI::App& app, Globals& globals);
+// health.
+void AddHealthCommand(CLI::App& app, Globals& globals);
+
+}  // namespace luxpose::cli

@@ -1,0 +1,44 @@
+// What every luxposectl command shares: the global options, the action the parsed command
+// line runs, and the error and JSON printing all commands use.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "client/client.h"
+#include "common/status.h"
+
+namespace luxpose::cli {
+
+// What the chosen command does once the command line is parsed, given the client.
+using Action = std::function<int(Client&)>;
+
+// The options every command takes (they may come before or after the command), and the
+// action of the command given.
+struct Globals {
+  std::string server = "127.0.0.1:50051";
+  std::string token;
+  std::string tls_ca, tls_cert, tls_key;  // paths
+  std::string tls_server_name;
+  bool json = false;
+  int timeout_ms = 30'000;
+
+  Action action;
+};
+
+// Prints "error: CODE: message" on stderr; returns the exit code of a failed command (1).
+int Fail(const Status& s);
+
+// Prints one JSON document on stdout, indented by 2.
+void PrintJson(const nlohmann::json& j);
+
+// The client's options, with the TLS files read (a file that cannot be read ends the
+// program).
+ClientOptions ClientOptionsOf(const Globals& g);
+
+// Adds --json to `cmd`, and makes `run` the program's action when `cmd` is given.
+void OnParsed(CLI::App* cmd, Globals& g, Action run);
+
+}  // namespace luxpose::cli

@@ -1,0 +1,108 @@
+// upload, runs, delete-run: a camera's calibration runs.
+#include <filesystem>
+#include <memory>
+
+#include "client/cli/commands.h"
+#include "client/frame_manifest.h"
+#include "client/json_output.h"
+#include "client/run_csv.h"
+#include "client/text_output.h"
+
+namespace luxpose::cli {
+namespace {
+
+using nlohmann::json;
+
+struct RunOptions {
+  std::string camera_id;
+  std::string file;
+  std::string frames_dir;
+  int drop_first = 0;
+  bool skip_invalid = false;
+  std::string note;
+  int64_t run_id = 0;
+};
+
+int Upload(const RunOptions& o, const Globals& g, Client& client) {
+  if (o.file.empty() == o.frames_dir.empty()) {
+    return Fail(InvalidArgument("give either a CSV file of poses or --frames DIR"));
+  }
+  v1::RunHeader header;
+  header.set_camera_id(o.camera_id);
+  header.set_note(o.note);
+  header.set_skip_invalid(o.skip_invalid);
+  Result<v1::UploadRunResponse> r = InvalidArgument("");
+  if (!o.frames_dir.empty()) {
+    auto stops = ReadFrameManifest(o.frames_dir);
+    if (!stops.ok()) return Fail(stops.status());
+    header.set_source_file(std::filesystem::path(o.frames_dir).filename().string() +
+                           "/manifest.csv");
+    header.set_drop_first_frames(o.drop_first);
+    r = client.UploadFrameRun(header, *stops);
+  } else {
+    auto samples = ReadRunCsv(o.file);
+    if (!samples.ok()) {
+      return Fail(
+          Status(samples.status().code(), o.file + ": " + samples.status().message()));
+    }
+    header.set_source_file(std::filesystem::path(o.file).filename().string());
+    r = client.UploadRun(header, *samples);
+  }
+  if (!r.ok()) return Fail(r.status());
+  if (g.json) return PrintJson(ToJson(*r)), 0;
+  PrintUpload(*r, o.camera_id);
+  return 0;
+}
+
+int Runs(const RunOptions& o, const Globals& g, Client& client) {
+  auto r = client.ListRuns(o.camera_id);
+  if (!r.ok()) return Fail(r.status());
+  if (g.json) {
+    json out = json::array();
+    for (const auto& run : r->runs()) out.push_back(ToJson(run));
+    return PrintJson(out), 0;
+  }
+  PrintRuns(*r);
+  return 0;
+}
+
+int DeleteRun(const RunOptions& o, const Globals& g, Client& client) {
+  auto r = client.DeleteRun(o.camera_id, o.run_id);
+  if (!r.ok()) return Fail(r.status());
+  if (g.json) {
+    return PrintJson({{"run_id", o.run_id}, {"samples_deleted", r->samples_deleted()}}),
+           0;
+  }
+  Print("deleted run {} of camera {} ({} samples)\n", o.run_id, o.camera_id,
+        r->samples_deleted());
+  return 0;
+}
+
+}  // namespace
+
+void AddRunCommands(CLI::App& app, Globals& g) {
+  auto o = std::make_shared<RunOptions>();
+  auto* upload = app.add_subcommand("upload", "upload a calibration run from CSV");
+  upload->add_option("id", o->camera_id)->required();
+  upload->add_option("file", o->file, "CSV with the columns of data/acteck_cw760.csv");
+  upload->add_option("--frames", o->frames_dir, "folder of frames with manifest.csv");
+  upload
+      ->add_option("--drop-first", o->drop_first,
+                   "frames to drop at the start of each stop")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  upload->add_flag("--skip-invalid", o->skip_invalid,
+                   "drop invalid rows instead of rejecting the run");
+  upload->add_option("--note", o->note, "note stored with the run");
+  OnParsed(upload, g, [o, &g](Client& c) { return Upload(*o, g, c); });
+
+  auto* runs = app.add_subcommand("runs", "list a camera's calibration runs");
+  runs->add_option("id", o->camera_id)->required();
+  OnParsed(runs, g, [o, &g](Client& c) { return Runs(*o, g, c); });
+  auto* delete_run = app.add_subcommand("delete-run", "delete one calibration run");
+  delete_run->add_option("id", o->camera_id)->required();
+  delete_run->add_option("run", o->run_id)->required();
+  OnParsed(delete_run, g, [o, &g](Client& c) { return DeleteRun(*o, g, c); });
+}
+
+}  // namespace luxpose::cli

@@ -1,0 +1,223 @@
+#include "client/text_output.h"
+
+#include <fmt/ranges.h>
+
+#include <cmath>
+#include <vector>
+
+#include "model/light_ranges.h"
+
+namespace luxpose {
+namespace {
+
+// An upper range bound: "inf" for the open last range.
+std::string Hi(double v) { return std::isinf(v) ? "inf" : fmt::format("{:g}", v); }
+
+template <typename Repeated>
+std::string Joined(const Repeated& items, std::string_view separator = ",") {
+  return fmt::format("{}", fmt::join(items, separator));
+}
+
+void PrintFitRow(const std::string& name, int64_t samples, const v1::Fit& f, bool extra) {
+  const auto& c = f.coef();
+  Print("  {:<22} {:>7} {:>10.3f} {:>9.4f} {:>9.4f} {:>9.5f} {:>9.5f}", name, samples,
+        c.intercept(), c.x(), c.y(), c.z(), c.lux());
+  if (extra) Print(" {:>11.4g} {:>11.4g}", c.z2(), c.lux_z());
+  Print(" {:>7.4f} {:>8.3f} {:>8.3f}\n", f.figures().r2(), f.figures().mae_mm(),
+        f.figures().rmse_mm());
+  if (!f.dropped_features().empty()) {
+    Print("  {:<22} constant, left out: {}\n", "", Joined(f.dropped_features(), ", "));
+  }
+}
+
+// The fit of each light range, then the published simple fit.
+void PrintFits(const v1::ModelVersion& m) {
+  const bool extra = m.features_size() > 4;
+  Print("  true_z = intercept + x*measured_x + y*measured_y + z*measured_z + lux*lux{}\n",
+        extra ? " + z2*measured_z^2 + lux_z*lux*measured_z" : "");
+  Print("  {:<22} {:>7} {:>10} {:>9} {:>9} {:>9} {:>9}", "model", "samples", "intercept",
+        "x", "y", "z", "lux");
+  if (extra) Print(" {:>11} {:>11}", "z2", "lux_z");
+  Print(" {:>7} {:>8} {:>8}\n", "R2", "MAE mm", "RMSE mm");
+  for (const auto& r : m.ranges()) {
+    std::string name =
+        fmt::format("#{} [{:g}, {}) lux", r.index() + 1, r.lux_lo(), Hi(r.lux_hi()));
+    if (r.has_fit()) {
+      PrintFitRow(name, r.samples(), r.fit(), extra);
+    } else {
+      Print("  {:<22} {:>7}  skipped: {}\n", name, r.samples(), r.skipped_reason());
+    }
+  }
+  PrintFitRow("published simple", m.sample_count(), m.simple(), extra);
+}
+
+void PrintHoldout(const v1::ModelVersion& m) {
+  const auto& h = m.holdout();
+  Print("  mean |z error| (mm)          in-sample   held-out   nested ({}, {} folds)\n",
+        h.scheme(), h.folds());
+  Print("    raw tracker               {:>9.3f}   {:>9.3f}\n", m.raw().mae_mm(),
+        h.raw().mae_mm());
+  Print("    published simple          {:>9.3f}   {:>9.3f}\n",
+        m.simple().figures().mae_mm(), h.simple().mae_mm());
+  Print("    {:<26}{:>9.3f}   {:>9.3f}  {:>9.3f}\n",
+        fmt::format("served ({})", m.method()), m.ranged().mae_mm(), h.ranged().mae_mm(),
+        h.nested().mae_mm());
+  Print("  served correction: {:.2f}% below raw in-sample, {:.2f}% held-out\n",
+        m.ranged().reduction_pct(), h.ranged().reduction_pct());
+}
+
+void PrintCandidates(const v1::ModelVersion& m) {
+  Print("  candidates (MAE mm)   {:<22} {:<16} {:>9} {:>9} {:>9}\n", "features",
+        "boundaries lux", "in-sample", "held-out", "nested");
+  for (const auto& c : m.candidates()) {
+    std::string b = c.boundaries_lux().empty()
+                        ? "-"
+                        : fmt::format("{:g}", fmt::join(c.boundaries_lux(), ","));
+    Print("    {:<19} {:<22} {:<16} {:>9.3f} {:>9.3f} {:>9.3f}{}\n", c.method(),
+          Joined(c.features()), b, c.in_sample().mae_mm(), c.holdout().mae_mm(),
+          c.nested().mae_mm(),
+          c.served()   ? "  <- serves"
+          : c.chosen() ? "  (method's pick)"
+                       : "");
+  }
+  Print("  methods, choices redone in every fold (nested MAE mm):");
+  for (const auto& s : m.methods()) Print(" {} {:.3f}", s.method(), s.nested().mae_mm());
+  Print("\n");
+}
+
+}  // namespace
+
+std::string BoundariesText(const google::protobuf::RepeatedField<double>& boundaries) {
+  return boundaries.empty() ? "(one range)"
+                            : FormatBoundaries(std::vector<double>(boundaries.begin(),
+                                                                   boundaries.end()));
+}
+
+void PrintCamera(const v1::Camera& c) {
+  Print(
+      "camera {}\n  cell: {}\n  description: {}\n  light ranges: {} lux\n"
+      "  min samples per range: {}\n  serving version: {}\n",
+      c.id(), c.cell_id(), c.description(), BoundariesText(c.boundaries_lux()),
+      c.min_samples_per_range(), c.serving_version());
+}
+
+void PrintCameras(const v1::ListCamerasResponse& r) {
+  Print("{:<24} {:<16} {:<16} {:>8}\n", "camera", "cell", "ranges (lux)", "serving");
+  for (const auto& c : r.cameras()) {
+    Print("{:<24} {:<16} {:<16} {:>8}\n", c.id(), c.cell_id(),
+          BoundariesText(c.boundaries_lux()),
+          c.serving_version() ? fmt::format("v{}", c.serving_version()) : "-");
+  }
+}
+
+void PrintRuns(const v1::ListRunsResponse& r) {
+  Print("{:>6} {:>8} {:>15} {:>21}  {}\n", "run", "samples", "lux", "measured z (mm)",
+        "source");
+  for (const auto& run : r.runs()) {
+    Print("{:>6} {:>8} {:>7.1f}..{:<6.1f} {:>9.1f}..{:<9.1f}  {} {}\n", run.id(),
+          run.samples(), run.lux_min(), run.lux_max(), run.measured_z_min_mm(),
+          run.measured_z_max_mm(), run.source_file(), run.note());
+  }
+}
+
+void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id) {
+  Print("stored run {} for camera {}: {} samples accepted, {} rejected\n", r.run_id(),
+        camera_id, r.accepted(), r.rejected());
+  for (const auto& e : r.errors()) {
+    Print("  sample {} {}: {}\n", e.row(), e.field(), e.reason());
+  }
+  if (r.detections_size() > 0) {
+    double spread = 0, found = 0, used = 0;
+    for (const auto& d : r.detections()) {
+      spread += d.z_spread_mm();
+      found += d.frames_found();
+      used += d.frames_used();
+    }
+    Print(
+        "  measured from frames: {} stops, marker found in {:.0f} of {:.0f} frames used, "
+        "mean z spread {:.3f} mm\n",
+        r.detections_size(), found, used, spread / r.detections_size());
+  }
+}
+
+void PrintModel(const v1::ModelVersion& m) {
+  Print(
+      "camera {}: model version {}, {} samples from run(s) {}\n"
+      "  serving: {}, light ranges {} lux, features {}\n",
+      m.camera_id(), m.version(), m.sample_count(), Joined(m.run_ids()), m.method(),
+      BoundariesText(m.boundaries_lux()), Joined(m.features()));
+  PrintFits(m);
+  PrintHoldout(m);
+  if (m.candidates_size() > 0) PrintCandidates(m);
+  const auto& ic = m.interval();
+  if (ic.count() > 0) {
+    Print("  {:.0f}% prediction interval: held-out coverage {:.1f}% of {} samples\n",
+          100 * ic.confidence(), 100 * ic.coverage(), ic.count());
+  }
+  for (const auto* l : {&m.lateral_x(), &m.lateral_y()}) {
+    if (!l->note().empty()) Print("  {}\n", l->note());
+  }
+}
+
+void PrintModels(const v1::ListModelsResponse& r) {
+  Print("{:>8} {:>8} {:<14} {:>12} {:>12} {:>14} {:>14}  {}\n", "version", "samples",
+        "ranges (lux)", "raw MAE mm", "ranged MAE", "held-out simple", "held-out ranged",
+        "aliases");
+  for (const auto& m : r.versions()) {
+    Print("{:>8} {:>8} {:<14} {:>12.3f} {:>12.3f} {:>14.3f} {:>14.3f}  {}\n", m.version(),
+          m.sample_count(), BoundariesText(m.boundaries_lux()), m.raw().mae_mm(),
+          m.ranged().mae_mm(), m.holdout().simple().mae_mm(),
+          m.holdout().ranged().mae_mm(), Joined(m.aliases()));
+  }
+}
+
+void PrintPrediction(const v1::Prediction& p) {
+  Print(
+      "corrected z {:.3f} mm (measured {:.3f} mm), x {:.3f} y {:.3f} mm; light range #{} "
+      "[{:g}, {}) lux, version {}{}\n",
+      p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(), p.range() + 1, p.range_lux_lo(),
+      Hi(p.range_lux_hi()), p.version(), p.extrapolated() ? " (extrapolated)" : "");
+  PrintInterval(p);
+  if (!p.x_corrected() || !p.y_corrected()) {
+    Print("  {} passed through as measured (the version's runs did not move it)\n",
+          !p.x_corrected() && !p.y_corrected() ? "x and y"
+          : !p.x_corrected()                   ? "x"
+                                               : "y");
+  }
+}
+
+void PrintInterval(const v1::Prediction& p) {
+  if (p.confidence() > 0) {
+    Print("  {:.0f}% interval: z in [{:.3f}, {:.3f}] mm\n", 100 * p.confidence(),
+          p.z_lo_mm(), p.z_hi_mm());
+  }
+}
+
+void PrintFramePrediction(const v1::FramePredictResponse& r) {
+  for (const auto& m : r.markers()) {
+    const auto& p = m.prediction();
+    Print(
+        "marker {}: corrected z {:.3f} mm (measured {:.3f} mm), x {:.3f} y {:.3f} mm; "
+        "light range #{}, version {}{}\n",
+        m.detection().id(), p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(),
+        p.range() + 1, p.version(), p.extrapolated() ? " (extrapolated)" : "");
+    PrintInterval(p);
+  }
+}
+
+void PrintDetections(const v1::DetectResponse& r) {
+  Print("{} marker(s), tracked marker {}, {} candidates rejected, {:.1f} ms\n",
+        r.markers_size(), r.found() ? "found" : "NOT found", r.rejected_candidates(),
+        r.detect_ms());
+  if (r.markers_size() > 0) {
+    Print("  {:>4} {:>7} {:>9} {:>9} {:>9} {:>10} {:>9} {:>8}\n", "id", "tracked", "x mm",
+          "y mm", "z mm", "reproj px", "ambiguity", "side px");
+  }
+  for (const auto& m : r.markers()) {
+    Print("  {:>4} {:>7} {:>9.2f} {:>9.2f} {:>9.2f} {:>10.3f} {:>9.3f} {:>8.1f}\n",
+          m.id(), m.tracked() ? "yes" : "no", m.x_mm(), m.y_mm(), m.z_mm(),
+          m.reprojection_px(), m.ambiguity(), m.side_px());
+  }
+}
+
+}  // namespace luxpose

@@ -1,0 +1,48 @@
+// Text forms of the luxpose messages, as luxposectl prints them without --json: one
+// Print* function per message, beside json_output's ToJson. The layout (column widths,
+// digits) is part of the CLI's contract.
+#pragma once
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <iterator>
+#include <string>
+#include <utility>
+
+#include "luxpose/v1/luxpose.pb.h"
+
+namespace luxpose {
+
+// fmt::print to stdout, except that a failed write is not an error, as with printf.
+template <typename... T>
+void Print(fmt::format_string<T...> format, T&&... args) {
+  fmt::memory_buffer text;
+  fmt::format_to(std::back_inserter(text), format, std::forward<T>(args)...);
+  std::fwrite(text.data(), 1, text.size(), stdout);
+}
+
+// "165,200", or "(one range)" for none.
+std::string BoundariesText(const google::protobuf::RepeatedField<double>& boundaries);
+
+void PrintCamera(const v1::Camera& c);
+void PrintCameras(const v1::ListCamerasResponse& r);
+void PrintRuns(const v1::ListRunsResponse& r);
+// The stored run of `camera_id` with its rejected rows and, from frames, detections.
+void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id);
+
+// A version in full: each range's fit, the published simple fit, the held-out figures,
+// the candidates of the search, the interval's coverage and the lateral notes.
+void PrintModel(const v1::ModelVersion& m);
+// One line per version with its figures and aliases.
+void PrintModels(const v1::ListModelsResponse& r);
+
+// A corrected measurement with its interval, and which of x and y were passed through.
+void PrintPrediction(const v1::Prediction& p);
+// "  95% interval: ..." when the prediction carries one.
+void PrintInterval(const v1::Prediction& p);
+// Every marker's corrected pose.
+void PrintFramePrediction(const v1::FramePredictResponse& r);
+void PrintDetections(const v1::DetectResponse& r);
+
+}  // namespace luxpose
