@@ -529,30 +529,25 @@ Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
   return set;
 }
 
-Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activate,
-                                          std::optional<AliasMove>* production_moved) {
-  std::lock_guard lock(mu_);
-  Transaction txn(db_);
-  LUXPOSE_RETURN_IF_ERROR(txn.status());
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(model.camera_id));
+Result<int64_t> Store::NextVersionNumber(const std::string& camera_id) {
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto bump,
-      db_.Prepare(
-          "UPDATE cameras SET last_version = last_version + 1 WHERE id = ? RETURNING "
-          "last_version"));
-  bump.Bind(1, model.camera_id);
+      auto bump, db_.Prepare("UPDATE cameras SET last_version = last_version + 1 "
+                             "WHERE id = ? RETURNING last_version"));
+  bump.Bind(1, camera_id);
   if (!bump.Step()) return db_.Error("version number");
   int64_t version = bump.Int(0);
   LUXPOSE_RETURN_IF_ERROR(bump.Run());
+  return version;
+}
 
+Status Store::InsertVersionRow(const ModelVersion& model, int64_t version) {
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto v,
-      db_.Prepare(
-          "INSERT INTO model_versions (camera_id, version, trained_at, run_ids, "
-          "boundaries_lux, "
-          "sample_count, server_build, holdout_scheme, holdout_folds, origin_camera_id, "
-          "origin_version, origin_server_build, origin_trained_at, imported_at, details) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+      auto v, db_.Prepare("INSERT INTO model_versions (camera_id, version, trained_at, "
+                          "run_ids, boundaries_lux, sample_count, server_build, "
+                          "holdout_scheme, holdout_folds, origin_camera_id, "
+                          "origin_version, origin_server_build, origin_trained_at, "
+                          "imported_at, details) "
+                          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   v.Bind(1, model.camera_id).Bind(2, version).Bind(3, model.trained_at_unix);
   v.Bind(4, JoinIds(model.run_ids))
       .Bind(5, FormatBoundaries(model.light_ranges.boundaries()));
@@ -564,13 +559,13 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
   }
   v.Bind(8, model.holdout.scheme).Bind(9, int64_t{model.holdout.folds});
   v.Bind(15, EncodeDetails(model));
-  LUXPOSE_RETURN_IF_ERROR(v.Run());
+  return v.Run();
+}
 
-  LUXPOSE_ASSIGN_OR_RETURN(auto fit,
-                           db_.Prepare("INSERT INTO range_models VALUES (?, ?, ?, ?, ?, "
-                                       "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                                       "?, ?, "
-                                       "?, ?, ?, ?)"));
+Status Store::InsertRangeModels(const ModelVersion& model, int64_t version) {
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto fit, db_.Prepare("INSERT INTO range_models VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                            "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   LUXPOSE_RETURN_IF_ERROR(WriteFit(fit, model.camera_id, version, -1, 0,
                                    std::numeric_limits<double>::infinity(),
                                    model.sample_count, "", model.simple));
@@ -578,7 +573,10 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
     LUXPOSE_RETURN_IF_ERROR(WriteFit(fit, model.camera_id, version, r.index, r.lux_lo,
                                      r.lux_hi, r.samples, r.skipped_reason, r.fit));
   }
+  return Status::Ok();
+}
 
+Status Store::InsertFigures(const ModelVersion& model, int64_t version) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto fig,
       db_.Prepare("INSERT INTO version_figures VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
@@ -595,15 +593,30 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
     fig.Bind(6, f->mae_mm).Bind(7, f->rmse_mm).Bind(8, f->reduction_pct);
     LUXPOSE_RETURN_IF_ERROR(fig.Run());
   }
-  bool first = true;
-  {
-    LUXPOSE_ASSIGN_OR_RETURN(
-        auto prod, db_.Prepare("SELECT 1 FROM aliases WHERE camera_id = ? AND name = ?"));
-    prod.Bind(1, model.camera_id).Bind(2, std::string(kProductionAlias));
-    first = !prod.Step();
-    LUXPOSE_RETURN_IF_ERROR(prod.status());
-  }
-  if (activate || first) {
+  return Status::Ok();
+}
+
+Result<bool> Store::HasProduction(const std::string& camera_id) {
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto prod, db_.Prepare("SELECT 1 FROM aliases WHERE camera_id = ? AND name = ?"));
+  prod.Bind(1, camera_id).Bind(2, std::string(kProductionAlias));
+  const bool found = prod.Step();
+  LUXPOSE_RETURN_IF_ERROR(prod.status());
+  return found;
+}
+
+Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activate,
+                                          std::optional<AliasMove>* production_moved) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(model.camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(int64_t version, NextVersionNumber(model.camera_id));
+  LUXPOSE_RETURN_IF_ERROR(InsertVersionRow(model, version));
+  LUXPOSE_RETURN_IF_ERROR(InsertRangeModels(model, version));
+  LUXPOSE_RETURN_IF_ERROR(InsertFigures(model, version));
+  LUXPOSE_ASSIGN_OR_RETURN(bool has_production, HasProduction(model.camera_id));
+  if (activate || !has_production) {
     LUXPOSE_ASSIGN_OR_RETURN(auto moved,
                              SetAliasLocked(model.camera_id, kProductionAlias, version));
     if (production_moved) *production_moved = moved;
@@ -613,19 +626,90 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
   return version;
 }
 
+namespace {
+
+// A row of model_versions (see SelectVersions), without its range models and figures.
+Result<ModelVersion> ReadVersionRow(const std::string& camera_id, Statement& v) {
+  ModelVersion m;
+  m.camera_id = camera_id;
+  m.version = v.Int(0);
+  m.trained_at_unix = v.Int(1);
+  m.run_ids = SplitIds(v.Text(2));
+  auto boundaries = ParseBoundaries(v.Text(3));
+  auto ranges = boundaries.ok() ? LightRanges::Make(*boundaries)
+                                : Result<LightRanges>(boundaries.status());
+  if (!ranges.ok())
+    return Internal("stored version boundaries: " + ranges.status().message());
+  m.light_ranges = *ranges;
+  m.sample_count = static_cast<size_t>(v.Int(4));
+  m.server_build = v.Text(5);
+  m.holdout.scheme = v.Text(6);
+  m.holdout.folds = static_cast<int>(v.Int(7));
+  if (!v.IsNull(8)) {
+    m.origin = Origin{v.Text(8), v.Int(9), v.Text(10), v.Int(11), v.Int(12)};
+  }
+  return m;
+}
+
+// The simple and range models of `m` from its range_models rows.
+Status ReadRangeModels(Statement& fit, ModelVersion& m) {
+  fit.Reset();
+  fit.Bind(1, m.camera_id).Bind(2, m.version);
+  while (fit.Step()) {
+    int index = static_cast<int>(fit.Int(2));
+    if (index < 0) {
+      auto simple = ReadFit(fit);
+      if (!simple) return Internal("stored version lacks its simple model");
+      m.simple = *simple;
+      continue;
+    }
+    RangeModel r;
+    r.index = index;
+    r.lux_lo = fit.Double(3);
+    r.lux_hi = fit.IsNull(4) ? std::numeric_limits<double>::infinity() : fit.Double(4);
+    r.samples = static_cast<size_t>(fit.Int(5));
+    r.skipped_reason = fit.Text(6);
+    r.fit = ReadFit(fit);
+    m.ranges.push_back(std::move(r));
+  }
+  LUXPOSE_RETURN_IF_ERROR(fit.status());
+  if (m.ranges.size() != m.light_ranges.count()) {
+    return Internal("stored version " + std::to_string(m.version) + " has " +
+                    std::to_string(m.ranges.size()) + " range models for " +
+                    std::to_string(m.light_ranges.count()) + " light ranges");
+  }
+  return Status::Ok();
+}
+
+// The figures of `m` from its version_figures rows.
+Status ReadFigures(Statement& fig, ModelVersion& m) {
+  fig.Reset();
+  fig.Bind(1, m.camera_id).Bind(2, m.version);
+  while (fig.Step()) {
+    Figures f{static_cast<size_t>(fig.Int(1)), NullableDouble(fig, 2), fig.Double(3),
+              fig.Double(4), fig.Double(5)};
+    std::string kind = fig.Text(0);
+    if (kind == "raw") m.raw = f;
+    if (kind == "ranged") m.ranged = f;
+    if (kind == "holdout_raw") m.holdout.raw = f;
+    if (kind == "holdout_simple") m.holdout.simple = f;
+    if (kind == "holdout_ranged") m.holdout.ranged = f;
+  }
+  return fig.status();
+}
+
+}  // namespace
+
 Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camera_id,
                                                         const std::string& where,
                                                         int64_t arg) {
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto v,
-      db_.Prepare(
-          "SELECT version, trained_at, run_ids, boundaries_lux, sample_count, "
-          "server_build, "
-          "holdout_scheme, holdout_folds, origin_camera_id, origin_version, "
-          "origin_server_build, "
-          "origin_trained_at, imported_at, details FROM model_versions WHERE camera_id = "
-          "?1 " +
-          where + " ORDER BY version"));
+      auto v, db_.Prepare("SELECT version, trained_at, run_ids, boundaries_lux, "
+                          "sample_count, server_build, holdout_scheme, holdout_folds, "
+                          "origin_camera_id, origin_version, origin_server_build, "
+                          "origin_trained_at, imported_at, details "
+                          "FROM model_versions WHERE camera_id = ?1 " +
+                          where + " ORDER BY version"));
   v.Bind(1, camera_id).Bind(2, arg);
   auto fit = db_.Prepare(
       "SELECT * FROM range_models WHERE camera_id = ? AND version = ? ORDER BY "
@@ -638,65 +722,9 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
 
   std::vector<ModelVersion> out;
   while (v.Step()) {
-    ModelVersion m;
-    m.camera_id = camera_id;
-    m.version = v.Int(0);
-    m.trained_at_unix = v.Int(1);
-    m.run_ids = SplitIds(v.Text(2));
-    auto boundaries = ParseBoundaries(v.Text(3));
-    auto ranges = boundaries.ok() ? LightRanges::Make(*boundaries)
-                                  : Result<LightRanges>(boundaries.status());
-    if (!ranges.ok())
-      return Internal("stored version boundaries: " + ranges.status().message());
-    m.light_ranges = *ranges;
-    m.sample_count = static_cast<size_t>(v.Int(4));
-    m.server_build = v.Text(5);
-    m.holdout.scheme = v.Text(6);
-    m.holdout.folds = static_cast<int>(v.Int(7));
-    if (!v.IsNull(8)) {
-      m.origin = Origin{v.Text(8), v.Int(9), v.Text(10), v.Int(11), v.Int(12)};
-    }
-
-    fit->Reset();
-    fit->Bind(1, camera_id).Bind(2, m.version);
-    while (fit->Step()) {
-      int index = static_cast<int>(fit->Int(2));
-      if (index < 0) {
-        auto simple = ReadFit(*fit);
-        if (!simple) return Internal("stored version lacks its simple model");
-        m.simple = *simple;
-        continue;
-      }
-      RangeModel r;
-      r.index = index;
-      r.lux_lo = fit->Double(3);
-      r.lux_hi =
-          fit->IsNull(4) ? std::numeric_limits<double>::infinity() : fit->Double(4);
-      r.samples = static_cast<size_t>(fit->Int(5));
-      r.skipped_reason = fit->Text(6);
-      r.fit = ReadFit(*fit);
-      m.ranges.push_back(std::move(r));
-    }
-    LUXPOSE_RETURN_IF_ERROR(fit->status());
-    if (m.ranges.size() != m.light_ranges.count()) {
-      return Internal("stored version " + std::to_string(m.version) + " has " +
-                      std::to_string(m.ranges.size()) + " range models for " +
-                      std::to_string(m.light_ranges.count()) + " light ranges");
-    }
-
-    fig->Reset();
-    fig->Bind(1, camera_id).Bind(2, m.version);
-    while (fig->Step()) {
-      Figures f{static_cast<size_t>(fig->Int(1)), NullableDouble(*fig, 2), fig->Double(3),
-                fig->Double(4), fig->Double(5)};
-      std::string kind = fig->Text(0);
-      if (kind == "raw") m.raw = f;
-      if (kind == "ranged") m.ranged = f;
-      if (kind == "holdout_raw") m.holdout.raw = f;
-      if (kind == "holdout_simple") m.holdout.simple = f;
-      if (kind == "holdout_ranged") m.holdout.ranged = f;
-    }
-    LUXPOSE_RETURN_IF_ERROR(fig->status());
+    LUXPOSE_ASSIGN_OR_RETURN(ModelVersion m, ReadVersionRow(camera_id, v));
+    LUXPOSE_RETURN_IF_ERROR(ReadRangeModels(*fit, m));
+    LUXPOSE_RETURN_IF_ERROR(ReadFigures(*fig, m));
     if (!v.IsNull(13)) LUXPOSE_RETURN_IF_ERROR(DecodeDetails(v.Text(13), m));
     out.push_back(std::move(m));
   }

@@ -150,6 +150,12 @@ class Store {
                                    int64_t version);
   Result<std::vector<ModelVersion>> SelectVersions(const std::string& camera_id,
                                                    const std::string& where, int64_t arg);
+  // Pieces of InsertModelVersion; called with mu_ held, inside its transaction.
+  Result<int64_t> NextVersionNumber(const std::string& camera_id);
+  Status InsertVersionRow(const ModelVersion& model, int64_t version);
+  Status InsertRangeModels(const ModelVersion& model, int64_t version);
+  Status InsertFigures(const ModelVersion& model, int64_t version);
+  Result<bool> HasProduction(const std::string& camera_id);
 
   std::mutex mu_;
   Database db_;
