@@ -150,10 +150,9 @@ Result<v1::UploadRunResponse> Client::UploadRun(const v1::RunHeader& header,
 }
 
 Result<v1::Frame> FrameFromFile(const std::string& path) {
-  auto bytes = ReadFile(path);
-  if (!bytes.ok()) return bytes.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto bytes, ReadFile(path));
   v1::Frame frame;
-  frame.set_encoded(std::move(bytes).value());
+  frame.set_encoded(std::move(bytes));
   return frame;
 }
 

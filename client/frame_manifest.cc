@@ -10,10 +10,9 @@ namespace luxpose {
 Result<std::vector<FrameStop>> ReadFrameManifest(const std::string& dir) {
   namespace fs = std::filesystem;
   std::string path = (fs::path(dir) / "manifest.csv").string();
-  auto text = ReadFile(path);
-  if (!text.ok()) return text.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto text, ReadFile(path));
   auto table = CsvTable::Parse(
-      *text, {"file", "true_x_mm", "true_y_mm", "true_z_mm", "lux"}, {"stop"});
+      text, {"file", "true_x_mm", "true_y_mm", "true_z_mm", "lux"}, {"stop"});
   if (!table.ok())
     return Status(table.status().code(), path + ": " + table.status().message());
 

@@ -79,8 +79,7 @@ Status ValidateCamera(const Camera& camera) {
     return InvalidArgument("description is " + std::to_string(camera.description.size()) +
                            " bytes long; accepted: at most 1024");
   }
-  auto ranges = LightRanges::Make(camera.boundaries_lux);
-  if (!ranges.ok()) return ranges.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto ranges, LightRanges::Make(camera.boundaries_lux));
   if (camera.min_samples_per_range < kMinSamplesFloor) {
     return InvalidArgument("min_samples_per_range " +
                            std::to_string(camera.min_samples_per_range) +

@@ -208,11 +208,10 @@ Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
   Moments moments;
   const Sample& origin = rows.empty() ? Sample{} : samples[rows[0]];
   for (size_t r : rows) moments.Add(samples[r], origin);
-  auto solved = SolveMoments(moments, origin, min_samples);
-  if (!solved.ok()) return solved.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto solved, SolveMoments(moments, origin, min_samples));
   LinearFit fit;
-  fit.coef = solved->coef;
-  fit.dropped_features = std::move(solved->dropped_features);
+  fit.coef = solved.coef;
+  fit.dropped_features = std::move(solved.dropped_features);
   fit.span = SpanOf(samples, rows);
   FigureSums sums;
   for (size_t r : rows) sums.Add(samples[r], fit.coef.Apply(samples[r].measured));

@@ -20,9 +20,8 @@ Result<TrainOptions> RetrainOptionsOf(const ModelVersion& m,
     one_features = one_features && c.features == m.candidates.front().features;
   }
   if (m.candidates.empty()) fixed = m.light_ranges.boundaries();  // an older version
-  auto ranges = LightRanges::Make(fixed);
-  if (!ranges.ok()) return ranges.status();
-  options.light_ranges = *ranges;
+  LUXPOSE_ASSIGN_OR_RETURN(auto ranges, LightRanges::Make(fixed));
+  options.light_ranges = ranges;
   if (one_method || m.candidates.empty()) options.method = m.method;
   if (one_features || m.candidates.empty()) options.features = m.features;
   return options;

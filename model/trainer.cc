@@ -494,13 +494,12 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   SearchOnAllData(t);
   NestedPredictions nested = NestedSearch(t);
   const std::vector<MethodPick> picks = JudgeCandidates(t, nested, model);
-  auto served = ChooseServed(t, picks, model);
-  if (!served.ok()) return served.status();
-  const MethodPick& pick = picks[*served];
+  LUXPOSE_ASSIGN_OR_RETURN(auto served, ChooseServed(t, picks, model));
+  const MethodPick& pick = picks[served];
   LUXPOSE_RETURN_IF_ERROR(FitServedRanges(t, pick.config, model));
   FigureServedRanges(t, pick.config, model);
-  JudgeServed(t, pick, *served, nested.of_method[*served], model);
-  if (trace) FillTrace(t, pick.config, nested.of_method[*served], *trace);
+  JudgeServed(t, pick, served, nested.of_method[served], model);
+  if (trace) FillTrace(t, pick.config, nested.of_method[served], *trace);
   FitLateral(t, pick.config, model);
   return model;
 }

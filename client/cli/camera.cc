@@ -1,4 +1,6 @@
 // camera add, list, get, delete.
+#include "wire/camera.h"
+
 #include <memory>
 #include <vector>
 
@@ -35,28 +37,14 @@ Status SetIntrinsics(const CameraOptions& o, v1::Camera& c) {
     }
     return Status::Ok();
   }
-  auto in = vision::ReadIntrinsicsYaml(o.intrinsics_file);
-  if (!in.ok()) return in.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto in, vision::ReadIntrinsicsYaml(o.intrinsics_file));
   if (o.marker_mm <= 0) {
     return InvalidArgument(
         "--marker-mm is required with --intrinsics: the marker's side length in mm sets "
         "the scale of every pose");
   }
-  v1::Intrinsics* i = c.mutable_intrinsics();
-  i->set_fx(in->fx);
-  i->set_fy(in->fy);
-  i->set_cx(in->cx);
-  i->set_cy(in->cy);
-  i->set_k1(in->k1);
-  i->set_k2(in->k2);
-  i->set_p1(in->p1);
-  i->set_p2(in->p2);
-  i->set_k3(in->k3);
-  i->set_width(in->width);
-  i->set_height(in->height);
-  c.mutable_marker()->set_dictionary(o.dictionary);
-  c.mutable_marker()->set_side_mm(o.marker_mm);
-  for (int id : o.marker_ids) c.mutable_marker()->add_marker_ids(id);
+  wire::ToProto(VisionConfig{in, MarkerSpec{o.dictionary, o.marker_ids, o.marker_mm}},
+                &c);
   return Status::Ok();
 }
 

@@ -108,10 +108,9 @@ Status EvaluatePoses(const EvaluateOptions& o, Client& client, Evaluated& rows) 
     m->set_z_mm(s.measured.z_mm);
     m->set_lux(s.measured.lux);
   }
-  auto r = client.PredictBatch(req);
-  if (!r.ok()) return r.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto r, client.PredictBatch(req));
   for (size_t i = 0; i < truth.size(); ++i) {
-    rows.emplace_back(r->predictions(static_cast<int>(i)), truth[i]);
+    rows.emplace_back(r.predictions(static_cast<int>(i)), truth[i]);
   }
   return Status::Ok();
 }
@@ -120,15 +119,13 @@ Status EvaluatePoses(const EvaluateOptions& o, Client& client, Evaluated& rows) 
 // which no tracked marker was found go to `missing`.
 Status EvaluateFrames(const EvaluateOptions& o, Client& client, Evaluated& rows,
                       std::vector<std::string>& missing) {
-  auto stops = ReadFrameManifest(o.frames_dir);
-  if (!stops.ok()) return stops.status();
-  for (size_t i = 0; i < stops->size(); i += std::max<size_t>(1, o.every)) {
-    const FrameStop& stop = (*stops)[i];
-    auto frame = FrameFromFile(stop.frame_paths.back());
-    if (!frame.ok()) return frame.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto stops, ReadFrameManifest(o.frames_dir));
+  for (size_t i = 0; i < stops.size(); i += std::max<size_t>(1, o.every)) {
+    const FrameStop& stop = stops[i];
+    LUXPOSE_ASSIGN_OR_RETURN(auto frame, FrameFromFile(stop.frame_paths.back()));
     v1::FramePredictRequest req;
     req.set_camera_id(o.camera_id);
-    *req.mutable_frame() = std::move(frame).value();
+    *req.mutable_frame() = std::move(frame);
     req.set_lux(stop.truth.measured.lux);
     req.set_version(o.version);
     req.set_allow_extrapolation(o.allow_extrapolation);

@@ -53,16 +53,14 @@ Result<v1::TrainRequest> TrainRequestOf(const TrainOptions& o) {
     return InvalidArgument("--single-range and --ranges exclude each other");
   }
   if (o.single_range || !o.ranges.empty()) {
-    auto b = ParseBoundaries(o.ranges);
-    if (!b.ok()) return b.status();
+    LUXPOSE_ASSIGN_OR_RETURN(auto b, ParseBoundaries(o.ranges));
     auto* override_ranges = req.mutable_boundaries();
-    for (double v : *b) override_ranges->add_boundaries_lux(v);
+    for (double v : b) override_ranges->add_boundaries_lux(v);
   }
   req.set_method(o.method);
   if (!o.features.empty()) {
-    auto f = FeatureSet::Parse(o.features);
-    if (!f.ok()) return f.status();
-    for (const std::string& n : f->Names()) req.add_features(n);
+    LUXPOSE_ASSIGN_OR_RETURN(auto f, FeatureSet::Parse(o.features));
+    for (const std::string& n : f.Names()) req.add_features(n);
   }
   req.set_confidence(o.confidence);
   return req;
