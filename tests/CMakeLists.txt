@@ -29,10 +29,12 @@ target_link_libraries(run_upload_test PRIVATE luxpose_engine luxpose_run_csv)
 luxpose_unit_test(stream_filter_test ${SERVER_DIR}/stream_filter_test.cc)
 target_link_libraries(stream_filter_test PRIVATE luxpose_grpc)
 
-luxpose_test(model_test model_test.cc)
+luxpose_unit_test(model_test ${PROJECT_SOURCE_DIR}/model/model_test.cc)
 target_link_libraries(model_test PRIVATE luxpose_model luxpose_run_csv)
 
-luxpose_test(storage_test storage_test.cc)
+# Beside their code too, but against real parts that take seconds: the storage suite on
+# SQLite and PostgreSQL, detection on rendered and real images.
+luxpose_test(storage_test ${PROJECT_SOURCE_DIR}/storage/storage_test.cc)
 target_link_libraries(storage_test PRIVATE luxpose_storage luxpose_run_csv)
 
 # Tests against real processes: the built server and CLI.
@@ -51,7 +53,7 @@ luxpose_test(cli_test cli_test.cc)
 target_link_libraries(cli_test PRIVATE luxpose_test_support luxpose_report_check
                                nlohmann_json::nlohmann_json)
 
-luxpose_test(vision_test vision_test.cc)
+luxpose_test(vision_test ${PROJECT_SOURCE_DIR}/vision/vision_test.cc)
 target_link_libraries(vision_test PRIVATE luxpose_vision luxpose_rig)
 
 luxpose_test(frames_test frames_test.cc)
@@ -60,8 +62,9 @@ target_link_libraries(frames_test PRIVATE luxpose_test_support luxpose_client lu
 target_compile_definitions(frames_test PRIVATE LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
 add_dependencies(frames_test luxpose-rig)
 
-luxpose_test(models_test models_test.cc)
-target_link_libraries(models_test PRIVATE luxpose_test_support luxpose_client
+# Model versions and aliases end to end: training, activation, rollback, hot swap.
+luxpose_test(versions_test versions_test.cc)
+target_link_libraries(versions_test PRIVATE luxpose_test_support luxpose_client
                                           nlohmann_json::nlohmann_json)
 
 luxpose_test(metrics_test metrics_test.cc)
