@@ -12,6 +12,7 @@
 #include "client/json_output.h"
 #include "client/run_csv.h"
 #include "client/text_output.h"
+#include "wire/sample.h"
 
 namespace luxpose::cli {
 namespace {
@@ -30,18 +31,24 @@ struct PredictOptions {
   bool has_pose = false;
 };
 
+// Which camera and version answer, and how: the same on a pose and on a frame request.
+template <typename Request>
+void SetAnswering(const PredictOptions& o, Request* req) {
+  req->set_camera_id(o.camera_id);
+  req->set_version(o.version);
+  req->set_alias(o.alias);
+  req->set_allow_extrapolation(o.allow_extrapolation);
+  req->set_confidence(o.confidence);
+}
+
 int PredictFrame(const PredictOptions& o, const Globals& g, Client& client) {
   if (o.has_pose) return Fail(InvalidArgument("--frame excludes --x, --y and --z"));
   auto frame = FrameFromFile(o.frame);
   if (!frame.ok()) return Fail(frame.status());
   v1::FramePredictRequest req;
-  req.set_camera_id(o.camera_id);
+  SetAnswering(o, &req);
   *req.mutable_frame() = std::move(frame).value();
   req.set_lux(o.lux);
-  req.set_version(o.version);
-  req.set_alias(o.alias);
-  req.set_allow_extrapolation(o.allow_extrapolation);
-  req.set_confidence(o.confidence);
   auto r = client.PredictFrame(req);
   if (!r.ok()) return Fail(r.status());
   if (g.json) PrintJson(ToJson(*r));
@@ -60,16 +67,8 @@ int Predict(const PredictOptions& o, const Globals& g, Client& client) {
   if (!o.has_pose)
     return Fail(InvalidArgument("give --x, --y and --z, or --frame IMAGE"));
   v1::PredictRequest req;
-  req.set_camera_id(o.camera_id);
-  req.set_version(o.version);
-  req.set_alias(o.alias);
-  req.set_allow_extrapolation(o.allow_extrapolation);
-  req.set_confidence(o.confidence);
-  auto* m = req.mutable_measurement();
-  m->set_x_mm(o.x);
-  m->set_y_mm(o.y);
-  m->set_z_mm(o.z);
-  m->set_lux(o.lux);
+  SetAnswering(o, &req);
+  wire::ToProto(Measurement{o.x, o.y, o.z, o.lux}, req.mutable_measurement());
   auto r = client.Predict(req);
   if (!r.ok()) return Fail(r.status());
   if (g.json) return PrintJson(ToJson(*r)), 0;
