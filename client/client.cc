@@ -127,6 +127,17 @@ Result<v1::DeleteCameraResponse> Client::DeleteCamera(const std::string& camera_
       [&](auto* r) { return calibration_->DeleteCamera(Context().get(), req, r); });
 }
 
+namespace {
+
+// The closing message of an upload of `samples` samples: the run is complete.
+v1::UploadRunRequest EndOf(size_t samples) {
+  v1::UploadRunRequest end;
+  end.mutable_end()->set_samples_sent(static_cast<int64_t>(samples));
+  return end;
+}
+
+}  // namespace
+
 Result<v1::UploadRunResponse> Client::UploadRun(const v1::RunHeader& header,
                                                 const std::vector<Sample>& samples) {
   auto ctx = Context();
@@ -143,6 +154,7 @@ Result<v1::UploadRunResponse> Client::UploadRun(const v1::RunHeader& header,
     }
     open = writer->Write(msg);
   }
+  if (open) writer->Write(EndOf(samples.size()));
   writer->WritesDone();
   grpc::Status s = writer->Finish();
   if (!s.ok()) return FromGrpc(s);
@@ -180,6 +192,7 @@ Result<v1::UploadRunResponse> Client::UploadFrameRun(
     }
     open = writer->Write(msg);
   }
+  if (open) writer->Write(EndOf(stops.size()));
   writer->WritesDone();
   grpc::Status s = writer->Finish();
   if (!s.ok()) return FromGrpc(s);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/text.h"
 #include "model/light_ranges.h"
 #include "model/regression.h"
 
@@ -10,7 +11,7 @@ namespace luxpose {
 
 Status ValidateId(const std::string& what, const std::string& value) {
   auto bad = [&](const std::string& why) {
-    return InvalidArgument(what + " '" + value + "' " + why +
+    return InvalidArgument(what + " " + Quoted(value) + " " + why +
                            "; accepted: 1 to 64 characters of A-Z a-z 0-9 . _ -");
   };
   if (value.empty())

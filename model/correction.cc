@@ -6,6 +6,27 @@
 #include <sstream>
 
 namespace luxpose {
+namespace {
+
+// An answer is never a non-finite number: a version whose coefficients blow up on this
+// measurement refuses it instead.
+Status CheckFiniteAnswer(const Correction& c, const ModelVersion& model) {
+  const std::pair<const char*, double> fields[] = {{"x_mm", c.x_mm},
+                                                   {"y_mm", c.y_mm},
+                                                   {"z_mm", c.z_mm},
+                                                   {"z_lo_mm", c.z_lo_mm},
+                                                   {"z_hi_mm", c.z_hi_mm}};
+  for (const auto& [name, v] : fields) {
+    if (std::isfinite(v)) continue;
+    return OutOfRange(std::string("version ") + std::to_string(model.version) +
+                      " gives no finite " + name +
+                      " for this measurement: it lies too far outside what the "
+                      "version was trained on");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
 
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                            bool allow_extrapolation, double confidence) {
@@ -47,6 +68,7 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
   c.lux_lo = range.lux_lo;
   c.lux_hi = range.lux_hi;
   c.extrapolated = !inside;
+  LUXPOSE_RETURN_IF_ERROR(CheckFiniteAnswer(c, model));
   return c;
 }
 

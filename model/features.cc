@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "common/text.h"
+
 namespace luxpose {
 
 Result<FeatureSet> FeatureSet::FromNames(const std::vector<std::string>& names) {
@@ -10,7 +12,7 @@ Result<FeatureSet> FeatureSet::FromNames(const std::vector<std::string>& names) 
     int j = 0;
     while (j < kFeatureCount && name != kAllFeatureNames[j]) ++j;
     if (j == kFeatureCount || seen[j]) {
-      return InvalidArgument("feature '" + name + "' is " +
+      return InvalidArgument("feature " + Quoted(name) + " is " +
                              (j == kFeatureCount ? "unknown" : "repeated") +
                              "; a feature set is x,y,z,lux plus any of z2 and lux_z");
     }

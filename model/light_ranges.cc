@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "common/text.h"
+
 namespace luxpose {
 namespace {
 
@@ -78,14 +80,15 @@ Result<std::vector<double>> ParseBoundaries(const std::string& text) {
     const char* end = item.data() + item.size();
     auto [ptr, ec] = std::from_chars(item.data(), end, v);
     if (ec != std::errc() || ptr != end) {
-      return InvalidArgument("light range boundary '" + item +
-                             "' is not a number; accepted: ascending lux values such as "
+      return InvalidArgument("light range boundary " + Quoted(item) +
+                             " is not a number; accepted: ascending lux values such as "
                              "100,200");
     }
     out.push_back(v);
   }
   if (!text.empty() && text.back() == ',') {
-    return InvalidArgument("light range boundaries '" + text + "' end with a comma");
+    return InvalidArgument("light range boundaries " + Quoted(text) +
+                           " end with a comma");
   }
   return out;
 }

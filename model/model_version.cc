@@ -1,5 +1,7 @@
 #include "model/model_version.h"
 
+#include "common/text.h"
+
 namespace luxpose {
 
 const char* MethodName(Method m) {
@@ -17,8 +19,8 @@ Result<Method> ParseMethod(const std::string& name) {
   for (Method m : {Method::kSimple, Method::kFixed, Method::kAuto}) {
     if (name == MethodName(m)) return m;
   }
-  return InvalidArgument("method '" + name +
-                         "' is unknown; use simple (one range), fixed (the camera's "
+  return InvalidArgument("method " + Quoted(name) +
+                         " is unknown; use simple (one range), fixed (the camera's "
                          "boundaries) or auto (boundaries searched by held-out error)");
 }
 

@@ -18,24 +18,41 @@ std::optional<FieldError> CheckFinite(const char* field, double v) {
   return FieldError{field, Show(v) + " is not a finite number"};
 }
 
+// A coordinate within the physical limits.
+std::optional<FieldError> CheckPosition(const char* field, double v) {
+  if (auto e = CheckFinite(field, v)) return e;
+  if (std::abs(v) <= kMaxPositionMm) return std::nullopt;
+  return FieldError{field, Show(v) + " mm is beyond the physical limits; accepted: -" +
+                               Show(kMaxPositionMm) + " to " + Show(kMaxPositionMm) +
+                               " mm"};
+}
+
 std::optional<FieldError> CheckPositive(const char* field, double v) {
   if (auto e = CheckFinite(field, v)) return e;
-  if (v > 0) return std::nullopt;
-  return FieldError{field,
-                    Show(v) + " is not positive; accepted: a finite distance > 0 mm"};
+  if (v <= 0) {
+    return FieldError{field,
+                      Show(v) + " is not positive; accepted: a finite distance > 0 mm"};
+  }
+  return CheckPosition(field, v);
+}
+
+std::optional<FieldError> CheckLux(double lux) {
+  if (auto e = CheckFinite("lux", lux)) return e;
+  if (lux < 0) {
+    return FieldError{"lux", Show(lux) + " is negative; accepted: finite lux >= 0"};
+  }
+  if (lux <= kMaxLux) return std::nullopt;
+  return FieldError{"lux", Show(lux) + " is beyond the physical limits; accepted: 0 to " +
+                               Show(kMaxLux) + " lux (direct sunlight is about 100000)"};
 }
 
 }  // namespace
 
 std::optional<FieldError> CheckMeasurement(const Measurement& m) {
-  if (auto e = CheckFinite("x_mm", m.x_mm)) return e;
-  if (auto e = CheckFinite("y_mm", m.y_mm)) return e;
+  if (auto e = CheckPosition("x_mm", m.x_mm)) return e;
+  if (auto e = CheckPosition("y_mm", m.y_mm)) return e;
   if (auto e = CheckPositive("z_mm", m.z_mm)) return e;
-  if (auto e = CheckFinite("lux", m.lux)) return e;
-  if (m.lux < 0) {
-    return FieldError{"lux", Show(m.lux) + " is negative; accepted: finite lux >= 0"};
-  }
-  return std::nullopt;
+  return CheckLux(m.lux);
 }
 
 std::optional<FieldError> CheckSample(const Sample& s) {
@@ -44,8 +61,8 @@ std::optional<FieldError> CheckSample(const Sample& s) {
     if (e->field == "measured_lux") e->field = "lux";
     return e;
   }
-  if (auto e = CheckFinite("true_x_mm", s.true_x_mm)) return e;
-  if (auto e = CheckFinite("true_y_mm", s.true_y_mm)) return e;
+  if (auto e = CheckPosition("true_x_mm", s.true_x_mm)) return e;
+  if (auto e = CheckPosition("true_y_mm", s.true_y_mm)) return e;
   if (auto e = CheckPositive("true_z_mm", s.true_z_mm)) return e;
   if (s.stop && *s.stop < 0) {
     return FieldError{"stop", std::to_string(*s.stop) + " is negative; accepted: >= 0"};

@@ -65,11 +65,18 @@ struct DetectedStop {
   Sample sample;
 };
 
-// The first problem of a measurement, or nothing when it is valid: every number finite,
-// lux >= 0, z > 0.
+// Physical limits of every input: positions within +-100 m of the camera, light up to
+// twice direct sunlight. Beyond them a number is a unit mistake or garbage, never a
+// measurement.
+inline constexpr double kMaxPositionMm = 100'000;
+inline constexpr double kMaxLux = 200'000;
+
+// The first problem of a measurement, or nothing when it is valid: every number finite
+// and within the physical limits, lux >= 0, z > 0.
 std::optional<FieldError> CheckMeasurement(const Measurement& m);
 
-// The same for a sample: its measurement plus a finite ground truth with true z > 0.
+// The same for a sample: its measurement plus a ground truth within the limits, with
+// true z > 0.
 std::optional<FieldError> CheckSample(const Sample& s);
 
 // CheckMeasurement as a Status (INVALID_ARGUMENT naming the field).

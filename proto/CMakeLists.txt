@@ -17,3 +17,20 @@ add_library(luxpose_proto ${GEN_FILES})
 target_include_directories(luxpose_proto PUBLIC ${GEN_DIR})
 target_link_libraries(luxpose_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_compile_options(luxpose_proto PRIVATE -Wno-unused-parameter)
+
+# The health protocol's descriptor, linked into the server so that reflection describes
+# grpc.health.v1.Health (gRPC's default health service answers it). Messages only.
+set(HEALTH_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto)
+set(HEALTH_SRC ${GEN_DIR}/grpc/health/v1/health.pb.cc)
+add_custom_command(
+  OUTPUT ${HEALTH_SRC} ${GEN_DIR}/grpc/health/v1/health.pb.h
+  COMMAND protobuf::protoc ARGS --proto_path=${CMAKE_CURRENT_SOURCE_DIR} --cpp_out=${GEN_DIR}
+          ${HEALTH_PROTO}
+  DEPENDS ${HEALTH_PROTO}
+  COMMENT "protoc grpc/health/v1/health.proto")
+# An object library: its objects are always linked, so the descriptor's registration is
+# never dropped although nothing references it.
+add_library(luxpose_health_descriptor OBJECT ${HEALTH_SRC})
+target_include_directories(luxpose_health_descriptor PUBLIC ${GEN_DIR})
+target_link_libraries(luxpose_health_descriptor PUBLIC protobuf::libprotobuf)
+target_compile_options(luxpose_health_descriptor PRIVATE -Wno-unused-parameter)

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "common/clock.h"
+#include "common/text.h"
 #include "model/import_checks.h"
 #include "model/retrain.h"
 #include "model/trainer.h"
@@ -245,16 +246,20 @@ Result<ModelHandle> Engine::Import(const std::string& camera_id, ModelVersion mo
   return handle;
 }
 
-std::string Engine::CellOf(const std::string& camera_id) {
+std::optional<std::string> Engine::CellOfKnown(const std::string& camera_id) {
   {
     std::lock_guard lock(cells_mu_);
     auto it = cells_.find(camera_id);
     if (it != cells_.end()) return it->second;
   }
   auto camera = store_->GetCamera(camera_id);
-  if (!camera.ok()) return "";
+  if (!camera.ok()) return std::nullopt;
   std::lock_guard lock(cells_mu_);
   return cells_.emplace(camera_id, camera->cell_id).first->second;
+}
+
+std::string Engine::CellOf(const std::string& camera_id) {
+  return CellOfKnown(camera_id).value_or("");
 }
 
 Result<std::vector<storage::AliasMove>> Engine::CurrentAliases(
@@ -292,7 +297,7 @@ Result<ModelHandle> Engine::ModelFor(const std::string& camera_id,
     return FailedPrecondition("camera '" + camera_id +
                               "' has no trained model; train it first");
   }
-  return NotFound("camera '" + camera_id + "' has no alias '" + choice.alias + "'");
+  return NotFound("camera '" + camera_id + "' has no alias " + Quoted(choice.alias));
 }
 
 Result<PredictOutcome> Engine::CorrectWith(const ModelHandle& model, const Measurement& m,

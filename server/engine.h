@@ -128,7 +128,10 @@ class Engine {
   // Where every alias of the matching cameras points now (for WatchModels).
   Result<std::vector<storage::AliasMove>> CurrentAliases(const std::string& camera_id,
                                                          const std::string& cell_id);
-  // The cell of a camera, or "" when unknown. Cached: a camera's cell never changes.
+  // The cell of a camera ("" for none), or nothing when the camera is not registered.
+  // Cached: a camera's cell never changes.
+  std::optional<std::string> CellOfKnown(const std::string& camera_id);
+  // The cell of a camera, or "" when it has none or is unknown.
   std::string CellOf(const std::string& camera_id);
   ModelEvents& events() { return versions_.events(); }
 

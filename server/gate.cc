@@ -1,21 +1,34 @@
 #include "server/gate.h"
 
+#include <algorithm>
+#include <cctype>
+#include <iterator>
+
 namespace luxpose::server {
 
 Result<const Principal*> Gate::Authenticate(const grpc::ServerContextBase* ctx) const {
   const auto& metadata = ctx->client_metadata();
-  auto it = metadata.find("authorization");
-  if (it == metadata.end()) {
+  auto [it, end] = metadata.equal_range("authorization");
+  if (it == end) {
     return Status(Code::kUnauthenticated,
                   "no credentials: send the metadata 'authorization: Bearer <token>'");
   }
+  if (std::next(it) != end) {
+    return Status(Code::kUnauthenticated,
+                  "more than one authorization metadata entry; send exactly one "
+                  "'authorization: Bearer <token>'");
+  }
   std::string value(it->second.data(), it->second.size());
-  const std::string prefix = "Bearer ";
-  if (value.rfind(prefix, 0) != 0) {
+  // The scheme is case-insensitive (RFC 7235), the token is not.
+  const std::string scheme = "bearer ";
+  if (value.size() < scheme.size() ||
+      !std::equal(scheme.begin(), scheme.end(), value.begin(), [](char a, char b) {
+        return a == std::tolower(static_cast<unsigned char>(b));
+      })) {
     return Status(Code::kUnauthenticated,
                   "authorization metadata is not 'Bearer <token>'");
   }
-  const Principal* who = tokens_->Find(value.substr(prefix.size()));
+  const Principal* who = tokens_->Find(value.substr(scheme.size()));
   if (!who) return Status(Code::kUnauthenticated, "unknown token");
   return who;
 }
@@ -24,9 +37,12 @@ Status Gate::Check(const grpc::ServerContextBase* ctx, Permission what,
                    const std::string& camera_id, const std::string& cell) const {
   if (open()) return Status::Ok();
   LUXPOSE_ASSIGN_OR_RETURN(auto who, Authenticate(ctx));
-  std::string where = cell;
-  if (!camera_id.empty() && where.empty()) where = engine_.CellOf(camera_id);
-  return Authorize(*who, what, camera_id, where);
+  if (camera_id.empty()) return Authorize(*who, what, camera_id, cell);
+  // A camera is judged by its own cell, whatever cell the request names. One that is
+  // not registered holds nothing to protect: the call goes on to say NOT_FOUND.
+  std::optional<std::string> own = engine_.CellOfKnown(camera_id);
+  if (!own) return Authorize(*who, what, "", "");
+  return Authorize(*who, what, camera_id, *own);
 }
 
 std::vector<std::string> Gate::VisibleCells(const grpc::ServerContextBase* ctx) const {

@@ -173,6 +173,13 @@ int Run(const ServerConfig& config) {
     spdlog::critical("cannot listen on {}", config.listen);
     return 1;
   }
+  // Health answers for the server ("") and for each of its services by name.
+  for (const char* name :
+       {v1::CalibrationService::service_full_name(),
+        v1::ModelService::service_full_name(), v1::PredictionService::service_full_name(),
+        v1::DiagnosticsService::service_full_name()}) {
+    server->GetHealthCheckService()->SetServingStatus(name, true);
+  }
   spdlog::info("{} serving on {} (port {}), database {}", LUXPOSE_BUILD, config.listen,
                port, Redacted(config.engine.db_path));
   WritePortFile(config.metrics_port_file, metrics_port);

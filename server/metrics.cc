@@ -1,5 +1,6 @@
 #include "server/metrics.h"
 
+#include <google/protobuf/descriptor.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -41,12 +42,26 @@ const char* CodeName(grpc::StatusCode code) {
   return i >= 0 && i <= 16 ? kNames[i] : "UNKNOWN";
 }
 
+// The method label of a call: "Service/Method" for a method this server has, "unknown"
+// for anything else, so that what clients send cannot mint new series.
+std::string MethodLabel(const char* path) {
+  std::string method = path && path[0] == '/' ? path + 1 : path ? path : "";
+  const size_t slash = method.find('/');
+  if (slash == std::string::npos) return "unknown";
+  const std::string service = method.substr(0, slash);
+  const std::string name = method.substr(slash + 1);
+  if (service == "grpc.health.v1.Health") {
+    return name == "Check" || name == "Watch" ? method : "unknown";
+  }
+  const auto* descriptor =
+      google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(service);
+  return descriptor && descriptor->FindMethodByName(name) ? method : "unknown";
+}
+
 class RpcInterceptor : public grpc::experimental::Interceptor {
  public:
   RpcInterceptor(grpc::experimental::ServerRpcInfo* info, Metrics* metrics)
-      : method_(info->method() && info->method()[0] == '/' ? info->method() + 1
-                : info->method()                           ? info->method()
-                                                           : ""),
+      : method_(MethodLabel(info->method())),
         metrics_(metrics),
         start_(std::chrono::steady_clock::now()) {}
 
@@ -149,9 +164,16 @@ Metrics::Metrics()
 
 int Metrics::Serve(const std::string& listen) {
   try {
-    exposer_ = std::make_unique<prometheus::Exposer>(listen);
+    // Enough threads that idle connections cannot hold every one, and a request
+    // timeout that frees a thread a silent connection holds.
+    exposer_ = std::make_unique<prometheus::Exposer>(std::vector<std::string>{
+        "listening_ports", listen, "num_threads", std::to_string(kExposerThreads),
+        "request_timeout_ms", std::to_string(kExposerRequestTimeoutMs)});
   } catch (const std::exception& e) {
-    spdlog::critical("cannot serve metrics on {}: {}", listen, e.what());
+    spdlog::critical(
+        "cannot serve metrics on {}: {}. Is another luxpose-server on this host? Give "
+        "each its own --metrics-listen HOST:PORT, or --metrics-listen \"\" for none",
+        listen, e.what());
     return 0;
   }
   exposer_->RegisterCollectable(registry_);

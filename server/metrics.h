@@ -25,6 +25,9 @@ class Metrics : public EngineObserver {
   // Serves /metrics on `listen` (host:port, port 0: any). Throws nothing; returns the
   // port bound, or 0 when it cannot listen.
   int Serve(const std::string& listen);
+  // Idle connections each hold an exposer thread until the request timeout.
+  static constexpr int kExposerThreads = 16;
+  static constexpr int kExposerRequestTimeoutMs = 2000;
 
   // Counts and times every RPC: install on the ServerBuilder.
   std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>

@@ -130,18 +130,23 @@ void RunUpload::Abandon() {
   }
 }
 
+Status RunUpload::Rejection() const {
+  if (out_.rejected == 0 || skip_invalid_) return Status::Ok();
+  std::string msg = "run rejected, nothing stored: " + std::to_string(out_.rejected) +
+                    " of " + std::to_string(rows_) + " samples are invalid";
+  for (size_t i = 0; i < out_.problems.size() && i < 5; ++i) {
+    const auto& p = out_.problems[i];
+    msg +=
+        "; sample " + std::to_string(p.row) + " " + p.error.field + ": " + p.error.reason;
+  }
+  if (out_.problems.size() > 5) msg += "; ...";
+  return InvalidArgument(msg + " (upload with skip_invalid to drop invalid samples)");
+}
+
 Result<UploadOutcome> RunUpload::Finish() {
-  if (out_.rejected > 0 && !skip_invalid_) {
+  if (Status rejected = Rejection(); !rejected.ok()) {
     Abandon();
-    std::string msg = "run rejected, nothing stored: " + std::to_string(out_.rejected) +
-                      " of " + std::to_string(rows_) + " samples are invalid";
-    for (size_t i = 0; i < out_.problems.size() && i < 5; ++i) {
-      const auto& p = out_.problems[i];
-      msg += "; sample " + std::to_string(p.row) + " " + p.error.field + ": " +
-             p.error.reason;
-    }
-    if (out_.problems.size() > 5) msg += "; ...";
-    return InvalidArgument(msg + " (upload with skip_invalid to drop invalid samples)");
+    return rejected;
   }
   if (out_.accepted == 0) {
     Abandon();

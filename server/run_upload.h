@@ -53,6 +53,11 @@ class RunUpload {
   // Commits the run, or deletes it: INVALID_ARGUMENT when samples were invalid (unless
   // skip_invalid) or none was valid.
   Result<UploadOutcome> Finish();
+  // The INVALID_ARGUMENT that Finish would answer for the invalid samples seen so far
+  // (none with skip_invalid), or OK.
+  Status Rejection() const;
+  // Samples added so far, valid or not.
+  size_t rows() const { return rows_; }
 
  private:
   void Hand(std::vector<Sample> batch);

@@ -132,6 +132,54 @@ grpc::Status CalibrationService::DeleteCamera(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+namespace {
+
+// Adds a batch of an upload, measuring the stops sent as frames now, as they arrive:
+// only their poses are kept, not their frames.
+Status AddBatch(Engine& engine, const v1::RunHeader& header, const v1::SampleBatch& batch,
+                RunUpload& upload) {
+  for (const v1::Sample& p : batch.samples()) {
+    Sample s = FromProto(p);
+    std::optional<FieldError> problem;
+    if (p.frames_size() > 0) {
+      std::vector<vision::FrameView> frames;
+      for (const v1::Frame& f : p.frames()) frames.push_back(FromProto(f));
+      LUXPOSE_ASSIGN_OR_RETURN(
+          problem,
+          engine.MeasureStop(header.camera_id(), frames, header.drop_first_frames(), s));
+    }
+    LUXPOSE_RETURN_IF_ERROR(upload.Add(std::move(s), problem));
+  }
+  return Status::Ok();
+}
+
+// The end of an upload: the client's count of samples sent must be what arrived.
+Status CheckEnd(const v1::RunEnd& end, const RunUpload& upload) {
+  if (end.samples_sent() == static_cast<int64_t>(upload.rows())) return Status::Ok();
+  return InvalidArgument("end.samples_sent is " + std::to_string(end.samples_sent()) +
+                         " but " + std::to_string(upload.rows()) +
+                         " samples arrived; nothing stored");
+}
+
+// Why an upload whose stream ended without its end message stores nothing.
+Status Unfinished(const RunUpload& upload) {
+  LUXPOSE_RETURN_IF_ERROR(upload.Rejection());
+  return Aborted(
+      "the UploadRun stream ended without its end message (end.samples_sent), so the run "
+      "is incomplete and nothing is stored; a message the server could not parse ends a "
+      "stream the same way. Send the whole run again, closing it with end");
+}
+
+void ToProto(const UploadOutcome& out, v1::UploadRunResponse* resp) {
+  resp->set_run_id(out.run.id);
+  resp->set_accepted(static_cast<int64_t>(out.accepted));
+  resp->set_rejected(static_cast<int64_t>(out.rejected));
+  for (const auto& p : out.problems) ToProto(p, resp->add_errors());
+  for (const DetectedStop& stop : out.detected) ToProto(stop, resp->add_detections());
+}
+
+}  // namespace
+
 grpc::Status CalibrationService::UploadRun(
     grpc::ServerContext* ctx, grpc::ServerReader<v1::UploadRunRequest>* reader,
     v1::UploadRunResponse* resp) {
@@ -147,39 +195,31 @@ grpc::Status CalibrationService::UploadRun(
   auto upload = engine_.BeginUpload(
       header.camera_id(), {header.note(), header.source_file()}, header.skip_invalid());
   if (!upload.ok()) return ToGrpc(upload.status());
-  // Samples are stored as they arrive; returning before Finish deletes what was.
+  // Samples are stored as they arrive, invisibly; returning before Finish deletes them.
+  bool ended = false;
   while (reader->Read(&msg)) {
-    if (!msg.has_samples()) {
+    if (ended) {
       return ToGrpc(
-          InvalidArgument("UploadRun takes one header, then only sample batches"));
+          InvalidArgument("nothing may follow the end message of an UploadRun"));
     }
-    for (const v1::Sample& p : msg.samples().samples()) {
-      Sample s = FromProto(p);
-      std::optional<FieldError> problem;
-      if (p.frames_size() > 0) {
-        // Measured now, as the stop arrives: only its pose is kept, not its frames.
-        std::vector<vision::FrameView> frames;
-        for (const v1::Frame& f : p.frames()) frames.push_back(FromProto(f));
-        auto found = engine_.MeasureStop(header.camera_id(), frames,
-                                         header.drop_first_frames(), s);
-        if (!found.ok()) return ToGrpc(found.status());
-        problem = *found;
-      }
-      if (Status added = (*upload)->Add(std::move(s), problem); !added.ok())
-        return ToGrpc(added);
+    if (msg.has_end()) {
+      if (Status s = CheckEnd(msg.end(), **upload); !s.ok()) return ToGrpc(s);
+      ended = true;
+    } else if (!msg.has_samples()) {
+      return ToGrpc(InvalidArgument(
+          "UploadRun takes one header, then only sample batches, then one end message"));
+    } else if (Status s = AddBatch(engine_, header, msg.samples(), **upload); !s.ok()) {
+      return ToGrpc(s);
     }
   }
   if (ctx->IsCancelled()) {
     return ToGrpc(Status(Code::kCancelled,
                          "the upload was cancelled before it ended; nothing stored"));
   }
+  if (!ended) return ToGrpc(Unfinished(**upload));
   auto out = (*upload)->Finish();
   if (!out.ok()) return ToGrpc(out.status());
-  resp->set_run_id(out->run.id);
-  resp->set_accepted(static_cast<int64_t>(out->accepted));
-  resp->set_rejected(static_cast<int64_t>(out->rejected));
-  for (const auto& p : out->problems) ToProto(p, resp->add_errors());
-  for (const DetectedStop& stop : out->detected) ToProto(stop, resp->add_detections());
+  ToProto(*out, resp);
   return grpc::Status::OK;
 }
 
@@ -328,6 +368,47 @@ grpc::Status ModelService::ImportModel(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+namespace {
+
+// Which events a WatchModels stream shows: those of the camera or cell it names, and
+// only of cameras in the token's cells (`visible`, empty: every cell). Each camera is
+// judged by its own cell, remembered from its earlier events, so that the deletion of a
+// camera (whose cell the server then no longer holds) reaches only its cell's watchers.
+class WatchFilter {
+ public:
+  WatchFilter(Engine& engine, const v1::WatchModelsRequest& req,
+              std::vector<std::string> visible)
+      : engine_(engine), req_(req), visible_(std::move(visible)) {}
+
+  bool operator()(const ModelEvent& e) {
+    if (!req_.camera_id().empty() && e.camera_id != req_.camera_id()) return false;
+    if (req_.cell_id().empty() && visible_.empty()) return true;
+    const std::string cell = CellOf(e);
+    // A camera id may come back in another cell once deleted.
+    if (e.kind == ModelEvent::kCameraDeleted) cells_.erase(e.camera_id);
+    if (!req_.cell_id().empty() && cell != req_.cell_id()) return false;
+    return visible_.empty() ||
+           std::find(visible_.begin(), visible_.end(), cell) != visible_.end();
+  }
+
+ private:
+  const std::string& CellOf(const ModelEvent& e) {
+    auto it = cells_.find(e.camera_id);
+    if (it != cells_.end()) return it->second;
+    std::optional<std::string> cell = engine_.CellOfKnown(e.camera_id);
+    // A camera never seen and gone now: its cell is unknown, and matches no cell.
+    if (!cell) cell = e.kind == ModelEvent::kCameraDeleted ? "\n(unknown)" : "";
+    return cells_.emplace(e.camera_id, *cell).first->second;
+  }
+
+  Engine& engine_;
+  const v1::WatchModelsRequest& req_;
+  const std::vector<std::string> visible_;
+  std::map<std::string, std::string> cells_;
+};
+
+}  // namespace
+
 grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
                                        const v1::WatchModelsRequest* req,
                                        grpc::ServerWriter<v1::ModelEvent>* writer) {
@@ -342,11 +423,13 @@ grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
   auto sub = engine_.events().Subscribe();
   auto current = engine_.CurrentAliases(req->camera_id(), req->cell_id());
   if (!current.ok()) return ToGrpc(current.status());
+  WatchFilter shown(engine_, *req, gate_.VisibleCells(ctx));
   v1::ModelEvent event;
   for (const auto& a : *current) {
+    ModelEvent e{ModelEvent::kAliasCurrent, a.camera_id, a.alias, a.version, 0, 0};
+    if (!shown(e)) continue;
     event.Clear();
-    ToProto(ModelEvent{ModelEvent::kAliasCurrent, a.camera_id, a.alias, a.version, 0, 0},
-            &event);
+    ToProto(e, &event);
     if (!writer->Write(event)) return grpc::Status::OK;
   }
   event.Clear();
@@ -355,12 +438,7 @@ grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
 
   ModelEvent e;
   while (!ctx->IsCancelled() && !sub->closed()) {
-    if (!sub->Next(&e, std::chrono::milliseconds(200))) continue;
-    if (!req->camera_id().empty() && e.camera_id != req->camera_id()) continue;
-    if (!req->cell_id().empty() && e.kind != ModelEvent::kCameraDeleted &&
-        engine_.CellOf(e.camera_id) != req->cell_id()) {
-      continue;
-    }
+    if (!sub->Next(&e, std::chrono::milliseconds(200)) || !shown(e)) continue;
     event.Clear();
     ToProto(e, &event);
     if (!writer->Write(event)) break;

@@ -128,3 +128,37 @@ target_link_libraries(ranges_test PRIVATE luxpose_rig luxpose_model)
 # The One Euro filter of PredictStream on rig-simulated video, through a real server.
 luxpose_test(filter_test filter_test.cc)
 target_link_libraries(filter_test PRIVATE luxpose_test_support luxpose_client luxpose_rig)
+
+# ---------------------------------------------------------------------------------------
+# The independent-client suite (tests/python/): Python 3 with Debian's python3-grpcio and
+# python3-protobuf, stubs generated from proto/ at build time, against a real
+# luxpose-server and luxposectl. Its generated stubs live in the build folder only.
+# contract_edges_test.py holds the edges of the contract; a class still marked @defect
+# (a known defect) is skipped unless
+# LUXPOSE_DEFECT_TESTS=1.
+find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
+# The system interpreter, whose dist-packages hold python3-grpcio and python3-protobuf,
+# ahead of any other python3 on PATH (HINTS are searched before PATH).
+find_program(LUXPOSE_PYTHON3 python3 HINTS /usr/bin REQUIRED)
+
+set(LUXPOSE_PY_PROTO ${PROJECT_SOURCE_DIR}/proto/luxpose/v1/luxpose.proto)
+set(LUXPOSE_PY_STUBS ${CMAKE_CURRENT_BINARY_DIR}/python_stubs)
+set(LUXPOSE_PY_STUB_FILES ${LUXPOSE_PY_STUBS}/luxpose/v1/luxpose_pb2.py
+                          ${LUXPOSE_PY_STUBS}/luxpose/v1/luxpose_pb2_grpc.py)
+add_custom_command(
+  OUTPUT ${LUXPOSE_PY_STUB_FILES}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${LUXPOSE_PY_STUBS}
+  COMMAND protobuf::protoc ARGS --proto_path=${PROJECT_SOURCE_DIR}/proto
+          --python_out=${LUXPOSE_PY_STUBS} --grpc_python_out=${LUXPOSE_PY_STUBS}
+          --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${LUXPOSE_PY_PROTO}
+  DEPENDS ${LUXPOSE_PY_PROTO}
+  COMMENT "protoc luxpose/v1/luxpose.proto (Python stubs)")
+add_custom_target(luxpose_python_stubs ALL DEPENDS ${LUXPOSE_PY_STUB_FILES})
+
+add_test(NAME python_client
+         COMMAND ${LUXPOSE_PYTHON3} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python
+                 -p "*_test.py" -v)
+set_tests_properties(python_client PROPERTIES
+  TIMEOUT 180
+  ENVIRONMENT
+  "LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")

@@ -134,11 +134,15 @@ class FramesTest : public ::testing::Test {
     msg.mutable_header()->set_skip_invalid(skip_invalid);
     msg.mutable_header()->set_drop_first_frames(drop_first);
     writer->Write(msg);
+    bool open = true;
     for (const auto& s : stops) {
       msg.Clear();
       *msg.mutable_samples()->add_samples() = s;
-      if (!writer->Write(msg)) break;
+      if (!(open = writer->Write(msg))) break;
     }
+    msg.Clear();
+    msg.mutable_end()->set_samples_sent(static_cast<int64_t>(stops.size()));
+    if (open) writer->Write(msg);
     writer->WritesDone();
     grpc::Status st = writer->Finish();
     if (!st.ok()) return FromGrpc(st);

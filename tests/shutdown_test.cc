@@ -70,6 +70,9 @@ TEST(Shutdown, SigtermDrainsFinishesInFlightCallsAndExitsCleanly) {
 
   // The call in flight still completes and is stored.
   ASSERT_TRUE(writer->Write(batch(20, samples.size())));
+  v1::UploadRunRequest end;
+  end.mutable_end()->set_samples_sent(static_cast<int64_t>(samples.size()));
+  ASSERT_TRUE(writer->Write(end));
   writer->WritesDone();
   grpc::Status done = writer->Finish();
   ASSERT_TRUE(done.ok()) << done.error_message();

@@ -41,9 +41,15 @@ Status Upload(Client& c, const std::vector<v1::UploadRunRequest>& messages) {
   grpc::ClientContext ctx;
   v1::UploadRunResponse resp;
   auto writer = stub.UploadRun(&ctx, &resp);
+  int64_t sent = 0;
+  bool open = true;
   for (const auto& m : messages) {
-    if (!writer->Write(m)) break;
+    sent += m.samples().samples_size();
+    if (!(open = writer->Write(m))) break;
   }
+  v1::UploadRunRequest end;  // the run is complete
+  end.mutable_end()->set_samples_sent(sent);
+  if (open) writer->Write(end);
   writer->WritesDone();
   return FromGrpc(writer->Finish());
 }

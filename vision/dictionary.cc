@@ -3,6 +3,8 @@
 #include <opencv2/aruco.hpp>
 #include <utility>
 
+#include "common/text.h"
+
 namespace luxpose::vision {
 namespace {
 
@@ -42,8 +44,8 @@ Result<int> DictionaryId(const std::string& name) {
   }
   std::string names;
   for (const auto& [n, id] : Table()) names += (names.empty() ? "" : ", ") + n;
-  return InvalidArgument("marker dictionary '" + name +
-                         "' is not one of OpenCV's: " + names);
+  return InvalidArgument("marker dictionary " + Quoted(name) +
+                         " is not one of OpenCV's: " + names);
 }
 
 const std::vector<std::string>& DictionaryNames() {

@@ -1,0 +1,70 @@
+"""Operability under abuse, as an outside client sees it: idle connections do not block
+a metrics scrape, unknown method paths mint no metric series, health answers for every
+luxpose service by name."""
+
+import socket
+import time
+import unittest
+import urllib.request
+
+import grpc
+
+from support import HEALTH_SERVING, SERVER_BIN, health_check
+from server import LuxposeServer
+
+SERVICES = ("luxpose.v1.CalibrationService", "luxpose.v1.ModelService",
+            "luxpose.v1.PredictionService", "luxpose.v1.DiagnosticsService")
+
+
+class OperabilityTest(unittest.TestCase):
+
+    @classmethod
+    def setUpClass(cls):
+        cls.server = LuxposeServer(SERVER_BIN, metrics=True)
+        cls.addClassCleanup(cls.server.stop)
+        cls.channel = cls.server.channel()
+        cls.addClassCleanup(cls.channel.close)
+
+    def scrape(self, timeout_s=5.0):
+        url = f"http://127.0.0.1:{self.server.metrics_port}/metrics"
+        with urllib.request.urlopen(url, timeout=timeout_s) as r:
+            self.assertEqual(r.status, 200)
+            return r.read().decode()
+
+    def test_idle_connections_do_not_block_a_scrape(self):
+        idle = [socket.create_connection(("127.0.0.1", self.server.metrics_port))
+                for _ in range(12)]
+        try:
+            start = time.monotonic()
+            text = self.scrape()
+            self.assertIn("luxpose_rpc_requests_total", text)
+            self.assertLess(time.monotonic() - start, 5.0)
+        finally:
+            for s in idle:
+                s.close()
+
+    def test_unknown_methods_share_one_label(self):
+        for i in range(20):
+            call = self.channel.unary_unary(f"/luxpose.v1.Nope{i}/Call{i}",
+                                            request_serializer=lambda b: b,
+                                            response_deserializer=lambda b: b)
+            with self.assertRaises(grpc.RpcError) as caught:
+                call(b"", timeout=5)
+            self.assertEqual(caught.exception.code(), grpc.StatusCode.UNIMPLEMENTED)
+        text = self.scrape()
+        self.assertNotIn("Nope", text)
+        series = [line for line in text.splitlines()
+                  if line.startswith("luxpose_rpc_requests_total{") and
+                  'method="unknown"' in line]
+        self.assertEqual(len(series), 1, series)
+        self.assertTrue(series[0].endswith(" 20"), series[0])
+
+    def test_health_answers_for_every_service_by_name(self):
+        self.assertEqual(health_check(self.channel, ""), HEALTH_SERVING)
+        for name in SERVICES:
+            with self.subTest(service=name):
+                self.assertEqual(health_check(self.channel, name), HEALTH_SERVING)
+
+
+if __name__ == "__main__":
+    unittest.main()
