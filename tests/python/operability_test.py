@@ -16,6 +16,17 @@ SERVICES = ("luxpose.v1.CalibrationService", "luxpose.v1.ModelService",
             "luxpose.v1.PredictionService", "luxpose.v1.DiagnosticsService")
 
 
+def _varint(data, i):
+    value, shift = 0, 0
+    while True:
+        b = data[i]
+        i += 1
+        value |= (b & 0x7F) << shift
+        shift += 7
+        if not b & 0x80:
+            return value, i
+
+
 class OperabilityTest(unittest.TestCase):
 
     @classmethod
@@ -58,6 +69,33 @@ class OperabilityTest(unittest.TestCase):
                   'method="unknown"' in line]
         self.assertEqual(len(series), 1, series)
         self.assertTrue(series[0].endswith(" 20"), series[0])
+
+    def reflect(self, field, value):
+        """One ServerReflectionInfo request (field 4: file_containing_symbol, 7:
+        list_services), hand-encoded; the response's field numbers and raw bytes."""
+        data = value.encode()
+        request = bytes([field << 3 | 2, len(data)]) + data
+        call = self.channel.stream_stream(
+            "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+            request_serializer=None, response_deserializer=None)
+        (raw,) = list(call(iter([request]), timeout=5))
+        fields, i = set(), 0
+        while i < len(raw):
+            tag, i = _varint(raw, i)
+            size, i = _varint(raw, i)  # every field of the response is length-delimited
+            fields.add(tag >> 3)
+            i += size
+        return fields, raw
+
+    def test_reflection_describes_every_service_served(self):
+        fields, raw = self.reflect(7, "*")
+        self.assertIn(6, fields, "no list_services_response")
+        for name in SERVICES + ("grpc.health.v1.Health",):
+            with self.subTest(service=name):
+                self.assertIn(name.encode(), raw)
+                fields, _ = self.reflect(4, name)
+                self.assertIn(4, fields, f"no file descriptor for {name}")
+                self.assertNotIn(7, fields, f"reflection answered an error for {name}")
 
     def test_health_answers_for_every_service_by_name(self):
         self.assertEqual(health_check(self.channel, ""), HEALTH_SERVING)
