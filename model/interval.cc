@@ -125,19 +125,6 @@ IntervalCalibration Calibrate(const std::vector<Sample>& samples,
   return cal;
 }
 
-double IntervalHalfWidth(const IntervalCalibration& cal, double confidence) {
-  const size_t n = cal.count;
-  const double rank = std::ceil((static_cast<double>(n) + 1) * confidence - 1e-9);
-  if (n == 0 || cal.abs_residuals.empty() || rank > static_cast<double>(n))
-    return std::numeric_limits<double>::infinity();
-  const size_t k = static_cast<size_t>(std::max(1.0, rank)) - 1;  // 0-based rank
-  const size_t stored = cal.abs_residuals.size();
-  if (stored == n) return cal.abs_residuals[k];
-  // Stored order statistics are evenly spaced by rank: take the next one up.
-  size_t i = stored == 1 ? 0 : (k * (stored - 1) + (n - 2)) / (n - 1);
-  return cal.abs_residuals[std::min(i, stored - 1)];
-}
-
 size_t ResidualsNeeded(double confidence) {
   // The smallest n with ceil((n + 1) * confidence) <= n.
   size_t n = 1;

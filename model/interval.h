@@ -4,7 +4,10 @@
 // For the trainer, the correction and the service layer. Pure; safe from any thread.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "model/model_version.h"
@@ -24,7 +27,19 @@ IntervalCalibration Calibrate(const std::vector<Sample>& samples,
 // The half-width of the version's prediction interval at `confidence` (in (0, 1)): the
 // ceil((n + 1) * confidence)-th smallest of its n held-out absolute residuals; infinity
 // when that rank exceeds n (too few residuals for that confidence).
-double IntervalHalfWidth(const IntervalCalibration& cal, double confidence);
+// Inline: every Predict asks it.
+inline double IntervalHalfWidth(const IntervalCalibration& cal, double confidence) {
+  const size_t n = cal.count;
+  const double rank = std::ceil((static_cast<double>(n) + 1) * confidence - 1e-9);
+  if (n == 0 || cal.abs_residuals.empty() || rank > static_cast<double>(n))
+    return std::numeric_limits<double>::infinity();
+  const size_t k = static_cast<size_t>(std::max(1.0, rank)) - 1;  // 0-based rank
+  const size_t stored = cal.abs_residuals.size();
+  if (stored == n) return cal.abs_residuals[k];
+  // Stored order statistics are evenly spaced by rank: take the next one up.
+  size_t i = stored == 1 ? 0 : (k * (stored - 1) + (n - 2)) / (n - 1);
+  return cal.abs_residuals[std::min(i, stored - 1)];
+}
 // The fewest held-out residuals an interval at `confidence` needs.
 size_t ResidualsNeeded(double confidence);
 

@@ -49,6 +49,12 @@ std::optional<FieldError> CheckLux(double lux) {
 }  // namespace
 
 std::optional<FieldError> CheckMeasurement(const Measurement& m) {
+  // The common case in one pass of compares (NaN fails every one); the field by field
+  // checks below only find what is wrong.
+  if (std::abs(m.x_mm) <= kMaxPositionMm && std::abs(m.y_mm) <= kMaxPositionMm &&
+      m.z_mm > 0 && m.z_mm <= kMaxPositionMm && m.lux >= 0 && m.lux <= kMaxLux) {
+    return std::nullopt;
+  }
   if (auto e = CheckPosition("x_mm", m.x_mm)) return e;
   if (auto e = CheckPosition("y_mm", m.y_mm)) return e;
   if (auto e = CheckPositive("z_mm", m.z_mm)) return e;
