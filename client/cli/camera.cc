@@ -73,11 +73,7 @@ int CameraAdd(const CameraOptions& o, const Globals& g, Client& client) {
 int CameraList(const CameraOptions& o, const Globals& g, Client& client) {
   auto r = client.ListCameras(o.cell_id);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) {
-    json out = json::array();
-    for (const auto& c : r->cameras()) out.push_back(ToJson(c));
-    return PrintJson(out), 0;
-  }
+  if (g.json) return PrintJson(JsonArray(r->cameras())), 0;
   PrintCameras(*r);
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "client/client.h"
+#include "client/json_output.h"
 #include "common/status.h"
 
 namespace luxpose::cli {
@@ -33,6 +34,13 @@ int Fail(const Status& s);
 
 // Prints one JSON document on stdout, indented by 2.
 void PrintJson(const nlohmann::json& j);
+// A list of messages as one JSON array, each in its ToJson form.
+template <typename Repeated>
+nlohmann::json JsonArray(const Repeated& items) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& item : items) out.push_back(ToJson(item));
+  return out;
+}
 
 // The client's options, with the TLS files read (a file that cannot be read ends the
 // program).

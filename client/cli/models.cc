@@ -38,11 +38,7 @@ int List(const ModelOptions& o, const Globals& g, Client& client) {
   if (o.version > 0) return ShowModel(client.GetModel(o.camera_id, o.version), g);
   auto r = client.ListModels(o.camera_id);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) {
-    json out = json::array();
-    for (const auto& m : r->versions()) out.push_back(ToJson(m));
-    return PrintJson(out), 0;
-  }
+  if (g.json) return PrintJson(JsonArray(r->versions())), 0;
   PrintModels(*r);
   return 0;
 }

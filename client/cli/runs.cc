@@ -57,11 +57,7 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
 int Runs(const RunOptions& o, const Globals& g, Client& client) {
   auto r = client.ListRuns(o.camera_id);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) {
-    json out = json::array();
-    for (const auto& run : r->runs()) out.push_back(ToJson(run));
-    return PrintJson(out), 0;
-  }
+  if (g.json) return PrintJson(JsonArray(r->runs())), 0;
   PrintRuns(*r);
   return 0;
 }
