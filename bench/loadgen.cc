@@ -376,8 +376,8 @@ int RunRpc(const RpcArgs& a, Results& results) {
   v1::PredictRequest req;
   req.set_camera_id(camera);
   v1::Measurement* m = req.mutable_measurement();
-  m->set_x_mm(12.5);
-  m->set_y_mm(-30.25);
+  m->set_x_mm(-10.5);
+  m->set_y_mm(33.25);
   m->set_z_mm(560.0);
   m->set_lux(180.0);
 

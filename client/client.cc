@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "client/csv.h"
+#include "wire/limits.h"
 #include "wire/sample.h"
 
 namespace luxpose {
@@ -24,6 +25,19 @@ Result<Resp> Call(Fn&& fn) {
   grpc::Status s = fn(&resp);
   if (!s.ok()) return FromGrpc(s);
   return resp;
+}
+
+// Calls a paged list method (`fn` sends `req`) until its last page: one response that
+// holds every page's entries (`field` of each).
+template <typename Resp, typename Req, typename Field, typename Fn>
+Result<Resp> AllPages(Req& req, Field field, Fn&& fn) {
+  Resp all;
+  do {
+    LUXPOSE_ASSIGN_OR_RETURN(Resp page, Call<Resp>(fn));
+    for (auto& entry : *field(page)) *field(all)->Add() = std::move(entry);
+    req.set_page_token(page.next_page_token());
+  } while (!req.page_token().empty());
+  return all;
 }
 
 }  // namespace
@@ -202,7 +216,8 @@ Result<v1::UploadRunResponse> Client::UploadFrameRun(
 Result<v1::ListRunsResponse> Client::ListRuns(const std::string& camera_id) {
   v1::ListRunsRequest req;
   req.set_camera_id(camera_id);
-  return Call<v1::ListRunsResponse>(
+  return AllPages<v1::ListRunsResponse>(
+      req, [](auto& r) { return r.mutable_runs(); },
       [&](auto* r) { return calibration_->ListRuns(Context().get(), req, r); });
 }
 
@@ -223,7 +238,8 @@ Result<v1::ModelVersion> Client::Train(const v1::TrainRequest& req) {
 Result<v1::ListModelsResponse> Client::ListModels(const std::string& camera_id) {
   v1::ListModelsRequest req;
   req.set_camera_id(camera_id);
-  return Call<v1::ListModelsResponse>(
+  return AllPages<v1::ListModelsResponse>(
+      req, [](auto& r) { return r.mutable_versions(); },
       [&](auto* r) { return models_->ListModels(Context().get(), req, r); });
 }
 
@@ -309,8 +325,29 @@ Result<v1::Prediction> Client::Predict(const v1::PredictRequest& req) {
 
 Result<v1::PredictBatchResponse> Client::PredictBatch(
     const v1::PredictBatchRequest& req) {
-  return Call<v1::PredictBatchResponse>(
-      [&](auto* r) { return prediction_->PredictBatch(Context().get(), req, r); });
+  if (req.measurements_size() <= wire::kMaxBatchMeasurements) {
+    return Call<v1::PredictBatchResponse>(
+        [&](auto* r) { return prediction_->PredictBatch(Context().get(), req, r); });
+  }
+  // More than one request may carry: batches of the most the server takes, all answered
+  // by the version that answered the first.
+  v1::PredictBatchResponse all;
+  v1::PredictBatchRequest part = req;
+  const auto& ms = req.measurements();
+  for (int start = 0; start < ms.size(); start += wire::kMaxBatchMeasurements) {
+    int end = std::min(ms.size(), start + wire::kMaxBatchMeasurements);
+    part.mutable_measurements()->Assign(ms.begin() + start, ms.begin() + end);
+    LUXPOSE_ASSIGN_OR_RETURN(auto r, Call<v1::PredictBatchResponse>([&](auto* out) {
+                               return prediction_->PredictBatch(Context().get(), part,
+                                                                out);
+                             }));
+    if (start == 0 && r.predictions_size() > 0) {
+      part.set_version(r.predictions(0).version());
+      part.clear_alias();
+    }
+    for (auto& p : *r.mutable_predictions()) *all.add_predictions() = std::move(p);
+  }
+  return all;
 }
 
 Result<v1::DetectResponse> Client::Detect(const std::string& camera_id,

@@ -41,7 +41,7 @@ void PrintFits(const v1::ModelVersion& m) {
   Print(" {:>7} {:>8} {:>8}\n", "R2", "MAE mm", "RMSE mm");
   for (const auto& r : m.ranges()) {
     std::string name =
-        fmt::format("#{} [{:g}, {}) lux", r.index() + 1, r.lux_lo(), Hi(r.lux_hi()));
+        fmt::format("{} [{:g}, {}) lux", r.index(), r.lux_lo(), Hi(r.lux_hi()));
     if (r.has_fit()) {
       PrintFitRow(name, r.samples(), r.fit(), extra);
     } else {
@@ -173,9 +173,9 @@ void PrintModels(const v1::ListModelsResponse& r) {
 
 void PrintPrediction(const v1::Prediction& p) {
   Print(
-      "corrected z {:.3f} mm (measured {:.3f} mm), x {:.3f} y {:.3f} mm; light range #{} "
+      "corrected z {:.3f} mm (measured {:.3f} mm), x {:.3f} y {:.3f} mm; light range {} "
       "[{:g}, {}) lux, version {}{}\n",
-      p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(), p.range() + 1, p.range_lux_lo(),
+      p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(), p.range(), p.range_lux_lo(),
       Hi(p.range_lux_hi()), p.version(), p.extrapolated() ? " (extrapolated)" : "");
   PrintInterval(p);
   if (!p.x_corrected() || !p.y_corrected()) {
@@ -198,9 +198,9 @@ void PrintFramePrediction(const v1::FramePredictResponse& r) {
     const auto& p = m.prediction();
     Print(
         "marker {}: corrected z {:.3f} mm (measured {:.3f} mm), x {:.3f} y {:.3f} mm; "
-        "light range #{}, version {}{}\n",
-        m.detection().id(), p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(),
-        p.range() + 1, p.version(), p.extrapolated() ? " (extrapolated)" : "");
+        "light range {}, version {}{}\n",
+        m.detection().id(), p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(), p.range(),
+        p.version(), p.extrapolated() ? " (extrapolated)" : "");
     PrintInterval(p);
   }
 }

@@ -3,6 +3,7 @@
 // Pure; safe from any thread.
 #pragma once
 
+#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -14,6 +15,15 @@ inline std::string Quoted(std::string_view value, size_t max = 64) {
   if (value.size() <= max) return "'" + std::string(value) + "'";
   return "'" + std::string(value.substr(0, 32)) + "...' (" +
          std::to_string(value.size()) + " characters)";
+}
+
+// `v` as a client would write it: at most `precision` significant digits, no trailing
+// zeros ("0.5", "1e+308", "nan").
+inline std::string ShowNumber(double v, int precision = 10) {
+  std::ostringstream out;
+  out.precision(precision);
+  out << v;
+  return out.str();
 }
 
 }  // namespace luxpose

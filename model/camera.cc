@@ -27,6 +27,13 @@ Status ValidateId(const std::string& what, const std::string& value) {
   return Status::Ok();
 }
 
+Status CheckTextLength(const std::string& what, const std::string& value) {
+  if (value.size() <= kMaxTextBytes) return Status::Ok();
+  return InvalidArgument(what + " is " + std::to_string(value.size()) +
+                         " bytes long; accepted: at most " +
+                         std::to_string(kMaxTextBytes));
+}
+
 namespace {
 
 Status CheckPositive(const std::string& field, double v, const std::string& accepted) {
@@ -76,16 +83,14 @@ Status ValidateCamera(const Camera& camera) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera.id));
   if (!camera.cell_id.empty())
     LUXPOSE_RETURN_IF_ERROR(ValidateId("cell id", camera.cell_id));
-  if (camera.description.size() > 1024) {
-    return InvalidArgument("description is " + std::to_string(camera.description.size()) +
-                           " bytes long; accepted: at most 1024");
-  }
+  LUXPOSE_RETURN_IF_ERROR(CheckTextLength("description", camera.description));
   LUXPOSE_ASSIGN_OR_RETURN(auto ranges, LightRanges::Make(camera.boundaries_lux));
-  if (camera.min_samples_per_range < kMinSamplesFloor) {
-    return InvalidArgument("min_samples_per_range " +
-                           std::to_string(camera.min_samples_per_range) +
-                           " is too small; accepted: at least " +
-                           std::to_string(kMinSamplesFloor) + " (coefficients + 1)");
+  if (camera.min_samples_per_range < kMinSamplesFloor ||
+      camera.min_samples_per_range > kMaxMinSamplesPerRange) {
+    return InvalidArgument(
+        "min_samples_per_range " + std::to_string(camera.min_samples_per_range) +
+        " is not accepted; accepted: " + std::to_string(kMinSamplesFloor) +
+        " (coefficients + 1) to " + std::to_string(kMaxMinSamplesPerRange));
   }
   if (camera.vision) LUXPOSE_RETURN_IF_ERROR(ValidateVisionConfig(*camera.vision));
   return Status::Ok();

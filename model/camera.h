@@ -47,7 +47,13 @@ struct Camera {
 };
 
 inline constexpr uint32_t kDefaultMinSamplesPerRange = 8;
+inline constexpr uint32_t kMaxMinSamplesPerRange = 100'000;
 inline constexpr size_t kMaxIdLength = 64;
+// Free text a client stores: a camera's description, a run's note and source file.
+inline constexpr size_t kMaxTextBytes = 1024;
+
+// INVALID_ARGUMENT when `value` is longer than kMaxTextBytes; `what` names the field.
+Status CheckTextLength(const std::string& what, const std::string& value);
 
 // INVALID_ARGUMENT unless `value` matches [A-Za-z0-9._-]{1,64}; `what` names the field.
 Status ValidateId(const std::string& what, const std::string& value);

@@ -26,6 +26,54 @@ Status CheckFiniteAnswer(const Correction& c, const ModelVersion& model) {
   return Status::Ok();
 }
 
+// One input of the model checked against the trained span.
+struct Outside {
+  const char* field;
+  const char* reason;  // the refusal reason label
+  double Measurement::*value;
+  double Span::*min;
+  double Span::*max;
+  double margin;  // accepted beyond min and max
+};
+
+constexpr Outside kSpanChecks[] = {
+    {"lux", "outside_lux_span", &Measurement::lux, &Span::lux_min, &Span::lux_max, 0},
+    {"z", "outside_z_span", &Measurement::z_mm, &Span::z_min_mm, &Span::z_max_mm, 0},
+    {"x", "outside_x_span", &Measurement::x_mm, &Span::x_min_mm, &Span::x_max_mm,
+     Span::kLateralMarginMm},
+    {"y", "outside_y_span", &Measurement::y_mm, &Span::y_min_mm, &Span::y_max_mm,
+     Span::kLateralMarginMm}};
+
+// The first input of `m` outside `span`; null when `span` contains `m`.
+const Outside* FirstOutside(const Span& span, const Measurement& m) {
+  for (const Outside& o : kSpanChecks) {
+    if (m.*o.value < span.*o.min - o.margin || m.*o.value > span.*o.max + o.margin)
+      return &o;
+  }
+  return nullptr;
+}
+
+// OUT_OF_RANGE naming the input outside what range `index` was trained on, and the span.
+Status OutsideSpan(const ModelVersion& model, int index, const Measurement& m) {
+  const Span& span = model.ranges[index].fit->span;
+  const Outside* outside = FirstOutside(span, m);
+  std::ostringstream msg;
+  msg << "measurement (x " << m.x_mm << ", y " << m.y_mm << ", z " << m.z_mm
+      << " mm, lux " << m.lux << ") is outside what light range "
+      << model.light_ranges.Describe(index) << " of version " << model.version
+      << " was trained on";
+  if (outside) msg << ", in " << outside->field;
+  msg << ": lux " << span.lux_min << ".." << span.lux_max << ", measured z "
+      << span.z_min_mm << ".." << span.z_max_mm << " mm";
+  if (span.LateralKnown()) {
+    msg << ", x " << span.x_min_mm << ".." << span.x_max_mm << " mm, y " << span.y_min_mm
+        << ".." << span.y_max_mm << " mm (x and y accepted up to "
+        << Span::kLateralMarginMm << " mm beyond)";
+  }
+  msg << "; set allow_extrapolation to answer anyway";
+  return OutOfRange(msg.str());
+}
+
 }  // namespace
 
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
@@ -42,15 +90,7 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
   }
   const LinearFit& fit = *range.fit;
   bool inside = fit.span.Contains(m);
-  if (!inside && !allow_extrapolation) {
-    std::ostringstream msg;
-    msg << "measurement (z " << m.z_mm << " mm, lux " << m.lux
-        << ") is outside what light range " << model.light_ranges.Describe(index)
-        << " of version " << model.version << " was trained on: lux " << fit.span.lux_min
-        << ".." << fit.span.lux_max << ", measured z " << fit.span.z_min_mm << ".."
-        << fit.span.z_max_mm << " mm; set allow_extrapolation to answer anyway";
-    return OutOfRange(msg.str());
-  }
+  if (!inside && !allow_extrapolation) return OutsideSpan(model, index, m);
   Correction c;
   c.x_corrected = range.x_fit.has_value();
   c.y_corrected = range.y_fit.has_value();
@@ -76,10 +116,8 @@ const char* RefusalReason(const ModelVersion& model, const Measurement& m) {
   if (!ValidateMeasurement(m).ok()) return "invalid_measurement";
   const RangeModel& range = model.ranges[model.light_ranges.RangeOf(m.lux)];
   if (!range.fit) return "skipped_range";
-  const Span& span = range.fit->span;
-  if (m.lux < span.lux_min || m.lux > span.lux_max) return "outside_lux_span";
-  if (m.z_mm < span.z_min_mm || m.z_mm > span.z_max_mm) return "outside_z_span";
-  return "";
+  const Outside* outside = FirstOutside(range.fit->span, m);
+  return outside ? outside->reason : "";
 }
 
 }  // namespace luxpose

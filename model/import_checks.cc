@@ -14,7 +14,17 @@ Status CheckFit(const LinearFit& f, const std::string& what) {
     if (!std::isfinite(v))
       return InvalidArgument(what + ": coefficients and spans must be finite");
   }
-  if (f.span.lux_min > f.span.lux_max || f.span.z_min_mm > f.span.z_max_mm) {
+  const Span& s = f.span;
+  const bool unknown = s.x_min_mm == -Span::kInf && s.x_max_mm == Span::kInf &&
+                       s.y_min_mm == -Span::kInf && s.y_max_mm == Span::kInf;
+  const bool finite = std::isfinite(s.x_min_mm) && std::isfinite(s.x_max_mm) &&
+                      std::isfinite(s.y_min_mm) && std::isfinite(s.y_max_mm);
+  if (!unknown && !finite) {
+    return InvalidArgument(what +
+                           ": the x and y span must be four finite numbers or unset");
+  }
+  if (f.span.lux_min > f.span.lux_max || f.span.z_min_mm > f.span.z_max_mm ||
+      f.span.x_min_mm > f.span.x_max_mm || f.span.y_min_mm > f.span.y_max_mm) {
     return InvalidArgument(what + ": its trained span is empty (min above max)");
   }
   return Status::Ok();

@@ -8,16 +8,6 @@
 #include "common/text.h"
 
 namespace luxpose {
-namespace {
-
-std::string Show(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
-
-}  // namespace
 
 Result<LightRanges> LightRanges::Make(std::vector<double> boundaries) {
   if (boundaries.size() > kMaxBoundaries) {
@@ -28,12 +18,13 @@ Result<LightRanges> LightRanges::Make(std::vector<double> boundaries) {
   for (size_t i = 0; i < boundaries.size(); ++i) {
     double b = boundaries[i];
     if (!std::isfinite(b) || b <= 0) {
-      return InvalidArgument("light range boundary " + Show(b) +
+      return InvalidArgument("light range boundary " + ShowNumber(b, 17) +
                              " is not a finite lux value > 0");
     }
     if (i > 0 && b <= boundaries[i - 1]) {
-      return InvalidArgument("light range boundaries must be strictly ascending: " +
-                             Show(b) + " follows " + Show(boundaries[i - 1]));
+      return InvalidArgument(
+          "light range boundaries must be strictly ascending: " + ShowNumber(b, 17) +
+          " follows " + ShowNumber(boundaries[i - 1], 17));
     }
   }
   return LightRanges(std::move(boundaries));
@@ -56,8 +47,8 @@ double LightRanges::hi(int range) const {
 }
 
 std::string LightRanges::Describe(int range) const {
-  std::string hi_text = std::isinf(hi(range)) ? "inf" : Show(hi(range));
-  return "#" + std::to_string(range + 1) + " [" + Show(lo(range)) + ", " + hi_text +
+  std::string hi_text = std::isinf(hi(range)) ? "inf" : ShowNumber(hi(range), 17);
+  return std::to_string(range) + " [" + ShowNumber(lo(range), 17) + ", " + hi_text +
          ") lux";
 }
 
@@ -65,7 +56,7 @@ std::string FormatBoundaries(const std::vector<double>& boundaries) {
   std::string out;
   for (size_t i = 0; i < boundaries.size(); ++i) {
     if (i > 0) out += ",";
-    out += Show(boundaries[i]);
+    out += ShowNumber(boundaries[i], 17);
   }
   return out;
 }

@@ -29,7 +29,7 @@ class LightRanges {
   int RangeOf(double lux) const;
   double lo(int range) const;
   double hi(int range) const;
-  // "#2 [165, 200) lux"
+  // "1 [165, 200) lux": numbered from 0, as Prediction.range
   std::string Describe(int range) const;
 
  private:

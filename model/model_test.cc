@@ -262,7 +262,7 @@ TEST_F(CorrectTest, SkippedRangeIsAFailedPrecondition) {
   auto c = Correct(*m, {-13, 38, 600, 180}, true);
   ASSERT_FALSE(c.ok());
   EXPECT_EQ(c.status().code(), Code::kFailedPrecondition);
-  EXPECT_NE(c.status().message().find("#2 [165, 200) lux"), std::string::npos)
+  EXPECT_NE(c.status().message().find("range 1 [165, 200) lux"), std::string::npos)
       << c.status().message();
 }
 
@@ -588,16 +588,16 @@ TEST(ValidateImported, RefusesInconsistentOrNonFiniteVersions) {
 
   m = *trained;
   m.ranges[1].fit->coef.lux = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(refused(m), "range #2 [165, 200) lux: coefficients and spans must be finite");
+  EXPECT_EQ(refused(m), "range 1 [165, 200) lux: coefficients and spans must be finite");
 
   m = *trained;
   m.ranges[2].fit->span.lux_max = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(refused(m), "range #3 [200, inf) lux: coefficients and spans must be finite");
+  EXPECT_EQ(refused(m), "range 2 [200, inf) lux: coefficients and spans must be finite");
 
   m = *trained;
   std::swap(m.ranges[0].fit->span.z_min_mm, m.ranges[0].fit->span.z_max_mm);
   EXPECT_EQ(refused(m),
-            "range #1 [0, 165) lux: its trained span is empty (min above max)");
+            "range 0 [0, 165) lux: its trained span is empty (min above max)");
 
   m = *trained;
   for (RangeModel& r : m.ranges) r.fit.reset();

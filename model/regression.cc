@@ -155,16 +155,8 @@ bool SolveMomentsFast(const Moments& moments, const Moments::Vector& origin,
 }
 
 Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows) {
-  Span s{
-      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-  for (size_t r : rows) {
-    const Measurement& m = samples[r].measured;
-    s.lux_min = std::min(s.lux_min, m.lux);
-    s.lux_max = std::max(s.lux_max, m.lux);
-    s.z_min_mm = std::min(s.z_min_mm, m.z_mm);
-    s.z_max_mm = std::max(s.z_max_mm, m.z_mm);
-  }
+  Span s = Span::Empty();
+  for (size_t r : rows) s.Add(samples[r].measured);
   return s;
 }
 

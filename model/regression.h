@@ -6,8 +6,10 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -58,14 +60,40 @@ struct Figures {
 
 // The lux and measured-z span a fit was trained on.
 struct Span {
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  // How far beyond the trained x and y span a measurement is still inside. A rail run
+  // moves the marker along z; its x and y vary only by the tracker's lateral noise
+  // (tenths of a mm to a few mm), so the same marker seen again may land just outside.
+  static constexpr double kLateralMarginMm = 5;
   double lux_min = 0;
   double lux_max = 0;
   double z_min_mm = 0;
   double z_max_mm = 0;
+  // The measured x and y (mm). Unbounded (-inf, inf) for versions stored before they
+  // were recorded: those are checked on lux and z only.
+  double x_min_mm = -kInf;
+  double x_max_mm = kInf;
+  double y_min_mm = -kInf;
+  double y_max_mm = kInf;
 
+  // Contains nothing; Add widens it.
+  static Span Empty() { return {kInf, -kInf, kInf, -kInf, kInf, -kInf, kInf, -kInf}; }
+  void Add(const Measurement& m) {
+    lux_min = std::min(lux_min, m.lux);
+    lux_max = std::max(lux_max, m.lux);
+    z_min_mm = std::min(z_min_mm, m.z_mm);
+    z_max_mm = std::max(z_max_mm, m.z_mm);
+    x_min_mm = std::min(x_min_mm, m.x_mm);
+    x_max_mm = std::max(x_max_mm, m.x_mm);
+    y_min_mm = std::min(y_min_mm, m.y_mm);
+    y_max_mm = std::max(y_max_mm, m.y_mm);
+  }
+  bool LateralKnown() const { return std::isfinite(x_min_mm); }
   bool Contains(const Measurement& m) const {
     return m.lux >= lux_min && m.lux <= lux_max && m.z_mm >= z_min_mm &&
-           m.z_mm <= z_max_mm;
+           m.z_mm <= z_max_mm && m.x_mm >= x_min_mm - kLateralMarginMm &&
+           m.x_mm <= x_max_mm + kLateralMarginMm &&
+           m.y_mm >= y_min_mm - kLateralMarginMm && m.y_mm <= y_max_mm + kLateralMarginMm;
   }
 };
 

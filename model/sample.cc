@@ -3,35 +3,31 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/text.h"
+
 namespace luxpose {
 namespace {
 
-std::string Show(double v) {
-  std::ostringstream out;
-  out.precision(10);
-  out << v;
-  return out.str();
-}
-
 std::optional<FieldError> CheckFinite(const char* field, double v) {
   if (std::isfinite(v)) return std::nullopt;
-  return FieldError{field, Show(v) + " is not a finite number"};
+  return FieldError{field, ShowNumber(v) + " is not a finite number"};
 }
 
 // A coordinate within the physical limits.
 std::optional<FieldError> CheckPosition(const char* field, double v) {
   if (auto e = CheckFinite(field, v)) return e;
   if (std::abs(v) <= kMaxPositionMm) return std::nullopt;
-  return FieldError{field, Show(v) + " mm is beyond the physical limits; accepted: -" +
-                               Show(kMaxPositionMm) + " to " + Show(kMaxPositionMm) +
-                               " mm"};
+  return FieldError{field, ShowNumber(v) +
+                               " mm is beyond the physical limits; accepted: -" +
+                               ShowNumber(kMaxPositionMm) + " to " +
+                               ShowNumber(kMaxPositionMm) + " mm"};
 }
 
 std::optional<FieldError> CheckPositive(const char* field, double v) {
   if (auto e = CheckFinite(field, v)) return e;
   if (v <= 0) {
-    return FieldError{field,
-                      Show(v) + " is not positive; accepted: a finite distance > 0 mm"};
+    return FieldError{
+        field, ShowNumber(v) + " is not positive; accepted: a finite distance > 0 mm"};
   }
   return CheckPosition(field, v);
 }
@@ -39,11 +35,12 @@ std::optional<FieldError> CheckPositive(const char* field, double v) {
 std::optional<FieldError> CheckLux(double lux) {
   if (auto e = CheckFinite("lux", lux)) return e;
   if (lux < 0) {
-    return FieldError{"lux", Show(lux) + " is negative; accepted: finite lux >= 0"};
+    return FieldError{"lux", ShowNumber(lux) + " is negative; accepted: finite lux >= 0"};
   }
   if (lux <= kMaxLux) return std::nullopt;
-  return FieldError{"lux", Show(lux) + " is beyond the physical limits; accepted: 0 to " +
-                               Show(kMaxLux) + " lux (direct sunlight is about 100000)"};
+  return FieldError{"lux",
+                    ShowNumber(lux) + " is beyond the physical limits; accepted: 0 to " +
+                        ShowNumber(kMaxLux) + " lux (direct sunlight is about 100000)"};
 }
 
 }  // namespace

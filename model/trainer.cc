@@ -374,7 +374,7 @@ Status FitServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion& 
 // Stage: the spans and in-sample figures of every served range, and the in-sample
 // figures of the raw tracker and of the served correction.
 void FigureServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion& model) {
-  std::vector<Span> spans(model.ranges.size(), Span{kInf, -kInf, kInf, -kInf});
+  std::vector<Span> spans(model.ranges.size(), Span::Empty());
   std::vector<FigureSums> range_sums(model.ranges.size());
   FigureSums raw_sums, served_sums;
   for (const Sample& s : t.samples) {
@@ -382,11 +382,7 @@ void FigureServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion&
     int k = cfg.SegmentOf(s.measured.lux);
     const auto& fit = model.ranges[k].fit;
     if (!fit) continue;
-    Span& sp = spans[k];
-    sp.lux_min = std::min(sp.lux_min, s.measured.lux);
-    sp.lux_max = std::max(sp.lux_max, s.measured.lux);
-    sp.z_min_mm = std::min(sp.z_min_mm, s.measured.z_mm);
-    sp.z_max_mm = std::max(sp.z_max_mm, s.measured.z_mm);
+    spans[k].Add(s.measured);
     double z = fit->coef.Apply(s.measured);
     range_sums[k].Add(s, z);
     served_sums.Add(s, z);

@@ -9,7 +9,7 @@ target_link_libraries(luxpose_engine PUBLIC luxpose_storage luxpose_vision spdlo
 # reactors and filters, authentication and authorization.
 find_package(OpenSSL REQUIRED)
 add_library(luxpose_grpc auth.cc gate.cc services.cc answer_each_reactor.cc
-                         stream_filter.cc frame_stream_filter.cc)
+                         stream_filter.cc frame_stream_filter.cc pages.cc)
 target_link_libraries(luxpose_grpc PUBLIC luxpose_engine luxpose_wire OpenSSL::Crypto)
 
 find_package(prometheus-cpp CONFIG REQUIRED)

@@ -54,10 +54,8 @@ CameraView Engine::View(Camera camera) const {
 
 Result<CameraView> Engine::RegisterCamera(Camera camera) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCamera(camera));
-  if (camera.vision) {
-    LUXPOSE_RETURN_IF_ERROR(
-        vision::DictionaryId(camera.vision->marker.dictionary).status());
-  }
+  if (camera.vision)
+    LUXPOSE_RETURN_IF_ERROR(vision::CheckMarkerSpec(camera.vision->marker));
   LUXPOSE_ASSIGN_OR_RETURN(auto created, store_->CreateCamera(std::move(camera)));
   spdlog::info("registered camera {} (cell '{}', boundaries {})", created.id,
                created.cell_id, FormatBoundaries(created.boundaries_lux));
@@ -100,6 +98,8 @@ Result<std::unique_ptr<RunUpload>> Engine::BeginUpload(const std::string& camera
                                                        const storage::RunMeta& meta,
                                                        bool skip_invalid) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(CheckTextLength("note", meta.note));
+  LUXPOSE_RETURN_IF_ERROR(CheckTextLength("source_file", meta.source_file));
   if (auto c = store_->GetCamera(camera_id); !c.ok()) return c.status();
   return std::make_unique<RunUpload>(*this, *store_, camera_id, meta, skip_invalid);
 }

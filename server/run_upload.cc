@@ -17,8 +17,6 @@ RunUpload::RunUpload(Engine& engine, storage::Store& store, std::string camera_i
       meta_(std::move(meta)),
       skip_invalid_(skip_invalid),
       limit_(engine.options().max_samples_per_run) {
-  const double inf = std::numeric_limits<double>::infinity();
-  span_ = {inf, -inf, inf, -inf};
   batch_.reserve(kBatch);
 }
 
@@ -42,10 +40,7 @@ Status RunUpload::Add(Sample sample, std::optional<FieldError> problem) {
   if (out_.rejected > 0 && !skip_invalid_) return Status::Ok();  // rejected at Finish
   ++out_.accepted;
   const Measurement& m = sample.measured;
-  span_.lux_min = std::min(span_.lux_min, m.lux);
-  span_.lux_max = std::max(span_.lux_max, m.lux);
-  span_.z_min_mm = std::min(span_.z_min_mm, m.z_mm);
-  span_.z_max_mm = std::max(span_.z_max_mm, m.z_mm);
+  span_.Add(m);
   if (sample.detection) out_.detected.push_back({rows_, sample});
   batch_.push_back(std::move(sample));
   if (batch_.size() >= kBatch) {

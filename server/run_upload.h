@@ -75,7 +75,7 @@ class RunUpload {
 
   size_t rows_ = 0;  // samples seen
   UploadOutcome out_;
-  Span span_;
+  Span span_ = Span::Empty();
   std::vector<Sample> batch_;  // valid samples not yet handed to the writer
   bool handed_any_ = false;
   bool finished_ = false;

@@ -11,10 +11,12 @@
 
 #include "server/answer_each_reactor.h"
 #include "server/frame_stream_filter.h"
+#include "server/pages.h"
 #include "server/status_map.h"
 #include "server/stream_filter.h"
 #include "wire/camera.h"
 #include "wire/events.h"
+#include "wire/limits.h"
 #include "wire/model_version.h"
 #include "wire/prediction.h"
 #include "wire/sample.h"
@@ -185,7 +187,10 @@ grpc::Status CalibrationService::UploadRun(
     v1::UploadRunResponse* resp) {
   v1::UploadRunRequest msg;
   if (!reader->Read(&msg))
-    return ToGrpc(InvalidArgument("UploadRun stream is empty; send a header first"));
+    return ToGrpc(InvalidArgument(
+        "UploadRun stream ended before a header could be read: it was empty, or its "
+        "first "
+        "message was not a parseable UploadRunRequest; send a header first"));
   if (!msg.has_header()) {
     return ToGrpc(InvalidArgument(
         "the first UploadRun message must be a header (camera_id, note, ...)"));
@@ -227,9 +232,13 @@ grpc::Status CalibrationService::ListRuns(grpc::ServerContext* ctx,
                                           const v1::ListRunsRequest* req,
                                           v1::ListRunsResponse* resp) {
   GUARD(kRead, req->camera_id());
+  auto page = ParsePage(req->page_size(), req->page_token());
+  if (!page.ok()) return ToGrpc(page.status());
   auto runs = engine_.ListRuns(req->camera_id());
   if (!runs.ok()) return ToGrpc(runs.status());
-  for (const auto& r : *runs) ToProto(r, resp->add_runs());
+  resp->set_next_page_token(FillPage(
+      *runs, *page, [](const storage::Run& r) { return r.id; },
+      [](const storage::Run& r, v1::Run* p) { ToProto(r, p); }, resp->mutable_runs()));
   return grpc::Status::OK;
 }
 
@@ -293,10 +302,15 @@ grpc::Status ModelService::ListModels(grpc::ServerContext* ctx,
                                       const v1::ListModelsRequest* req,
                                       v1::ListModelsResponse* resp) {
   GUARD(kRead, req->camera_id());
+  auto page = ParsePage(req->page_size(), req->page_token());
+  if (!page.ok()) return ToGrpc(page.status());
   auto models = engine_.versions().List(req->camera_id());
   if (!models.ok()) return ToGrpc(models.status());
   auto aliases = engine_.versions().Aliases(req->camera_id());
-  for (const auto& m : *models) ToProto(m, aliases, resp->add_versions());
+  resp->set_next_page_token(FillPage(
+      *models, *page, [](const ModelVersion& m) { return m.version; },
+      [&](const ModelVersion& m, v1::ModelVersion* p) { ToProto(m, aliases, p); },
+      resp->mutable_versions()));
   return grpc::Status::OK;
 }
 
@@ -485,6 +499,13 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
                                              const v1::PredictBatchRequest* req,
                                              v1::PredictBatchResponse* resp) {
   GUARD(kPredict, req->camera_id());
+  if (req->measurements_size() > wire::kMaxBatchMeasurements) {
+    return ToGrpc(
+        InvalidArgument("the batch holds " + std::to_string(req->measurements_size()) +
+                        " measurements; accepted: at most " +
+                        std::to_string(wire::kMaxBatchMeasurements) +
+                        " per PredictBatch (send more batches, or PredictStream)"));
+  }
   // One pinned model answers the whole batch.
   auto confidence = ConfidenceOf(req->confidence());
   if (!confidence.ok()) return ToGrpc(confidence.status());

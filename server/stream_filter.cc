@@ -3,24 +3,33 @@
 #include <cmath>
 #include <string>
 
+#include "common/text.h"
+
 namespace luxpose::server {
 namespace {
 
-Status CheckParameter(const char* name, double v) {
-  if (std::isfinite(v) && v >= 0) return Status();
-  return InvalidArgument(std::string("filter.") + name + " " + std::to_string(v) +
-                         " must be a finite number >= 0 (0: the default)");
+constexpr double kMaxCutoffHz = 10'000;
+constexpr double kMaxBeta = 1'000;
+constexpr int64_t kMaxResetAfterMs = 3'600'000;
+
+Status CheckParameter(const char* name, double v, double max) {
+  if (std::isfinite(v) && v >= 0 && v <= max) return Status();
+  return InvalidArgument(std::string("filter.") + name + " " + ShowNumber(v) +
+                         " is not accepted; accepted: 0 (the default) to " +
+                         ShowNumber(max));
 }
 
 }  // namespace
 
 Status StreamFilter::Check(const v1::OneEuroFilter& f) {
-  LUXPOSE_RETURN_IF_ERROR(CheckParameter("min_cutoff_hz", f.min_cutoff_hz()));
-  LUXPOSE_RETURN_IF_ERROR(CheckParameter("beta", f.beta()));
-  LUXPOSE_RETURN_IF_ERROR(CheckParameter("d_cutoff_hz", f.d_cutoff_hz()));
-  if (f.reset_after_ms() < 0) {
+  LUXPOSE_RETURN_IF_ERROR(
+      CheckParameter("min_cutoff_hz", f.min_cutoff_hz(), kMaxCutoffHz));
+  LUXPOSE_RETURN_IF_ERROR(CheckParameter("beta", f.beta(), kMaxBeta));
+  LUXPOSE_RETURN_IF_ERROR(CheckParameter("d_cutoff_hz", f.d_cutoff_hz(), kMaxCutoffHz));
+  if (f.reset_after_ms() < 0 || f.reset_after_ms() > kMaxResetAfterMs) {
     return InvalidArgument("filter.reset_after_ms " + std::to_string(f.reset_after_ms()) +
-                           " is negative (0: the default, 500 ms)");
+                           " is not accepted; accepted: 0 (the default, 500 ms) to " +
+                           std::to_string(kMaxResetAfterMs) + " (one hour)");
   }
   return Status();
 }

@@ -26,12 +26,26 @@ Figures FiguresOf(const json& j) {
   return f;
 }
 
+// The x and y span, [x_min, x_max, y_min, y_max]; absent when not known.
+void PutLateralSpan(const Span& s, json& j) {
+  if (s.LateralKnown()) j["xy_span"] = {s.x_min_mm, s.x_max_mm, s.y_min_mm, s.y_max_mm};
+}
+
+void GetLateralSpan(const json& j, Span& s) {
+  if (!j.contains("xy_span")) return;
+  auto v = j.at("xy_span").get<std::vector<double>>();
+  if (v.size() != 4) throw std::runtime_error("an x and y span needs 4 numbers");
+  s.x_min_mm = v[0], s.x_max_mm = v[1], s.y_min_mm = v[2], s.y_max_mm = v[3];
+}
+
 json FitJson(const LinearFit& f) {
   const Coefficients& c = f.coef;
-  return {{"coef", {c.intercept, c.x, c.y, c.z, c.lux, c.z2, c.lux_z}},
-          {"dropped", f.dropped_features},
-          {"span", {f.span.lux_min, f.span.lux_max, f.span.z_min_mm, f.span.z_max_mm}},
-          {"figures", FiguresJson(f.figures)}};
+  json j = {{"coef", {c.intercept, c.x, c.y, c.z, c.lux, c.z2, c.lux_z}},
+            {"dropped", f.dropped_features},
+            {"span", {f.span.lux_min, f.span.lux_max, f.span.z_min_mm, f.span.z_max_mm}},
+            {"figures", FiguresJson(f.figures)}};
+  PutLateralSpan(f.span, j);
+  return j;
 }
 
 LinearFit FitOf(const json& j) {
@@ -43,6 +57,7 @@ LinearFit FitOf(const json& j) {
   auto s = j.at("span").get<std::vector<double>>();
   if (s.size() != 4) throw std::runtime_error("a span needs 4 numbers");
   f.span = {s[0], s[1], s[2], s[3]};
+  GetLateralSpan(j, f.span);
   f.figures = FiguresOf(j.at("figures"));
   return f;
 }
@@ -71,7 +86,10 @@ std::string EncodeDetails(const ModelVersion& m) {
   json ranges = json::array();
   for (const RangeModel& r : m.ranges) {
     json jr = json::object();
-    if (r.fit) jr["z2"] = r.fit->coef.z2, jr["lux_z"] = r.fit->coef.lux_z;
+    if (r.fit) {
+      jr["z2"] = r.fit->coef.z2, jr["lux_z"] = r.fit->coef.lux_z;
+      PutLateralSpan(r.fit->span, jr);
+    }
     if (r.x_fit) jr["x_fit"] = FitJson(*r.x_fit);
     if (r.y_fit) jr["y_fit"] = FitJson(*r.y_fit);
     ranges.push_back(jr);
@@ -125,6 +143,7 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
         r.fit->coef.z2 = jr.at("z2").get<double>();
         r.fit->coef.lux_z = jr.at("lux_z").get<double>();
       }
+      if (r.fit) GetLateralSpan(jr, r.fit->span);
       if (jr.contains("x_fit")) r.x_fit = FitOf(jr.at("x_fit"));
       if (jr.contains("y_fit")) r.y_fit = FitOf(jr.at("y_fit"));
     }

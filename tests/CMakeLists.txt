@@ -28,6 +28,8 @@ luxpose_unit_test(run_upload_test ${SERVER_DIR}/run_upload_test.cc)
 target_link_libraries(run_upload_test PRIVATE luxpose_engine luxpose_run_csv)
 luxpose_unit_test(stream_filter_test ${SERVER_DIR}/stream_filter_test.cc)
 target_link_libraries(stream_filter_test PRIVATE luxpose_grpc)
+luxpose_unit_test(pages_test ${SERVER_DIR}/pages_test.cc)
+target_link_libraries(pages_test PRIVATE luxpose_grpc)
 
 luxpose_unit_test(model_test ${PROJECT_SOURCE_DIR}/model/model_test.cc)
 target_link_libraries(model_test PRIVATE luxpose_model luxpose_run_csv)

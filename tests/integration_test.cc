@@ -371,7 +371,7 @@ TEST_F(ServerTest, SkippedRangeAnswersFailedPrecondition) {
   EXPECT_NE(model->ranges(1).skipped_reason().find("too few samples: 4"),
             std::string::npos);
   ExpectStatus(client_->Predict(PredictOf("half", {-13, 38, 600, 180}, 0, true)).status(),
-               Code::kFailedPrecondition, "#2 [165, 200) lux");
+               Code::kFailedPrecondition, "light range 1 [165, 200) lux");
 }
 
 TEST_F(ServerTest, DeletingACameraRemovesEverything) {

@@ -142,7 +142,7 @@ TEST_F(MetricsTest, ExpositionPassesPromtoolAndFeedsTheDashboard) {
   EXPECT_FALSE(client_->Predict(PredictOf({-12, 30, 5000, 230})).ok());
   cv::RNG rng(1);
   std::vector<uchar> png;
-  cv::imencode(".png", rig::RenderFrame(scene, {0, 0, 600}, {150}, rng), png);
+  cv::imencode(".png", rig::RenderFrame(scene, {-7, 33, 600}, {150}, rng), png);
   v1::FramePredictRequest f;
   f.set_camera_id("acteck");
   f.mutable_frame()->set_encoded(std::string(png.begin(), png.end()));

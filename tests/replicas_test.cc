@@ -55,8 +55,8 @@ class ReplicasTest : public ::testing::Test {
 v1::PredictRequest Request() {
   v1::PredictRequest req;
   req.set_camera_id("cam");
-  req.mutable_measurement()->set_x_mm(12);
-  req.mutable_measurement()->set_y_mm(-30);
+  req.mutable_measurement()->set_x_mm(-10.7);
+  req.mutable_measurement()->set_y_mm(33.3);
   req.mutable_measurement()->set_z_mm(560);
   req.mutable_measurement()->set_lux(180);
   return req;

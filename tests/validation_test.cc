@@ -176,7 +176,39 @@ TEST(Validation, EveryBadRequestIsNamedAndNothingStoredChanges) {
              .status();
        },
        Code::kInvalidArgument,
-       "min_samples_per_range 2 is too small; accepted: at least 6"},
+       "min_samples_per_range 2 is not accepted; accepted: 6 (coefficients + 1) to "
+       "100000"},
+      {"too many samples per range",
+       [&] {
+         return c
+             .RegisterCamera(with([](auto& r) {
+               r.mutable_camera()->set_min_samples_per_range(4294967295u);
+             }))
+             .status();
+       },
+       Code::kInvalidArgument, "min_samples_per_range 4294967295 is not accepted"},
+      {"marker id beyond the dictionary",
+       [&] {
+         return c
+             .RegisterCamera(with([&](auto& r) {
+               vision(r);
+               r.mutable_camera()->mutable_marker()->set_dictionary("DICT_4X4_50");
+               r.mutable_camera()->mutable_marker()->add_marker_ids(50);
+             }))
+             .status();
+       },
+       Code::kInvalidArgument, "marker id 50 is not in DICT_4X4_50; accepted: 0 to 49"},
+      {"marker id twice",
+       [&] {
+         return c
+             .RegisterCamera(with([&](auto& r) {
+               vision(r);
+               r.mutable_camera()->mutable_marker()->add_marker_ids(3);
+               r.mutable_camera()->mutable_marker()->add_marker_ids(3);
+             }))
+             .status();
+       },
+       Code::kInvalidArgument, "marker id 3 is listed twice"},
       {"duplicate camera", [&] { return c.RegisterCamera(CameraReq("cam")).status(); },
        Code::kAlreadyExists, "camera 'cam' is already registered"},
       {"long description",

@@ -19,6 +19,7 @@ const MarkerPose* Detection::FirstTracked() const {
 Result<std::shared_ptr<const MarkerDetector>> MarkerDetector::Make(
     const VisionConfig& config) {
   LUXPOSE_RETURN_IF_ERROR(ValidateVisionConfig(config));
+  LUXPOSE_RETURN_IF_ERROR(CheckMarkerSpec(config.marker));
   LUXPOSE_ASSIGN_OR_RETURN(auto dict, DictionaryId(config.marker.dictionary));
 
   std::shared_ptr<MarkerDetector> d(new MarkerDetector(config));

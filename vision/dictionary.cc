@@ -1,6 +1,7 @@
 #include "vision/dictionary.h"
 
 #include <opencv2/aruco.hpp>
+#include <set>
 #include <utility>
 
 #include "common/text.h"
@@ -55,6 +56,28 @@ const std::vector<std::string>& DictionaryNames() {
     return out;
   }();
   return names;
+}
+
+Result<int> DictionarySize(const std::string& name) {
+  LUXPOSE_ASSIGN_OR_RETURN(int id, DictionaryId(name));
+  return cv::aruco::getPredefinedDictionary(id)->bytesList.rows;
+}
+
+Status CheckMarkerSpec(const MarkerSpec& marker) {
+  LUXPOSE_ASSIGN_OR_RETURN(int size, DictionarySize(marker.dictionary));
+  std::set<int> seen;
+  for (int id : marker.ids) {
+    if (id < 0 || id >= size) {
+      return InvalidArgument("marker id " + std::to_string(id) + " is not in " +
+                             marker.dictionary + "; accepted: 0 to " +
+                             std::to_string(size - 1));
+    }
+    if (!seen.insert(id).second) {
+      return InvalidArgument("marker id " + std::to_string(id) +
+                             " is listed twice; accepted: each id once");
+    }
+  }
+  return Status::Ok();
 }
 
 }  // namespace luxpose::vision

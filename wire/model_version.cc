@@ -1,6 +1,7 @@
 #include "wire/model_version.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace luxpose::wire {
 namespace {
@@ -28,6 +29,12 @@ void ToProto(const LinearFit& f, v1::Fit* p) {
   p->set_lux_max(f.span.lux_max);
   p->set_measured_z_min_mm(f.span.z_min_mm);
   p->set_measured_z_max_mm(f.span.z_max_mm);
+  if (f.span.LateralKnown()) {
+    p->set_measured_x_min_mm(f.span.x_min_mm);
+    p->set_measured_x_max_mm(f.span.x_max_mm);
+    p->set_measured_y_min_mm(f.span.y_min_mm);
+    p->set_measured_y_max_mm(f.span.y_max_mm);
+  }
 }
 
 void ToProto(const Lateral& l, v1::Lateral* p) {
@@ -143,6 +150,15 @@ LinearFit FromProto(const v1::Fit& p) {
             p.coef().lux(),       p.coef().z2(), p.coef().lux_z()};
   f.dropped_features.assign(p.dropped_features().begin(), p.dropped_features().end());
   f.span = {p.lux_min(), p.lux_max(), p.measured_z_min_mm(), p.measured_z_max_mm()};
+  if (p.has_measured_x_min_mm() || p.has_measured_x_max_mm() ||
+      p.has_measured_y_min_mm() || p.has_measured_y_max_mm()) {
+    // A missing end reads as NaN, which ValidateImported refuses.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    f.span.x_min_mm = p.has_measured_x_min_mm() ? p.measured_x_min_mm() : nan;
+    f.span.x_max_mm = p.has_measured_x_max_mm() ? p.measured_x_max_mm() : nan;
+    f.span.y_min_mm = p.has_measured_y_min_mm() ? p.measured_y_min_mm() : nan;
+    f.span.y_max_mm = p.has_measured_y_max_mm() ? p.measured_y_max_mm() : nan;
+  }
   f.figures = FromProto(p.figures());
   return f;
 }

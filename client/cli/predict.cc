@@ -170,8 +170,8 @@ int Evaluate(const EvaluateOptions& o, const Globals& g, Client& client) {
       out.push_back(std::move(j));
     } else {
       Print("{:>7.1f} {:>6} {:>12.3f} {:>12.3f} {:>10.3f} {:>+10.3f} {:>8}\n",
-            p.measured().lux(), fmt::format("#{}", p.range() + 1), p.measured().z_mm(),
-            p.z_mm(), true_z, err, p.version());
+            p.measured().lux(), p.range(), p.measured().z_mm(), p.z_mm(), true_z, err,
+            p.version());
     }
   }
   double n = std::max<double>(1, rows.size());

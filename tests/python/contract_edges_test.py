@@ -1,8 +1,9 @@
 """The contract at its edges: physical limits, never NaN, uploads all or nothing, health
 per service, no unbounded echo, and the authorization header as RFC 7235 reads it.
 
-A class still marked @defect states a part of the contract that is not met yet; it is
-skipped unless LUXPOSE_DEFECT_TESTS=1 and joins the suite once its fix lands. To run them:
+A class marked @defect states a part of the contract that is not met yet; it is skipped
+unless LUXPOSE_DEFECT_TESTS=1 and joins the suite once its fix lands. None is marked
+today. To run them:
 
   LUXPOSE_DEFECT_TESTS=1 LUXPOSE_PY_STUBS=DIR python3 -m unittest contract_edges_test -v
 
@@ -10,6 +11,7 @@ skipped unless LUXPOSE_DEFECT_TESTS=1 and joins the suite once its fix lands. To
 """
 
 import os
+import sys
 import time
 import unittest
 
@@ -64,9 +66,9 @@ class _TrainedCamera(ClientTestCase):
         ]
 
 
-@defect
-class TrainedSpanDefectsTest(_TrainedCamera):
-    """Every measured coordinate outside the version's trained span is OUT_OF_RANGE."""
+class TrainedSpanTest(_TrainedCamera):
+    """Every measured coordinate outside the version's trained span is OUT_OF_RANGE;
+    x and y are accepted up to 5 mm beyond theirs (a rail run moves along z only)."""
 
     def test_x_outside_trained_span_is_out_of_range(self):
         # The bundled run's measured x lies within a few mm of -12; 5000 mm is far out.
@@ -85,6 +87,47 @@ class TrainedSpanDefectsTest(_TrainedCamera):
                 p = call()
                 self.assertTrue(p.extrapolated, "x = 5000 mm answered as not extrapolated")
                 self.assertEqual(non_finite_fields(p), [])
+
+    def fit_of(self, lux):
+        for r in self.model.ranges:
+            if r.lux_lo <= lux < r.lux_hi:
+                return r.fit
+        self.fail(f"no range holds lux {lux}")
+
+    def test_every_input_is_checked_and_named(self):
+        fit = self.fit_of(185.0)
+        self.assertTrue(fit.HasField("measured_x_min_mm"), "the version has no x span")
+        cases = {
+            "x": measurement(x=fit.measured_x_max_mm + 5.5),
+            "y": measurement(y=fit.measured_y_min_mm - 5.5),
+            "z": measurement(z=fit.measured_z_max_mm + 1),
+            "lux": measurement(lux=fit.lux_max + 1),
+        }
+        for field, m in cases.items():
+            with self.subTest(field=field):
+                details = self.assertRpcError(Code.OUT_OF_RANGE, self.predict.Predict,
+                                              pb.PredictRequest(camera_id=CAMERA,
+                                                                measurement=m))
+                self.assertIn(f"was trained on, in {field}:", details)
+                self.assertIn("set allow_extrapolation", details)
+
+    def test_x_and_y_within_the_margin_are_inside(self):
+        fit = self.fit_of(185.0)
+        for m in (measurement(x=fit.measured_x_max_mm + 4.5),
+                  measurement(y=fit.measured_y_min_mm - 4.5)):
+            p = self.predict.Predict(pb.PredictRequest(camera_id=CAMERA, measurement=m),
+                                     timeout=20)
+            self.assertFalse(p.extrapolated)
+
+    def test_range_numbers_in_messages_are_the_range_field(self):
+        m = measurement(lux=185.0)
+        p = self.predict.Predict(pb.PredictRequest(camera_id=CAMERA, measurement=m),
+                                 timeout=20)
+        far = measurement(lux=185.0, z=5000.0)
+        details = self.assertRpcError(Code.OUT_OF_RANGE, self.predict.Predict,
+                                      pb.PredictRequest(camera_id=CAMERA, measurement=far))
+        self.assertIn(f"light range {p.range} [", details)
+        self.assertNotIn("#", details)
 
 
 class NeverNanTest(_TrainedCamera):
@@ -105,7 +148,158 @@ class NeverNanTest(_TrainedCamera):
                     self.assertEqual(non_finite_fields(p), [], "OK with a non-finite number")
 
 
-class SampleRangeDefectsTest(_TrainedCamera):
+# Field 1 (length-delimited) claiming 2^35 bytes: no protobuf parser accepts it.
+UNPARSEABLE = b"\x0a\xff\xff\xff\xff\x7f"
+
+
+class BoundsTest(_TrainedCamera):
+    """Everything a client can make large is bounded, refused with INVALID_ARGUMENT
+    naming the limit, and stores nothing."""
+
+    def test_long_run_note_and_source_file_are_refused(self):
+        for field in ("note", "source_file"):
+            messages = upload_messages(CAMERA, acteck_samples(), **{field: "n" * 2000})
+            with self.subTest(field=field), self.assertNothingStored(settle_s=0.3):
+                self.assertUploadRefused(
+                    Code.INVALID_ARGUMENT, messages,
+                    fragments=(f"{field} is 2000 bytes long; accepted: at most 1024",))
+
+    def test_camera_limits(self):
+        marker = pb.MarkerSpec(dictionary="DICT_4X4_50", side_mm=40, marker_ids=[50])
+        intrinsics = pb.Intrinsics(fx=1000, fy=1000, cx=320, cy=240, width=640, height=480)
+        cases = {
+            "marker id beyond the dictionary": (
+                pb.Camera(id="bounds", marker=marker, intrinsics=intrinsics),
+                "marker id 50 is not in DICT_4X4_50; accepted: 0 to 49"),
+            "min_samples_per_range of 2^32 - 1": (
+                pb.Camera(id="bounds", min_samples_per_range=2**32 - 1),
+                "min_samples_per_range 4294967295 is not accepted"),
+        }
+        for name, (camera, fragment) in cases.items():
+            with self.subTest(case=name), self.assertNothingStored():
+                self.assertRpcError(Code.INVALID_ARGUMENT, self.cal.RegisterCamera,
+                                    pb.RegisterCameraRequest(camera=camera),
+                                    fragments=(fragment,))
+
+    def test_filter_parameters_are_bounded(self):
+        cases = {
+            "reset_after_ms": pb.OneEuroFilter(min_cutoff_hz=1, reset_after_ms=2**62),
+            "min_cutoff_hz": pb.OneEuroFilter(min_cutoff_hz=1e9),
+            "beta": pb.OneEuroFilter(min_cutoff_hz=1, beta=1e12),
+            "d_cutoff_hz": pb.OneEuroFilter(min_cutoff_hz=1, d_cutoff_hz=1e300),
+        }
+        for field, params in cases.items():
+            req = pb.PredictRequest(camera_id=CAMERA, measurement=measurement(),
+                                    filter=params)
+            with self.subTest(field=field):
+                self.assertRpcError(Code.INVALID_ARGUMENT, self.predict.PredictStream,
+                                    iter([req]), fragments=(f"filter.{field}", "accepted"))
+
+    def test_unparseable_first_upload_message_is_not_called_empty(self):
+        raw = self.channel.stream_unary(
+            "/luxpose.v1.CalibrationService/UploadRun", request_serializer=lambda b: b,
+            response_deserializer=pb.UploadRunResponse.FromString)
+        with self.assertNothingStored(settle_s=0.3):
+            details = self.assertRpcError(Code.INVALID_ARGUMENT, raw, iter([UNPARSEABLE]))
+        self.assertIn("not a parseable UploadRunRequest", details)
+        self.assertNotIn("is empty;", details)
+
+    def test_unparseable_stream_message_ends_the_reading_as_documented(self):
+        # gRPC 1.51 ends the server's reading at a message it cannot parse as if the
+        # client had half-closed (docs/api.md): the answers before it, then OK. A client
+        # sees fewer answers than requests, in order.
+        good = pb.PredictRequest(camera_id=CAMERA, measurement=measurement())
+        raw = self.channel.stream_stream(
+            "/luxpose.v1.PredictionService/PredictStream", request_serializer=lambda b: b,
+            response_deserializer=pb.Prediction.FromString)
+        sent = [good.SerializeToString()] * 2 + [UNPARSEABLE] + [good.SerializeToString()]
+        call = raw(iter(sent), timeout=20)
+        answers = list(call)
+        self.assertEqual(len(answers), 2)
+        self.assertEqual(call.code(), Code.OK)
+
+
+class UnparseableUnaryTest(ClientTestCase):
+    """A unary request gRPC cannot parse is refused before luxpose sees it, with the
+    codes docs/api.md lists, and changes nothing."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.start_server()
+        cls.register(CAMERA)
+
+    def test_codes(self):
+        for method, code in (("CalibrationService/GetCamera", Code.INTERNAL),
+                             ("CalibrationService/RegisterCamera", Code.INTERNAL),
+                             ("PredictionService/PredictBatch", Code.INTERNAL),
+                             ("PredictionService/Predict", Code.UNIMPLEMENTED)):
+            raw = self.channel.unary_unary(f"/luxpose.v1.{method}",
+                                           request_serializer=lambda b: b,
+                                           response_deserializer=lambda b: b)
+            with self.subTest(method=method), self.assertNothingStored():
+                with self.assertRaises(grpc.RpcError) as ctx:
+                    raw(UNPARSEABLE, timeout=20)
+                self.assertEqual(ctx.exception.code(), code)
+
+
+class LargeAnswersTest(ClientTestCase):
+    """Answers that grow with what is stored or asked for always fit a default client
+    (4 MB): ListRuns and ListModels in pages, PredictBatch bounded."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.start_server()
+        cls.register(CAMERA, boundaries_lux=[165.0, 200.0])
+        for i in range(3):
+            cls.upload(upload_messages(CAMERA, acteck_samples(), note=f"run {i}"))
+        for _ in range(2):
+            cls.models.Train(pb.TrainRequest(camera_id=CAMERA), timeout=60)
+
+    def walk(self, call, request_type, entries, page_size):
+        ids, token, pages = [], "", 0
+        while True:
+            resp = call(request_type(camera_id=CAMERA, page_size=page_size,
+                                     page_token=token), timeout=20)
+            pages += 1
+            self.assertLessEqual(len(entries(resp)), page_size)
+            ids += [e for e in entries(resp)]
+            token = resp.next_page_token
+            if not token:
+                return ids, pages
+            self.assertLess(pages, 10)
+
+    def test_pages_walk_every_entry_once_in_order(self):
+        runs, pages = self.walk(self.cal.ListRuns, pb.ListRunsRequest,
+                                lambda r: [x.id for x in r.runs], 1)
+        self.assertEqual(pages, 3)
+        everything = self.cal.ListRuns(pb.ListRunsRequest(camera_id=CAMERA), timeout=20)
+        self.assertEqual(runs, [r.id for r in everything.runs])
+        self.assertEqual(everything.next_page_token, "")
+        versions, pages = self.walk(self.models.ListModels, pb.ListModelsRequest,
+                                    lambda r: [v.version for v in r.versions], 1)
+        self.assertEqual(versions, [1, 2])
+
+    def test_predict_batch_is_bounded_and_its_answer_fits_a_default_client(self):
+        full = pb.PredictBatchRequest(camera_id=CAMERA, measurements=[measurement()] * 10000,
+                                      confidence=0.9)
+        answer = self.predict.PredictBatch(full, timeout=60)
+        self.assertEqual(len(answer.predictions), 10000)
+        print(f"\n  PredictBatch of 10000: request {full.ByteSize()} B, "
+              f"answer {answer.ByteSize()} B", file=sys.stderr)
+        self.assertLess(answer.ByteSize(), 4 * 1024 * 1024)
+        over = pb.PredictBatchRequest(camera_id=CAMERA, measurements=[measurement()] * 10001)
+        self.assertRpcError(Code.INVALID_ARGUMENT, self.predict.PredictBatch, over,
+                            fragments=("10001", "at most 10000"))
+
+    def test_bad_page_requests_are_invalid_argument(self):
+        for req in (pb.ListRunsRequest(camera_id=CAMERA, page_token="x" * 500),
+                    pb.ListRunsRequest(camera_id=CAMERA, page_size=-1)):
+            with self.subTest(req=str(req)[:60]):
+                self.assertRpcError(Code.INVALID_ARGUMENT, self.cal.ListRuns, req,
+                                    forbidden=("x" * 100,))
+
+
+class SampleRangeTest(_TrainedCamera):
     """Samples hold positions within +-100 m (+-100000 mm) and lux within 0..200000;
     anything else is INVALID_ARGUMENT and the run is not stored."""
 
@@ -127,7 +321,7 @@ class SampleRangeDefectsTest(_TrainedCamera):
 
 
 
-class UploadStreamDefectsTest(_TrainedCamera):
+class UploadStreamTest(_TrainedCamera):
     """An upload that breaks off stores nothing: the run is committed only when the
     stream's final message (UploadRunRequest.end, carrying the number of samples sent)
     arrives and its count matches."""
@@ -182,7 +376,7 @@ class UploadStreamDefectsTest(_TrainedCamera):
                 self.assertUploadRefused(Code.INVALID_ARGUMENT, full + [extra])
 
 
-class HealthDefectsTest(_TrainedCamera):
+class HealthTest(_TrainedCamera):
     """grpc.health.v1.Health answers for the services by name, not only for ""."""
 
     def test_prediction_service_health_is_serving(self):
@@ -194,7 +388,7 @@ class HealthDefectsTest(_TrainedCamera):
         self.assertEqual(status, HEALTH_SERVING, HEALTH_NAMES.get(status, status))
 
 
-class EchoDefectsTest(_TrainedCamera):
+class EchoTest(_TrainedCamera):
     """An error message never echoes unbounded input: an over-long value is named by its
     length (or a short prefix), not repeated in full. Found by this suite; today the
     whole value comes back, and past about 8 KB the status no longer reaches the client
@@ -232,7 +426,7 @@ class EchoDefectsTest(_TrainedCamera):
                 self.assertRpcError(Code.INVALID_ARGUMENT, call, req, forbidden=(fragment,))
 
 
-class AuthDefectsTest(TokenServerTestCase):
+class AuthTest(TokenServerTestCase):
     """The authorization scheme is case-insensitive (RFC 7235), and a call with more than
     one authorization header is UNAUTHENTICATED whatever they hold."""
 

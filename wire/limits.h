@@ -1,0 +1,18 @@
+// Limits of the wire contract that the server enforces and the client library follows.
+#pragma once
+
+#include <cstddef>
+
+namespace luxpose::wire {
+
+// Measurements in one PredictBatchRequest. An answer is about 2.75x its request; at
+// this count both stay near 1 MB, well inside a default client's 4 MB.
+inline constexpr int kMaxBatchMeasurements = 10'000;
+
+// ListRuns and ListModels answer in pages: at most page_size entries (0: as many as
+// fit), and never more than kListPageBytes of them, so that a page always fits a
+// default client's 4 MB.
+inline constexpr int kMaxPageSize = 1'000;
+inline constexpr size_t kListPageBytes = 3 << 20;
+
+}  // namespace luxpose::wire
