@@ -600,6 +600,28 @@ TEST(ValidateImported, RefusesInconsistentOrNonFiniteVersions) {
             "range 0 [0, 165) lux: its trained span is empty (min above max)");
 
   m = *trained;
+  m.ranges[0].fit->span.y_max_mm = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(refused(m),
+            "range 0 [0, 165) lux: the x and y span must be four finite numbers or unset");
+
+  m = *trained;
+  std::swap(m.ranges[0].fit->span.x_min_mm, m.ranges[0].fit->span.x_max_mm);
+  EXPECT_EQ(refused(m),
+            "range 0 [0, 165) lux: its trained span is empty (min above max)");
+
+  // An export from before x and y spans were recorded: accepted, checked on lux and z.
+  m = *trained;
+  for (RangeModel& r : m.ranges) {
+    Span& s = r.fit->span;
+    s.x_min_mm = s.y_min_mm = -Span::kInf;
+    s.x_max_mm = s.y_max_mm = Span::kInf;
+  }
+  EXPECT_TRUE(ValidateImported(m).ok());
+  EXPECT_TRUE(Correct(m, {5000, 33, 600, 180}, false).ok());
+  EXPECT_EQ(Correct(*trained, {5000, 33, 600, 180}, false).status().code(),
+            Code::kOutOfRange);
+
+  m = *trained;
   for (RangeModel& r : m.ranges) r.fit.reset();
   EXPECT_EQ(refused(m), "model has no fitted light range");
 

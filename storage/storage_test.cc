@@ -245,6 +245,11 @@ TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
     EXPECT_EQ(got->ranges[i].fit->coef.intercept, model->ranges[i].fit->coef.intercept);
     EXPECT_EQ(got->ranges[i].fit->coef.lux, model->ranges[i].fit->coef.lux);
     EXPECT_EQ(got->ranges[i].fit->span.z_max_mm, model->ranges[i].fit->span.z_max_mm);
+    const Span& want = model->ranges[i].fit->span;
+    const Span& span = got->ranges[i].fit->span;
+    ASSERT_TRUE(want.LateralKnown());
+    EXPECT_EQ(std::vector<double>({span.x_min_mm, span.x_max_mm, span.y_min_mm, span.y_max_mm}),
+              std::vector<double>({want.x_min_mm, want.x_max_mm, want.y_min_mm, want.y_max_mm}));
     EXPECT_EQ(got->ranges[i].fit->coef.z2, model->ranges[i].fit->coef.z2);
     EXPECT_EQ(got->ranges[i].fit->coef.lux_z, model->ranges[i].fit->coef.lux_z);
     EXPECT_NE(got->ranges[i].fit->coef.z2, 0);
