@@ -18,6 +18,7 @@ services:
     image: prom/prometheus:v2.42.0
     volumes:
       - ./prometheus.yml:/etc/prometheus/prometheus.yml:ro
+      - ./alerts.yml:/etc/prometheus/alerts.yml:ro
     ports:
       - "9090:9090"
   grafana:

@@ -8,3 +8,6 @@ scrape_configs:
     metrics_path: /metrics
     static_configs:
       - targets: ["luxpose:9464"]
+
+rule_files:
+  - alerts.yml

@@ -157,6 +157,10 @@ add_custom_command(
   COMMENT "protoc luxpose/v1/luxpose.proto (Python stubs)")
 add_custom_target(luxpose_python_stubs ALL DEPENDS ${LUXPOSE_PY_STUB_FILES})
 
+# The deployment's alert rules, checked and run against their test series.
+add_test(NAME prometheus_rules
+         COMMAND promtool test rules ${PROJECT_SOURCE_DIR}/deploy/alerts_test.yml)
+
 add_test(NAME python_client
          COMMAND ${LUXPOSE_PYTHON3} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python
                  -p "*_test.py" -v)

@@ -2,7 +2,9 @@
 a metrics scrape, unknown method paths mint no metric series, health answers for every
 luxpose service by name."""
 
+import re
 import socket
+import sys
 import time
 import unittest
 import urllib.request
@@ -11,6 +13,7 @@ import grpc
 
 from support import HEALTH_SERVING, SERVER_BIN, health_check
 from server import LuxposeServer
+import rapid_reset
 
 SERVICES = ("luxpose.v1.CalibrationService", "luxpose.v1.ModelService",
             "luxpose.v1.PredictionService", "luxpose.v1.DiagnosticsService")
@@ -102,6 +105,55 @@ class OperabilityTest(unittest.TestCase):
         for name in SERVICES:
             with self.subTest(service=name):
                 self.assertEqual(health_check(self.channel, name), HEALTH_SERVING)
+
+
+class RapidResetTest(unittest.TestCase):
+    """HTTP/2 rapid reset (CVE-2023-44487) on loopback, bounded to 2 s and 30,000
+    streams: gRPC 1.51 has no defence against it (docs/security.md), so this checks what
+    luxpose promises instead: the server survives, answers again once the attack stops,
+    and its metrics show the attack (every reset stream counts as one UNIMPLEMENTED
+    call), which the deployment's alert rule watches."""
+
+    def test_the_server_survives_and_the_attack_shows_in_metrics(self):
+        server = LuxposeServer(SERVER_BIN, metrics=True)
+        self.addCleanup(server.stop)
+        pid = server.proc.pid
+        before = rapid_reset.proc_sample(pid)
+        figures = rapid_reset.attack(int(server.address.rsplit(':', 1)[1]), seconds=2.0,
+                                     streams=30000)
+        sent = figures["streams_sent"]
+        self.assertGreater(sent, 1000, figures)
+        channel = server.channel()
+        self.addCleanup(channel.close)
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                self.assertEqual(health_check(channel, ""), HEALTH_SERVING)
+                break
+            except grpc.RpcError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.2)
+        recovered_s = time.monotonic() - (deadline - 30)
+        after = rapid_reset.proc_sample(pid)
+        self.assertTrue(server.running(), "the server died")
+        url = f"http://127.0.0.1:{server.metrics_port}/metrics"
+        counted = 0.0
+        while time.monotonic() < deadline:
+            with urllib.request.urlopen(url, timeout=5) as r:
+                text = r.read().decode()
+            m = re.search(r'luxpose_rpc_requests_total\{[^}]*code="UNIMPLEMENTED"[^}]*'
+                          r'method="luxpose.v1.PredictionService/Predict"[^}]*\} (\S+)', text)
+            counted = float(m.group(1)) if m else 0.0
+            if counted >= 0.9 * sent:
+                break
+            time.sleep(0.5)
+        self.assertGreaterEqual(counted, 0.9 * sent, "the attack does not show in metrics")
+        print(f"\n  rapid reset: {sent} streams in {figures['send_seconds']:.1f} s, "
+              f"GOAWAY {figures.get('goaway') is not None}; server CPU "
+              f"{after['cpu_s'] - before['cpu_s']:.1f} s, RSS {before['rss_kb'] // 1024} -> "
+              f"{after['rss_kb'] // 1024} MB; health again {recovered_s:.1f} s after; "
+              f"{counted:.0f} counted as UNIMPLEMENTED", file=sys.stderr)
 
 
 if __name__ == "__main__":
