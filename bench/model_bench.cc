@@ -136,7 +136,7 @@ void BM_StoreInsertRun(benchmark::State& state) {
   auto store = StoreWithCamera("insert.db");
   if (!store) return state.SkipWithError("cannot open the store");
   for (auto _ : state) {
-    auto r = store->InsertRun("bench", {"bench", ""}, run);
+    auto r = store->InsertRun("bench", {"bench", "", ""}, run);
     if (!r.ok()) return state.SkipWithError(r.status().message().c_str());
     state.PauseTiming();
     (void)store->DeleteRun("bench", r->id);
@@ -153,7 +153,7 @@ void BM_LoadTrainingSet(benchmark::State& state) {
   const auto& run = Run(static_cast<size_t>(state.range(0)));
   auto store = StoreWithCamera("load.db");
   if (!store) return state.SkipWithError("cannot open the store");
-  if (!store->InsertRun("bench", {"bench", ""}, run).ok())
+  if (!store->InsertRun("bench", {"bench", "", ""}, run).ok())
     return state.SkipWithError("cannot store the run");
   for (auto _ : state) {
     auto set = store->LoadTrainingSet("bench", {});

@@ -95,6 +95,7 @@ json ToJson(const v1::Run& r) {
           {"camera_id", r.camera_id()},
           {"note", r.note()},
           {"source_file", r.source_file()},
+          {"idempotency_key", r.idempotency_key()},
           {"created_at_unix", r.created_at_unix()},
           {"samples", r.samples()},
           {"lux_min", r.lux_min()},
@@ -245,11 +246,9 @@ json ToJson(const v1::UploadRunResponse& r) {
                           {"reprojection_px", d.reprojection_px()},
                           {"ambiguity", d.ambiguity()}});
   }
-  return {{"run_id", r.run_id()},
-          {"accepted", r.accepted()},
-          {"rejected", r.rejected()},
-          {"errors", errors},
-          {"detections", detections}};
+  return {{"run_id", r.run_id()},     {"accepted", r.accepted()},
+          {"rejected", r.rejected()}, {"replayed", r.replayed()},
+          {"errors", errors},         {"detections", detections}};
 }
 
 json ToJson(const v1::MarkerDetection& m) {

@@ -121,6 +121,13 @@ void PrintRuns(const v1::ListRunsResponse& r) {
 }
 
 void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id) {
+  if (r.replayed()) {
+    Print(
+        "run {} of camera {} was already stored with this idempotency key ({} samples); "
+        "nothing stored again\n",
+        r.run_id(), camera_id, r.accepted());
+    return;
+  }
   Print("stored run {} for camera {}: {} samples accepted, {} rejected\n", r.run_id(),
         camera_id, r.accepted(), r.rejected());
   for (const auto& e : r.errors()) {

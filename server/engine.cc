@@ -100,8 +100,20 @@ Result<std::unique_ptr<RunUpload>> Engine::BeginUpload(const std::string& camera
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   LUXPOSE_RETURN_IF_ERROR(CheckTextLength("note", meta.note));
   LUXPOSE_RETURN_IF_ERROR(CheckTextLength("source_file", meta.source_file));
+  if (!meta.idempotency_key.empty())
+    LUXPOSE_RETURN_IF_ERROR(ValidateId("idempotency_key", meta.idempotency_key));
   if (auto c = store_->GetCamera(camera_id); !c.ok()) return c.status();
   return std::make_unique<RunUpload>(*this, *store_, camera_id, meta, skip_invalid);
+}
+
+Result<std::optional<UploadOutcome>> Engine::PriorUpload(const std::string& camera_id,
+                                                         const std::string& key) {
+  if (key.empty()) return std::optional<UploadOutcome>();
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("idempotency_key", key));
+  LUXPOSE_ASSIGN_OR_RETURN(auto prior, store_->FindRunByKey(camera_id, key));
+  if (!prior) return std::optional<UploadOutcome>();
+  return std::optional<UploadOutcome>(ReplayOf(*prior));
 }
 
 void Engine::RunStored(const std::string& camera_id, const UploadOutcome& out) {

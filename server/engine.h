@@ -104,6 +104,10 @@ class Engine {
   Result<std::unique_ptr<RunUpload>> BeginUpload(const std::string& camera_id,
                                                  const storage::RunMeta& meta,
                                                  bool skip_invalid);
+  // The answer to an upload with idempotency key `key` when a run of the camera was
+  // already stored with it (replayed); none for an empty or unused key.
+  Result<std::optional<UploadOutcome>> PriorUpload(const std::string& camera_id,
+                                                   const std::string& key);
   Result<std::vector<storage::Run>> ListRuns(const std::string& camera_id);
   Result<int64_t> DeleteRun(const std::string& camera_id, int64_t run_id);
 

@@ -159,7 +159,8 @@ Result<UploadOutcome> RunUpload::Finish() {
       Abandon();
       return written;
     }
-    auto run = store_.CompleteRun(*run_id_, static_cast<int64_t>(out_.accepted), span_);
+    auto run = store_.CompleteRun(*run_id_, static_cast<int64_t>(out_.accepted), span_,
+                                  meta_.idempotency_key);
     if (!run.ok()) {
       Abandon();
       return run.status();
@@ -167,10 +168,28 @@ Result<UploadOutcome> RunUpload::Finish() {
     finished_ = true;
     return run;
   };
-  LUXPOSE_ASSIGN_OR_RETURN(auto run, commit());
-  out_.run = std::move(run);
+  auto run = commit();
+  if (run.status().code() == Code::kAlreadyExists) return Replayed();
+  if (!run.ok()) return run.status();
+  out_.run = std::move(*run);
   engine_.RunStored(camera_id_, out_);
   return std::move(out_);
+}
+
+Result<UploadOutcome> RunUpload::Replayed() {
+  LUXPOSE_ASSIGN_OR_RETURN(auto prior,
+                           store_.FindRunByKey(camera_id_, meta_.idempotency_key));
+  if (!prior)
+    return Aborted("the run stored with this idempotency_key is gone; send again");
+  return ReplayOf(*prior);
+}
+
+UploadOutcome ReplayOf(const storage::Run& prior) {
+  UploadOutcome out;
+  out.run = prior;
+  out.accepted = static_cast<size_t>(prior.samples);
+  out.replayed = true;
+  return out;
 }
 
 }  // namespace luxpose::server

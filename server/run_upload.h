@@ -31,7 +31,13 @@ struct UploadOutcome {
   size_t rejected = 0;
   std::vector<SampleProblem> problems;
   std::vector<DetectedStop> detected;
+  // The run was stored by an earlier upload with the same idempotency key; this one
+  // stored nothing.
+  bool replayed = false;
 };
+
+// What an upload answers when its idempotency key names a run already stored.
+UploadOutcome ReplayOf(const storage::Run& prior);
 
 class RunUpload {
  public:
@@ -60,6 +66,8 @@ class RunUpload {
   size_t rows() const { return rows_; }
 
  private:
+  // The outcome of an upload whose key a concurrent upload committed first.
+  Result<UploadOutcome> Replayed();
   void Hand(std::vector<Sample> batch);
   void WriterLoop();
   // Stops the writer and waits for it; the writer's status.

@@ -28,7 +28,7 @@ class RunUploadTest : public ::testing::Test {
   }
 
   std::unique_ptr<RunUpload> Begin(bool skip_invalid) {
-    auto upload = engine_->BeginUpload("cam-1", {"note", "run.csv"}, skip_invalid);
+    auto upload = engine_->BeginUpload("cam-1", {"note", "run.csv", ""}, skip_invalid);
     EXPECT_TRUE(upload.ok()) << upload.status().ToString();
     return upload.ok() ? std::move(upload).value() : nullptr;
   }

@@ -176,6 +176,7 @@ void ToProto(const UploadOutcome& out, v1::UploadRunResponse* resp) {
   resp->set_run_id(out.run.id);
   resp->set_accepted(static_cast<int64_t>(out.accepted));
   resp->set_rejected(static_cast<int64_t>(out.rejected));
+  resp->set_replayed(out.replayed);
   for (const auto& p : out.problems) ToProto(p, resp->add_errors());
   for (const DetectedStop& stop : out.detected) ToProto(stop, resp->add_detections());
 }
@@ -197,8 +198,15 @@ grpc::Status CalibrationService::UploadRun(
   }
   const v1::RunHeader header = msg.header();
   GUARD(kUpload, header.camera_id());
+  auto prior = engine_.PriorUpload(header.camera_id(), header.idempotency_key());
+  if (!prior.ok()) return ToGrpc(prior.status());
+  if (*prior) {
+    ToProto(**prior, resp);
+    return grpc::Status::OK;
+  }
   auto upload = engine_.BeginUpload(
-      header.camera_id(), {header.note(), header.source_file()}, header.skip_invalid());
+      header.camera_id(), {header.note(), header.source_file(), header.idempotency_key()},
+      header.skip_invalid());
   if (!upload.ok()) return ToGrpc(upload.status());
   // Samples are stored as they arrive, invisibly; returning before Finish deletes them.
   bool ended = false;

@@ -165,6 +165,12 @@ ALTER TABLE runs ADD COLUMN complete INTEGER NOT NULL DEFAULT 1;
       R"sql(
 ALTER TABLE model_versions ADD COLUMN details TEXT;
 )sql",
+      // 6: a client-chosen key per upload: a repeated key returns the first run. Set
+      // when the run completes; NULLs (no key) never collide.
+      R"sql(
+ALTER TABLE runs ADD COLUMN idempotency_key TEXT;
+CREATE UNIQUE INDEX runs_by_idempotency_key ON runs(camera_id, idempotency_key);
+)sql",
   };
   return migrations;
 }
@@ -306,6 +312,11 @@ CREATE INDEX alias_moves_by_alias ON alias_moves(camera_id, name, id);
       // 2: as SQLite's 5.
       R"sql(
 ALTER TABLE model_versions ADD COLUMN details TEXT;
+)sql",
+      // 3: as SQLite's 6.
+      R"sql(
+ALTER TABLE runs ADD COLUMN idempotency_key TEXT;
+CREATE UNIQUE INDEX runs_by_idempotency_key ON runs(camera_id, idempotency_key);
 )sql",
   };
   return migrations;

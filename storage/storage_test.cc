@@ -118,7 +118,7 @@ TEST_P(StoreTest, RunRoundTripKeepsEverySample) {
   AddCamera("cam-1");
   auto samples = Acteck();
   samples[3].stop = 3;
-  auto run = store_->InsertRun("cam-1", {"first", "acteck_cw760.csv"}, samples);
+  auto run = store_->InsertRun("cam-1", {"first", "acteck_cw760.csv", ""}, samples);
   ASSERT_TRUE(run.ok()) << run.status().ToString();
   EXPECT_EQ(run->samples, 41);
   EXPECT_EQ(run->lux_min, 26);
@@ -157,13 +157,44 @@ TEST_P(StoreTest, UploadToUnknownCameraIsNotFound) {
   EXPECT_EQ(CountRows("runs"), 0);
 }
 
+TEST_P(StoreTest, AnIdempotencyKeyCompletesOneRunPerCamera) {
+  AddCamera("cam-1");
+  AddCamera("cam-2");
+  auto samples = Acteck();
+  auto first = store_->InsertRun("cam-1", {"first", "", "key-1"}, samples);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_EQ(first->meta.idempotency_key, "key-1");
+  // The same key again, in one step or streamed: refused, and nothing is left behind.
+  EXPECT_EQ(store_->InsertRun("cam-1", {"again", "", "key-1"}, samples).status().code(),
+            Code::kAlreadyExists);
+  auto id = store_->BeginRun("cam-1", {"streamed", "", ""});
+  ASSERT_TRUE(store_->AppendSamples(*id, 0, samples).ok());
+  EXPECT_EQ(store_->CompleteRun(*id, 41, SpanOf(samples), "key-1").status().code(),
+            Code::kAlreadyExists);
+  ASSERT_TRUE(store_->AbandonRun(*id).ok());
+  EXPECT_EQ(CountRows("runs"), 1);
+  EXPECT_EQ(CountRows("samples"), 41);
+  auto found = store_->FindRunByKey("cam-1", "key-1");
+  ASSERT_TRUE(found.ok() && *found);
+  EXPECT_EQ((*found)->id, first->id);
+  EXPECT_FALSE(*store_->FindRunByKey("cam-1", "key-2"));
+  // Keys are per camera, and runs without one never collide.
+  EXPECT_TRUE(store_->InsertRun("cam-2", {"other camera", "", "key-1"}, samples).ok());
+  EXPECT_TRUE(store_->InsertRun("cam-1", {"no key", "", ""}, samples).ok());
+  EXPECT_TRUE(store_->InsertRun("cam-1", {"no key", "", ""}, samples).ok());
+  EXPECT_EQ(CountRows("runs"), 4);
+  // A deleted run frees its key.
+  ASSERT_TRUE(store_->DeleteRun("cam-1", first->id).ok());
+  EXPECT_TRUE(store_->InsertRun("cam-1", {"after delete", "", "key-1"}, samples).ok());
+}
+
 TEST_P(StoreTest, StreamedRunIsInvisibleUntilCompleteAndGoneIfNeverCompleted) {
   AddCamera("cam-1");
   auto samples = Acteck();
   std::vector<Sample> head(samples.begin(), samples.begin() + 20);
   std::vector<Sample> tail(samples.begin() + 20, samples.end());
 
-  auto id = store_->BeginRun("cam-1", {"streamed", ""});
+  auto id = store_->BeginRun("cam-1", {"streamed", "", ""});
   ASSERT_TRUE(id.ok()) << id.status().ToString();
   ASSERT_TRUE(store_->AppendSamples(*id, 0, head).ok());
   EXPECT_TRUE(store_->ListRuns("cam-1")->empty());
@@ -248,8 +279,10 @@ TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
     const Span& want = model->ranges[i].fit->span;
     const Span& span = got->ranges[i].fit->span;
     ASSERT_TRUE(want.LateralKnown());
-    EXPECT_EQ(std::vector<double>({span.x_min_mm, span.x_max_mm, span.y_min_mm, span.y_max_mm}),
-              std::vector<double>({want.x_min_mm, want.x_max_mm, want.y_min_mm, want.y_max_mm}));
+    EXPECT_EQ(
+        std::vector<double>({span.x_min_mm, span.x_max_mm, span.y_min_mm, span.y_max_mm}),
+        std::vector<double>(
+            {want.x_min_mm, want.x_max_mm, want.y_min_mm, want.y_max_mm}));
     EXPECT_EQ(got->ranges[i].fit->coef.z2, model->ranges[i].fit->coef.z2);
     EXPECT_EQ(got->ranges[i].fit->coef.lux_z, model->ranges[i].fit->coef.lux_z);
     EXPECT_NE(got->ranges[i].fit->coef.z2, 0);

@@ -97,7 +97,7 @@ Result<Camera> ReadCamera(const Statement& s) {
 
 constexpr const char* kRunColumns =
     "id, camera_id, note, source_file, created_at, sample_count, lux_min, lux_max, "
-    "measured_z_min_mm, measured_z_max_mm";
+    "measured_z_min_mm, measured_z_max_mm, idempotency_key";
 
 Run ReadRun(const Statement& s) {
   Run r;
@@ -111,6 +111,7 @@ Run ReadRun(const Statement& s) {
   r.lux_max = s.Double(7);
   r.measured_z_min_mm = s.Double(8);
   r.measured_z_max_mm = s.Double(9);
+  if (!s.IsNull(10)) r.meta.idempotency_key = s.Text(10);
   return r;
 }
 
@@ -341,14 +342,52 @@ Status Store::InsertSamples(int64_t run_id, int64_t first_row,
   return Status::Ok();
 }
 
-Result<Run> Store::CompleteRunRow(int64_t run_id, int64_t samples, const Span& span) {
+Result<std::optional<Run>> Store::FindRunByKeyLocked(const std::string& camera_id,
+                                                     const std::string& idempotency_key) {
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto up,
-      db_.Prepare(
-          "UPDATE runs SET complete = 1, sample_count = ?, lux_min = ?, lux_max = ?, "
-          "measured_z_min_mm = ?, measured_z_max_mm = ? WHERE id = ? AND complete = 0"));
+      auto s, db_.Prepare(std::string("SELECT ") + kRunColumns +
+                          " FROM runs WHERE camera_id = ? AND idempotency_key = ? AND "
+                          "complete = 1"));
+  s.Bind(1, camera_id).Bind(2, idempotency_key);
+  if (s.Step()) return std::optional<Run>(ReadRun(s));
+  LUXPOSE_RETURN_IF_ERROR(s.status());
+  return std::optional<Run>();
+}
+
+Result<std::optional<Run>> Store::FindRunByKey(const std::string& camera_id,
+                                               const std::string& idempotency_key) {
+  std::lock_guard lock(mu_);
+  return FindRunByKeyLocked(camera_id, idempotency_key);
+}
+
+Result<Run> Store::CompleteRunRow(int64_t run_id, int64_t samples, const Span& span,
+                                  const std::string& idempotency_key) {
+  if (!idempotency_key.empty()) {
+    LUXPOSE_ASSIGN_OR_RETURN(auto owner,
+                             db_.Prepare("SELECT camera_id FROM runs WHERE id = ?"));
+    owner.Bind(1, run_id);
+    if (owner.Step()) {
+      LUXPOSE_ASSIGN_OR_RETURN(auto prior,
+                               FindRunByKeyLocked(owner.Text(0), idempotency_key));
+      if (prior) {
+        return AlreadyExists("run " + std::to_string(prior->id) +
+                             " was stored with this idempotency_key");
+      }
+    }
+    LUXPOSE_RETURN_IF_ERROR(owner.status());
+  }
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto up, db_.Prepare("UPDATE runs SET complete = 1, sample_count = ?, lux_min = ?, "
+                           "lux_max = ?, measured_z_min_mm = ?, measured_z_max_mm = ?, "
+                           "idempotency_key = ? WHERE id = ? AND complete = 0"));
   up.Bind(1, samples).Bind(2, span.lux_min).Bind(3, span.lux_max);
-  up.Bind(4, span.z_min_mm).Bind(5, span.z_max_mm).Bind(6, run_id);
+  up.Bind(4, span.z_min_mm).Bind(5, span.z_max_mm);
+  if (idempotency_key.empty()) {
+    up.BindNull(6);
+  } else {
+    up.Bind(6, idempotency_key);
+  }
+  up.Bind(7, run_id);
   LUXPOSE_RETURN_IF_ERROR(up.Run());
   if (db_.Changes() != 1)
     return Aborted("run " + std::to_string(run_id) +
@@ -370,8 +409,8 @@ Result<Run> Store::InsertRun(const std::string& camera_id, const RunMeta& meta,
   LUXPOSE_ASSIGN_OR_RETURN(auto id, InsertRunRow(camera_id, meta, false));
   LUXPOSE_RETURN_IF_ERROR(InsertSamples(id, 0, samples));
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto run,
-      CompleteRunRow(id, static_cast<int64_t>(samples.size()), SpanOf(samples)));
+      auto run, CompleteRunRow(id, static_cast<int64_t>(samples.size()), SpanOf(samples),
+                               meta.idempotency_key));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return run;
 }
@@ -405,11 +444,13 @@ Status Store::AppendSamples(int64_t run_id, int64_t first_row,
   return txn.Commit();
 }
 
-Result<Run> Store::CompleteRun(int64_t run_id, int64_t samples, const Span& span) {
+Result<Run> Store::CompleteRun(int64_t run_id, int64_t samples, const Span& span,
+                               const std::string& idempotency_key) {
   std::lock_guard lock(mu_);
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
-  LUXPOSE_ASSIGN_OR_RETURN(auto run, CompleteRunRow(run_id, samples, span));
+  LUXPOSE_ASSIGN_OR_RETURN(auto run,
+                           CompleteRunRow(run_id, samples, span, idempotency_key));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return run;
 }

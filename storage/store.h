@@ -24,6 +24,8 @@ namespace luxpose::storage {
 struct RunMeta {
   std::string note;
   std::string source_file;
+  // Client-chosen; empty: none. At most one complete run of a camera has a given key.
+  std::string idempotency_key;
 };
 
 struct Run {
@@ -94,7 +96,13 @@ class Store {
   Result<int64_t> BeginRun(const std::string& camera_id, const RunMeta& meta);
   Status AppendSamples(int64_t run_id, int64_t first_row,
                        const std::vector<Sample>& samples);
-  Result<Run> CompleteRun(int64_t run_id, int64_t samples, const Span& span);
+  // ALREADY_EXISTS, completing nothing, when a complete run of the camera already has
+  // `idempotency_key` (non-empty).
+  Result<Run> CompleteRun(int64_t run_id, int64_t samples, const Span& span,
+                          const std::string& idempotency_key = "");
+  // The complete run of `camera_id` stored with `idempotency_key`, if any.
+  Result<std::optional<Run>> FindRunByKey(const std::string& camera_id,
+                                          const std::string& idempotency_key);
   Status AbandonRun(int64_t run_id);
   Result<std::vector<Run>> ListRuns(const std::string& camera_id);
   // The number of samples deleted; NOT_FOUND unless the run belongs to the camera.
@@ -142,7 +150,10 @@ class Store {
                                bool complete);
   Status InsertSamples(int64_t run_id, int64_t first_row,
                        const std::vector<Sample>& samples);
-  Result<Run> CompleteRunRow(int64_t run_id, int64_t samples, const Span& span);
+  Result<Run> CompleteRunRow(int64_t run_id, int64_t samples, const Span& span,
+                             const std::string& idempotency_key);
+  Result<std::optional<Run>> FindRunByKeyLocked(const std::string& camera_id,
+                                                const std::string& idempotency_key);
   Status RequireCamera(const std::string& camera_id);
   Status RequireVersion(const std::string& camera_id, int64_t version);
   // Inside a transaction: sets the alias and records the move.

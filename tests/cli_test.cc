@@ -104,6 +104,25 @@ TEST_F(CliTest, PredictJsonAndHumanOutput) {
   EXPECT_NE(human.out.find("corrected z 25"), std::string::npos) << human.out;
 }
 
+TEST_F(CliTest, UploadWithAnIdempotencyKeyStoresOnce) {
+  CtlJson({"camera", "add", "acteck", "--ranges", "165,200"});
+  const std::string csv = DataPath("acteck_cw760.csv");
+  json first = CtlJson({"upload", "acteck", csv, "--idempotency-key", "rail-run-7"});
+  EXPECT_EQ(first["replayed"], false);
+  json again = CtlJson({"upload", "acteck", csv, "--idempotency-key", "rail-run-7"});
+  EXPECT_EQ(again["replayed"], true);
+  EXPECT_EQ(again["run_id"], first["run_id"]);
+  EXPECT_EQ(again["accepted"], 41);
+  CommandResult text = Ctl({"upload", "acteck", csv, "--idempotency-key", "rail-run-7"});
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("was already stored with this idempotency key"),
+            std::string::npos)
+      << text.out;
+  json runs = CtlJson({"runs", "acteck"});
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0]["idempotency_key"], "rail-run-7");
+}
+
 TEST_F(CliTest, RunsAndModelsListings) {
   Calibrate();
   json runs = CtlJson({"runs", "acteck"});

@@ -68,6 +68,7 @@ void ToProto(const storage::Run& r, v1::Run* p) {
   p->set_camera_id(r.camera_id);
   p->set_note(r.meta.note);
   p->set_source_file(r.meta.source_file);
+  p->set_idempotency_key(r.meta.idempotency_key);
   p->set_created_at_unix(r.created_at_unix);
   p->set_samples(r.samples);
   p->set_lux_min(r.lux_min);

@@ -20,6 +20,7 @@ struct RunOptions {
   int drop_first = 0;
   bool skip_invalid = false;
   std::string note;
+  std::string idempotency_key;
   int64_t run_id = 0;
 };
 
@@ -31,6 +32,7 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
   header.set_camera_id(o.camera_id);
   header.set_note(o.note);
   header.set_skip_invalid(o.skip_invalid);
+  header.set_idempotency_key(o.idempotency_key);
   Result<v1::UploadRunResponse> r = InvalidArgument("");
   if (!o.frames_dir.empty()) {
     auto stops = ReadFrameManifest(o.frames_dir);
@@ -90,6 +92,9 @@ void AddRunCommands(CLI::App& app, Globals& g) {
   upload->add_flag("--skip-invalid", o->skip_invalid,
                    "drop invalid rows instead of rejecting the run");
   upload->add_option("--note", o->note, "note stored with the run");
+  upload->add_option("--idempotency-key", o->idempotency_key,
+                     "a key of your choice: sent again, the first run is answered and "
+                     "nothing is stored twice");
   OnParsed(upload, g, [o, &g](Client& c) { return Upload(*o, g, c); });
 
   auto* runs = app.add_subcommand("runs", "list a camera's calibration runs");

@@ -12,6 +12,7 @@ today. To run them:
 
 import os
 import sys
+import threading
 import time
 import unittest
 
@@ -217,6 +218,59 @@ class BoundsTest(_TrainedCamera):
         answers = list(call)
         self.assertEqual(len(answers), 2)
         self.assertEqual(call.code(), Code.OK)
+
+
+class IdempotencyTest(_TrainedCamera):
+    """An upload with an idempotency_key already used for a run of the camera answers
+    that run (replayed) and stores nothing; keys are per camera."""
+
+    def test_a_repeated_key_returns_the_first_run(self):
+        key = "run-2026-12-16-a"
+        first = self.upload(upload_messages(CAMERA, acteck_samples(), idempotency_key=key))
+        self.assertFalse(first.replayed)
+        # The retry: the same run again, or a different one, with the same key.
+        for name, samples in (("same run", acteck_samples()),
+                              ("other samples", acteck_samples()[:20])):
+            with self.subTest(retry=name), self.assertNothingStored(settle_s=0.3):
+                again = self.upload(upload_messages(CAMERA, samples, idempotency_key=key))
+                self.assertTrue(again.replayed)
+                self.assertEqual(again.run_id, first.run_id)
+                self.assertEqual(again.accepted, first.accepted)
+        runs = self.cal.ListRuns(pb.ListRunsRequest(camera_id=CAMERA), timeout=20).runs
+        self.assertEqual([r.idempotency_key for r in runs if r.id == first.run_id], [key])
+
+    def test_concurrent_uploads_with_one_key_store_one_run(self):
+        key = "concurrent-key"
+        before = len(self.cal.ListRuns(pb.ListRunsRequest(camera_id=CAMERA),
+                                       timeout=20).runs)
+        answers, errors = [], []
+
+        def send():
+            try:
+                answers.append(self.upload(upload_messages(CAMERA, acteck_samples(),
+                                                           batch_size=4,
+                                                           idempotency_key=key)))
+            except grpc.RpcError as err:
+                errors.append(err)
+
+        threads = [threading.Thread(target=send) for _ in range(4)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(60)
+        self.assertEqual(errors, [])
+        self.assertEqual(len({a.run_id for a in answers}), 1, answers)
+        self.assertEqual(sum(not a.replayed for a in answers), 1)
+        after = self.cal.ListRuns(pb.ListRunsRequest(camera_id=CAMERA), timeout=20).runs
+        self.assertEqual(len(after), before + 1)
+
+    def test_bad_keys_are_invalid_argument(self):
+        for key in ("has space", "k" * 65):
+            with self.subTest(key=key[:20]), self.assertNothingStored():
+                self.assertUploadRefused(
+                    Code.INVALID_ARGUMENT,
+                    upload_messages(CAMERA, acteck_samples(), idempotency_key=key),
+                    fragments=("idempotency_key",))
 
 
 class UnparseableUnaryTest(ClientTestCase):

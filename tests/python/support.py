@@ -98,11 +98,13 @@ def end_message(samples_sent):
     return pb.UploadRunRequest(end=pb.RunEnd(samples_sent=samples_sent))
 
 
-def upload_messages(camera_id, samples, batch_size=16, note="", source_file="", end=True):
+def upload_messages(camera_id, samples, batch_size=16, note="", source_file="", end=True,
+                    idempotency_key=""):
     """A header, the samples in batches and, where the proto has it, the end message
     with the count: a complete UploadRun stream. end=False leaves the end off."""
     msgs = [pb.UploadRunRequest(header=pb.RunHeader(
-        camera_id=camera_id, note=note, source_file=source_file))]
+        camera_id=camera_id, note=note, source_file=source_file,
+        idempotency_key=idempotency_key))]
     for i in range(0, len(samples), batch_size):
         msgs.append(pb.UploadRunRequest(
             samples=pb.SampleBatch(samples=samples[i:i + batch_size])))
