@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/text.h"
+
 namespace luxpose::server {
 
 const char* PermissionName(Permission p) {
@@ -138,7 +140,7 @@ Status Authorize(const Principal& who, Permission what, const std::string& camer
       break;
   }
   auto denied = [&](const std::string& why) {
-    std::string target = camera_id.empty() ? "" : " on camera '" + camera_id + "'";
+    std::string target = camera_id.empty() ? "" : " on camera " + Quoted(camera_id);
     if (!cell.empty()) target += " (cell '" + cell + "')";
     return Status(Code::kPermissionDenied,
                   "token '" + who.name + "' (" + RoleName(who.role) + ") may not " +

@@ -116,6 +116,10 @@ TEST_F(AuthTest, RobotPredictsForItsCellsOnly) {
   ExpectStatus(robot->Train(t).status(), Code::kPermissionDenied,
                "lacks permission 'train'");
   ExpectStatus(robot->ListRuns("cam-1").status(), Code::kPermissionDenied, "'read'");
+  // A camera that does not exist is in no cell: the answer says so, not "other cells".
+  auto missing = robot->Predict(PredictOn("no-such-camera")).status();
+  ExpectStatus(missing, Code::kNotFound, "no-such-camera");
+  EXPECT_EQ(missing.message().find("other cells"), std::string::npos) << missing.message();
 
   v1::PredictionService::Stub stub(robot->channel());
   grpc::ClientContext ctx;
