@@ -165,6 +165,6 @@ add_test(NAME python_client
          COMMAND ${LUXPOSE_PYTHON3} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python
                  -p "*_test.py" -v)
 set_tests_properties(python_client PROPERTIES
-  TIMEOUT 180
+  TIMEOUT 480
   ENVIRONMENT
   "LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")

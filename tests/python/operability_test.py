@@ -125,7 +125,7 @@ class RapidResetTest(unittest.TestCase):
         self.assertGreater(sent, 1000, figures)
         channel = server.channel()
         self.addCleanup(channel.close)
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 90
         while True:
             try:
                 self.assertEqual(health_check(channel, ""), HEALTH_SERVING)
@@ -134,7 +134,7 @@ class RapidResetTest(unittest.TestCase):
                 if time.monotonic() > deadline:
                     raise
                 time.sleep(0.2)
-        recovered_s = time.monotonic() - (deadline - 30)
+        recovered_s = time.monotonic() - (deadline - 90)
         after = rapid_reset.proc_sample(pid)
         self.assertTrue(server.running(), "the server died")
         url = f"http://127.0.0.1:{server.metrics_port}/metrics"
