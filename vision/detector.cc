@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "vision/dictionary.h"
 
@@ -63,7 +64,7 @@ Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
   int rejected = 0;
-  if (gray.cols >= kDownscaleWidth &&
+  if (gray.cols >= kDownscaleWidth && !config_.marker.ids.empty() &&
       FindAroundHalfResolution(gray, corners, ids, rejected)) {
     for (auto& c : corners) RefineCorners(gray, c);
     return Estimate(corners, ids, rejected);
@@ -83,7 +84,7 @@ bool MarkerDetector::FindAroundHalfResolution(
   std::vector<std::vector<cv::Point2f>> coarse;
   std::vector<int> coarse_ids;
   FindMarkers(half, params_, coarse, coarse_ids, rejected);
-  bool tracked_found = false;
+  std::set<int> tracked_found;
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
   for (size_t i = 0; i < coarse_ids.size(); ++i) {
     double side = SidePx(coarse[i]);
@@ -101,12 +102,14 @@ bool MarkerDetector::FindAroundHalfResolution(
     for (size_t k = 0; k < fine_ids.size(); ++k) {
       for (auto& p : fine[k])
         p += cv::Point2f(static_cast<float>(roi.x), static_cast<float>(roi.y));
-      tracked_found |= IsTracked(fine_ids[k]);
+      if (IsTracked(fine_ids[k])) tracked_found.insert(fine_ids[k]);
       corners.push_back(std::move(fine[k]));
       ids.push_back(fine_ids[k]);
     }
   }
-  return tracked_found;
+  const auto& wanted = config_.marker.ids;
+  return std::all_of(wanted.begin(), wanted.end(),
+                     [&](int id) { return tracked_found.count(id) > 0; });
 }
 
 bool MarkerDetector::IsTracked(int id) const {
@@ -173,8 +176,10 @@ Detection MarkerDetector::Estimate(const std::vector<std::vector<cv::Point2f>>& 
       m.side_px += cv::norm(image_points[k] - image_points[(k + 1) % 4]);
     m.side_px /= 4;
     m.tracked = IsTracked(m.id);
-    // With minMarkerDistanceRate lowered, one printed marker may come out twice, from
-    // two thresholds of the same border: keep the better-fitting of such twins.
+    // With minMarkerDistanceRate lowered, one printed marker may come out twice: its
+    // outer border quad and, on sharp frames, an inner quad about one cell smaller that
+    // decodes to the same id and reprojects as well (and reads depth ~10% too far).
+    // Keep the outer one: the larger of such twins.
     cv::Point2d centre =
         (image_points[0] + image_points[1] + image_points[2] + image_points[3]) / 4;
     auto twin =
@@ -183,7 +188,7 @@ Detection MarkerDetector::Estimate(const std::vector<std::vector<cv::Point2f>>& 
           return o.id == m.id && cv::norm(centres[k] - centre) < m.side_px / 4;
         });
     if (twin != out.markers.end()) {
-      if (m.reprojection_px < twin->reprojection_px) *twin = m;
+      if (m.side_px > twin->side_px) *twin = m;
       continue;
     }
     centres.push_back(centre);

@@ -38,11 +38,14 @@ class MarkerDetector {
   // INVALID_ARGUMENT when the frame's size is not the one the intrinsics hold for.
   //
   // Corners are refined to subpixel accuracy on the full frame. Classic ArUco detection
-  // costs grow fast with frame size, so frames at least kDownscaleWidth wide are first
-  // searched at half resolution, and then at full resolution only in a window around
-  // each marker of at least kMinHalfSidePx found there: the corners are those of a
-  // full-resolution search, at a fraction of its cost. When that finds no tracked
-  // marker, the whole frame is searched.
+  // costs grow fast with frame size, so for a camera that lists the ids it tracks,
+  // frames at least kDownscaleWidth wide are first searched at half resolution, and
+  // then at full resolution only in a window around each marker of at least
+  // kMinHalfSidePx found there: the corners are those of a full-resolution search, at a
+  // fraction of its cost. Unless that finds every listed id, and always for a camera
+  // that tracks any marker, the whole frame is searched: a small marker beside a big
+  // one is never left out. (With every listed id found, smaller untracked markers may
+  // be.)
   Result<Detection> Detect(const cv::Mat& gray) const;
 
   static constexpr int kDownscaleWidth = 1280;

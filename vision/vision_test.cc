@@ -2,6 +2,7 @@
 // detected through OpenCV.
 #include <gtest/gtest.h>
 
+#include <opencv2/aruco.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -73,6 +74,51 @@ TEST(MarkerDetector, FindsTheTruePoseOfAnIdealFrame) {
       EXPECT_LE(m.ambiguity, 1.0);
     }
   }
+}
+
+// Sharp frames once gave each marker twice: the outer border quad and an inner quad one
+// cell smaller that decodes to the same id and reprojects as well, read ~11% too far.
+// The outer one must win, once per marker, at every 10 mm of the published rail.
+TEST(MarkerDetector, SharpFramesGiveTheOuterQuadOnce) {
+  for (auto [w, h] : {std::pair{1280, 720}, {1920, 1080}}) {
+    double worst = 0;
+    for (double z = 220; z <= 1060; z += 10) {
+      RigScene scene = Scene(w, h);
+      cv::RNG rng(11);
+      cv::Mat image = rig::RenderFrame(scene, {-8, 12, z}, Light{150, true}, rng);
+      vision::Detection d = DetectIn(scene, image);
+      ASSERT_EQ(d.markers.size(), 1u) << w << "x" << h << " z " << z;
+      double error = std::abs(d.markers[0].z_mm - z) / z;
+      EXPECT_LT(error, 0.015) << w << "x" << h << " z " << z << ": " << d.markers[0].z_mm;
+      worst = std::max(worst, error);
+    }
+    // The inner quad read 869 mm at 800 (+8.7%); corners alone stay near 1%.
+    EXPECT_LT(worst, 0.015) << w << "x" << h << ": worst relative z error";
+  }
+}
+
+// A big marker found at half resolution must not hide a small one elsewhere: every
+// marker bare detectMarkers finds in the frame is found.
+TEST(MarkerDetector, ASmallMarkerBesideABigOneIsFound) {
+  RigScene big = Scene(1920, 1080), small = Scene(1920, 1080);
+  small.marker_id = 7;
+  cv::RNG rng(3);
+  cv::Mat a = rig::RenderFrame(big, {-150, 0, 350}, Light{150, true}, rng);
+  cv::Mat b = rig::RenderFrame(small, {500, 200, 1300}, Light{150, true}, rng);
+  cv::Mat both;
+  cv::min(a, b, both);
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> bare_ids;
+  auto params = cv::aruco::DetectorParameters::create();
+  cv::aruco::detectMarkers(both,
+                           cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250),
+                           corners, bare_ids, params);
+  std::sort(bare_ids.begin(), bare_ids.end());
+  ASSERT_EQ(bare_ids, (std::vector<int>{0, 7}));
+  vision::Detection d = DetectIn(big, both);
+  std::vector<int> ids;
+  for (const auto& m : d.markers) ids.push_back(m.id);
+  EXPECT_EQ(ids, bare_ids);
 }
 
 TEST(MarkerDetector, FrameWithoutMarkerFindsNothing) {
