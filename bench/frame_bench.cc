@@ -55,12 +55,15 @@ struct Accuracy {
   }
 };
 
-void BM_Ours(benchmark::State& state) {
+// Our detector on a camera that tracks any marker (every frame searched whole), or
+// that lists the ids it tracks, as a robot cell does (the half-resolution search first).
+void RunOurs(benchmark::State& state, std::vector<int> tracked_ids) {
   const Frames& f =
       FramesOf(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   VisionConfig config;
   config.intrinsics = f.scene.intrinsics;
   config.marker.side_mm = f.scene.marker_mm;
+  config.marker.ids = std::move(tracked_ids);
   auto detector = *vision::MarkerDetector::Make(config);
   size_t i = 0;
   Accuracy acc;
@@ -72,6 +75,9 @@ void BM_Ours(benchmark::State& state) {
   }
   acc.Report(state);
 }
+
+void BM_Ours(benchmark::State& state) { RunOurs(state, {}); }
+void BM_OursListedIds(benchmark::State& state) { RunOurs(state, {0}); }
 
 void BM_ArucoBare(benchmark::State& state) {
   const Frames& f =
@@ -104,6 +110,7 @@ void BM_ArucoBare(benchmark::State& state) {
 
 #define FRAME_SIZES Args({640, 480})->Args({1280, 720})->Args({1920, 1080})
 BENCHMARK(BM_Ours)->FRAME_SIZES->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_OursListedIds)->FRAME_SIZES->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_ArucoBare)->FRAME_SIZES->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 }  // namespace
