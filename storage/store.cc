@@ -342,8 +342,9 @@ Status Store::InsertSamples(int64_t run_id, int64_t first_row,
   return Status::Ok();
 }
 
-Result<std::optional<Run>> Store::FindRunByKeyLocked(const std::string& camera_id,
-                                                     const std::string& idempotency_key) {
+Result<std::optional<Run>> Store::FindRunByKey(const std::string& camera_id,
+                                               const std::string& idempotency_key) {
+  std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(
       auto s, db_.Prepare(std::string("SELECT ") + kRunColumns +
                           " FROM runs WHERE camera_id = ? AND idempotency_key = ? AND "
@@ -354,27 +355,21 @@ Result<std::optional<Run>> Store::FindRunByKeyLocked(const std::string& camera_i
   return std::optional<Run>();
 }
 
-Result<std::optional<Run>> Store::FindRunByKey(const std::string& camera_id,
-                                               const std::string& idempotency_key) {
-  std::lock_guard lock(mu_);
-  return FindRunByKeyLocked(camera_id, idempotency_key);
-}
-
 Result<Run> Store::CompleteRunRow(int64_t run_id, int64_t samples, const Span& span,
                                   const std::string& idempotency_key) {
   if (!idempotency_key.empty()) {
-    LUXPOSE_ASSIGN_OR_RETURN(auto owner,
-                             db_.Prepare("SELECT camera_id FROM runs WHERE id = ?"));
-    owner.Bind(1, run_id);
-    if (owner.Step()) {
-      LUXPOSE_ASSIGN_OR_RETURN(auto prior,
-                               FindRunByKeyLocked(owner.Text(0), idempotency_key));
-      if (prior) {
-        return AlreadyExists("run " + std::to_string(prior->id) +
-                             " was stored with this idempotency_key");
-      }
+    // The key is taken when a complete run of the same camera has it.
+    LUXPOSE_ASSIGN_OR_RETURN(
+        auto taken,
+        db_.Prepare("SELECT id FROM runs WHERE idempotency_key = ? AND "
+                    "complete = 1 AND camera_id = (SELECT camera_id FROM runs "
+                    "WHERE id = ?)"));
+    taken.Bind(1, idempotency_key).Bind(2, run_id);
+    if (taken.Step()) {
+      return AlreadyExists("run " + std::to_string(taken.Int(0)) +
+                           " was stored with this idempotency_key");
     }
-    LUXPOSE_RETURN_IF_ERROR(owner.status());
+    LUXPOSE_RETURN_IF_ERROR(taken.status());
   }
   LUXPOSE_ASSIGN_OR_RETURN(
       auto up, db_.Prepare("UPDATE runs SET complete = 1, sample_count = ?, lux_min = ?, "

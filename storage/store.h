@@ -152,8 +152,6 @@ class Store {
                        const std::vector<Sample>& samples);
   Result<Run> CompleteRunRow(int64_t run_id, int64_t samples, const Span& span,
                              const std::string& idempotency_key);
-  Result<std::optional<Run>> FindRunByKeyLocked(const std::string& camera_id,
-                                                const std::string& idempotency_key);
   Status RequireCamera(const std::string& camera_id);
   Status RequireVersion(const std::string& camera_id, int64_t version);
   // Inside a transaction: sets the alias and records the move.
