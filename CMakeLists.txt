@@ -37,6 +37,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+find_package(apriltag CONFIG REQUIRED)
 
 include_directories(${PROJECT_SOURCE_DIR})
 

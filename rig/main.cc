@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     scene.intrinsics.cx = scene.intrinsics.width / 2.0;
     scene.intrinsics.cy = scene.intrinsics.height / 2.0;
   }
-  if (auto d = vision::DictionaryId(scene.dictionary); !d.ok()) {
+  if (auto d = vision::FindDictionary(scene.dictionary); !d.ok()) {
     std::cerr << "error: " << d.status().ToString() << "\n";
     return 1;
   }

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vision/dictionary.h"
+#include "vision/marker_image.h"
 
 namespace luxpose::rig {
 namespace {
@@ -65,12 +66,10 @@ cv::Mat Background(cv::Size size, cv::RNG& rng) {
   return smooth + fine;
 }
 
-cv::Mat MarkerTexture(const RigScene& scene, int* cells) {
-  auto dict_id = vision::DictionaryId(scene.dictionary);
-  cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(*dict_id);
-  *cells = dict->markerSize + 2;
-  cv::Mat marker;
-  cv::aruco::drawMarker(dict, scene.marker_id, *cells * kTexelsPerCell, marker, 1);
+// The marker with its quiet zone, and the dictionary it is drawn from.
+cv::Mat MarkerTexture(const RigScene& scene, vision::Dictionary* dict) {
+  *dict = *vision::FindDictionary(scene.dictionary);
+  cv::Mat marker = *vision::DrawMarkerImage(*dict, scene.marker_id, kTexelsPerCell);
   int margin = static_cast<int>(std::lround(scene.quiet_zone_cells * kTexelsPerCell));
   cv::Mat padded;
   cv::copyMakeBorder(marker, padded, margin, margin, margin, margin, cv::BORDER_CONSTANT,
@@ -81,19 +80,19 @@ cv::Mat MarkerTexture(const RigScene& scene, int* cells) {
 
 }  // namespace
 
-cv::Mat RenderFrame(const RigScene& scene, const MarkerPlacement& where, const Light& light,
-                    cv::RNG& rng) {
+cv::Mat RenderFrame(const RigScene& scene, const MarkerPlacement& where,
+                    const Light& light, cv::RNG& rng) {
   const Intrinsics& in = scene.intrinsics;
   cv::Mat image = Background(cv::Size(in.width, in.height), rng);
 
   if (where.present) {
     // Only the part and its marker are rendered supersampled, inside their bounding box.
-    int cells = 0;
-    cv::Mat texture = MarkerTexture(scene, &cells);
-    double cell_mm = scene.marker_mm / cells;
+    vision::Dictionary dict;
+    cv::Mat texture = MarkerTexture(scene, &dict);
+    double cell_mm = scene.marker_mm / dict.border_cells;
     auto part_quad = ProjectSquare(scene, where, scene.marker_mm * scene.part_sides);
-    auto marker_quad =
-        ProjectSquare(scene, where, scene.marker_mm + 2 * scene.quiet_zone_cells * cell_mm);
+    auto marker_quad = ProjectSquare(
+        scene, where, cell_mm * (dict.total_cells + 2 * scene.quiet_zone_cells));
     cv::Rect box = cv::boundingRect(part_quad) | cv::boundingRect(marker_quad);
     cv::Rect roi(box.x / kSupersample - 1, box.y / kSupersample - 1,
                  box.width / kSupersample + 3, box.height / kSupersample + 3);

@@ -58,6 +58,9 @@ target_link_libraries(cli_test PRIVATE luxpose_test_support luxpose_report_check
 luxpose_test(vision_test ${PROJECT_SOURCE_DIR}/vision/vision_test.cc)
 target_link_libraries(vision_test PRIVATE luxpose_vision luxpose_rig)
 
+luxpose_test(apriltag_test ${PROJECT_SOURCE_DIR}/vision/apriltag_test.cc)
+target_link_libraries(apriltag_test PRIVATE luxpose_vision luxpose_rig)
+
 luxpose_test(frames_test frames_test.cc)
 target_link_libraries(frames_test PRIVATE luxpose_test_support luxpose_client luxpose_rig
                                           nlohmann_json::nlohmann_json)

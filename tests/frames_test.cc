@@ -341,7 +341,7 @@ TEST_F(FramesTest, CamerasWithBadVisionConfigAreRefused) {
   req.mutable_camera()->mutable_intrinsics()->set_cy(240);
   req.mutable_camera()->mutable_marker()->set_dictionary("DICT_42");
   ExpectStatus(client_->RegisterCamera(req).status(), Code::kInvalidArgument,
-               "'DICT_42' is not one of OpenCV's");
+               "'DICT_42' is not one of the accepted: DICT_4X4_50");
   req.mutable_camera()->mutable_marker()->set_dictionary("DICT_4X4_50");
   req.mutable_camera()->mutable_marker()->set_side_mm(-1);
   ExpectStatus(client_->RegisterCamera(req).status(), Code::kInvalidArgument, "side_mm");

@@ -240,7 +240,7 @@ TEST(Validation, EveryBadRequestIsNamedAndNothingStoredChanges) {
              }))
              .status();
        },
-       Code::kInvalidArgument, "'DICT_1X1' is not one of OpenCV's"},
+       Code::kInvalidArgument, "'DICT_1X1' is not one of the accepted: DICT_4X4_50"},
       {"zero marker side",
        [&] {
          return c

@@ -21,10 +21,16 @@ Result<std::shared_ptr<const MarkerDetector>> MarkerDetector::Make(
     const VisionConfig& config) {
   LUXPOSE_RETURN_IF_ERROR(ValidateVisionConfig(config));
   LUXPOSE_RETURN_IF_ERROR(CheckMarkerSpec(config.marker));
-  LUXPOSE_ASSIGN_OR_RETURN(auto dict, DictionaryId(config.marker.dictionary));
+  LUXPOSE_ASSIGN_OR_RETURN(Dictionary spec, FindDictionary(config.marker.dictionary));
 
   std::shared_ptr<MarkerDetector> d(new MarkerDetector(config));
-  d->dictionary_ = cv::aruco::getPredefinedDictionary(dict);
+  d->spec_ = spec;
+  if (spec.apriltag) {
+    AprilTagSettings settings = DefaultAprilTagSettings(spec, config.intrinsics.width);
+    LUXPOSE_ASSIGN_OR_RETURN(d->apriltag_, AprilTagFinder::Make(spec.family, settings));
+  } else {
+    d->dictionary_ = cv::aruco::getPredefinedDictionary(spec.aruco_id);
+  }
   d->params_ = cv::aruco::DetectorParameters::create();
   // Corners are refined by RefineCorners, with a window fitted to each marker's cells.
   d->params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
@@ -64,16 +70,28 @@ Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
   int rejected = 0;
+  if (apriltag_) {
+    for (TagCorners& tag : apriltag_->Find(gray)) {
+      corners.push_back(std::move(tag.corners));
+      ids.push_back(tag.id);
+    }
+  } else {
+    FindArucoMarkers(gray, corners, ids, rejected);
+  }
+  for (auto& c : corners) RefineCorners(gray, c);
+  return Estimate(corners, ids, rejected);
+}
+
+void MarkerDetector::FindArucoMarkers(const cv::Mat& gray,
+                                      std::vector<std::vector<cv::Point2f>>& corners,
+                                      std::vector<int>& ids, int& rejected) const {
   if (gray.cols >= kDownscaleWidth && !config_.marker.ids.empty() &&
       FindAroundHalfResolution(gray, corners, ids, rejected)) {
-    for (auto& c : corners) RefineCorners(gray, c);
-    return Estimate(corners, ids, rejected);
+    return;
   }
   corners.clear();
   ids.clear();
   FindMarkers(gray, params_, corners, ids, rejected);
-  for (auto& c : corners) RefineCorners(gray, c);
-  return Estimate(corners, ids, rejected);
 }
 
 bool MarkerDetector::FindAroundHalfResolution(
@@ -129,7 +147,7 @@ void MarkerDetector::RefineCorners(const cv::Mat& gray,
   // The search window must stay inside one cell of the marker: a wider one reaches the
   // next edge (a narrow quiet zone's outer edge, or a bit's) and pulls the corner
   // outward.
-  double cell_px = SidePx(corners) / (dictionary_->markerSize + 2);
+  double cell_px = SidePx(corners) / spec_.border_cells;
   int half =
       std::clamp(static_cast<int>(0.4 * cell_px), 2, params_->cornerRefinementWinSize);
   cv::cornerSubPix(gray, corners, cv::Size(half, half), cv::Size(-1, -1),

@@ -1,5 +1,6 @@
-// MarkerDetector: finds a camera's ArUco/AprilTag markers in a gray frame and estimates
-// each one's pose in the camera frame (OpenCV 4.6 contrib aruco, IPPE square).
+// MarkerDetector: finds a camera's markers in a gray frame and estimates each one's pose
+// in the camera frame. ArUco dictionaries are found by OpenCV 4.6's contrib aruco,
+// AprilTag families by libapriltag; the pose of either is IPPE square's.
 //
 // Immutable after Make; Detect is const and safe from many threads at once.
 #pragma once
@@ -10,6 +11,8 @@
 
 #include "common/status.h"
 #include "model/camera.h"
+#include "vision/apriltag_finder.h"
+#include "vision/dictionary.h"
 
 namespace luxpose::vision {
 
@@ -45,7 +48,7 @@ class MarkerDetector {
   // fraction of its cost. Unless that finds every listed id, and always for a camera
   // that tracks any marker, the whole frame is searched: a small marker beside a big
   // one is never left out. (With every listed id found, smaller untracked markers may
-  // be.)
+  // be.) AprilTag frames go to libapriltag whole (see AprilTagSettings).
   Result<Detection> Detect(const cv::Mat& gray) const;
 
   static constexpr int kDownscaleWidth = 1280;
@@ -55,6 +58,9 @@ class MarkerDetector {
 
  private:
   explicit MarkerDetector(const VisionConfig& config) : config_(config) {}
+  void FindArucoMarkers(const cv::Mat& gray,
+                        std::vector<std::vector<cv::Point2f>>& corners,
+                        std::vector<int>& ids, int& rejected) const;
   // Candidates of the dictionary in `image`, corners in `image`'s pixels.
   void FindMarkers(const cv::Mat& image,
                    const cv::Ptr<cv::aruco::DetectorParameters>& params,
@@ -72,7 +78,9 @@ class MarkerDetector {
                      const std::vector<int>& ids, int rejected) const;
 
   VisionConfig config_;
-  cv::Ptr<cv::aruco::Dictionary> dictionary_;
+  Dictionary spec_;
+  std::unique_ptr<AprilTagFinder> apriltag_;   // AprilTag families only
+  cv::Ptr<cv::aruco::Dictionary> dictionary_;  // ArUco dictionaries only
   cv::Ptr<cv::aruco::DetectorParameters> params_;
   cv::Mat camera_matrix_;
   cv::Mat distortion_;

@@ -29,7 +29,7 @@ RigScene Scene(int width, int height) {
 VisionConfig ConfigOf(const RigScene& s) {
   VisionConfig v;
   v.intrinsics = s.intrinsics;
-  v.marker.dictionary = "DICT_6X6_250";
+  v.marker.dictionary = s.dictionary;
   v.marker.side_mm = s.marker_mm;
   return v;
 }
@@ -200,7 +200,10 @@ TEST(MarkerDetector, UnknownDictionaryIsRefusedWithTheList) {
   ASSERT_FALSE(detector.ok());
   EXPECT_EQ(detector.status().code(), Code::kInvalidArgument);
   EXPECT_NE(detector.status().message().find("DICT_APRILTAG_36h11"), std::string::npos);
-  EXPECT_EQ(vision::DictionaryNames().size(), 21u);
+  EXPECT_NE(detector.status().message().find("apriltag:tagStandard41h12"),
+            std::string::npos);
+  // OpenCV's 17 ArUco and 4 AprilTag names, and libapriltag's 9 families.
+  EXPECT_EQ(vision::DictionaryNames().size(), 30u);
 }
 
 // The lighting model: bright light saturates the white quiet zone, the black border

@@ -1,0 +1,105 @@
+#include "vision/apriltag_finder.h"
+
+extern "C" {
+#include <apriltag/apriltag.h>
+}
+
+namespace luxpose::vision {
+
+// One libapriltag detector with its own instance of the family (the family holds the
+// detector's decode table, so it cannot be shared either).
+struct AprilTagFinder::Slot {
+  AprilTagFamilyPtr family;
+  apriltag_detector_t* detector = nullptr;
+  ~Slot() {
+    if (detector != nullptr) apriltag_detector_destroy(detector);
+  }
+};
+
+AprilTagSettings DefaultAprilTagSettings(const Dictionary& family, int width) {
+  AprilTagSettings s;
+  // At 1280 px and wider, quads are found on a half-resolution frame: ~3x faster, and
+  // the markers luxpose serves are far larger than the 2x loss of reach.
+  s.quad_decimate = width >= 1280 ? 2 : 1;
+  // The decode table holds every code within bits_corrected of a tag, three times over:
+  // ~20 MB for tag36h11 at 2 bits, but ~1.5 GB for tagStandard52h13.
+  s.bits_corrected = family.size <= 1000 ? 2 : family.size <= 5000 ? 1 : 0;
+  // tag16h5's codes are only 5 bits apart: correcting any bit, or taking a faint
+  // decode, finds tags in plain texture.
+  if (family.min_hamming < 7) {
+    s.bits_corrected = 0;
+    s.min_decision_margin = 30;
+  }
+  return s;
+}
+
+AprilTagFinder::AprilTagFinder(std::string family, const AprilTagSettings& settings)
+    : family_(std::move(family)), settings_(settings) {}
+
+AprilTagFinder::~AprilTagFinder() = default;
+
+Result<std::unique_ptr<AprilTagFinder>> AprilTagFinder::Make(
+    const std::string& family, const AprilTagSettings& settings) {
+  if (!CreateAprilTagFamily(family)) {
+    return InvalidArgument("AprilTag family " + family + " is not one libapriltag ships");
+  }
+  std::unique_ptr<AprilTagFinder> finder(new AprilTagFinder(family, settings));
+  finder->Release(finder->Acquire());  // the first detector, made now rather than later
+  return finder;
+}
+
+std::unique_ptr<AprilTagFinder::Slot> AprilTagFinder::Acquire() const {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!idle_.empty()) {
+      auto slot = std::move(idle_.back());
+      idle_.pop_back();
+      return slot;
+    }
+  }
+  auto slot = std::make_unique<Slot>();
+  slot->family = CreateAprilTagFamily(family_);
+  slot->detector = apriltag_detector_create();
+  slot->detector->quad_decimate = settings_.quad_decimate;
+  slot->detector->quad_sigma = settings_.quad_sigma;
+  slot->detector->refine_edges = settings_.refine_edges;
+  slot->detector->decode_sharpening = settings_.decode_sharpening;
+  slot->detector->nthreads = settings_.threads;
+  apriltag_detector_add_family_bits(slot->detector, slot->family.get(),
+                                    settings_.bits_corrected);
+  return slot;
+}
+
+void AprilTagFinder::Release(std::unique_ptr<Slot> slot) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  idle_.push_back(std::move(slot));
+}
+
+std::vector<TagCorners> AprilTagFinder::Find(const cv::Mat& gray) const {
+  CV_Assert(gray.type() == CV_8UC1);
+  image_u8_t image{gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]), gray.data};
+  std::unique_ptr<Slot> slot = Acquire();
+  zarray_t* found = apriltag_detector_detect(slot->detector, &image);
+  Release(std::move(slot));
+  std::vector<TagCorners> out;
+  for (int i = 0; i < zarray_size(found); ++i) {
+    apriltag_detection_t* det = nullptr;
+    zarray_get(found, i, &det);
+    if (det->decision_margin < settings_.min_decision_margin) continue;
+    TagCorners tag;
+    tag.id = det->id;
+    tag.decision_margin = det->decision_margin;
+    // libapriltag's corners wrap counter-clockwise from the bottom-left of the tag as
+    // apriltag_to_image draws it. (OpenCV's DICT_APRILTAG_* codes are the same tags
+    // turned 180 degrees: its aruco module starts at the drawn bottom-right.)
+    for (int k : {3, 2, 1, 0}) {
+      tag.corners.emplace_back(static_cast<float>(det->p[k][0]),
+                               static_cast<float>(det->p[k][1]));
+    }
+    out.push_back(std::move(tag));
+  }
+  apriltag_detections_destroy(found);
+  return out;
+}
+
+}  // namespace luxpose::vision
