@@ -16,3 +16,8 @@ add_executable(luxpose-bench-model model_bench.cc)
 target_link_libraries(luxpose-bench-model PRIVATE luxpose_bench_synthetic luxpose_storage
                                                   benchmark::benchmark)
 
+
+# Detectors against their peers (bare ArUco, ArUco subpixel, libapriltag) on rig frames.
+add_executable(luxpose-bench-peers peer_bench.cc)
+target_link_libraries(luxpose-bench-peers PRIVATE luxpose_rig CLI11::CLI11
+                                                  nlohmann_json::nlohmann_json)

@@ -20,7 +20,7 @@ AprilTagSettings DefaultAprilTagSettings(const Dictionary& family, int width) {
   AprilTagSettings s;
   // At 1280 px and wider, quads are found on a half-resolution frame: ~3x faster, and
   // the markers luxpose serves are far larger than the 2x loss of reach.
-  s.quad_decimate = width >= 1280 ? 2 : 1;
+  s.quad_decimate = width >= 1920 ? 3 : width >= 1280 ? 2 : 1;
   // The decode table holds every code within bits_corrected of a tag, three times over:
   // ~20 MB for tag36h11 at 2 bits, but ~1.5 GB for tagStandard52h13.
   s.bits_corrected = family.size <= 1000 ? 2 : family.size <= 5000 ? 1 : 0;

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "vision/dictionary.h"
+#include "vision/edge_refine.h"
 
 namespace luxpose::vision {
 
@@ -32,7 +33,7 @@ Result<std::shared_ptr<const MarkerDetector>> MarkerDetector::Make(
     d->dictionary_ = cv::aruco::getPredefinedDictionary(spec.aruco_id);
   }
   d->params_ = cv::aruco::DetectorParameters::create();
-  // Corners are refined by RefineCorners, with a window fitted to each marker's cells.
+  // Corners are refined by RefineCorners, along the edges.
   d->params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
   // The default 0.05 loses a printed marker whose narrow white quiet zone sits on a
   // darker part: the zone's outer edge and the marker border are two nested candidates
@@ -71,13 +72,15 @@ Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
   std::vector<int> ids;
   int rejected = 0;
   if (apriltag_) {
+    // libapriltag refines each edge on the full frame itself (refine_edges); a corner
+    // window on top of that only moves its corners off the edges' intersection.
     for (TagCorners& tag : apriltag_->Find(gray)) {
       corners.push_back(std::move(tag.corners));
       ids.push_back(tag.id);
     }
-  } else {
-    FindArucoMarkers(gray, corners, ids, rejected);
+    return Estimate(corners, ids, rejected);
   }
+  FindArucoMarkers(gray, corners, ids, rejected);
   for (auto& c : corners) RefineCorners(gray, c);
   return Estimate(corners, ids, rejected);
 }
@@ -144,10 +147,12 @@ double MarkerDetector::SidePx(const std::vector<cv::Point2f>& c) {
 
 void MarkerDetector::RefineCorners(const cv::Mat& gray,
                                    std::vector<cv::Point2f>& corners) const {
-  // The search window must stay inside one cell of the marker: a wider one reaches the
-  // next edge (a narrow quiet zone's outer edge, or a bit's) and pulls the corner
-  // outward.
+  // Every search stays inside one cell of the marker: a wider one reaches the next edge
+  // (a narrow quiet zone's outer edge, or a bit's) and pulls the corner outward.
   double cell_px = SidePx(corners) / spec_.border_cells;
+  if (RefineCornersFromEdges(gray, corners, std::clamp(0.45 * cell_px, 1.5, 6.0))) return;
+  // No clear edge on some side (a marker at the frame's border, or one too faint): the
+  // corner window instead.
   int half =
       std::clamp(static_cast<int>(0.4 * cell_px), 2, params_->cornerRefinementWinSize);
   cv::cornerSubPix(gray, corners, cv::Size(half, half), cv::Size(-1, -1),

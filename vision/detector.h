@@ -40,7 +40,8 @@ class MarkerDetector {
 
   // INVALID_ARGUMENT when the frame's size is not the one the intrinsics hold for.
   //
-  // Corners are refined to subpixel accuracy on the full frame. Classic ArUco detection
+  // Corners are refined to subpixel accuracy on the full frame, from a line fitted along
+  // each of the four edges (see edge_refine.h). Classic ArUco detection
   // costs grow fast with frame size, so for a camera that lists the ids it tracks,
   // frames at least kDownscaleWidth wide are first searched at half resolution, and
   // then at full resolution only in a window around each marker of at least

@@ -1,0 +1,286 @@
+// Detectors side by side on the same rig frames, in one process and one run: luxpose's
+// detector against bare OpenCV ArUco, ArUco with its own subpixel corner refinement and
+// bare libapriltag. Markers on a rail at 220..1060 mm, at 720p and 1080p, on ideal
+// frames (geometry only), on frames under the rig's light model, and on ideal frames
+// degraded: darkened, noised, blurred, JPEG-compressed. For each detector and row:
+// detection rate (the marker's own id found), raw z MAE against the rig's truth, and
+// the median time per frame; each as a ratio to bare ArUco on the same frames.
+//
+//   luxpose-bench-peers [--stops N] [--reps R] [--only aruco|apriltag] [--out FILE.json]
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/aruco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "rig/render.h"
+#include "vision/apriltag_finder.h"
+#include "vision/detector.h"
+#include "vision/dictionary.h"
+
+namespace luxpose {
+namespace {
+
+using Corners = std::vector<cv::Point2f>;
+
+struct Degradation {
+  std::string name;
+  std::function<cv::Mat(const cv::Mat&, cv::RNG&)> apply;
+};
+
+cv::Mat Scale(const cv::Mat& in, double gain) {
+  cv::Mat out;
+  in.convertTo(out, CV_8U, gain);
+  return out;
+}
+
+cv::Mat Noise(const cv::Mat& in, double sigma, cv::RNG& rng) {
+  cv::Mat noise(in.size(), CV_32F), f;
+  rng.fill(noise, cv::RNG::NORMAL, 0, sigma);
+  in.convertTo(f, CV_32F);
+  f += noise;
+  f.convertTo(f, CV_8U);
+  return f;
+}
+
+// "Blur N px": a Gaussian of sigma N / 2, a spot about N px across.
+cv::Mat Blur(const cv::Mat& in, double px) {
+  cv::Mat out;
+  cv::GaussianBlur(in, out, cv::Size(0, 0), px / 2);
+  return out;
+}
+
+cv::Mat Jpeg(const cv::Mat& in, int quality) {
+  std::vector<uchar> bytes;
+  cv::imencode(".jpg", in, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
+  return cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+}
+
+std::vector<Degradation> Degradations() {
+  return {
+      {"ideal", [](const cv::Mat& m, cv::RNG&) { return m.clone(); }},
+      {"dark x0.3", [](const cv::Mat& m, cv::RNG&) { return Scale(m, 0.3); }},
+      {"dark x0.15", [](const cv::Mat& m, cv::RNG&) { return Scale(m, 0.15); }},
+      {"noise 8", [](const cv::Mat& m, cv::RNG& r) { return Noise(m, 8, r); }},
+      {"noise 16", [](const cv::Mat& m, cv::RNG& r) { return Noise(m, 16, r); }},
+      {"blur 3", [](const cv::Mat& m, cv::RNG&) { return Blur(m, 3); }},
+      {"blur 5", [](const cv::Mat& m, cv::RNG&) { return Blur(m, 5); }},
+      {"jpeg 20", [](const cv::Mat& m, cv::RNG&) { return Jpeg(m, 20); }},
+  };
+}
+
+struct Frame {
+  cv::Mat image;
+  double true_z = 0;
+};
+
+// One rail run: `stops` stops from 220 to 1060 mm, the marker wandering a little
+// across the image. `lux` < 0: ideal frames, else the rig's light model at that lux.
+std::vector<Frame> RailFrames(const rig::RigScene& scene, int stops, double lux) {
+  std::vector<Frame> frames;
+  cv::RNG rng(17);
+  for (int i = 0; i < stops; ++i) {
+    double z = 220 + (1060 - 220) * i / std::max(1, stops - 1);
+    rig::MarkerPlacement where{30 * std::sin(i * 0.7), 20 * std::cos(i * 0.9), z};
+    rig::Light light{lux < 0 ? 150 : lux, lux < 0};
+    frames.push_back({rig::RenderFrame(scene, where, light, rng), z});
+  }
+  return frames;
+}
+
+// A detector under test: the z of marker `id` in a frame, if it found it.
+using Peer = std::function<std::optional<double>(const cv::Mat&)>;
+
+struct PoseFromCorners {
+  cv::Mat camera;
+  std::vector<cv::Point3f> object;
+  PoseFromCorners(const Intrinsics& in, double side_mm) {
+    camera = (cv::Mat_<double>(3, 3) << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1);
+    float h = static_cast<float>(side_mm / 2);
+    object = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
+  }
+  double Z(const Corners& c) const {
+    cv::Mat rvec, tvec;
+    cv::solvePnP(object, c, camera, cv::Mat::zeros(1, 5, CV_64F), rvec, tvec, false,
+                 cv::SOLVEPNP_IPPE_SQUARE);
+    return tvec.at<double>(2);
+  }
+};
+
+Peer Ours(const rig::RigScene& scene) {
+  VisionConfig config;
+  config.intrinsics = scene.intrinsics;
+  config.marker.dictionary = scene.dictionary;
+  config.marker.side_mm = scene.marker_mm;
+  config.marker.ids = {scene.marker_id};
+  auto detector = *vision::MarkerDetector::Make(config);
+  return [detector](const cv::Mat& image) -> std::optional<double> {
+    auto d = detector->Detect(image);
+    const vision::MarkerPose* m = d.ok() ? d->FirstTracked() : nullptr;
+    if (m == nullptr) return std::nullopt;
+    return m->z_mm;
+  };
+}
+
+Peer Aruco(const rig::RigScene& scene, int aruco_dictionary, bool subpixel) {
+  auto dict = cv::aruco::getPredefinedDictionary(aruco_dictionary);
+  auto params = cv::aruco::DetectorParameters::create();
+  if (subpixel) params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  PoseFromCorners pose(scene.intrinsics, scene.marker_mm);
+  int id = scene.marker_id;
+  return [=](const cv::Mat& image) -> std::optional<double> {
+    std::vector<Corners> corners;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(image, dict, corners, ids, params);
+    for (size_t k = 0; k < ids.size(); ++k) {
+      if (ids[k] == id) return pose.Z(corners[k]);
+    }
+    return std::nullopt;
+  };
+}
+
+// libapriltag with its own defaults (quad_decimate 2, refine_edges, 2 bits corrected).
+Peer LibAprilTag(const rig::RigScene& scene, const std::string& family) {
+  vision::AprilTagSettings defaults;
+  defaults.quad_decimate = 2;
+  std::shared_ptr<vision::AprilTagFinder> finder =
+      vision::AprilTagFinder::Make(family, defaults).value();
+  PoseFromCorners pose(scene.intrinsics, scene.marker_mm);
+  int id = scene.marker_id;
+  return [=](const cv::Mat& image) -> std::optional<double> {
+    for (const vision::TagCorners& tag : finder->Find(image)) {
+      if (tag.id == id) return pose.Z(tag.corners);
+    }
+    return std::nullopt;
+  };
+}
+
+struct Score {
+  double found_ratio = 0, z_mae_mm = 0, ms_per_frame = 0;
+};
+
+Score Measure(const Peer& peer, const std::vector<Frame>& frames, int reps) {
+  Score s;
+  int found = 0;
+  double abs_z = 0;
+  std::vector<double> times;
+  for (int r = 0; r < reps; ++r) {
+    for (const Frame& f : frames) {
+      auto t0 = std::chrono::steady_clock::now();
+      std::optional<double> z = peer(f.image);
+      times.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+              .count());
+      if (r == 0 && z) {
+        ++found;
+        abs_z += std::abs(*z - f.true_z);
+      }
+    }
+  }
+  std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
+  s.ms_per_frame = times[times.size() / 2];
+  s.found_ratio = static_cast<double>(found) / frames.size();
+  s.z_mae_mm = found ? abs_z / found : NAN;
+  return s;
+}
+
+struct Family {
+  std::string label;  // "aruco" or "apriltag"
+  std::string dictionary;
+  std::vector<std::pair<std::string, std::function<Peer(const rig::RigScene&)>>> peers;
+};
+
+std::vector<Family> Families() {
+  using cv::aruco::DICT_6X6_250;
+  using cv::aruco::DICT_APRILTAG_36h11;
+  return {
+      {"aruco",
+       "DICT_6X6_250",
+       {{"aruco_bare", [](auto& s) { return Aruco(s, DICT_6X6_250, false); }},
+        {"aruco_subpix", [](auto& s) { return Aruco(s, DICT_6X6_250, true); }},
+        {"luxpose", [](auto& s) { return Ours(s); }}}},
+      // OpenCV reads libapriltag's tags turned 180 degrees; z does not depend on it.
+      {"apriltag",
+       "apriltag:tag36h11",
+       {{"aruco_bare", [](auto& s) { return Aruco(s, DICT_APRILTAG_36h11, false); }},
+        {"aruco_subpix", [](auto& s) { return Aruco(s, DICT_APRILTAG_36h11, true); }},
+        {"libapriltag", [](auto& s) { return LibAprilTag(s, "tag36h11"); }},
+        {"luxpose", [](auto& s) { return Ours(s); }}}},
+  };
+}
+
+void PrintRow(const std::string& family, int width, const std::string& row,
+              const std::string& peer, const Score& s, const Score& base) {
+  std::printf("%-9s %5d  %-12s %-13s %6.1f%%  %8.2f  %7.2f   x%.2f  x%.2f\n",
+              family.c_str(), width, row.c_str(), peer.c_str(), 100 * s.found_ratio,
+              s.z_mae_mm, s.ms_per_frame, s.z_mae_mm / base.z_mae_mm,
+              s.ms_per_frame / base.ms_per_frame);
+}
+
+}  // namespace
+}  // namespace luxpose
+
+int main(int argc, char** argv) {
+  using namespace luxpose;
+  CLI::App app{"luxpose detectors against their peers on rig frames"};
+  int stops = 22, reps = 3;
+  std::string out, only;
+  app.add_option("--only", only, "one family: aruco or apriltag");
+  app.add_option("--stops", stops, "rail stops per run, 220..1060 mm")
+      ->check(CLI::Range(2, 1000));
+  app.add_option("--reps", reps, "timed passes over each row's frames")
+      ->check(CLI::Range(1, 100));
+  app.add_option("--out", out, "write the figures as a JSON list");
+  CLI11_PARSE(app, argc, argv);
+
+  cv::setNumThreads(1);
+  nlohmann::json results = nlohmann::json::array();
+  std::printf("%-9s %5s  %-12s %-13s %7s  %8s  %7s  %6s %6s\n", "family", "width", "row",
+              "detector", "found", "z MAE mm", "ms/frame", "z/bare", "t/bare");
+  for (const Family& family : Families()) {
+    if (!only.empty() && family.label != only) continue;
+    for (auto [w, h] : {std::pair{1280, 720}, {1920, 1080}}) {
+      rig::RigScene scene;
+      scene.intrinsics = {1000, 1000, w / 2.0, h / 2.0, 0, 0, 0, 0, 0, w, h};
+      scene.dictionary = family.dictionary;
+      std::vector<Frame> ideal = RailFrames(scene, stops, -1);
+      std::vector<std::pair<std::string, std::vector<Frame>>> rows;
+      cv::RNG rng(23);
+      for (const Degradation& d : Degradations()) {
+        std::vector<Frame> frames = ideal;
+        for (Frame& f : frames) f.image = d.apply(f.image, rng);
+        rows.emplace_back(d.name, std::move(frames));
+      }
+      rows.emplace_back("rig 40 lux", RailFrames(scene, stops, 40));
+      rows.emplace_back("rig 250 lux", RailFrames(scene, stops, 250));
+      for (const auto& [row, frames] : rows) {
+        Score base;
+        for (const auto& [name, make] : family.peers) {
+          Score s = Measure(make(scene), frames, reps);
+          if (name == "aruco_bare") base = s;
+          PrintRow(family.label, w, row, name, s, base);
+          results.push_back({{"family", family.label},
+                             {"dictionary", family.dictionary},
+                             {"width", w},
+                             {"row", row},
+                             {"detector", name},
+                             {"found_ratio", s.found_ratio},
+                             {"z_mae_mm", std::isfinite(s.z_mae_mm) ? s.z_mae_mm : -1},
+                             {"ms_per_frame", s.ms_per_frame},
+                             {"time_vs_aruco_bare", s.ms_per_frame / base.ms_per_frame}});
+        }
+      }
+      std::fflush(stdout);
+    }
+  }
+  if (!out.empty()) std::ofstream(out) << results.dump(1) << "\n";
+  return 0;
+}
