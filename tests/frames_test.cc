@@ -176,9 +176,7 @@ TEST_F(FramesTest, CalibrateFromFramesAndCorrectAHeldOutRun) {
   EXPECT_EQ(up["accepted"], 85);
   EXPECT_EQ(up["detections"].size(), 85u);
   json model = Ctl({"train", "sim"});
-  // Which light ranges serve is the nested comparison's choice (with edge-fitted corners
-  // the raw error depends less on the light, and one range with lux as a feature wins).
-  ASSERT_GE(model["ranges"].size(), 1u);
+  EXPECT_EQ(model["ranges"].size(), 3u);
   json held_out = Ctl({"evaluate", "sim", "--frames", test_dir, "--allow-extrapolation"});
   double raw = held_out["raw_mae_mm"], corrected = held_out["corrected_mae_mm"];
   std::cout << "held-out run: " << held_out["predictions"].size() << " stops ("

@@ -147,11 +147,19 @@ double MarkerDetector::SidePx(const std::vector<cv::Point2f>& c) {
 
 void MarkerDetector::RefineCorners(const cv::Mat& gray,
                                    std::vector<cv::Point2f>& corners) const {
-  // Every search stays inside one cell of the marker: a wider one reaches the next edge
-  // (a narrow quiet zone's outer edge, or a bit's) and pulls the corner outward.
+  // Every search stays well inside one cell of the marker: a wider one reaches the next
+  // edge (a bit's, or a narrow quiet zone's outer one) and pulls the corner there.
   double cell_px = SidePx(corners) / spec_.border_cells;
-  if (RefineCornersFromEdges(gray, corners, std::clamp(0.45 * cell_px, 1.5, 6.0))) return;
-  // No clear edge on some side (a marker at the frame's border, or one too faint): the
+  double reach = std::clamp(kEdgeReachCells * cell_px, 1.5, 6.0);
+  if (RefineCornersFromEdges(gray, corners, reach)) {
+    // Each pass searches across the edges the last one found: a search window centred
+    // on the edge sees the whole of a blurred step, not one side of it.
+    for (int pass = 1; pass < kEdgePasses; ++pass) {
+      if (!RefineCornersFromEdges(gray, corners, reach)) break;
+    }
+    return;
+  }
+  // No clear step on some side (a marker cut by the frame's border, or too faint): the
   // corner window instead.
   int half =
       std::clamp(static_cast<int>(0.4 * cell_px), 2, params_->cornerRefinementWinSize);

@@ -54,6 +54,10 @@ class MarkerDetector {
 
   static constexpr int kDownscaleWidth = 1280;
   static constexpr double kMinHalfSidePx = 24;
+  // Corner refinement along the edges: how far across an edge to search, in marker
+  // cells, and how many passes (measured on rig runs: see docs/operations.md).
+  static constexpr double kEdgeReachCells = 0.3;
+  static constexpr int kEdgePasses = 3;
 
   const VisionConfig& config() const { return config_; }
 
