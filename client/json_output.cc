@@ -239,6 +239,8 @@ json ToJson(const v1::UploadRunResponse& r) {
                           {"frames", d.frames()},
                           {"frames_used", d.frames_used()},
                           {"frames_found", d.frames_found()},
+                          {"frames_dropped", d.frames() - d.frames_used()},
+                          {"frames_outliers", d.frames_outliers()},
                           {"measured_x_mm", d.measured_x_mm()},
                           {"measured_y_mm", d.measured_y_mm()},
                           {"measured_z_mm", d.measured_z_mm()},

@@ -134,16 +134,29 @@ void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id) {
     Print("  sample {} {}: {}\n", e.row(), e.field(), e.reason());
   }
   if (r.detections_size() > 0) {
-    double spread = 0, found = 0, used = 0;
+    double spread = 0, found = 0, used = 0, outliers = 0;
+    bool several = false;
     for (const auto& d : r.detections()) {
       spread += d.z_spread_mm();
       found += d.frames_found();
       used += d.frames_used();
+      outliers += d.frames_outliers();
+      several |= d.frames() > 1;
     }
     Print(
         "  measured from frames: {} stops, marker found in {:.0f} of {:.0f} frames used, "
-        "mean z spread {:.3f} mm\n",
-        r.detections_size(), found, used, spread / r.detections_size());
+        "{:.0f} outlier(s) left out, mean z spread {:.3f} mm\n",
+        r.detections_size(), found, used, outliers, spread / r.detections_size());
+    if (several) PrintStopFrames(r);
+  }
+}
+
+void PrintStopFrames(const v1::UploadRunResponse& r) {
+  Print("    row  frames  dropped  used  found  outliers   measured z  z spread\n");
+  for (const auto& d : r.detections()) {
+    Print("  {:5d}  {:6d}  {:7d}  {:4d}  {:5d}  {:8d}  {:11.3f}  {:8.3f}\n", d.row(),
+          d.frames(), d.frames() - d.frames_used(), d.frames_used(), d.frames_found(),
+          d.frames_outliers(), d.measured_z_mm(), d.z_spread_mm());
   }
 }
 

@@ -30,6 +30,8 @@ void PrintCameras(const v1::ListCamerasResponse& r);
 void PrintRuns(const v1::ListRunsResponse& r);
 // The stored run of `camera_id` with its rejected rows and, from frames, detections.
 void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id);
+// Per stop sent as frames: frames received, dropped as unsettled, used, found, outliers.
+void PrintStopFrames(const v1::UploadRunResponse& r);
 
 // A version in full: each range's fit, the published simple fit, the held-out figures,
 // the candidates of the search, the interval's coverage and the lateral notes.

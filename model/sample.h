@@ -24,13 +24,16 @@ struct Measurement {
 // aggregates (median absolute deviation, mm) and the detection quality.
 struct DetectionStats {
   int32_t frames = 0;        // frames received for the stop
-  int32_t frames_used = 0;   // after dropping the first K
+  int32_t frames_used = 0;   // the settled ones (after the first K the client dropped,
+                             // or from where the poses agree)
   int32_t frames_found = 0;  // of those, frames where the tracked marker was found
-  double x_spread_mm = 0;
+  double x_spread_mm = 0;    // median absolute deviations, over the frames taken
   double y_spread_mm = 0;
   double z_spread_mm = 0;
-  double reprojection_px = 0;  // median over the frames found
-  double ambiguity = 0;        // median over the frames found
+  double reprojection_px = 0;  // median over the frames taken
+  double ambiguity = 0;        // median over the frames taken
+  // Found but left out of the median: their pose disagreed with the others'.
+  int32_t frames_outliers = 0;
 };
 
 // One rail stop of a calibration run: the measurement next to the ground truth.

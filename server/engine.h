@@ -154,12 +154,14 @@ class Engine {
   // camera without intrinsics and marker.
   Result<vision::Detection> Detect(const std::string& camera_id,
                                    const vision::FrameView& frame);
-  // Measures `sample` from the frames of its stop, dropping the first `drop_first`. The
+  // Measures `sample` from the frames of its stop: dropping the first `drop_first` and
+  // using the rest, or, without drop_first, from its settled frames without outliers
+  // (vision::FindSettledFrames). The
   // outer status stops the upload (unknown camera, frame too large); a FieldError
   // makes this stop an invalid sample (corrupt frame, marker never found).
   Result<std::optional<FieldError>> MeasureStop(
       const std::string& camera_id, const std::vector<vision::FrameView>& frames,
-      int drop_first, Sample& sample);
+      std::optional<int> drop_first, Sample& sample);
   // Detects the tracked marker(s) and corrects each; no markers is a valid answer.
   Result<FramePrediction> PredictFrame(const std::string& camera_id,
                                        const vision::FrameView& frame, double lux,

@@ -37,8 +37,9 @@ Result<vision::Detection> Engine::Detect(const std::string& camera_id,
 
 Result<std::optional<FieldError>> Engine::MeasureStop(
     const std::string& camera_id, const std::vector<vision::FrameView>& frames,
-    int drop_first, Sample& sample) {
+    std::optional<int> given_drop_first, Sample& sample) {
   LUXPOSE_ASSIGN_OR_RETURN(auto detector, DetectorFor(camera_id));
+  int drop_first = given_drop_first.value_or(0);
   if (drop_first < 0) {
     return InvalidArgument("drop_first_frames " + std::to_string(drop_first) +
                            " is negative; accepted: 0 or more");
@@ -71,7 +72,9 @@ Result<std::optional<FieldError>> Engine::MeasureStop(
     }
     kept.push_back(std::move(detection).value());
   }
-  auto stop = vision::AggregateStop(kept, static_cast<int>(frames.size()));
+  auto stop = vision::AggregateStop(
+      kept, static_cast<int>(frames.size()),
+      given_drop_first ? vision::Settling::kNone : vision::Settling::kFind);
   if (!stop.ok())
     return std::optional<FieldError>(FieldError{"frames", stop.status().message()});
   sample.measured.x_mm = stop->x_mm;

@@ -136,6 +136,13 @@ grpc::Status CalibrationService::DeleteCamera(grpc::ServerContext* ctx,
 
 namespace {
 
+// How many frames the client drops at the start of each stop; none set: the server
+// finds the settled frames.
+std::optional<int> DropFirst(const v1::RunHeader& header) {
+  if (!header.has_drop_first_frames()) return std::nullopt;
+  return header.drop_first_frames();
+}
+
 // Adds a batch of an upload, measuring the stops sent as frames now, as they arrive:
 // only their poses are kept, not their frames.
 Status AddBatch(Engine& engine, const v1::RunHeader& header, const v1::SampleBatch& batch,
@@ -147,8 +154,7 @@ Status AddBatch(Engine& engine, const v1::RunHeader& header, const v1::SampleBat
       std::vector<vision::FrameView> frames;
       for (const v1::Frame& f : p.frames()) frames.push_back(FromProto(f));
       LUXPOSE_ASSIGN_OR_RETURN(
-          problem,
-          engine.MeasureStop(header.camera_id(), frames, header.drop_first_frames(), s));
+          problem, engine.MeasureStop(header.camera_id(), frames, DropFirst(header), s));
     }
     LUXPOSE_RETURN_IF_ERROR(upload.Add(std::move(s), problem));
   }

@@ -171,6 +171,10 @@ ALTER TABLE model_versions ADD COLUMN details TEXT;
 ALTER TABLE runs ADD COLUMN idempotency_key TEXT;
 CREATE UNIQUE INDEX runs_by_idempotency_key ON runs(camera_id, idempotency_key);
 )sql",
+      // 7: frames of a stop left out of its median as outliers (NULL: stored before).
+      R"sql(
+ALTER TABLE samples ADD COLUMN frames_outliers INTEGER;
+)sql",
   };
   return migrations;
 }
@@ -317,6 +321,10 @@ ALTER TABLE model_versions ADD COLUMN details TEXT;
       R"sql(
 ALTER TABLE runs ADD COLUMN idempotency_key TEXT;
 CREATE UNIQUE INDEX runs_by_idempotency_key ON runs(camera_id, idempotency_key);
+)sql",
+      // 4: as SQLite's 7.
+      R"sql(
+ALTER TABLE samples ADD COLUMN frames_outliers BIGINT;
 )sql",
   };
   return migrations;

@@ -353,7 +353,7 @@ TEST_P(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
                    {"DICT_APRILTAG_36h11", {3, 7}, 55}};
   ASSERT_TRUE(store_->CreateCamera(c).ok());
   auto samples = Acteck();
-  samples[2].detection = DetectionStats{5, 3, 2, 0.1, 0.2, 0.3, 0.25, 0.6};
+  samples[2].detection = DetectionStats{5, 3, 2, 0.1, 0.2, 0.3, 0.25, 0.6, 1};
   ASSERT_TRUE(store_->InsertRun("cam-v", {}, samples).ok());
   Reopen();
   auto got = store_->GetCamera("cam-v");
@@ -371,6 +371,7 @@ TEST_P(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
   EXPECT_EQ(set->samples[2].detection->frames_used, 3);
   EXPECT_EQ(set->samples[2].detection->z_spread_mm, 0.3);
   EXPECT_EQ(set->samples[2].detection->ambiguity, 0.6);
+  EXPECT_EQ(set->samples[2].detection->frames_outliers, 1);
 }
 
 // A database written by the first schema version opens with everything in it kept.

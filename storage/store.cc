@@ -317,8 +317,8 @@ Status Store::InsertSamples(int64_t run_id, int64_t first_row,
           "INSERT INTO samples (run_id, row, stop, measured_x_mm, measured_y_mm, "
           "measured_z_mm, lux, true_x_mm, true_y_mm, true_z_mm, frames, frames_used, "
           "frames_found, x_spread_mm, y_spread_mm, z_spread_mm, reprojection_px, "
-          "ambiguity) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+          "ambiguity, frames_outliers) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   for (size_t i = 0; i < samples.size(); ++i) {
     const Sample& s = samples[i];
     row.Reset();
@@ -334,8 +334,9 @@ Status Store::InsertSamples(int64_t run_id, int64_t first_row,
           .Bind(14, d.x_spread_mm)
           .Bind(15, d.y_spread_mm);
       row.Bind(16, d.z_spread_mm).Bind(17, d.reprojection_px).Bind(18, d.ambiguity);
+      row.Bind(19, int64_t{d.frames_outliers});
     } else {
-      for (int k = 11; k <= 18; ++k) row.BindNull(k);
+      for (int k = 11; k <= 19; ++k) row.BindNull(k);
     }
     LUXPOSE_RETURN_IF_ERROR(row.Run());
   }
@@ -535,7 +536,8 @@ Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
           "SELECT stop, measured_x_mm, measured_y_mm, measured_z_mm, lux, true_x_mm, "
           "true_y_mm, true_z_mm, frames, frames_used, frames_found, x_spread_mm, "
           "y_spread_mm, "
-          "z_spread_mm, reprojection_px, ambiguity FROM samples WHERE run_id = ? ORDER "
+          "z_spread_mm, reprojection_px, ambiguity, frames_outliers FROM samples WHERE "
+          "run_id = ? ORDER "
           "BY "
           "row"));
   for (int64_t id : set.run_ids) {
@@ -557,6 +559,7 @@ Result<TrainingSet> Store::LoadTrainingSet(const std::string& camera_id,
                                      s.Double(13),
                                      s.Double(14),
                                      s.Double(15)};
+        if (!s.IsNull(16)) x.detection->frames_outliers = static_cast<int32_t>(s.Int(16));
       }
       set.samples.push_back(x);
     }

@@ -61,6 +61,12 @@ target_link_libraries(vision_test PRIVATE luxpose_vision luxpose_rig)
 luxpose_test(apriltag_test ${PROJECT_SOURCE_DIR}/vision/apriltag_test.cc)
 target_link_libraries(apriltag_test PRIVATE luxpose_vision luxpose_rig)
 
+# Natural photos unpacked by scripts/setup (Debian's python3-skimage sample images).
+luxpose_test(false_positive_test ${PROJECT_SOURCE_DIR}/vision/false_positive_test.cc)
+target_link_libraries(false_positive_test PRIVATE luxpose_vision)
+target_compile_definitions(false_positive_test
+                           PRIVATE LUXPOSE_PHOTOS_DIR="${PROJECT_SOURCE_DIR}/build-tools/photos")
+
 luxpose_test(frames_test frames_test.cc)
 target_link_libraries(frames_test PRIVATE luxpose_test_support luxpose_client luxpose_rig
                                           nlohmann_json::nlohmann_json)

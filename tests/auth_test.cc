@@ -119,7 +119,8 @@ TEST_F(AuthTest, RobotPredictsForItsCellsOnly) {
   // A camera that does not exist is in no cell: the answer says so, not "other cells".
   auto missing = robot->Predict(PredictOn("no-such-camera")).status();
   ExpectStatus(missing, Code::kNotFound, "no-such-camera");
-  EXPECT_EQ(missing.message().find("other cells"), std::string::npos) << missing.message();
+  EXPECT_EQ(missing.message().find("other cells"), std::string::npos)
+      << missing.message();
 
   v1::PredictionService::Stub stub(robot->channel());
   grpc::ClientContext ctx;

@@ -189,6 +189,49 @@ TEST_F(FramesTest, CalibrateFromFramesAndCorrectAHeldOutRun) {
   EXPECT_LE(3 * corrected, raw);
 }
 
+// Several frames per stop, the first ones taken while the focus settles: uploaded with
+// default flags, the server finds each stop's settled frames itself. The held-out run
+// must correct at least 3x better than raw, and within 10% of the best fixed number of
+// frames dropped.
+TEST_F(FramesTest, SettledFramesByDefaultCorrectAsWellAsTheBestDropFirst) {
+  std::string train_dir = (dir_.path() / "train").string();
+  std::string test_dir = (dir_.path() / "test").string();
+  ASSERT_EQ(RunRig({"--out", train_dir, "--seed", "1", "--frames-per-stop", "6",
+                    "--z-step", "30"}),
+            0);
+  ASSERT_EQ(
+      RunRig({"--out", test_dir, "--seed", "2", "--z-from", "225", "--z-to", "1055"}), 0);
+  auto corrected_with = [&](const std::string& camera, std::vector<std::string> flags) {
+    Ctl({"camera", "add", camera, "--intrinsics", train_dir + "/intrinsics.yml",
+         "--marker-mm", "40", "--ranges", "150,230"});
+    std::vector<std::string> upload = {"upload", camera, "--frames", train_dir};
+    upload.insert(upload.end(), flags.begin(), flags.end());
+    json up = Ctl(upload);
+    int dropped = 0, outliers = 0;
+    for (const json& d : up["detections"]) {
+      dropped += d["frames_dropped"].get<int>();
+      outliers += d["frames_outliers"].get<int>();
+    }
+    Ctl({"train", camera});
+    json held_out =
+        Ctl({"evaluate", camera, "--frames", test_dir, "--allow-extrapolation"});
+    std::cout << camera << ": " << dropped << " frames dropped, " << outliers
+              << " outliers; held-out z MAE raw " << held_out["raw_mae_mm"]
+              << " mm -> corrected " << held_out["corrected_mae_mm"] << " mm\n";
+    return std::pair{held_out["raw_mae_mm"].get<double>(),
+                     held_out["corrected_mae_mm"].get<double>()};
+  };
+  auto [raw, settled] = corrected_with("settled", {});
+  double best = settled;
+  for (int drop = 0; drop <= 3; ++drop) {
+    auto [r, corrected] = corrected_with("drop" + std::to_string(drop),
+                                         {"--drop-first", std::to_string(drop)});
+    best = std::min(best, corrected);
+  }
+  EXPECT_LE(3 * settled, raw);
+  EXPECT_LE(settled, 1.1 * best);
+}
+
 TEST_F(FramesTest, RigIsDeterministicByteForByte) {
   std::string a = (dir_.path() / "a").string(), b = (dir_.path() / "b").string();
   ASSERT_EQ(

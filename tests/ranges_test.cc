@@ -88,7 +88,8 @@ std::vector<Sample> SimulateRun(int run) {
       EXPECT_TRUE(detection.ok()) << detection.status().ToString();
       if (detection.ok()) detections.push_back(*std::move(detection));
     }
-    auto pose = vision::AggregateStop(detections, kFramesPerStop);
+    auto pose =
+        vision::AggregateStop(detections, kFramesPerStop, vision::Settling::kNone);
     if (!pose.ok()) continue;
     Sample s;
     s.measured = {pose->x_mm, pose->y_mm, pose->z_mm, lux[i]};

@@ -1,5 +1,7 @@
 #include "vision/apriltag_finder.h"
 
+#include <cmath>
+
 extern "C" {
 #include <apriltag/apriltag.h>
 }
@@ -16,20 +18,43 @@ struct AprilTagFinder::Slot {
   }
 };
 
+namespace {
+
+// Codes within `bits` of one code of `nbits`: 1 + C(n, 1) + ... + C(n, bits).
+double Ball(int nbits, int bits) {
+  double total = 1, term = 1;
+  for (int k = 1; k <= bits; ++k) {
+    term *= static_cast<double>(nbits - k + 1) / k;
+    total += term;
+  }
+  return total;
+}
+
+// The most bit errors (0 to 2) to correct such that a random quad decodes as some tag in
+// one of its four turns with a chance of at most 1e-3, and the decode table (each code
+// within that many bits, three entries of 16 bytes per code) takes at most 40 MB.
+int BitsCorrected(const Dictionary& family) {
+  for (int bits = 2; bits > 0; --bits) {
+    double codes = static_cast<double>(family.size);
+    double table_bytes = codes * Ball(family.data_bits, bits) * 3 * 16;
+    double false_match =
+        4 * codes * Ball(family.data_bits, bits) / std::pow(2.0, family.data_bits);
+    if (false_match <= 1e-3 && table_bytes <= 40e6) return bits;
+  }
+  return 0;
+}
+
+}  // namespace
+
 AprilTagSettings DefaultAprilTagSettings(const Dictionary& family, int width) {
   AprilTagSettings s;
   // At 1280 px and wider, quads are found on a half-resolution frame: ~3x faster, and
   // the markers luxpose serves are far larger than the 2x loss of reach.
   s.quad_decimate = width >= 1920 ? 3 : width >= 1280 ? 2 : 1;
-  // The decode table holds every code within bits_corrected of a tag, three times over:
-  // ~20 MB for tag36h11 at 2 bits, but ~1.5 GB for tagStandard52h13.
-  s.bits_corrected = family.size <= 1000 ? 2 : family.size <= 5000 ? 1 : 0;
-  // tag16h5's codes are only 5 bits apart: correcting any bit, or taking a faint
-  // decode, finds tags in plain texture.
-  if (family.min_hamming < 7) {
-    s.bits_corrected = 0;
-    s.min_decision_margin = 30;
-  }
+  s.bits_corrected = BitsCorrected(family);
+  // tag16h5's codes are only 5 bits apart: even uncorrected, faint decodes of plain
+  // texture match one.
+  if (family.min_hamming < 7) s.min_decision_margin = 30;
   return s;
 }
 

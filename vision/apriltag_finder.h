@@ -29,8 +29,9 @@ struct AprilTagSettings {
   double decode_sharpening = 0.25;
   // One thread per detection: the server runs detections of many frames at once.
   int threads = 1;
-  // Bit errors corrected when decoding (libapriltag's default 2 for small families;
-  // large ones would need hundreds of MB of decode table for it).
+  // Bit errors corrected when decoding: libapriltag's default 2 where that keeps random
+  // quads from decoding and the decode table small, fewer otherwise (see
+  // DefaultAprilTagSettings).
   int bits_corrected = 2;
   // Decodes whose margin (how clearly the bits stood out, in grey levels) is lower are
   // dropped: a family with few codes matches random texture otherwise.

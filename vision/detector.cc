@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "vision/border_check.h"
 #include "vision/dictionary.h"
 #include "vision/edge_refine.h"
 
@@ -81,8 +82,18 @@ Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
     return Estimate(corners, ids, rejected);
   }
   FindArucoMarkers(gray, corners, ids, rejected);
-  for (auto& c : corners) RefineCorners(gray, c);
-  return Estimate(corners, ids, rejected);
+  std::vector<std::vector<cv::Point2f>> kept;
+  std::vector<int> kept_ids;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    RefineCorners(gray, corners[i]);
+    if (!HasMarkerBorder(gray, corners[i], spec_.border_cells)) {
+      ++rejected;
+      continue;
+    }
+    kept.push_back(std::move(corners[i]));
+    kept_ids.push_back(ids[i]);
+  }
+  return Estimate(kept, kept_ids, rejected);
 }
 
 void MarkerDetector::FindArucoMarkers(const cv::Mat& gray,

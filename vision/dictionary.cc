@@ -77,6 +77,7 @@ Result<Dictionary> AprilTagDictionary(const std::string& name,
   d.border_cells = f->width_at_border;
   d.total_cells = f->total_width;
   d.min_hamming = static_cast<int>(f->h);
+  d.data_bits = static_cast<int>(f->nbits);
   return d;
 }
 

@@ -24,6 +24,7 @@ struct Dictionary {
   int border_cells = 0;
   int total_cells = 0;
   int min_hamming = 0;  // between any two codes, AprilTag only (the "h" of tag36h11)
+  int data_bits = 0;    // bits per code, AprilTag only (the "36" of tag36h11)
 };
 
 // INVALID_ARGUMENT listing the accepted names when `name` is none of them.

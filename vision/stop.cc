@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vision/settle.h"
+
 namespace luxpose::vision {
 namespace {
 
@@ -24,13 +26,24 @@ double MedianAbsoluteDeviation(const std::vector<double>& v, double median) {
 }  // namespace
 
 Result<StopMeasurement> AggregateStop(const std::vector<Detection>& detections,
-                                      int frames) {
-  std::vector<double> x, y, z, reprojection, ambiguity;
+                                      int frames, Settling settling) {
+  std::vector<double> all_z;
   int rejected = 0;
   for (const Detection& d : detections) {
     rejected += d.rejected_candidates;
     const MarkerPose* m = d.FirstTracked();
-    if (!m) continue;
+    all_z.push_back(m ? m->z_mm : NAN);
+  }
+  SettledFrames settled;
+  if (settling == Settling::kFind) {
+    settled = FindSettledFrames(all_z);
+  } else {
+    for (double z : all_z) settled.used.push_back(!std::isnan(z));
+  }
+  std::vector<double> x, y, z, reprojection, ambiguity;
+  for (size_t i = 0; i < detections.size(); ++i) {
+    if (!settled.used[i]) continue;
+    const MarkerPose* m = detections[i].FirstTracked();
     x.push_back(m->x_mm);
     y.push_back(m->y_mm);
     z.push_back(m->z_mm);
@@ -48,8 +61,9 @@ Result<StopMeasurement> AggregateStop(const std::vector<Detection>& detections,
   s.y_mm = Median(y);
   s.z_mm = Median(z);
   s.stats.frames = frames;
-  s.stats.frames_used = static_cast<int32_t>(detections.size());
-  s.stats.frames_found = static_cast<int32_t>(z.size());
+  s.stats.frames_used = static_cast<int32_t>(detections.size()) - settled.first;
+  s.stats.frames_found = static_cast<int32_t>(z.size()) + settled.outliers;
+  s.stats.frames_outliers = settled.outliers;
   s.stats.x_spread_mm = MedianAbsoluteDeviation(x, s.x_mm);
   s.stats.y_spread_mm = MedianAbsoluteDeviation(y, s.y_mm);
   s.stats.z_spread_mm = MedianAbsoluteDeviation(z, s.z_mm);

@@ -1,5 +1,6 @@
 // One rail stop measured from several frames: autofocus needs time to settle, so the
-// first frames are dropped and the rest aggregated robustly (median, with the median
+// unsettled first frames are left out (found by FindSettledFrames, or a fixed number
+// dropped by the client) and the rest aggregated robustly (median, with the median
 // absolute deviation as spread).
 #pragma once
 
@@ -16,9 +17,14 @@ struct StopMeasurement {
   DetectionStats stats;
 };
 
-// `detections` are those of the frames kept (after dropping), `frames` the count
-// received. FAILED_PRECONDITION when the tracked marker is in none of them.
+enum class Settling {
+  kFind,  // the settled tail and its outliers found from the poses (FindSettledFrames)
+  kNone,  // every frame given is used: the client dropped the unsettled ones itself
+};
+
+// `detections` are those of the frames kept (after any the client dropped), in order;
+// `frames` the count received. FAILED_PRECONDITION when the tracked marker is in none.
 Result<StopMeasurement> AggregateStop(const std::vector<Detection>& detections,
-                                      int frames);
+                                      int frames, Settling settling);
 
 }  // namespace luxpose::vision

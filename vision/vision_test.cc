@@ -11,6 +11,7 @@
 #include "vision/dictionary.h"
 #include "vision/frame.h"
 #include "vision/intrinsics_yaml.h"
+#include "vision/settle.h"
 #include "vision/stop.h"
 
 namespace luxpose {
@@ -327,22 +328,24 @@ TEST(IntrinsicsYaml, RoundTripsAndNamesWhatIsMissing) {
             Code::kNotFound);
 }
 
+vision::Detection FrameAt(double z, bool found) {
+  vision::Detection d;
+  d.rejected_candidates = 2;
+  if (found) {
+    vision::MarkerPose m;
+    m.z_mm = z;
+    m.x_mm = z / 100;
+    m.tracked = true;
+    d.markers.push_back(m);
+  }
+  return d;
+}
+
 TEST(AggregateStop, MedianAndSpreadOfTheFramesFound) {
-  auto frame = [](double z, bool found) {
-    vision::Detection d;
-    d.rejected_candidates = 2;
-    if (found) {
-      vision::MarkerPose m;
-      m.z_mm = z;
-      m.x_mm = z / 100;
-      m.tracked = true;
-      d.markers.push_back(m);
-    }
-    return d;
-  };
+  auto frame = FrameAt;
   auto s = vision::AggregateStop({frame(500, true), frame(502, true), frame(900, true),
                                   frame(0, false), frame(501, true)},
-                                 7);
+                                 7, vision::Settling::kNone);
   ASSERT_TRUE(s.ok());
   EXPECT_DOUBLE_EQ(s->z_mm,
                    501.5);  // median of 500, 501, 502, 900: the outlier is ignored
@@ -351,11 +354,41 @@ TEST(AggregateStop, MedianAndSpreadOfTheFramesFound) {
   EXPECT_EQ(s->stats.frames_used, 5);
   EXPECT_EQ(s->stats.frames_found, 4);
 
-  auto none = vision::AggregateStop({frame(0, false), frame(0, false)}, 2);
+  auto none = vision::AggregateStop({frame(0, false), frame(0, false)}, 2,
+                                    vision::Settling::kNone);
   ASSERT_FALSE(none.ok());
   EXPECT_NE(none.status().message().find("not found in any of the 2 frames used"),
             std::string::npos);
   EXPECT_NE(none.status().message().find("4 candidates rejected"), std::string::npos);
+}
+
+// The first frames after the rail stops read far while the focus settles; then a
+// detector misreads one frame. The settled tail starts where the poses agree, and the
+// misread frame is left out.
+TEST(AggregateStop, FindsTheSettledTailAndLeavesOutOutliers) {
+  std::vector<vision::Detection> frames;
+  for (double z : {531.0, 512.0, 504.2, 500.1, 499.8, 500.3, 470.0, 500.0, 499.9})
+    frames.push_back(FrameAt(z, true));
+  frames.push_back(FrameAt(0, false));
+  auto s = vision::AggregateStop(frames, 10, vision::Settling::kFind);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->stats.frames_used, 7);  // from 500.1 on: 504.2 is 4 mm off, beyond 1 mm
+  EXPECT_EQ(s->stats.frames_found, 6);
+  EXPECT_EQ(s->stats.frames_outliers, 1);  // 470
+  EXPECT_DOUBLE_EQ(s->z_mm, 500.0);
+  // Kept as given, the same frames give the median of all nine.
+  auto all = vision::AggregateStop(frames, 10, vision::Settling::kNone);
+  EXPECT_DOUBLE_EQ(all->z_mm, 500.1);
+  EXPECT_EQ(all->stats.frames_outliers, 0);
+}
+
+TEST(FindSettledFrames, FewFramesAreAllUsedAndAStillStopDropsNothing) {
+  auto two = vision::FindSettledFrames({510, NAN, 500});
+  EXPECT_EQ(two.first, 0);
+  EXPECT_EQ(two.used, (std::vector<bool>{true, false, true}));
+  auto still = vision::FindSettledFrames({800.2, 800.1, 799.9, 800.0});
+  EXPECT_EQ(still.first, 0);
+  EXPECT_EQ(still.outliers, 0);
 }
 
 }  // namespace

@@ -52,6 +52,7 @@ void ToProto(const DetectedStop& stop, v1::StopDetection* p) {
   p->set_z_spread_mm(s.detection->z_spread_mm);
   p->set_reprojection_px(s.detection->reprojection_px);
   p->set_ambiguity(s.detection->ambiguity);
+  p->set_frames_outliers(s.detection->frames_outliers);
 }
 
 }  // namespace luxpose::wire

@@ -17,7 +17,7 @@ struct RunOptions {
   std::string camera_id;
   std::string file;
   std::string frames_dir;
-  int drop_first = 0;
+  int drop_first = -1;  // not given: the server finds each stop's settled frames
   bool skip_invalid = false;
   std::string note;
   std::string idempotency_key;
@@ -39,7 +39,7 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
     if (!stops.ok()) return Fail(stops.status());
     header.set_source_file(std::filesystem::path(o.frames_dir).filename().string() +
                            "/manifest.csv");
-    header.set_drop_first_frames(o.drop_first);
+    if (o.drop_first >= 0) header.set_drop_first_frames(o.drop_first);
     r = client.UploadFrameRun(header, *stops);
   } else {
     auto samples = ReadRunCsv(o.file);
@@ -86,8 +86,9 @@ void AddRunCommands(CLI::App& app, Globals& g) {
   upload->add_option("--frames", o->frames_dir, "folder of frames with manifest.csv");
   upload
       ->add_option("--drop-first", o->drop_first,
-                   "frames to drop at the start of each stop")
-      ->capture_default_str()
+                   "frames to drop at the start of each stop, using all the others "
+                   "(default: the server finds each stop's settled frames and leaves "
+                   "out outliers)")
       ->check(CLI::NonNegativeNumber);
   upload->add_flag("--skip-invalid", o->skip_invalid,
                    "drop invalid rows instead of rejecting the run");
