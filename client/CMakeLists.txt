@@ -10,7 +10,8 @@ target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_r
 # beside their JSON forms. fmt comes with spdlog (Debian's libspdlog-dev needs libfmt-dev).
 find_package(fmt CONFIG REQUIRED)
 add_executable(luxposectl luxposectl.cc text_output.cc cli/common.cc cli/camera.cc
-                          cli/runs.cc cli/train.cc cli/models.cc cli/predict.cc cli/health.cc)
+                          cli/runs.cc cli/train.cc cli/models.cc cli/predict.cc cli/health.cc
+                          cli/printables.cc)
 target_link_libraries(luxposectl PRIVATE luxpose_client luxpose_report luxpose_vision
                                          CLI11::CLI11 fmt::fmt)
 

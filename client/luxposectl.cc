@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   AddTrainCommands(app, g);
   AddModelCommands(app, g);
   AddPredictCommands(app, g);
+  AddPrintCommands(app, g);
   AddHealthCommand(app, g);
 
   CLI11_PARSE(app, argc, argv);

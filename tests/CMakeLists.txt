@@ -51,6 +51,9 @@ add_dependencies(luxpose_test_support luxpose-server luxposectl)
 luxpose_test(integration_test integration_test.cc)
 target_link_libraries(integration_test PRIVATE luxpose_test_support luxpose_client luxpose_model)
 
+luxpose_test(printables_test printables_test.cc)
+target_link_libraries(printables_test PRIVATE luxpose_test_support luxpose_vision)
+
 luxpose_test(cli_test cli_test.cc)
 target_link_libraries(cli_test PRIVATE luxpose_test_support luxpose_report_check
                                nlohmann_json::nlohmann_json)

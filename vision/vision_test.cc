@@ -223,7 +223,10 @@ TEST(RigLighting, DepthErrorGrowsWithLightAndDistance) {
     return sum / 4;
   };
   double bright_far = error_at(300, 800), bright_near = error_at(300, 300);
-  double dim_far = error_at(60, 800);
+  double dim_far = error_at(60, 800), dim_near = error_at(60, 300);
+  std::cout << "rig tracker z error (mean of 4 seeds): 60 lux " << dim_near
+            << " mm at 300 mm, " << dim_far << " mm at 800 mm; 300 lux " << bright_near
+            << " and " << bright_far << " mm\n";
   EXPECT_GT(bright_far, 10.0);
   EXPECT_GT(bright_far, 3 * std::abs(bright_near));
   EXPECT_GT(bright_far, dim_far + 10.0);

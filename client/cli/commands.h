@@ -21,5 +21,7 @@ void AddModelCommands(CLI::App& app, Globals& globals);
 void AddPredictCommands(CLI::App& app, Globals& globals);
 // health.
 void AddHealthCommand(CLI::App& app, Globals& globals);
+// make-marker, make-board (local, no server).
+void AddPrintCommands(CLI::App& app, Globals& globals);
 
 }  // namespace luxpose::cli

@@ -1,0 +1,104 @@
+// make-marker, make-board: images an operator prints, at their true size for a given
+// dpi. Local: no server is called.
+#include <opencv2/imgcodecs.hpp>
+
+#include "client/cli/commands.h"
+#include "client/text_output.h"
+#include "vision/board_image.h"
+
+namespace luxpose::cli {
+namespace {
+
+struct PrintOptions {
+  std::string out;
+  double dpi = 300;
+  // make-marker
+  std::string dictionary = "DICT_6X6_250";
+  int id = 0;
+  double side_mm = 40;
+  // make-board
+  vision::BoardSpec board;
+  std::string squares = "7x5";
+};
+
+Status ParseSquares(const std::string& text, vision::BoardSpec& board) {
+  int x = 0, y = 0;
+  char sep = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &x, &sep, &y, &extra) != 3 || sep != 'x') {
+    return InvalidArgument("--squares " + text.substr(0, 64) +
+                           " is not accepted; accepted: COLSxROWS, e.g. 7x5");
+  }
+  board.squares_x = x;
+  board.squares_y = y;
+  return Status::Ok();
+}
+
+int Write(const Globals& g, const cv::Mat& image, const PrintOptions& o,
+          const std::string& what) {
+  if (!cv::imwrite(o.out, image)) {
+    return Fail(InvalidArgument("cannot write " + o.out + " (give a .png path)"));
+  }
+  double width_mm = image.cols / vision::PxPerMm(o.dpi);
+  double height_mm = image.rows / vision::PxPerMm(o.dpi);
+  if (g.json) {
+    return PrintJson({{"file", o.out},
+                      {"what", what},
+                      {"width_px", image.cols},
+                      {"height_px", image.rows},
+                      {"dpi", o.dpi},
+                      {"width_mm", width_mm},
+                      {"height_mm", height_mm}}),
+           0;
+  }
+  Print("wrote {}: {}, {}x{} px; print at {:g} dpi, no scaling: {:.1f} x {:.1f} mm\n",
+        o.out, what, image.cols, image.rows, o.dpi, width_mm, height_mm);
+  return 0;
+}
+
+int MakeMarker(const Globals& g, const PrintOptions& o) {
+  auto image = vision::DrawPrintableMarker(o.dictionary, o.id, o.side_mm, o.dpi);
+  if (!image.ok()) return Fail(image.status());
+  return Write(g, *image, o,
+               fmt::format("{} marker {}, {:g} mm border with a one-cell quiet zone",
+                           o.dictionary, o.id, o.side_mm));
+}
+
+int MakeBoard(const Globals& g, PrintOptions o) {
+  if (Status s = ParseSquares(o.squares, o.board); !s.ok()) return Fail(s);
+  auto image = vision::DrawBoard(o.board, o.dpi);
+  if (!image.ok()) return Fail(image.status());
+  std::string what = fmt::format("{} {}x{}, {:g} mm squares", o.board.kind,
+                                 o.board.squares_x, o.board.squares_y, o.board.square_mm);
+  if (o.board.kind == "charuco")
+    what += fmt::format(", {:g} mm {} markers", o.board.marker_mm, o.board.dictionary);
+  return Write(g, *image, o, what);
+}
+
+}  // namespace
+
+void AddPrintCommands(CLI::App& app, Globals& g) {
+  auto o = std::make_shared<PrintOptions>();
+  auto* marker = app.add_subcommand("make-marker", "write a printable marker image");
+  marker->add_option("--dictionary", o->dictionary)->capture_default_str();
+  marker->add_option("--id", o->id)->capture_default_str();
+  marker->add_option("--mm", o->side_mm, "side of the marker's border square")
+      ->capture_default_str();
+  marker->add_option("--dpi", o->dpi)->capture_default_str();
+  marker->add_option("--out", o->out, "PNG file")->required();
+  OnParsed(marker, g, [&g, o](Client&) { return MakeMarker(g, *o); });
+
+  auto* board = app.add_subcommand("make-board", "write a printable calibration board");
+  board->add_option("--board", o->board.kind, "charuco or chessboard")
+      ->capture_default_str();
+  board->add_option("--squares", o->squares, "COLSxROWS")->capture_default_str();
+  board->add_option("--square-mm", o->board.square_mm)->capture_default_str();
+  board->add_option("--marker-mm", o->board.marker_mm, "ChArUco only")
+      ->capture_default_str();
+  board->add_option("--dictionary", o->board.dictionary, "ChArUco only")
+      ->capture_default_str();
+  board->add_option("--dpi", o->dpi)->capture_default_str();
+  board->add_option("--out", o->out, "PNG file")->required();
+  OnParsed(board, g, [&g, o](Client&) { return MakeBoard(g, *o); });
+}
+
+}  // namespace luxpose::cli

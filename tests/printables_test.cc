@@ -1,0 +1,108 @@
+// luxposectl make-marker and make-board: the images come out at their true size for the
+// dpi, and a detector reads them back.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tests/test_support.h"
+#include "vision/detector.h"
+
+namespace luxpose {
+namespace {
+
+using nlohmann::json;
+using testing::RunCtl;
+
+// No server is needed: the commands draw locally.
+json Make(std::vector<std::string> args) {
+  args.push_back("--json");
+  testing::CommandResult r = RunCtl("127.0.0.1:1", args);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return r.exit_code == 0 ? json::parse(r.out) : json();
+}
+
+TEST(Printables, MarkersPrintAtTheirSizeAndAreFound) {
+  testing::TempDir dir;
+  for (std::string dictionary : {"DICT_6X6_250", "apriltag:tag36h11"}) {
+    std::string out = (dir.path() / "marker.png").string();
+    json j = Make({"make-marker", "--dictionary", dictionary, "--id", "17", "--mm", "50",
+                   "--dpi", "254", "--out", out});
+    // 254 dpi is 10 px per mm; a 6x6 marker's 8 cells of 6.25 mm round to 62 px.
+    cv::Mat image = cv::imread(out, cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(image.empty());
+    EXPECT_EQ(j["width_px"], image.cols);
+    EXPECT_NEAR(j["width_mm"].get<double>(), image.cols / 10.0, 1e-9);
+    // The page seen head-on from 1 m by a camera of 1000 px focal length: 0.1 px per
+    // printed pixel.
+    cv::Mat frame(1000, 1000, CV_8UC1, cv::Scalar(255));
+    cv::Mat small;
+    cv::resize(image, small, cv::Size(), 0.1, 0.1, cv::INTER_AREA);
+    small.copyTo(frame(cv::Rect(300, 300, small.cols, small.rows)));
+    VisionConfig v;
+    v.intrinsics = {1000, 1000, 500, 500, 0, 0, 0, 0, 0, 1000, 1000};
+    v.marker.dictionary = dictionary;
+    v.marker.side_mm = 50;
+    auto d = (*vision::MarkerDetector::Make(v))->Detect(frame);
+    ASSERT_TRUE(d.ok());
+    ASSERT_EQ(d->markers.size(), 1u) << dictionary;
+    EXPECT_EQ(d->markers[0].id, 17);
+    EXPECT_NEAR(d->markers[0].z_mm, 1000, 30) << dictionary;  // cells rounded to 63 px
+  }
+}
+
+TEST(Printables, BoardsHaveTheirSquaresAndMarkers) {
+  testing::TempDir dir;
+  std::string charuco = (dir.path() / "charuco.png").string();
+  json j = Make({"make-board", "--board", "charuco", "--squares", "7x5", "--square-mm",
+                 "40", "--marker-mm", "30", "--dictionary", "DICT_6X6_250", "--dpi",
+                 "127", "--out", charuco});
+  // 127 dpi: 5 px per mm, 200 px per square, a square of margin each side.
+  EXPECT_EQ(j["width_px"], 9 * 200);
+  EXPECT_EQ(j["height_px"], 7 * 200);
+  cv::Mat image = cv::imread(charuco, cv::IMREAD_GRAYSCALE);
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(
+      image, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250), corners, ids);
+  EXPECT_EQ(ids.size(), 17u);  // 7x5 squares, markers in the white ones
+
+  std::string chess = (dir.path() / "chess.png").string();
+  Make({"make-board", "--board", "chessboard", "--squares", "9x6", "--square-mm", "25",
+        "--out", chess});
+  cv::Mat board = cv::imread(chess, cv::IMREAD_GRAYSCALE);
+  std::vector<cv::Point2f> inner;
+  EXPECT_TRUE(cv::findChessboardCorners(board, cv::Size(8, 5), inner));
+}
+
+TEST(Printables, BadBoardsAndMarkersAreRefusedWithWhatIsAccepted) {
+  testing::TempDir dir;
+  std::string out = (dir.path() / "x.png").string();
+  struct Case {
+    std::vector<std::string> args;
+    std::string fragment;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"make-board", "--squares", "7by5"}, "accepted: COLSxROWS"},
+           {{"make-board", "--squares", "2x5"}, "accepted: 3 to 100"},
+           {{"make-board", "--marker-mm", "45"}, "below the square"},
+           {{"make-board", "--dictionary", "DICT_4X4_50", "--squares", "12x12"},
+            "needs 72"},
+           {{"make-board", "--board", "circles"}, "accepted: charuco, chessboard"},
+           {{"make-marker", "--id", "250"}, "accepted: 0 to 249"},
+           {{"make-marker", "--dpi", "10"}, "accepted: 72 to 2400"},
+       }) {
+    std::vector<std::string> args = c.args;
+    args.insert(args.end(), {"--out", out});
+    testing::CommandResult r = RunCtl("127.0.0.1:1", args);
+    EXPECT_NE(r.exit_code, 0) << c.fragment;
+    EXPECT_NE(r.err.find("INVALID_ARGUMENT"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.fragment), std::string::npos) << r.err;
+  }
+}
+
+}  // namespace
+}  // namespace luxpose

@@ -1,0 +1,102 @@
+#include "vision/board_image.h"
+
+#include <cmath>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "vision/dictionary.h"
+#include "vision/marker_image.h"
+
+namespace luxpose::vision {
+namespace {
+
+Status CheckDpi(double dpi) {
+  if (!(dpi >= 72 && dpi <= 2400))
+    return InvalidArgument("dpi " + std::to_string(dpi) +
+                           " is not accepted; accepted: 72 to 2400");
+  return Status::Ok();
+}
+
+cv::Mat Chessboard(const BoardSpec& b, int square_px) {
+  cv::Mat out((b.squares_y + 2) * square_px, (b.squares_x + 2) * square_px, CV_8UC1,
+              cv::Scalar(255));
+  for (int r = 0; r < b.squares_y; ++r) {
+    for (int c = 0; c < b.squares_x; ++c) {
+      if ((r + c) % 2) continue;
+      out(cv::Rect((c + 1) * square_px, (r + 1) * square_px, square_px, square_px)) = 0;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+double PxPerMm(double dpi) { return dpi / 25.4; }
+
+Status CheckBoard(const BoardSpec& b) {
+  if (b.kind != "charuco" && b.kind != "chessboard") {
+    return InvalidArgument("board " + b.kind.substr(0, 64) +
+                           " is not accepted; accepted: charuco, chessboard");
+  }
+  if (b.squares_x < 3 || b.squares_y < 3 || b.squares_x > 100 || b.squares_y > 100) {
+    return InvalidArgument("board of " + std::to_string(b.squares_x) + "x" +
+                           std::to_string(b.squares_y) +
+                           " squares is not accepted; accepted: 3 to 100 each way");
+  }
+  if (!(b.square_mm >= 1 && b.square_mm <= 1000)) {
+    return InvalidArgument("square side " + std::to_string(b.square_mm) +
+                           " mm is not accepted; accepted: 1 to 1000 mm");
+  }
+  if (b.kind == "chessboard") return Status::Ok();
+  if (!(b.marker_mm > 0 && b.marker_mm < b.square_mm)) {
+    return InvalidArgument(
+        "marker side " + std::to_string(b.marker_mm) +
+        " mm is not accepted; accepted: above 0 and below the square's " +
+        std::to_string(b.square_mm) + " mm");
+  }
+  LUXPOSE_ASSIGN_OR_RETURN(int id, DictionaryId(b.dictionary));
+  (void)id;
+  LUXPOSE_ASSIGN_OR_RETURN(int size, DictionarySize(b.dictionary));
+  int needed = b.squares_x * b.squares_y / 2;
+  if (size < needed) {
+    return InvalidArgument(b.dictionary + " has " + std::to_string(size) +
+                           " markers; a board of " + std::to_string(b.squares_x) + "x" +
+                           std::to_string(b.squares_y) + " squares needs " +
+                           std::to_string(needed));
+  }
+  return Status::Ok();
+}
+
+Result<cv::Mat> DrawBoard(const BoardSpec& b, double dpi) {
+  LUXPOSE_RETURN_IF_ERROR(CheckBoard(b));
+  LUXPOSE_RETURN_IF_ERROR(CheckDpi(dpi));
+  int square_px = static_cast<int>(std::lround(b.square_mm * PxPerMm(dpi)));
+  if (b.kind == "chessboard") return Chessboard(b, square_px);
+  auto dict = cv::aruco::getPredefinedDictionary(*DictionaryId(b.dictionary));
+  auto board = cv::aruco::CharucoBoard::create(b.squares_x, b.squares_y,
+                                               static_cast<float>(b.square_mm),
+                                               static_cast<float>(b.marker_mm), dict);
+  cv::Mat out;
+  board->draw(cv::Size((b.squares_x + 2) * square_px, (b.squares_y + 2) * square_px), out,
+              square_px, 1);
+  return out;
+}
+
+Result<cv::Mat> DrawPrintableMarker(const std::string& dictionary, int id, double side_mm,
+                                    double dpi) {
+  LUXPOSE_RETURN_IF_ERROR(CheckDpi(dpi));
+  if (!(side_mm >= 5 && side_mm <= 2000)) {
+    return InvalidArgument("marker side " + std::to_string(side_mm) +
+                           " mm is not accepted; accepted: 5 to 2000 mm");
+  }
+  LUXPOSE_ASSIGN_OR_RETURN(Dictionary d, FindDictionary(dictionary));
+  int cell_px =
+      std::max(1, static_cast<int>(std::lround(side_mm / d.border_cells * PxPerMm(dpi))));
+  LUXPOSE_ASSIGN_OR_RETURN(cv::Mat marker, DrawMarkerImage(d, id, cell_px));
+  cv::Mat out;
+  cv::copyMakeBorder(marker, out, cell_px, cell_px, cell_px, cell_px, cv::BORDER_CONSTANT,
+                     255);
+  return out;
+}
+
+}  // namespace luxpose::vision
