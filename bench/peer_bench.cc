@@ -6,7 +6,11 @@
 // detection rate (the marker's own id found), raw z MAE against the rig's truth, and
 // the median time per frame; each as a ratio to bare ArUco on the same frames.
 //
-//   luxpose-bench-peers [--stops N] [--reps R] [--only aruco|apriltag] [--out FILE.json]
+//   luxpose-bench-peers [--stops N] [--reps R] [--only aruco|apriltag|video]
+//                       [--video-frames N] [--out FILE.json]
+//
+// Then video: a moving marker at 1080p through the stream's MarkerTracker, next to a full
+// search and bare ArUco per frame.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -25,6 +29,7 @@
 #include "vision/apriltag_finder.h"
 #include "vision/detector.h"
 #include "vision/dictionary.h"
+#include "vision/tracker.h"
 
 namespace luxpose {
 namespace {
@@ -217,6 +222,79 @@ std::vector<Family> Families() {
   };
 }
 
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+template <typename F>
+double TimeMs(F&& f) {
+  auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+      .count();
+}
+
+// Video: a marker sweeping across a 1080p view and away, under the rig's light. Per
+// frame, the stream's tracker next to a full search and to bare ArUco: median time, the
+// frames where each found the marker, and how far the tracker's pose is from the full
+// search's.
+nlohmann::json MeasureTracking(int frames) {
+  rig::RigScene scene;
+  scene.intrinsics = {1000, 1000, 960, 540, 0, 0, 0, 0, 0, 1920, 1080};
+  std::vector<cv::Mat> video;
+  cv::RNG rng(31);
+  for (int i = 0; i < frames; ++i) {
+    rig::MarkerPlacement where{-200 + 400.0 * i / frames, 40 * std::sin(i * 0.1),
+                               450 + 300.0 * i / frames};
+    video.push_back(rig::RenderFrame(scene, where, rig::Light{120}, rng));
+  }
+  VisionConfig config;
+  config.intrinsics = scene.intrinsics;
+  config.marker.side_mm = scene.marker_mm;
+  config.marker.ids = {0};
+  auto detector = *vision::MarkerDetector::Make(config);
+  Peer bare = Aruco(scene, cv::aruco::DICT_6X6_250, false);
+  vision::MarkerTracker tracker;
+  std::vector<double> t_track, t_full, t_bare;
+  int found_track = 0, found_full = 0, found_bare = 0;
+  double worst = 0;
+  for (const cv::Mat& frame : video) {
+    Result<vision::Detection> tracked = InvalidArgument(""), full = InvalidArgument("");
+    t_track.push_back(TimeMs([&] { tracked = tracker.Detect("cam", *detector, frame); }));
+    t_full.push_back(TimeMs([&] { full = detector->Detect(frame); }));
+    std::optional<double> z;
+    t_bare.push_back(TimeMs([&] { z = bare(frame); }));
+    const vision::MarkerPose* a = tracked->FirstTracked();
+    const vision::MarkerPose* b = full->FirstTracked();
+    found_track += a != nullptr;
+    found_full += b != nullptr;
+    found_bare += z.has_value();
+    if (a && b) {
+      for (double d : {a->x_mm - b->x_mm, a->y_mm - b->y_mm, a->z_mm - b->z_mm})
+        worst = std::max(worst, std::abs(d));
+    }
+  }
+  double track = Median(t_track), full = Median(t_full), b = Median(t_bare);
+  std::printf(
+      "\nvideo, 1920x1080, %d frames of a moving marker: tracker %.2f ms/frame median "
+      "(%d "
+      "full searches), full search %.2f ms, bare ArUco %.2f ms: x%.2f of full, x%.2f of "
+      "bare; found %d / %d / %d; poses within %.4f mm of the full search\n",
+      frames, track, tracker.full_searches(), full, b, track / full, track / b,
+      found_track, found_full, found_bare, worst);
+  return {{"row", "video 1080p"},
+          {"tracker_ms", track},
+          {"full_search_ms", full},
+          {"aruco_bare_ms", b},
+          {"frames", frames},
+          {"full_searches", tracker.full_searches()},
+          {"found_tracker", found_track},
+          {"found_full", found_full},
+          {"found_bare", found_bare},
+          {"max_pose_difference_mm", worst}};
+}
+
 void PrintRow(const std::string& family, int width, const std::string& row,
               const std::string& peer, const Score& s, const Score& base) {
   std::printf("%-9s %5d  %-12s %-13s %6.1f%%  %8.2f  %7.2f   x%.2f  x%.2f\n",
@@ -233,7 +311,10 @@ int main(int argc, char** argv) {
   CLI::App app{"luxpose detectors against their peers on rig frames"};
   int stops = 22, reps = 3;
   std::string out, only;
-  app.add_option("--only", only, "one family: aruco or apriltag");
+  int video_frames = 120;
+  app.add_option("--only", only, "one part: aruco, apriltag or video");
+  app.add_option("--video-frames", video_frames, "frames of the tracking video")
+      ->check(CLI::Range(2, 10000));
   app.add_option("--stops", stops, "rail stops per run, 220..1060 mm")
       ->check(CLI::Range(2, 1000));
   app.add_option("--reps", reps, "timed passes over each row's frames")
@@ -281,6 +362,7 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
+  if (only.empty() || only == "video") results.push_back(MeasureTracking(video_frames));
   if (!out.empty()) std::ofstream(out) << results.dump(1) << "\n";
   return 0;
 }

@@ -28,6 +28,7 @@
 #include "storage/store.h"
 #include "vision/detector.h"
 #include "vision/frame.h"
+#include "vision/tracker.h"
 
 namespace luxpose::server {
 
@@ -153,7 +154,8 @@ class Engine {
   // Every marker of the camera's dictionary in the frame. FAILED_PRECONDITION for a
   // camera without intrinsics and marker.
   Result<vision::Detection> Detect(const std::string& camera_id,
-                                   const vision::FrameView& frame);
+                                   const vision::FrameView& frame,
+                                   vision::MarkerTracker* tracker = nullptr);
   // Measures `sample` from the frames of its stop: dropping the first `drop_first` and
   // using the rest, or, without drop_first, from its settled frames without outliers
   // (vision::FindSettledFrames). The
@@ -162,12 +164,14 @@ class Engine {
   Result<std::optional<FieldError>> MeasureStop(
       const std::string& camera_id, const std::vector<vision::FrameView>& frames,
       std::optional<int> drop_first, Sample& sample);
-  // Detects the tracked marker(s) and corrects each; no markers is a valid answer.
+  // Detects the tracked marker(s) and corrects each; no markers is a valid answer. With
+  // a `tracker` (a video stream's), the search starts around the markers it last saw.
   Result<FramePrediction> PredictFrame(const std::string& camera_id,
                                        const vision::FrameView& frame, double lux,
                                        const ModelChoice& choice,
                                        bool allow_extrapolation,
-                                       double confidence = kDefaultConfidence);
+                                       double confidence = kDefaultConfidence,
+                                       vision::MarkerTracker* tracker = nullptr);
 
   const EngineOptions& options() const { return options_; }
 

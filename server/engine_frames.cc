@@ -29,9 +29,11 @@ Result<std::shared_ptr<const vision::MarkerDetector>> Engine::DetectorFor(
 }
 
 Result<vision::Detection> Engine::Detect(const std::string& camera_id,
-                                         const vision::FrameView& frame) {
+                                         const vision::FrameView& frame,
+                                         vision::MarkerTracker* tracker) {
   LUXPOSE_ASSIGN_OR_RETURN(auto detector, DetectorFor(camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(auto image, vision::DecodeFrame(frame, options_.frame_limits));
+  if (tracker != nullptr) return tracker->Detect(camera_id, *detector, image);
   return detector->Detect(image);
 }
 
@@ -87,13 +89,13 @@ Result<std::optional<FieldError>> Engine::MeasureStop(
 Result<FramePrediction> Engine::PredictFrame(const std::string& camera_id,
                                              const vision::FrameView& frame, double lux,
                                              const ModelChoice& choice,
-                                             bool allow_extrapolation,
-                                             double confidence) {
+                                             bool allow_extrapolation, double confidence,
+                                             vision::MarkerTracker* tracker) {
   // Check the light and the model before spending time on the image.
   LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement({0, 0, 1, lux}));
   LUXPOSE_ASSIGN_OR_RETURN(auto model, ModelFor(camera_id, choice));
   auto start = std::chrono::steady_clock::now();
-  LUXPOSE_ASSIGN_OR_RETURN(auto detection, Detect(camera_id, frame));
+  LUXPOSE_ASSIGN_OR_RETURN(auto detection, Detect(camera_id, frame, tracker));
   bool found = detection.FirstTracked() != nullptr;
   observer_->OnFrame(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),

@@ -554,11 +554,12 @@ namespace {
 
 // A frame's detection and correction, with its interval at the request's confidence.
 Result<FramePrediction> PredictFrameOf(Engine& engine, const v1::FramePredictRequest& req,
-                                       double confidence) {
+                                       double confidence,
+                                       vision::MarkerTracker* tracker = nullptr) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto out, engine.PredictFrame(req.camera_id(), FromProto(req.frame()), req.lux(),
                                     {req.version(), req.alias()},
-                                    req.allow_extrapolation(), confidence));
+                                    req.allow_extrapolation(), confidence, tracker));
   for (const MarkerCorrection& m : out.markers) {
     if (Status s = RequireInterval(m.outcome, req.confidence()); !s.ok()) {
       return Status(s.code(), "marker " + std::to_string(m.pose.id) + ": " + s.message());
@@ -598,13 +599,16 @@ grpc::Status PredictionService::PredictFrame(grpc::ServerContext* ctx,
 grpc::Status PredictionService::PredictFrameStream(
     grpc::ServerContext* ctx,
     grpc::ServerReaderWriter<v1::FramePredictResponse, v1::FramePredictRequest>* stream) {
-  // Each frame is detected on its own thread; answers leave in arrival order, through
-  // the stream's filters. The request lives in the task, so the frame's bytes outlive
-  // the work on them.
+  // Each frame is detected on its own thread, searched first around the markers the
+  // stream's last detected frame showed (vision::MarkerTracker); answers leave in
+  // arrival order, through the stream's filters. The request lives in the task, so the
+  // frame's bytes outlive the work on them.
   struct Pending {
     std::shared_ptr<v1::FramePredictRequest> req;
     std::future<v1::FramePredictResponse> answer;
   };
+  // Declared before the tasks, so that it outlives every one of them.
+  vision::MarkerTracker tracker;
   std::deque<Pending> pending;
   FrameStreamFilter filter;
   auto write_oldest = [&] {
@@ -628,18 +632,19 @@ grpc::Status PredictionService::PredictFrameStream(
                                            return resp;
                                          })});
     } else {
-      pending.push_back({req, std::async(std::launch::async,
-                                         [this, req, c = *confidence, seq = sequence++] {
-                                           v1::FramePredictResponse resp;
-                                           auto out = PredictFrameOf(engine_, *req, c);
-                                           if (out.ok()) {
-                                             ToProto(*out, req->lux(), &resp);
-                                           } else {
-                                             FrameStreamFilter::Fail(out.status(), &resp);
-                                           }
-                                           resp.set_sequence(seq);
-                                           return resp;
-                                         })});
+      pending.push_back(
+          {req, std::async(std::launch::async,
+                           [this, req, c = *confidence, seq = sequence++, &tracker] {
+                             v1::FramePredictResponse resp;
+                             auto out = PredictFrameOf(engine_, *req, c, &tracker);
+                             if (out.ok()) {
+                               ToProto(*out, req->lux(), &resp);
+                             } else {
+                               FrameStreamFilter::Fail(out.status(), &resp);
+                             }
+                             resp.set_sequence(seq);
+                             return resp;
+                           })});
     }
     req = std::make_shared<v1::FramePredictRequest>();
     while (open && static_cast<int>(pending.size()) >= frame_window_)

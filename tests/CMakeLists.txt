@@ -64,6 +64,9 @@ target_link_libraries(vision_test PRIVATE luxpose_vision luxpose_rig)
 luxpose_test(apriltag_test ${PROJECT_SOURCE_DIR}/vision/apriltag_test.cc)
 target_link_libraries(apriltag_test PRIVATE luxpose_vision luxpose_rig)
 
+luxpose_test(tracker_test ${PROJECT_SOURCE_DIR}/vision/tracker_test.cc)
+target_link_libraries(tracker_test PRIVATE luxpose_vision luxpose_rig)
+
 # Natural photos unpacked by scripts/setup (Debian's python3-skimage sample images).
 luxpose_test(false_positive_test ${PROJECT_SOURCE_DIR}/vision/false_positive_test.cc)
 target_link_libraries(false_positive_test PRIVATE luxpose_vision)

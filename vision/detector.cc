@@ -61,39 +61,79 @@ void MarkerDetector::FindMarkers(const cv::Mat& image,
   rejected = static_cast<int>(rejected_corners.size());
 }
 
-Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
+Status MarkerDetector::CheckFrameSize(const cv::Mat& gray) const {
   const Intrinsics& in = config_.intrinsics;
-  if (gray.cols != in.width || gray.rows != in.height) {
-    return InvalidArgument("frame is " + std::to_string(gray.cols) + "x" +
-                           std::to_string(gray.rows) +
-                           " pixels, but the camera's intrinsics are for " +
-                           std::to_string(in.width) + "x" + std::to_string(in.height));
+  if (gray.cols == in.width && gray.rows == in.height) return Status::Ok();
+  return InvalidArgument("frame is " + std::to_string(gray.cols) + "x" +
+                         std::to_string(gray.rows) +
+                         " pixels, but the camera's intrinsics are for " +
+                         std::to_string(in.width) + "x" + std::to_string(in.height));
+}
+
+Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
+  LUXPOSE_RETURN_IF_ERROR(CheckFrameSize(gray));
+  Candidates found;
+  if (apriltag_) {
+    FindAprilTags(gray, cv::Point(0, 0), found);
+  } else {
+    FindArucoMarkers(gray, found.corners, found.ids, found.rejected);
   }
-  std::vector<std::vector<cv::Point2f>> corners;
-  std::vector<int> ids;
-  int rejected = 0;
+  return Finish(gray, found);
+}
+
+Result<Detection> MarkerDetector::DetectIn(const cv::Mat& gray,
+                                           const std::vector<cv::Rect>& regions) const {
+  LUXPOSE_RETURN_IF_ERROR(CheckFrameSize(gray));
+  Candidates found;
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  for (cv::Rect region : regions) {
+    region &= frame;
+    if (region.area() == 0) continue;
+    if (apriltag_) {
+      FindAprilTags(gray(region), region.tl(), found);
+      continue;
+    }
+    std::vector<std::vector<cv::Point2f>> corners;
+    std::vector<int> ids;
+    int rejected = 0;
+    FindMarkers(gray(region), params_, corners, ids, rejected);
+    found.rejected += rejected;
+    for (size_t k = 0; k < ids.size(); ++k) {
+      for (auto& p : corners[k]) p += cv::Point2f(region.tl());
+      found.corners.push_back(std::move(corners[k]));
+      found.ids.push_back(ids[k]);
+    }
+  }
+  return Finish(gray, found);
+}
+
+void MarkerDetector::FindAprilTags(const cv::Mat& gray, cv::Point offset,
+                                   Candidates& found) const {
+  for (TagCorners& tag : apriltag_->Find(gray)) {
+    for (auto& p : tag.corners) p += cv::Point2f(offset);
+    found.corners.push_back(std::move(tag.corners));
+    found.ids.push_back(tag.id);
+  }
+}
+
+Detection MarkerDetector::Finish(const cv::Mat& gray, Candidates& found) const {
   if (apriltag_) {
     // libapriltag refines each edge on the full frame itself (refine_edges); a corner
     // window on top of that only moves its corners off the edges' intersection.
-    for (TagCorners& tag : apriltag_->Find(gray)) {
-      corners.push_back(std::move(tag.corners));
-      ids.push_back(tag.id);
-    }
-    return Estimate(corners, ids, rejected);
+    return Estimate(found.corners, found.ids, found.rejected);
   }
-  FindArucoMarkers(gray, corners, ids, rejected);
   std::vector<std::vector<cv::Point2f>> kept;
   std::vector<int> kept_ids;
-  for (size_t i = 0; i < ids.size(); ++i) {
-    RefineCorners(gray, corners[i]);
-    if (!HasMarkerBorder(gray, corners[i], spec_.border_cells)) {
-      ++rejected;
+  for (size_t i = 0; i < found.ids.size(); ++i) {
+    RefineCorners(gray, found.corners[i]);
+    if (!HasMarkerBorder(gray, found.corners[i], spec_.border_cells)) {
+      ++found.rejected;
       continue;
     }
-    kept.push_back(std::move(corners[i]));
-    kept_ids.push_back(ids[i]);
+    kept.push_back(std::move(found.corners[i]));
+    kept_ids.push_back(found.ids[i]);
   }
-  return Estimate(kept, kept_ids, rejected);
+  return Estimate(kept, kept_ids, found.rejected);
 }
 
 void MarkerDetector::FindArucoMarkers(const cv::Mat& gray,
@@ -218,6 +258,7 @@ Detection MarkerDetector::Estimate(const std::vector<std::vector<cv::Point2f>>& 
       m.side_px += cv::norm(image_points[k] - image_points[(k + 1) % 4]);
     m.side_px /= 4;
     m.tracked = IsTracked(m.id);
+    for (int k = 0; k < 4; ++k) m.corners[k] = corners[i][k];
     // With minMarkerDistanceRate lowered, one printed marker may come out twice: its
     // outer border quad and, on sharp frames, an inner quad about one cell smaller that
     // decodes to the same id and reprojects as well (and reads depth ~10% too far).

@@ -24,6 +24,7 @@ struct MarkerPose {
   double ambiguity = 0;                 // best / second-best reprojection error, 0..1
   double side_px = 0;                   // mean side length in the image
   bool tracked = false;                 // the camera tracks this id
+  cv::Point2f corners[4];               // in the frame, ArUco's order
 };
 
 struct Detection {
@@ -52,6 +53,12 @@ class MarkerDetector {
   // be.) AprilTag frames go to libapriltag whole (see AprilTagSettings).
   Result<Detection> Detect(const cv::Mat& gray) const;
 
+  // The same, searching only inside `regions` of the frame (clipped to it): for a video
+  // stream, around where the markers were in an earlier frame (see MarkerTracker).
+  // Corners are refined and checked on the whole frame as in Detect.
+  Result<Detection> DetectIn(const cv::Mat& gray,
+                             const std::vector<cv::Rect>& regions) const;
+
   static constexpr int kDownscaleWidth = 1280;
   static constexpr double kMinHalfSidePx = 24;
   // Corner refinement along the edges: how far across an edge to search, in marker
@@ -63,6 +70,16 @@ class MarkerDetector {
 
  private:
   explicit MarkerDetector(const VisionConfig& config) : config_(config) {}
+  // Quads of the dictionary found in a frame, before refinement and checks.
+  struct Candidates {
+    std::vector<std::vector<cv::Point2f>> corners;
+    std::vector<int> ids;
+    int rejected = 0;
+  };
+  Status CheckFrameSize(const cv::Mat& gray) const;
+  void FindAprilTags(const cv::Mat& gray, cv::Point offset, Candidates& found) const;
+  // Refines, checks and estimates the pose of every candidate.
+  Detection Finish(const cv::Mat& gray, Candidates& found) const;
   void FindArucoMarkers(const cv::Mat& gray,
                         std::vector<std::vector<cv::Point2f>>& corners,
                         std::vector<int>& ids, int& rejected) const;
