@@ -26,8 +26,7 @@ const Frames& FramesOf(int width, int height) {
   static std::map<int, Frames> cache;
   Frames& f = cache[width];
   if (f.images.empty()) {
-    f.scene.intrinsics = {1000, 1000, width / 2.0, height / 2.0, 0,     0,
-                          0,    0,    0,           width,        height};
+    f.scene.intrinsics = {1000, 1000, width / 2.0, height / 2.0, {}, width, height};
     cv::RNG rng(11);
     for (double z : {300.0, 500.0, 700.0, 900.0}) {
       for (double lux : {80.0, 200.0}) {

@@ -241,7 +241,7 @@ double TimeMs(F&& f) {
 // search's.
 nlohmann::json MeasureTracking(int frames) {
   rig::RigScene scene;
-  scene.intrinsics = {1000, 1000, 960, 540, 0, 0, 0, 0, 0, 1920, 1080};
+  scene.intrinsics = {1000, 1000, 960, 540, {}, 1920, 1080};
   std::vector<cv::Mat> video;
   cv::RNG rng(31);
   for (int i = 0; i < frames; ++i) {
@@ -330,7 +330,7 @@ int main(int argc, char** argv) {
     if (!only.empty() && family.label != only) continue;
     for (auto [w, h] : {std::pair{1280, 720}, {1920, 1080}}) {
       rig::RigScene scene;
-      scene.intrinsics = {1000, 1000, w / 2.0, h / 2.0, 0, 0, 0, 0, 0, w, h};
+      scene.intrinsics = {1000, 1000, w / 2.0, h / 2.0, {}, w, h};
       scene.dictionary = family.dictionary;
       std::vector<Frame> ideal = RailFrames(scene, stops, -1);
       std::vector<std::pair<std::string, std::vector<Frame>>> rows;

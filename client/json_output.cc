@@ -82,6 +82,11 @@ json ToJson(const v1::Camera& c) {
                        {"cy", i.cy()},       {"k1", i.k1()},        {"k2", i.k2()},
                        {"p1", i.p1()},       {"p2", i.p2()},        {"k3", i.k3()},
                        {"width", i.width()}, {"height", i.height()}};
+    j["intrinsics"]["distortion"] =
+        std::vector<double>(i.distortion().begin(), i.distortion().end());
+    j["intrinsics"]["distortion_model"] =
+        i.distortion_model() == v1::DISTORTION_MODEL_FISHEYE ? "fisheye"
+                                                             : "radial_tangential";
     j["marker"] = {{"dictionary", c.marker().dictionary()},
                    {"marker_ids", std::vector<int>(c.marker().marker_ids().begin(),
                                                    c.marker().marker_ids().end())},

@@ -10,7 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace luxpose;
   static const auto detector = [] {
     VisionConfig config;
-    config.intrinsics = {100, 100, 16, 16, 0, 0, 0, 0, 0, 32, 32};
+    config.intrinsics = {100, 100, 16, 16, {}, 32, 32};
     return *vision::MarkerDetector::Make(config);
   }();
   vision::FrameLimits limits;

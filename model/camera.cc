@@ -45,29 +45,96 @@ Status CheckPositive(const std::string& field, double v, const std::string& acce
 
 }  // namespace
 
-Status ValidateVisionConfig(const VisionConfig& vision) {
-  const Intrinsics& in = vision.intrinsics;
+const char* AcceptedDistortionTerms(DistortionModel model) {
+  return model == DistortionModel::kFisheye ? "4" : "0, 4, 5, 8, 12 or 14";
+}
+
+bool IsAcceptedDistortionTerms(DistortionModel model, size_t terms) {
+  if (model == DistortionModel::kFisheye) return terms == 4;
+  return terms == 0 || terms == 4 || terms == 5 || terms == 8 || terms == 12 ||
+         terms == 14;
+}
+
+const char* DistortionModelName(DistortionModel model) {
+  return model == DistortionModel::kFisheye ? "fisheye" : "radial_tangential";
+}
+
+std::optional<DistortionModel> ParseDistortionModel(const std::string& name) {
+  if (name == "radial_tangential" || name == "plumb_bob" || name == "rational_polynomial")
+    return DistortionModel::kRadialTangential;
+  if (name == "fisheye" || name == "equidistant") return DistortionModel::kFisheye;
+  return std::nullopt;
+}
+
+Result<Intrinsics> IntrinsicsForSize(const Intrinsics& in, int width, int height) {
+  if (!in.HasImageSize() || (width == in.width && height == in.height)) return in;
+  // Same aspect: each side scaled from the other lands within half a pixel.
+  double s = static_cast<double>(width) / in.width;
+  double t = static_cast<double>(height) / in.height;
+  if (std::abs(in.height * s - height) > 0.5 || std::abs(in.width * t - width) > 0.5) {
+    return InvalidArgument("frame is " + std::to_string(width) + "x" +
+                           std::to_string(height) +
+                           " pixels, but the camera's intrinsics are for " +
+                           std::to_string(in.width) + "x" + std::to_string(in.height) +
+                           "; accepted: that size or another of the same aspect ratio");
+  }
+  Intrinsics out = in;
+  // Pixel centres sit at integer coordinates: the image's corner (-0.5, -0.5) maps to
+  // itself.
+  out.fx = in.fx * s;
+  out.fy = in.fy * t;
+  out.cx = (in.cx + 0.5) * s - 0.5;
+  out.cy = (in.cy + 0.5) * t - 0.5;
+  out.width = width;
+  out.height = height;
+  return out;
+}
+
+namespace {
+
+Status ValidateImageSize(const Intrinsics& in) {
+  if (in.width == 0 && in.height == 0) return Status::Ok();
   if (in.width <= 0 || in.height <= 0 || in.width > 20000 || in.height > 20000) {
     return InvalidArgument("image size " + std::to_string(in.width) + "x" +
                            std::to_string(in.height) +
-                           " is not accepted; accepted: 1 to 20000 pixels each way");
+                           " is not accepted; accepted: 1 to 20000 pixels each way, or "
+                           "0x0 when the first frame sets it");
   }
-  LUXPOSE_RETURN_IF_ERROR(CheckPositive("intrinsics fx", in.fx, "a focal length > 0 px"));
-  LUXPOSE_RETURN_IF_ERROR(CheckPositive("intrinsics fy", in.fy, "a focal length > 0 px"));
-  if (!std::isfinite(in.cx) || in.cx < 0 || in.cx > in.width) {
-    return InvalidArgument("intrinsics cx " + std::to_string(in.cx) +
-                           " is outside the image; accepted: 0 to " +
-                           std::to_string(in.width));
+  return Status::Ok();
+}
+
+Status ValidatePrincipalPoint(const char* name, double c, int size) {
+  if (std::isfinite(c) && c >= 0 && (size == 0 || c <= size)) return Status::Ok();
+  return InvalidArgument(
+      std::string("intrinsics ") + name + " " + std::to_string(c) +
+      " is outside the image; accepted: 0 to " +
+      (size == 0 ? std::string("the image size") : std::to_string(size)));
+}
+
+Status ValidateDistortion(const Intrinsics& in) {
+  if (!IsAcceptedDistortionTerms(in.model, in.distortion.size())) {
+    return InvalidArgument(std::to_string(in.distortion.size()) + " " +
+                           DistortionModelName(in.model) +
+                           " distortion coefficients are not accepted; accepted: " +
+                           AcceptedDistortionTerms(in.model));
   }
-  if (!std::isfinite(in.cy) || in.cy < 0 || in.cy > in.height) {
-    return InvalidArgument("intrinsics cy " + std::to_string(in.cy) +
-                           " is outside the image; accepted: 0 to " +
-                           std::to_string(in.height));
-  }
-  for (double d : {in.k1, in.k2, in.p1, in.p2, in.k3}) {
+  for (double d : in.distortion) {
     if (!std::isfinite(d))
       return InvalidArgument("distortion coefficients must be finite");
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ValidateVisionConfig(const VisionConfig& vision) {
+  const Intrinsics& in = vision.intrinsics;
+  LUXPOSE_RETURN_IF_ERROR(ValidateImageSize(in));
+  LUXPOSE_RETURN_IF_ERROR(CheckPositive("intrinsics fx", in.fx, "a focal length > 0 px"));
+  LUXPOSE_RETURN_IF_ERROR(CheckPositive("intrinsics fy", in.fy, "a focal length > 0 px"));
+  LUXPOSE_RETURN_IF_ERROR(ValidatePrincipalPoint("cx", in.cx, in.width));
+  LUXPOSE_RETURN_IF_ERROR(ValidatePrincipalPoint("cy", in.cy, in.height));
+  LUXPOSE_RETURN_IF_ERROR(ValidateDistortion(in));
   LUXPOSE_RETURN_IF_ERROR(
       CheckPositive("marker side_mm", vision.marker.side_mm, "a side length > 0 mm"));
   for (int id : vision.marker.ids) {

@@ -11,12 +11,40 @@
 
 namespace luxpose {
 
-// Pinhole intrinsics with OpenCV's 5-term distortion (k1, k2, p1, p2, k3), in pixels.
+// How a lens bends rays: OpenCV's radial-tangential model (calib3d; ROS's plumb_bob
+// and rational_polynomial), or its fisheye model (cv::fisheye; ROS's equidistant).
+enum class DistortionModel { kRadialTangential, kFisheye };
+
+// Pinhole intrinsics in pixels and the lens distortion, in OpenCV's order:
+//   radial-tangential: k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [tx ty]]]]
+//                      (4, 5, 8, 12 or 14 terms; none: no distortion)
+//   fisheye:           k1 k2 k3 k4 (exactly 4)
+// width and height are the image size the camera matrix holds for; 0 x 0 when the
+// calibration file left it out (the camera's first frame then fixes it).
 struct Intrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;
-  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;
+  std::vector<double> distortion;
   int width = 0, height = 0;
+  DistortionModel model = DistortionModel::kRadialTangential;
+
+  bool HasImageSize() const { return width > 0 && height > 0; }
+  // The coefficient `i` in OpenCV's order, 0 past the end.
+  double Coefficient(size_t i) const { return i < distortion.size() ? distortion[i] : 0; }
 };
+
+// The distortion term counts OpenCV accepts for `model`, e.g. "4, 5, 8, 12 or 14".
+const char* AcceptedDistortionTerms(DistortionModel model);
+bool IsAcceptedDistortionTerms(DistortionModel model, size_t terms);
+// "radial_tangential" or "fisheye", as storage, JSON and the CLI name them; Parse also
+// takes ROS's plumb_bob, rational_polynomial and equidistant, nullopt for others.
+const char* DistortionModelName(DistortionModel model);
+std::optional<DistortionModel> ParseDistortionModel(const std::string& name);
+
+// The intrinsics of the same camera delivering frames of width x height: the camera
+// matrix scaled when the aspect ratio is the same (within half a pixel either way),
+// distortion unchanged (it acts on normalized coordinates). INVALID_ARGUMENT for
+// another aspect ratio; `in` as is when it has no image size.
+Result<Intrinsics> IntrinsicsForSize(const Intrinsics& in, int width, int height);
 
 // The fiducial a camera tracks.
 struct MarkerSpec {
@@ -59,7 +87,8 @@ Status CheckTextLength(const std::string& what, const std::string& value);
 Status ValidateId(const std::string& what, const std::string& value);
 
 // Checks the numbers of a vision config: positive focal lengths, principal point inside
-// the image, finite distortion, positive image size and marker side, ids >= 0. The
+// the image (when its size is known), finite distortion with a term count its model
+// accepts, image size 0 x 0 (unknown) or positive, marker side > 0, ids >= 0. The
 // dictionary name is checked by the vision module, which knows OpenCV's list.
 Status ValidateVisionConfig(const VisionConfig& vision);
 

@@ -7,9 +7,43 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "rig/board_views.h"
 #include "rig/render.h"
 #include "vision/dictionary.h"
 #include "vision/intrinsics_yaml.h"
+
+namespace {
+
+// --board-views N: N views of a calibration board instead of a rail run.
+int WriteBoardViews(const std::string& out_dir, const luxpose::Intrinsics& in,
+                    luxpose::vision::BoardSpec board, const std::string& squares,
+                    int count, bool ideal, uint64_t seed) {
+  namespace fs = std::filesystem;
+  using namespace luxpose;
+  Status s = vision::ParseSquares(squares, board);
+  if (s.ok()) s = vision::CheckBoard(board);
+  if (!s.ok()) {
+    std::cerr << "error: " << s.ToString() << "\n";
+    return 1;
+  }
+  fs::create_directories(out_dir);
+  std::ofstream(fs::path(out_dir) / "intrinsics.yml") << vision::IntrinsicsToYaml(in);
+  cv::RNG rng(seed);
+  int i = 0;
+  for (const rig::BoardPose& pose : rig::SpreadBoardPoses(in, board, count)) {
+    std::ostringstream name;
+    name << "view" << std::setw(3) << std::setfill('0') << i++ << ".png";
+    cv::imwrite((fs::path(out_dir) / name.str()).string(),
+                rig::RenderBoardView(in, board, pose, ideal, rng));
+  }
+  std::cout << "luxpose-rig: " << count << " views of a " << board.kind << " "
+            << board.squares_x << "x" << board.squares_y << " board, " << in.width << "x"
+            << in.height << ", in " << out_dir
+            << " (true intrinsics in intrinsics.yml)\n";
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
@@ -60,6 +94,20 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_flag("--ideal", ideal, "no blur, noise or clipping: geometry only");
+  int board_views = 0;
+  vision::BoardSpec board;
+  std::string squares = "7x5";
+  app.add_option("--board-views", board_views,
+                 "render this many views of a calibration board instead of a rail run")
+      ->check(CLI::Range(1, 500));
+  app.add_option("--board", board.kind, "with --board-views: charuco or chessboard")
+      ->capture_default_str();
+  app.add_option("--squares", squares, "with --board-views: COLSxROWS squares")
+      ->capture_default_str();
+  app.add_option("--square-mm", board.square_mm, "with --board-views")
+      ->capture_default_str();
+  app.add_option("--board-marker-mm", board.marker_mm, "with --board-views: ChArUco")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (!intrinsics_file.empty()) {
@@ -72,6 +120,11 @@ int main(int argc, char** argv) {
   } else {
     scene.intrinsics.cx = scene.intrinsics.width / 2.0;
     scene.intrinsics.cy = scene.intrinsics.height / 2.0;
+  }
+  if (board_views > 0) {
+    board.dictionary = scene.dictionary;
+    return WriteBoardViews(out_dir, scene.intrinsics, board, squares, board_views, ideal,
+                           seed);
   }
   if (auto d = vision::FindDictionary(scene.dictionary); !d.ok()) {
     std::cerr << "error: " << d.status().ToString() << "\n";

@@ -28,9 +28,13 @@ std::vector<cv::Point2f> ProjectSquare(const RigScene& scene,
   }
   cv::Mat k = (cv::Mat_<double>(3, 3) << in.fx * kSupersample, 0, in.cx * kSupersample, 0,
                in.fy * kSupersample, in.cy * kSupersample, 0, 0, 1);
-  cv::Mat d = (cv::Mat_<double>(1, 5) << in.k1, in.k2, in.p1, in.p2, in.k3);
+  cv::Mat d = in.distortion.empty() ? cv::Mat() : cv::Mat(in.distortion, true);
   std::vector<cv::Point2d> img;
-  cv::projectPoints(pts, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d, img);
+  if (in.model == DistortionModel::kFisheye) {
+    cv::fisheye::projectPoints(pts, img, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d);
+  } else {
+    cv::projectPoints(pts, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d, img);
+  }
   return {img.begin(), img.end()};
 }
 

@@ -28,7 +28,7 @@
 namespace luxpose::rig {
 
 struct RigScene {
-  Intrinsics intrinsics{1000, 1000, 640, 360, 0, 0, 0, 0, 0, 1280, 720};
+  Intrinsics intrinsics{1000, 1000, 640, 360, {}, 1280, 720};
   // Any name vision::FindDictionary knows; marker_mm is its detected square's side.
   std::string dictionary = "DICT_6X6_250";
   int marker_id = 0;

@@ -185,6 +185,11 @@ class Engine {
   CameraView View(Camera camera) const;
   Result<std::shared_ptr<const vision::MarkerDetector>> DetectorFor(
       const std::string& camera_id);
+  // `detector`, or, for a camera registered without an image size, the detector for
+  // the size of `frame`, which is checked against the intrinsics and stored first.
+  Result<std::shared_ptr<const vision::MarkerDetector>> SizedDetector(
+      const std::string& camera_id,
+      std::shared_ptr<const vision::MarkerDetector> detector, const cv::Mat& frame);
   void ReportStoredCounts();
   // Drops the caches of a camera that was deleted, here or elsewhere.
   void ForgetCaches(const std::string& camera_id);
@@ -198,8 +203,8 @@ class Engine {
   EngineObserver* observer_;
   VersionManager versions_;
   // The camera cells asked for, and the detectors of the cameras that sent frames; a
-  // camera's config never changes while it is registered, so an entry stays valid
-  // until the camera is deleted.
+  // camera's config never changes while it is registered (but for the image size its
+  // first frame sets), so an entry stays valid until the camera is deleted.
   std::mutex cells_mu_;
   std::unordered_map<std::string, std::string> cells_;
   std::mutex detectors_mu_;

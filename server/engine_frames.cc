@@ -28,11 +28,35 @@ Result<std::shared_ptr<const vision::MarkerDetector>> Engine::DetectorFor(
   return detectors_.try_emplace(camera_id, detector).first->second;
 }
 
+Result<std::shared_ptr<const vision::MarkerDetector>> Engine::SizedDetector(
+    const std::string& camera_id, std::shared_ptr<const vision::MarkerDetector> detector,
+    const cv::Mat& frame) {
+  if (detector->config().intrinsics.HasImageSize()) return detector;
+  VisionConfig sized = detector->config();
+  sized.intrinsics.width = frame.cols;
+  sized.intrinsics.height = frame.rows;
+  if (Status s = ValidateVisionConfig(sized); !s.ok()) {
+    return InvalidArgument("the camera's first frame, " + std::to_string(frame.cols) +
+                           "x" + std::to_string(frame.rows) +
+                           " pixels, does not fit its intrinsics: " + s.message());
+  }
+  LUXPOSE_RETURN_IF_ERROR(
+      store_->SetImageSizeIfUnset(camera_id, frame.cols, frame.rows).status());
+  spdlog::info("camera {}: image size {}x{} set by its first frame", camera_id,
+               frame.cols, frame.rows);
+  {
+    std::lock_guard lock(detectors_mu_);
+    detectors_.erase(camera_id);
+  }
+  return DetectorFor(camera_id);
+}
+
 Result<vision::Detection> Engine::Detect(const std::string& camera_id,
                                          const vision::FrameView& frame,
                                          vision::MarkerTracker* tracker) {
   LUXPOSE_ASSIGN_OR_RETURN(auto detector, DetectorFor(camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(auto image, vision::DecodeFrame(frame, options_.frame_limits));
+  LUXPOSE_ASSIGN_OR_RETURN(detector, SizedDetector(camera_id, detector, image));
   if (tracker != nullptr) return tracker->Detect(camera_id, *detector, image);
   return detector->Detect(image);
 }
@@ -67,6 +91,9 @@ Result<std::optional<FieldError>> Engine::MeasureStop(
       return std::optional<FieldError>(FieldError{
           "frames", "frame " + std::to_string(i) + ": " + image.status().message()});
     }
+    auto sized = SizedDetector(camera_id, detector, *image);
+    if (!sized.ok()) return sized.status();
+    detector = *sized;
     auto detection = detector->Detect(*image);
     if (!detection.ok()) {
       return std::optional<FieldError>(FieldError{

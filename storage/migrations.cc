@@ -175,6 +175,11 @@ CREATE UNIQUE INDEX runs_by_idempotency_key ON runs(camera_id, idempotency_key);
       R"sql(
 ALTER TABLE samples ADD COLUMN frames_outliers INTEGER;
 )sql",
+      // 8: every distortion term and the lens model (NULL: the five in k1..k3).
+      R"sql(
+ALTER TABLE cameras ADD COLUMN distortion TEXT;
+ALTER TABLE cameras ADD COLUMN distortion_model TEXT;
+)sql",
   };
   return migrations;
 }
@@ -325,6 +330,11 @@ CREATE UNIQUE INDEX runs_by_idempotency_key ON runs(camera_id, idempotency_key);
       // 4: as SQLite's 7.
       R"sql(
 ALTER TABLE samples ADD COLUMN frames_outliers BIGINT;
+)sql",
+      // 5: as SQLite's 8.
+      R"sql(
+ALTER TABLE cameras ADD COLUMN distortion TEXT;
+ALTER TABLE cameras ADD COLUMN distortion_model TEXT;
 )sql",
   };
   return migrations;

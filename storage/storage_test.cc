@@ -349,7 +349,7 @@ TEST_P(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
   Camera c;
   c.id = "cam-v";
   c.vision =
-      VisionConfig{{812.5, 810, 320, 240, -0.1, 0.01, 0.001, 0.002, 0.003, 640, 480},
+      VisionConfig{{812.5, 810, 320, 240, {-0.1, 0.01, 0.001, 0.002, 0.003}, 640, 480},
                    {"DICT_APRILTAG_36h11", {3, 7}, 55}};
   ASSERT_TRUE(store_->CreateCamera(c).ok());
   auto samples = Acteck();
@@ -359,7 +359,7 @@ TEST_P(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
   auto got = store_->GetCamera("cam-v");
   ASSERT_TRUE(got.ok() && got->vision);
   EXPECT_EQ(got->vision->intrinsics.fx, 812.5);
-  EXPECT_EQ(got->vision->intrinsics.k3, 0.003);
+  EXPECT_EQ(got->vision->intrinsics.Coefficient(4), 0.003);
   EXPECT_EQ(got->vision->intrinsics.height, 480);
   EXPECT_EQ(got->vision->marker.dictionary, "DICT_APRILTAG_36h11");
   EXPECT_EQ(got->vision->marker.ids, (std::vector<int>{3, 7}));
@@ -372,6 +372,41 @@ TEST_P(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
   EXPECT_EQ(set->samples[2].detection->z_spread_mm, 0.3);
   EXPECT_EQ(set->samples[2].detection->ambiguity, 0.6);
   EXPECT_EQ(set->samples[2].detection->frames_outliers, 1);
+}
+
+// Every distortion term and the lens model; an image size left to the first frame is
+// set once.
+TEST_P(StoreTest, LensModelsAndAnImageSizeSetByTheFirstFrame) {
+  Camera c;
+  c.id = "fisheye";
+  c.vision = VisionConfig{{700, 701, 640, 360, {0.05, -0.01, 0.002, -0.0005}, 0, 0},
+                          {"DICT_6X6_250", {}, 40}};
+  c.vision->intrinsics.model = DistortionModel::kFisheye;
+  ASSERT_TRUE(store_->CreateCamera(c).ok());
+  Camera rational = c;
+  rational.id = "rational";
+  rational.vision->intrinsics = {800, 800, 320, 240, {}, 640, 480};
+  for (int i = 0; i < 14; ++i)
+    rational.vision->intrinsics.distortion.push_back(0.001 * i);
+  ASSERT_TRUE(store_->CreateCamera(rational).ok());
+  Reopen();
+  auto got = store_->GetCamera("fisheye");
+  ASSERT_TRUE(got.ok() && got->vision) << got.status().ToString();
+  EXPECT_EQ(got->vision->intrinsics.model, DistortionModel::kFisheye);
+  EXPECT_EQ(got->vision->intrinsics.distortion, c.vision->intrinsics.distortion);
+  EXPECT_FALSE(got->vision->intrinsics.HasImageSize());
+  EXPECT_EQ(store_->GetCamera("rational")->vision->intrinsics.distortion,
+            rational.vision->intrinsics.distortion);
+
+  auto sized = store_->SetImageSizeIfUnset("fisheye", 1280, 720);
+  ASSERT_TRUE(sized.ok()) << sized.status().ToString();
+  EXPECT_EQ(sized->vision->intrinsics.width, 1280);
+  EXPECT_EQ(store_->SetImageSizeIfUnset("fisheye", 640, 360)->vision->intrinsics.width,
+            1280);  // a size once set stays
+  EXPECT_EQ(store_->SetImageSizeIfUnset("rational", 1280, 960)->vision->intrinsics.width,
+            640);
+  EXPECT_EQ(store_->SetImageSizeIfUnset("ghost", 640, 480).status().code(),
+            Code::kNotFound);
 }
 
 // A database written by the first schema version opens with everything in it kept.

@@ -1,6 +1,7 @@
 #include "storage/store.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "common/clock.h"
+#include "common/text.h"
 #include "model/regression.h"
 #include "storage/migrations.h"
 #include "storage/version_details.h"
@@ -45,6 +47,30 @@ std::vector<std::string> SplitNames(const std::string& text) {
 }
 
 // SQLite stores NaN as NULL; read it back as NaN.
+// Distortion terms as stored: "k1,k2,..." to 17 digits, empty for none.
+std::string JoinNumbers(const std::vector<double>& values) {
+  std::string out;
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (i > 0) out += ",";
+    out += ShowNumber(values[i], 17);
+  }
+  return out;
+}
+
+Result<std::vector<double>> SplitNumbers(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (!text.empty() && std::getline(in, item, ',')) {
+    double v = 0;
+    const char* end = item.data() + item.size();
+    auto [ptr, ec] = std::from_chars(item.data(), end, v);
+    if (ec != std::errc() || ptr != end) return Internal("not a number list: " + text);
+    out.push_back(v);
+  }
+  return out;
+}
+
 double NullableDouble(const Statement& s, int column) {
   return s.IsNull(column) ? std::numeric_limits<double>::quiet_NaN() : s.Double(column);
 }
@@ -61,7 +87,31 @@ constexpr const char* kCameraColumns =
     "id, cell_id, description, boundaries_lux, min_samples_per_range, created_at, fx, "
     "fy, cx, "
     "cy, k1, k2, p1, p2, k3, image_width, image_height, marker_dictionary, marker_ids, "
-    "marker_mm";
+    "marker_mm, distortion, distortion_model";
+
+// Columns 6..16, 20 and 21 of kCameraColumns. A camera stored before schema 8 has its
+// five terms in k1..k3 only.
+Result<Intrinsics> ReadIntrinsics(const Statement& s, const std::string& camera_id) {
+  Intrinsics in{s.Double(6),
+                s.Double(7),
+                s.Double(8),
+                s.Double(9),
+                {},
+                static_cast<int>(s.Int(15)),
+                static_cast<int>(s.Int(16))};
+  if (s.IsNull(20)) {
+    in.distortion = {s.Double(10), s.Double(11), s.Double(12), s.Double(13),
+                     s.Double(14)};
+    return in;
+  }
+  auto terms = SplitNumbers(s.Text(20));
+  auto model = ParseDistortionModel(s.Text(21));
+  if (!terms.ok() || !model)
+    return Internal("stored camera " + camera_id + ": unreadable distortion");
+  in.distortion = *terms;
+  in.model = *model;
+  return in;
+}
 
 Result<Camera> ReadCamera(const Statement& s) {
   Camera c;
@@ -76,17 +126,7 @@ Result<Camera> ReadCamera(const Statement& s) {
   c.created_at_unix = s.Int(5);
   if (!s.IsNull(6)) {
     VisionConfig v;
-    v.intrinsics = {s.Double(6),
-                    s.Double(7),
-                    s.Double(8),
-                    s.Double(9),
-                    s.Double(10),
-                    s.Double(11),
-                    s.Double(12),
-                    s.Double(13),
-                    s.Double(14),
-                    static_cast<int>(s.Int(15)),
-                    static_cast<int>(s.Int(16))};
+    LUXPOSE_ASSIGN_OR_RETURN(v.intrinsics, ReadIntrinsics(s, c.id));
     v.marker.dictionary = s.Text(17);
     for (int64_t id : SplitIds(s.Text(18))) v.marker.ids.push_back(static_cast<int>(id));
     v.marker.side_mm = s.Double(19);
@@ -224,18 +264,21 @@ Result<Camera> Store::CreateCamera(Camera camera) {
       auto s,
       db_.Prepare(
           std::string("INSERT INTO cameras (") + kCameraColumns +
-          ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+          ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   s.Bind(1, camera.id).Bind(2, camera.cell_id).Bind(3, camera.description);
   s.Bind(4, FormatBoundaries(camera.boundaries_lux));
   s.Bind(5, int64_t{camera.min_samples_per_range}).Bind(6, camera.created_at_unix);
   if (camera.vision) {
     const Intrinsics& in = camera.vision->intrinsics;
-    s.Bind(7, in.fx).Bind(8, in.fy).Bind(9, in.cx).Bind(10, in.cy).Bind(11, in.k1);
-    s.Bind(12, in.k2).Bind(13, in.p1).Bind(14, in.p2).Bind(15, in.k3);
+    s.Bind(7, in.fx).Bind(8, in.fy).Bind(9, in.cx).Bind(10, in.cy);
+    // k1..k3 keep the first five terms readable by a server before schema 8.
+    for (int k = 0; k < 5; ++k) s.Bind(11 + k, in.Coefficient(k));
     s.Bind(16, int64_t{in.width}).Bind(17, int64_t{in.height});
     s.Bind(18, camera.vision->marker.dictionary)
         .Bind(19, JoinIds(camera.vision->marker.ids));
     s.Bind(20, camera.vision->marker.side_mm);
+    s.Bind(21, JoinNumbers(in.distortion))
+        .Bind(22, std::string(DistortionModelName(in.model)));
   }
   LUXPOSE_RETURN_IF_ERROR(s.Run());
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
@@ -250,6 +293,19 @@ Result<Camera> Store::GetCamera(const std::string& camera_id) {
   if (s.Step()) return ReadCamera(s);
   LUXPOSE_RETURN_IF_ERROR(s.status());
   return NotFound("camera '" + camera_id + "' is not registered");
+}
+
+Result<Camera> Store::SetImageSizeIfUnset(const std::string& camera_id, int width,
+                                          int height) {
+  {
+    std::lock_guard lock(mu_);
+    LUXPOSE_ASSIGN_OR_RETURN(
+        auto s, db_.Prepare("UPDATE cameras SET image_width = ?, image_height = ? "
+                            "WHERE id = ? AND fx IS NOT NULL AND image_width = 0"));
+    s.Bind(1, int64_t{width}).Bind(2, int64_t{height}).Bind(3, camera_id);
+    LUXPOSE_RETURN_IF_ERROR(s.Run());
+  }
+  return GetCamera(camera_id);
 }
 
 Result<std::vector<Camera>> Store::ListCameras(const std::string& cell_id) {

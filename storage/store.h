@@ -79,6 +79,9 @@ class Store {
   Result<Camera> CreateCamera(Camera camera);
   // NOT_FOUND if unknown.
   Result<Camera> GetCamera(const std::string& camera_id);
+  // For a camera registered without an image size, stores width x height (its first
+  // frame's); a size already set stays. Returns the camera as stored after.
+  Result<Camera> SetImageSizeIfUnset(const std::string& camera_id, int width, int height);
   // All cameras, or those of one cell, ordered by id.
   Result<std::vector<Camera>> ListCameras(const std::string& cell_id = "");
   // Deletes the camera with its runs, samples and versions in one transaction.

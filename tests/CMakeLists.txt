@@ -53,6 +53,9 @@ target_link_libraries(integration_test PRIVATE luxpose_test_support luxpose_clie
 
 luxpose_test(printables_test printables_test.cc)
 target_link_libraries(printables_test PRIVATE luxpose_test_support luxpose_vision)
+target_compile_definitions(printables_test
+                           PRIVATE LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
+add_dependencies(printables_test luxpose-rig)
 
 luxpose_test(cli_test cli_test.cc)
 target_link_libraries(cli_test PRIVATE luxpose_test_support luxpose_report_check
@@ -183,3 +186,7 @@ set_tests_properties(python_client PROPERTIES
   TIMEOUT 480
   ENVIRONMENT
   "LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
+
+luxpose_test(intrinsics_calibration_test
+             ${PROJECT_SOURCE_DIR}/vision/intrinsics_calibration_test.cc)
+target_link_libraries(intrinsics_calibration_test PRIVATE luxpose_vision luxpose_rig)

@@ -23,7 +23,7 @@ constexpr int64_t kFrameUs = 33'333;  // 30 frames/s
 std::vector<Measurement> Track(const std::vector<double>& true_z, double lux,
                                uint64_t seed) {
   rig::RigScene scene;
-  scene.intrinsics = {1000, 1000, 320, 240, 0, 0, 0, 0, 0, 640, 480};
+  scene.intrinsics = {1000, 1000, 320, 240, {}, 640, 480};
   auto detector =
       vision::MarkerDetector::Make({scene.intrinsics, {"DICT_6X6_250", {0}, 40}});
   EXPECT_TRUE(detector.ok()) << detector.status().ToString();

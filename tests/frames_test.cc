@@ -44,7 +44,7 @@ v1::Frame RawFrame(const cv::Mat& gray) {
 
 rig::RigScene Scene(int width, int height) {
   rig::RigScene s;
-  s.intrinsics = {1000, 1000, width / 2.0, height / 2.0, 0, 0, 0, 0, 0, width, height};
+  s.intrinsics = {1000, 1000, width / 2.0, height / 2.0, {}, width, height};
   return s;
 }
 
@@ -366,6 +366,47 @@ TEST_F(FramesTest, DetectAnswersEveryMarkerOrSaysWhy) {
   Start({"--max-frame-bytes", "100000"});
   ExpectStatus(client_->Detect("cam", RawFrame(image)).status(), Code::kResourceExhausted,
                "921600 bytes; the maximum is 100000");
+}
+
+// A calibration file without an image size (and with 8 distortion terms): the first
+// frame sets the size, stored across restarts; frames at half that size are measured
+// through the scaled camera matrix; another aspect ratio is refused.
+TEST_F(FramesTest, FirstFrameSetsTheImageSizeAndSmallerFramesScale) {
+  std::string yaml = (dir_.path() / "no-size.yml").string();
+  std::ofstream(yaml) << "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n"
+                         "  rows: 3\n  cols: 3\n  dt: d\n"
+                         "  data: [1000, 0, 639.5, 0, 1000, 359.5, 0, 0, 1]\n"
+                         "distortion_coefficients: !!opencv-matrix\n"
+                         "  rows: 1\n  cols: 8\n  dt: d\n"
+                         "  data: [0, 0, 0, 0, 0, 0, 0, 0]\n";
+  json added = Ctl({"camera", "add", "cam", "--intrinsics", yaml, "--marker-mm", "40"});
+  EXPECT_EQ(added["intrinsics"]["width"], 0);
+  EXPECT_EQ(added["intrinsics"]["distortion"].size(), 8u);
+  EXPECT_EQ(added["intrinsics"]["distortion_model"], "radial_tangential");
+
+  rig::RigScene scene = Scene(1280, 720);
+  scene.intrinsics.cx = 639.5;
+  scene.intrinsics.cy = 359.5;
+  rig::RigScene half = scene;
+  half.intrinsics = *IntrinsicsForSize(scene.intrinsics, 640, 360);
+  cv::RNG rng(2);
+  auto d = client_->Detect(
+      "cam", EncodedFrame(rig::RenderFrame(scene, {20, -10, 600}, {150, true}, rng)));
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  ASSERT_EQ(d->markers_size(), 1);
+  EXPECT_NEAR(d->markers(0).z_mm(), 600, 6);
+
+  Start();  // the size set by the first frame is stored
+  EXPECT_EQ(Ctl({"camera", "get", "cam"})["intrinsics"]["width"], 1280);
+  d = client_->Detect(
+      "cam", EncodedFrame(rig::RenderFrame(half, {20, -10, 600}, {150, true}, rng)));
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  ASSERT_EQ(d->markers_size(), 1);
+  EXPECT_NEAR(d->markers(0).z_mm(), 600, 6);
+  EXPECT_NEAR(d->markers(0).x_mm(), 20, 1);
+  cv::Mat other(480, 640, CV_8U, cv::Scalar(100));
+  ExpectStatus(client_->Detect("cam", EncodedFrame(other)).status(),
+               Code::kInvalidArgument, "same aspect ratio");
 }
 
 TEST_F(FramesTest, CamerasWithBadVisionConfigAreRefused) {

@@ -1,7 +1,9 @@
 // luxposectl make-marker and make-board: the images come out at their true size for the
-// dpi, and a detector reads them back.
+// dpi, and a detector reads them back. calibrate-intrinsics recovers the intrinsics the
+// rig rendered its board views with.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
@@ -10,6 +12,7 @@
 
 #include "tests/test_support.h"
 #include "vision/detector.h"
+#include "vision/intrinsics_yaml.h"
 
 namespace luxpose {
 namespace {
@@ -43,7 +46,7 @@ TEST(Printables, MarkersPrintAtTheirSizeAndAreFound) {
     cv::resize(image, small, cv::Size(), 0.1, 0.1, cv::INTER_AREA);
     small.copyTo(frame(cv::Rect(300, 300, small.cols, small.rows)));
     VisionConfig v;
-    v.intrinsics = {1000, 1000, 500, 500, 0, 0, 0, 0, 0, 1000, 1000};
+    v.intrinsics = {1000, 1000, 500, 500, {}, 1000, 1000};
     v.marker.dictionary = dictionary;
     v.marker.side_mm = 50;
     auto d = (*vision::MarkerDetector::Make(v))->Detect(frame);
@@ -102,6 +105,45 @@ TEST(Printables, BadBoardsAndMarkersAreRefusedWithWhatIsAccepted) {
     EXPECT_NE(r.err.find("INVALID_ARGUMENT"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(c.fragment), std::string::npos) << r.err;
   }
+}
+
+TEST(Printables, CalibrateIntrinsicsFromRigBoardViews) {
+  testing::TempDir dir;
+  std::string views = (dir.path() / "views").string();
+  std::string cmd = std::string(LUXPOSE_RIG_BIN) + " --out " + views +
+                    " --board-views 8 --board charuco --squares 7x5 --square-mm 40 "
+                    "--board-marker-mm 30 --width 1280 --height 720 > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::string out = (dir.path() / "cam.yml").string();
+  json j = Make({"calibrate-intrinsics", "--board", "charuco", "--squares", "7x5",
+                 "--square-mm", "40", "--marker-mm", "30", "--dictionary", "DICT_6X6_250",
+                 "--frames", views, "--out", out});
+  EXPECT_EQ(j["views_used"], 8);
+  EXPECT_EQ(j["views"].size(), 8u);
+  EXPECT_LT(j["rms_px"].get<double>(), 0.5);
+  EXPECT_NEAR(j["intrinsics"]["fx"].get<double>(), 1000, 10);  // the rig's f = 1000 px
+  EXPECT_NEAR(j["intrinsics"]["fy"].get<double>(), 1000, 10);
+  auto written = vision::ReadIntrinsicsYaml(out);
+  ASSERT_TRUE(written.ok()) << written.status().ToString();
+  EXPECT_EQ(written->width, 1280);
+  EXPECT_DOUBLE_EQ(written->fx, j["intrinsics"]["fx"].get<double>());
+
+  // Too few views: refused, saying how many corners each had.
+  std::string few = (dir.path() / "few").string();
+  std::filesystem::create_directories(few);
+  for (int i = 0; i < 3; ++i) {
+    std::string name = "view00" + std::to_string(i) + ".png";
+    std::filesystem::copy_file(std::filesystem::path(views) / name,
+                               std::filesystem::path(few) / name);
+  }
+  testing::CommandResult r =
+      RunCtl("127.0.0.1:1", {"calibrate-intrinsics", "--frames", few, "--out", out});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("3 of 3 views"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at least 4"), std::string::npos) << r.err;
+  r = RunCtl("127.0.0.1:1", {"calibrate-intrinsics", "--frames", few, "--out", out,
+                             "--squares", "7by5"});
+  EXPECT_NE(r.err.find("COLSxROWS"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -43,7 +43,7 @@ constexpr int kRuns = 6;
 
 rig::RigScene Scene() {
   rig::RigScene s;
-  s.intrinsics = {1000, 1000, 320, 240, 0, 0, 0, 0, 0, 640, 480};
+  s.intrinsics = {1000, 1000, 320, 240, {}, 640, 480};
   return s;
 }
 

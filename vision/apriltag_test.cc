@@ -18,7 +18,7 @@ using rig::RigScene;
 
 RigScene TagScene(const std::string& dictionary, int id, int width, int height) {
   RigScene s;
-  s.intrinsics = {1000, 1000, width / 2.0, height / 2.0, 0, 0, 0, 0, 0, width, height};
+  s.intrinsics = {1000, 1000, width / 2.0, height / 2.0, {}, width, height};
   s.dictionary = dictionary;
   s.marker_id = id;
   return s;

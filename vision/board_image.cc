@@ -1,6 +1,7 @@
 #include "vision/board_image.h"
 
 #include <cmath>
+#include <cstdio>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -32,6 +33,18 @@ cv::Mat Chessboard(const BoardSpec& b, int square_px) {
 }  // namespace
 
 double PxPerMm(double dpi) { return dpi / 25.4; }
+
+Status ParseSquares(const std::string& text, BoardSpec& board) {
+  int x = 0, y = 0;
+  char sep = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &x, &sep, &y, &extra) != 3 || sep != 'x') {
+    return InvalidArgument("--squares " + text.substr(0, 64) +
+                           " is not accepted; accepted: COLSxROWS, e.g. 7x5");
+  }
+  board.squares_x = x;
+  board.squares_y = y;
+  return Status::Ok();
+}
 
 Status CheckBoard(const BoardSpec& b) {
   if (b.kind != "charuco" && b.kind != "chessboard") {

@@ -22,6 +22,10 @@ struct BoardSpec {
 // dictionary that is not an OpenCV ArUco one or has too few markers for the board.
 Status CheckBoard(const BoardSpec& board);
 
+// Sets squares_x and squares_y from "COLSxROWS" (e.g. 7x5: squares, not inner
+// corners); INVALID_ARGUMENT for other text.
+Status ParseSquares(const std::string& text, BoardSpec& board);
+
 // Millimetres to pixels at `dpi`.
 double PxPerMm(double dpi);
 

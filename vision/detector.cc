@@ -12,6 +12,16 @@
 
 namespace luxpose::vision {
 
+void MarkerPose::SwapSolutions() {
+  PoseSolution chosen{x_mm, y_mm, z_mm, {rvec[0], rvec[1], rvec[2]}, reprojection_px};
+  x_mm = other->x_mm;
+  y_mm = other->y_mm;
+  z_mm = other->z_mm;
+  for (int k = 0; k < 3; ++k) rvec[k] = other->rvec[k];
+  reprojection_px = other->reprojection_px;
+  other = chosen;
+}
+
 const MarkerPose* Detection::FirstTracked() const {
   for (const MarkerPose& m : markers) {
     if (m.tracked) return &m;
@@ -41,10 +51,7 @@ Result<std::shared_ptr<const MarkerDetector>> MarkerDetector::Make(
   // "too close" to each other, and the wrong one survives.
   d->params_->minMarkerDistanceRate = 0.01;
 
-  const Intrinsics& in = config.intrinsics;
-  d->camera_matrix_ =
-      (cv::Mat_<double>(3, 3) << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1);
-  d->distortion_ = (cv::Mat_<double>(1, 5) << in.k1, in.k2, in.p1, in.p2, in.k3);
+  d->lens_ = Lens::Of(config.intrinsics);
   // The corner order of SOLVEPNP_IPPE_SQUARE, which is also ArUco's: top-left,
   // top-right, bottom-right, bottom-left, in the marker's own frame (mm).
   double h = config.marker.side_mm / 2;
@@ -61,29 +68,27 @@ void MarkerDetector::FindMarkers(const cv::Mat& image,
   rejected = static_cast<int>(rejected_corners.size());
 }
 
-Status MarkerDetector::CheckFrameSize(const cv::Mat& gray) const {
+Result<Lens> MarkerDetector::LensFor(const cv::Mat& gray) const {
   const Intrinsics& in = config_.intrinsics;
-  if (gray.cols == in.width && gray.rows == in.height) return Status::Ok();
-  return InvalidArgument("frame is " + std::to_string(gray.cols) + "x" +
-                         std::to_string(gray.rows) +
-                         " pixels, but the camera's intrinsics are for " +
-                         std::to_string(in.width) + "x" + std::to_string(in.height));
+  if (!in.HasImageSize() || (gray.cols == in.width && gray.rows == in.height))
+    return lens_;
+  return Lens::ForFrame(in, gray.size());
 }
 
 Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
-  LUXPOSE_RETURN_IF_ERROR(CheckFrameSize(gray));
+  LUXPOSE_ASSIGN_OR_RETURN(Lens lens, LensFor(gray));
   Candidates found;
   if (apriltag_) {
     FindAprilTags(gray, cv::Point(0, 0), found);
   } else {
-    FindArucoMarkers(gray, found.corners, found.ids, found.rejected);
+    FindArucoMarkers(gray, found);
   }
-  return Finish(gray, found);
+  return Finish(gray, lens, found);
 }
 
 Result<Detection> MarkerDetector::DetectIn(const cv::Mat& gray,
                                            const std::vector<cv::Rect>& regions) const {
-  LUXPOSE_RETURN_IF_ERROR(CheckFrameSize(gray));
+  LUXPOSE_ASSIGN_OR_RETURN(Lens lens, LensFor(gray));
   Candidates found;
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
   for (cv::Rect region : regions) {
@@ -93,18 +98,23 @@ Result<Detection> MarkerDetector::DetectIn(const cv::Mat& gray,
       FindAprilTags(gray(region), region.tl(), found);
       continue;
     }
-    std::vector<std::vector<cv::Point2f>> corners;
-    std::vector<int> ids;
-    int rejected = 0;
-    FindMarkers(gray(region), params_, corners, ids, rejected);
-    found.rejected += rejected;
-    for (size_t k = 0; k < ids.size(); ++k) {
-      for (auto& p : corners[k]) p += cv::Point2f(region.tl());
-      found.corners.push_back(std::move(corners[k]));
-      found.ids.push_back(ids[k]);
-    }
+    FindInWindow(gray, region, found);
   }
-  return Finish(gray, found);
+  return Finish(gray, lens, found);
+}
+
+void MarkerDetector::FindInWindow(const cv::Mat& gray, const cv::Rect& window,
+                                  Candidates& found) const {
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  int rejected = 0;
+  FindMarkers(gray(window), params_, corners, ids, rejected);
+  found.rejected += rejected;
+  for (size_t k = 0; k < ids.size(); ++k) {
+    for (auto& p : corners[k]) p += cv::Point2f(window.tl());
+    found.corners.push_back(std::move(corners[k]));
+    found.ids.push_back(ids[k]);
+  }
 }
 
 void MarkerDetector::FindAprilTags(const cv::Mat& gray, cv::Point offset,
@@ -116,11 +126,12 @@ void MarkerDetector::FindAprilTags(const cv::Mat& gray, cv::Point offset,
   }
 }
 
-Detection MarkerDetector::Finish(const cv::Mat& gray, Candidates& found) const {
+Detection MarkerDetector::Finish(const cv::Mat& gray, const Lens& lens,
+                                 Candidates& found) const {
   if (apriltag_) {
     // libapriltag refines each edge on the full frame itself (refine_edges); a corner
     // window on top of that only moves its corners off the edges' intersection.
-    return Estimate(found.corners, found.ids, found.rejected);
+    return Estimate(lens, found.corners, found.ids, found.rejected);
   }
   std::vector<std::vector<cv::Point2f>> kept;
   std::vector<int> kept_ids;
@@ -133,55 +144,42 @@ Detection MarkerDetector::Finish(const cv::Mat& gray, Candidates& found) const {
     kept.push_back(std::move(found.corners[i]));
     kept_ids.push_back(found.ids[i]);
   }
-  return Estimate(kept, kept_ids, found.rejected);
+  return Estimate(lens, kept, kept_ids, found.rejected);
 }
 
-void MarkerDetector::FindArucoMarkers(const cv::Mat& gray,
-                                      std::vector<std::vector<cv::Point2f>>& corners,
-                                      std::vector<int>& ids, int& rejected) const {
+void MarkerDetector::FindArucoMarkers(const cv::Mat& gray, Candidates& found) const {
   if (gray.cols >= kDownscaleWidth && !config_.marker.ids.empty() &&
-      FindAroundHalfResolution(gray, corners, ids, rejected)) {
+      FindAroundHalfResolution(gray, found)) {
     return;
   }
-  corners.clear();
-  ids.clear();
-  FindMarkers(gray, params_, corners, ids, rejected);
+  found = Candidates{};
+  FindMarkers(gray, params_, found.corners, found.ids, found.rejected);
 }
 
-bool MarkerDetector::FindAroundHalfResolution(
-    const cv::Mat& gray, std::vector<std::vector<cv::Point2f>>& corners,
-    std::vector<int>& ids, int& rejected) const {
+bool MarkerDetector::FindAroundHalfResolution(const cv::Mat& gray,
+                                              Candidates& found) const {
   cv::Mat half;
   cv::resize(gray, half, cv::Size(gray.cols / 2, gray.rows / 2), 0, 0, cv::INTER_AREA);
-  std::vector<std::vector<cv::Point2f>> coarse;
-  std::vector<int> coarse_ids;
-  FindMarkers(half, params_, coarse, coarse_ids, rejected);
-  std::set<int> tracked_found;
+  Candidates coarse;
+  FindMarkers(half, params_, coarse.corners, coarse.ids, coarse.rejected);
+  found.rejected = coarse.rejected;
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
-  for (size_t i = 0; i < coarse_ids.size(); ++i) {
-    double side = SidePx(coarse[i]);
+  for (const auto& quad : coarse.corners) {
+    double side = SidePx(quad);
     if (side < kMinHalfSidePx) continue;
     // The same search at full resolution, in a window of one marker side around it.
-    cv::Rect box = cv::boundingRect(coarse[i]);
+    cv::Rect box = cv::boundingRect(quad);
     int margin = static_cast<int>(side);
     cv::Rect roi(2 * (box.x - margin), 2 * (box.y - margin), 2 * (box.width + 2 * margin),
                  2 * (box.height + 2 * margin));
-    roi &= frame;
-    std::vector<std::vector<cv::Point2f>> fine;
-    std::vector<int> fine_ids;
-    int fine_rejected = 0;
-    FindMarkers(gray(roi), params_, fine, fine_ids, fine_rejected);
-    for (size_t k = 0; k < fine_ids.size(); ++k) {
-      for (auto& p : fine[k])
-        p += cv::Point2f(static_cast<float>(roi.x), static_cast<float>(roi.y));
-      if (IsTracked(fine_ids[k])) tracked_found.insert(fine_ids[k]);
-      corners.push_back(std::move(fine[k]));
-      ids.push_back(fine_ids[k]);
-    }
+    int rejected = found.rejected;
+    FindInWindow(gray, roi & frame, found);
+    found.rejected = rejected;  // the coarse search's count stands for the frame
   }
   const auto& wanted = config_.marker.ids;
-  return std::all_of(wanted.begin(), wanted.end(),
-                     [&](int id) { return tracked_found.count(id) > 0; });
+  return std::all_of(wanted.begin(), wanted.end(), [&](int id) {
+    return std::find(found.ids.begin(), found.ids.end(), id) != found.ids.end();
+  });
 }
 
 bool MarkerDetector::IsTracked(int id) const {
@@ -220,7 +218,43 @@ void MarkerDetector::RefineCorners(const cv::Mat& gray,
                                     params_->cornerRefinementMinAccuracy));
 }
 
-Detection MarkerDetector::Estimate(const std::vector<std::vector<cv::Point2f>>& corners,
+namespace {
+
+PoseSolution SolutionOf(const cv::Mat& rvec, const cv::Mat& tvec, double error) {
+  cv::Mat t, r;
+  tvec.convertTo(t, CV_64F);
+  rvec.convertTo(r, CV_64F);
+  PoseSolution s{t.at<double>(0), t.at<double>(1), t.at<double>(2)};
+  for (int k = 0; k < 3; ++k) s.rvec[k] = r.at<double>(k);
+  s.reprojection_px = error;
+  return s;
+}
+
+}  // namespace
+
+void MarkerDetector::SetSolutions(const std::vector<cv::Mat>& rvecs,
+                                  const std::vector<cv::Mat>& tvecs, cv::Mat errors,
+                                  int n, MarkerPose& m) {
+  errors.convertTo(errors, CV_64F);
+  int best = 0;
+  for (int k = 1; k < n; ++k) {
+    if (errors.at<double>(k) < errors.at<double>(best)) best = k;
+  }
+  PoseSolution chosen = SolutionOf(rvecs[best], tvecs[best], errors.at<double>(best));
+  m.x_mm = chosen.x_mm;
+  m.y_mm = chosen.y_mm;
+  m.z_mm = chosen.z_mm;
+  for (int k = 0; k < 3; ++k) m.rvec[k] = chosen.rvec[k];
+  m.reprojection_px = chosen.reprojection_px;
+  if (n < 2) return;
+  int second = best == 0 ? 1 : 0;
+  m.other = SolutionOf(rvecs[second], tvecs[second], errors.at<double>(second));
+  double other = m.other->reprojection_px;
+  m.ambiguity = other > 0 ? m.reprojection_px / other : 1.0;
+}
+
+Detection MarkerDetector::Estimate(const Lens& lens,
+                                   const std::vector<std::vector<cv::Point2f>>& corners,
                                    const std::vector<int>& ids, int rejected) const {
   Detection out;
   out.rejected_candidates = rejected;
@@ -229,31 +263,11 @@ Detection MarkerDetector::Estimate(const std::vector<std::vector<cv::Point2f>>& 
     std::vector<cv::Point2d> image_points(corners[i].begin(), corners[i].end());
     std::vector<cv::Mat> rvecs, tvecs;
     cv::Mat errors;
-    int n = cv::solvePnPGeneric(object_points_, image_points, camera_matrix_, distortion_,
-                                rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE,
-                                cv::noArray(), cv::noArray(), errors);
+    int n = lens.SolveSquare(object_points_, image_points, rvecs, tvecs, errors);
     if (n <= 0) continue;
-    errors.convertTo(errors, CV_64F);
-    int best = 0;
-    for (int k = 1; k < n; ++k) {
-      if (errors.at<double>(k) < errors.at<double>(best)) best = k;
-    }
     MarkerPose m;
     m.id = ids[i];
-    cv::Mat t, r;
-    tvecs[best].convertTo(t, CV_64F);
-    rvecs[best].convertTo(r, CV_64F);
-    m.x_mm = t.at<double>(0);
-    m.y_mm = t.at<double>(1);
-    m.z_mm = t.at<double>(2);
-    for (int k = 0; k < 3; ++k) m.rvec[k] = r.at<double>(k);
-    m.reprojection_px = errors.at<double>(best);
-    double other = -1;
-    for (int k = 0; k < n; ++k) {
-      if (k != best && (other < 0 || errors.at<double>(k) < other))
-        other = errors.at<double>(k);
-    }
-    if (other >= 0) m.ambiguity = other > 0 ? m.reprojection_px / other : 1.0;
+    SetSolutions(rvecs, tvecs, errors, n, m);
     for (int k = 0; k < 4; ++k)
       m.side_px += cv::norm(image_points[k] - image_points[(k + 1) % 4]);
     m.side_px /= 4;

@@ -7,14 +7,23 @@
 
 #include <memory>
 #include <opencv2/aruco.hpp>
+#include <optional>
 #include <vector>
 
 #include "common/status.h"
 #include "model/camera.h"
 #include "vision/apriltag_finder.h"
 #include "vision/dictionary.h"
+#include "vision/lens.h"
 
 namespace luxpose::vision {
+
+// One of the two poses IPPE square finds for a planar marker.
+struct PoseSolution {
+  double x_mm = 0, y_mm = 0, z_mm = 0;  // marker centre, camera frame
+  double rvec[3] = {0, 0, 0};           // Rodrigues, rad
+  double reprojection_px = 0;           // RMS
+};
 
 struct MarkerPose {
   int id = 0;
@@ -25,6 +34,13 @@ struct MarkerPose {
   double side_px = 0;                   // mean side length in the image
   bool tracked = false;                 // the camera tracks this id
   cv::Point2f corners[4];               // in the frame, ArUco's order
+  // The other solution, when there was one (see FlipGate).
+  std::optional<PoseSolution> other;
+  // The other solution was taken, to stay continuous with the stream's last frame.
+  bool flip_corrected = false;
+
+  // Exchanges the chosen pose with `other` (which must be set).
+  void SwapSolutions();
 };
 
 struct Detection {
@@ -39,7 +55,10 @@ class MarkerDetector {
   // INVALID_ARGUMENT for an unknown dictionary or bad intrinsics.
   static Result<std::shared_ptr<const MarkerDetector>> Make(const VisionConfig& config);
 
-  // INVALID_ARGUMENT when the frame's size is not the one the intrinsics hold for.
+  // INVALID_ARGUMENT when the frame's aspect ratio is not the one the intrinsics hold
+  // for; a frame of another size with that aspect is measured through the camera
+  // matrix scaled to it (see IntrinsicsForSize). Intrinsics without an image size take
+  // any frame as it is.
   //
   // Corners are refined to subpixel accuracy on the full frame, from a line fitted along
   // each of the four edges (see edge_refine.h). Classic ArUco detection
@@ -76,27 +95,30 @@ class MarkerDetector {
     std::vector<int> ids;
     int rejected = 0;
   };
-  Status CheckFrameSize(const cv::Mat& gray) const;
+  Result<Lens> LensFor(const cv::Mat& gray) const;
   void FindAprilTags(const cv::Mat& gray, cv::Point offset, Candidates& found) const;
   // Refines, checks and estimates the pose of every candidate.
-  Detection Finish(const cv::Mat& gray, Candidates& found) const;
-  void FindArucoMarkers(const cv::Mat& gray,
-                        std::vector<std::vector<cv::Point2f>>& corners,
-                        std::vector<int>& ids, int& rejected) const;
+  Detection Finish(const cv::Mat& gray, const Lens& lens, Candidates& found) const;
+  void FindArucoMarkers(const cv::Mat& gray, Candidates& found) const;
   // Candidates of the dictionary in `image`, corners in `image`'s pixels.
   void FindMarkers(const cv::Mat& image,
                    const cv::Ptr<cv::aruco::DetectorParameters>& params,
                    std::vector<std::vector<cv::Point2f>>& corners, std::vector<int>& ids,
                    int& rejected) const;
+  // Adds the candidates inside `window` of the frame, corners in the frame's pixels.
+  void FindInWindow(const cv::Mat& gray, const cv::Rect& window, Candidates& found) const;
   // Searches a half-resolution copy, then the full frame only around each marker found
-  // there; false when no tracked marker turned up that way.
-  bool FindAroundHalfResolution(const cv::Mat& gray,
-                                std::vector<std::vector<cv::Point2f>>& corners,
-                                std::vector<int>& ids, int& rejected) const;
+  // there; false unless every listed id turned up that way.
+  bool FindAroundHalfResolution(const cv::Mat& gray, Candidates& found) const;
   bool IsTracked(int id) const;
   static double SidePx(const std::vector<cv::Point2f>& corners);
   void RefineCorners(const cv::Mat& gray, std::vector<cv::Point2f>& corners) const;
-  Detection Estimate(const std::vector<std::vector<cv::Point2f>>& corners,
+  // The better of IPPE's n solutions into `m`, the other (n = 2) as m.other.
+  static void SetSolutions(const std::vector<cv::Mat>& rvecs,
+                           const std::vector<cv::Mat>& tvecs, cv::Mat errors, int n,
+                           MarkerPose& m);
+  Detection Estimate(const Lens& lens,
+                     const std::vector<std::vector<cv::Point2f>>& corners,
                      const std::vector<int>& ids, int rejected) const;
 
   VisionConfig config_;
@@ -104,8 +126,7 @@ class MarkerDetector {
   std::unique_ptr<AprilTagFinder> apriltag_;   // AprilTag families only
   cv::Ptr<cv::aruco::Dictionary> dictionary_;  // ArUco dictionaries only
   cv::Ptr<cv::aruco::DetectorParameters> params_;
-  cv::Mat camera_matrix_;
-  cv::Mat distortion_;
+  Lens lens_;  // for frames of the intrinsics' own size
   std::vector<cv::Point3d> object_points_;
 };
 

@@ -37,8 +37,8 @@ TEST(FalsePositives, NaturalPhotosHoldNoMarkerOfAnyDictionary) {
     ASSERT_FALSE(gray.empty()) << photo;
     for (const std::string& name : vision::DictionaryNames()) {
       VisionConfig v;
-      v.intrinsics = {1000, 1000, gray.cols / 2.0, gray.rows / 2.0, 0, 0, 0,
-                      0,    0,    gray.cols,       gray.rows};
+      v.intrinsics = {1000, 1000,      gray.cols / 2.0, gray.rows / 2.0,
+                      {},   gray.cols, gray.rows};
       v.marker.dictionary = name;
       auto detector = vision::MarkerDetector::Make(v);
       ASSERT_TRUE(detector.ok()) << detector.status().ToString();

@@ -5,51 +5,125 @@
 #include <sstream>
 
 namespace luxpose::vision {
+namespace {
+
+bool TryOpen(const std::string& text, cv::FileStorage& fs, std::string* error) {
+  try {
+    return fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  } catch (const cv::Exception& e) {
+    *error = e.err.substr(0, 200);
+    return false;
+  }
+}
+
+Status OpenText(const std::string& text, cv::FileStorage& fs) {
+  std::string error;
+  if (TryOpen(text, fs, &error)) return Status::Ok();
+  // ROS writes YAML without OpenCV's directive line.
+  bool plain = text.rfind("%YAML", 0) != 0 && text.rfind("<?xml", 0) != 0;
+  if (plain && TryOpen("%YAML:1.0\n" + text, fs, &error)) return Status::Ok();
+  if (!error.empty()) return InvalidArgument("intrinsics: cannot parse: " + error);
+  return InvalidArgument("intrinsics: not an OpenCV or ROS YAML/XML calibration file");
+}
+
+// An opencv-matrix node, or ROS's {rows, cols, data}: a 1-row CV_64F matrix of its
+// elements (rows and cols in *rows, *cols); empty when absent or malformed.
+cv::Mat ReadMatrix(const cv::FileNode& node, int* rows, int* cols) {
+  cv::Mat m;
+  *rows = *cols = 0;
+  if (node.empty()) return m;
+  try {
+    if (node.isMap() && node["data"].isSeq() && node["dt"].empty()) {
+      *rows = static_cast<int>(node["rows"]);
+      *cols = static_cast<int>(node["cols"]);
+      std::vector<double> data;
+      node["data"] >> data;
+      if (*rows <= 0 || *cols <= 0 || data.size() != size_t(*rows) * size_t(*cols))
+        return cv::Mat();
+      return cv::Mat(data, true).reshape(1, 1);
+    }
+    node >> m;
+  } catch (const cv::Exception&) {
+    return cv::Mat();
+  }
+  if (m.empty()) return m;
+  *rows = m.rows;
+  *cols = m.cols;
+  m.convertTo(m, CV_64F);
+  return m.reshape(1, 1).clone();
+}
+
+Result<DistortionModel> ReadModel(const cv::FileStorage& fs) {
+  cv::FileNode named = fs["distortion_model"];
+  if (named.isString()) {
+    std::string name = named.string();
+    auto model = ParseDistortionModel(name);
+    if (!model) {
+      return InvalidArgument("intrinsics: distortion_model '" + name.substr(0, 40) +
+                             "' is not known; accepted: plumb_bob, rational_polynomial, "
+                             "equidistant, radial_tangential or fisheye");
+    }
+    return *model;
+  }
+  cv::FileNode flag = fs["fisheye_model"];
+  if (!flag.empty() && flag.isInt() && static_cast<int>(flag) != 0)
+    return DistortionModel::kFisheye;
+  return DistortionModel::kRadialTangential;
+}
+
+Status ReadCameraMatrix(const cv::FileStorage& fs, Intrinsics& in) {
+  int rows = 0, cols = 0;
+  cv::Mat k = ReadMatrix(fs["camera_matrix"], &rows, &cols);
+  if (k.empty() || rows != 3 || cols != 3) {
+    return InvalidArgument("intrinsics: 'camera_matrix' is missing or not 3x3");
+  }
+  in.fx = k.at<double>(0);
+  in.cx = k.at<double>(2);
+  in.fy = k.at<double>(4);
+  in.cy = k.at<double>(5);
+  return Status::Ok();
+}
+
+Status ReadDistortion(const cv::FileStorage& fs, Intrinsics& in) {
+  LUXPOSE_ASSIGN_OR_RETURN(in.model, ReadModel(fs));
+  int rows = 0, cols = 0;
+  cv::Mat d = ReadMatrix(fs["distortion_coefficients"], &rows, &cols);
+  if (!fs["distortion_coefficients"].empty() && d.empty())
+    return InvalidArgument("intrinsics: 'distortion_coefficients' is not a matrix");
+  // (An empty Mat's iterators divide by zero.)
+  if (!d.empty()) in.distortion.assign(d.ptr<double>(), d.ptr<double>() + d.total());
+  // A plumb_bob file with no distortion at all may list five zeros or none.
+  if (!IsAcceptedDistortionTerms(in.model, in.distortion.size())) {
+    return InvalidArgument("intrinsics: 'distortion_coefficients' has " +
+                           std::to_string(in.distortion.size()) + " terms for the " +
+                           DistortionModelName(in.model) +
+                           " model; accepted: " + AcceptedDistortionTerms(in.model));
+  }
+  return Status::Ok();
+}
+
+Status ReadImageSize(const cv::FileStorage& fs, Intrinsics& in) {
+  cv::FileNode w = fs["image_width"], h = fs["image_height"];
+  if (w.empty() && h.empty()) return Status::Ok();  // the first frame sets it
+  if (!w.isInt() || !h.isInt() || static_cast<int>(w) <= 0 || static_cast<int>(h) <= 0) {
+    return InvalidArgument(
+        "intrinsics: 'image_width' and 'image_height' must both be given as positive "
+        "integers, or both left out");
+  }
+  in.width = static_cast<int>(w);
+  in.height = static_cast<int>(h);
+  return Status::Ok();
+}
+
+}  // namespace
 
 Result<Intrinsics> ParseIntrinsicsYaml(const std::string& text) {
   cv::FileStorage fs;
-  try {
-    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY)) {
-      return InvalidArgument("intrinsics: not an OpenCV YAML/XML file");
-    }
-  } catch (const cv::Exception& e) {
-    return InvalidArgument(std::string("intrinsics: cannot parse: ") + e.err);
-  }
-  cv::Mat k, d;
-  fs["camera_matrix"] >> k;
-  fs["distortion_coefficients"] >> d;
-  if (k.empty() || k.rows != 3 || k.cols != 3) {
-    return InvalidArgument("intrinsics: 'camera_matrix' is missing or not 3x3");
-  }
-  if (!d.empty() && d.total() != 4 && d.total() != 5 && d.total() != 8 &&
-      d.total() != 12 && d.total() != 14) {
-    return InvalidArgument("intrinsics: 'distortion_coefficients' has " +
-                           std::to_string(d.total()) +
-                           " terms; accepted: 4, 5, 8, 12 or 14");
-  }
-  k.convertTo(k, CV_64F);
+  LUXPOSE_RETURN_IF_ERROR(OpenText(text, fs));
   Intrinsics in;
-  in.fx = k.at<double>(0, 0);
-  in.fy = k.at<double>(1, 1);
-  in.cx = k.at<double>(0, 2);
-  in.cy = k.at<double>(1, 2);
-  if (!d.empty()) {
-    d.convertTo(d, CV_64F);
-    d = d.reshape(1, 1);
-    if (d.total() > 5 && cv::countNonZero(d.colRange(5, static_cast<int>(d.total())))) {
-      return InvalidArgument(
-          "intrinsics: distortion terms beyond k3 are not supported; accepted: k1 k2 p1 "
-          "p2 k3");
-    }
-    double* t[] = {&in.k1, &in.k2, &in.p1, &in.p2, &in.k3};
-    for (int i = 0; i < 5 && i < static_cast<int>(d.total()); ++i)
-      *t[i] = d.at<double>(0, i);
-  }
-  fs["image_width"] >> in.width;
-  fs["image_height"] >> in.height;
-  if (in.width <= 0 || in.height <= 0) {
-    return InvalidArgument("intrinsics: 'image_width' and 'image_height' are missing");
-  }
+  LUXPOSE_RETURN_IF_ERROR(ReadCameraMatrix(fs, in));
+  LUXPOSE_RETURN_IF_ERROR(ReadDistortion(fs, in));
+  LUXPOSE_RETURN_IF_ERROR(ReadImageSize(fs, in));
   return in;
 }
 
@@ -66,9 +140,13 @@ Result<Intrinsics> ReadIntrinsicsYaml(const std::string& path) {
 std::string IntrinsicsToYaml(const Intrinsics& in) {
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   cv::Mat k = (cv::Mat_<double>(3, 3) << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1);
-  cv::Mat d = (cv::Mat_<double>(1, 5) << in.k1, in.k2, in.p1, in.p2, in.k3);
-  fs << "image_width" << in.width << "image_height" << in.height;
-  fs << "camera_matrix" << k << "distortion_coefficients" << d;
+  if (in.HasImageSize()) fs << "image_width" << in.width << "image_height" << in.height;
+  fs << "camera_matrix" << k;
+  fs << "distortion_model" << DistortionModelName(in.model);
+  // Other tools expect the node: no distortion is five zeros.
+  std::vector<double> terms = in.distortion;
+  if (terms.empty()) terms.assign(5, 0.0);
+  fs << "distortion_coefficients" << cv::Mat(terms, true).reshape(1, 1);
   return fs.releaseAndGetString();
 }
 

@@ -39,6 +39,7 @@ Result<Detection> MarkerTracker::Detect(const std::string& camera_id,
     if (camera_id != camera_id_) {
       camera_id_ = camera_id;
       seen_.clear();
+      flip_gate_ = FlipGate();
     }
     if (since_full_ < kFullSearchEvery) seen = seen_;
   }
@@ -48,7 +49,7 @@ Result<Detection> MarkerTracker::Detect(const std::string& camera_id,
     LUXPOSE_ASSIGN_OR_RETURN(Detection d, detector.DetectIn(gray, windows));
     if (FoundAll(seen, d)) {
       std::lock_guard<std::mutex> lock(mu_);
-      if (camera_id == camera_id_) seen_ = SeenIn(d, gray.size());
+      Remember(camera_id, d, gray.size());
       ++since_full_;
       return d;
     }
@@ -56,9 +57,20 @@ Result<Detection> MarkerTracker::Detect(const std::string& camera_id,
   LUXPOSE_ASSIGN_OR_RETURN(Detection d, detector.Detect(gray));
   std::lock_guard<std::mutex> lock(mu_);
   ++full_searches_;
-  if (camera_id == camera_id_) seen_ = SeenIn(d, gray.size());
+  Remember(camera_id, d, gray.size());
   since_full_ = 0;
   return d;
+}
+
+void MarkerTracker::Remember(const std::string& camera_id, Detection& d, cv::Size frame) {
+  if (camera_id != camera_id_) return;  // the stream moved on to another camera
+  seen_ = SeenIn(d, frame);
+  flips_corrected_ += flip_gate_.Apply(d);
+}
+
+int MarkerTracker::flips_corrected() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return flips_corrected_;
 }
 
 int MarkerTracker::frames() const {

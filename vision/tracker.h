@@ -6,6 +6,9 @@
 // was seen, and every kFullSearchEvery frames (so that a marker entering the view is
 // found within that many frames).
 //
+// Each frame's poses then pass the stream's FlipGate, which keeps an ambiguous marker's
+// orientation continuous with the last frame.
+//
 // One per stream. Thread-safe: a stream's frames may be detected in parallel, each
 // searching around the last markers any finished frame saw.
 #pragma once
@@ -15,6 +18,7 @@
 #include <vector>
 
 #include "vision/detector.h"
+#include "vision/flip_gate.h"
 
 namespace luxpose::vision {
 
@@ -31,6 +35,8 @@ class MarkerTracker {
   // Frames detected, and of those how many needed a full search.
   int frames() const;
   int full_searches() const;
+  // Markers whose pose FlipGate switched to IPPE's other solution.
+  int flips_corrected() const;
 
  private:
   struct Seen {
@@ -39,12 +45,15 @@ class MarkerTracker {
   };
   static std::vector<Seen> SeenIn(const Detection& d, cv::Size frame);
   static bool FoundAll(const std::vector<Seen>& seen, const Detection& d);
+  // Under mu_: remembers where `d`'s markers are and gates their flips.
+  void Remember(const std::string& camera_id, Detection& d, cv::Size frame);
 
   mutable std::mutex mu_;
   std::string camera_id_;
   std::vector<Seen> seen_;
   int since_full_ = 0;
-  int frames_ = 0, full_searches_ = 0;
+  int frames_ = 0, full_searches_ = 0, flips_corrected_ = 0;
+  FlipGate flip_gate_;
 };
 
 }  // namespace luxpose::vision

@@ -23,7 +23,7 @@ using rig::RigScene;
 
 RigScene Scene(int width, int height) {
   RigScene s;
-  s.intrinsics = {1000, 1000, width / 2.0, height / 2.0, 0, 0, 0, 0, 0, width, height};
+  s.intrinsics = {1000, 1000, width / 2.0, height / 2.0, {}, width, height};
   return s;
 }
 
@@ -314,13 +314,12 @@ TEST(DecodeFrame, RefusesCorruptTruncatedAndOversizedFrames) {
 }
 
 TEST(IntrinsicsYaml, RoundTripsAndNamesWhatIsMissing) {
-  Intrinsics in{812.5, 810.25, 320.5, 241, -0.1, 0.02, 0.001, -0.002, 0.003, 640, 480};
+  Intrinsics in{812.5, 810.25, 320.5, 241, {-0.1, 0.02, 0.001, -0.002, 0.003}, 640, 480};
   auto back = vision::ParseIntrinsicsYaml(vision::IntrinsicsToYaml(in));
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->fx, in.fx);
   EXPECT_EQ(back->cy, in.cy);
-  EXPECT_EQ(back->k3, in.k3);
-  EXPECT_EQ(back->p2, in.p2);
+  EXPECT_EQ(back->distortion, in.distortion);
   EXPECT_EQ(back->width, 640);
 
   auto missing = vision::ParseIntrinsicsYaml("%YAML:1.0\n---\nimage_width: 640\n");

@@ -7,21 +7,40 @@ void ToProto(const Intrinsics& in, v1::Intrinsics* i) {
   i->set_fy(in.fy);
   i->set_cx(in.cx);
   i->set_cy(in.cy);
-  i->set_k1(in.k1);
-  i->set_k2(in.k2);
-  i->set_p1(in.p1);
-  i->set_p2(in.p2);
-  i->set_k3(in.k3);
+  if (in.model == DistortionModel::kRadialTangential) {
+    i->set_k1(in.Coefficient(0));
+    i->set_k2(in.Coefficient(1));
+    i->set_p1(in.Coefficient(2));
+    i->set_p2(in.Coefficient(3));
+    i->set_k3(in.Coefficient(4));
+  }
+  for (double d : in.distortion) i->add_distortion(d);
+  i->set_distortion_model(in.model == DistortionModel::kFisheye
+                              ? v1::DISTORTION_MODEL_FISHEYE
+                              : v1::DISTORTION_MODEL_RADIAL_TANGENTIAL);
   i->set_width(in.width);
   i->set_height(in.height);
 }
 
+Intrinsics FromProto(const v1::Intrinsics& i) {
+  Intrinsics in{i.fx(), i.fy(), i.cx(), i.cy(), {}, i.width(), i.height()};
+  in.model = i.distortion_model() == v1::DISTORTION_MODEL_FISHEYE
+                 ? DistortionModel::kFisheye
+                 : DistortionModel::kRadialTangential;
+  in.distortion.assign(i.distortion().begin(), i.distortion().end());
+  bool legacy_terms =
+      i.k1() != 0 || i.k2() != 0 || i.p1() != 0 || i.p2() != 0 || i.k3() != 0;
+  if (in.distortion.empty() && in.model == DistortionModel::kRadialTangential &&
+      legacy_terms) {
+    in.distortion = {i.k1(), i.k2(), i.p1(), i.p2(), i.k3()};
+  }
+  return in;
+}
+
 std::optional<VisionConfig> VisionFromProto(const v1::Camera& p) {
   if (!p.has_intrinsics() && !p.has_marker()) return std::nullopt;
-  const v1::Intrinsics& i = p.intrinsics();
   VisionConfig v;
-  v.intrinsics = {i.fx(), i.fy(), i.cx(), i.cy(),    i.k1(),    i.k2(),
-                  i.p1(), i.p2(), i.k3(), i.width(), i.height()};
+  v.intrinsics = FromProto(p.intrinsics());
   v.marker.dictionary = p.marker().dictionary();
   v.marker.ids.assign(p.marker().marker_ids().begin(), p.marker().marker_ids().end());
   v.marker.side_mm = p.marker().side_mm();

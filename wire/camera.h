@@ -16,6 +16,8 @@ namespace luxpose::wire {
 namespace v1 = ::luxpose::v1;
 
 void ToProto(const Intrinsics& in, v1::Intrinsics* p);
+// A radial-tangential camera from an old client may give only k1..k3.
+Intrinsics FromProto(const v1::Intrinsics& p);
 // The camera's vision config, when the message carries intrinsics and a marker.
 std::optional<VisionConfig> VisionFromProto(const v1::Camera& p);
 // Sets the message's intrinsics and marker.

@@ -27,6 +27,7 @@ void ToProto(const vision::MarkerPose& m, v1::MarkerDetection* p) {
   p->set_ambiguity(m.ambiguity);
   p->set_side_px(m.side_px);
   p->set_tracked(m.tracked);
+  p->set_flip_corrected(m.flip_corrected);
 }
 
 void ToProto(const vision::Detection& d, v1::DetectResponse* p) {

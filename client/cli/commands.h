@@ -23,5 +23,7 @@ void AddPredictCommands(CLI::App& app, Globals& globals);
 void AddHealthCommand(CLI::App& app, Globals& globals);
 // make-marker, make-board (local, no server).
 void AddPrintCommands(CLI::App& app, Globals& globals);
+// calibrate-intrinsics (local, no server).
+void AddCalibrateCommand(CLI::App& app, Globals& globals);
 
 }  // namespace luxpose::cli

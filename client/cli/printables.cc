@@ -21,18 +21,6 @@ struct PrintOptions {
   std::string squares = "7x5";
 };
 
-Status ParseSquares(const std::string& text, vision::BoardSpec& board) {
-  int x = 0, y = 0;
-  char sep = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &x, &sep, &y, &extra) != 3 || sep != 'x') {
-    return InvalidArgument("--squares " + text.substr(0, 64) +
-                           " is not accepted; accepted: COLSxROWS, e.g. 7x5");
-  }
-  board.squares_x = x;
-  board.squares_y = y;
-  return Status::Ok();
-}
-
 int Write(const Globals& g, const cv::Mat& image, const PrintOptions& o,
           const std::string& what) {
   if (!cv::imwrite(o.out, image)) {
@@ -64,7 +52,7 @@ int MakeMarker(const Globals& g, const PrintOptions& o) {
 }
 
 int MakeBoard(const Globals& g, PrintOptions o) {
-  if (Status s = ParseSquares(o.squares, o.board); !s.ok()) return Fail(s);
+  if (Status s = vision::ParseSquares(o.squares, o.board); !s.ok()) return Fail(s);
   auto image = vision::DrawBoard(o.board, o.dpi);
   if (!image.ok()) return Fail(image.status());
   std::string what = fmt::format("{} {}x{}, {:g} mm squares", o.board.kind,

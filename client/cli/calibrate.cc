@@ -1,0 +1,140 @@
+// calibrate-intrinsics: a camera's intrinsics from views of a printed board, written as
+// the OpenCV YAML that `camera add --intrinsics` takes. Local: no server is called.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "client/cli/commands.h"
+#include "client/text_output.h"
+#include "vision/intrinsics_calibration.h"
+#include "vision/intrinsics_yaml.h"
+
+namespace luxpose::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CalibrateOptions {
+  vision::BoardSpec board;
+  std::string squares = "7x5";
+  std::string frames_dir;
+  std::string out;
+};
+
+bool IsImageFile(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" ||
+         ext == ".tif" || ext == ".tiff";
+}
+
+// Every image in `dir`, by file name, as 8-bit gray.
+Result<std::vector<vision::CalibrationView>> ReadViews(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return NotFound("--frames " + dir + " is not a folder");
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.is_regular_file() && IsImageFile(entry.path()))
+      files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) {
+    return InvalidArgument("--frames " + dir +
+                           " holds no images; accepted: .png, .jpg, .bmp or .tif files");
+  }
+  std::vector<vision::CalibrationView> views;
+  for (const fs::path& f : files) {
+    cv::Mat gray = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) return InvalidArgument("cannot decode " + f.string());
+    views.push_back({f.filename().string(), gray});
+  }
+  return views;
+}
+
+nlohmann::json FitJson(const vision::IntrinsicsFit& fit, const std::string& out) {
+  const Intrinsics& in = fit.intrinsics;
+  nlohmann::json views = nlohmann::json::array();
+  for (const vision::ViewFit& v : fit.views) {
+    views.push_back(
+        {{"file", v.name},
+         {"corners", v.corners},
+         {"used", v.used},
+         {"error_px", v.used ? nlohmann::json(v.error_px) : nlohmann::json()}});
+  }
+  return {{"out", out},
+          {"rms_px", fit.rms_px},
+          {"views_used", fit.views_used},
+          {"views", views},
+          {"intrinsics",
+           {{"fx", in.fx},
+            {"fy", in.fy},
+            {"cx", in.cx},
+            {"cy", in.cy},
+            {"distortion", in.distortion},
+            {"distortion_model", DistortionModelName(in.model)},
+            {"width", in.width},
+            {"height", in.height}}}};
+}
+
+void PrintFit(const vision::IntrinsicsFit& fit, const std::string& out) {
+  const Intrinsics& in = fit.intrinsics;
+  Print("{:<28} {:>7} {:>10}\n", "view", "corners", "error px");
+  for (const vision::ViewFit& v : fit.views) {
+    if (v.used) {
+      Print("{:<28} {:>7} {:>10.3f}\n", v.name, v.corners, v.error_px);
+    } else {
+      Print("{:<28} {:>7} {:>10}\n", v.name, v.corners, "not used");
+    }
+  }
+  Print("\n{} of {} views used; RMS reprojection error {:.3f} px\n", fit.views_used,
+        fit.views.size(), fit.rms_px);
+  Print("fx {:.2f}  fy {:.2f}  cx {:.2f}  cy {:.2f} px, {}x{}\n", in.fx, in.fy, in.cx,
+        in.cy, in.width, in.height);
+  Print("distortion k1 k2 p1 p2 k3: {:.5f} {:.5f} {:.5f} {:.5f} {:.5f}\n",
+        in.Coefficient(0), in.Coefficient(1), in.Coefficient(2), in.Coefficient(3),
+        in.Coefficient(4));
+  Print("wrote {} (camera add --intrinsics {})\n", out, out);
+}
+
+int Calibrate(const Globals& g, CalibrateOptions o) {
+  if (Status s = vision::ParseSquares(o.squares, o.board); !s.ok()) return Fail(s);
+  if (Status s = vision::CheckBoard(o.board); !s.ok()) return Fail(s);
+  auto views = ReadViews(o.frames_dir);
+  if (!views.ok()) return Fail(views.status());
+  auto fit = vision::CalibrateIntrinsics(o.board, *views);
+  if (!fit.ok()) return Fail(fit.status());
+  std::ofstream file(o.out, std::ios::binary | std::ios::trunc);
+  file << vision::IntrinsicsToYaml(fit->intrinsics);
+  if (!file.flush()) return Fail(InvalidArgument("cannot write " + o.out));
+  if (g.json) {
+    PrintJson(FitJson(*fit, o.out));
+  } else {
+    PrintFit(*fit, o.out);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddCalibrateCommand(CLI::App& app, Globals& g) {
+  auto o = std::make_shared<CalibrateOptions>();
+  auto* cmd = app.add_subcommand(
+      "calibrate-intrinsics",
+      "a camera's intrinsics from board views (local; writes the YAML camera add takes)");
+  cmd->add_option("--board", o->board.kind, "charuco or chessboard")
+      ->capture_default_str();
+  cmd->add_option("--squares", o->squares, "COLSxROWS squares (not inner corners)")
+      ->capture_default_str();
+  cmd->add_option("--square-mm", o->board.square_mm)->capture_default_str();
+  cmd->add_option("--marker-mm", o->board.marker_mm, "ChArUco only")
+      ->capture_default_str();
+  cmd->add_option("--dictionary", o->board.dictionary, "ChArUco only")
+      ->capture_default_str();
+  cmd->add_option("--frames", o->frames_dir, "folder of board views (.png, .jpg)")
+      ->required();
+  cmd->add_option("--out", o->out, "intrinsics YAML to write")->required();
+  OnParsed(cmd, g, [&g, o](Client&) { return Calibrate(g, *o); });
+}
+
+}  // namespace luxpose::cli

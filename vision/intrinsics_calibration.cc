@@ -1,0 +1,163 @@
+#include "vision/intrinsics_calibration.h"
+
+#include <algorithm>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "vision/dictionary.h"
+
+namespace luxpose::vision {
+namespace {
+
+// Board corners found in each view: image points, and for ChArUco their ids.
+struct Found {
+  std::vector<cv::Mat> corners;  // Nx1 CV_32FC2, one per used view
+  std::vector<cv::Mat> ids;      // Nx1 CV_32S (ChArUco only)
+  std::vector<size_t> view_of;   // index into the views of each used one
+};
+
+cv::Ptr<cv::aruco::CharucoBoard> MakeCharuco(const BoardSpec& b) {
+  auto dict = cv::aruco::getPredefinedDictionary(*DictionaryId(b.dictionary));
+  return cv::aruco::CharucoBoard::create(b.squares_x, b.squares_y,
+                                         static_cast<float>(b.square_mm),
+                                         static_cast<float>(b.marker_mm), dict);
+}
+
+int FindCharucoCorners(const cv::Ptr<cv::aruco::CharucoBoard>& board, const cv::Mat& gray,
+                       cv::Mat& corners, cv::Mat& ids) {
+  std::vector<std::vector<cv::Point2f>> markers;
+  std::vector<int> marker_ids;
+  auto params = cv::aruco::DetectorParameters::create();
+  cv::aruco::detectMarkers(gray, board->dictionary, markers, marker_ids, params);
+  if (marker_ids.empty()) return 0;
+  return cv::aruco::interpolateCornersCharuco(markers, marker_ids, gray, board, corners,
+                                              ids);
+}
+
+cv::Size InnerCorners(const BoardSpec& b) { return {b.squares_x - 1, b.squares_y - 1}; }
+
+int FindChessboardCorners(const BoardSpec& b, const cv::Mat& gray, cv::Mat& corners) {
+  bool found = cv::findChessboardCorners(gray, InnerCorners(b), corners,
+                                         cv::CALIB_CB_ADAPTIVE_THRESH |
+                                             cv::CALIB_CB_NORMALIZE_IMAGE |
+                                             cv::CALIB_CB_FAST_CHECK);
+  if (!found) return 0;
+  // A window of a third of the smallest square seen, so that it never reaches the next
+  // corner.
+  double square = 1e9;
+  cv::Size inner = InnerCorners(b);
+  for (int i = 0; i + 1 < corners.rows; ++i) {
+    if ((i + 1) % inner.width == 0) continue;
+    square = std::min(
+        square, cv::norm(corners.at<cv::Point2f>(i) - corners.at<cv::Point2f>(i + 1)));
+  }
+  int half = std::clamp(static_cast<int>(square / 3), 2, 11);
+  cv::cornerSubPix(
+      gray, corners, cv::Size(half, half), cv::Size(-1, -1),
+      cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 40, 0.001));
+  return corners.rows * corners.cols;
+}
+
+std::vector<cv::Point3f> ChessboardPoints(const BoardSpec& b) {
+  std::vector<cv::Point3f> points;
+  cv::Size inner = InnerCorners(b);
+  for (int r = 0; r < inner.height; ++r) {
+    for (int c = 0; c < inner.width; ++c) {
+      points.emplace_back(static_cast<float>((c + 1) * b.square_mm),
+                          static_cast<float>((r + 1) * b.square_mm), 0.f);
+    }
+  }
+  return points;
+}
+
+Status CheckSizes(const std::vector<CalibrationView>& views) {
+  if (views.empty()) return InvalidArgument("no views to calibrate from");
+  for (const CalibrationView& v : views) {
+    if (v.gray.type() != CV_8UC1 || v.gray.size() != views[0].gray.size()) {
+      return InvalidArgument("view " + v.name + " is not an 8-bit gray image of " +
+                             std::to_string(views[0].gray.cols) + "x" +
+                             std::to_string(views[0].gray.rows) +
+                             " pixels like the first; accepted: views of one camera at "
+                             "one resolution");
+    }
+  }
+  return Status::Ok();
+}
+
+Status TooFew(const std::vector<ViewFit>& fits, int used) {
+  std::ostringstream msg;
+  msg << used << " of " << fits.size() << " views show at least " << kMinBoardCorners
+      << " board corners; accepted: at least " << kMinCalibrationViews
+      << " such views (corners found:";
+  for (size_t i = 0; i < fits.size() && i < 20; ++i)
+    msg << (i ? ", " : " ") << fits[i].name << " " << fits[i].corners;
+  if (fits.size() > 20) msg << ", ...";
+  msg << ")";
+  return InvalidArgument(msg.str());
+}
+
+Intrinsics FromMatrices(const cv::Mat& k, const cv::Mat& d, cv::Size size) {
+  Intrinsics in{
+      k.at<double>(0, 0), k.at<double>(1, 1), k.at<double>(0, 2), k.at<double>(1, 2), {},
+      size.width,         size.height};
+  // (An empty Mat's iterators divide by zero.)
+  if (!d.empty()) in.distortion.assign(d.ptr<double>(), d.ptr<double>() + d.total());
+  return in;
+}
+
+}  // namespace
+
+Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
+                                          const std::vector<CalibrationView>& views) {
+  LUXPOSE_RETURN_IF_ERROR(CheckBoard(board));
+  LUXPOSE_RETURN_IF_ERROR(CheckSizes(views));
+  bool charuco = board.kind == "charuco";
+  auto charuco_board = charuco ? MakeCharuco(board) : nullptr;
+  IntrinsicsFit fit;
+  Found found;
+  for (size_t i = 0; i < views.size(); ++i) {
+    ViewFit view{views[i].name};
+    cv::Mat corners, ids;
+    view.corners = charuco
+                       ? FindCharucoCorners(charuco_board, views[i].gray, corners, ids)
+                       : FindChessboardCorners(board, views[i].gray, corners);
+    view.used = view.corners >= kMinBoardCorners;
+    if (view.used) {
+      found.corners.push_back(corners);
+      found.ids.push_back(ids);
+      found.view_of.push_back(i);
+    }
+    fit.views.push_back(view);
+  }
+  fit.views_used = static_cast<int>(found.view_of.size());
+  if (fit.views_used < kMinCalibrationViews) return TooFew(fit.views, fit.views_used);
+
+  cv::Size size = views[0].gray.size();
+  cv::Mat k, d, per_view;
+  std::vector<cv::Mat> rvecs, tvecs;
+  try {
+    if (charuco) {
+      fit.rms_px = cv::aruco::calibrateCameraCharuco(
+          found.corners, found.ids, charuco_board, size, k, d, rvecs, tvecs,
+          cv::noArray(), cv::noArray(), per_view);
+    } else {
+      std::vector<std::vector<cv::Point3f>> object(found.corners.size(),
+                                                   ChessboardPoints(board));
+      fit.rms_px = cv::calibrateCamera(object, found.corners, size, k, d, rvecs, tvecs,
+                                       cv::noArray(), cv::noArray(), per_view);
+    }
+  } catch (const cv::Exception& e) {
+    return InvalidArgument("the views do not calibrate: " + e.err.substr(0, 200));
+  }
+  k.convertTo(k, CV_64F);
+  d.convertTo(d, CV_64F);
+  per_view.convertTo(per_view, CV_64F);
+  for (size_t j = 0; j < found.view_of.size(); ++j)
+    fit.views[found.view_of[j]].error_px = per_view.at<double>(static_cast<int>(j));
+  fit.intrinsics = FromMatrices(k, d.reshape(1, 1), size);
+  return fit;
+}
+
+}  // namespace luxpose::vision

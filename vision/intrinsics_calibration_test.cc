@@ -1,0 +1,216 @@
+// Intrinsics: calibration from rig board views of known intrinsics, the calibration
+// file formats other tools write, and frames of other sizes and lens models.
+#include "vision/intrinsics_calibration.h"
+
+#include <gtest/gtest.h>
+
+#include "rig/board_views.h"
+#include "rig/render.h"
+#include "vision/detector.h"
+#include "vision/intrinsics_yaml.h"
+
+namespace luxpose {
+namespace {
+
+// A 720p webcam with some barrel distortion.
+Intrinsics Webcam() {
+  return {905, 900, 652.5, 351.5, {-0.12, 0.06, 0.0005, -0.0008, 0}, 1280, 720};
+}
+
+std::vector<vision::CalibrationView> Views(const Intrinsics& in,
+                                           const vision::BoardSpec& board, int count) {
+  cv::RNG rng(7);
+  std::vector<vision::CalibrationView> views;
+  int i = 0;
+  for (const rig::BoardPose& pose : rig::SpreadBoardPoses(in, board, count)) {
+    views.push_back({"view" + std::to_string(i++),
+                     rig::RenderBoardView(in, board, pose, /*ideal=*/false, rng)});
+  }
+  return views;
+}
+
+void ExpectRecovered(const vision::IntrinsicsFit& fit, const Intrinsics& truth) {
+  EXPECT_NEAR(fit.intrinsics.fx / truth.fx, 1, 0.01);
+  EXPECT_NEAR(fit.intrinsics.fy / truth.fy, 1, 0.01);
+  EXPECT_NEAR(fit.intrinsics.cx, truth.cx, 5);
+  EXPECT_NEAR(fit.intrinsics.cy, truth.cy, 5);
+  EXPECT_NEAR(fit.intrinsics.Coefficient(0), truth.Coefficient(0), 0.03);
+  EXPECT_LT(fit.rms_px, 0.5);
+  EXPECT_EQ(fit.intrinsics.width, truth.width);
+  for (const vision::ViewFit& v : fit.views) {
+    EXPECT_TRUE(v.used) << v.name << ": " << v.corners << " corners";
+    EXPECT_LT(v.error_px, 1.0) << v.name;
+  }
+}
+
+TEST(IntrinsicsCalibration, ChArUcoViewsRecoverTheFocalLengthWithinOnePercent) {
+  vision::BoardSpec board;  // 7x5, 40 mm squares, 30 mm DICT_6X6_250 markers
+  auto fit = vision::CalibrateIntrinsics(board, Views(Webcam(), board, 12));
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  EXPECT_EQ(fit->views_used, 12);
+  ExpectRecovered(*fit, Webcam());
+  std::printf("charuco: fx %.2f (true 905) fy %.2f (900) cx %.2f cy %.2f rms %.3f px\n",
+              fit->intrinsics.fx, fit->intrinsics.fy, fit->intrinsics.cx,
+              fit->intrinsics.cy, fit->rms_px);
+}
+
+TEST(IntrinsicsCalibration, ChessboardViewsRecoverTheFocalLengthWithinOnePercent) {
+  vision::BoardSpec board{"chessboard", 9, 6, 25};
+  auto fit = vision::CalibrateIntrinsics(board, Views(Webcam(), board, 12));
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  ExpectRecovered(*fit, Webcam());
+  std::printf("chessboard: fx %.2f fy %.2f cx %.2f cy %.2f rms %.3f px\n",
+              fit->intrinsics.fx, fit->intrinsics.fy, fit->intrinsics.cx,
+              fit->intrinsics.cy, fit->rms_px);
+}
+
+TEST(IntrinsicsCalibration, RefusesTooFewViewsAndSaysWhatEachHad) {
+  vision::BoardSpec board;
+  auto views = Views(Webcam(), board, 3);
+  views.push_back({"blank.png", cv::Mat(720, 1280, CV_8UC1, cv::Scalar(128))});
+  auto fit = vision::CalibrateIntrinsics(board, views);
+  ASSERT_EQ(fit.status().code(), Code::kInvalidArgument);
+  EXPECT_NE(fit.status().message().find("3 of 4 views"), std::string::npos)
+      << fit.status().message();
+  EXPECT_NE(fit.status().message().find("blank.png 0"), std::string::npos);
+
+  views.push_back({"small.png", cv::Mat(480, 640, CV_8UC1, cv::Scalar(128))});
+  EXPECT_NE(
+      vision::CalibrateIntrinsics(board, views).status().message().find("small.png"),
+      std::string::npos);
+  EXPECT_EQ(vision::CalibrateIntrinsics(board, {}).status().code(),
+            Code::kInvalidArgument);
+}
+
+TEST(IntrinsicsYaml, ReadsWhatRosCameraCalibrationWrites) {
+  const std::string ros =
+      "image_width: 640\n"
+      "image_height: 480\n"
+      "camera_name: narrow_stereo\n"
+      "camera_matrix:\n  rows: 3\n  cols: 3\n"
+      "  data: [812.5, 0, 320.5, 0, 810.25, 241, 0, 0, 1]\n"
+      "distortion_model: rational_polynomial\n"
+      "distortion_coefficients:\n  rows: 1\n  cols: 8\n"
+      "  data: [-0.1, 0.02, 0.001, -0.002, 0.003, 0.01, 0.002, 0.0003]\n"
+      "rectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
+      "projection_matrix:\n  rows: 3\n  cols: 4\n"
+      "  data: [812.5, 0, 320.5, 0, 0, 810.25, 241, 0, 0, 0, 1, 0]\n";
+  auto in = vision::ParseIntrinsicsYaml(ros);
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  EXPECT_EQ(in->fx, 812.5);
+  EXPECT_EQ(in->fy, 810.25);
+  EXPECT_EQ(in->cy, 241);
+  EXPECT_EQ(in->distortion.size(), 8u);
+  EXPECT_EQ(in->Coefficient(7), 0.0003);
+  EXPECT_EQ(in->width, 640);
+
+  std::string fisheye = ros;
+  fisheye.replace(fisheye.find("rational_polynomial"), 19, "equidistant");
+  fisheye.replace(fisheye.find("cols: 8"), 7, "cols: 4");
+  fisheye.replace(fisheye.find("-0.1, 0.02, 0.001, -0.002, 0.003, 0.01, 0.002, 0.0003"),
+                  53, "0.05, -0.01, 0.002, -0.0005");
+  auto fe = vision::ParseIntrinsicsYaml(fisheye);
+  ASSERT_TRUE(fe.ok()) << fe.status().ToString();
+  EXPECT_EQ(fe->model, DistortionModel::kFisheye);
+  EXPECT_EQ(fe->distortion, (std::vector<double>{0.05, -0.01, 0.002, -0.0005}));
+  auto back = vision::ParseIntrinsicsYaml(vision::IntrinsicsToYaml(*fe));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->model, DistortionModel::kFisheye);
+  EXPECT_EQ(back->distortion, fe->distortion);
+
+  std::string unknown = ros;
+  unknown.replace(unknown.find("rational_polynomial"), 19, "kannala");
+  EXPECT_NE(vision::ParseIntrinsicsYaml(unknown).status().message().find("accepted"),
+            std::string::npos);
+}
+
+TEST(IntrinsicsYaml, TakesEveryOpenCvTermCountAndNoImageSize) {
+  for (int terms : {4, 5, 8, 12, 14}) {
+    std::string d = "[";
+    for (int i = 0; i < terms; ++i)
+      d += (i ? ", " : "") + std::to_string(0.001 * (i + 1));
+    std::string yaml =
+        "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
+        "  data: [1000, 0, 640, 0, 1000, 360, 0, 0, 1]\n"
+        "distortion_coefficients: !!opencv-matrix\n  rows: 1\n  cols: " +
+        std::to_string(terms) + "\n  dt: d\n  data: " + d + "]\n";
+    auto in = vision::ParseIntrinsicsYaml(yaml);
+    ASSERT_TRUE(in.ok()) << terms << ": " << in.status().ToString();
+    EXPECT_EQ(in->distortion.size(), size_t(terms));
+    EXPECT_FALSE(in->HasImageSize());
+    VisionConfig v{*in, {}};
+    EXPECT_TRUE(ValidateVisionConfig(v).ok()) << terms;
+  }
+  auto none = vision::ParseIntrinsicsYaml(
+      "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
+      "  data: [1000, 0, 640, 0, 1000, 360, 0, 0, 1]\n");
+  ASSERT_TRUE(none.ok()) << none.status().ToString();
+  EXPECT_TRUE(none->distortion.empty());
+  EXPECT_NE(vision::IntrinsicsToYaml(*none).find("distortion_coefficients"),
+            std::string::npos);
+  std::string six =
+      "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
+      "  data: [1000, 0, 640, 0, 1000, 360, 0, 0, 1]\n"
+      "distortion_coefficients: !!opencv-matrix\n  rows: 1\n  cols: 6\n  dt: d\n"
+      "  data: [0, 0, 0, 0, 0, 0]\n";
+  auto refused = vision::ParseIntrinsicsYaml(six);
+  ASSERT_EQ(refused.status().code(), Code::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("4, 5, 8, 12 or 14"), std::string::npos);
+}
+
+TEST(IntrinsicsForSize, ScalesTheCameraMatrixWithinOneAspectRatio) {
+  Intrinsics in = Webcam();
+  auto half = IntrinsicsForSize(in, 640, 360);
+  ASSERT_TRUE(half.ok());
+  EXPECT_DOUBLE_EQ(half->fx, in.fx / 2);
+  EXPECT_DOUBLE_EQ(half->cx, (in.cx + 0.5) / 2 - 0.5);
+  EXPECT_EQ(half->distortion, in.distortion);
+  auto other = IntrinsicsForSize(in, 640, 480);
+  ASSERT_EQ(other.status().code(), Code::kInvalidArgument);
+  EXPECT_NE(other.status().message().find("same aspect ratio"), std::string::npos);
+  Intrinsics unsized = in;
+  unsized.width = unsized.height = 0;
+  EXPECT_EQ(IntrinsicsForSize(unsized, 640, 480)->fx, in.fx);
+}
+
+// The rail marker at 600 mm, rendered through `in`, measured by a detector configured
+// with `configured`.
+double MeasuredZ(const Intrinsics& in, const Intrinsics& configured) {
+  rig::RigScene scene;
+  scene.intrinsics = in;
+  cv::RNG rng(3);
+  cv::Mat frame = rig::RenderFrame(scene, {60, -40, 600, true}, {150, true}, rng);
+  VisionConfig v{configured, {"DICT_6X6_250", {0}, scene.marker_mm}};
+  auto detector = vision::MarkerDetector::Make(v);
+  EXPECT_TRUE(detector.ok()) << detector.status().ToString();
+  auto d = (*detector)->Detect(frame);
+  EXPECT_TRUE(d.ok()) << d.status().ToString();
+  if (!d.ok() || d->markers.empty()) return 0;
+  return d->markers[0].z_mm;
+}
+
+TEST(IntrinsicsForSize, FramesOfAnotherSizeAndFisheyeLensesMeasureTrueDepth) {
+  // Frames at 1280x720 from a camera calibrated at 1920x1080.
+  Intrinsics at720 = Webcam();
+  Intrinsics at1080 = at720;
+  at1080.fx *= 1.5;
+  at1080.fy *= 1.5;
+  at1080.cx = (at720.cx + 0.5) * 1.5 - 0.5;
+  at1080.cy = (at720.cy + 0.5) * 1.5 - 0.5;
+  at1080.width = 1920;
+  at1080.height = 1080;
+  EXPECT_NEAR(MeasuredZ(at720, at1080), 600, 6);
+
+  Intrinsics fisheye{700, 700, 640, 360, {0.08, -0.02, 0.004, -0.001}, 1280, 720};
+  fisheye.model = DistortionModel::kFisheye;
+  EXPECT_NEAR(MeasuredZ(fisheye, fisheye), 600, 6);
+  Intrinsics ignored = fisheye;
+  ignored.distortion.clear();
+  ignored.model = DistortionModel::kRadialTangential;
+  // Without its lens model the same frame reads visibly off.
+  EXPECT_GT(std::abs(MeasuredZ(fisheye, ignored) - 600),
+            2 * std::abs(MeasuredZ(fisheye, fisheye) - 600));
+}
+
+}  // namespace
+}  // namespace luxpose
