@@ -271,7 +271,10 @@ nlohmann::json MeasureTracking(int frames) {
     found_full += b != nullptr;
     found_bare += z.has_value();
     if (a && b) {
-      for (double d : {a->x_mm - b->x_mm, a->y_mm - b->y_mm, a->z_mm - b->z_mm})
+      // A pose the stream's flip gate switched is the full search's other solution.
+      vision::MarkerPose same = *b;
+      if (a->flip_corrected) same.SwapSolutions();
+      for (double d : {a->x_mm - same.x_mm, a->y_mm - same.y_mm, a->z_mm - same.z_mm})
         worst = std::max(worst, std::abs(d));
     }
   }
@@ -280,9 +283,10 @@ nlohmann::json MeasureTracking(int frames) {
       "\nvideo, 1920x1080, %d frames of a moving marker: tracker %.2f ms/frame median "
       "(%d "
       "full searches), full search %.2f ms, bare ArUco %.2f ms: x%.2f of full, x%.2f of "
-      "bare; found %d / %d / %d; poses within %.4f mm of the full search\n",
+      "bare; found %d / %d / %d; poses within %.4f mm of the full search's same "
+      "solution (%d flips corrected)\n",
       frames, track, tracker.full_searches(), full, b, track / full, track / b,
-      found_track, found_full, found_bare, worst);
+      found_track, found_full, found_bare, worst, tracker.flips_corrected());
   return {{"row", "video 1080p"},
           {"tracker_ms", track},
           {"full_search_ms", full},
@@ -292,7 +296,8 @@ nlohmann::json MeasureTracking(int frames) {
           {"found_tracker", found_track},
           {"found_full", found_full},
           {"found_bare", found_bare},
-          {"max_pose_difference_mm", worst}};
+          {"max_pose_difference_mm", worst},
+          {"flips_corrected", tracker.flips_corrected()}};
 }
 
 void PrintRow(const std::string& family, int width, const std::string& row,
