@@ -25,6 +25,7 @@
 #include "bench/synthetic.h"
 #include "client/client.h"
 #include "client/run_csv.h"
+#include "model/median.h"
 
 namespace luxpose::bench {
 namespace {
@@ -46,12 +47,6 @@ double Percentile(std::vector<int64_t>& ns, double q) {
   size_t k = std::min(ns.size() - 1, static_cast<size_t>(q * ns.size()));
   std::nth_element(ns.begin(), ns.begin() + k, ns.end());
   return ns[k] / 1000.0;
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  size_t n = v.size();
-  return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
 }
 
 // Counts completions and latencies during the measured window; calls outside it (warm

@@ -25,6 +25,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
+#include "model/median.h"
 #include "rig/render.h"
 #include "vision/apriltag_finder.h"
 #include "vision/detector.h"
@@ -190,8 +191,7 @@ Score Measure(const Peer& peer, const std::vector<Frame>& frames, int reps) {
       }
     }
   }
-  std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
-  s.ms_per_frame = times[times.size() / 2];
+  s.ms_per_frame = Median(times);
   s.found_ratio = static_cast<double>(found) / frames.size();
   s.z_mae_mm = found ? abs_z / found : NAN;
   return s;
@@ -220,11 +220,6 @@ std::vector<Family> Families() {
         {"libapriltag", [](auto& s) { return LibAprilTag(s, "tag36h11"); }},
         {"luxpose", [](auto& s) { return Ours(s); }}}},
   };
-}
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 template <typename F>

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace luxpose {
 
@@ -24,6 +25,16 @@ inline std::string ShowNumber(double v, int precision = 10) {
   out.precision(precision);
   out << v;
   return out.str();
+}
+
+// "a,b,c" to 17 significant digits (each value reads back exactly); empty for none.
+inline std::string JoinNumbers(const std::vector<double>& values) {
+  std::string out;
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (i > 0) out += ",";
+    out += ShowNumber(values[i], 17);
+  }
+  return out;
 }
 
 }  // namespace luxpose

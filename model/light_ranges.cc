@@ -53,12 +53,7 @@ std::string LightRanges::Describe(int range) const {
 }
 
 std::string FormatBoundaries(const std::vector<double>& boundaries) {
-  std::string out;
-  for (size_t i = 0; i < boundaries.size(); ++i) {
-    if (i > 0) out += ",";
-    out += ShowNumber(boundaries[i], 17);
-  }
-  return out;
+  return JoinNumbers(boundaries);
 }
 
 Result<std::vector<double>> ParseBoundaries(const std::string& text) {

@@ -47,16 +47,7 @@ std::vector<std::string> SplitNames(const std::string& text) {
 }
 
 // SQLite stores NaN as NULL; read it back as NaN.
-// Distortion terms as stored: "k1,k2,..." to 17 digits, empty for none.
-std::string JoinNumbers(const std::vector<double>& values) {
-  std::string out;
-  for (size_t i = 0; i < values.size(); ++i) {
-    if (i > 0) out += ",";
-    out += ShowNumber(values[i], 17);
-  }
-  return out;
-}
-
+// Distortion terms as stored: JoinNumbers's "k1,k2,...", empty for none.
 Result<std::vector<double>> SplitNumbers(const std::string& text) {
   std::vector<double> out;
   std::stringstream in(text);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "model/median.h"
+
 namespace luxpose::vision {
 namespace {
 
@@ -10,12 +12,6 @@ constexpr double kSigmas = 4;
 constexpr double kRelativeFloor = 0.002;
 constexpr double kFloorMm = 0.5;
 constexpr double kMaxOutlierShare = 0.25;
-
-double MedianOf(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  size_t n = v.size();
-  return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-}
 
 }  // namespace
 
@@ -31,10 +27,8 @@ SettledFrames FindSettledFrames(const std::vector<double>& z_mm) {
     return out;
   }
   std::vector<double> tail(found.end() - (found.size() + 1) / 2, found.end());
-  double median = MedianOf(tail);
-  std::vector<double> deviations;
-  for (double z : tail) deviations.push_back(std::abs(z - median));
-  double sigma = 1.4826 * MedianOf(deviations);
+  double median = Median(tail);
+  double sigma = 1.4826 * MedianAbsoluteDeviation(tail, median);
   double tolerance =
       std::max({kSigmas * sigma, kRelativeFloor * std::abs(median), kFloorMm});
   auto agrees = [&](double z) { return std::abs(z - median) <= tolerance; };

@@ -3,27 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "model/median.h"
 #include "vision/settle.h"
 
 namespace luxpose::vision {
-namespace {
-
-double Median(std::vector<double> v) {
-  size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  double hi = v[mid];
-  if (v.size() % 2 == 1) return hi;
-  return (*std::max_element(v.begin(), v.begin() + mid) + hi) / 2;
-}
-
-double MedianAbsoluteDeviation(const std::vector<double>& v, double median) {
-  std::vector<double> d;
-  d.reserve(v.size());
-  for (double x : v) d.push_back(std::abs(x - median));
-  return Median(std::move(d));
-}
-
-}  // namespace
 
 Result<StopMeasurement> AggregateStop(const std::vector<Detection>& detections,
                                       int frames, Settling settling) {
