@@ -158,6 +158,23 @@ json MethodsJson(const v1::ModelVersion& m) {
 
 }  // namespace
 
+namespace {
+
+json CoverageJson(const google::protobuf::RepeatedPtrField<v1::CoverageGroup>& groups) {
+  json out = json::array();
+  for (const v1::CoverageGroup& g : groups) {
+    out.push_back({{"label", g.label()},
+                   {"lo", g.lo()},
+                   {"hi", std::isfinite(g.hi()) ? json(g.hi()) : json(nullptr)},
+                   {"count", g.count()},
+                   {"coverage", g.count() > 0 ? json(g.coverage()) : json(nullptr)},
+                   {"mean_half_width_mm", g.mean_half_width_mm()}});
+  }
+  return out;
+}
+
+}  // namespace
+
 json ToJson(const v1::ModelVersion& m) {
   const v1::Holdout& h = m.holdout();
   const v1::IntervalCalibration& ic = m.interval();
@@ -168,6 +185,8 @@ json ToJson(const v1::ModelVersion& m) {
       {"methods", MethodsJson(m)},
       {"nested_mae_mm", h.nested().mae_mm()},
       {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
+      {"coverage_by_depth", CoverageJson(ic.coverage_by_depth())},
+      {"coverage_by_range", CoverageJson(ic.coverage_by_range())},
       {"interval",
        {{"confidence", ic.confidence()},
         {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},

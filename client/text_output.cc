@@ -160,6 +160,26 @@ void PrintStopFrames(const v1::UploadRunResponse& r) {
   }
 }
 
+namespace {
+
+// "    by depth: near [220, 500) mm 100.0% of 28 (±3.2 mm); ..."
+void PrintCoverageGroups(
+    const char* what,
+    const google::protobuf::RepeatedPtrField<v1::CoverageGroup>& groups) {
+  if (groups.empty()) return;
+  std::string line;
+  for (const v1::CoverageGroup& g : groups) {
+    if (!line.empty()) line += "; ";
+    line += g.count() > 0
+                ? fmt::format("{} {:.1f}% of {} (±{:.1f} mm)", g.label(),
+                              100 * g.coverage(), g.count(), g.mean_half_width_mm())
+                : fmt::format("{} no samples", g.label());
+  }
+  Print("    {}: {}\n", what, line);
+}
+
+}  // namespace
+
 void PrintModel(const v1::ModelVersion& m) {
   Print(
       "camera {}: model version {}, {} samples from run(s) {}\n"
@@ -173,6 +193,8 @@ void PrintModel(const v1::ModelVersion& m) {
   if (ic.count() > 0) {
     Print("  {:.0f}% prediction interval: held-out coverage {:.1f}% of {} samples\n",
           100 * ic.confidence(), 100 * ic.coverage(), ic.count());
+    PrintCoverageGroups("by depth", ic.coverage_by_depth());
+    PrintCoverageGroups("by light", ic.coverage_by_range());
   }
   for (const auto* l : {&m.lateral_x(), &m.lateral_y()}) {
     if (!l->note().empty()) Print("  {}\n", l->note());

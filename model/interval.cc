@@ -7,6 +7,8 @@
 #include <limits>
 #include <utility>
 
+#include "common/text.h"
+
 namespace luxpose {
 namespace {
 
@@ -61,17 +63,16 @@ std::vector<std::pair<double, int>> SortedResiduals(const std::vector<Sample>& s
   return all;
 }
 
-// How many of fold f's residuals (at positions `mine` of the sorted `all`) the interval
-// calibrated on the other folds covers. The k-th smallest of the others is at the first
-// position i with (i + 1) - |mine <= i| >= k.
-size_t CoveredInFold(const std::vector<std::pair<double, int>>& all,
-                     const std::vector<size_t>& mine, double confidence) {
+// The half-width calibrated without fold f (its residuals at positions `mine` of the
+// sorted `all`): the k-th smallest of the others, at the first position i with
+// (i + 1) - |mine <= i| >= k. Infinite when the others are too few.
+double HalfWidthWithoutFold(const std::vector<std::pair<double, int>>& all,
+                            const std::vector<size_t>& mine, double confidence) {
   const size_t n = all.size();
   const size_t others = n - mine.size();
   const double rank = std::ceil((static_cast<double>(others) + 1) * confidence - 1e-9);
-  if (others == 0 || rank > static_cast<double>(others)) {
-    return mine.size();  // no interval without this fold: infinite, it covers
-  }
+  if (others == 0 || rank > static_cast<double>(others))
+    return std::numeric_limits<double>::infinity();
   const size_t k = static_cast<size_t>(std::max(1.0, rank));
   size_t lo = 0, hi = n - 1;
   while (lo < hi) {
@@ -83,39 +84,117 @@ size_t CoveredInFold(const std::vector<std::pair<double, int>>& all,
       lo = mid + 1;
     }
   }
-  const double q = all[lo].first;
-  size_t covered = 0;
-  for (size_t i : mine) covered += all[i].first <= q;
-  return covered;
+  return all[lo].first;
+}
+
+// Per fold, the half-width of the interval calibrated on the other folds.
+std::vector<double> FoldHalfWidths(const std::vector<std::pair<double, int>>& all,
+                                   int folds, double confidence) {
+  std::vector<std::vector<size_t>> at(folds);  // positions of each fold's residuals
+  for (size_t i = 0; i < all.size(); ++i) at[all[i].second].push_back(i);
+  std::vector<double> width(folds, std::numeric_limits<double>::infinity());
+  for (int f = 0; f < folds; ++f) {
+    if (!at[f].empty()) width[f] = HalfWidthWithoutFold(all, at[f], confidence);
+  }
+  return width;
 }
 
 // The held-out coverage over the non-empty sorted `all`: each fold judged by the
 // interval calibrated on the other folds.
-double HeldOutCoverage(const std::vector<std::pair<double, int>>& all, int folds,
-                       double confidence) {
-  const size_t n = all.size();
-  std::vector<std::vector<size_t>> at(folds);  // positions of each fold's residuals
-  for (size_t i = 0; i < n; ++i) at[all[i].second].push_back(i);
+double HeldOutCoverage(const std::vector<std::pair<double, int>>& all,
+                       const std::vector<double>& width) {
   size_t covered = 0;
-  for (int f = 0; f < folds; ++f) {
-    if (at[f].empty()) continue;
-    covered += CoveredInFold(all, at[f], confidence);
+  for (const auto& [residual, f] : all) covered += residual <= width[f];
+  return static_cast<double>(covered) / static_cast<double>(all.size());
+}
+
+// Sums over the predicted samples of one group.
+struct GroupSums {
+  size_t count = 0, covered = 0, finite = 0;
+  double width = 0;
+  void Add(double residual, double half_width) {
+    ++count;
+    covered += residual <= half_width;
+    if (std::isfinite(half_width)) {
+      ++finite;
+      width += half_width;
+    }
   }
-  return static_cast<double>(covered) / static_cast<double>(n);
+  CoverageGroup Group(std::string label, double lo, double hi) const {
+    CoverageGroup g{std::move(label), lo, hi, count};
+    g.coverage = count ? static_cast<double>(covered) / count : 0;
+    g.mean_half_width_mm = finite ? width / finite : 0;
+    return g;
+  }
+};
+
+// Coverage within each third of the true depth span of the predicted samples.
+std::vector<CoverageGroup> ByDepth(const std::vector<Sample>& samples,
+                                   const std::vector<double>& pred,
+                                   const std::vector<int>& fold,
+                                   const std::vector<double>& width) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (std::isnan(pred[i])) continue;
+    lo = std::min(lo, samples[i].true_z_mm);
+    hi = std::max(hi, samples[i].true_z_mm);
+  }
+  if (!(hi >= lo)) return {};
+  const double step = (hi - lo) / 3;
+  GroupSums sums[3];
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (std::isnan(pred[i])) continue;
+    int third =
+        step > 0 ? std::min(2, static_cast<int>((samples[i].true_z_mm - lo) / step)) : 0;
+    sums[third].Add(std::abs(pred[i] - samples[i].true_z_mm), width[fold[i]]);
+  }
+  const char* names[] = {"near", "middle", "far"};
+  std::vector<CoverageGroup> out;
+  for (int k = 0; k < 3; ++k) {
+    double a = lo + k * step, b = k == 2 ? hi : lo + (k + 1) * step;
+    out.push_back(sums[k].Group(std::string(names[k]) + " [" + ShowNumber(a, 4) + ", " +
+                                    ShowNumber(b, 4) + (k == 2 ? "] mm" : ") mm"),
+                                a, b));
+  }
+  return out;
+}
+
+// Coverage within each light range.
+std::vector<CoverageGroup> ByRange(const std::vector<Sample>& samples,
+                                   const std::vector<double>& pred,
+                                   const std::vector<int>& fold,
+                                   const std::vector<double>& width,
+                                   const LightRanges& ranges) {
+  std::vector<GroupSums> sums(ranges.count());
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (std::isnan(pred[i])) continue;
+    sums[ranges.RangeOf(samples[i].measured.lux)].Add(
+        std::abs(pred[i] - samples[i].true_z_mm), width[fold[i]]);
+  }
+  std::vector<CoverageGroup> out;
+  for (size_t r = 0; r < sums.size(); ++r) {
+    int range = static_cast<int>(r);
+    out.push_back(
+        sums[r].Group(ranges.Describe(range), ranges.lo(range), ranges.hi(range)));
+  }
+  return out;
 }
 
 }  // namespace
 
 IntervalCalibration Calibrate(const std::vector<Sample>& samples,
                               const std::vector<double>& pred,
-                              const std::vector<int>& fold, int folds,
-                              double confidence) {
+                              const std::vector<int>& fold, int folds, double confidence,
+                              const LightRanges& ranges) {
   IntervalCalibration cal;
   cal.confidence = confidence;
   const std::vector<std::pair<double, int>> all = SortedResiduals(samples, pred, fold);
   cal.count = all.size();
   if (all.empty()) return cal;
-  cal.coverage = HeldOutCoverage(all, folds, confidence);
+  const std::vector<double> width = FoldHalfWidths(all, folds, confidence);
+  cal.coverage = HeldOutCoverage(all, width);
+  cal.by_depth = ByDepth(samples, pred, fold, width);
+  cal.by_range = ByRange(samples, pred, fold, width, ranges);
   const size_t n = all.size();
   size_t stored = std::min(n, IntervalCalibration::kMaxStored);
   for (size_t k = 0; k < stored; ++k) {

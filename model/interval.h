@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "model/light_ranges.h"
 #include "model/model_version.h"
 #include "model/sample.h"
 
@@ -19,10 +20,12 @@ inline constexpr double kDefaultConfidence = 0.95;
 
 // The calibration from held-out predictions `pred` of the samples' true z (NaN where a
 // row was not predicted), each row held out in fold `fold[row]` of `folds`. Its coverage
-// judges every fold by the interval at `confidence` calibrated on the other folds.
+// judges every fold by the interval at `confidence` calibrated on the other folds,
+// overall, in each third of the true depth span and in each of `ranges`.
 IntervalCalibration Calibrate(const std::vector<Sample>& samples,
                               const std::vector<double>& pred,
-                              const std::vector<int>& fold, int folds, double confidence);
+                              const std::vector<int>& fold, int folds, double confidence,
+                              const LightRanges& ranges = LightRanges());
 
 // The half-width of the version's prediction interval at `confidence` (in (0, 1)): the
 // ceil((n + 1) * confidence)-th smallest of its n held-out absolute residuals; infinity

@@ -399,6 +399,36 @@ TEST(Candidates, SearchedPartitionHeldOutMatchesTheReportedFigure) {
   EXPECT_NEAR(c.holdout.mae_mm, 2.84, 0.005);
 }
 
+// Coverage within each depth third and light range: the groups partition the held-out
+// samples, and their coverages average to the overall one.
+TEST(Intervals, CoverageIsReportedByDepthThirdAndByLightRange) {
+  TrainOptions o;
+  o.light_ranges = *LightRanges::Make({165, 200});
+  auto model = TrainModel(ActeckRun(), o);
+  ASSERT_TRUE(model.ok());
+  const IntervalCalibration& ic = model->interval;
+  for (const auto* groups : {&ic.by_depth, &ic.by_range}) {
+    size_t count = 0;
+    double covered = 0;
+    for (const CoverageGroup& g : *groups) {
+      count += g.count;
+      covered += g.coverage * g.count;
+      std::printf("%-24s %2zu samples, coverage %5.1f%%, mean half-width %.2f mm\n",
+                  g.label.c_str(), g.count, 100 * g.coverage, g.mean_half_width_mm);
+    }
+    EXPECT_EQ(count, ic.count);
+    EXPECT_NEAR(covered / count, ic.coverage, 1e-9);
+  }
+  ASSERT_EQ(ic.by_depth.size(), 3u);
+  EXPECT_EQ(ic.by_depth[0].label.rfind("near [", 0), 0u);
+  EXPECT_LT(ic.by_depth[0].lo, ic.by_depth[2].hi);
+  EXPECT_EQ(ic.by_depth[0].hi, ic.by_depth[1].lo);
+  // One range serves on this run: coverage by the camera's ranges.
+  ASSERT_EQ(ic.by_range.size(), 3u);
+  EXPECT_EQ(ic.by_range[1].lo, 165);
+  EXPECT_TRUE(std::isinf(ic.by_range[2].hi));
+}
+
 // Split-conformal intervals from the held-out residuals cover what they claim, where
 // the classical OLS t-interval of the per-range fits does not.
 TEST(Intervals, HeldOutCoverageIsNearTheConfidence) {
@@ -601,8 +631,9 @@ TEST(ValidateImported, RefusesInconsistentOrNonFiniteVersions) {
 
   m = *trained;
   m.ranges[0].fit->span.y_max_mm = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(refused(m),
-            "range 0 [0, 165) lux: the x and y span must be four finite numbers or unset");
+  EXPECT_EQ(
+      refused(m),
+      "range 0 [0, 165) lux: the x and y span must be four finite numbers or unset");
 
   m = *trained;
   std::swap(m.ranges[0].fit->span.x_min_mm, m.ranges[0].fit->span.x_max_mm);

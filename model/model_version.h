@@ -74,6 +74,16 @@ struct Lateral {
 
 // The held-out absolute residuals of the served correction, for prediction intervals
 // (split-conformal on the cross-validation residuals).
+// The held-out coverage of the samples in one part of the data: a third of the depth
+// span (by true z), or a light range of the served model.
+struct CoverageGroup {
+  std::string label;      // "near [220, 500) mm", "0 [0, 100) lux"
+  double lo = 0, hi = 0;  // true z in mm, or lux (hi may be infinite)
+  size_t count = 0;
+  double coverage = 0;            // a fraction; 0 when count is 0
+  double mean_half_width_mm = 0;  // of the intervals that judged them
+};
+
 struct IntervalCalibration {
   // Sorted ascending; at most kMaxStored order statistics of `count` residuals, evenly
   // spaced by rank and always including the smallest and the largest.
@@ -83,6 +93,10 @@ struct IntervalCalibration {
   // calibrated without it.
   double confidence = 0;
   double coverage = 0;
+  // The same coverage within each third of the depth span, and each light range.
+  std::vector<CoverageGroup> by_depth;
+  std::vector<CoverageGroup> by_range;
+  static constexpr size_t kMaxGroups = 16;
 
   static constexpr size_t kMaxStored = 1001;
   // Residuals beyond this many are thinned to every k-th (in row order) first; `count`

@@ -403,8 +403,12 @@ void JudgeServed(const Training& t, const MethodPick& pick, size_t served,
   model.holdout.raw = model.raw;  // the raw tracker fits nothing: held out, the same
   model.holdout.ranged = model.candidates[pick.candidate].holdout;
   model.holdout.nested = model.methods[served].nested;
+  // Coverage by light range: the served model's ranges, or the camera's when one range
+  // serves.
+  const LightRanges& ranges =
+      model.light_ranges.count() > 1 ? model.light_ranges : t.options.light_ranges;
   model.interval = Calibrate(t.samples, nested_pred, t.split.fold, t.split.folds,
-                             t.options.confidence);
+                             t.options.confidence, ranges);
 }
 
 // Stage: the predictions of every sample for the calibration report.

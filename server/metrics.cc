@@ -151,6 +151,11 @@ Metrics::Metrics()
               .Name("luxpose_model_r2")
               .Help("In-sample R^2 of a version's per-range correction")
               .Register(*registry_)),
+      coverage_(prometheus::BuildGauge()
+                    .Name("luxpose_interval_holdout_coverage_ratio")
+                    .Help("Held-out coverage of a version's prediction interval, overall "
+                          "and per depth third and light range (group)")
+                    .Register(*registry_)),
       runs_stored_(prometheus::BuildGauge()
                        .Name("luxpose_runs_stored")
                        .Help("Calibration runs in the database")
@@ -217,6 +222,20 @@ void Metrics::OnVersion(const ModelVersion& m) {
   holdout_mae_.Add({{"camera", m.camera_id}, {"version", version}, {"model", "simple"}})
       .Set(m.holdout.simple.mae_mm / 1000);
   r2_.Add({{"camera", m.camera_id}, {"version", version}}).Set(m.ranged.r2);
+  if (m.interval.count == 0) return;
+  auto set = [&](const std::string& group, double coverage) {
+    coverage_.Add({{"camera", m.camera_id}, {"version", version}, {"group", group}})
+        .Set(coverage);
+  };
+  set("all", m.interval.coverage);
+  const char* thirds[] = {"depth_near", "depth_middle", "depth_far"};
+  for (size_t k = 0; k < m.interval.by_depth.size() && k < 3; ++k) {
+    if (m.interval.by_depth[k].count > 0) set(thirds[k], m.interval.by_depth[k].coverage);
+  }
+  for (size_t r = 0; r < m.interval.by_range.size(); ++r) {
+    const CoverageGroup& g = m.interval.by_range[r];
+    if (g.count > 0) set("range_" + std::to_string(r + 1), g.coverage);
+  }
 }
 
 void Metrics::OnVersionDeleted(const std::string& camera_id, int64_t version) {
@@ -226,6 +245,13 @@ void Metrics::OnVersionDeleted(const std::string& camera_id, int64_t version) {
         &holdout_mae_.Add({{"camera", camera_id}, {"version", v}, {"model", model}}));
   }
   r2_.Remove(&r2_.Add({{"camera", camera_id}, {"version", v}}));
+  std::vector<std::string> groups = {"all", "depth_near", "depth_middle", "depth_far"};
+  for (size_t r = 1; r <= IntervalCalibration::kMaxGroups; ++r)
+    groups.push_back("range_" + std::to_string(r));
+  for (const std::string& group : groups) {
+    coverage_.Remove(
+        &coverage_.Add({{"camera", camera_id}, {"version", v}, {"group", group}}));
+  }
 }
 
 void Metrics::OnProduction(const ModelVersion& m) {

@@ -58,6 +58,9 @@ class Metrics : public EngineObserver {
   prometheus::Family<prometheus::Gauge>& production_version_;
   prometheus::Family<prometheus::Gauge>& holdout_mae_;
   prometheus::Family<prometheus::Gauge>& r2_;
+  // Held-out coverage of a version's interval: overall ("all"), per depth third
+  // ("depth_near", "depth_middle", "depth_far") and per light range ("range_1"...).
+  prometheus::Family<prometheus::Gauge>& coverage_;
   prometheus::Gauge& runs_stored_;
   prometheus::Gauge& samples_stored_;
 };

@@ -1,5 +1,7 @@
 #include "storage/version_details.h"
 
+#include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 namespace luxpose::storage {
@@ -80,6 +82,33 @@ T Checked(Result<T> r) {
   return *r;
 }
 
+// Coverage groups; an infinite hi (the last light range) is stored as null.
+json GroupsJson(const std::vector<CoverageGroup>& groups) {
+  json out = json::array();
+  for (const CoverageGroup& g : groups) {
+    out.push_back({{"label", g.label},
+                   {"lo", g.lo},
+                   {"hi", std::isfinite(g.hi) ? json(g.hi) : json(nullptr)},
+                   {"count", g.count},
+                   {"coverage", g.coverage},
+                   {"mean_half_width_mm", g.mean_half_width_mm}});
+  }
+  return out;
+}
+
+std::vector<CoverageGroup> GroupsOf(const json& j) {
+  std::vector<CoverageGroup> out;
+  for (const json& g : j) {
+    const json& hi = g.at("hi");
+    out.push_back(
+        {g.at("label").get<std::string>(), g.at("lo").get<double>(),
+         hi.is_null() ? std::numeric_limits<double>::infinity() : hi.get<double>(),
+         g.at("count").get<size_t>(), g.at("coverage").get<double>(),
+         g.at("mean_half_width_mm").get<double>()});
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string EncodeDetails(const ModelVersion& m) {
@@ -124,7 +153,9 @@ std::string EncodeDetails(const ModelVersion& m) {
              {{"abs_residuals_mm", m.interval.abs_residuals},
               {"count", m.interval.count},
               {"confidence", m.interval.confidence},
-              {"coverage", m.interval.coverage}}}};
+              {"coverage", m.interval.coverage},
+              {"coverage_by_depth", GroupsJson(m.interval.by_depth)},
+              {"coverage_by_range", GroupsJson(m.interval.by_range)}}}};
   return j.dump();
 }
 
@@ -177,6 +208,11 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
     m.interval.count = ic.at("count").get<size_t>();
     m.interval.confidence = ic.at("confidence").get<double>();
     m.interval.coverage = ic.at("coverage").get<double>();
+    // Versions stored before coverage was grouped have none.
+    if (ic.contains("coverage_by_depth"))
+      m.interval.by_depth = GroupsOf(ic["coverage_by_depth"]);
+    if (ic.contains("coverage_by_range"))
+      m.interval.by_range = GroupsOf(ic["coverage_by_range"]);
   } catch (const std::exception& e) {
     return Internal("stored version " + std::to_string(m.version) +
                     " has malformed details: " + e.what());

@@ -255,12 +255,28 @@ TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
   // (two standard deviations: 0.95 +- 0.068).
   double coverage = t["coverage"].get<double>();
   EXPECT_NEAR(coverage, 0.95, 2 * std::sqrt(0.95 * 0.05 / 41)) << coverage;
+  // The same coverage within each third of the depth span and each light range: the
+  // groups hold every held-out stop.
+  for (const char* key : {"coverage_by_depth", "coverage_by_range"}) {
+    int64_t stops = 0;
+    for (const json& g : t[key]) {
+      stops += g["count"].get<int64_t>();
+      for (const char* field : {"label", "lo", "hi", "coverage", "mean_half_width_mm"})
+        EXPECT_TRUE(g.contains(field)) << key << " " << field;
+    }
+    EXPECT_EQ(stops, 41) << key;
+  }
+  EXPECT_EQ(t["coverage_by_depth"].size(), 3u);
+  EXPECT_EQ(t["coverage_by_range"].size(), 3u);            // the camera's 165, 200 lux
+  EXPECT_TRUE(t["coverage_by_range"][2]["hi"].is_null());  // open-ended
   EXPECT_FALSE(t["lateral"]["x"]["corrected"].get<bool>());
   EXPECT_NE(t["lateral"]["x"]["note"].get<std::string>().find("passes through"),
             std::string::npos);
 
   CommandResult human = Ctl({"models", "acteck", "--version", "1"});
   EXPECT_NE(human.out.find("candidates"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("by depth: near ["), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("by light: 0 [0, 165) lux"), std::string::npos) << human.out;
   EXPECT_NE(human.out.find("<- serves"), std::string::npos) << human.out;
 
   json forced = CtlJson({"train", "acteck", "--method", "auto"});

@@ -101,6 +101,15 @@ TEST_F(MetricsTest, ValuesMoveAsTheServerWorks) {
             "luxpose_model_holdout_mae_meters{camera=\"acteck\",model=\"ranged\",version="
             "\"1\"}"),
       0.004027, 5e-7);
+  for (const char* group :
+       {"all", "depth_near", "depth_middle", "depth_far", "range_1"}) {
+    double coverage =
+        Value(after, std::string("luxpose_interval_holdout_coverage_ratio{camera="
+                                 "\"acteck\",group=\"") +
+                         group + "\",version=\"1\"}");
+    EXPECT_GE(coverage, 0.5) << group;
+    EXPECT_LE(coverage, 1.0) << group;
+  }
   EXPECT_EQ(
       Value(after,
             "luxpose_rpc_duration_seconds_count{method=\"luxpose.v1.PredictionService/"

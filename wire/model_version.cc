@@ -1,6 +1,7 @@
 #include "wire/model_version.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace luxpose::wire {
@@ -67,11 +68,22 @@ void ToProto(const MethodSummary& ms, v1::MethodSummary* k) {
   ToProto(ms.nested, k->mutable_nested());
 }
 
+void ToProto(const CoverageGroup& g, v1::CoverageGroup* p) {
+  p->set_label(g.label);
+  p->set_lo(g.lo);
+  p->set_hi(g.hi);
+  p->set_count(static_cast<int64_t>(g.count));
+  p->set_coverage(g.coverage);
+  p->set_mean_half_width_mm(g.mean_half_width_mm);
+}
+
 void ToProto(const IntervalCalibration& cal, v1::IntervalCalibration* ic) {
   for (double r : cal.abs_residuals) ic->add_abs_residuals_mm(r);
   ic->set_count(static_cast<int64_t>(cal.count));
   ic->set_confidence(cal.confidence);
   ic->set_coverage(cal.coverage);
+  for (const CoverageGroup& g : cal.by_depth) ToProto(g, ic->add_coverage_by_depth());
+  for (const CoverageGroup& g : cal.by_range) ToProto(g, ic->add_coverage_by_range());
 }
 
 void ToProto(const Origin& origin, v1::Origin* o) {
@@ -226,7 +238,22 @@ Result<MethodSummary> FromProto(const v1::MethodSummary& ms) {
   return k;
 }
 
+Status CheckCoverageGroups(const std::vector<CoverageGroup>& groups, const char* field) {
+  bool ok = groups.size() <= IntervalCalibration::kMaxGroups;
+  for (const CoverageGroup& g : groups) {
+    ok = ok && g.label.size() <= 64 && g.coverage >= 0 && g.coverage <= 1 &&
+         std::isfinite(g.lo) && !std::isnan(g.hi) && g.mean_half_width_mm >= 0;
+  }
+  if (ok) return Status::Ok();
+  return InvalidArgument(std::string("interval.") + field + " must hold at most " +
+                         std::to_string(IntervalCalibration::kMaxGroups) +
+                         " groups, each with a label of at most 64 characters, coverage "
+                         "in [0, 1] and a finite lo");
+}
+
 Status CheckStoredResiduals(const IntervalCalibration& cal) {
+  LUXPOSE_RETURN_IF_ERROR(CheckCoverageGroups(cal.by_depth, "coverage_by_depth"));
+  LUXPOSE_RETURN_IF_ERROR(CheckCoverageGroups(cal.by_range, "coverage_by_range"));
   if (!std::is_sorted(cal.abs_residuals.begin(), cal.abs_residuals.end()) ||
       cal.abs_residuals.size() > IntervalCalibration::kMaxStored ||
       cal.abs_residuals.size() > cal.count ||
@@ -261,12 +288,24 @@ Status ChoiceFromProto(const v1::ModelVersion& p, ModelVersion& m) {
 
 }  // namespace
 
+namespace {
+
+CoverageGroup FromProto(const v1::CoverageGroup& p) {
+  return {p.label(),    p.lo(),
+          p.hi(),       static_cast<size_t>(std::max<int64_t>(0, p.count())),
+          p.coverage(), p.mean_half_width_mm()};
+}
+
+}  // namespace
+
 IntervalCalibration FromProto(const v1::IntervalCalibration& ic) {
   IntervalCalibration cal;
   cal.abs_residuals.assign(ic.abs_residuals_mm().begin(), ic.abs_residuals_mm().end());
   cal.count = static_cast<size_t>(ic.count());
   cal.confidence = ic.confidence();
   cal.coverage = ic.coverage();
+  for (const auto& g : ic.coverage_by_depth()) cal.by_depth.push_back(FromProto(g));
+  for (const auto& g : ic.coverage_by_range()) cal.by_range.push_back(FromProto(g));
   return cal;
 }
 
