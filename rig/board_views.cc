@@ -4,6 +4,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vision/lens.h"
+
 namespace luxpose::rig {
 namespace {
 
@@ -22,14 +24,13 @@ cv::Mat NormalizedRays(const Intrinsics& in) {
   for (int v = 0; v < in.height; ++v) {
     for (int u = 0; u < in.width; ++u) pixels.emplace_back(float(u), float(v));
   }
-  cv::Mat k = (cv::Mat_<double>(3, 3) << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1);
-  cv::Mat d = in.distortion.empty() ? cv::Mat() : cv::Mat(in.distortion, true);
+  const vision::Lens lens = vision::Lens::Of(in);
   std::vector<cv::Point2f> rays;
-  if (in.model == DistortionModel::kFisheye) {
-    cv::fisheye::undistortPoints(pixels, rays, k, d);
+  if (lens.fisheye) {
+    cv::fisheye::undistortPoints(pixels, rays, lens.camera_matrix, lens.distortion);
   } else {
-    cv::undistortPoints(pixels, rays, k, d, cv::noArray(), cv::noArray(),
-                        cv::TermCriteria(cv::TermCriteria::COUNT, 20, 0));
+    cv::undistortPoints(pixels, rays, lens.camera_matrix, lens.distortion, cv::noArray(),
+                        cv::noArray(), cv::TermCriteria(cv::TermCriteria::COUNT, 20, 0));
   }
   return cv::Mat(rays, true).reshape(2, in.height);
 }

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vision/dictionary.h"
+#include "vision/lens.h"
 #include "vision/marker_image.h"
 
 namespace luxpose::rig {
@@ -26,14 +27,15 @@ std::vector<cv::Point2f> ProjectSquare(const RigScene& scene,
     pts.emplace_back(where.x_mm + u * std::cos(yaw), where.y_mm + v,
                      where.z_mm + u * std::sin(yaw));
   }
-  cv::Mat k = (cv::Mat_<double>(3, 3) << in.fx * kSupersample, 0, in.cx * kSupersample, 0,
-               in.fy * kSupersample, in.cy * kSupersample, 0, 0, 1);
-  cv::Mat d = in.distortion.empty() ? cv::Mat() : cv::Mat(in.distortion, true);
+  Intrinsics fine = in;  // the supersampled image's
+  for (double* v : {&fine.fx, &fine.fy, &fine.cx, &fine.cy}) *v *= kSupersample;
+  const vision::Lens lens = vision::Lens::Of(fine);
+  const cv::Vec3d none(0, 0, 0);
   std::vector<cv::Point2d> img;
-  if (in.model == DistortionModel::kFisheye) {
-    cv::fisheye::projectPoints(pts, img, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d);
+  if (lens.fisheye) {
+    cv::fisheye::projectPoints(pts, img, none, none, lens.camera_matrix, lens.distortion);
   } else {
-    cv::projectPoints(pts, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d, img);
+    cv::projectPoints(pts, none, none, lens.camera_matrix, lens.distortion, img);
   }
   return {img.begin(), img.end()};
 }

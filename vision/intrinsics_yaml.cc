@@ -4,6 +4,8 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "vision/lens.h"
+
 namespace luxpose::vision {
 namespace {
 
@@ -139,9 +141,8 @@ Result<Intrinsics> ReadIntrinsicsYaml(const std::string& path) {
 
 std::string IntrinsicsToYaml(const Intrinsics& in) {
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  cv::Mat k = (cv::Mat_<double>(3, 3) << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1);
   if (in.HasImageSize()) fs << "image_width" << in.width << "image_height" << in.height;
-  fs << "camera_matrix" << k;
+  fs << "camera_matrix" << Lens::Of(in).camera_matrix;
   fs << "distortion_model" << DistortionModelName(in.model);
   // Other tools expect the node: no distortion is five zeros.
   std::vector<double> terms = in.distortion;
