@@ -11,11 +11,11 @@ namespace {
 // An answer is never a non-finite number: a version whose coefficients blow up on this
 // measurement refuses it instead.
 Status CheckFiniteAnswer(const Correction& c, const ModelVersion& model) {
-  const std::pair<const char*, double> fields[] = {{"x_mm", c.x_mm},
-                                                   {"y_mm", c.y_mm},
-                                                   {"z_mm", c.z_mm},
-                                                   {"z_lo_mm", c.z_lo_mm},
-                                                   {"z_hi_mm", c.z_hi_mm}};
+  const std::pair<const char*, double> fields[] = {
+      {"x_mm", c.x_mm},       {"y_mm", c.y_mm},       {"z_mm", c.z_mm},
+      {"z_lo_mm", c.z_lo_mm}, {"z_hi_mm", c.z_hi_mm}, {"z_sd_mm", c.z_sd_mm},
+      {"x_lo_mm", c.x_lo_mm}, {"x_hi_mm", c.x_hi_mm}, {"y_lo_mm", c.y_lo_mm},
+      {"y_hi_mm", c.y_hi_mm}};
   for (const auto& [name, v] : fields) {
     if (std::isfinite(v)) continue;
     return OutOfRange(std::string("version ") + std::to_string(model.version) +
@@ -74,6 +74,32 @@ Status OutsideSpan(const ModelVersion& model, int index, const Measurement& m) {
   return OutOfRange(msg.str());
 }
 
+// The interval of one axis, corrected to `value`, at a measurement corrected to z at
+// `lux`; false when the calibration cannot give one at `confidence`.
+bool AxisInterval(const IntervalCalibration& cal, double confidence, double value,
+                  double z_mm, double lux, double* lo, double* hi, double* sd) {
+  const double half = HalfWidthAt(cal, confidence, z_mm, lux);
+  if (!std::isfinite(half)) return false;
+  *lo = value - half;
+  *hi = value + half;
+  *sd = StandardDeviationAt(cal, z_mm, lux);
+  return true;
+}
+
+// The intervals of z, and of x and y where corrected, into `c`.
+void SetIntervals(const ModelVersion& model, double lux, double confidence,
+                  Correction& c) {
+  c.has_interval = AxisInterval(model.interval, confidence, c.z_mm, c.z_mm, lux,
+                                &c.z_lo_mm, &c.z_hi_mm, &c.z_sd_mm);
+  if (c.has_interval) c.confidence = confidence;
+  if (c.x_corrected)
+    c.has_x_interval = AxisInterval(model.lateral_x.interval, confidence, c.x_mm, c.z_mm,
+                                    lux, &c.x_lo_mm, &c.x_hi_mm, &c.x_sd_mm);
+  if (c.y_corrected)
+    c.has_y_interval = AxisInterval(model.lateral_y.interval, confidence, c.y_mm, c.z_mm,
+                                    lux, &c.y_lo_mm, &c.y_hi_mm, &c.y_sd_mm);
+}
+
 }  // namespace
 
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
@@ -97,13 +123,7 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
   c.x_mm = c.x_corrected ? range.x_fit->coef.Apply(m) : m.x_mm;
   c.y_mm = c.y_corrected ? range.y_fit->coef.Apply(m) : m.y_mm;
   c.z_mm = fit.coef.Apply(m);
-  double half = IntervalHalfWidth(model.interval, confidence);
-  if (std::isfinite(half)) {
-    c.has_interval = true;
-    c.confidence = confidence;
-    c.z_lo_mm = c.z_mm - half;
-    c.z_hi_mm = c.z_mm + half;
-  }
+  SetIntervals(model, m.lux, confidence, c);
   c.range = index;
   c.lux_lo = range.lux_lo;
   c.lux_hi = range.lux_hi;

@@ -19,11 +19,18 @@ struct Correction {
   double z_mm = 0;
   bool x_corrected = false;
   bool y_corrected = false;
-  // The prediction interval of z at `confidence`, when the version can give one.
+  // The prediction interval of z at `confidence`, when the version can give one, and
+  // the standard deviation of z's error; both follow the version's interval scale.
   bool has_interval = false;
   double confidence = 0;
   double z_lo_mm = 0;
   double z_hi_mm = 0;
+  double z_sd_mm = 0;
+  // The same for x and y where they are corrected and the version calibrated them.
+  bool has_x_interval = false;
+  double x_lo_mm = 0, x_hi_mm = 0, x_sd_mm = 0;
+  bool has_y_interval = false;
+  double y_lo_mm = 0, y_hi_mm = 0, y_sd_mm = 0;
   int range = 0;
   double lux_lo = 0;
   double lux_hi = 0;

@@ -1,6 +1,7 @@
 #include "model/folds.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <unordered_map>
@@ -56,6 +57,23 @@ FoldAssignment AssignFolds(const std::vector<Sample>& samples,
     out.fold[i] = one_out ? static_cast<int>(g) : static_cast<int>(g % out.folds);
   }
   return out;
+}
+
+size_t StopsPredicted(const std::vector<Sample>& samples,
+                      const std::vector<double>& pred) {
+  std::vector<int32_t> stops;
+  size_t stopless = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (std::isnan(pred[i])) continue;
+    if (!samples[i].stop) {
+      ++stopless;
+    } else if (stops.empty() || stops.back() != *samples[i].stop) {
+      stops.push_back(*samples[i].stop);
+    }
+  }
+  std::sort(stops.begin(), stops.end());
+  return static_cast<size_t>(std::unique(stops.begin(), stops.end()) - stops.begin()) +
+         stopless;
 }
 
 }  // namespace luxpose

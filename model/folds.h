@@ -26,4 +26,9 @@ FoldAssignment AssignFolds(const std::vector<Sample>& samples,
                            size_t max_leave_one_out_stops,
                            size_t max_leave_one_out_samples, int k_folds);
 
+// The stops (a stop-less row counts as a stop of its own) with at least one row whose
+// `pred` is not NaN.
+size_t StopsPredicted(const std::vector<Sample>& samples,
+                      const std::vector<double>& pred);
+
 }  // namespace luxpose

@@ -8,6 +8,8 @@
 #include <utility>
 
 #include "common/text.h"
+#include "model/candidates.h"
+#include "model/folds.h"
 
 namespace luxpose {
 namespace {
@@ -40,25 +42,45 @@ void SortByResidual(std::vector<std::pair<double, int>>& v) {
   }
 }
 
-// The (|residual|, fold) of every predicted row, sorted by residual. Beyond
-// kMaxResiduals, every k-th residual in row order: the quantiles and the coverage are
-// then within a fraction of a percent, at a fraction of the cost.
-std::vector<std::pair<double, int>> SortedResiduals(const std::vector<Sample>& samples,
-                                                    const std::vector<double>& pred,
-                                                    const std::vector<int>& fold) {
-  const size_t residuals = static_cast<size_t>(
-      std::count_if(pred.begin(), pred.end(), [](double p) { return !std::isnan(p); }));
+// One held-out residual: its size, what its scale follows, and where it is reported.
+struct Held {
+  double abs = 0;
+  double depth = 0;  // the held-out corrected z
+  double lux = 0;
+  double true_z = 0;
+  int fold = 0;
+};
+
+// Every predicted row of `h`, beyond kMaxResiduals every k-th in row order: the
+// quantiles and the coverage are then within a fraction of a percent, at a fraction of
+// the cost.
+std::vector<Held> HeldResiduals(const HeldOutSet& h) {
+  auto usable = [&h](size_t i) {
+    return !std::isnan(h.pred[i]) && !std::isnan(h.depth[i]);
+  };
+  size_t residuals = 0;
+  for (size_t i = 0; i < h.samples.size(); ++i) residuals += usable(i);
   const size_t every =
       std::max<size_t>(1, (residuals + IntervalCalibration::kMaxResiduals - 1) /
                               IntervalCalibration::kMaxResiduals);
-  std::vector<std::pair<double, int>> all;
+  std::vector<Held> all;
   all.reserve(residuals / every + 1);
   size_t seen = 0;
-  for (size_t i = 0; i < samples.size(); ++i) {
-    if (std::isnan(pred[i])) continue;
-    if (seen++ % every == 0)
-      all.push_back({std::abs(pred[i] - samples[i].true_z_mm), fold[i]});
+  for (size_t i = 0; i < h.samples.size(); ++i) {
+    if (!usable(i) || seen++ % every != 0) continue;
+    const Sample& s = h.samples[i];
+    all.push_back({std::abs(h.pred[i] - TruthOf(s, h.target)), h.depth[i], s.measured.lux,
+                   s.true_z_mm, h.fold[i]});
   }
+  return all;
+}
+
+// (|residual| / scale, fold) of every residual, sorted.
+std::vector<std::pair<double, int>> SortedScores(const std::vector<Held>& held,
+                                                 const IntervalScale& scale) {
+  std::vector<std::pair<double, int>> all;
+  all.reserve(held.size());
+  for (const Held& e : held) all.push_back({e.abs / scale.At(e.depth, e.lux), e.fold});
   SortByResidual(all);
   return all;
 }
@@ -99,16 +121,64 @@ std::vector<double> FoldHalfWidths(const std::vector<std::pair<double, int>>& al
   return width;
 }
 
-// The held-out coverage over the non-empty sorted `all`: each fold judged by the
-// interval calibrated on the other folds.
-double HeldOutCoverage(const std::vector<std::pair<double, int>>& all,
-                       const std::vector<double>& width) {
-  size_t covered = 0;
-  for (const auto& [residual, f] : all) covered += residual <= width[f];
-  return static_cast<double>(covered) / static_cast<double>(all.size());
+// The constant interval's half-width of every residual: its fold's, calibrated on the
+// other folds.
+std::vector<double> ConstantWidths(const std::vector<Held>& held, int folds,
+                                   double confidence) {
+  const std::vector<double> fold_width =
+      FoldHalfWidths(SortedScores(held, IntervalScale()), folds, confidence);
+  std::vector<double> width;
+  width.reserve(held.size());
+  for (const Held& e : held) width.push_back(fold_width[e.fold]);
+  return width;
 }
 
-// Sums over the predicted samples of one group.
+// The k-th smallest (1-based) of `scores`, reordering them; infinity when k > size.
+double KthSmallest(std::vector<double>& scores, size_t k) {
+  if (k == 0 || k > scores.size()) return std::numeric_limits<double>::infinity();
+  std::nth_element(scores.begin(), scores.begin() + (k - 1), scores.end());
+  return scores[k - 1];
+}
+
+// The half-width of every residual under a scale of `kind`: the scale fitted and the
+// quantile taken on the other folds, times that scale at the residual.
+std::vector<double> ScaledWidths(ScaleKind kind, const std::vector<Held>& held, int folds,
+                                 double confidence) {
+  std::vector<ScaleSums> of_fold(folds);
+  ScaleSums total;
+  for (const Held& e : held) {
+    double x = ScaleRegressor(kind, e.depth, e.lux);
+    of_fold[e.fold].Add(x, e.abs);
+    total.Add(x, e.abs);
+  }
+  std::vector<double> width(held.size(), std::numeric_limits<double>::infinity());
+  std::vector<double> scores;
+  for (int f = 0; f < folds; ++f) {
+    if (of_fold[f].n == 0) continue;
+    const IntervalScale scale = FitScale(kind, total - of_fold[f]);
+    scores.clear();
+    for (const Held& e : held) {
+      if (e.fold != f) scores.push_back(e.abs / scale.At(e.depth, e.lux));
+    }
+    const double others = static_cast<double>(scores.size());
+    const double rank = std::ceil((others + 1) * confidence - 1e-9);
+    const double q = rank > others
+                         ? std::numeric_limits<double>::infinity()
+                         : KthSmallest(scores, static_cast<size_t>(std::max(1.0, rank)));
+    for (size_t i = 0; i < held.size(); ++i) {
+      if (held[i].fold == f) width[i] = q * scale.At(held[i].depth, held[i].lux);
+    }
+  }
+  return width;
+}
+
+std::vector<double> WidthsOf(ScaleKind kind, const std::vector<Held>& held, int folds,
+                             double confidence) {
+  return kind == ScaleKind::kConstant ? ConstantWidths(held, folds, confidence)
+                                      : ScaledWidths(kind, held, folds, confidence);
+}
+
+// Sums over the residuals of one group.
 struct GroupSums {
   size_t count = 0, covered = 0, finite = 0;
   double width = 0;
@@ -120,33 +190,30 @@ struct GroupSums {
       width += half_width;
     }
   }
+  double Coverage() const { return count ? static_cast<double>(covered) / count : 0; }
   CoverageGroup Group(std::string label, double lo, double hi) const {
     CoverageGroup g{std::move(label), lo, hi, count};
-    g.coverage = count ? static_cast<double>(covered) / count : 0;
+    g.coverage = Coverage();
     g.mean_half_width_mm = finite ? width / finite : 0;
     return g;
   }
 };
 
-// Coverage within each third of the true depth span of the predicted samples.
-std::vector<CoverageGroup> ByDepth(const std::vector<Sample>& samples,
-                                   const std::vector<double>& pred,
-                                   const std::vector<int>& fold,
+// Coverage within each third of the true depth span of the residuals.
+std::vector<CoverageGroup> ByDepth(const std::vector<Held>& held,
                                    const std::vector<double>& width) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (size_t i = 0; i < samples.size(); ++i) {
-    if (std::isnan(pred[i])) continue;
-    lo = std::min(lo, samples[i].true_z_mm);
-    hi = std::max(hi, samples[i].true_z_mm);
+  for (const Held& e : held) {
+    lo = std::min(lo, e.true_z);
+    hi = std::max(hi, e.true_z);
   }
   if (!(hi >= lo)) return {};
   const double step = (hi - lo) / 3;
   GroupSums sums[3];
-  for (size_t i = 0; i < samples.size(); ++i) {
-    if (std::isnan(pred[i])) continue;
+  for (size_t i = 0; i < held.size(); ++i) {
     int third =
-        step > 0 ? std::min(2, static_cast<int>((samples[i].true_z_mm - lo) / step)) : 0;
-    sums[third].Add(std::abs(pred[i] - samples[i].true_z_mm), width[fold[i]]);
+        step > 0 ? std::min(2, static_cast<int>((held[i].true_z - lo) / step)) : 0;
+    sums[third].Add(held[i].abs, width[i]);
   }
   const char* names[] = {"near", "middle", "far"};
   std::vector<CoverageGroup> out;
@@ -160,17 +227,12 @@ std::vector<CoverageGroup> ByDepth(const std::vector<Sample>& samples,
 }
 
 // Coverage within each light range.
-std::vector<CoverageGroup> ByRange(const std::vector<Sample>& samples,
-                                   const std::vector<double>& pred,
-                                   const std::vector<int>& fold,
+std::vector<CoverageGroup> ByRange(const std::vector<Held>& held,
                                    const std::vector<double>& width,
                                    const LightRanges& ranges) {
   std::vector<GroupSums> sums(ranges.count());
-  for (size_t i = 0; i < samples.size(); ++i) {
-    if (std::isnan(pred[i])) continue;
-    sums[ranges.RangeOf(samples[i].measured.lux)].Add(
-        std::abs(pred[i] - samples[i].true_z_mm), width[fold[i]]);
-  }
+  for (size_t i = 0; i < held.size(); ++i)
+    sums[ranges.RangeOf(held[i].lux)].Add(held[i].abs, width[i]);
   std::vector<CoverageGroup> out;
   for (size_t r = 0; r < sums.size(); ++r) {
     int range = static_cast<int>(r);
@@ -180,21 +242,86 @@ std::vector<CoverageGroup> ByRange(const std::vector<Sample>& samples,
   return out;
 }
 
+// A scale judged by the widths it gives: valid when its coverage reaches `required`
+// overall and `required_third` in every depth third with residuals.
+ScaleCandidate JudgeScale(ScaleKind kind, const std::vector<Held>& held,
+                          const std::vector<double>& width, double confidence,
+                          double required, double required_third) {
+  GroupSums all;
+  double score = 0;
+  for (size_t i = 0; i < held.size(); ++i) {
+    all.Add(held[i].abs, width[i]);
+    score += 2 * width[i] + 2 / (1 - confidence) * std::max(0.0, held[i].abs - width[i]);
+  }
+  ScaleCandidate c;
+  c.kind = kind;
+  c.mean_interval_score_mm = score / static_cast<double>(held.size());
+  CoverageGroup overall = all.Group("", 0, 0);
+  c.coverage = overall.coverage;
+  c.mean_half_width_mm = all.finite == all.count
+                             ? overall.mean_half_width_mm
+                             : std::numeric_limits<double>::infinity();
+  c.by_depth = ByDepth(held, width);
+  c.valid = c.coverage >= required && std::isfinite(c.mean_half_width_mm);
+  for (const CoverageGroup& g : c.by_depth)
+    c.valid = c.valid && (g.count == 0 || g.coverage >= required_third);
+  return c;
+}
+
+// The valid scale of the lowest mean interval score (one within 1% of a simpler one's
+// loses to it); the first, constant, when none is valid.
+size_t ChooseScale(const std::vector<ScaleCandidate>& candidates) {
+  size_t best = 0;
+  bool found = false;
+  for (size_t k = 0; k < candidates.size(); ++k) {
+    const ScaleCandidate& c = candidates[k];
+    if (!c.valid) continue;
+    if (!found ||
+        c.mean_interval_score_mm < 0.99 * candidates[best].mean_interval_score_mm) {
+      best = k;
+      found = true;
+    }
+  }
+  return best;
+}
+
+// The normalized residuals' root mean square.
+double ScoreRms(const std::vector<std::pair<double, int>>& scores) {
+  double sum = 0;
+  for (const auto& [score, fold] : scores) sum += score * score;
+  return scores.empty() ? 0 : std::sqrt(sum / static_cast<double>(scores.size()));
+}
+
 }  // namespace
 
-IntervalCalibration Calibrate(const std::vector<Sample>& samples,
-                              const std::vector<double>& pred,
-                              const std::vector<int>& fold, int folds, double confidence,
+IntervalCalibration Calibrate(const HeldOutSet& h, double confidence,
                               const LightRanges& ranges) {
   IntervalCalibration cal;
   cal.confidence = confidence;
-  const std::vector<std::pair<double, int>> all = SortedResiduals(samples, pred, fold);
-  cal.count = all.size();
-  if (all.empty()) return cal;
-  const std::vector<double> width = FoldHalfWidths(all, folds, confidence);
-  cal.coverage = HeldOutCoverage(all, width);
-  cal.by_depth = ByDepth(samples, pred, fold, width);
-  cal.by_range = ByRange(samples, pred, fold, width, ranges);
+  const std::vector<Held> held = HeldResiduals(h);
+  cal.count = held.size();
+  if (held.empty()) return cal;
+  cal.stops = StopsPredicted(h.samples, h.pred);
+  cal.required_coverage = RequiredCoverage(confidence, cal.stops);
+  const double required_third = RequiredCoverage(confidence, (cal.stops + 2) / 3);
+  std::vector<std::vector<double>> widths;
+  for (ScaleKind kind : kScaleKinds) {
+    widths.push_back(WidthsOf(kind, held, h.folds, confidence));
+    cal.scale_candidates.push_back(JudgeScale(kind, held, widths.back(), confidence,
+                                              cal.required_coverage, required_third));
+  }
+  const size_t chosen = ChooseScale(cal.scale_candidates);
+  ScaleCandidate& serves = cal.scale_candidates[chosen];
+  serves.chosen = true;
+  cal.coverage = serves.coverage;
+  cal.by_depth = serves.by_depth;
+  cal.by_range = ByRange(held, widths[chosen], ranges);
+
+  ScaleSums sums;
+  for (const Held& e : held) sums.Add(ScaleRegressor(serves.kind, e.depth, e.lux), e.abs);
+  cal.scale = FitScale(serves.kind, sums);
+  const std::vector<std::pair<double, int>> all = SortedScores(held, cal.scale);
+  cal.score_rms = ScoreRms(all);
   const size_t n = all.size();
   size_t stored = std::min(n, IntervalCalibration::kMaxStored);
   for (size_t k = 0; k < stored; ++k) {
@@ -202,6 +329,21 @@ IntervalCalibration Calibrate(const std::vector<Sample>& samples,
     cal.abs_residuals.push_back(all[rank].first);
   }
   return cal;
+}
+
+double RequiredCoverage(double confidence, size_t stops) {
+  if (stops == 0) return confidence;
+  return confidence - 2 * std::sqrt(confidence * (1 - confidence) / stops);
+}
+
+double StandardDeviationAt(const IntervalCalibration& cal, double z_mm, double lux) {
+  double rms = cal.score_rms;
+  if (!(rms > 0) && !cal.abs_residuals.empty()) {
+    double sum = 0;
+    for (double r : cal.abs_residuals) sum += r * r;
+    rms = std::sqrt(sum / static_cast<double>(cal.abs_residuals.size()));
+  }
+  return rms * cal.scale.At(z_mm, lux);
 }
 
 size_t ResidualsNeeded(double confidence) {

@@ -12,23 +12,39 @@
 
 #include "model/light_ranges.h"
 #include "model/model_version.h"
+#include "model/regression.h"
 #include "model/sample.h"
 
 namespace luxpose {
 
 inline constexpr double kDefaultConfidence = 0.95;
 
-// The calibration from held-out predictions `pred` of the samples' true z (NaN where a
-// row was not predicted), each row held out in fold `fold[row]` of `folds`. Its coverage
-// judges every fold by the interval at `confidence` calibrated on the other folds,
-// overall, in each third of the true depth span and in each of `ranges`.
-IntervalCalibration Calibrate(const std::vector<Sample>& samples,
-                              const std::vector<double>& pred,
-                              const std::vector<int>& fold, int folds, double confidence,
+// What an interval calibration judges: held-out predictions `pred` of `target` for the
+// samples (NaN where a row was not predicted), the held-out corrected z `depth` its
+// scale may follow (for z, pred itself), each row held out in fold `fold[row]`.
+struct HeldOutSet {
+  const std::vector<Sample>& samples;
+  const std::vector<double>& pred;
+  const std::vector<double>& depth;
+  const std::vector<int>& fold;
+  int folds = 0;
+  Target target = Target::kZ;
+};
+
+// The calibration of `held` at `confidence`. Every scale of kScaleKinds is judged by
+// held-out coverage (each fold by the scale and quantile calibrated on the others) and
+// the narrowest valid one serves; constant when none is valid. Its coverage is
+// reported overall, in each third of the true depth span and in each of `ranges`.
+IntervalCalibration Calibrate(const HeldOutSet& held, double confidence,
                               const LightRanges& ranges = LightRanges());
 
+// The coverage a scale must reach, overall, from residuals of `stops` stops: the
+// confidence less two binomial standard deviations.
+double RequiredCoverage(double confidence, size_t stops);
+
 // The half-width of the version's prediction interval at `confidence` (in (0, 1)): the
-// ceil((n + 1) * confidence)-th smallest of its n held-out absolute residuals; infinity
+// ceil((n + 1) * confidence)-th smallest of its n normalized held-out residuals (mm
+// for a constant scale); infinity
 // when that rank exceeds n (too few residuals for that confidence).
 // Inline: every Predict asks it.
 inline double IntervalHalfWidth(const IntervalCalibration& cal, double confidence) {
@@ -43,6 +59,16 @@ inline double IntervalHalfWidth(const IntervalCalibration& cal, double confidenc
   size_t i = stored == 1 ? 0 : (k * (stored - 1) + (n - 2)) / (n - 1);
   return cal.abs_residuals[std::min(i, stored - 1)];
 }
+// The half-width at `confidence` of the interval of a measurement corrected to `z_mm`
+// at `lux`: the quantile times the scale there.
+inline double HalfWidthAt(const IntervalCalibration& cal, double confidence, double z_mm,
+                          double lux) {
+  return IntervalHalfWidth(cal, confidence) * cal.scale.At(z_mm, lux);
+}
+// The standard deviation of that measurement's error: the normalized residuals' root
+// mean square times the scale.
+double StandardDeviationAt(const IntervalCalibration& cal, double z_mm, double lux);
+
 // The fewest held-out residuals an interval at `confidence` needs.
 size_t ResidualsNeeded(double confidence);
 

@@ -449,7 +449,8 @@ TEST(Intervals, HeldOutCoverageIsNearTheConfidence) {
   auto c = Correct(*model, {-13, 38, 600, 180}, false);
   ASSERT_TRUE(c.ok());
   EXPECT_TRUE(c->has_interval);
-  EXPECT_DOUBLE_EQ(c->z_hi_mm - c->z_mm, q95);
+  EXPECT_NEAR(c->z_hi_mm - c->z_mm, HalfWidthAt(model->interval, 0.95, c->z_mm, 180),
+              1e-9);
   EXPECT_FALSE(Correct(*model, {-13, 38, 600, 180}, false, 0.99)->has_interval);
 
   // The classical t-interval of the fixed per-range model, judged on held-out stops.
@@ -477,6 +478,100 @@ TEST(Intervals, HeldOutCoverageIsNearTheConfidence) {
   std::printf("held-out coverage at 95%%: conformal %.3f, OLS t-interval %.3f\n",
               model->interval.coverage, t_coverage);
   EXPECT_LT(t_coverage, model->interval.coverage);
+}
+
+// The interval follows the error: on the bundled run the held-out errors grow with
+// depth, so a scaled interval serves, half as wide or less on the nearer half than the
+// constant one, still covering within binomial noise overall and in every third.
+TEST(Intervals, AdaptiveWidthFollowsTheErrorWithDepth) {
+  TrainOptions o;
+  o.light_ranges = *LightRanges::Make({165, 200});
+  const std::vector<Sample> samples = ActeckRun();
+  auto model = TrainModel(samples, o);
+  ASSERT_TRUE(model.ok());
+  const IntervalCalibration& ic = model->interval;
+  ASSERT_EQ(ic.scale_candidates.size(), std::size(kScaleKinds));
+  const ScaleCandidate& constant = ic.scale_candidates[0];
+  EXPECT_EQ(constant.kind, ScaleKind::kConstant);
+  for (const ScaleCandidate& c : ic.scale_candidates) {
+    std::printf(
+        "scale %-8s coverage %5.1f%% mean half-width %6.2f mm, near %6.2f far "
+        "%6.2f, interval score %6.2f mm%s%s\n",
+        ScaleKindName(c.kind), 100 * c.coverage, c.mean_half_width_mm,
+        c.by_depth[0].mean_half_width_mm, c.by_depth[2].mean_half_width_mm,
+        c.mean_interval_score_mm, c.valid ? " valid" : "", c.chosen ? " chosen" : "");
+  }
+  EXPECT_NE(ic.scale.kind, ScaleKind::kConstant);
+  EXPECT_GE(ic.coverage, ic.required_coverage);
+  EXPECT_EQ(ic.stops, 41u);
+  for (const CoverageGroup& g : ic.by_depth) EXPECT_GE(g.coverage, 0.8) << g.label;
+
+  // At predict time, the nearer half of the rail against the constant width.
+  std::vector<double> z;
+  for (const Sample& s : samples) z.push_back(s.true_z_mm);
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  const double median = z[z.size() / 2];
+  const double constant_half = constant.mean_half_width_mm;
+  double near = 0, far = 0;
+  size_t n_near = 0, n_far = 0;
+  for (const Sample& s : samples) {
+    auto c = Correct(*model, s.measured, true);
+    ASSERT_TRUE(c.ok());
+    ASSERT_TRUE(c->has_interval);
+    EXPECT_GT(c->z_sd_mm, 0);
+    EXPECT_LT(c->z_sd_mm, c->z_hi_mm - c->z_mm);
+    (s.true_z_mm < median ? near : far) += c->z_hi_mm - c->z_mm;
+    ++(s.true_z_mm < median ? n_near : n_far);
+  }
+  std::printf("half-width nearer half %.2f mm, farther half %.2f mm; constant %.2f mm\n",
+              near / n_near, far / n_far, constant_half);
+  EXPECT_LE(near / n_near, 0.5 * constant_half);
+  EXPECT_GT(far / n_far, near / n_near);
+}
+
+// A method that cannot be judged on every stop says so: the stops it was judged on,
+// and the range that could not be refitted without a stop, with its samples.
+TEST(Candidates, AMethodJudgedOnFewerStopsSaysWhy) {
+  TrainOptions o;
+  o.light_ranges = *LightRanges::Make({165, 200});
+  o.min_samples_per_range = 10;  // the [165, 200) range has exactly 10 stops
+  auto model = TrainModel(ActeckRun(), o);
+  ASSERT_TRUE(model.ok());
+  const MethodSummary* fixed = nullptr;
+  for (const MethodSummary& m : model->methods) {
+    std::printf("%-6s judged on %zu stops%s%s\n", MethodName(m.method), m.stops,
+                m.not_compared.empty() ? "" : ": ", m.not_compared.c_str());
+    if (m.method == Method::kFixed) fixed = &m;
+    if (m.method == Method::kSimple) EXPECT_EQ(m.stops, 41u);
+  }
+  ASSERT_NE(fixed, nullptr);
+  EXPECT_EQ(fixed->stops, 31u);
+  EXPECT_NE(fixed->not_compared.find("judged on 31 of the 41 stops"), std::string::npos)
+      << fixed->not_compared;
+  EXPECT_NE(fixed->not_compared.find("light range 1 [165, 200) lux keeps 9 samples (at "
+                                     "least 10 needed)"),
+            std::string::npos)
+      << fixed->not_compared;
+  EXPECT_NE(model->method, Method::kFixed);
+  for (const Candidate& c : model->candidates) EXPECT_LE(c.stops, 41u);
+}
+
+// Too few residuals, or a scale that cannot cover: the constant scale serves.
+TEST(Intervals, ConstantScaleServesWhenNoOtherIsValid) {
+  std::vector<Sample> samples = ActeckRun();
+  std::vector<double> pred, fold;
+  std::vector<int> folds;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    // Errors that do not follow depth or light: alternating 1 and 9 mm.
+    pred.push_back(samples[i].true_z_mm + (i % 2 ? 9 : 1));
+    folds.push_back(static_cast<int>(i));
+  }
+  IntervalCalibration ic =
+      Calibrate({samples, pred, pred, folds, static_cast<int>(samples.size())}, 0.95);
+  EXPECT_EQ(ic.scale.kind, ScaleKind::kConstant);
+  EXPECT_TRUE(ic.scale_candidates[0].chosen);
+  EXPECT_DOUBLE_EQ(IntervalHalfWidth(ic, 0.95), 9);
+  EXPECT_DOUBLE_EQ(StandardDeviationAt(ic, 500, 100), std::sqrt((81.0 * 20 + 21) / 41));
 }
 
 // A run that moves the marker along x gets x corrected; one that does not passes x

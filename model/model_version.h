@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "model/features.h"
+#include "model/interval_scale.h"
 #include "model/light_ranges.h"
 #include "model/regression.h"
 
@@ -49,6 +50,7 @@ struct Candidate {
   Figures in_sample;
   Figures holdout;
   Figures nested;
+  size_t stops = 0;  // the stops its nested figures were judged on
   // The features this method picks on all the data (held-out MAE, parsimony rule).
   bool chosen = false;
   bool served = false;
@@ -61,19 +63,12 @@ struct MethodSummary {
   FeatureSet features;  // chosen on all the data
   std::vector<double> boundaries;
   Figures nested;
+  // The stops its nested figures were judged on, and why it was not compared with the
+  // others when it was judged on fewer stops than some (empty when compared).
+  size_t stops = 0;
+  std::string not_compared;
 };
 
-// The correction of x or y: fitted when the training runs moved the marker along that
-// axis, passed through otherwise. `note` says which and why.
-struct Lateral {
-  bool corrected = false;
-  std::string note;
-  Figures in_sample;
-  Figures holdout;
-};
-
-// The held-out absolute residuals of the served correction, for prediction intervals
-// (split-conformal on the cross-validation residuals).
 // The held-out coverage of the samples in one part of the data: a third of the depth
 // span (by true z), or a light range of the served model.
 struct CoverageGroup {
@@ -84,11 +79,33 @@ struct CoverageGroup {
   double mean_half_width_mm = 0;  // of the intervals that judged them
 };
 
+// One scale an interval could follow, judged like the served one: each stop by the
+// scale and quantile calibrated without it.
+struct ScaleCandidate {
+  ScaleKind kind = ScaleKind::kConstant;
+  double coverage = 0;
+  double mean_half_width_mm = 0;
+  // Mean interval (Winkler) score, mm: the width plus 2 / (1 - confidence) times the
+  // miss of every residual outside; lower is better, and wide or missing both cost.
+  double mean_interval_score_mm = 0;
+  std::vector<CoverageGroup> by_depth;
+  // Its coverage, overall and in every depth third, is within binomial noise of the
+  // confidence (see IntervalCalibration::required_coverage).
+  bool valid = false;
+  bool chosen = false;
+};
+
 struct IntervalCalibration {
-  // Sorted ascending; at most kMaxStored order statistics of `count` residuals, evenly
-  // spaced by rank and always including the smallest and the largest.
+  // How the interval's width follows the measurement; constant for versions from before.
+  IntervalScale scale;
+  // Sorted ascending; at most kMaxStored order statistics of the `count` held-out
+  // residuals normalized by the scale (|residual| / scale, in mm), evenly spaced by rank
+  // and always including the smallest and the largest.
   std::vector<double> abs_residuals;
   size_t count = 0;
+  // Root mean square of the normalized residuals (mm): times the scale, the standard
+  // deviation of an answer. 0 for versions from before (then taken from abs_residuals).
+  double score_rms = 0;
   // Held-out coverage of the `confidence` interval: each stop judged by the interval
   // calibrated without it.
   double confidence = 0;
@@ -97,11 +114,26 @@ struct IntervalCalibration {
   std::vector<CoverageGroup> by_depth;
   std::vector<CoverageGroup> by_range;
   static constexpr size_t kMaxGroups = 16;
+  // Every scale tried, simplest first, and the coverage a valid one had to reach
+  // overall (the thirds: the same noise on a third of the stops).
+  std::vector<ScaleCandidate> scale_candidates;
+  double required_coverage = 0;
+  size_t stops = 0;  // the stops the residuals come from
 
   static constexpr size_t kMaxStored = 1001;
   // Residuals beyond this many are thinned to every k-th (in row order) first; `count`
   // is then the number kept.
   static constexpr size_t kMaxResiduals = 100000;
+};
+
+// The correction of x or y: fitted when the training runs moved the marker along that
+// axis, passed through otherwise. `note` says which and why.
+struct Lateral {
+  bool corrected = false;
+  std::string note;
+  Figures in_sample;
+  Figures holdout;
+  IntervalCalibration interval;  // of the corrected axis, when corrected
 };
 
 // Cross-validated figures: each stop predicted by models fitted without it.

@@ -1,6 +1,7 @@
 #include "model/trainer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -254,6 +255,13 @@ Candidate JudgeCandidate(const Training& t, size_t mi, size_t fs, const RangeCon
   }
   cand.nested = m == Method::kAuto ? FiguresOf(t.samples, nested.of_auto[fs], Target::kZ)
                                    : cand.holdout;
+  cand.stops = m == Method::kAuto
+                   ? StopsPredicted(t.samples, nested.of_auto[fs])
+                   : StopsPredicted(t.samples,
+                                    t.feature_count() == 1
+                                        ? nested.of_method[mi]
+                                        : HeldOutPredictions(c, Target::kZ, t.min_samples,
+                                                             t.split.fold));
   return cand;
 }
 
@@ -284,6 +292,7 @@ MethodPick JudgeMethod(const Training& t, size_t mi, NestedPredictions& nested,
   MethodSummary summary;
   summary.method = t.methods[mi];
   summary.nested = FiguresOf(t.samples, pred, Target::kZ);
+  summary.stops = StopsPredicted(t.samples, pred);
   MethodPick out;
   if (!configs[pick].starts.empty()) {
     model.candidates[first + pick].chosen = true;
@@ -305,11 +314,43 @@ std::vector<MethodPick> JudgeCandidates(const Training& t, NestedPredictions& ne
   return picks;
 }
 
+// "stop 7", or "row 12" for a sample without one.
+std::string StopName(const Sample& s, size_t row) {
+  return s.stop ? "stop " + std::to_string(*s.stop) : "row " + std::to_string(row + 1);
+}
+
+// Why method mi, judged on fewer stops than the most any method was judged on, is not
+// compared: the first stop it could not predict, and the light range of its config on
+// all the data that stop falls into, with the samples that range keeps without it.
+std::string NotComparedReason(const Training& t, const MethodPick& pick,
+                              const std::vector<double>& pred, size_t stops,
+                              size_t most) {
+  std::string out = "judged on " + std::to_string(stops) + " of the " +
+                    std::to_string(most) + " stops the others were";
+  size_t row = 0;
+  while (row < pred.size() && !std::isnan(pred[row])) ++row;
+  if (row == pred.size() || pick.config.starts.empty()) return out;
+  const RangeConfig& c = pick.config;
+  const int k = c.SegmentOf(t.samples[row].measured.lux);
+  size_t kept = c.set->Sum(c.starts[k], c.end(k)).count();
+  for (size_t i = 0; i < t.samples.size(); ++i)
+    kept -= t.split.fold[i] == t.split.fold[row] &&
+            c.SegmentOf(t.samples[i].measured.lux) == k;
+  auto ranges = LightRanges::Make(c.Boundaries());
+  out += ": without " + StopName(t.samples[row], row) + ", light range " +
+         (ranges.ok() ? ranges->Describe(k) : std::to_string(k)) + " keeps " +
+         std::to_string(kept) + " samples";
+  if (kept < t.min_samples)
+    return out + " (at least " + std::to_string(t.min_samples) + " needed)";
+  return out + ", too few distinct to fit " + c.features.ToString();
+}
+
 // Stage: the served method, recorded in the model: the lowest nested MAE, a tie to the
 // simpler, among the methods judged on every stop any method was judged on (a method
 // whose ranges cannot be refitted without some stops is not compared on the easier
 // rest); when none could be judged (too few stops), the simplest that can be fitted.
 Result<size_t> ChooseServed(const Training& t, const std::vector<MethodPick>& picks,
+                            const std::vector<std::vector<double>>& nested_of,
                             ModelVersion& model) {
   size_t judged = 0;
   for (const MethodSummary& m : model.methods)
@@ -324,6 +365,13 @@ Result<size_t> ChooseServed(const Training& t, const std::vector<MethodPick>& pi
   }
   for (size_t mi = 0; mi < picks.size() && served < 0; ++mi) {
     if (!picks[mi].config.starts.empty()) served = static_cast<int>(mi);
+  }
+  size_t most = 0;
+  for (const MethodSummary& m : model.methods) most = std::max(most, m.stops);
+  for (size_t mi = 0; mi < picks.size(); ++mi) {
+    MethodSummary& m = model.methods[mi];
+    if (m.nested.samples < judged)
+      m.not_compared = NotComparedReason(t, picks[mi], nested_of[mi], m.stops, most);
   }
   if (served < 0) {
     return FailedPrecondition(
@@ -407,8 +455,9 @@ void JudgeServed(const Training& t, const MethodPick& pick, size_t served,
   // serves.
   const LightRanges& ranges =
       model.light_ranges.count() > 1 ? model.light_ranges : t.options.light_ranges;
-  model.interval = Calibrate(t.samples, nested_pred, t.split.fold, t.split.folds,
-                             t.options.confidence, ranges);
+  model.interval = Calibrate(
+      {t.samples, nested_pred, nested_pred, t.split.fold, t.split.folds, Target::kZ},
+      t.options.confidence, ranges);
 }
 
 // Stage: the predictions of every sample for the calibration report.
@@ -439,9 +488,10 @@ std::string Mm(double v) {
 }
 
 // x or y (target `t`) corrected with the served ranges and features, when the runs
-// moved the marker along it by more than options.lateral_min_span_mm.
+// moved the marker along it by more than options.lateral_min_span_mm; its interval
+// calibrated on its held-out residuals, its scale following the nested z `depth`.
 void FitLateralAxis(const Training& t, const RangeConfig& cfg, Target target,
-                    ModelVersion& model) {
+                    const std::vector<double>& depth, ModelVersion& model) {
   Lateral& lat = target == Target::kX ? model.lateral_x : model.lateral_y;
   const char* axis = target == Target::kX ? "x" : "y";
   double lo = kInf, hi = -kInf;
@@ -467,16 +517,25 @@ void FitLateralAxis(const Training& t, const RangeConfig& cfg, Target target,
   }
   lat.corrected = fitted > 0;
   lat.in_sample = InSampleFigures(cfg, target, t.min_samples);
-  lat.holdout = HeldOutFigures(cfg, target, t.min_samples, t.split.fold);
+  const std::vector<double> held =
+      HeldOutPredictions(cfg, target, t.min_samples, t.split.fold);
+  lat.holdout = FiguresOf(t.samples, held, target);
+  if (lat.corrected) {
+    lat.interval =
+        Calibrate({t.samples, held, depth, t.split.fold, t.split.folds, target},
+                  t.options.confidence, model.light_ranges);
+  }
   lat.note = std::string("true ") + axis + " spans " + Mm(hi - lo) + ": " + axis +
              " corrected in " + std::to_string(fitted) + " of " +
              std::to_string(fits.size()) + " light ranges";
 }
 
 // Stage: x and y, corrected with the same ranges and features where the runs moved
-// them.
-void FitLateral(const Training& t, const RangeConfig& cfg, ModelVersion& model) {
-  for (Target target : {Target::kX, Target::kY}) FitLateralAxis(t, cfg, target, model);
+// them, with intervals whose scale follows the nested z `depth`.
+void FitLateral(const Training& t, const RangeConfig& cfg,
+                const std::vector<double>& depth, ModelVersion& model) {
+  for (Target target : {Target::kX, Target::kY})
+    FitLateralAxis(t, cfg, target, depth, model);
 }
 
 }  // namespace
@@ -494,13 +553,13 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   SearchOnAllData(t);
   NestedPredictions nested = NestedSearch(t);
   const std::vector<MethodPick> picks = JudgeCandidates(t, nested, model);
-  LUXPOSE_ASSIGN_OR_RETURN(auto served, ChooseServed(t, picks, model));
+  LUXPOSE_ASSIGN_OR_RETURN(auto served, ChooseServed(t, picks, nested.of_method, model));
   const MethodPick& pick = picks[served];
   LUXPOSE_RETURN_IF_ERROR(FitServedRanges(t, pick.config, model));
   FigureServedRanges(t, pick.config, model);
   JudgeServed(t, pick, served, nested.of_method[served], model);
   if (trace) FillTrace(t, pick.config, nested.of_method[served], *trace);
-  FitLateral(t, pick.config, model);
+  FitLateral(t, pick.config, nested.of_method[served], model);
   return model;
 }
 
