@@ -49,12 +49,16 @@ std::vector<double> Doubles(const Repeated& r) {
   return {r.begin(), r.end()};
 }
 
+json IntervalJson(const v1::IntervalCalibration& ic);
+
 json LateralJson(const v1::Lateral& l) {
   return {
       {"corrected", l.corrected()},
       {"note", l.note()},
       {"in_sample_mae_mm", l.corrected() ? json(l.in_sample().mae_mm()) : json(nullptr)},
-      {"holdout_mae_mm", l.corrected() ? json(l.holdout().mae_mm()) : json(nullptr)}};
+      {"holdout_mae_mm", l.corrected() ? json(l.holdout().mae_mm()) : json(nullptr)},
+      {"interval",
+       l.interval().count() > 0 ? IntervalJson(l.interval()) : json(nullptr)}};
 }
 
 // The interval half-width at `confidence` from the stored residuals, as the server
@@ -138,7 +142,8 @@ json CandidatesJson(const v1::ModelVersion& m) {
                           {"holdout_mae_mm", c.holdout().mae_mm()},
                           {"nested_mae_mm", c.nested().mae_mm()},
                           {"chosen", c.chosen()},
-                          {"served", c.served()}});
+                          {"served", c.served()},
+                          {"stops", c.stops()}});
   }
   return candidates;
 }
@@ -151,7 +156,10 @@ json MethodsJson(const v1::ModelVersion& m) {
          {"features", Strings(s.features())},
          {"boundaries", Doubles(s.boundaries_lux())},
          {"nested_mae_mm",
-          s.nested().samples() > 0 ? json(s.nested().mae_mm()) : json(nullptr)}});
+          s.nested().samples() > 0 ? json(s.nested().mae_mm()) : json(nullptr)},
+         {"stops", s.stops()},
+         {"not_compared",
+          s.not_compared().empty() ? json(nullptr) : json(s.not_compared())}});
   }
   return methods;
 }
@@ -173,6 +181,37 @@ json CoverageJson(const google::protobuf::RepeatedPtrField<v1::CoverageGroup>& g
   return out;
 }
 
+json ScalesJson(const v1::IntervalCalibration& ic) {
+  json out = json::array();
+  for (const v1::ScaleCandidate& c : ic.scale_candidates()) {
+    out.push_back({{"kind", c.kind()},
+                   {"coverage", c.coverage()},
+                   {"mean_half_width_mm", Number(c.mean_half_width_mm())},
+                   {"mean_interval_score_mm", Number(c.mean_interval_score_mm())},
+                   {"coverage_by_depth", CoverageJson(c.coverage_by_depth())},
+                   {"valid", c.valid()},
+                   {"chosen", c.chosen()}});
+  }
+  return out;
+}
+
+json IntervalJson(const v1::IntervalCalibration& ic) {
+  const v1::IntervalScale& s = ic.scale();
+  return {{"confidence", ic.confidence()},
+          {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
+          {"holdout_residuals", ic.count()},
+          {"half_width_mm", HalfWidth(ic, ic.confidence() > 0 ? ic.confidence() : 0.95)},
+          {"scale",
+           {{"kind", s.kind().empty() ? "constant" : s.kind()},
+            {"intercept", s.kind().empty() ? 1.0 : s.intercept()},
+            {"slope", s.slope()},
+            {"floor", s.kind().empty() ? 1.0 : s.floor()}}},
+          {"score_rms_mm", ic.score_rms_mm()},
+          {"required_coverage", ic.required_coverage()},
+          {"stops", ic.stops()},
+          {"scale_candidates", ScalesJson(ic)}};
+}
+
 }  // namespace
 
 json ToJson(const v1::ModelVersion& m) {
@@ -187,11 +226,7 @@ json ToJson(const v1::ModelVersion& m) {
       {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
       {"coverage_by_depth", CoverageJson(ic.coverage_by_depth())},
       {"coverage_by_range", CoverageJson(ic.coverage_by_range())},
-      {"interval",
-       {{"confidence", ic.confidence()},
-        {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
-        {"holdout_residuals", ic.count()},
-        {"half_width_mm", HalfWidth(ic, ic.confidence() > 0 ? ic.confidence() : 0.95)}}},
+      {"interval", IntervalJson(ic)},
       {"lateral", {{"x", LateralJson(m.lateral_x())}, {"y", LateralJson(m.lateral_y())}}},
       {"camera_id", m.camera_id()},
       {"version", m.version()},
@@ -246,6 +281,13 @@ json ToJson(const v1::Prediction& p) {
           {"z_lo_mm", p.confidence() > 0 ? json(p.z_lo_mm()) : json(nullptr)},
           {"z_hi_mm", p.confidence() > 0 ? json(p.z_hi_mm()) : json(nullptr)},
           {"confidence", p.confidence() > 0 ? json(p.confidence()) : json(nullptr)},
+          {"z_sd_mm", p.confidence() > 0 ? json(p.z_sd_mm()) : json(nullptr)},
+          {"x_lo_mm", p.x_sd_mm() > 0 ? json(p.x_lo_mm()) : json(nullptr)},
+          {"x_hi_mm", p.x_sd_mm() > 0 ? json(p.x_hi_mm()) : json(nullptr)},
+          {"x_sd_mm", p.x_sd_mm() > 0 ? json(p.x_sd_mm()) : json(nullptr)},
+          {"y_lo_mm", p.y_sd_mm() > 0 ? json(p.y_lo_mm()) : json(nullptr)},
+          {"y_hi_mm", p.y_sd_mm() > 0 ? json(p.y_hi_mm()) : json(nullptr)},
+          {"y_sd_mm", p.y_sd_mm() > 0 ? json(p.y_sd_mm()) : json(nullptr)},
           {"x_corrected", p.x_corrected()},
           {"y_corrected", p.y_corrected()},
           {"filtered", p.filtered()},

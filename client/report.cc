@@ -136,11 +136,10 @@ std::string Summary(const json& data) {
     }
   }
   out += SummaryItem(
-      "interval", Percent(Field(interval, "confidence")) + " nominal, \u00b1 " +
-                      Fixed(Field(interval, "half_width_mm"), 3) +
-                      " mm; measured coverage " + Percent(Field(interval, "coverage")) +
-                      " on " + Plain(Field(interval, "holdout_samples")) +
-                      " held-out samples");
+      "interval", Percent(Field(interval, "confidence")) + " nominal, width following " +
+                      Plain(Field(interval, "scale")) + "; measured coverage " +
+                      Percent(Field(interval, "coverage")) + " on " +
+                      Plain(Field(interval, "holdout_samples")) + " held-out samples");
   out += "</dl>\n";
   return out;
 }
@@ -172,7 +171,7 @@ std::string CandidatesTable(const json& candidates) {
       "<h2>Candidates</h2>\n"
       "<table id=\"candidates-table\">\n<thead><tr><th>method</th><th>boundaries lux</th>"
       "<th>features</th><th>MAE mm</th><th>held-out MAE mm</th><th>nested MAE mm</th>"
-      "<th>served</th></tr></thead>\n<tbody>\n";
+      "<th>stops judged</th><th>served</th></tr></thead>\n<tbody>\n";
   if (candidates.is_array()) {
     for (const json& row : candidates) {
       bool served = Field(row, "served") == true;
@@ -180,8 +179,59 @@ std::string CandidatesTable(const json& candidates) {
       out += TextCell(Field(row, "method")) + TextCell(Field(row, "boundaries_lux")) +
              TextCell(Field(row, "features")) + NumberCell(row, "mae_mm", 3) +
              NumberCell(row, "holdout_mae_mm", 3) + NumberCell(row, "nested_mae_mm", 3) +
-             "<td>" + (served ? "served" : "") + "</td></tr>\n";
+             TextCell(Field(row, "stops")) + "<td>" + (served ? "served" : "") +
+             "</td></tr>\n";
     }
+  }
+  return out + "</tbody>\n</table>\n";
+}
+
+// Every method as a whole procedure, the stops it was judged on and why it was not
+// compared.
+std::string MethodsTable(const json& methods) {
+  std::string out =
+      "<h2>Methods</h2>\n"
+      "<table id=\"methods-table\">\n<thead><tr><th>method</th><th>nested MAE mm</th>"
+      "<th>stops judged</th><th>not compared because</th></tr></thead>\n<tbody>\n";
+  if (methods.is_array()) {
+    for (const json& row : methods) {
+      out += "<tr>" + TextCell(Field(row, "method")) +
+             NumberCell(row, "nested_mae_mm", 3) + TextCell(Field(row, "stops")) +
+             "<td class=\"text\">" + Escape(Plain(Field(row, "not_compared"))) +
+             "</td></tr>\n";
+    }
+  }
+  return out + "</tbody>\n</table>\n";
+}
+
+// Every interval scale judged: coverage and mean half-width overall and by depth third.
+std::string ScalesTable(const json& interval) {
+  std::string out =
+      "<h2>Interval scales</h2>\n"
+      "<p class=\"note\">Each stop judged by the scale and quantile calibrated without "
+      "it. Valid: coverage at least " +
+      Percent(Field(interval, "required_coverage")) +
+      " overall and within noise in every depth third; the valid scale of the lowest "
+      "interval score serves.</p>\n"
+      "<table id=\"scales-table\">\n<thead><tr><th>scale</th><th>coverage</th>"
+      "<th>mean half-width mm</th><th>near</th><th>middle</th><th>far</th>"
+      "<th>interval score mm</th><th>valid</th><th>serves</th></tr></thead>\n<tbody>\n";
+  const json& scales = Field(interval, "scale_candidates");
+  if (!scales.is_array()) return out + "</tbody>\n</table>\n";
+  for (const json& row : scales) {
+    bool chosen = Field(row, "chosen") == true;
+    out += chosen ? "<tr class=\"served\">" : "<tr>";
+    out += TextCell(Field(row, "kind")) + "<td>" + Percent(Field(row, "coverage")) +
+           "</td>" + NumberCell(row, "mean_half_width_mm", 2);
+    const json& thirds = Field(row, "coverage_by_depth");
+    for (size_t k = 0; k < 3; ++k) {
+      const json& g = thirds.is_array() && k < thirds.size() ? thirds[k] : json();
+      out += "<td>" + Percent(Field(g, "coverage")) + " \u00b1" +
+             Fixed(Field(g, "mean_half_width_mm"), 1) + "</td>";
+    }
+    out += NumberCell(row, "mean_interval_score_mm", 2) + "<td>" +
+           (Field(row, "valid") == true ? "yes" : "no") + "</td><td>" +
+           (chosen ? "serves" : "") + "</td></tr>\n";
   }
   return out + "</tbody>\n</table>\n";
 }
@@ -242,7 +292,9 @@ std::string RenderReportHtml(const json& data) {
               {{"title", Escape(title)},
                {"summary", Summary(data)},
                {"tables", FiguresTable(Field(data, "figures")) +
-                              CandidatesTable(Field(data, "candidates"))},
+                              CandidatesTable(Field(data, "candidates")) +
+                              MethodsTable(Field(data, "methods")) +
+                              ScalesTable(Field(data, "interval"))},
                {"data", ScriptSafeJson(data)},
                {"chart_js", std::string(report_assets::kChartJs)}});
 }

@@ -4,7 +4,9 @@
 #include <string>
 #include <vector>
 
+#include "model/interval.h"
 #include "model/light_ranges.h"
+#include "wire/interval.h"
 
 namespace luxpose {
 namespace {
@@ -33,6 +35,44 @@ std::vector<double> Doubles(const Repeated& r) {
   return {r.begin(), r.end()};
 }
 
+json Groups(const google::protobuf::RepeatedPtrField<v1::CoverageGroup>& groups) {
+  json out = json::array();
+  for (const auto& g : groups) {
+    out.push_back({{"label", g.label()},
+                   {"lo", Number(g.lo())},
+                   {"hi", Number(g.hi())},
+                   {"count", g.count()},
+                   {"coverage", g.count() > 0 ? json(g.coverage()) : json(nullptr)},
+                   {"mean_half_width_mm", Number(g.mean_half_width_mm())}});
+  }
+  return out;
+}
+
+// The served interval: its scale, coverage overall and by depth third, and every scale
+// that was judged.
+json IntervalDocument(const v1::IntervalCalibration& ic) {
+  json scales = json::array();
+  for (const auto& c : ic.scale_candidates()) {
+    scales.push_back({{"kind", c.kind()},
+                      {"coverage", c.coverage()},
+                      {"mean_half_width_mm", Number(c.mean_half_width_mm())},
+                      {"mean_interval_score_mm", Number(c.mean_interval_score_mm())},
+                      {"coverage_by_depth", Groups(c.coverage_by_depth())},
+                      {"valid", c.valid()},
+                      {"chosen", c.chosen()}});
+  }
+  const double confidence = ic.confidence() > 0 ? ic.confidence() : 0.95;
+  return {{"confidence", ic.confidence()},
+          {"scale", ic.scale().kind().empty() ? "constant" : ic.scale().kind()},
+          {"half_width_mm", Number(IntervalHalfWidth(wire::FromProto(ic), confidence))},
+          {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
+          {"holdout_samples", ic.count()},
+          {"required_coverage", ic.required_coverage()},
+          {"coverage_by_depth", Groups(ic.coverage_by_depth())},
+          {"coverage_by_range", Groups(ic.coverage_by_range())},
+          {"scale_candidates", scales}};
+}
+
 }  // namespace
 
 json ReportDocument(const v1::ReportResponse& report) {
@@ -58,7 +98,15 @@ json ReportDocument(const v1::ReportResponse& report) {
                           {"mae_mm", Number(c.in_sample().mae_mm())},
                           {"holdout_mae_mm", Number(c.holdout().mae_mm())},
                           {"nested_mae_mm", Number(c.nested().mae_mm())},
+                          {"stops", c.stops()},
                           {"served", c.served()}});
+  }
+  json methods = json::array();
+  for (const auto& ms : m.methods()) {
+    methods.push_back({{"method", ms.method()},
+                       {"nested_mae_mm", Number(ms.nested().mae_mm())},
+                       {"stops", ms.stops()},
+                       {"not_compared", ms.not_compared()}});
   }
   json samples = json::array();
   for (const auto& s : report.samples()) {
@@ -77,13 +125,6 @@ json ReportDocument(const v1::ReportResponse& report) {
                        {"z_hi_mm", Number(s.z_hi_mm())}});
   }
   const v1::IntervalCalibration& ic = m.interval();
-  double half = std::nan("");
-  for (const auto& s : report.samples()) {
-    if (std::isfinite(s.z_hi_mm()) && std::isfinite(s.served_holdout_z_mm())) {
-      half = s.z_hi_mm() - s.served_holdout_z_mm();
-      break;
-    }
-  }
   return {{"camera_id", m.camera_id()},
           {"version", m.version()},
           {"trained_at_unix", m.trained_at_unix()},
@@ -95,11 +136,8 @@ json ReportDocument(const v1::ReportResponse& report) {
             {"boundaries_lux", Doubles(m.boundaries_lux())},
             {"features", Strings(m.features())}}},
           {"fixed_boundaries_lux", Doubles(report.fixed_boundaries_lux())},
-          {"interval",
-           {{"confidence", ic.confidence()},
-            {"half_width_mm", Number(half)},
-            {"coverage", ic.count() > 0 ? json(ic.coverage()) : json(nullptr)},
-            {"holdout_samples", ic.count()}}},
+          {"interval", IntervalDocument(ic)},
+          {"methods", methods},
           {"lateral", {{"x", m.lateral_x().note()}, {"y", m.lateral_y().note()}}},
           {"figures", figures},
           {"candidates", candidates},

@@ -67,22 +67,46 @@ void PrintHoldout(const v1::ModelVersion& m) {
 }
 
 void PrintCandidates(const v1::ModelVersion& m) {
-  Print("  candidates (MAE mm)   {:<22} {:<16} {:>9} {:>9} {:>9}\n", "features",
-        "boundaries lux", "in-sample", "held-out", "nested");
+  Print("  candidates (MAE mm)   {:<22} {:<16} {:>9} {:>9} {:>9} {:>6}\n", "features",
+        "boundaries lux", "in-sample", "held-out", "nested", "stops");
   for (const auto& c : m.candidates()) {
     std::string b = c.boundaries_lux().empty()
                         ? "-"
                         : fmt::format("{:g}", fmt::join(c.boundaries_lux(), ","));
-    Print("    {:<19} {:<22} {:<16} {:>9.3f} {:>9.3f} {:>9.3f}{}\n", c.method(),
+    Print("    {:<19} {:<22} {:<16} {:>9.3f} {:>9.3f} {:>9.3f} {:>6}{}\n", c.method(),
           Joined(c.features()), b, c.in_sample().mae_mm(), c.holdout().mae_mm(),
-          c.nested().mae_mm(),
+          c.nested().mae_mm(), c.stops(),
           c.served()   ? "  <- serves"
           : c.chosen() ? "  (method's pick)"
                        : "");
   }
   Print("  methods, choices redone in every fold (nested MAE mm):");
-  for (const auto& s : m.methods()) Print(" {} {:.3f}", s.method(), s.nested().mae_mm());
+  for (const auto& s : m.methods())
+    Print(" {} {:.3f} ({} stops)", s.method(), s.nested().mae_mm(), s.stops());
   Print("\n");
+  for (const auto& s : m.methods()) {
+    if (!s.not_compared().empty())
+      Print("    {} not compared: {}\n", s.method(), s.not_compared());
+  }
+}
+
+// "    scales: constant 95.1% ±10.1 mm (score 23.1) valid; lux ... <- serves"
+void PrintScales(const v1::IntervalCalibration& ic) {
+  if (ic.scale_candidates().empty()) return;
+  std::string line;
+  for (const v1::ScaleCandidate& c : ic.scale_candidates()) {
+    if (!line.empty()) line += "; ";
+    line += fmt::format("{} {:.1f}% ±{:.1f} mm (score {:.1f}){}", c.kind(),
+                        100 * c.coverage(), c.mean_half_width_mm(),
+                        c.mean_interval_score_mm(),
+                        c.chosen()  ? " <- serves"
+                        : c.valid() ? ""
+                                    : " under-covers");
+  }
+  Print(
+      "    scales judged (valid: coverage >= {:.1f}% over {} stops, and within noise in "
+      "each depth third): {}\n",
+      100 * ic.required_coverage(), ic.stops(), line);
 }
 
 }  // namespace
@@ -191,8 +215,12 @@ void PrintModel(const v1::ModelVersion& m) {
   if (m.candidates_size() > 0) PrintCandidates(m);
   const auto& ic = m.interval();
   if (ic.count() > 0) {
-    Print("  {:.0f}% prediction interval: held-out coverage {:.1f}% of {} samples\n",
-          100 * ic.confidence(), 100 * ic.coverage(), ic.count());
+    Print(
+        "  {:.0f}% prediction interval, width following {}: held-out coverage {:.1f}% of "
+        "{} samples\n",
+        100 * ic.confidence(), ic.scale().kind().empty() ? "constant" : ic.scale().kind(),
+        100 * ic.coverage(), ic.count());
+    PrintScales(ic);
     PrintCoverageGroups("by depth", ic.coverage_by_depth());
     PrintCoverageGroups("by light", ic.coverage_by_range());
   }
@@ -229,9 +257,15 @@ void PrintPrediction(const v1::Prediction& p) {
 }
 
 void PrintInterval(const v1::Prediction& p) {
+  if (p.confidence() > 0 && p.x_sd_mm() > 0)
+    Print("  {:.0f}% interval: x in [{:.3f}, {:.3f}] mm (sd {:.3f} mm)\n",
+          100 * p.confidence(), p.x_lo_mm(), p.x_hi_mm(), p.x_sd_mm());
+  if (p.confidence() > 0 && p.y_sd_mm() > 0)
+    Print("  {:.0f}% interval: y in [{:.3f}, {:.3f}] mm (sd {:.3f} mm)\n",
+          100 * p.confidence(), p.y_lo_mm(), p.y_hi_mm(), p.y_sd_mm());
   if (p.confidence() > 0) {
-    Print("  {:.0f}% interval: z in [{:.3f}, {:.3f}] mm\n", 100 * p.confidence(),
-          p.z_lo_mm(), p.z_hi_mm());
+    Print("  {:.0f}% interval: z in [{:.3f}, {:.3f}] mm (sd {:.3f} mm)\n",
+          100 * p.confidence(), p.z_lo_mm(), p.z_hi_mm(), p.z_sd_mm());
   }
 }
 

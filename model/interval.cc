@@ -242,6 +242,11 @@ std::vector<CoverageGroup> ByRange(const std::vector<Held>& held,
   return out;
 }
 
+// The interval score of a residual under half-width `width`.
+double IntervalScore(double residual, double width, double confidence) {
+  return 2 * width + 2 / (1 - confidence) * std::max(0.0, residual - width);
+}
+
 // A scale judged by the widths it gives: valid when its coverage reaches `required`
 // overall and `required_third` in every depth third with residuals.
 ScaleCandidate JudgeScale(ScaleKind kind, const std::vector<Held>& held,
@@ -251,7 +256,7 @@ ScaleCandidate JudgeScale(ScaleKind kind, const std::vector<Held>& held,
   double score = 0;
   for (size_t i = 0; i < held.size(); ++i) {
     all.Add(held[i].abs, width[i]);
-    score += 2 * width[i] + 2 / (1 - confidence) * std::max(0.0, held[i].abs - width[i]);
+    score += IntervalScore(held[i].abs, width[i], confidence);
   }
   ScaleCandidate c;
   c.kind = kind;
@@ -268,21 +273,47 @@ ScaleCandidate JudgeScale(ScaleKind kind, const std::vector<Held>& held,
   return c;
 }
 
-// The valid scale of the lowest mean interval score (one within 1% of a simpler one's
-// loses to it); the first, constant, when none is valid.
-size_t ChooseScale(const std::vector<ScaleCandidate>& candidates) {
-  size_t best = 0;
-  bool found = false;
+// Per fold, the sum of the interval scores of its residuals.
+std::vector<double> FoldScores(const std::vector<Held>& held,
+                               const std::vector<double>& width, double confidence,
+                               int folds) {
+  std::vector<double> sums(folds, 0);
+  for (size_t i = 0; i < held.size(); ++i)
+    sums[held[i].fold] += IntervalScore(held[i].abs, width[i], confidence);
+  return sums;
+}
+
+// The standard error of the mean per-residual score difference of two scales, with the
+// folds as clusters (the residuals of one stop are not independent).
+double PairedError(const std::vector<double>& a, const std::vector<double>& b, size_t n) {
+  const size_t folds = a.size();
+  if (folds < 2 || n == 0) return 0;
+  double mean = 0;
+  for (size_t f = 0; f < folds; ++f) mean += a[f] - b[f];
+  mean /= static_cast<double>(folds);
+  double ss = 0;
+  for (size_t f = 0; f < folds; ++f) ss += (a[f] - b[f] - mean) * (a[f] - b[f] - mean);
+  return std::sqrt(ss * folds / (folds - 1)) / static_cast<double>(n);
+}
+
+// The valid scale of the lowest mean interval score, or the constant one when it is
+// valid and within one standard error of that (the one-standard-error rule: the scaled
+// kinds each fit two numbers, the constant none); constant when none is valid.
+size_t ChooseScale(const std::vector<ScaleCandidate>& candidates,
+                   const std::vector<std::vector<double>>& fold_scores, size_t n) {
+  int best = -1;
   for (size_t k = 0; k < candidates.size(); ++k) {
-    const ScaleCandidate& c = candidates[k];
-    if (!c.valid) continue;
-    if (!found ||
-        c.mean_interval_score_mm < 0.99 * candidates[best].mean_interval_score_mm) {
-      best = k;
-      found = true;
-    }
+    if (!candidates[k].valid) continue;
+    if (best < 0 ||
+        candidates[k].mean_interval_score_mm < candidates[best].mean_interval_score_mm)
+      best = static_cast<int>(k);
   }
-  return best;
+  if (best <= 0) return 0;
+  const double gap =
+      candidates[0].mean_interval_score_mm - candidates[best].mean_interval_score_mm;
+  if (candidates[0].valid && gap <= PairedError(fold_scores[0], fold_scores[best], n))
+    return 0;
+  return static_cast<size_t>(best);
 }
 
 // The normalized residuals' root mean square.
@@ -304,13 +335,14 @@ IntervalCalibration Calibrate(const HeldOutSet& h, double confidence,
   cal.stops = StopsPredicted(h.samples, h.pred);
   cal.required_coverage = RequiredCoverage(confidence, cal.stops);
   const double required_third = RequiredCoverage(confidence, (cal.stops + 2) / 3);
-  std::vector<std::vector<double>> widths;
+  std::vector<std::vector<double>> widths, fold_scores;
   for (ScaleKind kind : kScaleKinds) {
     widths.push_back(WidthsOf(kind, held, h.folds, confidence));
+    fold_scores.push_back(FoldScores(held, widths.back(), confidence, h.folds));
     cal.scale_candidates.push_back(JudgeScale(kind, held, widths.back(), confidence,
                                               cal.required_coverage, required_third));
   }
-  const size_t chosen = ChooseScale(cal.scale_candidates);
+  const size_t chosen = ChooseScale(cal.scale_candidates, fold_scores, held.size());
   ScaleCandidate& serves = cal.scale_candidates[chosen];
   serves.chosen = true;
   cal.coverage = serves.coverage;

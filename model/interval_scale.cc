@@ -69,11 +69,18 @@ IntervalScale FitScale(ScaleKind kind, const ScaleSums& s) {
   const double var = s.xx / s.n - (s.x / s.n) * (s.x / s.n);
   const double mean_x = s.x / s.n;
   if (!(var > 1e-12 * std::max(1.0, mean_x * mean_x))) return constant;
-  const double slope = (s.xr / s.n - mean_x * mean_r) / var;
+  double slope = (s.xr / s.n - mean_x * mean_r) / var;
+  double intercept = mean_r - slope * mean_x;
+  // A scale must not cross zero inside the data: a negative intercept under a rising
+  // slope (errors that grow faster than linearly) fits through the origin instead.
+  if (intercept < 0 && slope > 0 && s.xx > 0) {
+    slope = s.xr / s.xx;
+    intercept = 0;
+  }
   IntervalScale scale;
   scale.kind = kind;
   scale.slope = slope / mean_r;
-  scale.intercept = (mean_r - slope * mean_x) / mean_r;
+  scale.intercept = intercept / mean_r;
   scale.floor = IntervalScale::kFloor;
   return scale.Valid() ? scale : constant;
 }

@@ -45,7 +45,8 @@ struct ScaleSums {
   ScaleSums operator-(const ScaleSums& o) const;
 };
 
-// The scale of `kind` fitted to `sums` and made relative to their mean |residual|;
+// The scale of `kind` fitted to `sums` (through the origin when a free intercept would
+// be negative under a rising slope) and made relative to their mean |residual|;
 // the constant scale when kind is constant, the residuals are all zero, or the
 // regressor does not vary.
 IntervalScale FitScale(ScaleKind kind, const ScaleSums& sums);

@@ -542,7 +542,9 @@ TEST(Candidates, AMethodJudgedOnFewerStopsSaysWhy) {
     std::printf("%-6s judged on %zu stops%s%s\n", MethodName(m.method), m.stops,
                 m.not_compared.empty() ? "" : ": ", m.not_compared.c_str());
     if (m.method == Method::kFixed) fixed = &m;
-    if (m.method == Method::kSimple) EXPECT_EQ(m.stops, 41u);
+    if (m.method == Method::kSimple) {
+      EXPECT_EQ(m.stops, 41u);
+    }
   }
   ASSERT_NE(fixed, nullptr);
   EXPECT_EQ(fixed->stops, 31u);
@@ -603,6 +605,17 @@ TEST(Lateral, XIsCorrectedOnlyWhenTheRunsMoveIt) {
   EXPECT_FALSE(c->y_corrected);
   EXPECT_NEAR(c->x_mm, samples[10].true_x_mm, 1.0);
   EXPECT_EQ(c->y_mm, samples[10].measured.y_mm);
+  // x gets its own interval, calibrated on its held-out residuals; y none.
+  EXPECT_EQ(model->lateral_x.interval.count, 40u);
+  EXPECT_GE(model->lateral_x.interval.coverage,
+            model->lateral_x.interval.required_coverage);
+  EXPECT_TRUE(c->has_x_interval);
+  EXPECT_FALSE(c->has_y_interval);
+  EXPECT_LT(c->x_lo_mm, c->x_mm);
+  EXPECT_GT(c->x_hi_mm, c->x_mm);
+  EXPECT_GT(c->x_sd_mm, 0);
+  EXPECT_LT(c->x_hi_mm - c->x_lo_mm, 4.0);  // x held out to well under 0.5 mm MAE
+  EXPECT_LE(samples[10].true_x_mm, c->x_hi_mm + 1.0);
 }
 
 // z² earns its place where the tracker's error grows with the square of the distance.

@@ -347,10 +347,11 @@ grpc::Status ModelService::GetReport(grpc::ServerContext* ctx,
   const ModelVersion& m = *report->model;
   ToProto(m, engine_.versions().Aliases(req->camera_id()), resp->mutable_model());
   for (double b : report->fixed_boundaries) resp->add_fixed_boundaries_lux(b);
-  const double half = IntervalHalfWidth(
-      m.interval, m.interval.confidence > 0 ? m.interval.confidence : kDefaultConfidence);
+  const double confidence =
+      m.interval.confidence > 0 ? m.interval.confidence : kDefaultConfidence;
   for (size_t i = 0; i < report->samples.size(); ++i) {
-    ToProto(report->samples[i], report->trace, i, half, resp->add_samples());
+    ToProto(report->samples[i], report->trace, i, m.interval, confidence,
+            resp->add_samples());
   }
   return grpc::Status::OK;
 }

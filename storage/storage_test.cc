@@ -260,6 +260,7 @@ TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
   model->run_ids = {run->id};
   model->trained_at_unix = 1700000000;
   model->server_build = "test";
+  model->methods[0].not_compared = "judged on 31 of the 41 stops the others were";
   auto v1 = store_->InsertModelVersion(*model);
   auto v2 = store_->InsertModelVersion(*model);
   ASSERT_TRUE(v1.ok()) << v1.status().ToString();
@@ -300,6 +301,30 @@ TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
   EXPECT_EQ(got->interval.abs_residuals, model->interval.abs_residuals);
   EXPECT_EQ(got->interval.count, 41u);
   EXPECT_EQ(got->interval.coverage, model->interval.coverage);
+  // The interval's scale, every scale judged, and the stops behind them.
+  const IntervalCalibration& ic = got->interval;
+  EXPECT_EQ(ic.scale.kind, model->interval.scale.kind);
+  EXPECT_EQ(ic.scale.intercept, model->interval.scale.intercept);
+  EXPECT_EQ(ic.scale.slope, model->interval.scale.slope);
+  EXPECT_EQ(ic.scale.floor, model->interval.scale.floor);
+  EXPECT_EQ(ic.score_rms, model->interval.score_rms);
+  EXPECT_GT(ic.score_rms, 0);
+  EXPECT_EQ(ic.stops, 41u);
+  EXPECT_EQ(ic.required_coverage, model->interval.required_coverage);
+  ASSERT_EQ(ic.scale_candidates.size(), model->interval.scale_candidates.size());
+  for (size_t k = 0; k < ic.scale_candidates.size(); ++k) {
+    const ScaleCandidate& a = ic.scale_candidates[k];
+    const ScaleCandidate& b = model->interval.scale_candidates[k];
+    EXPECT_EQ(a.kind, b.kind);
+    EXPECT_EQ(a.mean_interval_score_mm, b.mean_interval_score_mm);
+    EXPECT_EQ(a.by_depth.size(), 3u);
+    EXPECT_EQ(a.valid, b.valid);
+    EXPECT_EQ(a.chosen, b.chosen);
+  }
+  for (size_t i = 0; i < got->candidates.size(); ++i)
+    EXPECT_EQ(got->candidates[i].stops, model->candidates[i].stops);
+  EXPECT_EQ(got->methods[0].stops, 41u);
+  EXPECT_EQ(got->methods[0].not_compared, model->methods[0].not_compared);
   EXPECT_EQ(got->lateral_x.note, model->lateral_x.note);
   EXPECT_FALSE(got->lateral_x.corrected);
   EXPECT_TRUE(std::isinf(got->ranges[2].lux_hi));

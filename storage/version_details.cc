@@ -64,18 +64,6 @@ LinearFit FitOf(const json& j) {
   return f;
 }
 
-json LateralJson(const Lateral& l) {
-  return {{"corrected", l.corrected},
-          {"note", l.note},
-          {"in_sample", FiguresJson(l.in_sample)},
-          {"holdout", FiguresJson(l.holdout)}};
-}
-
-Lateral LateralOf(const json& j) {
-  return {j.at("corrected").get<bool>(), j.at("note").get<std::string>(),
-          FiguresOf(j.at("in_sample")), FiguresOf(j.at("holdout"))};
-}
-
 template <typename T>
 T Checked(Result<T> r) {
   if (!r.ok()) throw std::runtime_error(r.status().message());
@@ -109,6 +97,100 @@ std::vector<CoverageGroup> GroupsOf(const json& j) {
   return out;
 }
 
+// A scale as [kind, intercept, slope, floor]; absent (versions from before): constant.
+json ScaleJson(const IntervalScale& s) {
+  return {ScaleKindName(s.kind), s.intercept, s.slope, s.floor};
+}
+
+IntervalScale ScaleOf(const json& j) {
+  auto kind = ParseScaleKind(j.at(0).get<std::string>());
+  if (!kind) throw std::runtime_error("unknown interval scale");
+  return {*kind, j.at(1).get<double>(), j.at(2).get<double>(), j.at(3).get<double>()};
+}
+
+json ScaleCandidatesJson(const std::vector<ScaleCandidate>& candidates) {
+  json out = json::array();
+  for (const ScaleCandidate& c : candidates) {
+    out.push_back({{"kind", ScaleKindName(c.kind)},
+                   {"coverage", c.coverage},
+                   {"mean_half_width_mm", c.mean_half_width_mm},
+                   {"mean_interval_score_mm", c.mean_interval_score_mm},
+                   {"coverage_by_depth", GroupsJson(c.by_depth)},
+                   {"valid", c.valid},
+                   {"chosen", c.chosen}});
+  }
+  return out;
+}
+
+std::vector<ScaleCandidate> ScaleCandidatesOf(const json& j) {
+  std::vector<ScaleCandidate> out;
+  for (const json& c : j) {
+    ScaleCandidate k;
+    auto kind = ParseScaleKind(c.at("kind").get<std::string>());
+    if (!kind) throw std::runtime_error("unknown interval scale");
+    k.kind = *kind;
+    k.coverage = c.at("coverage").get<double>();
+    k.mean_half_width_mm = c.at("mean_half_width_mm").get<double>();
+    k.mean_interval_score_mm = c.at("mean_interval_score_mm").get<double>();
+    k.by_depth = GroupsOf(c.at("coverage_by_depth"));
+    k.valid = c.at("valid").get<bool>();
+    k.chosen = c.at("chosen").get<bool>();
+    out.push_back(std::move(k));
+  }
+  return out;
+}
+
+json IntervalJson(const IntervalCalibration& cal) {
+  return {{"abs_residuals_mm", cal.abs_residuals},
+          {"count", cal.count},
+          {"confidence", cal.confidence},
+          {"coverage", cal.coverage},
+          {"coverage_by_depth", GroupsJson(cal.by_depth)},
+          {"coverage_by_range", GroupsJson(cal.by_range)},
+          {"scale", ScaleJson(cal.scale)},
+          {"score_rms_mm", cal.score_rms},
+          {"scale_candidates", ScaleCandidatesJson(cal.scale_candidates)},
+          {"required_coverage", cal.required_coverage},
+          {"stops", cal.stops}};
+}
+
+// Versions stored before coverage was grouped, or before scales, lack those keys.
+IntervalCalibration IntervalOf(const json& ic) {
+  IntervalCalibration cal;
+  cal.abs_residuals = ic.at("abs_residuals_mm").get<std::vector<double>>();
+  cal.count = ic.at("count").get<size_t>();
+  cal.confidence = ic.at("confidence").get<double>();
+  cal.coverage = ic.at("coverage").get<double>();
+  if (ic.contains("coverage_by_depth")) cal.by_depth = GroupsOf(ic["coverage_by_depth"]);
+  if (ic.contains("coverage_by_range")) cal.by_range = GroupsOf(ic["coverage_by_range"]);
+  if (!ic.contains("scale")) return cal;
+  cal.scale = ScaleOf(ic.at("scale"));
+  cal.score_rms = ic.at("score_rms_mm").get<double>();
+  cal.scale_candidates = ScaleCandidatesOf(ic.at("scale_candidates"));
+  cal.required_coverage = ic.at("required_coverage").get<double>();
+  cal.stops = ic.at("stops").get<size_t>();
+  return cal;
+}
+
+json LateralJson(const Lateral& l) {
+  json j = {{"corrected", l.corrected},
+            {"note", l.note},
+            {"in_sample", FiguresJson(l.in_sample)},
+            {"holdout", FiguresJson(l.holdout)}};
+  if (l.corrected) j["interval"] = IntervalJson(l.interval);
+  return j;
+}
+
+Lateral LateralOf(const json& j) {
+  Lateral l{j.at("corrected").get<bool>(),
+            j.at("note").get<std::string>(),
+            FiguresOf(j.at("in_sample")),
+            FiguresOf(j.at("holdout")),
+            {}};
+  if (j.contains("interval")) l.interval = IntervalOf(j.at("interval"));
+  return l;
+}
+
 }  // namespace
 
 std::string EncodeDetails(const ModelVersion& m) {
@@ -132,14 +214,17 @@ std::string EncodeDetails(const ModelVersion& m) {
                           {"holdout", FiguresJson(c.holdout)},
                           {"nested", FiguresJson(c.nested)},
                           {"chosen", c.chosen},
-                          {"served", c.served}});
+                          {"served", c.served},
+                          {"stops", c.stops}});
   }
   json methods = json::array();
   for (const MethodSummary& s : m.methods) {
     methods.push_back({{"method", MethodName(s.method)},
                        {"features", s.features.Names()},
                        {"boundaries", s.boundaries},
-                       {"nested", FiguresJson(s.nested)}});
+                       {"nested", FiguresJson(s.nested)},
+                       {"stops", s.stops},
+                       {"not_compared", s.not_compared}});
   }
   json j = {{"method", MethodName(m.method)},
             {"features", m.features.Names()},
@@ -149,13 +234,7 @@ std::string EncodeDetails(const ModelVersion& m) {
             {"methods", methods},
             {"lateral_x", LateralJson(m.lateral_x)},
             {"lateral_y", LateralJson(m.lateral_y)},
-            {"interval",
-             {{"abs_residuals_mm", m.interval.abs_residuals},
-              {"count", m.interval.count},
-              {"confidence", m.interval.confidence},
-              {"coverage", m.interval.coverage},
-              {"coverage_by_depth", GroupsJson(m.interval.by_depth)},
-              {"coverage_by_range", GroupsJson(m.interval.by_range)}}}};
+            {"interval", IntervalJson(m.interval)}};
   return j.dump();
 }
 
@@ -190,6 +269,7 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
       k.nested = FiguresOf(c.at("nested"));
       k.chosen = c.at("chosen").get<bool>();
       k.served = c.at("served").get<bool>();
+      k.stops = c.value("stops", size_t{0});
       m.candidates.push_back(std::move(k));
     }
     for (const json& s : j.at("methods")) {
@@ -199,20 +279,13 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
           FeatureSet::FromNames(s.at("features").get<std::vector<std::string>>()));
       k.boundaries = s.at("boundaries").get<std::vector<double>>();
       k.nested = FiguresOf(s.at("nested"));
+      k.stops = s.value("stops", size_t{0});
+      k.not_compared = s.value("not_compared", std::string());
       m.methods.push_back(std::move(k));
     }
     m.lateral_x = LateralOf(j.at("lateral_x"));
     m.lateral_y = LateralOf(j.at("lateral_y"));
-    const json& ic = j.at("interval");
-    m.interval.abs_residuals = ic.at("abs_residuals_mm").get<std::vector<double>>();
-    m.interval.count = ic.at("count").get<size_t>();
-    m.interval.confidence = ic.at("confidence").get<double>();
-    m.interval.coverage = ic.at("coverage").get<double>();
-    // Versions stored before coverage was grouped have none.
-    if (ic.contains("coverage_by_depth"))
-      m.interval.by_depth = GroupsOf(ic["coverage_by_depth"]);
-    if (ic.contains("coverage_by_range"))
-      m.interval.by_range = GroupsOf(ic["coverage_by_range"]);
+    m.interval = IntervalOf(j.at("interval"));
   } catch (const std::exception& e) {
     return Internal("stored version " + std::to_string(m.version) +
                     " has malformed details: " + e.what());

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "tests/report_check.h"
@@ -379,11 +380,20 @@ TEST_F(CliTest, ReportRendersOfflineWithTheVersionsFigures) {
   EXPECT_EQ(r["samples"], 41);
   testing::ReportCheck check = testing::CheckReportHtml(out);
   ASSERT_TRUE(check.ok()) << check.Describe();
-  ASSERT_EQ(check.charts.size(), 4u) << check.Describe();
+  ASSERT_EQ(check.charts.size(), 5u) << check.Describe();
   for (const auto& c : check.charts) {
     EXPECT_TRUE(c.drawn) << c.id;
     EXPECT_GE(c.points, 41) << c.id;
   }
+  // The scales the interval was judged on, the served one marked, and the stops every
+  // method was judged on.
+  std::ifstream page(out);
+  const std::string html((std::istreambuf_iterator<char>(page)), {});
+  const std::string scale = v["interval"]["scale"]["kind"].get<std::string>();
+  EXPECT_NE(html.find("<tr class=\"served\"><td class=\"text\">" + scale + "</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("id=\"methods-table\""), std::string::npos);
+  EXPECT_NE(html.find("<th>stops judged</th>"), std::string::npos);
   auto cell = [&](const std::string& model, const std::string& key) {
     auto row = check.figures.find(model);
     if (row == check.figures.end() || !row->second.count(key) || !row->second.at(key))

@@ -235,14 +235,16 @@ int CountPoints(const json& doc, const std::vector<std::vector<const char*>>& se
 void ExpectAllChartsDrawn(const json& doc, const ReportCheck& check) {
   ASSERT_TRUE(check.ok()) << check.Describe();
   const std::vector<std::pair<std::string, std::vector<std::vector<const char*>>>>
-      expected = {{"chart-raw-error", {{"true_z_mm", "raw_z_mm"}}},
-                  {"chart-corrected-error",
-                   {{"true_z_mm", "simple_z_mm"},
-                    {"true_z_mm", "simple_holdout_z_mm"},
-                    {"true_z_mm", "ranged_z_mm"},
-                    {"true_z_mm", "ranged_holdout_z_mm"}}},
-                  {"chart-residual-lux", {{"lux", "true_z_mm", "served_holdout_z_mm"}}},
-                  {"chart-coverage", {{"true_z_mm", "served_holdout_z_mm"}}}};
+      expected = {
+          {"chart-raw-error", {{"true_z_mm", "raw_z_mm"}}},
+          {"chart-corrected-error",
+           {{"true_z_mm", "simple_z_mm"},
+            {"true_z_mm", "simple_holdout_z_mm"},
+            {"true_z_mm", "ranged_z_mm"},
+            {"true_z_mm", "ranged_holdout_z_mm"}}},
+          {"chart-residual-lux", {{"lux", "true_z_mm", "served_holdout_z_mm"}}},
+          {"chart-coverage", {{"true_z_mm", "served_holdout_z_mm"}}},
+          {"chart-width-depth", {{"true_z_mm", "z_hi_mm", "served_holdout_z_mm"}}}};
   for (const auto& [id, series] : expected) {
     const testing::ChartCheck* chart = check.chart(id);
     ASSERT_NE(chart, nullptr) << id << "\n" << check.Describe();

@@ -377,6 +377,25 @@ TEST(Validation, EveryBadRequestIsNamedAndNothingStoredChanges) {
          return c.ImportModel("cam", m, false).status();
        },
        Code::kInvalidArgument, "model has no fitted light range"},
+      {"import with an unknown interval scale",
+       [&] {
+         auto m = c.GetModel("cam", 1);
+         if (!m.ok()) return m.status();
+         v1::ModelVersion p = *m;
+         p.mutable_interval()->mutable_scale()->set_kind("cubic");
+         return c.ImportModel("cam", p, false).status();
+       },
+       Code::kInvalidArgument, "interval.scale.kind must be one of constant, z, z2, lux"},
+      {"import with a scale that crosses zero",
+       [&] {
+         auto m = c.GetModel("cam", 1);
+         if (!m.ok()) return m.status();
+         v1::ModelVersion p = *m;
+         p.mutable_interval()->mutable_scale()->set_kind("z");
+         p.mutable_interval()->mutable_scale()->set_floor(0);
+         return c.ImportModel("cam", p, false).status();
+       },
+       Code::kInvalidArgument, "a floor above 0"},
       {"version zero", [&] { return c.GetModel("cam", 0).status(); },
        Code::kInvalidArgument, "version 0 is not a version number; accepted: 1 or more"},
       {"another camera's run", [&] { return c.DeleteRun("other", 1).status(); },

@@ -4,8 +4,17 @@
 #include <cmath>
 #include <limits>
 
+#include "model/interval.h"
+#include "wire/interval.h"
+
 namespace luxpose::wire {
 namespace {
+
+// The interval conversions of wire/interval.h, beside this file's own overloads.
+using ::luxpose::wire::FromProto;
+using ::luxpose::wire::ToProto;
+
+constexpr size_t kMaxReason = 512;
 
 void ToProto(const Figures& f, v1::Figures* p) {
   p->set_samples(static_cast<int64_t>(f.samples));
@@ -43,6 +52,7 @@ void ToProto(const Lateral& l, v1::Lateral* p) {
   p->set_note(l.note);
   ToProto(l.in_sample, p->mutable_in_sample());
   ToProto(l.holdout, p->mutable_holdout());
+  if (l.corrected) ToProto(l.interval, p->mutable_interval());
 }
 
 template <typename Repeated>
@@ -59,6 +69,7 @@ void ToProto(const Candidate& c, v1::Candidate* k) {
   ToProto(c.nested, k->mutable_nested());
   k->set_chosen(c.chosen);
   k->set_served(c.served);
+  k->set_stops(static_cast<int64_t>(c.stops));
 }
 
 void ToProto(const MethodSummary& ms, v1::MethodSummary* k) {
@@ -66,24 +77,8 @@ void ToProto(const MethodSummary& ms, v1::MethodSummary* k) {
   AddNames(ms.features, k->mutable_features());
   for (double b : ms.boundaries) k->add_boundaries_lux(b);
   ToProto(ms.nested, k->mutable_nested());
-}
-
-void ToProto(const CoverageGroup& g, v1::CoverageGroup* p) {
-  p->set_label(g.label);
-  p->set_lo(g.lo);
-  p->set_hi(g.hi);
-  p->set_count(static_cast<int64_t>(g.count));
-  p->set_coverage(g.coverage);
-  p->set_mean_half_width_mm(g.mean_half_width_mm);
-}
-
-void ToProto(const IntervalCalibration& cal, v1::IntervalCalibration* ic) {
-  for (double r : cal.abs_residuals) ic->add_abs_residuals_mm(r);
-  ic->set_count(static_cast<int64_t>(cal.count));
-  ic->set_confidence(cal.confidence);
-  ic->set_coverage(cal.coverage);
-  for (const CoverageGroup& g : cal.by_depth) ToProto(g, ic->add_coverage_by_depth());
-  for (const CoverageGroup& g : cal.by_range) ToProto(g, ic->add_coverage_by_range());
+  k->set_stops(static_cast<int64_t>(ms.stops));
+  k->set_not_compared(ms.not_compared);
 }
 
 void ToProto(const Origin& origin, v1::Origin* o) {
@@ -176,7 +171,8 @@ LinearFit FromProto(const v1::Fit& p) {
 }
 
 Lateral FromProto(const v1::Lateral& p) {
-  return {p.corrected(), p.note(), FromProto(p.in_sample()), FromProto(p.holdout())};
+  return {p.corrected(), p.note(), FromProto(p.in_sample()), FromProto(p.holdout()),
+          FromProto(p.interval())};
 }
 
 Result<FeatureSet> FeaturesFromProto(
@@ -228,6 +224,7 @@ Result<Candidate> FromProto(const v1::Candidate& c) {
   k.nested = FromProto(c.nested());
   k.chosen = c.chosen();
   k.served = c.served();
+  k.stops = static_cast<size_t>(std::max<int64_t>(0, c.stops()));
   return k;
 }
 
@@ -235,36 +232,12 @@ Result<MethodSummary> FromProto(const v1::MethodSummary& ms) {
   MethodSummary k;
   LUXPOSE_RETURN_IF_ERROR(NameFromProto(ms, k));
   k.nested = FromProto(ms.nested());
+  k.stops = static_cast<size_t>(std::max<int64_t>(0, ms.stops()));
+  if (ms.not_compared().size() > kMaxReason)
+    return InvalidArgument("methods.not_compared must be at most " +
+                           std::to_string(kMaxReason) + " characters");
+  k.not_compared = ms.not_compared();
   return k;
-}
-
-Status CheckCoverageGroups(const std::vector<CoverageGroup>& groups, const char* field) {
-  bool ok = groups.size() <= IntervalCalibration::kMaxGroups;
-  for (const CoverageGroup& g : groups) {
-    ok = ok && g.label.size() <= 64 && g.coverage >= 0 && g.coverage <= 1 &&
-         std::isfinite(g.lo) && !std::isnan(g.hi) && g.mean_half_width_mm >= 0;
-  }
-  if (ok) return Status::Ok();
-  return InvalidArgument(std::string("interval.") + field + " must hold at most " +
-                         std::to_string(IntervalCalibration::kMaxGroups) +
-                         " groups, each with a label of at most 64 characters, coverage "
-                         "in [0, 1] and a finite lo");
-}
-
-Status CheckStoredResiduals(const IntervalCalibration& cal) {
-  LUXPOSE_RETURN_IF_ERROR(CheckCoverageGroups(cal.by_depth, "coverage_by_depth"));
-  LUXPOSE_RETURN_IF_ERROR(CheckCoverageGroups(cal.by_range, "coverage_by_range"));
-  if (!std::is_sorted(cal.abs_residuals.begin(), cal.abs_residuals.end()) ||
-      cal.abs_residuals.size() > IntervalCalibration::kMaxStored ||
-      cal.abs_residuals.size() > cal.count ||
-      (cal.count > 0 && cal.abs_residuals.empty())) {
-    return InvalidArgument(
-        "interval.abs_residuals_mm must be sorted ascending, at most " +
-        std::to_string(IntervalCalibration::kMaxStored) +
-        " and at most interval.count (" + std::to_string(cal.count) +
-        ") values, and not empty when count > 0");
-  }
-  return Status::Ok();
 }
 
 // The method, features, candidates and method summaries of `p` into `m`.
@@ -288,27 +261,6 @@ Status ChoiceFromProto(const v1::ModelVersion& p, ModelVersion& m) {
 
 }  // namespace
 
-namespace {
-
-CoverageGroup FromProto(const v1::CoverageGroup& p) {
-  return {p.label(),    p.lo(),
-          p.hi(),       static_cast<size_t>(std::max<int64_t>(0, p.count())),
-          p.coverage(), p.mean_half_width_mm()};
-}
-
-}  // namespace
-
-IntervalCalibration FromProto(const v1::IntervalCalibration& ic) {
-  IntervalCalibration cal;
-  cal.abs_residuals.assign(ic.abs_residuals_mm().begin(), ic.abs_residuals_mm().end());
-  cal.count = static_cast<size_t>(ic.count());
-  cal.confidence = ic.confidence();
-  cal.coverage = ic.coverage();
-  for (const auto& g : ic.coverage_by_depth()) cal.by_depth.push_back(FromProto(g));
-  for (const auto& g : ic.coverage_by_range()) cal.by_range.push_back(FromProto(g));
-  return cal;
-}
-
 Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
   LUXPOSE_ASSIGN_OR_RETURN(auto ranges, LightRanges::Make({p.boundaries_lux().begin(),
                                                            p.boundaries_lux().end()}));
@@ -329,13 +281,15 @@ Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
   LUXPOSE_RETURN_IF_ERROR(ChoiceFromProto(p, m));
   m.lateral_x = FromProto(p.lateral_x());
   m.lateral_y = FromProto(p.lateral_y());
+  LUXPOSE_RETURN_IF_ERROR(CheckInterval(p.interval(), "interval"));
+  LUXPOSE_RETURN_IF_ERROR(CheckInterval(p.lateral_x().interval(), "lateral_x.interval"));
+  LUXPOSE_RETURN_IF_ERROR(CheckInterval(p.lateral_y().interval(), "lateral_y.interval"));
   m.interval = FromProto(p.interval());
-  LUXPOSE_RETURN_IF_ERROR(CheckStoredResiduals(m.interval));
   return m;
 }
 
-void ToProto(const Sample& s, const TrainingTrace& t, size_t i, double half,
-             v1::ReportSample* r) {
+void ToProto(const Sample& s, const TrainingTrace& t, size_t i,
+             const IntervalCalibration& cal, double confidence, v1::ReportSample* r) {
   if (s.stop) r->set_stop(*s.stop);
   r->set_lux(s.measured.lux);
   r->set_true_z_mm(s.true_z_mm);
@@ -347,8 +301,10 @@ void ToProto(const Sample& s, const TrainingTrace& t, size_t i, double half,
   r->set_ranged_range(t.ranged_range[i]);
   r->set_served_holdout_z_mm(t.served_holdout_z[i]);
   r->set_served_range(t.served_range[i]);
-  r->set_z_lo_mm(t.served_holdout_z[i] - half);
-  r->set_z_hi_mm(t.served_holdout_z[i] + half);
+  const double z = t.served_holdout_z[i];
+  const double half = HalfWidthAt(cal, confidence, z, s.measured.lux);
+  r->set_z_lo_mm(z - half);
+  r->set_z_hi_mm(z + half);
 }
 
 }  // namespace luxpose::wire

@@ -12,6 +12,7 @@
 #include "model/model_version.h"
 #include "model/sample.h"
 #include "model/trainer.h"
+#include "wire/interval.h"  // IntervalCalibration both ways
 
 namespace luxpose::wire {
 
@@ -23,12 +24,9 @@ void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliase
 // A version as a client sent it (ImportModel). INVALID_ARGUMENT for bad boundaries, an
 // unknown method or feature, or stored residuals out of order or too many.
 Result<ModelVersion> FromProto(const v1::ModelVersion& p);
-// The interval calibration as stored, unchecked.
-IntervalCalibration FromProto(const v1::IntervalCalibration& p);
-
 // Sample `i` of a calibration report: what the training predicted for it, with the
-// served interval of half-width `half`.
-void ToProto(const Sample& s, const TrainingTrace& t, size_t i, double half,
-             v1::ReportSample* p);
+// served interval at `confidence` of calibration `cal` around its held-out z.
+void ToProto(const Sample& s, const TrainingTrace& t, size_t i,
+             const IntervalCalibration& cal, double confidence, v1::ReportSample* p);
 
 }  // namespace luxpose::wire

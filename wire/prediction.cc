@@ -22,6 +22,17 @@ void ToProto(const Correction& c, int64_t version, const Measurement& measured,
     p->set_z_lo_mm(c.z_lo_mm);
     p->set_z_hi_mm(c.z_hi_mm);
     p->set_confidence(c.confidence);
+    p->set_z_sd_mm(c.z_sd_mm);
+  }
+  if (c.has_x_interval) {
+    p->set_x_lo_mm(c.x_lo_mm);
+    p->set_x_hi_mm(c.x_hi_mm);
+    p->set_x_sd_mm(c.x_sd_mm);
+  }
+  if (c.has_y_interval) {
+    p->set_y_lo_mm(c.y_lo_mm);
+    p->set_y_hi_mm(c.y_hi_mm);
+    p->set_y_sd_mm(c.y_sd_mm);
   }
 }
 

@@ -132,6 +132,17 @@ class ClientContractTest(ClientTestCase):
                     self.assertAlmostEqual(p.confidence, 0.95, places=12, msg=name)
                     self.assertLessEqual(p.z_lo_mm, p.z_mm, name)
                     self.assertGreaterEqual(p.z_hi_mm, p.z_mm, name)
+                    # A standard deviation for a pose covariance, inside the interval.
+                    self.assertGreater(p.z_sd_mm, 0, name)
+                    self.assertLess(p.z_sd_mm, p.z_hi_mm - p.z_mm, name)
+                    self.assertEqual(ctl["z_sd_mm"], p.z_sd_mm, name)
+
+        # An interval whose scale follows the measurement is not one width for all.
+        widths = {round(p.z_hi_mm - p.z_lo_mm, 9) for p in unary}
+        scale = self.model.interval.scale.kind
+        self.assertIn(scale, ("constant", "z", "z2", "lux"))
+        if scale != "constant":
+            self.assertGreater(len(widths), 1, scale)
 
         # The README's example: 547 mm measured at 185 lux is about 420.9 mm.
         self.assertAlmostEqual(unary[0].z_mm, 420.909, delta=0.01)
