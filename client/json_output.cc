@@ -124,7 +124,11 @@ json RangesJson(const v1::ModelVersion& m) {
     j["lux_lo"] = Number(r.lux_lo());
     j["lux_hi"] = Number(r.lux_hi());
     j["samples"] = r.samples();
-    if (!r.skipped_reason().empty()) j["skipped"] = r.skipped_reason();
+    if (r.fallback()) {
+      j["fallback"] = r.skipped_reason();
+    } else if (!r.skipped_reason().empty()) {
+      j["skipped"] = r.skipped_reason();
+    }
     if (r.has_x_fit()) j["x_fit"] = FitJson(r.x_fit());
     if (r.has_y_fit()) j["y_fit"] = FitJson(r.y_fit());
     ranges.push_back(std::move(j));

@@ -44,6 +44,9 @@ void PrintFits(const v1::ModelVersion& m) {
         fmt::format("{} [{:g}, {}) lux", r.index(), r.lux_lo(), Hi(r.lux_hi()));
     if (r.has_fit()) {
       PrintFitRow(name, r.samples(), r.fit(), extra);
+      if (r.fallback())
+        Print("  {:<22} {:>7}  served by the one-range fit: {}\n", "", "",
+              r.skipped_reason());
     } else {
       Print("  {:<22} {:>7}  skipped: {}\n", name, r.samples(), r.skipped_reason());
     }

@@ -20,6 +20,31 @@ void ForEachInSample(const RangeConfig& c, Target t, size_t min_samples, Visit v
   }
 }
 
+// The (segment, fold) fits of `fits` that are missing, from the fit over all bins
+// without that fold.
+void FillFromWhole(const RangeConfig& c, Target t, size_t min_samples,
+                   std::vector<std::optional<Coefficients>>& fits) {
+  const BinnedSet& set = *c.set;
+  const int folds = set.folds();
+  Moments total = set.Sum(0, set.bins());
+  std::vector<std::optional<std::optional<Coefficients>>> whole(folds);
+  for (int k = 0; k < c.segments(); ++k) {
+    for (int f = 0; f < folds; ++f) {
+      auto& fit = fits[static_cast<size_t>(k) * folds + f];
+      if (fit || set.Count(c.starts[k], c.end(k), f) == 0) continue;
+      if (!whole[f]) {
+        Moments train = total;
+        train -= set.SumFold(0, set.bins(), f);
+        Coefficients coef;
+        whole[f] = SolveMomentsFast(train, set.origin(), min_samples, c.features, t, &coef)
+                       ? std::optional<Coefficients>(coef)
+                       : std::nullopt;
+      }
+      fit = *whole[f];
+    }
+  }
+}
+
 // Calls visit(row, prediction) for every row of every fold that each range's fit
 // without that fold predicts: a table of fits, then one pass over the rows in order.
 template <typename Visit>
@@ -40,6 +65,7 @@ void ForEachHeldOut(const RangeConfig& c, Target t, size_t min_samples,
         fits[static_cast<size_t>(k) * folds + f] = coef;
     }
   }
+  if (c.fallback) FillFromWhole(c, t, min_samples, fits);
   const auto& samples = set.samples();
   for (size_t i = 0; i < samples.size(); ++i) {
     const auto& fit =
@@ -62,8 +88,8 @@ Figures FiguresOfEach(const RangeConfig& c, Target t, ForEach for_each) {
 
 }  // namespace
 
-RangeConfig EveryBin(const BinnedSet& set, FeatureSet features) {
-  RangeConfig c{&set, {}, features};
+RangeConfig EveryBin(const BinnedSet& set, FeatureSet features, bool fallback) {
+  RangeConfig c{&set, {}, features, fallback};
   for (int b = 0; b < set.bins(); ++b) c.starts.push_back(b);
   return c;
 }
@@ -99,11 +125,18 @@ double MaeOf(const SegmentHeldOut& h) {
 std::vector<std::optional<Coefficients>> FitsOf(const RangeConfig& c, Target t, int skip,
                                                 size_t min_samples) {
   std::vector<std::optional<Coefficients>> fits(c.segments());
+  std::optional<Coefficients> whole;
   for (int k = 0; k < c.segments(); ++k) {
     Coefficients coef;
     if (FitSegment(*c.set, c.starts[k], c.end(k), c.features, t, skip, min_samples,
-                   &coef))
+                   &coef)) {
       fits[k] = coef;
+    } else if (c.fallback) {
+      if (!whole && FitSegment(*c.set, 0, c.set->bins(), c.features, t, skip,
+                               min_samples, &coef))
+        whole = coef;
+      fits[k] = whole;
+    }
   }
   return fits;
 }

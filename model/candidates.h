@@ -22,6 +22,8 @@ struct RangeConfig {
   const BinnedSet* set = nullptr;
   std::vector<int> starts;  // segment k is bins [starts[k], starts[k + 1] or bins())
   FeatureSet features;
+  // A segment that cannot be fitted is predicted by the fit over all bins instead.
+  bool fallback = false;
 
   int segments() const { return static_cast<int>(starts.size()); }
   int end(int k) const { return k + 1 < segments() ? starts[k + 1] : set->bins(); }
@@ -40,8 +42,8 @@ struct RangeConfig {
   }
 };
 
-// Every bin of `set` a range of its own.
-RangeConfig EveryBin(const BinnedSet& set, FeatureSet features);
+// Every bin of `set` a range of its own (with `fallback`, see RangeConfig).
+RangeConfig EveryBin(const BinnedSet& set, FeatureSet features, bool fallback = false);
 
 // The true and the tracker's measured value of a target.
 double TruthOf(const Sample& s, Target t);

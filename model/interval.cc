@@ -326,7 +326,7 @@ double ScoreRms(const std::vector<std::pair<double, int>>& scores) {
 }  // namespace
 
 IntervalCalibration Calibrate(const HeldOutSet& h, double confidence,
-                              const LightRanges& ranges) {
+                              const LightRanges& ranges, std::optional<ScaleKind> forced) {
   IntervalCalibration cal;
   cal.confidence = confidence;
   const std::vector<Held> held = HeldResiduals(h);
@@ -342,7 +342,8 @@ IntervalCalibration Calibrate(const HeldOutSet& h, double confidence,
     cal.scale_candidates.push_back(JudgeScale(kind, held, widths.back(), confidence,
                                               cal.required_coverage, required_third));
   }
-  const size_t chosen = ChooseScale(cal.scale_candidates, fold_scores, held.size());
+  const size_t chosen = forced ? static_cast<size_t>(*forced)
+                              : ChooseScale(cal.scale_candidates, fold_scores, held.size());
   ScaleCandidate& serves = cal.scale_candidates[chosen];
   serves.chosen = true;
   cal.coverage = serves.coverage;
@@ -361,6 +362,16 @@ IntervalCalibration Calibrate(const HeldOutSet& h, double confidence,
     cal.abs_residuals.push_back(all[rank].first);
   }
   return cal;
+}
+
+std::vector<CoverageGroup> CoverageByDepth(const std::vector<JudgedAnswer>& answers) {
+  std::vector<Held> held;
+  std::vector<double> width;
+  for (const JudgedAnswer& a : answers) {
+    held.push_back({a.abs_error, 0, a.lux, a.true_z, 0});
+    width.push_back(a.half_width);
+  }
+  return held.empty() ? std::vector<CoverageGroup>() : ByDepth(held, width);
 }
 
 double RequiredCoverage(double confidence, size_t stops) {

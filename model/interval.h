@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "model/light_ranges.h"
@@ -35,8 +36,20 @@ struct HeldOutSet {
 // held-out coverage (each fold by the scale and quantile calibrated on the others) and
 // the narrowest valid one serves; constant when none is valid. Its coverage is
 // reported overall, in each third of the true depth span and in each of `ranges`.
+// `forced`: that scale serves, whatever the others score (all are still judged).
 IntervalCalibration Calibrate(const HeldOutSet& held, double confidence,
-                              const LightRanges& ranges = LightRanges());
+                              const LightRanges& ranges = LightRanges(),
+                              std::optional<ScaleKind> forced = std::nullopt);
+
+// One answer judged against the truth (a verification, an evaluated run).
+struct JudgedAnswer {
+  double abs_error = 0;
+  double half_width = 0;  // of its interval; infinite when it had none
+  double true_z = 0;
+  double lux = 0;
+};
+// Their coverage within each third of their true depth span, with the mean half-width.
+std::vector<CoverageGroup> CoverageByDepth(const std::vector<JudgedAnswer>& answers);
 
 // The coverage a scale must reach, overall, from residuals of `stops` stops: the
 // confidence less two binomial standard deviations.

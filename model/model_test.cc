@@ -556,6 +556,46 @@ TEST(Candidates, AMethodJudgedOnFewerStopsSaysWhy) {
       << fixed->not_compared;
   EXPECT_NE(model->method, Method::kFixed);
   for (const Candidate& c : model->candidates) EXPECT_LE(c.stops, 41u);
+  // Its fallback variant is judged on every stop, so it is compared.
+  const MethodSummary* fallback = nullptr;
+  for (const MethodSummary& m : model->methods)
+    if (m.method == Method::kFixedFallback) fallback = &m;
+  ASSERT_NE(fallback, nullptr);
+  EXPECT_EQ(fallback->stops, 41u);
+  EXPECT_TRUE(fallback->not_compared.empty()) << fallback->not_compared;
+  EXPECT_TRUE(std::isfinite(fallback->nested.mae_mm));
+}
+
+// A range with too few samples is served by the one-range fit of the same features,
+// and the served model says so; without the fallback it is refused.
+TEST(Candidates, AShortRangeFallsBackToTheOneRangeFit) {
+  TrainOptions o = Boundaries({165, 200});
+  o.min_samples_per_range = 11;  // [165, 200) has 10
+  o.method = Method::kFixedFallback;
+  const std::vector<Sample> samples = ActeckRun();
+  auto model = TrainModel(samples, o);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  EXPECT_EQ(model->method, Method::kFixedFallback);
+  ASSERT_EQ(model->ranges.size(), 3u);
+  EXPECT_FALSE(model->ranges[0].fallback);
+  EXPECT_TRUE(model->ranges[1].fallback);
+  EXPECT_NE(model->ranges[1].skipped_reason.find("10"), std::string::npos)
+      << model->ranges[1].skipped_reason;
+  // The fallback is the published simple regression (one range, the same features).
+  EXPECT_NEAR(model->ranges[1].fit->coef.z, model->simple.coef.z, 1e-9);
+  EXPECT_NEAR(model->ranges[1].fit->coef.intercept, model->simple.coef.intercept, 1e-9);
+  EXPECT_EQ(model->holdout.nested.samples, 41u);
+  auto c = Correct(*model, {-13, 38, 560, 180}, false);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->range, 1);
+
+  o.method = Method::kFixed;
+  auto fixed = TrainModel(samples, o);
+  ASSERT_TRUE(fixed.ok());
+  EXPECT_FALSE(fixed->ranges[1].fit.has_value());
+  EXPECT_EQ(Correct(*fixed, {-13, 38, 560, 180}, false).status().code(),
+            Code::kFailedPrecondition);
+  EXPECT_LT(fixed->holdout.nested.samples, 41u);
 }
 
 // Too few residuals, or a scale that cannot cover: the constant scale serves.

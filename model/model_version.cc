@@ -10,18 +10,23 @@ const char* MethodName(Method m) {
       return "simple";
     case Method::kFixed:
       return "fixed";
+    case Method::kFixedFallback:
+      return "fixed-fallback";
     default:
       return "auto";
   }
 }
 
 Result<Method> ParseMethod(const std::string& name) {
-  for (Method m : {Method::kSimple, Method::kFixed, Method::kAuto}) {
+  for (Method m :
+       {Method::kSimple, Method::kFixed, Method::kAuto, Method::kFixedFallback}) {
     if (name == MethodName(m)) return m;
   }
   return InvalidArgument("method " + Quoted(name) +
                          " is unknown; use simple (one range), fixed (the camera's "
-                         "boundaries) or auto (boundaries searched by held-out error)");
+                         "boundaries), fixed-fallback (those, a range with too few "
+                         "samples served by the one-range fit) or auto (boundaries "
+                         "searched by held-out error)");
 }
 
 }  // namespace luxpose

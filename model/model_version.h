@@ -24,8 +24,10 @@ struct RangeModel {
   double lux_hi = 0;
   // Samples of the training set that fall into the range.
   size_t samples = 0;
-  // Set when the range could not be fitted, with the reason; `fit` is then empty.
+  // Set when the range could not be fitted, with the reason; `fit` is then empty,
+  // unless `fallback`: then `fit` is the one-range fit of the same features.
   std::string skipped_reason;
+  bool fallback = false;
   std::optional<LinearFit> fit;
   // Corrections of x and y, set when the training runs varied them (see Lateral).
   std::optional<LinearFit> x_fit;
@@ -33,10 +35,11 @@ struct RangeModel {
 };
 
 // How a version chooses its light ranges: none (one range for all lux), the camera's
-// fixed boundaries, or boundaries searched by held-out error.
-enum class Method { kSimple = 0, kFixed = 1, kAuto = 2 };
-const char* MethodName(Method m);
-// INVALID_ARGUMENT unless "simple", "fixed" or "auto".
+// fixed boundaries, those with a fallback (a range with too few samples is served by
+// the one-range fit of the same features), or boundaries searched by held-out error.
+enum class Method { kSimple = 0, kFixed = 1, kAuto = 2, kFixedFallback = 3 };
+const char* MethodName(Method m);  // "simple", "fixed", "auto", "fixed-fallback"
+// INVALID_ARGUMENT unless one of those names.
 Result<Method> ParseMethod(const std::string& name);
 
 // One way to correct a camera, fitted and judged at training.

@@ -44,12 +44,38 @@ Status CheckInputs(const std::vector<Sample>& samples, const TrainOptions& optio
   return Status::Ok();
 }
 
-// The methods a training tries, simplest first.
-std::vector<Method> MethodsOf(const TrainOptions& options) {
+// Whether some fixed range has rows in a fold and too few samples without it (or in
+// all), so that fixed cannot be judged on every stop.
+bool FixedIsShort(const std::vector<Sample>& samples, const TrainOptions& options,
+                  const FoldAssignment& split) {
+  const LightRanges& ranges = options.light_ranges;
+  std::vector<size_t> total(ranges.count());
+  std::vector<std::vector<size_t>> in_fold(ranges.count(),
+                                           std::vector<size_t>(split.folds));
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const int r = ranges.RangeOf(samples[i].measured.lux);
+    ++total[r];
+    ++in_fold[r][split.fold[i]];
+  }
+  for (size_t r = 0; r < total.size(); ++r) {
+    for (size_t n : in_fold[r]) {
+      if (n > 0 && total[r] - n < options.min_samples_per_range) return true;
+    }
+  }
+  return false;
+}
+
+// The methods a training tries, simplest first; fixed with a fallback only where
+// fixed alone would leave stops unjudged.
+std::vector<Method> MethodsOf(const std::vector<Sample>& samples,
+                              const TrainOptions& options, const FoldAssignment& split) {
   if (options.method) return {*options.method};
-  std::vector<Method> methods = {Method::kSimple, Method::kAuto};
-  if (!options.light_ranges.boundaries().empty())
-    methods.insert(methods.begin() + 1, Method::kFixed);
+  std::vector<Method> methods = {Method::kSimple};
+  if (!options.light_ranges.boundaries().empty()) {
+    methods.push_back(Method::kFixed);
+    if (FixedIsShort(samples, options, split)) methods.push_back(Method::kFixedFallback);
+  }
+  methods.push_back(Method::kAuto);
   return methods;
 }
 
@@ -86,7 +112,7 @@ struct Training {
         min_samples(options.min_samples_per_range),
         split(AssignFolds(samples, options.max_leave_one_out_stops,
                           options.max_leave_one_out_samples, options.k_folds)),
-        methods(MethodsOf(options)),
+        methods(MethodsOf(samples, options, split)),
         feature_sets(options.features ? std::vector<FeatureSet>{*options.features}
                                       : FeatureSet::All()),
         searching(std::find(methods.begin(), methods.end(), Method::kAuto) !=
@@ -167,6 +193,7 @@ RangeConfig ConfigOf(const Training& t, Method m, size_t fs, int skip, Partition
   FeatureSet f = t.feature_sets[fs];
   if (m == Method::kSimple) return RangeConfig{t.searched, {0}, f};
   if (m == Method::kFixed) return EveryBin(t.fixed_set, f);
+  if (m == Method::kFixedFallback) return EveryBin(t.fixed_set, f, true);
   Partition p = BestPartition(
       *t.searched,
       skip < 0 ? t.base_errors[fs]
@@ -332,13 +359,20 @@ std::string NotComparedReason(const Training& t, const MethodPick& pick,
   if (row == pred.size() || pick.config.starts.empty()) return out;
   const RangeConfig& c = pick.config;
   const int k = c.SegmentOf(t.samples[row].measured.lux);
-  size_t kept = c.set->Sum(c.starts[k], c.end(k)).count();
+  const size_t total = c.set->Sum(c.starts[k], c.end(k)).count();
+  size_t kept = total;
   for (size_t i = 0; i < t.samples.size(); ++i)
     kept -= t.split.fold[i] == t.split.fold[row] &&
             c.SegmentOf(t.samples[i].measured.lux) == k;
   auto ranges = LightRanges::Make(c.Boundaries());
-  out += ": without " + StopName(t.samples[row], row) + ", light range " +
-         (ranges.ok() ? ranges->Describe(k) : std::to_string(k)) + " keeps " +
+  const std::string range =
+      "light range " + (ranges.ok() ? ranges->Describe(k) : std::to_string(k));
+  if (total < t.min_samples) {
+    return out + ": " + range + " has " + std::to_string(total) + " samples in all (at " +
+           "least " + std::to_string(t.min_samples) + " needed), first at " +
+           StopName(t.samples[row], row);
+  }
+  out += ": without " + StopName(t.samples[row], row) + ", " + range + " keeps " +
          std::to_string(kept) + " samples";
   if (kept < t.min_samples)
     return out + " (at least " + std::to_string(t.min_samples) + " needed)";
@@ -403,6 +437,12 @@ Status FitServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion& 
     Moments m = cfg.set->Sum(cfg.starts[k], cfg.end(k));
     rm.samples = m.count();
     auto fit = SolveMoments(m, t.samples.front(), t.min_samples, cfg.features);
+    if (!fit.ok() && cfg.fallback) {
+      rm.skipped_reason = fit.status().message();
+      rm.fallback = true;
+      fit = SolveMoments(cfg.set->Sum(0, cfg.set->bins()), t.samples.front(),
+                         t.min_samples, cfg.features);
+    }
     if (fit.ok()) {
       LinearFit lf;
       lf.coef = fit->coef;
@@ -410,6 +450,7 @@ Status FitServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion& 
       rm.fit = std::move(lf);
       any_range = true;
     } else {
+      rm.fallback = false;
       rm.skipped_reason = fit.status().message();
       reasons += "; range " + model.light_ranges.Describe(k) + ": " + rm.skipped_reason;
     }
@@ -457,7 +498,7 @@ void JudgeServed(const Training& t, const MethodPick& pick, size_t served,
       model.light_ranges.count() > 1 ? model.light_ranges : t.options.light_ranges;
   model.interval = Calibrate(
       {t.samples, nested_pred, nested_pred, t.split.fold, t.split.folds, Target::kZ},
-      t.options.confidence, ranges);
+      t.options.confidence, ranges, t.options.interval_scale);
 }
 
 // Stage: the predictions of every sample for the calibration report.
@@ -523,7 +564,7 @@ void FitLateralAxis(const Training& t, const RangeConfig& cfg, Target target,
   if (lat.corrected) {
     lat.interval =
         Calibrate({t.samples, held, depth, t.split.fold, t.split.folds, target},
-                  t.options.confidence, model.light_ranges);
+                  t.options.confidence, model.light_ranges, t.options.interval_scale);
   }
   lat.note = std::string("true ") + axis + " spans " + Mm(hi - lo) + ": " + axis +
              " corrected in " + std::to_string(fitted) + " of " +

@@ -26,6 +26,8 @@ struct TrainOptions {
   double parsimony_margin = 0.05;
   // The confidence whose held-out coverage the version reports.
   double confidence = 0.95;
+  // Force the interval's scale; unset: the narrowest valid by interval score.
+  std::optional<ScaleKind> interval_scale;
   // The boundary search evaluates at most about this many rows (every k-th row); all
   // rows still go into every fit and every reported figure.
   size_t max_search_rows = 2000;

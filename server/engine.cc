@@ -166,6 +166,7 @@ Result<ModelHandle> Engine::Train(const std::string& camera_id,
   options.method = choice.method;
   options.features = choice.features;
   options.confidence = choice.confidence;
+  options.interval_scale = choice.interval_scale;
   auto trained = TrainModel(set->samples, options);
   if (!trained.ok()) return fail(trained.status());
 

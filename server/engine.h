@@ -56,6 +56,7 @@ struct TrainChoice {
   std::optional<Method> method;
   std::optional<FeatureSet> features;
   double confidence = kDefaultConfidence;
+  std::optional<ScaleKind> interval_scale;
 };
 
 struct PredictOutcome {

@@ -301,6 +301,16 @@ grpc::Status ModelService::Train(grpc::ServerContext* ctx, const v1::TrainReques
     if (!features.ok()) return ToGrpc(features.status());
     choice.features = *features;
   }
+  if (!req->interval_scale().empty()) {
+    auto scale = ParseScaleKind(req->interval_scale());
+    if (!scale) {
+      return ToGrpc(InvalidArgument(
+          "interval_scale is not one of constant, z, z2, lux (" +
+          std::to_string(req->interval_scale().size()) +
+          " characters given); leave it empty to choose by held-out coverage"));
+    }
+    choice.interval_scale = *scale;
+  }
   auto confidence = ConfidenceOf(req->confidence());
   if (!confidence.ok()) return ToGrpc(confidence.status());
   choice.confidence = *confidence;

@@ -201,6 +201,7 @@ std::string EncodeDetails(const ModelVersion& m) {
       jr["z2"] = r.fit->coef.z2, jr["lux_z"] = r.fit->coef.lux_z;
       PutLateralSpan(r.fit->span, jr);
     }
+    if (r.fallback) jr["fallback"] = true;
     if (r.x_fit) jr["x_fit"] = FitJson(*r.x_fit);
     if (r.y_fit) jr["y_fit"] = FitJson(*r.y_fit);
     ranges.push_back(jr);
@@ -254,6 +255,7 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
         r.fit->coef.lux_z = jr.at("lux_z").get<double>();
       }
       if (r.fit) GetLateralSpan(jr, r.fit->span);
+      r.fallback = jr.value("fallback", false);
       if (jr.contains("x_fit")) r.x_fit = FitOf(jr.at("x_fit"));
       if (jr.contains("y_fit")) r.y_fit = FitOf(jr.at("y_fit"));
     }

@@ -95,6 +95,7 @@ void ToProto(const RangeModel& r, v1::RangeModel* rp) {
   rp->set_lux_hi(r.lux_hi);
   rp->set_samples(static_cast<int64_t>(r.samples));
   rp->set_skipped_reason(r.skipped_reason);
+  rp->set_fallback(r.fallback);
   if (r.fit) ToProto(*r.fit, rp->mutable_fit());
   if (r.x_fit) ToProto(*r.x_fit, rp->mutable_x_fit());
   if (r.y_fit) ToProto(*r.y_fit, rp->mutable_y_fit());
@@ -185,6 +186,7 @@ RangeModel FromProto(const v1::RangeModel& r) {
   RangeModel rm;
   rm.samples = static_cast<size_t>(r.samples());
   rm.skipped_reason = r.skipped_reason();
+  rm.fallback = r.fallback() && r.has_fit();
   if (r.has_fit()) rm.fit = FromProto(r.fit());
   if (r.has_x_fit()) rm.x_fit = FromProto(r.x_fit());
   if (r.has_y_fit()) rm.y_fit = FromProto(r.y_fit());

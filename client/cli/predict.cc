@@ -12,6 +12,7 @@
 #include "client/json_output.h"
 #include "client/run_csv.h"
 #include "client/text_output.h"
+#include "model/interval.h"
 #include "wire/sample.h"
 
 namespace luxpose::cli {
@@ -142,6 +143,56 @@ Status EvaluateFrames(const EvaluateOptions& o, Client& client, Evaluated& rows,
   return Status::Ok();
 }
 
+// How often the answers' intervals held the truth, overall and by depth third.
+struct IntervalCheck {
+  std::vector<JudgedAnswer> answers;  // those with an interval
+  double confidence = 0;
+  double coverage = 0;
+  std::vector<CoverageGroup> by_depth;
+};
+
+IntervalCheck CheckIntervals(const Evaluated& rows) {
+  IntervalCheck check;
+  size_t covered = 0;
+  for (const auto& [p, true_z] : rows) {
+    if (p.confidence() <= 0) continue;
+    check.confidence = p.confidence();
+    covered += true_z >= p.z_lo_mm() && true_z <= p.z_hi_mm();
+    check.answers.push_back({std::abs(p.z_mm() - true_z), p.z_hi_mm() - p.z_mm(), true_z,
+                             p.measured().lux()});
+  }
+  if (check.answers.empty()) return check;
+  check.coverage = static_cast<double>(covered) / check.answers.size();
+  check.by_depth = CoverageByDepth(check.answers);
+  return check;
+}
+
+json CoverageGroupsJson(const std::vector<CoverageGroup>& groups) {
+  json out = json::array();
+  for (const CoverageGroup& g : groups) {
+    out.push_back({{"label", g.label},
+                   {"lo", g.lo},
+                   {"hi", g.hi},
+                   {"count", g.count},
+                   {"coverage", g.count > 0 ? json(g.coverage) : json(nullptr)},
+                   {"mean_half_width_mm", g.mean_half_width_mm}});
+  }
+  return out;
+}
+
+void PrintIntervalCheck(const IntervalCheck& c) {
+  if (c.answers.empty()) return;
+  std::string line;
+  for (const CoverageGroup& g : c.by_depth) {
+    if (!line.empty()) line += "; ";
+    line += g.count > 0 ? fmt::format("{} {:.1f}% of {} (±{:.1f} mm)", g.label,
+                                      100 * g.coverage, g.count, g.mean_half_width_mm)
+                        : fmt::format("{} no rows", g.label);
+  }
+  Print("{:.0f}% intervals held the true z in {:.1f}% of {} rows; by depth: {}\n",
+        100 * c.confidence, 100 * c.coverage, c.answers.size(), line);
+}
+
 // Predicts every `every`-th row of a CSV run, or stop of a frames folder, and sets the
 // answers beside the truth.
 int Evaluate(const EvaluateOptions& o, const Globals& g, Client& client) {
@@ -175,16 +226,22 @@ int Evaluate(const EvaluateOptions& o, const Globals& g, Client& client) {
     }
   }
   double n = std::max<double>(1, rows.size());
+  const IntervalCheck intervals = CheckIntervals(rows);
   if (g.json) {
     return PrintJson({{"predictions", out},
                       {"raw_mae_mm", raw_sum / n},
                       {"corrected_mae_mm", corrected_sum / n},
+                      {"interval_coverage", intervals.answers.empty()
+                                                ? json(nullptr)
+                                                : json(intervals.coverage)},
+                      {"coverage_by_depth", CoverageGroupsJson(intervals.by_depth)},
                       {"frames_without_marker", missing}}),
            0;
   }
   for (const auto& f : missing) Print("no tracked marker found in {}\n", f);
   Print("mean |z error| over these {} rows: raw {:.3f} mm -> corrected {:.3f} mm\n",
         rows.size(), raw_sum / n, corrected_sum / n);
+  PrintIntervalCheck(intervals);
   return 0;
 }
 

@@ -22,6 +22,7 @@ struct TrainOptions {
   bool single_range = false;
   std::string method;
   std::string features;
+  std::string interval_scale;
   double confidence = 0;
   bool activate = false;
 };
@@ -58,6 +59,7 @@ Result<v1::TrainRequest> TrainRequestOf(const TrainOptions& o) {
     for (double v : b) override_ranges->add_boundaries_lux(v);
   }
   req.set_method(o.method);
+  req.set_interval_scale(o.interval_scale);
   if (!o.features.empty()) {
     LUXPOSE_ASSIGN_OR_RETURN(auto f, FeatureSet::Parse(o.features));
     for (const std::string& n : f.Names()) req.add_features(n);
@@ -114,8 +116,12 @@ void AddTrain(CLI::App& app, Globals& g) {
                     "light-range boundaries for this training, e.g. 165,200");
   train->add_flag("--single-range", o->single_range, "train one range for all lux");
   train->add_option("--method", o->method,
-                    "force the method: simple, fixed (the camera's ranges) or auto "
-                    "(searched); default: the lowest nested held-out MAE");
+                    "force the method: simple, fixed (the camera's ranges), "
+                    "fixed-fallback (a short range served by the one-range fit) or "
+                    "auto (searched); default: the lowest nested held-out MAE");
+  train->add_option("--interval-scale", o->interval_scale,
+                    "force what the interval's width follows: constant, z, z2 or lux; "
+                    "default: the valid scale of the lowest held-out interval score");
   train->add_option("--features", o->features,
                     "force the features: x,y,z,lux plus any of z2,lux_z; default: "
                     "chosen by held-out MAE");
