@@ -12,6 +12,8 @@
 
 #include "bench/synthetic.h"
 #include "model/correction.h"
+#include "model/folds.h"
+#include "model/interval.h"
 #include "model/trainer.h"
 #include "storage/store.h"
 
@@ -85,6 +87,27 @@ BENCHMARK(BM_TrainPublished)
     ->Arg(100'000)
     ->Arg(1'000'000)
     ->Unit(benchmark::kMillisecond);
+
+// The interval calibration of a training's held-out residuals: every scale judged by
+// fold, the served one fitted (the constant scale alone, forced, for comparison).
+void BM_CalibrateInterval(benchmark::State& state) {
+  const auto& run = Run(1'000'000);
+  std::vector<double> pred;
+  pred.reserve(run.size());
+  for (const Sample& s : run)
+    pred.push_back(s.true_z_mm + 0.01 * (s.measured.z_mm - s.true_z_mm));
+  const FoldAssignment split = AssignFolds(run, 200, 20000, 10);
+  std::optional<ScaleKind> forced;
+  if (state.range(0) == 0) forced = ScaleKind::kConstant;
+  for (auto _ : state) {
+    IntervalCalibration cal =
+        Calibrate({run, pred, pred, split.fold, split.folds, Target::kZ}, 0.95,
+                  LightRanges(), forced);
+    benchmark::DoNotOptimize(cal);
+  }
+  state.SetItemsProcessed(state.iterations() * run.size());
+}
+BENCHMARK(BM_CalibrateInterval)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The textbook fit: accumulate X'X and X'y over [1, x, y, z, lux] and solve with a
 // Cholesky factorization. No standardization, no rank check, no ranges, no validation.

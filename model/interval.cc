@@ -75,6 +75,20 @@ std::vector<Held> HeldResiduals(const HeldOutSet& h) {
   return all;
 }
 
+// The scales are judged on at most this many residuals (every k-th in row order):
+// coverage then within a fraction of a percent, at a fifth of the cost for the
+// largest runs; the served scale is fitted on all of them.
+constexpr size_t kMaxJudged = 20000;
+
+std::vector<Held> Thinned(const std::vector<Held>& held, size_t most) {
+  if (held.size() <= most) return held;
+  const size_t every = (held.size() + most - 1) / most;
+  std::vector<Held> out;
+  out.reserve(held.size() / every + 1);
+  for (size_t i = 0; i < held.size(); i += every) out.push_back(held[i]);
+  return out;
+}
+
 // (|residual| / scale, fold) of every residual, sorted.
 std::vector<std::pair<double, int>> SortedScores(const std::vector<Held>& held,
                                                  const IntervalScale& scale) {
@@ -151,10 +165,12 @@ std::vector<double> ScaledWidths(ScaleKind kind, const std::vector<Held>& held, 
     of_fold[e.fold].Add(x, e.abs);
     total.Add(x, e.abs);
   }
+  std::vector<std::vector<size_t>> rows(folds);
+  for (size_t i = 0; i < held.size(); ++i) rows[held[i].fold].push_back(i);
   std::vector<double> width(held.size(), std::numeric_limits<double>::infinity());
   std::vector<double> scores;
   for (int f = 0; f < folds; ++f) {
-    if (of_fold[f].n == 0) continue;
+    if (rows[f].empty()) continue;
     const IntervalScale scale = FitScale(kind, total - of_fold[f]);
     scores.clear();
     for (const Held& e : held) {
@@ -165,9 +181,7 @@ std::vector<double> ScaledWidths(ScaleKind kind, const std::vector<Held>& held, 
     const double q = rank > others
                          ? std::numeric_limits<double>::infinity()
                          : KthSmallest(scores, static_cast<size_t>(std::max(1.0, rank)));
-    for (size_t i = 0; i < held.size(); ++i) {
-      if (held[i].fold == f) width[i] = q * scale.At(held[i].depth, held[i].lux);
-    }
+    for (size_t i : rows[f]) width[i] = q * scale.At(held[i].depth, held[i].lux);
   }
   return width;
 }
@@ -326,7 +340,8 @@ double ScoreRms(const std::vector<std::pair<double, int>>& scores) {
 }  // namespace
 
 IntervalCalibration Calibrate(const HeldOutSet& h, double confidence,
-                              const LightRanges& ranges, std::optional<ScaleKind> forced) {
+                              const LightRanges& ranges,
+                              std::optional<ScaleKind> forced) {
   IntervalCalibration cal;
   cal.confidence = confidence;
   const std::vector<Held> held = HeldResiduals(h);
@@ -335,20 +350,22 @@ IntervalCalibration Calibrate(const HeldOutSet& h, double confidence,
   cal.stops = StopsPredicted(h.samples, h.pred);
   cal.required_coverage = RequiredCoverage(confidence, cal.stops);
   const double required_third = RequiredCoverage(confidence, (cal.stops + 2) / 3);
+  const std::vector<Held> judged = Thinned(held, kMaxJudged);
   std::vector<std::vector<double>> widths, fold_scores;
   for (ScaleKind kind : kScaleKinds) {
-    widths.push_back(WidthsOf(kind, held, h.folds, confidence));
-    fold_scores.push_back(FoldScores(held, widths.back(), confidence, h.folds));
-    cal.scale_candidates.push_back(JudgeScale(kind, held, widths.back(), confidence,
+    widths.push_back(WidthsOf(kind, judged, h.folds, confidence));
+    fold_scores.push_back(FoldScores(judged, widths.back(), confidence, h.folds));
+    cal.scale_candidates.push_back(JudgeScale(kind, judged, widths.back(), confidence,
                                               cal.required_coverage, required_third));
   }
-  const size_t chosen = forced ? static_cast<size_t>(*forced)
-                              : ChooseScale(cal.scale_candidates, fold_scores, held.size());
+  const size_t chosen = forced
+                            ? static_cast<size_t>(*forced)
+                            : ChooseScale(cal.scale_candidates, fold_scores, held.size());
   ScaleCandidate& serves = cal.scale_candidates[chosen];
   serves.chosen = true;
   cal.coverage = serves.coverage;
   cal.by_depth = serves.by_depth;
-  cal.by_range = ByRange(held, widths[chosen], ranges);
+  cal.by_range = ByRange(judged, widths[chosen], ranges);
 
   ScaleSums sums;
   for (const Held& e : held) sums.Add(ScaleRegressor(serves.kind, e.depth, e.lux), e.abs);
