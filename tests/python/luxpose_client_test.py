@@ -95,7 +95,16 @@ class ClientContractTest(ClientTestCase):
         self.assertEqual(self.model.version, 1)
         self.assertEqual(self.model.sample_count, 41)
         self.assertEqual(list(self.model.run_ids), [self.uploaded.run_id])
-        self.assertIn(self.model.method, ("simple", "fixed", "auto"))
+        self.assertIn(self.model.method, ("simple", "fixed", "fixed-fallback", "auto"))
+        # Every method says the stops it was judged on; the interval, every scale tried.
+        for m in self.model.methods:
+            self.assertEqual(m.stops, 41, m.method)
+            self.assertEqual(m.not_compared, "", m.method)
+        self.assertTrue(all(c.stops == 41 for c in self.model.candidates))
+        kinds = [c.kind for c in self.model.interval.scale_candidates]
+        self.assertEqual(kinds, ["constant", "z", "z2", "lux"])
+        self.assertEqual(sum(c.chosen for c in self.model.interval.scale_candidates), 1)
+        self.assertGreater(self.model.interval.score_rms_mm, 0)
         # The first version of a camera serves at once.
         cam = self.cal.GetCamera(pb.GetCameraRequest(camera_id=CAMERA), timeout=20)
         self.assertEqual(cam.serving_version, 1)
@@ -255,6 +264,14 @@ class ClientContractTest(ClientTestCase):
             with self.subTest(confidence=confidence):
                 self.assertPathsFail(Code.INVALID_ARGUMENT, measurement(),
                                      confidence=confidence, fragments=("confidence",))
+
+    def test_unknown_interval_scale_is_invalid_argument(self):
+        with self.assertRaises(grpc.RpcError) as e:
+            self.models.Train(pb.TrainRequest(camera_id=CAMERA, interval_scale="cubic"),
+                              timeout=20)
+        self.assertEqual(e.exception.code(), Code.INVALID_ARGUMENT)
+        self.assertIn("constant, z, z2, lux", e.exception.details())
+        self.assertNotIn("cubic", e.exception.details())  # input is never echoed
 
     def test_version_and_alias_together_is_invalid_argument(self):
         self.assertPathsFail(Code.INVALID_ARGUMENT, measurement(), version=1,
