@@ -147,8 +147,7 @@ json CandidatesJson(const v1::ModelVersion& m) {
                           {"nested_mae_mm", c.nested().mae_mm()},
                           {"chosen", c.chosen()},
                           {"served", c.served()},
-                          {"stops", c.stops()},
-                          {"shrink", c.shrink()}});
+                          {"stops", c.stops()}});
   }
   return candidates;
 }

@@ -24,9 +24,6 @@ struct RangeConfig {
   FeatureSet features;
   // A segment that cannot be fitted is predicted by the fit over all bins instead.
   bool fallback = false;
-  // Above 0: each segment's slopes shrunk toward the fit over all bins by this
-  // strength (see SolveShrunk).
-  double shrink = 0;
 
   int segments() const { return static_cast<int>(starts.size()); }
   int end(int k) const { return k + 1 < segments() ? starts[k + 1] : set->bins(); }
@@ -76,14 +73,6 @@ std::vector<double> HeldOutPredictions(const RangeConfig& c, Target t, size_t mi
 Figures InSampleFigures(const RangeConfig& c, Target t, size_t min_samples);
 Figures HeldOutFigures(const RangeConfig& c, Target t, size_t min_samples,
                        const std::vector<int>& fold);
-
-// The mean absolute z error over every `stride`-th row (of `rows`, the rows of each
-// fold) of every fold but `skip`, each predicted by `c` fitted without it and without
-// `skip` (-1: none); infinity when none could be predicted. Refits every segment per
-// fold: for configs the closed-form held-out errors do not cover (shrunk ones).
-double HeldOutMaeWithout(const RangeConfig& c,
-                         const std::vector<std::vector<size_t>>& rows, int skip,
-                         size_t min_samples, size_t stride);
 
 // The z of the rows of fold o predicted by `c` fitted without fold o, into `pred`.
 void PredictFold(const RangeConfig& c, const std::vector<size_t>& rows, int o,

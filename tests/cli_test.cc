@@ -229,8 +229,7 @@ TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
   Calibrate();
   json t = CtlJson({"train", "acteck"});
   ASSERT_TRUE(t["candidates"].is_array());
-  // simple, fixed, fixed-shrunk and auto x 4 feature sets
-  EXPECT_EQ(t["candidates"].size(), 16u);
+  EXPECT_EQ(t["candidates"].size(), 12u);  // 3 methods x 4 feature sets
   double best_simple_or_fixed = 1e9;
   for (const json& m : t["methods"]) {
     if (m["method"] != "auto")
@@ -243,10 +242,9 @@ TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
   int served = 0;
   for (const json& c : t["candidates"]) {
     for (const char* key : {"method", "boundaries", "features", "mae_mm",
-                            "holdout_mae_mm", "nested_mae_mm", "stops", "shrink"}) {
+                            "holdout_mae_mm", "nested_mae_mm"}) {
       EXPECT_TRUE(c.contains(key)) << key;
     }
-    if (c["method"] == "fixed-shrunk") EXPECT_GE(c["shrink"].get<double>(), 0);
     if (c["served"].get<bool>()) {
       ++served;
       EXPECT_EQ(c["method"], t["served"]);
