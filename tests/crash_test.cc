@@ -126,6 +126,7 @@ class CrashTest : public ::testing::Test {
     EXPECT_EQ(st.production_figure_rows, 5) << "kill " << kill;
   }
 
+  testing::GrpcInitialized grpc_;  // the uploads' clients live on worker threads
   testing::TempDir dir_;
   std::string db_;
   std::map<int64_t, int64_t> acknowledged_;

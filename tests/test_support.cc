@@ -1,6 +1,7 @@
 #include "tests/test_support.h"
 
 #include <arpa/inet.h>
+#include <grpc/grpc.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -18,6 +19,10 @@
 namespace luxpose::testing {
 
 namespace fs = std::filesystem;
+
+GrpcInitialized::GrpcInitialized() { grpc_init(); }
+
+GrpcInitialized::~GrpcInitialized() { grpc_shutdown(); }
 
 TempDir::TempDir() {
   static std::atomic<int> counter{0};

@@ -24,6 +24,17 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+// Keeps gRPC initialized while it lives. A test whose clients live on worker threads
+// holds one, so that gRPC never shuts down on such a thread when its last client goes:
+// in gRPC 1.51 that shutdown can wait forever after the server was killed.
+class GrpcInitialized {
+ public:
+  GrpcInitialized();
+  ~GrpcInitialized();
+  GrpcInitialized(const GrpcInitialized&) = delete;
+  GrpcInitialized& operator=(const GrpcInitialized&) = delete;
+};
+
 class ServerProcess {
  public:
   // Starts luxpose-server on `db_path` with `extra_args`, and waits until it listens.
