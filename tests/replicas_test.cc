@@ -94,8 +94,9 @@ TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
   ASSERT_NO_FATAL_FAILURE(AddActeckCamera(ca));
   v1::TrainRequest t;
   t.set_camera_id("cam");
-  auto first = Clock::now();
   ASSERT_TRUE(ca.Train(t).ok());  // version 1, production: the camera's first
+  // Propagation counts from A's answer: how long training takes is not this test's.
+  auto first = Clock::now();
   auto first_b = UntilServed(cb, 1, first, std::chrono::milliseconds(5000));
   auto first_c = UntilServed(cc, 1, first, std::chrono::milliseconds(5000));
   ASSERT_LT(first_b.count(), 5000) << "B never served the first version";
