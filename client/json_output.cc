@@ -147,7 +147,8 @@ json CandidatesJson(const v1::ModelVersion& m) {
                           {"nested_mae_mm", c.nested().mae_mm()},
                           {"chosen", c.chosen()},
                           {"served", c.served()},
-                          {"stops", c.stops()}});
+                          {"stops", c.stops()},
+                          {"shrink", c.shrink()}});
   }
   return candidates;
 }

@@ -2,6 +2,7 @@
 
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -76,6 +77,7 @@ void PrintCandidates(const v1::ModelVersion& m) {
     std::string b = c.boundaries_lux().empty()
                         ? "-"
                         : fmt::format("{:g}", fmt::join(c.boundaries_lux(), ","));
+    if (c.shrink() > 0) b += fmt::format(" s{:g}", c.shrink());
     Print("    {:<19} {:<22} {:<16} {:>9.3f} {:>9.3f} {:>9.3f} {:>6}{}\n", c.method(),
           Joined(c.features()), b, c.in_sample().mae_mm(), c.holdout().mae_mm(),
           c.nested().mae_mm(), c.stops(),
@@ -87,6 +89,12 @@ void PrintCandidates(const v1::ModelVersion& m) {
   for (const auto& s : m.methods())
     Print(" {} {:.3f} ({} stops)", s.method(), s.nested().mae_mm(), s.stops());
   Print("\n");
+  if (std::any_of(m.candidates().begin(), m.candidates().end(),
+                  [](const v1::Candidate& c) { return c.shrink() > 0; }))
+    Print(
+        "    (s: the strength fixed-shrunk pulls each range's slopes toward the "
+        "one-range "
+        "fit with)\n");
   for (const auto& s : m.methods()) {
     if (!s.not_compared().empty())
       Print("    {} not compared: {}\n", s.method(), s.not_compared());

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "model/shrinkage.h"
+
 namespace luxpose {
 namespace {
 
@@ -20,29 +22,52 @@ void ForEachInSample(const RangeConfig& c, Target t, size_t min_samples, Visit v
   }
 }
 
-// The (segment, fold) fits of `fits` that are missing, from the fit over all bins
-// without that fold.
-void FillFromWhole(const RangeConfig& c, Target t, size_t min_samples,
-                   std::vector<std::optional<Coefficients>>& fits) {
-  const BinnedSet& set = *c.set;
-  const int folds = set.folds();
-  Moments total = set.Sum(0, set.bins());
-  std::vector<std::optional<std::optional<Coefficients>>> whole(folds);
-  for (int k = 0; k < c.segments(); ++k) {
-    for (int f = 0; f < folds; ++f) {
-      auto& fit = fits[static_cast<size_t>(k) * folds + f];
-      if (fit || set.Count(c.starts[k], c.end(k), f) == 0) continue;
-      if (!whole[f]) {
-        Moments train = total;
-        train -= set.SumFold(0, set.bins(), f);
-        Coefficients coef;
-        whole[f] = SolveMomentsFast(train, set.origin(), min_samples, c.features, t, &coef)
-                       ? std::optional<Coefficients>(coef)
-                       : std::nullopt;
-      }
-      fit = *whole[f];
+// Fits the segments of a config, with `all` the moments of every bin under the same
+// rows left out: plain least squares, shrunk toward the fit of `all` (c.shrink), or,
+// where a segment cannot be fitted and c.fallback, the fit of `all` itself.
+class SegmentFitter {
+ public:
+  SegmentFitter(const RangeConfig& c, Target t, size_t min_samples, const Moments& all)
+      : c_(c), t_(t), min_samples_(min_samples), all_(all) {}
+
+  std::optional<Coefficients> Fit(const Moments& segment) {
+    Coefficients coef;
+    if (c_.shrink > 0) {
+      if (Whole() && SolveShrunk(segment, all_, c_.set->origin(), min_samples_,
+                                 c_.features, t_, *Whole(), c_.shrink, &coef))
+        return coef;
+    } else if (SolveMomentsFast(segment, c_.set->origin(), min_samples_, c_.features, t_,
+                                &coef)) {
+      return coef;
     }
+    if (c_.fallback) return Whole();
+    return std::nullopt;
   }
+
+ private:
+  const std::optional<Coefficients>& Whole() {
+    if (!whole_) {
+      Coefficients coef;
+      whole_.emplace();
+      if (SolveMomentsFast(all_, c_.set->origin(), min_samples_, c_.features, t_, &coef))
+        *whole_ = coef;
+    }
+    return *whole_;
+  }
+
+  const RangeConfig& c_;
+  const Target t_;
+  const size_t min_samples_;
+  const Moments& all_;
+  std::optional<std::optional<Coefficients>> whole_;
+};
+
+// The moments of bins [a, b) of `set` without folds `skip` and `also` (-1: none).
+Moments MomentsWithout(const BinnedSet& set, int a, int b, int skip, int also = -1) {
+  Moments m = set.Sum(a, b);
+  if (skip >= 0) m -= set.SumFold(a, b, skip);
+  if (also >= 0) m -= set.SumFold(a, b, also);
+  return m;
 }
 
 // Calls visit(row, prediction) for every row of every fold that each range's fit
@@ -54,18 +79,18 @@ void ForEachHeldOut(const RangeConfig& c, Target t, size_t min_samples,
   const int folds = set.folds();
   std::vector<std::optional<Coefficients>> fits(static_cast<size_t>(c.segments()) *
                                                 folds);
-  for (int k = 0; k < c.segments(); ++k) {
-    Moments total = set.Sum(c.starts[k], c.end(k));
-    for (int f = 0; f < folds; ++f) {
+  const bool whole = c.fallback || c.shrink > 0;
+  const Moments all = whole ? set.Sum(0, set.bins()) : Moments();
+  for (int f = 0; f < folds; ++f) {
+    Moments all_f = all;
+    if (whole) all_f -= set.SumFold(0, set.bins(), f);
+    SegmentFitter fitter(c, t, min_samples, all_f);
+    for (int k = 0; k < c.segments(); ++k) {
       if (set.Count(c.starts[k], c.end(k), f) == 0) continue;
-      Moments train = total;
-      train -= set.SumFold(c.starts[k], c.end(k), f);
-      Coefficients coef;
-      if (SolveMomentsFast(train, set.origin(), min_samples, c.features, t, &coef))
-        fits[static_cast<size_t>(k) * folds + f] = coef;
+      fits[static_cast<size_t>(k) * folds + f] =
+          fitter.Fit(MomentsWithout(set, c.starts[k], c.end(k), f));
     }
   }
-  if (c.fallback) FillFromWhole(c, t, min_samples, fits);
   const auto& samples = set.samples();
   for (size_t i = 0; i < samples.size(); ++i) {
     const auto& fit =
@@ -125,19 +150,10 @@ double MaeOf(const SegmentHeldOut& h) {
 std::vector<std::optional<Coefficients>> FitsOf(const RangeConfig& c, Target t, int skip,
                                                 size_t min_samples) {
   std::vector<std::optional<Coefficients>> fits(c.segments());
-  std::optional<Coefficients> whole;
-  for (int k = 0; k < c.segments(); ++k) {
-    Coefficients coef;
-    if (FitSegment(*c.set, c.starts[k], c.end(k), c.features, t, skip, min_samples,
-                   &coef)) {
-      fits[k] = coef;
-    } else if (c.fallback) {
-      if (!whole && FitSegment(*c.set, 0, c.set->bins(), c.features, t, skip,
-                               min_samples, &coef))
-        whole = coef;
-      fits[k] = whole;
-    }
-  }
+  const Moments all = MomentsWithout(*c.set, 0, c.set->bins(), skip);
+  SegmentFitter fitter(c, t, min_samples, all);
+  for (int k = 0; k < c.segments(); ++k)
+    fits[k] = fitter.Fit(MomentsWithout(*c.set, c.starts[k], c.end(k), skip));
   return fits;
 }
 
@@ -173,6 +189,52 @@ Figures HeldOutFigures(const RangeConfig& c, Target t, size_t min_samples,
                        const std::vector<int>& fold) {
   return FiguresOfEach(
       c, t, [&](auto visit) { ForEachHeldOut(c, t, min_samples, fold, visit); });
+}
+
+PerStrength ShrunkHeldOutMaes(const RangeConfig& c,
+                              const std::vector<std::vector<size_t>>& rows, int skip,
+                              size_t min_samples, size_t stride) {
+  const BinnedSet& set = *c.set;
+  const auto& samples = set.samples();
+  constexpr size_t kS = kShrinkStrengthCount;
+  PerStrength sum{};
+  std::array<size_t, kS> n{};
+  std::vector<std::optional<Coefficients>> fits(c.segments() * kS);
+  for (int f = 0; f < static_cast<int>(rows.size()); ++f) {
+    if (f == skip || rows[f].empty()) continue;
+    const Moments all = MomentsWithout(set, 0, set.bins(), skip, f);
+    Coefficients whole;
+    if (!SolveMomentsFast(all, set.origin(), min_samples, c.features, Target::kZ, &whole))
+      continue;
+    std::fill(fits.begin(), fits.end(), std::nullopt);
+    for (int k = 0; k < c.segments(); ++k) {
+      auto sys =
+          ShrinkSystem::Make(MomentsWithout(set, c.starts[k], c.end(k), skip, f), all,
+                             set.origin(), min_samples, c.features, Target::kZ, whole);
+      for (size_t si = 0; si < kS; ++si) {
+        Coefficients coef;
+        if (sys && sys->Solve(kShrinkStrengths[si], &coef)) {
+          fits[k * kS + si] = coef;
+        } else if (c.fallback) {
+          fits[k * kS + si] = whole;
+        }
+      }
+    }
+    for (size_t i = 0; i < rows[f].size(); i += stride) {
+      const Sample& s = samples[rows[f][i]];
+      const size_t k = static_cast<size_t>(c.SegmentOf(s.measured.lux));
+      for (size_t si = 0; si < kS; ++si) {
+        const auto& fit = fits[k * kS + si];
+        if (!fit) continue;
+        sum[si] += std::abs(fit->Apply(s.measured) - s.true_z_mm);
+        ++n[si];
+      }
+    }
+  }
+  for (size_t si = 0; si < kS; ++si)
+    sum[si] = n[si] > 0 ? sum[si] / static_cast<double>(n[si])
+                        : std::numeric_limits<double>::infinity();
+  return sum;
 }
 
 void PredictFold(const RangeConfig& c, const std::vector<size_t>& rows, int o,

@@ -13,6 +13,7 @@
 #include "model/range_search.h"
 #include "model/regression.h"
 #include "model/sample.h"
+#include "model/shrinkage.h"
 
 namespace luxpose {
 
@@ -24,6 +25,9 @@ struct RangeConfig {
   FeatureSet features;
   // A segment that cannot be fitted is predicted by the fit over all bins instead.
   bool fallback = false;
+  // Above 0: each segment's slopes shrunk toward the fit over all bins by this
+  // strength (see SolveShrunk).
+  double shrink = 0;
 
   int segments() const { return static_cast<int>(starts.size()); }
   int end(int k) const { return k + 1 < segments() ? starts[k + 1] : set->bins(); }
@@ -73,6 +77,16 @@ std::vector<double> HeldOutPredictions(const RangeConfig& c, Target t, size_t mi
 Figures InSampleFigures(const RangeConfig& c, Target t, size_t min_samples);
 Figures HeldOutFigures(const RangeConfig& c, Target t, size_t min_samples,
                        const std::vector<int>& fold);
+
+// Per strength of kShrinkStrengths, the mean absolute z error over every `stride`-th
+// row (of `rows`, the rows of each fold) of every fold but `skip`, each predicted by
+// `c` shrunk at that strength and fitted without it and without `skip` (-1: none);
+// infinity where none could be predicted. Refits every segment per fold from one
+// decomposition for all strengths: the closed-form held-out errors do not cover
+// shrunk configs.
+PerStrength ShrunkHeldOutMaes(const RangeConfig& c,
+                              const std::vector<std::vector<size_t>>& rows, int skip,
+                              size_t min_samples, size_t stride);
 
 // The z of the rows of fold o predicted by `c` fitted without fold o, into `pred`.
 void PredictFold(const RangeConfig& c, const std::vector<size_t>& rows, int o,

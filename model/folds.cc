@@ -61,16 +61,30 @@ FoldAssignment AssignFolds(const std::vector<Sample>& samples,
 
 size_t StopsPredicted(const std::vector<Sample>& samples,
                       const std::vector<double>& pred) {
+  int64_t lo = INT32_MAX, hi = INT32_MIN;
+  for (const Sample& s : samples) {
+    if (s.stop) lo = std::min<int64_t>(lo, *s.stop), hi = std::max<int64_t>(hi, *s.stop);
+  }
+  // Stops need not come in order: a bitmap over their values when it is small enough,
+  // else the sorted distinct values.
+  const bool bitmap = hi >= lo && hi - lo < (int64_t{1} << 24);
+  std::vector<char> seen(bitmap ? static_cast<size_t>(hi - lo + 1) : 0);
   std::vector<int32_t> stops;
-  size_t stopless = 0;
+  size_t stopless = 0, distinct = 0;
   for (size_t i = 0; i < samples.size(); ++i) {
     if (std::isnan(pred[i])) continue;
-    if (!samples[i].stop) {
+    const auto& stop = samples[i].stop;
+    if (!stop) {
       ++stopless;
-    } else if (stops.empty() || stops.back() != *samples[i].stop) {
-      stops.push_back(*samples[i].stop);
+    } else if (bitmap) {
+      char& s = seen[static_cast<size_t>(*stop - lo)];
+      distinct += !s;
+      s = 1;
+    } else if (stops.empty() || stops.back() != *stop) {
+      stops.push_back(*stop);
     }
   }
+  if (bitmap) return distinct + stopless;
   std::sort(stops.begin(), stops.end());
   return static_cast<size_t>(std::unique(stops.begin(), stops.end()) - stops.begin()) +
          stopless;

@@ -14,6 +14,7 @@
 #include "model/correction.h"
 #include "model/import_checks.h"
 #include "model/retrain.h"
+#include "model/shrinkage.h"
 #include "model/trainer.h"
 
 namespace luxpose {
@@ -324,7 +325,8 @@ TEST(Candidates, ServedIsNoWorseHeldOutThanSimpleOrFixed) {
   o.light_ranges = *LightRanges::Make({165, 200});
   auto model = TrainModel(ActeckRun(), o);
   ASSERT_TRUE(model.ok()) << model.status().ToString();
-  ASSERT_EQ(model->methods.size(), 3u);
+  // simple, fixed, fixed-shrunk, auto: no fixed range is short here, so no fallback.
+  ASSERT_EQ(model->methods.size(), 4u);
   std::printf("%-6s %-20s %-10s %9s %9s %9s\n", "method", "features", "boundaries",
               "in-sample", "held-out", "nested");
   for (const Candidate& c : model->candidates) {
@@ -341,10 +343,10 @@ TEST(Candidates, ServedIsNoWorseHeldOutThanSimpleOrFixed) {
   }
   EXPECT_LE(model->holdout.nested.mae_mm, best);
   EXPECT_EQ(model->method, Method::kSimple);
-  EXPECT_EQ(model->candidates.size(), 12u);
+  EXPECT_EQ(model->candidates.size(), 16u);
   // Simple and fixed choose nothing: nested is held-out. The published figures stand.
   for (const Candidate& c : model->candidates) {
-    if (c.method != Method::kAuto) {
+    if (c.method != Method::kAuto && c.method != Method::kFixedShrunk) {
       EXPECT_EQ(c.nested.mae_mm, c.holdout.mae_mm);
     }
     if (c.method == Method::kFixed && c.features == FeatureSet()) {
@@ -564,6 +566,13 @@ TEST(Candidates, AMethodJudgedOnFewerStopsSaysWhy) {
   EXPECT_EQ(fallback->stops, 41u);
   EXPECT_TRUE(fallback->not_compared.empty()) << fallback->not_compared;
   EXPECT_TRUE(std::isfinite(fallback->nested.mae_mm));
+  // So is the shrunk one: a range too short to fit is shrunk all the way.
+  const MethodSummary* shrunk = nullptr;
+  for (const MethodSummary& m : model->methods)
+    if (m.method == Method::kFixedShrunk) shrunk = &m;
+  ASSERT_NE(shrunk, nullptr);
+  EXPECT_EQ(shrunk->stops, 41u);
+  EXPECT_TRUE(shrunk->not_compared.empty()) << shrunk->not_compared;
 }
 
 // A range with too few samples is served by the one-range fit of the same features,
@@ -596,6 +605,49 @@ TEST(Candidates, AShortRangeFallsBackToTheOneRangeFit) {
   EXPECT_EQ(Correct(*fixed, {-13, 38, 560, 180}, false).status().code(),
             Code::kFailedPrecondition);
   EXPECT_LT(fixed->holdout.nested.samples, 41u);
+}
+
+// Shrinkage toward the one-range fit: no strength is plain least squares, a huge one
+// the one-range slopes; in between the held-out error of the published ranges falls.
+TEST(Candidates, ShrunkRangesBorrowFromTheOneRangeFit) {
+  const std::vector<Sample> samples = ActeckRun();
+  Moments all, range;
+  const Moments::Vector origin = Moments::Origin(samples.front());
+  for (const Sample& s : samples) {
+    all.Add(Moments::Row(s, origin));
+    if (s.measured.lux >= 165 && s.measured.lux < 200) range.Add(Moments::Row(s, origin));
+  }
+  Coefficients whole, plain, none, huge;
+  ASSERT_TRUE(SolveMomentsFast(all, origin, 5, FeatureSet(), Target::kZ, &whole));
+  ASSERT_TRUE(SolveMomentsFast(range, origin, 5, FeatureSet(), Target::kZ, &plain));
+  ASSERT_TRUE(
+      SolveShrunk(range, all, origin, 5, FeatureSet(), Target::kZ, whole, 0, &none));
+  ASSERT_TRUE(
+      SolveShrunk(range, all, origin, 5, FeatureSet(), Target::kZ, whole, 1e9, &huge));
+  for (int f = 0; f < 4; ++f) {
+    EXPECT_NEAR(none[f], plain[f], 1e-6 * (1 + std::abs(plain[f]))) << f;
+    EXPECT_NEAR(huge[f], whole[f], 1e-5 * (1 + std::abs(whole[f]))) << f;
+  }
+  EXPECT_NEAR(none.intercept, plain.intercept, 1e-4);
+
+  TrainOptions o = Boundaries({165, 200});
+  o.method = Method::kFixedShrunk;
+  auto shrunk = TrainModel(samples, o);
+  auto fixed = TrainModel(samples, Boundaries({165, 200}));
+  ASSERT_TRUE(shrunk.ok() && fixed.ok());
+  const Candidate& c = shrunk->candidates.front();
+  std::printf(
+      "fixed-shrunk strength %g: held-out %.3f mm, nested %.3f mm; fixed %.3f mm; "
+      "simple %.3f mm\n",
+      c.shrink, c.holdout.mae_mm, c.nested.mae_mm, fixed->holdout.nested.mae_mm,
+      fixed->holdout.simple.mae_mm);
+  EXPECT_GT(c.shrink, 0);
+  EXPECT_LT(c.holdout.mae_mm, fixed->holdout.nested.mae_mm);
+  EXPECT_EQ(c.stops, 41u);
+  EXPECT_TRUE(std::isfinite(c.nested.mae_mm));
+  EXPECT_EQ(shrunk->method, Method::kFixedShrunk);
+  auto again = TrainModel(samples, o);
+  EXPECT_EQ(again->ranges[1].fit->coef.z, shrunk->ranges[1].fit->coef.z);
 }
 
 // Too few residuals, or a scale that cannot cover: the constant scale serves.

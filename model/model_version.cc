@@ -12,21 +12,24 @@ const char* MethodName(Method m) {
       return "fixed";
     case Method::kFixedFallback:
       return "fixed-fallback";
+    case Method::kFixedShrunk:
+      return "fixed-shrunk";
     default:
       return "auto";
   }
 }
 
 Result<Method> ParseMethod(const std::string& name) {
-  for (Method m :
-       {Method::kSimple, Method::kFixed, Method::kAuto, Method::kFixedFallback}) {
+  for (Method m : {Method::kSimple, Method::kFixed, Method::kAuto, Method::kFixedFallback,
+                   Method::kFixedShrunk}) {
     if (name == MethodName(m)) return m;
   }
   return InvalidArgument("method " + Quoted(name) +
                          " is unknown; use simple (one range), fixed (the camera's "
                          "boundaries), fixed-fallback (those, a range with too few "
-                         "samples served by the one-range fit) or auto (boundaries "
-                         "searched by held-out error)");
+                         "samples served by the one-range fit), fixed-shrunk (those, "
+                         "each range pulled toward the one-range fit) or auto "
+                         "(boundaries searched by held-out error)");
 }
 
 }  // namespace luxpose

@@ -37,8 +37,17 @@ struct RangeModel {
 // How a version chooses its light ranges: none (one range for all lux), the camera's
 // fixed boundaries, those with a fallback (a range with too few samples is served by
 // the one-range fit of the same features), or boundaries searched by held-out error.
-enum class Method { kSimple = 0, kFixed = 1, kAuto = 2, kFixedFallback = 3 };
-const char* MethodName(Method m);  // "simple", "fixed", "auto", "fixed-fallback"
+// Or the camera's boundaries with every range's slopes shrunk toward the one-range fit,
+// the strength chosen by held-out error.
+enum class Method {
+  kSimple = 0,
+  kFixed = 1,
+  kAuto = 2,
+  kFixedFallback = 3,
+  kFixedShrunk = 4
+};
+// "simple", "fixed", "auto", "fixed-fallback", "fixed-shrunk".
+const char* MethodName(Method m);
 // INVALID_ARGUMENT unless one of those names.
 Result<Method> ParseMethod(const std::string& name);
 
@@ -47,6 +56,8 @@ struct Candidate {
   Method method = Method::kSimple;
   std::vector<double> boundaries;
   FeatureSet features;
+  // fixed-shrunk: the strength chosen on all the data (see SolveShrunk); 0 otherwise.
+  double shrink = 0;
   // In-sample; held out by stop with these boundaries and features; and nested, with
   // the boundary search redone inside every fold (for simple and fixed nothing is
   // chosen, so nested is the held-out figure).

@@ -15,7 +15,8 @@ Result<TrainOptions> RetrainOptionsOf(const ModelVersion& m,
   std::vector<double> fixed;
   bool one_method = !m.candidates.empty(), one_features = !m.candidates.empty();
   for (const Candidate& c : m.candidates) {
-    if (c.method == Method::kFixed || c.method == Method::kFixedFallback)
+    if (c.method == Method::kFixed || c.method == Method::kFixedFallback ||
+        c.method == Method::kFixedShrunk)
       fixed = c.boundaries;
     one_method = one_method && c.method == m.candidates.front().method;
     one_features = one_features && c.features == m.candidates.front().features;

@@ -11,6 +11,7 @@
 #include "model/folds.h"
 #include "model/interval.h"
 #include "model/range_search.h"
+#include "model/shrinkage.h"
 
 namespace luxpose {
 namespace {
@@ -65,8 +66,20 @@ bool FixedIsShort(const std::vector<Sample>& samples, const TrainOptions& option
   return false;
 }
 
+// Shrinkage is tried when some fixed range has fewer than this many samples: beyond,
+// a range's own fit is as good as shrunk and the search would only cost time.
+constexpr size_t kShrinkBelowSamples = 1000;
+
+// Whether some fixed range has fewer than kShrinkBelowSamples samples.
+bool FixedIsSmall(const std::vector<Sample>& samples, const TrainOptions& options) {
+  std::vector<size_t> total(options.light_ranges.count());
+  for (const Sample& s : samples) ++total[options.light_ranges.RangeOf(s.measured.lux)];
+  return std::any_of(total.begin(), total.end(),
+                     [](size_t n) { return n < kShrinkBelowSamples; });
+}
+
 // The methods a training tries, simplest first; fixed with a fallback only where
-// fixed alone would leave stops unjudged.
+// fixed alone would leave stops unjudged, fixed-shrunk only where a range is small.
 std::vector<Method> MethodsOf(const std::vector<Sample>& samples,
                               const TrainOptions& options, const FoldAssignment& split) {
   if (options.method) return {*options.method};
@@ -74,10 +87,15 @@ std::vector<Method> MethodsOf(const std::vector<Sample>& samples,
   if (!options.light_ranges.boundaries().empty()) {
     methods.push_back(Method::kFixed);
     if (FixedIsShort(samples, options, split)) methods.push_back(Method::kFixedFallback);
+    if (FixedIsSmall(samples, options)) methods.push_back(Method::kFixedShrunk);
   }
   methods.push_back(Method::kAuto);
   return methods;
 }
+
+// Whether a method chooses something inside every fold besides the features: auto its
+// boundaries, fixed-shrunk its strength.
+bool Chooses(Method m) { return m == Method::kAuto || m == Method::kFixedShrunk; }
 
 // Midpoints between consecutive distinct lux values, thinned to at most `max_cuts` by
 // sample quantile.
@@ -117,8 +135,10 @@ struct Training {
                                       : FeatureSet::All()),
         searching(std::find(methods.begin(), methods.end(), Method::kAuto) !=
                   methods.end()),
-        // With one feature set and no search there is nothing to choose inside a fold.
-        choosing(searching || feature_sets.size() > 1),
+        // With one feature set, no search and no strength there is nothing to choose
+        // inside a fold.
+        choosing(std::any_of(methods.begin(), methods.end(), Chooses) ||
+                 feature_sets.size() > 1),
         stride(std::max<size_t>(1, samples.size() / options.max_search_rows)),
         fixed_set(samples, split.fold, split.folds, options.light_ranges.boundaries(),
                   stride),
@@ -187,13 +207,32 @@ void SearchOnAllData(Training& t) {
         SegmentErrors(*t.searched, t.feature_sets[fs], -1, t.min_samples, nullptr);
 }
 
+// `c` with the shrink strength of lowest held-out MAE without fold `skip` (-1: none),
+// over every stride-th row, a tie to the weaker; that MAE into `found` when not null.
+RangeConfig Shrunk(const Training& t, RangeConfig c, int skip, Partition* found) {
+  const PerStrength mae =
+      ShrunkHeldOutMaes(c, t.rows_of_fold, skip, t.min_samples, t.stride);
+  const size_t best =
+      static_cast<size_t>(std::min_element(mae.begin(), mae.end()) - mae.begin());
+  c.shrink = kShrinkStrengths[best];
+  if (found) {
+    found->holdout_mae = mae[best];
+    found->found = std::isfinite(mae[best]);
+  }
+  return c;
+}
+
 // The config of method m with feature set fs, with fold `skip` left out of the search
-// (-1: none); the partition the search found into `found` when not null.
+// (-1: none); the partition the search found (fixed-shrunk: the held-out MAE of the
+// strength it chose) into `found` when not null.
 RangeConfig ConfigOf(const Training& t, Method m, size_t fs, int skip, Partition* found) {
   FeatureSet f = t.feature_sets[fs];
   if (m == Method::kSimple) return RangeConfig{t.searched, {0}, f};
   if (m == Method::kFixed) return EveryBin(t.fixed_set, f);
   if (m == Method::kFixedFallback) return EveryBin(t.fixed_set, f, true);
+  // A range too short to fit is shrunk all the way: the one-range fit serves it.
+  if (m == Method::kFixedShrunk)
+    return Shrunk(t, EveryBin(t.fixed_set, f, true), skip, found);
   Partition p = BestPartition(
       *t.searched,
       skip < 0 ? t.base_errors[fs]
@@ -207,7 +246,7 @@ RangeConfig ConfigOf(const Training& t, Method m, size_t fs, int skip, Partition
 // The held-out MAE that chooses between feature sets without fold `skip`.
 double InnerMae(const Training& t, Method m, const RangeConfig& c, const Partition& p,
                 int skip) {
-  if (m == Method::kAuto) return p.found ? p.holdout_mae : kInf;
+  if (Chooses(m)) return p.found ? p.holdout_mae : kInf;
   return MaeOf(HeldOutOf(c, Target::kZ, skip, t.min_samples, true, nullptr));
 }
 
@@ -217,8 +256,9 @@ struct NestedPredictions {
   // Per method, of its whole procedure. Empty where nothing is chosen (one feature set,
   // no search) until JudgeCandidates fills in the held-out predictions.
   std::vector<std::vector<double>> of_method;
-  // Per feature set, of auto's boundary search.
-  std::vector<std::vector<double>> of_auto;
+  // Per method that Chooses, per feature set: of that candidate with its choice (auto's
+  // boundaries, fixed-shrunk's strength) redone in every fold.
+  std::vector<std::vector<std::vector<double>>> of_candidate;
 };
 
 // Fold o under method mi: every feature set's config without the fold, the one chosen
@@ -232,9 +272,9 @@ void NestedFold(const Training& t, size_t mi, int o, NestedPredictions& nested) 
     configs.push_back(ConfigOf(t, m, fs, o, &p));
     mae.push_back(configs.back().starts.empty() ? kInf
                                                 : InnerMae(t, m, configs.back(), p, o));
-    if (m == Method::kAuto && p.found)
+    if (Chooses(m) && !configs.back().starts.empty())
       PredictFold(configs.back(), t.rows_of_fold[o], o, t.min_samples,
-                  nested.of_auto[fs]);
+                  nested.of_candidate[mi][fs]);
   }
   // Nothing could be judged without this fold: the fewest features.
   int pick = std::max(0, ChooseParsimonious(mae, t.options.parsimony_margin));
@@ -249,13 +289,16 @@ NestedPredictions NestedSearch(const Training& t) {
   NestedPredictions nested;
   nested.of_method.assign(t.methods.size(),
                           std::vector<double>(t.choosing ? n : 0, kNaN));
-  nested.of_auto.assign(t.searching ? t.feature_count() : 0,
-                        std::vector<double>(n, kNaN));
+  nested.of_candidate.resize(t.methods.size());
+  for (size_t mi = 0; mi < t.methods.size(); ++mi) {
+    if (Chooses(t.methods[mi]))
+      nested.of_candidate[mi].assign(t.feature_count(), std::vector<double>(n, kNaN));
+  }
   for (int o = 0; o < t.split.folds && t.choosing; ++o) {
     if (t.rows_of_fold[o].empty()) continue;
     for (size_t mi = 0; mi < t.methods.size(); ++mi) {
       // Nothing to choose: nested is held-out (filled in by JudgeCandidates).
-      if (t.feature_count() == 1 && t.methods[mi] != Method::kAuto) continue;
+      if (t.feature_count() == 1 && !Chooses(t.methods[mi])) continue;
       NestedFold(t, mi, o, nested);
     }
   }
@@ -273,22 +316,23 @@ Candidate JudgeCandidate(const Training& t, size_t mi, size_t fs, const RangeCon
   cand.features = t.feature_sets[fs];
   if (c.starts.empty()) return cand;
   cand.boundaries = c.Boundaries();
+  cand.shrink = c.shrink;
   cand.in_sample = InSampleFigures(c, Target::kZ, t.min_samples);
-  if (t.feature_count() == 1 && m != Method::kAuto) {
+  std::vector<double> held;  // of a method that chooses only features: for its stops
+  if (t.feature_count() == 1 && !Chooses(m)) {
     nested.of_method[mi] = HeldOutPredictions(c, Target::kZ, t.min_samples, t.split.fold);
     cand.holdout = FiguresOf(t.samples, nested.of_method[mi], Target::kZ);
+  } else if (!Chooses(m)) {
+    held = HeldOutPredictions(c, Target::kZ, t.min_samples, t.split.fold);
+    cand.holdout = FiguresOf(t.samples, held, Target::kZ);
   } else {
     cand.holdout = HeldOutFigures(c, Target::kZ, t.min_samples, t.split.fold);
   }
-  cand.nested = m == Method::kAuto ? FiguresOf(t.samples, nested.of_auto[fs], Target::kZ)
-                                   : cand.holdout;
-  cand.stops = m == Method::kAuto
-                   ? StopsPredicted(t.samples, nested.of_auto[fs])
-                   : StopsPredicted(t.samples,
-                                    t.feature_count() == 1
-                                        ? nested.of_method[mi]
-                                        : HeldOutPredictions(c, Target::kZ, t.min_samples,
-                                                             t.split.fold));
+  cand.nested = Chooses(m) ? FiguresOf(t.samples, nested.of_candidate[mi][fs], Target::kZ)
+                           : cand.holdout;
+  cand.stops = StopsPredicted(t.samples, Chooses(m) ? nested.of_candidate[mi][fs]
+                                         : t.feature_count() == 1 ? nested.of_method[mi]
+                                                                  : held);
   return cand;
 }
 
@@ -429,6 +473,9 @@ Result<size_t> ChooseServed(const Training& t, const std::vector<MethodPick>& pi
 Status FitServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion& model) {
   std::string reasons;
   bool any_range = false;
+  // A shrunk config's fits: SolveMoments below decides which ranges can be fitted.
+  const auto shrunk = cfg.shrink > 0 ? FitsOf(cfg, Target::kZ, -1, t.min_samples)
+                                     : std::vector<std::optional<Coefficients>>();
   for (int k = 0; k < cfg.segments(); ++k) {
     RangeModel rm;
     rm.index = k;
@@ -445,7 +492,7 @@ Status FitServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion& 
     }
     if (fit.ok()) {
       LinearFit lf;
-      lf.coef = fit->coef;
+      lf.coef = cfg.shrink > 0 && shrunk[k] ? *shrunk[k] : fit->coef;
       lf.dropped_features = std::move(fit->dropped_features);
       rm.fit = std::move(lf);
       any_range = true;

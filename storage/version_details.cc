@@ -216,7 +216,8 @@ std::string EncodeDetails(const ModelVersion& m) {
                           {"nested", FiguresJson(c.nested)},
                           {"chosen", c.chosen},
                           {"served", c.served},
-                          {"stops", c.stops}});
+                          {"stops", c.stops},
+                          {"shrink", c.shrink}});
   }
   json methods = json::array();
   for (const MethodSummary& s : m.methods) {
@@ -272,6 +273,7 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
       k.chosen = c.at("chosen").get<bool>();
       k.served = c.at("served").get<bool>();
       k.stops = c.value("stops", size_t{0});
+      k.shrink = c.value("shrink", 0.0);
       m.candidates.push_back(std::move(k));
     }
     for (const json& s : j.at("methods")) {

@@ -229,7 +229,8 @@ TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
   Calibrate();
   json t = CtlJson({"train", "acteck"});
   ASSERT_TRUE(t["candidates"].is_array());
-  EXPECT_EQ(t["candidates"].size(), 12u);  // 3 methods x 4 feature sets
+  // simple, fixed, fixed-shrunk and auto x 4 feature sets
+  EXPECT_EQ(t["candidates"].size(), 16u);
   double best_simple_or_fixed = 1e9;
   for (const json& m : t["methods"]) {
     if (m["method"] != "auto")
@@ -242,8 +243,12 @@ TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
   int served = 0;
   for (const json& c : t["candidates"]) {
     for (const char* key : {"method", "boundaries", "features", "mae_mm",
-                            "holdout_mae_mm", "nested_mae_mm"}) {
+                            "holdout_mae_mm", "nested_mae_mm", "stops", "shrink"}) {
       EXPECT_TRUE(c.contains(key)) << key;
+    }
+    if (c["method"] == "fixed-shrunk") {  // one of the strengths tried
+      EXPECT_GE(c["shrink"].get<double>(), 0);
+      EXPECT_LE(c["shrink"].get<double>(), 30);
     }
     if (c["served"].get<bool>()) {
       ++served;

@@ -70,6 +70,7 @@ void ToProto(const Candidate& c, v1::Candidate* k) {
   k->set_chosen(c.chosen);
   k->set_served(c.served);
   k->set_stops(static_cast<int64_t>(c.stops));
+  k->set_shrink(c.shrink);
 }
 
 void ToProto(const MethodSummary& ms, v1::MethodSummary* k) {
@@ -227,6 +228,9 @@ Result<Candidate> FromProto(const v1::Candidate& c) {
   k.chosen = c.chosen();
   k.served = c.served();
   k.stops = static_cast<size_t>(std::max<int64_t>(0, c.stops()));
+  if (!(c.shrink() >= 0) || !std::isfinite(c.shrink()))
+    return InvalidArgument("candidates.shrink must be finite and at least 0");
+  k.shrink = c.shrink();
   return k;
 }
 

@@ -95,7 +95,7 @@ class ClientContractTest(ClientTestCase):
         self.assertEqual(self.model.version, 1)
         self.assertEqual(self.model.sample_count, 41)
         self.assertEqual(list(self.model.run_ids), [self.uploaded.run_id])
-        self.assertIn(self.model.method, ("simple", "fixed", "fixed-fallback", "auto"))
+        self.assertIn(self.model.method, ("simple", "fixed", "fixed-fallback", "fixed-shrunk", "auto"))
         # Every method says the stops it was judged on; the interval, every scale tried.
         for m in self.model.methods:
             self.assertEqual(m.stops, 41, m.method)
