@@ -1,5 +1,5 @@
 # CSV reading of calibration runs: no gRPC, shared by the CLI and the tests.
-add_library(luxpose_run_csv csv.cc run_csv.cc frame_manifest.cc)
+add_library(luxpose_run_csv csv.cc run_csv.cc verification_csv.cc frame_manifest.cc)
 target_link_libraries(luxpose_run_csv PUBLIC luxpose_model)
 
 # The client library: typed calls over one channel, and JSON forms for the CLI.
@@ -11,7 +11,7 @@ target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_r
 find_package(fmt CONFIG REQUIRED)
 add_executable(luxposectl luxposectl.cc text_output.cc cli/common.cc cli/camera.cc
                           cli/runs.cc cli/train.cc cli/models.cc cli/predict.cc cli/health.cc
-                          cli/printables.cc cli/calibrate.cc)
+                          cli/printables.cc cli/calibrate.cc cli/verify.cc)
 target_link_libraries(luxposectl PRIVATE luxpose_client luxpose_report luxpose_vision
                                          CLI11::CLI11 fmt::fmt)
 

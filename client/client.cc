@@ -74,6 +74,7 @@ static std::string ServiceConfig() {
       {"luxpose.v1.ModelService", "GetModel"},
       {"luxpose.v1.ModelService", "ListModels"},
       {"luxpose.v1.ModelService", "GetReport"},
+      {"luxpose.v1.MonitoringService", "Drift"},
       {"grpc.health.v1.Health", "Check"},
   };
   nlohmann::json names = nlohmann::json::array();
@@ -105,7 +106,8 @@ Client::Client(ClientOptions options)
                                          ChannelArguments(options_))),
       calibration_(v1::CalibrationService::NewStub(channel_)),
       models_(v1::ModelService::NewStub(channel_)),
-      prediction_(v1::PredictionService::NewStub(channel_)) {}
+      prediction_(v1::PredictionService::NewStub(channel_)),
+      monitoring_(v1::MonitoringService::NewStub(channel_)) {}
 
 std::unique_ptr<grpc::ClientContext> Client::Context() const {
   auto ctx = std::make_unique<grpc::ClientContext>();
@@ -321,6 +323,20 @@ Result<v1::ModelVersion> ModelFromJson(const std::string& text) {
 Result<v1::Prediction> Client::Predict(const v1::PredictRequest& req) {
   return Call<v1::Prediction>(
       [&](auto* r) { return prediction_->Predict(Context().get(), req, r); });
+}
+
+Result<v1::VerifyResponse> Client::Verify(const v1::VerifyRequest& req) {
+  return Call<v1::VerifyResponse>(
+      [&](auto* r) { return monitoring_->Verify(Context().get(), req, r); });
+}
+
+Result<v1::DriftResponse> Client::Drift(const std::string& camera_id,
+                                        int64_t since_unix) {
+  v1::DriftRequest req;
+  req.set_camera_id(camera_id);
+  req.set_since_unix(since_unix);
+  return Call<v1::DriftResponse>(
+      [&](auto* r) { return monitoring_->Drift(Context().get(), req, r); });
 }
 
 Result<v1::PredictBatchResponse> Client::PredictBatch(

@@ -86,6 +86,10 @@ class Client {
   Result<v1::DetectResponse> Detect(const std::string& camera_id, const v1::Frame& frame);
   Result<v1::FramePredictResponse> PredictFrame(const v1::FramePredictRequest& req);
 
+  // Not retried: a retry after a lost answer would store the verification twice.
+  Result<v1::VerifyResponse> Verify(const v1::VerifyRequest& req);
+  Result<v1::DriftResponse> Drift(const std::string& camera_id, int64_t since_unix = 0);
+
   // grpc.health.v1 Check of `service` ("" for the whole server): "SERVING",
   // "NOT_SERVING", ...
   Result<std::string> Health(const std::string& service = "");
@@ -100,6 +104,7 @@ class Client {
   std::unique_ptr<v1::CalibrationService::Stub> calibration_;
   std::unique_ptr<v1::ModelService::Stub> models_;
   std::unique_ptr<v1::PredictionService::Stub> prediction_;
+  std::unique_ptr<v1::MonitoringService::Stub> monitoring_;
 };
 
 // A model version as the JSON file `models export` writes (protobuf's JSON mapping, with

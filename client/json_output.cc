@@ -299,6 +299,54 @@ json ToJson(const v1::Prediction& p) {
           {"unfiltered_z_mm", p.filtered() ? json(p.unfiltered_z_mm()) : json(nullptr)}};
 }
 
+json ToJson(const v1::VerifyResponse& r) {
+  json answers = json::array();
+  for (const auto& a : r.answers()) {
+    json j = {
+        {"alias", a.alias()},     {"version", a.version()}, {"answered", a.answered()},
+        {"refusal", a.refusal()}, {"z_error_mm", nullptr},  {"covered", nullptr},
+        {"x_error_mm", nullptr},  {"y_error_mm", nullptr},  {"prediction", nullptr}};
+    if (a.answered()) {
+      j["prediction"] = ToJson(a.prediction());
+      j["z_error_mm"] = Number(a.z_error_mm());
+      if (a.prediction().confidence() > 0) j["covered"] = a.covered();
+      if (a.has_x_error_mm()) j["x_error_mm"] = Number(a.x_error_mm());
+      if (a.has_y_error_mm()) j["y_error_mm"] = Number(a.y_error_mm());
+    }
+    answers.push_back(std::move(j));
+  }
+  return {{"verification_id", r.verification_id()},
+          {"measured_at_us", r.measured_at_us()},
+          {"answers", answers}};
+}
+
+json ToJson(const v1::DriftResponse& r) {
+  json versions = json::array();
+  for (const auto& d : r.versions()) {
+    versions.push_back(
+        {{"version", d.version()},
+         {"alias", d.alias()},
+         {"verifications", d.verifications()},
+         {"answered", d.answered()},
+         {"live_mae_mm", Number(d.live_mae_mm())},
+         {"nested_mae_mm", Number(d.nested_mae_mm())},
+         {"live_to_nested", Number(d.live_to_nested())},
+         {"live_coverage", Number(d.live_coverage())},
+         {"with_interval", d.with_interval()},
+         {"lux_span", {Number(d.lux_min()), Number(d.lux_max())}},
+         {"z_span_mm", {Number(d.z_min_mm()), Number(d.z_max_mm())}},
+         {"trained_lux_span", {Number(d.trained_lux_min()), Number(d.trained_lux_max())}},
+         {"trained_z_span_mm",
+          {Number(d.trained_z_min_mm()), Number(d.trained_z_max_mm())}},
+         {"outside_lux", d.outside_lux()},
+         {"first_at_us", d.first_at_us()},
+         {"last_at_us", d.last_at_us()}});
+  }
+  return {{"camera_id", r.camera_id()},
+          {"verifications", r.verifications()},
+          {"versions", versions}};
+}
+
 json ToJson(const v1::UploadRunResponse& r) {
   json errors = json::array();
   for (const auto& e : r.errors()) {

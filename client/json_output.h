@@ -12,6 +12,8 @@ nlohmann::json ToJson(const v1::Camera& c);
 nlohmann::json ToJson(const v1::Run& r);
 nlohmann::json ToJson(const v1::ModelVersion& m);
 nlohmann::json ToJson(const v1::Prediction& p);
+nlohmann::json ToJson(const v1::VerifyResponse& r);
+nlohmann::json ToJson(const v1::DriftResponse& r);
 nlohmann::json ToJson(const v1::UploadRunResponse& r);
 nlohmann::json ToJson(const v1::MarkerDetection& m);
 nlohmann::json ToJson(const v1::DetectResponse& d);

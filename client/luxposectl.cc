@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   AddTrainCommands(app, g);
   AddModelCommands(app, g);
   AddPredictCommands(app, g);
+  AddVerifyCommands(app, g);
   AddPrintCommands(app, g);
   AddCalibrateCommand(app, g);
   AddHealthCommand(app, g);

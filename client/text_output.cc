@@ -267,6 +267,43 @@ void PrintPrediction(const v1::Prediction& p) {
   }
 }
 
+void PrintVerification(const v1::VerifyResponse& r, double true_z) {
+  Print("verification {} (true z {:.3f} mm):\n", r.verification_id(), true_z);
+  for (const auto& a : r.answers()) {
+    if (!a.answered()) {
+      Print("  {} (version {}): refused: {}\n", a.alias(), a.version(), a.refusal());
+      continue;
+    }
+    const auto& p = a.prediction();
+    Print("  {} (version {}): z {:.3f} mm, error {:+.3f} mm{}{}\n", a.alias(),
+          a.version(), p.z_mm(), a.z_error_mm(),
+          p.confidence() > 0 ? fmt::format(", {:.0f}% interval [{:.3f}, {:.3f}] {}",
+                                           100 * p.confidence(), p.z_lo_mm(), p.z_hi_mm(),
+                                           a.covered() ? "holds it" : "misses it")
+                             : std::string(),
+          p.extrapolated() ? " (extrapolated)" : "");
+  }
+}
+
+void PrintDrift(const v1::DriftResponse& r) {
+  Print("camera {}: {} verifications\n", r.camera_id(), r.verifications());
+  for (const auto& d : r.versions()) {
+    Print(
+        "  version {} ({}): {} verifications, {} answered; live MAE {:.3f} mm against "
+        "nested {:.3f} mm ({:.2f}x); coverage {}\n",
+        d.version(), d.alias(), d.verifications(), d.answered(), d.live_mae_mm(),
+        d.nested_mae_mm(), d.live_to_nested(),
+        d.with_interval() > 0
+            ? fmt::format("{:.1f}% of {}", 100 * d.live_coverage(), d.with_interval())
+            : std::string("none (no intervals)"));
+    Print(
+        "    verified lux [{:g}, {:g}], z [{:.0f}, {:.0f}] mm; trained lux [{:g}, {:g}], "
+        "z [{:.0f}, {:.0f}] mm; {} outside the trained lux\n",
+        d.lux_min(), d.lux_max(), d.z_min_mm(), d.z_max_mm(), d.trained_lux_min(),
+        d.trained_lux_max(), d.trained_z_min_mm(), d.trained_z_max_mm(), d.outside_lux());
+  }
+}
+
 void PrintInterval(const v1::Prediction& p) {
   if (p.confidence() > 0 && p.x_sd_mm() > 0)
     Print("  {:.0f}% interval: x in [{:.3f}, {:.3f}] mm (sd {:.3f} mm)\n",

@@ -41,6 +41,10 @@ void PrintModels(const v1::ListModelsResponse& r);
 
 // A corrected measurement with its interval, and which of x and y were passed through.
 void PrintPrediction(const v1::Prediction& p);
+// A stored verification: each live version's answer and error against `true_z`.
+void PrintVerification(const v1::VerifyResponse& r, double true_z);
+// Per version: live MAE against nested, coverage, spans.
+void PrintDrift(const v1::DriftResponse& r);
 // "  95% interval: ..." when the prediction carries one.
 void PrintInterval(const v1::Prediction& p);
 // Every marker's corrected pose.

@@ -27,6 +27,8 @@ const char* PermissionName(Permission p) {
       return "predict";
     case Permission::kWatch:
       return "watch";
+    case Permission::kVerify:
+      return "verify";
   }
   return "?";
 }
@@ -133,7 +135,8 @@ Status Authorize(const Principal& who, Permission what, const std::string& camer
       allowed = what != Permission::kPredict && what != Permission::kWatch;
       break;
     case Role::kRobot:
-      allowed = what == Permission::kPredict || what == Permission::kWatch;
+      allowed = what == Permission::kPredict || what == Permission::kWatch ||
+                what == Permission::kVerify;
       break;
     case Role::kViewer:
       allowed = what == Permission::kRead;

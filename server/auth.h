@@ -15,7 +15,7 @@ namespace luxpose::server {
 enum class Role { kAdmin, kOperator, kRobot, kViewer };
 
 // What a call needs. Cameras, uploads and training are an operator's; predictions and
-// watching a robot's; listings anyone's.
+// watching a robot's; verifications both's; listings anyone's.
 enum class Permission {
   kRead,
   kManageCameras,
@@ -23,7 +23,8 @@ enum class Permission {
   kTrain,
   kActivate,
   kPredict,
-  kWatch
+  kWatch,
+  kVerify
 };
 
 const char* PermissionName(Permission p);

@@ -20,6 +20,7 @@
 #include "model/camera.h"
 #include "model/correction.h"
 #include "model/trainer.h"
+#include "model/verification.h"
 #include "server/engine_observer.h"
 #include "server/model_manager.h"
 #include "server/replica_source.h"
@@ -80,6 +81,22 @@ struct CameraView {
   int64_t serving_version = 0;  // production, 0 when none
   std::map<std::string, int64_t> aliases;
 };
+
+// A stored verification, and the full correction of every answer that was not refused
+// (in the order of its answers).
+struct VerifyOutcome {
+  Verification stored;
+  std::vector<std::optional<Correction>> corrections;
+};
+
+// A camera's drift: per version, over the verifications judged.
+struct DriftReport {
+  std::vector<VersionDrift> versions;
+  size_t verifications = 0;
+};
+
+// At most this many verifications, the oldest of those asked for, make a drift report.
+inline constexpr size_t kMaxDriftVerifications = 100'000;
 
 // Which model a request wants: a version number, an alias, or (neither) production.
 struct ModelChoice {
@@ -173,6 +190,17 @@ class Engine {
                                        bool allow_extrapolation,
                                        double confidence = kDefaultConfidence,
                                        vision::MarkerTracker* tracker = nullptr);
+
+  // Verification (engine_verify.cc).
+  // Answers `v` (its measurement and truth) with every live version of its camera, and
+  // stores it with those answers; a version that refuses is recorded with why. Its
+  // measured_at_us 0 means now. NOT_FOUND for an unknown camera, FAILED_PRECONDITION
+  // when no alias points at a version, INVALID_ARGUMENT for a bad measurement or truth.
+  Result<VerifyOutcome> Verify(Verification v, bool allow_extrapolation,
+                               double confidence = kDefaultConfidence);
+  // Per version, the camera's verifications measured since `since_unix` (0: all) against
+  // what its training promised. NOT_FOUND for an unknown camera.
+  Result<DriftReport> Drift(const std::string& camera_id, int64_t since_unix);
 
   const EngineOptions& options() const { return options_; }
 

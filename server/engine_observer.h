@@ -5,8 +5,10 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "model/model_version.h"
+#include "model/verification.h"
 
 namespace luxpose::server {
 
@@ -26,6 +28,10 @@ class EngineObserver {
   virtual void OnProduction(const ModelVersion& /*model*/) {}
   virtual void OnStoredCounts(int64_t /*runs*/, int64_t /*samples*/) {}
   virtual void OnCameraDeleted(const std::string& /*camera_id*/) {}
+  // A verification is stored with every live version's answer; `nested_mae_mm[i]` is
+  // what the version of answer i promised (its nested held-out MAE).
+  virtual void OnVerification(const Verification& /*v*/,
+                              const std::vector<double>& /*nested_mae_mm*/) {}
 };
 
 }  // namespace luxpose::server

@@ -134,6 +134,7 @@ int Run(const ServerConfig& config) {
           : 2 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   PredictionService prediction(**engine, gate, window);
   DiagnosticsService diagnostics(gate);
+  MonitoringService monitoring(**engine, gate);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -168,6 +169,7 @@ int Run(const ServerConfig& config) {
   builder.RegisterService(&models);
   builder.RegisterService(&prediction);
   builder.RegisterService(&diagnostics);
+  builder.RegisterService(&monitoring);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     spdlog::critical("cannot listen on {}", config.listen);
@@ -177,7 +179,8 @@ int Run(const ServerConfig& config) {
   for (const char* name :
        {v1::CalibrationService::service_full_name(),
         v1::ModelService::service_full_name(), v1::PredictionService::service_full_name(),
-        v1::DiagnosticsService::service_full_name()}) {
+        v1::DiagnosticsService::service_full_name(),
+        v1::MonitoringService::service_full_name()}) {
     server->GetHealthCheckService()->SetServingStatus(name, true);
   }
   spdlog::info("{} serving on {} (port {}), database {}", LUXPOSE_BUILD, config.listen,

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 
 namespace luxpose::server {
 namespace {
@@ -14,6 +15,12 @@ using prometheus::Histogram;
 Histogram::BucketBoundaries LatencyBuckets() {
   return {0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005,
           0.01,    0.025,  0.05,    0.1,    0.25,  0.5,    1.0};
+}
+
+// |z error| in meters: 0.5 mm to 0.25 m.
+Histogram::BucketBoundaries ErrorBuckets() {
+  return {0.0005, 0.001, 0.002, 0.003, 0.005, 0.0075,
+          0.01,   0.015, 0.025, 0.05,  0.1,   0.25};
 }
 
 Histogram::BucketBoundaries SlowBuckets() {
@@ -156,6 +163,26 @@ Metrics::Metrics()
                     .Help("Held-out coverage of a version's prediction interval, overall "
                           "and per depth third and light range (group)")
                     .Register(*registry_)),
+      verifications_(prometheus::BuildCounter()
+                         .Name("luxpose_verifications_total")
+                         .Help("Verifications judged, by camera, alias and outcome "
+                               "(answered, refused)")
+                         .Register(*registry_)),
+      live_error_(prometheus::BuildHistogram()
+                      .Name("luxpose_verification_abs_error_meters")
+                      .Help("Live |corrected - true z| of verified answers, by camera "
+                            "and alias")
+                      .Register(*registry_)),
+      live_intervals_(prometheus::BuildCounter()
+                          .Name("luxpose_verification_intervals_total")
+                          .Help("Verified answers with an interval, by camera, alias and "
+                                "whether it held the true z (held: true, false)")
+                          .Register(*registry_)),
+      promised_mae_(prometheus::BuildGauge()
+                        .Name("luxpose_verification_promised_mae_meters")
+                        .Help("The nested held-out MAE of the version an alias answered "
+                              "its latest verification with")
+                        .Register(*registry_)),
       runs_stored_(prometheus::BuildGauge()
                        .Name("luxpose_runs_stored")
                        .Help("Calibration runs in the database")
@@ -263,8 +290,56 @@ void Metrics::OnStoredCounts(int64_t runs, int64_t samples) {
   samples_stored_.Set(static_cast<double>(samples));
 }
 
+void Metrics::OnVerification(const Verification& v,
+                             const std::vector<double>& nested_mae_mm) {
+  {
+    std::lock_guard lock(verified_mu_);
+    for (const VerifiedAnswer& a : v.answers)
+      verified_aliases_[v.camera_id].insert(a.alias);
+  }
+  for (size_t i = 0; i < v.answers.size(); ++i) {
+    const VerifiedAnswer& a = v.answers[i];
+    const prometheus::Labels labels{{"camera", v.camera_id}, {"alias", a.alias}};
+    auto with = [&](const char* key, const char* value) {
+      prometheus::Labels l = labels;
+      l[key] = value;
+      return l;
+    };
+    verifications_.Add(with("outcome", a.answered ? "answered" : "refused")).Increment();
+    if (i < nested_mae_mm.size()) promised_mae_.Add(labels).Set(nested_mae_mm[i] / 1000);
+    if (!a.answered) continue;
+    live_error_.Add(labels, ErrorBuckets())
+        .Observe(std::abs(a.z_mm - v.true_z_mm) / 1000);
+    if (a.has_interval) {
+      const bool held = a.z_lo_mm <= v.true_z_mm && v.true_z_mm <= a.z_hi_mm;
+      live_intervals_.Add(with("held", held ? "true" : "false")).Increment();
+    }
+  }
+}
+
 void Metrics::OnCameraDeleted(const std::string& camera_id) {
   production_version_.Remove(&production_version_.Add({{"camera", camera_id}}));
+  std::set<std::string> aliases;
+  {
+    std::lock_guard lock(verified_mu_);
+    aliases = std::move(verified_aliases_[camera_id]);
+    verified_aliases_.erase(camera_id);
+  }
+  for (const std::string& alias : aliases) {
+    const prometheus::Labels labels{{"camera", camera_id}, {"alias", alias}};
+    for (const char* outcome : {"answered", "refused"}) {
+      prometheus::Labels l = labels;
+      l["outcome"] = outcome;
+      verifications_.Remove(&verifications_.Add(l));
+    }
+    for (const char* held : {"true", "false"}) {
+      prometheus::Labels l = labels;
+      l["held"] = held;
+      live_intervals_.Remove(&live_intervals_.Add(l));
+    }
+    live_error_.Remove(&live_error_.Add(labels, ErrorBuckets()));
+    promised_mae_.Remove(&promised_mae_.Add(labels));
+  }
 }
 
 }  // namespace luxpose::server

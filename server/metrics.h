@@ -11,8 +11,12 @@
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 
+#include <map>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "server/engine_observer.h"
 
@@ -43,6 +47,8 @@ class Metrics : public EngineObserver {
   void OnProduction(const ModelVersion& model) override;
   void OnStoredCounts(int64_t runs, int64_t samples) override;
   void OnCameraDeleted(const std::string& camera_id) override;
+  void OnVerification(const Verification& v,
+                      const std::vector<double>& nested_mae_mm) override;
 
  private:
   std::shared_ptr<prometheus::Registry> registry_;
@@ -61,6 +67,16 @@ class Metrics : public EngineObserver {
   // Held-out coverage of a version's interval: overall ("all"), per depth third
   // ("depth_near", "depth_middle", "depth_far") and per light range ("range_1"...).
   prometheus::Family<prometheus::Gauge>& coverage_;
+  // Verifications, by camera and alias: how many (answered or refused), the live
+  // |z error| of the answers, whether their interval held the truth, and the nested MAE
+  // the alias's version promised (live / promised is the drift alert's ratio).
+  prometheus::Family<prometheus::Counter>& verifications_;
+  prometheus::Family<prometheus::Histogram>& live_error_;
+  prometheus::Family<prometheus::Counter>& live_intervals_;
+  prometheus::Family<prometheus::Gauge>& promised_mae_;
+  // The aliases seen per camera, to drop their series with the camera.
+  std::mutex verified_mu_;
+  std::map<std::string, std::set<std::string>> verified_aliases_;
   prometheus::Gauge& runs_stored_;
   prometheus::Gauge& samples_stored_;
 };

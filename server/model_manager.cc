@@ -34,6 +34,12 @@ std::map<std::string, int64_t> ModelManager::Aliases(const std::string& camera_i
   return out;
 }
 
+std::map<std::string, ModelHandle> ModelManager::AliasedModels(
+    const std::string& camera_id) const {
+  auto models = Find(camera_id);
+  return models ? models->aliases : std::map<std::string, ModelHandle>();
+}
+
 template <typename Change>
 auto ModelManager::Update(const std::string& camera_id, Change&& change) {
   std::lock_guard lock(write_mu_);

@@ -32,6 +32,8 @@ class ModelManager {
   ModelHandle Loaded(const std::string& camera_id, int64_t version) const;
   // Every alias of the camera and its version.
   std::map<std::string, int64_t> Aliases(const std::string& camera_id) const;
+  // Every alias of the camera and its model, from one snapshot.
+  std::map<std::string, ModelHandle> AliasedModels(const std::string& camera_id) const;
 
   void Load(ModelHandle model);
   // FAILED_PRECONDITION unless the version is loaded.

@@ -20,6 +20,7 @@
 #include "wire/model_version.h"
 #include "wire/prediction.h"
 #include "wire/sample.h"
+#include "wire/verification.h"
 #include "wire/vision.h"
 
 namespace luxpose::server {
@@ -702,6 +703,30 @@ DiagnosticsService::EchoStream(grpc::CallbackServerContext* ctx) {
         EchoOf(req, resp);
         return grpc::Status::OK;
       });
+}
+
+grpc::Status MonitoringService::Verify(grpc::ServerContext* ctx,
+                                       const v1::VerifyRequest* req,
+                                       v1::VerifyResponse* resp) {
+  GUARD(kVerify, req->camera_id());
+  auto confidence = ConfidenceOf(req->confidence());
+  if (!confidence.ok()) return ToGrpc(confidence.status());
+  auto out = engine_.Verify(FromProto(*req), req->allow_extrapolation(), *confidence);
+  if (!out.ok()) return ToGrpc(out.status());
+  ToProto(out->stored, out->corrections, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status MonitoringService::Drift(grpc::ServerContext* ctx,
+                                      const v1::DriftRequest* req,
+                                      v1::DriftResponse* resp) {
+  GUARD(kRead, req->camera_id());
+  auto report = engine_.Drift(req->camera_id(), req->since_unix());
+  if (!report.ok()) return ToGrpc(report.status());
+  resp->set_camera_id(req->camera_id());
+  for (const VersionDrift& d : report->versions) ToProto(d, resp->add_versions());
+  resp->set_verifications(static_cast<int64_t>(report->verifications));
+  return grpc::Status::OK;
 }
 
 }  // namespace luxpose::server

@@ -101,6 +101,21 @@ class PredictionService final
   int frame_window_;
 };
 
+// Live verification: measurements of known truth answered by every live version and
+// stored, and the drift of each version they reveal.
+class MonitoringService final : public v1::MonitoringService::Service {
+ public:
+  MonitoringService(Engine& engine, const Gate& gate) : engine_(engine), gate_(gate) {}
+  grpc::Status Verify(grpc::ServerContext* ctx, const v1::VerifyRequest* req,
+                      v1::VerifyResponse* resp) override;
+  grpc::Status Drift(grpc::ServerContext* ctx, const v1::DriftRequest* req,
+                     v1::DriftResponse* resp) override;
+
+ private:
+  Engine& engine_;
+  const Gate& gate_;
+};
+
 // The no-op baseline: Echo answers with the measurement unchanged, doing no work beyond
 // authentication. Callback API, like the prediction hot path.
 class DiagnosticsService final : public v1::DiagnosticsService::CallbackService {

@@ -59,6 +59,10 @@ class VersionManager {
   ModelHandle Aliased(const std::string& camera_id, const std::string& alias) const {
     return models_.Aliased(camera_id, alias);
   }
+  // Every alias of the camera and its loaded model, from one snapshot.
+  std::map<std::string, ModelHandle> AliasedModels(const std::string& camera_id) const {
+    return models_.AliasedModels(camera_id);
+  }
 
   // Deletes the camera with its runs and versions from the store, then forgets it.
   Result<storage::CameraDeletion> DeleteCamera(const std::string& camera_id);

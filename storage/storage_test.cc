@@ -362,6 +362,63 @@ TEST_P(StoreTest, DeletingACameraCascades) {
   EXPECT_TRUE(store_->GetCamera("cam-2").ok());
 }
 
+// A verification keeps its measurement, truth and every answer (a refusal too), reads
+// back oldest first from a time on, and goes with its camera.
+TEST_P(StoreTest, VerificationsRoundTripAndGoWithTheirCamera) {
+  AddCamera("cam-1");
+  AddCamera("cam-2");
+  Verification v;
+  v.camera_id = "cam-1";
+  v.measured = {1.5, -2.5, 480.25, 210};
+  v.true_z_mm = 470.5;
+  v.true_x_mm = 1.25;
+  v.measured_at_us = 2'000'000;
+  VerifiedAnswer production{"production", 3, true, "", 1.0, -2.0, 471.0, true, 466, 476};
+  VerifiedAnswer shadow{"shadow", 4, false, "lux 210 is outside the trained span"};
+  v.answers = {production, shadow};
+  auto first = store_->InsertVerification(v);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  v.measured_at_us = 1'000'000;  // measured earlier, stored later
+  v.answers = {production};
+  ASSERT_TRUE(store_->InsertVerification(v).ok());
+  v.camera_id = "cam-2";
+  ASSERT_TRUE(store_->InsertVerification(v).ok());
+  v.camera_id = "cam-9";
+  EXPECT_EQ(store_->InsertVerification(v).status().code(), Code::kNotFound);
+
+  auto all = store_->ListVerifications("cam-1", 0, 100);
+  ASSERT_TRUE(all.ok()) << all.status().ToString();
+  ASSERT_EQ(all->size(), 2u);
+  EXPECT_EQ((*all)[0].measured_at_us, 1'000'000);
+  const Verification& back = (*all)[1];
+  EXPECT_EQ(back.id, *first);
+  EXPECT_EQ(back.measured.z_mm, 480.25);
+  EXPECT_EQ(back.measured.lux, 210);
+  EXPECT_EQ(back.true_z_mm, 470.5);
+  EXPECT_EQ(back.true_x_mm, std::optional<double>(1.25));
+  EXPECT_FALSE(back.true_y_mm);
+  EXPECT_GT(back.received_at_unix, 0);
+  ASSERT_EQ(back.answers.size(), 2u);
+  EXPECT_EQ(back.answers[0].alias, "production");
+  EXPECT_TRUE(back.answers[0].answered);
+  EXPECT_EQ(back.answers[0].z_mm, 471.0);
+  EXPECT_TRUE(back.answers[0].has_interval);
+  EXPECT_EQ(back.answers[0].z_hi_mm, 476);
+  EXPECT_EQ(back.answers[1].version, 4);
+  EXPECT_FALSE(back.answers[1].answered);
+  EXPECT_EQ(back.answers[1].refusal, "lux 210 is outside the trained span");
+
+  auto since = store_->ListVerifications("cam-1", 1'500'000, 100);
+  ASSERT_TRUE(since.ok());
+  ASSERT_EQ(since->size(), 1u);
+  EXPECT_EQ((*since)[0].id, *first);
+  EXPECT_EQ(store_->ListVerifications("cam-1", 0, 1)->size(), 1u);
+
+  ASSERT_TRUE(store_->DeleteCamera("cam-1").ok());
+  EXPECT_EQ(CountRows("verifications"), 1);
+  EXPECT_EQ(CountRows("verification_answers"), 1);
+}
+
 TEST_P(StoreTest, MigrationsAreIdempotentAcrossReopen) {
   AddCamera("cam-1");
   Reopen();

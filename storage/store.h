@@ -17,6 +17,7 @@
 #include "model/camera.h"
 #include "model/model_version.h"
 #include "model/sample.h"
+#include "model/verification.h"
 #include "storage/database.h"
 
 namespace luxpose::storage {
@@ -140,6 +141,14 @@ class Store {
   // (camera, version) of every stored version (or one camera's), ordered.
   Result<std::vector<std::pair<std::string, int64_t>>> ListVersionNumbers(
       const std::string& camera_id = "");
+
+  // Verifications (store_verifications.cc). Stores one with its answers, received now
+  // (sets received_at_unix), and returns its id; NOT_FOUND for an unknown camera.
+  Result<int64_t> InsertVerification(const Verification& v);
+  // The camera's verifications measured at or after `since_us`, oldest first, with
+  // their answers: at most `limit`, from the oldest.
+  Result<std::vector<Verification>> ListVerifications(const std::string& camera_id,
+                                                      int64_t since_us, size_t limit);
 
  private:
   explicit Store(Database db) : db_(std::move(db)) {}

@@ -16,11 +16,7 @@ namespace {
 
 using server::Sha256Hex;
 
-void ExpectStatus(const Status& s, Code code, const std::string& fragment) {
-  EXPECT_EQ(s.code(), code) << s.ToString();
-  EXPECT_NE(s.message().find(fragment), std::string::npos)
-      << "'" << fragment << "' not in: " << s.message();
-}
+using testing::ExpectStatus;
 
 TEST(Sha256, MatchesTheStandardVector) {
   EXPECT_EQ(Sha256Hex("abc"),
@@ -134,6 +130,30 @@ TEST_F(AuthTest, RobotPredictsForItsCellsOnly) {
   while (stream->Read(&answer)) {
   }
   EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::PERMISSION_DENIED);
+}
+
+// Robots and operators verify the cameras of their cells; a viewer only reads drift.
+TEST_F(AuthTest, RobotsAndOperatorsVerifyTheirCellsOnly) {
+  auto verify_on = [](const std::string& camera) {
+    v1::VerifyRequest req;
+    req.set_camera_id(camera);
+    const Sample s = testing::ActeckRun()[0];
+    wire::ToProto(s.measured, req.mutable_measurement());
+    req.set_true_z_mm(s.true_z_mm);
+    return req;
+  };
+  for (const char* who : {"robot-1", "op-1"}) {
+    auto r = As(who)->Verify(verify_on("cam-1"));
+    EXPECT_TRUE(r.ok()) << who << ": " << r.status().ToString();
+    ExpectStatus(As(who)->Verify(verify_on("cam-2")).status(), Code::kPermissionDenied,
+                 "may not verify on camera 'cam-2'");
+  }
+  auto viewer = As("watcher");
+  ExpectStatus(viewer->Verify(verify_on("cam-1")).status(), Code::kPermissionDenied,
+               "lacks permission 'verify'");
+  auto drift = viewer->Drift("cam-1");
+  ASSERT_TRUE(drift.ok()) << drift.status().ToString();
+  EXPECT_EQ(drift->verifications(), 2);  // the robot's and the operator's
 }
 
 TEST_F(AuthTest, OperatorManagesItsCellsOnly) {

@@ -48,11 +48,7 @@ rig::RigScene Scene(int width, int height) {
   return s;
 }
 
-void ExpectStatus(const Status& s, Code code, const std::string& fragment) {
-  EXPECT_EQ(s.code(), code) << s.ToString();
-  EXPECT_NE(s.message().find(fragment), std::string::npos)
-      << "'" << fragment << "' not in: " << s.message();
-}
+using testing::ExpectStatus;
 
 int RunRig(const std::vector<std::string>& args) {
   std::string cmd = LUXPOSE_RIG_BIN;

@@ -45,11 +45,7 @@ v1::PredictRequest PredictOf(const std::string& camera_id, const Measurement& m,
   return req;
 }
 
-void ExpectStatus(const Status& s, Code code, const std::string& fragment) {
-  EXPECT_EQ(s.code(), code) << s.ToString();
-  EXPECT_NE(s.message().find(fragment), std::string::npos)
-      << "'" << fragment << "' not in: " << s.message();
-}
+using testing::ExpectStatus;
 
 class ServerTest : public ::testing::Test {
  protected:

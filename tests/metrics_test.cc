@@ -120,6 +120,33 @@ TEST_F(MetricsTest, ValuesMoveAsTheServerWorks) {
                   "PredictionService/Predict\"}"),
             -1);
 
+  // Verifications: one answered 1 mm off its truth, one refused outside the lux span.
+  const Sample first = testing::ActeckRun()[0];
+  auto answer = client_->Predict(PredictOf(first.measured));
+  ASSERT_TRUE(answer.ok());
+  v1::VerifyRequest v;
+  v.set_camera_id("acteck");
+  wire::ToProto(first.measured, v.mutable_measurement());
+  v.set_true_z_mm(answer->z_mm() - 1);
+  ASSERT_TRUE(client_->Verify(v).ok());
+  v.mutable_measurement()->set_lux(5000);
+  ASSERT_TRUE(client_->Verify(v).ok());
+  after = Scrape();
+  const std::string labels = "{alias=\"production\",camera=\"acteck\"";
+  EXPECT_EQ(
+      Value(after, "luxpose_verifications_total" + labels + ",outcome=\"answered\"}"), 1);
+  EXPECT_EQ(
+      Value(after, "luxpose_verifications_total" + labels + ",outcome=\"refused\"}"), 1);
+  EXPECT_EQ(Value(after, "luxpose_verification_abs_error_meters_count" + labels + "}"),
+            1);
+  EXPECT_NEAR(Value(after, "luxpose_verification_abs_error_meters_sum" + labels + "}"),
+              0.001, 1e-9);
+  EXPECT_EQ(
+      Value(after, "luxpose_verification_intervals_total" + labels + ",held=\"true\"}"),
+      1);  // ±10 mm holds 5 mm
+  EXPECT_NEAR(Value(after, "luxpose_verification_promised_mae_meters" + labels + "}"),
+              0.004027, 5e-7);
+
   t.set_activate(true);
   ASSERT_TRUE(client_->Train(t).ok());
   EXPECT_EQ(Value(Scrape(), "luxpose_production_version{camera=\"acteck\"}"), 2);
@@ -157,6 +184,11 @@ TEST_F(MetricsTest, ExpositionPassesPromtoolAndFeedsTheDashboard) {
   f.mutable_frame()->set_encoded(std::string(png.begin(), png.end()));
   f.set_lux(150);
   ASSERT_TRUE(client_->PredictFrame(f).ok());
+  v1::VerifyRequest v;
+  v.set_camera_id("acteck");
+  wire::ToProto(testing::ActeckRun()[0].measured, v.mutable_measurement());
+  v.set_true_z_mm(testing::ActeckRun()[0].true_z_mm);
+  ASSERT_TRUE(client_->Verify(v).ok());
 
   std::string scrape = Scrape();
   ASSERT_GT(Value(scrape, "luxpose_frames_processed_total{result=\"found\"}"), 0);

@@ -20,6 +20,12 @@ namespace luxpose::testing {
 
 namespace fs = std::filesystem;
 
+void ExpectStatus(const Status& s, Code code, const std::string& fragment) {
+  EXPECT_EQ(s.code(), code) << s.ToString();
+  EXPECT_NE(s.message().find(fragment), std::string::npos)
+      << "'" << fragment << "' not in: " << s.message();
+}
+
 GrpcInitialized::GrpcInitialized() { grpc_init(); }
 
 GrpcInitialized::~GrpcInitialized() { grpc_shutdown(); }

@@ -65,6 +65,9 @@ class ServerProcess {
   TempDir dir_;
 };
 
+// Expects `s` to carry `code` and a message that contains `fragment`.
+void ExpectStatus(const Status& s, Code code, const std::string& fragment);
+
 struct CommandResult {
   int exit_code = 0;
   std::string out;

@@ -17,11 +17,7 @@ namespace {
 
 using nlohmann::json;
 
-void ExpectStatus(const Status& s, Code code, const std::string& fragment) {
-  EXPECT_EQ(s.code(), code) << s.ToString();
-  EXPECT_NE(s.message().find(fragment), std::string::npos)
-      << "'" << fragment << "' not in: " << s.message();
-}
+using testing::ExpectStatus;
 
 v1::PredictRequest PredictOf(const std::string& camera, const Measurement& m,
                              int64_t version = 0, const std::string& alias = "") {

@@ -19,6 +19,8 @@ void AddTrainCommands(CLI::App& app, Globals& globals);
 void AddModelCommands(CLI::App& app, Globals& globals);
 // predict, evaluate, detect.
 void AddPredictCommands(CLI::App& app, Globals& globals);
+// verify, drift.
+void AddVerifyCommands(CLI::App& app, Globals& globals);
 // health.
 void AddHealthCommand(CLI::App& app, Globals& globals);
 // make-marker, make-board (local, no server).

@@ -21,6 +21,7 @@ struct ModelOptions {
   int64_t version = 0;
   int64_t other_version = 0;
   std::string alias;
+  std::string from_alias;
   std::string out_file;
   std::string file;
   bool activate = false;
@@ -105,6 +106,19 @@ int Activate(const ModelOptions& o, const Globals& g, Client& client) {
   return PrintAliasState(client.ActivateModel(o.camera_id, o.version, o.alias), g);
 }
 
+// Production to the version another alias (say shadow) points at: one alias move, in
+// production's history, so `models rollback` undoes it.
+int Promote(const ModelOptions& o, const Globals& g, Client& client) {
+  auto camera = client.GetCamera(o.camera_id);
+  if (!camera.ok()) return Fail(camera.status());
+  auto it = camera->aliases().find(o.from_alias);
+  if (it == camera->aliases().end()) {
+    return Fail(NotFound("camera '" + o.camera_id + "' has no alias '" +
+                         o.from_alias.substr(0, 64) + "' to promote from"));
+  }
+  return PrintAliasState(client.ActivateModel(o.camera_id, it->second), g);
+}
+
 int Rollback(const ModelOptions& o, const Globals& g, Client& client) {
   return PrintAliasState(client.RollbackModel(o.camera_id, o.alias), g);
 }
@@ -166,6 +180,9 @@ void AddSubcommands(CLI::App& models, Globals& g,
       add("activate", "point an alias (default production) at a version", Activate);
   activate->add_option("version", o->version)->required();
   activate->add_option("--alias", o->alias, "alias name (default: production)");
+  add("promote", "point production at the version another alias points at", Promote)
+      ->add_option("--from", o->from_alias, "the alias to promote (say shadow)")
+      ->required();
   add("rollback", "move an alias back to its previous version", Rollback)
       ->add_option("--alias", o->alias, "alias name (default: production)");
   auto* exp = add("export", "write a version to a JSON file", Export);

@@ -16,7 +16,8 @@ from server import LuxposeServer
 import rapid_reset
 
 SERVICES = ("luxpose.v1.CalibrationService", "luxpose.v1.ModelService",
-            "luxpose.v1.PredictionService", "luxpose.v1.DiagnosticsService")
+            "luxpose.v1.PredictionService", "luxpose.v1.DiagnosticsService",
+            "luxpose.v1.MonitoringService")
 
 
 def _varint(data, i):

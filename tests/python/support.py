@@ -117,7 +117,8 @@ def upload_messages(camera_id, samples, batch_size=16, note="", source_file="", 
 # The stored state
 # ---------------------------------------------------------------------------
 
-COUNTED_TABLES = ("cameras", "runs", "samples", "model_versions", "aliases")
+COUNTED_TABLES = ("cameras", "runs", "samples", "model_versions", "aliases",
+                  "verifications", "verification_answers")
 
 
 def db_dump(db_path):
@@ -302,6 +303,7 @@ class ClientTestCase(unittest.TestCase):
         cls.cal = pb_grpc.CalibrationServiceStub(cls.channel)
         cls.models = pb_grpc.ModelServiceStub(cls.channel)
         cls.predict = pb_grpc.PredictionServiceStub(cls.channel)
+        cls.monitoring = pb_grpc.MonitoringServiceStub(cls.channel)
 
     @classmethod
     def register(cls, camera_id, **camera_fields):

@@ -1,0 +1,23 @@
+// Wire forms of verifications and drift (luxpose.v1 VerifyRequest, VerifyResponse,
+// VersionDrift). Pure functions; safe from any thread.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "luxpose/v1/luxpose.pb.h"
+#include "model/correction.h"
+#include "model/verification.h"
+
+namespace luxpose::wire {
+
+namespace v1 = ::luxpose::v1;
+
+// The verification asked for, without answers (measured_at_us 0: now).
+Verification FromProto(const v1::VerifyRequest& req);
+// A stored verification with the correction of each answer that was not refused.
+void ToProto(const Verification& v, const std::vector<std::optional<Correction>>& c,
+             v1::VerifyResponse* p);
+void ToProto(const VersionDrift& d, v1::VersionDrift* p);
+
+}  // namespace luxpose::wire
