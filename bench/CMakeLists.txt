@@ -4,7 +4,7 @@ add_executable(luxpose-bench-frames frame_bench.cc)
 target_link_libraries(luxpose-bench-frames PRIVATE luxpose_rig benchmark::benchmark)
 
 # The RPC load generator (callback API), run against a real server.
-add_executable(luxpose-loadgen loadgen.cc)
+add_executable(luxpose-loadgen loadgen.cc fleet_load.cc)
 target_link_libraries(luxpose-loadgen PRIVATE luxpose_client CLI11::CLI11)
 
 add_library(luxpose_bench_synthetic synthetic.cc)

@@ -5,6 +5,8 @@
 //   ingest  a calibration run of N samples streamed through UploadRun into the store.
 //   fleet   cameras with imported 3-range production models, and stored samples, for a
 //           memory figure read from the server process by the caller.
+//   fleet-load  robot streams at 30 Hz on PredictStream through several replicas,
+//           ramped until latency or errors give out (fleet_load.cc).
 //
 // Every subcommand appends its results to --out as a JSON list of objects with name,
 // value, unit and, where a baseline was measured, baseline and ratio.
@@ -22,6 +24,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "bench/fleet_load.h"
+#include "bench/results.h"
 #include "bench/synthetic.h"
 #include "client/client.h"
 #include "client/run_csv.h"
@@ -284,50 +288,6 @@ LoadFigures RunStreams(Stubs& stubs, Rpc rpc, const v1::PredictRequest& req, int
   return recorder.Figures();
 }
 
-class Results {
- public:
-  explicit Results(std::string path) : path_(std::move(path)) {
-    std::ifstream in(path_);
-    if (in) {
-      try {
-        list_ = json::parse(in);
-      } catch (const json::exception&) {
-        list_ = json::array();
-      }
-    }
-    if (!list_.is_array()) list_ = json::array();
-  }
-  void Add(const std::string& name, double value, const std::string& unit) {
-    list_.push_back({{"name", name}, {"value", value}, {"unit", unit}});
-    std::cout << "  " << name << " = " << value << " " << unit << "\n" << std::flush;
-  }
-  // `ratio` is value / baseline.
-  void Add(const std::string& name, double value, const std::string& unit,
-           double baseline) {
-    list_.push_back({{"name", name},
-                     {"value", value},
-                     {"unit", unit},
-                     {"baseline", baseline},
-                     {"ratio", baseline != 0 ? value / baseline : 0}});
-    std::cout << "  " << name << " = " << value << " " << unit << " (baseline "
-              << baseline << ", ratio " << (baseline != 0 ? value / baseline : 0) << ")\n"
-              << std::flush;
-  }
-  void Save() const {
-    std::ofstream out(path_);
-    out << list_.dump(2) << "\n";
-  }
-
- private:
-  std::string path_;
-  json list_ = json::array();
-};
-
-int Fail(const Status& s) {
-  std::cerr << "luxpose-loadgen: " << s.ToString() << "\n";
-  return 1;
-}
-
 // Registers `camera_id` (if new) and gives it a production model trained on `csv`.
 Status EnsureTrainedCamera(Client& client, const std::string& camera_id,
                            const std::string& csv) {
@@ -437,6 +397,9 @@ struct IngestArgs {
   std::string target;
   size_t samples = 1'000'000;
   int reps = 3;
+  std::string name = "ingest_samples_per_s";
+  // An earlier figure of the same --out list to report a ratio against.
+  std::string baseline;
 };
 
 int RunIngest(const IngestArgs& a, Results& results) {
@@ -467,7 +430,11 @@ int RunIngest(const IngestArgs& a, Results& results) {
     // Leave the store as it was, so that repetitions measure the same thing.
     if (auto d = client.DeleteRun(camera, up->run_id()); !d.ok()) return Fail(d.status());
   }
-  results.Add("ingest_samples_per_s", Median(rates), "1/s");
+  if (auto base = a.baseline.empty() ? std::nullopt : results.Value(a.baseline)) {
+    results.Add(a.name, Median(rates), "1/s", *base);
+  } else {
+    results.Add(a.name, Median(rates), "1/s");
+  }
   results.Save();
   return 0;
 }
@@ -548,6 +515,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   ingest_cmd->add_option("--reps", ingest.reps, "repetitions (the median is kept)")
       ->capture_default_str();
+  ingest_cmd->add_option("--name", ingest.name, "the figure's name")
+      ->capture_default_str();
+  ingest_cmd->add_option("--baseline", ingest.baseline,
+                         "an earlier figure in --out to give the ratio against");
+
+  FleetLoadArgs load;
+  auto* load_cmd = app.add_subcommand(
+      "fleet-load", "robots streaming PredictStream at a rate each, through replicas");
+  AddFleetLoadOptions(*load_cmd, load);
 
   FleetArgs fleet;
   auto* fleet_cmd = app.add_subcommand("fleet", "cameras with models, and samples");
@@ -561,5 +537,6 @@ int main(int argc, char** argv) {
   Results results(out);
   if (*rpc_cmd) return RunRpc(rpc, results);
   if (*ingest_cmd) return RunIngest(ingest, results);
+  if (*load_cmd) return RunFleetLoad(load, results);
   return RunFleet(fleet);
 }

@@ -85,6 +85,8 @@ TARGETS = [
     ("predict_batch_per_s", "value", ">=", 50e6),
     ("train_published_1m_s", "value", "<=", 0.3),
     ("ingest_samples_per_s", "value", ">=", 500e3),
+    ("ingest_postgres_samples_per_s", "value", ">=", 300e3),
+    ("fleet_load_p99_ms", "value", "<=", 10.0),
     ("frame_1080p_ms", "ratio", "<", 1.0),
 ]
 

@@ -3,7 +3,7 @@ add_library(luxpose_run_csv csv.cc run_csv.cc verification_csv.cc frame_manifest
 target_link_libraries(luxpose_run_csv PUBLIC luxpose_model)
 
 # The client library: typed calls over one channel, and JSON forms for the CLI.
-add_library(luxpose_client client.cc json_output.cc report_document.cc)
+add_library(luxpose_client client.cc json_output.cc report_document.cc extrinsics_files.cc)
 target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_run_csv nlohmann_json::nlohmann_json)
 
 # The CLI: a small main, one file per command group in cli/, text forms of the messages
@@ -11,7 +11,7 @@ target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_r
 find_package(fmt CONFIG REQUIRED)
 add_executable(luxposectl luxposectl.cc text_output.cc cli/common.cc cli/camera.cc
                           cli/runs.cc cli/train.cc cli/models.cc cli/predict.cc cli/health.cc
-                          cli/printables.cc cli/calibrate.cc cli/verify.cc)
+                          cli/printables.cc cli/calibrate.cc cli/verify.cc cli/extrinsics.cc)
 target_link_libraries(luxposectl PRIVATE luxpose_client luxpose_report luxpose_vision
                                          CLI11::CLI11 fmt::fmt)
 

@@ -71,10 +71,13 @@ static std::string ServiceConfig() {
       {"luxpose.v1.CalibrationService", "ListCameras"},
       {"luxpose.v1.CalibrationService", "ListRuns"},
       {"luxpose.v1.CalibrationService", "Detect"},
+      {"luxpose.v1.CalibrationService", "GetExtrinsics"},
+      {"luxpose.v1.CalibrationService", "ListExtrinsics"},
       {"luxpose.v1.ModelService", "GetModel"},
       {"luxpose.v1.ModelService", "ListModels"},
       {"luxpose.v1.ModelService", "GetReport"},
       {"luxpose.v1.MonitoringService", "Drift"},
+      {"luxpose.v1.MonitoringService", "Compare"},
       {"grpc.health.v1.Health", "Check"},
   };
   nlohmann::json names = nlohmann::json::array();
@@ -223,6 +226,33 @@ Result<v1::ListRunsResponse> Client::ListRuns(const std::string& camera_id) {
       [&](auto* r) { return calibration_->ListRuns(Context().get(), req, r); });
 }
 
+Result<v1::ExtrinsicsResponse> Client::SetExtrinsics(
+    const v1::SetExtrinsicsRequest& req) {
+  return Call<v1::ExtrinsicsResponse>(
+      [&](auto* r) { return calibration_->SetExtrinsics(Context().get(), req, r); });
+}
+
+Result<v1::ExtrinsicsResponse> Client::GetExtrinsics(const std::string& camera_id) {
+  v1::ExtrinsicsRequest req;
+  req.set_camera_id(camera_id);
+  return Call<v1::ExtrinsicsResponse>(
+      [&](auto* r) { return calibration_->GetExtrinsics(Context().get(), req, r); });
+}
+
+Result<v1::ExtrinsicsHistory> Client::ListExtrinsics(const std::string& camera_id) {
+  v1::ExtrinsicsRequest req;
+  req.set_camera_id(camera_id);
+  return Call<v1::ExtrinsicsHistory>(
+      [&](auto* r) { return calibration_->ListExtrinsics(Context().get(), req, r); });
+}
+
+Result<v1::ExtrinsicsResponse> Client::RollbackExtrinsics(const std::string& camera_id) {
+  v1::ExtrinsicsRequest req;
+  req.set_camera_id(camera_id);
+  return Call<v1::ExtrinsicsResponse>(
+      [&](auto* r) { return calibration_->RollbackExtrinsics(Context().get(), req, r); });
+}
+
 Result<v1::DeleteRunResponse> Client::DeleteRun(const std::string& camera_id,
                                                 int64_t run_id) {
   v1::DeleteRunRequest req;
@@ -337,6 +367,18 @@ Result<v1::DriftResponse> Client::Drift(const std::string& camera_id,
   req.set_since_unix(since_unix);
   return Call<v1::DriftResponse>(
       [&](auto* r) { return monitoring_->Drift(Context().get(), req, r); });
+}
+
+Result<v1::CompareResponse> Client::Compare(const v1::CompareRequest& req) {
+  return Call<v1::CompareResponse>(
+      [&](auto* r) { return monitoring_->Compare(Context().get(), req, r); });
+}
+
+Result<v1::UploadRunResponse> Client::RunFromVerifications(
+    const v1::RunFromVerificationsRequest& req) {
+  return Call<v1::UploadRunResponse>([&](auto* r) {
+    return monitoring_->RunFromVerifications(Context().get(), req, r);
+  });
 }
 
 Result<v1::PredictBatchResponse> Client::PredictBatch(

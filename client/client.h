@@ -81,6 +81,13 @@ class Client {
   Result<v1::ModelVersion> ImportModel(const std::string& camera_id,
                                        const v1::ModelVersion& model, bool activate);
 
+  // Camera extrinsics: set (pairs, transform or clear), the ones in force, the history,
+  // and a rollback of the latest change.
+  Result<v1::ExtrinsicsResponse> SetExtrinsics(const v1::SetExtrinsicsRequest& req);
+  Result<v1::ExtrinsicsResponse> GetExtrinsics(const std::string& camera_id);
+  Result<v1::ExtrinsicsHistory> ListExtrinsics(const std::string& camera_id);
+  Result<v1::ExtrinsicsResponse> RollbackExtrinsics(const std::string& camera_id);
+
   Result<v1::Prediction> Predict(const v1::PredictRequest& req);
   Result<v1::PredictBatchResponse> PredictBatch(const v1::PredictBatchRequest& req);
   Result<v1::DetectResponse> Detect(const std::string& camera_id, const v1::Frame& frame);
@@ -89,6 +96,10 @@ class Client {
   // Not retried: a retry after a lost answer would store the verification twice.
   Result<v1::VerifyResponse> Verify(const v1::VerifyRequest& req);
   Result<v1::DriftResponse> Drift(const std::string& camera_id, int64_t since_unix = 0);
+  Result<v1::CompareResponse> Compare(const v1::CompareRequest& req);
+  // Not retried: give an idempotency key, and a retry by hand stores nothing twice.
+  Result<v1::UploadRunResponse> RunFromVerifications(
+      const v1::RunFromVerificationsRequest& req);
 
   // grpc.health.v1 Check of `service` ("" for the whole server): "SERVING",
   // "NOT_SERVING", ...

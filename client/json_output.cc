@@ -1,6 +1,7 @@
 #include "client/json_output.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "model/interval.h"
@@ -270,6 +271,25 @@ json ToJson(const v1::ModelVersion& m) {
         {"ranged", FiguresJson(h.ranged())}}}};
 }
 
+namespace {
+
+json Point(const v1::Point3& p) { return {p.x_mm(), p.y_mm(), p.z_mm()}; }
+
+// The answer in the robot's frame, or null when the camera has no extrinsics.
+json RobotJson(const v1::Prediction& p) {
+  if (!p.has_robot_x_mm()) return nullptr;
+  return {{"x_mm", p.robot_x_mm()},
+          {"y_mm", p.robot_y_mm()},
+          {"z_mm", p.robot_z_mm()},
+          {"covariance_mm2", std::vector<double>(p.robot_covariance_mm2().begin(),
+                                                 p.robot_covariance_mm2().end())},
+          {"z_lo", p.has_robot_z_lo() ? Point(p.robot_z_lo()) : json(nullptr)},
+          {"z_hi", p.has_robot_z_hi() ? Point(p.robot_z_hi()) : json(nullptr)},
+          {"extrinsics_id", p.extrinsics_id()}};
+}
+
+}  // namespace
+
 json ToJson(const v1::Prediction& p) {
   return {{"x_mm", p.x_mm()},
           {"y_mm", p.y_mm()},
@@ -296,7 +316,8 @@ json ToJson(const v1::Prediction& p) {
           {"x_corrected", p.x_corrected()},
           {"y_corrected", p.y_corrected()},
           {"filtered", p.filtered()},
-          {"unfiltered_z_mm", p.filtered() ? json(p.unfiltered_z_mm()) : json(nullptr)}};
+          {"unfiltered_z_mm", p.filtered() ? json(p.unfiltered_z_mm()) : json(nullptr)},
+          {"robot", RobotJson(p)}};
 }
 
 json ToJson(const v1::VerifyResponse& r) {
@@ -345,6 +366,87 @@ json ToJson(const v1::DriftResponse& r) {
   return {{"camera_id", r.camera_id()},
           {"verifications", r.verifications()},
           {"versions", versions}};
+}
+
+namespace {
+
+json ToJson(const v1::PairedSide& s) {
+  return {{"alias", s.alias()},
+          {"version", s.version()},
+          {"mae_mm", Number(s.mae_mm())},
+          {"nested_mae_mm", Number(s.nested_mae_mm())},
+          {"coverage", Number(s.coverage())},
+          {"with_interval", s.with_interval()}};
+}
+
+// "candidate_better" for COMPARE_VERDICT_CANDIDATE_BETTER.
+std::string VerdictName(v1::CompareVerdict v) {
+  std::string name = v1::CompareVerdict_Name(v);
+  const std::string prefix = "COMPARE_VERDICT_";
+  if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
+  std::transform(name.begin(), name.end(), name.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return name;
+}
+
+}  // namespace
+
+namespace {
+
+json ExtrinsicsJson(const v1::Extrinsics& e) {
+  return {{"id", e.id()},
+          {"rotation", std::vector<double>(e.rotation().begin(), e.rotation().end())},
+          {"translation_mm", Point(e.translation())},
+          {"scale", e.scale()},
+          {"axis", Point(e.axis())},
+          {"angle_deg", e.angle_deg()},
+          {"source", e.source()},
+          {"pairs", e.pairs()},
+          {"rms_mm", e.rms_mm()},
+          {"max_residual_mm", e.max_residual_mm()},
+          {"set_by", e.set_by()},
+          {"set_at_unix", e.set_at_unix()}};
+}
+
+}  // namespace
+
+json ToJson(const v1::ExtrinsicsResponse& r) {
+  return {
+      {"camera_id", r.camera_id()},
+      {"extrinsics", r.has_extrinsics() ? ExtrinsicsJson(r.extrinsics()) : json(nullptr)},
+      {"residuals_mm",
+       std::vector<double>(r.residuals_mm().begin(), r.residuals_mm().end())}};
+}
+
+json ToJson(const v1::ExtrinsicsHistory& h) {
+  json changes = json::array();
+  for (const auto& c : h.changes()) {
+    changes.push_back({{"id", c.id()},
+                       {"cleared", c.cleared()},
+                       {"rolled_back", c.rolled_back()},
+                       {"extrinsics", c.has_extrinsics() ? ExtrinsicsJson(c.extrinsics())
+                                                         : json(nullptr)},
+                       {"set_by", c.set_by()},
+                       {"set_at_unix", c.set_at_unix()}});
+  }
+  return {
+      {"camera_id", h.camera_id()}, {"current_id", h.current_id()}, {"changes", changes}};
+}
+
+json ToJson(const v1::CompareResponse& r) {
+  return {
+      {"camera_id", r.camera_id()},
+      {"baseline", ToJson(r.baseline())},
+      {"candidate", ToJson(r.candidate())},
+      {"verifications", r.verifications()},
+      {"pairs", r.pairs()},
+      {"mean_difference_mm", Number(r.mean_difference_mm())},
+      {"difference_se_mm", Number(r.difference_se_mm())},
+      {"difference_95_mm", {Number(r.difference_lo_mm()), Number(r.difference_hi_mm())}},
+      {"candidate_closer", r.candidate_closer()},
+      {"baseline_closer", r.baseline_closer()},
+      {"ties", r.ties()},
+      {"verdict", VerdictName(r.verdict())}};
 }
 
 json ToJson(const v1::UploadRunResponse& r) {

@@ -236,6 +236,42 @@ std::string ScalesTable(const json& interval) {
   return out + "</tbody>\n</table>\n";
 }
 
+// The camera's extrinsics (robot_T_camera) and, fitted from pairs, each pair's residual.
+std::string ExtrinsicsSection(const json& e) {
+  std::string out = "<h2>Extrinsics (robot_T_camera)</h2>\n";
+  if (!e.is_object())
+    return out +
+           "<p class=\"note\" id=\"extrinsics-none\">None: answers are in the camera's "
+           "frame only. <code>luxposectl camera extrinsics CAMERA --pairs "
+           "FILE.csv</code> "
+           "fits them from point pairs.</p>\n";
+  out += "<dl class=\"summary\" id=\"extrinsics\">\n";
+  out += SummaryItem("rotation", Fixed(Field(e, "angle_deg"), 4) + "\u00b0 about " +
+                                     Plain(Field(e, "axis")));
+  out += SummaryItem("translation (mm)", Plain(Field(e, "translation_mm")));
+  out += SummaryItem("scale", Plain(Field(e, "scale")));
+  out += SummaryItem("set", "from " + Plain(Field(e, "source")) + " by " +
+                                Plain(Field(e, "set_by")) + ", " +
+                                UtcTime(Field(e, "set_at_unix")));
+  if (Field(e, "source") == "pairs")
+    out +=
+        SummaryItem("fit", Plain(Field(e, "pairs")) + " pairs, RMS " +
+                               Fixed(Field(e, "rms_mm"), 3) + " mm, largest residual " +
+                               Fixed(Field(e, "max_residual_mm"), 3) + " mm");
+  out += "</dl>\n";
+  const json& residuals = Field(e, "residuals_mm");
+  if (!residuals.is_array() || residuals.empty()) return out;
+  out +=
+      "<table id=\"extrinsics-residuals\">\n<thead><tr><th>pair</th>"
+      "<th>residual mm</th></tr></thead>\n<tbody>\n";
+  for (size_t i = 0; i < residuals.size(); ++i) {
+    const json row = {{"residual_mm", residuals[i]}};
+    out += "<tr><td>" + std::to_string(i + 1) + "</td>" +
+           NumberCell(row, "residual_mm", 3) + "</tr>\n";
+  }
+  return out + "</tbody>\n</table>\n";
+}
+
 // The data as JSON that can sit inside a <script> element: '<', '>' and '&' only occur
 // inside JSON strings, where their \u escapes mean the same, so "</script" and "<!--"
 // cannot appear.
@@ -294,7 +330,8 @@ std::string RenderReportHtml(const json& data) {
                {"tables", FiguresTable(Field(data, "figures")) +
                               CandidatesTable(Field(data, "candidates")) +
                               MethodsTable(Field(data, "methods")) +
-                              ScalesTable(Field(data, "interval"))},
+                              ScalesTable(Field(data, "interval")) +
+                              ExtrinsicsSection(Field(data, "extrinsics"))},
                {"data", ScriptSafeJson(data)},
                {"chart_js", std::string(report_assets::kChartJs)}});
 }

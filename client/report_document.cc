@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "client/json_output.h"
 #include "model/interval.h"
 #include "model/light_ranges.h"
 #include "wire/interval.h"
@@ -73,6 +74,15 @@ json IntervalDocument(const v1::IntervalCalibration& ic) {
           {"scale_candidates", scales}};
 }
 
+// The extrinsics in force with each pair's residual, as the JSON output gives them.
+json ExtrinsicsDocument(const v1::ReportResponse& report) {
+  json answer = ToJson(report.extrinsics());
+  if (answer["extrinsics"].is_null()) return nullptr;
+  json e = answer["extrinsics"];
+  e["residuals_mm"] = answer["residuals_mm"];
+  return e;
+}
+
 }  // namespace
 
 json ReportDocument(const v1::ReportResponse& report) {
@@ -124,6 +134,15 @@ json ReportDocument(const v1::ReportResponse& report) {
                        {"z_lo_mm", Number(s.z_lo_mm())},
                        {"z_hi_mm", Number(s.z_hi_mm())}});
   }
+  json verifications = json::array();
+  for (const auto& v : report.verifications()) {
+    verifications.push_back(
+        {{"at_unix", static_cast<double>(v.measured_at_us()) / 1e6},
+         {"version", v.version()},
+         {"alias", v.alias()},
+         {"z_error_mm", v.answered() ? Number(v.z_error_mm()) : json(nullptr)},
+         {"covered", v.has_interval() ? json(v.covered()) : json(nullptr)}});
+  }
   const v1::IntervalCalibration& ic = m.interval();
   return {{"camera_id", m.camera_id()},
           {"version", m.version()},
@@ -141,7 +160,9 @@ json ReportDocument(const v1::ReportResponse& report) {
           {"lateral", {{"x", m.lateral_x().note()}, {"y", m.lateral_y().note()}}},
           {"figures", figures},
           {"candidates", candidates},
-          {"samples", samples}};
+          {"samples", samples},
+          {"verifications", verifications},
+          {"extrinsics", ExtrinsicsDocument(report)}};
 }
 
 }  // namespace luxpose

@@ -259,6 +259,16 @@ void PrintPrediction(const v1::Prediction& p) {
       p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(), p.range(), p.range_lux_lo(),
       Hi(p.range_lux_hi()), p.version(), p.extrapolated() ? " (extrapolated)" : "");
   PrintInterval(p);
+  if (p.has_robot_x_mm()) {
+    Print("  robot frame: x {:.3f} y {:.3f} z {:.3f} mm (extrinsics {})\n",
+          p.robot_x_mm(), p.robot_y_mm(), p.robot_z_mm(), p.extrinsics_id());
+    if (p.has_robot_z_lo())
+      Print(
+          "  robot frame: the z interval runs from ({:.3f}, {:.3f}, {:.3f}) to ({:.3f}, "
+          "{:.3f}, {:.3f}) mm\n",
+          p.robot_z_lo().x_mm(), p.robot_z_lo().y_mm(), p.robot_z_lo().z_mm(),
+          p.robot_z_hi().x_mm(), p.robot_z_hi().y_mm(), p.robot_z_hi().z_mm());
+  }
   if (!p.x_corrected() || !p.y_corrected()) {
     Print("  {} passed through as measured (the version's runs did not move it)\n",
           !p.x_corrected() && !p.y_corrected() ? "x and y"
@@ -285,6 +295,16 @@ void PrintVerification(const v1::VerifyResponse& r, double true_z) {
   }
 }
 
+namespace {
+
+// "92.9% of 14", or "none (no intervals)".
+std::string CoverageText(double coverage, int64_t with_interval) {
+  return with_interval > 0 ? fmt::format("{:.1f}% of {}", 100 * coverage, with_interval)
+                           : std::string("none (no intervals)");
+}
+
+}  // namespace
+
 void PrintDrift(const v1::DriftResponse& r) {
   Print("camera {}: {} verifications\n", r.camera_id(), r.verifications());
   for (const auto& d : r.versions()) {
@@ -293,14 +313,91 @@ void PrintDrift(const v1::DriftResponse& r) {
         "nested {:.3f} mm ({:.2f}x); coverage {}\n",
         d.version(), d.alias(), d.verifications(), d.answered(), d.live_mae_mm(),
         d.nested_mae_mm(), d.live_to_nested(),
-        d.with_interval() > 0
-            ? fmt::format("{:.1f}% of {}", 100 * d.live_coverage(), d.with_interval())
-            : std::string("none (no intervals)"));
+        CoverageText(d.live_coverage(), d.with_interval()));
     Print(
         "    verified lux [{:g}, {:g}], z [{:.0f}, {:.0f}] mm; trained lux [{:g}, {:g}], "
         "z [{:.0f}, {:.0f}] mm; {} outside the trained lux\n",
         d.lux_min(), d.lux_max(), d.z_min_mm(), d.z_max_mm(), d.trained_lux_min(),
         d.trained_lux_max(), d.trained_z_min_mm(), d.trained_z_max_mm(), d.outside_lux());
+  }
+}
+
+namespace {
+
+const char* VerdictText(v1::CompareVerdict v) {
+  switch (v) {
+    case v1::COMPARE_VERDICT_CANDIDATE_BETTER:
+      return "the candidate is closer to the truth (the 95% interval lies below 0)";
+    case v1::COMPARE_VERDICT_BASELINE_BETTER:
+      return "the baseline is closer to the truth (the 95% interval lies above 0)";
+    case v1::COMPARE_VERDICT_UNDECIDED:
+      return "no difference shown (the 95% interval holds 0): verify more";
+    default:
+      return "too few pairs to judge (3 at least)";
+  }
+}
+
+}  // namespace
+
+void PrintCompare(const v1::CompareResponse& r) {
+  Print("camera {}: {} verifications asked both, {} pairs answered by both\n",
+        r.camera_id(), r.verifications(), r.pairs());
+  for (const auto* s : {&r.baseline(), &r.candidate()}) {
+    Print("  {} (version {}): live MAE {:.3f} mm (nested {:.3f} mm); coverage {}\n",
+          s->alias(), s->version(), s->mae_mm(), s->nested_mae_mm(),
+          CoverageText(s->coverage(), s->with_interval()));
+  }
+  Print(
+      "  {} - {}: mean |error| difference {:+.3f} mm (se {:.3f}, 95% [{:+.3f}, "
+      "{:+.3f}]); "
+      "closer in {} pairs, farther in {}, tied in {}\n",
+      r.candidate().alias(), r.baseline().alias(), r.mean_difference_mm(),
+      r.difference_se_mm(), r.difference_lo_mm(), r.difference_hi_mm(),
+      r.candidate_closer(), r.baseline_closer(), r.ties());
+  Print("  verdict: {}\n", VerdictText(r.verdict()));
+}
+
+namespace {
+
+void PrintTransform(const v1::Extrinsics& e) {
+  Print(
+      "  rotation {:.4f}° about ({:.4f}, {:.4f}, {:.4f}); translation ({:.3f}, {:.3f}, "
+      "{:.3f}) mm{}\n",
+      e.angle_deg(), e.axis().x_mm(), e.axis().y_mm(), e.axis().z_mm(),
+      e.translation().x_mm(), e.translation().y_mm(), e.translation().z_mm(),
+      e.scale() != 1 ? fmt::format("; scale {:.6f}", e.scale()) : std::string());
+}
+
+}  // namespace
+
+void PrintExtrinsics(const v1::ExtrinsicsResponse& r) {
+  if (!r.has_extrinsics()) {
+    Print("camera {}: no extrinsics (answers are in the camera's frame only)\n",
+          r.camera_id());
+    return;
+  }
+  const v1::Extrinsics& e = r.extrinsics();
+  Print("camera {}: extrinsics {} (robot_T_camera), from {}, set by {}\n", r.camera_id(),
+        e.id(),
+        e.source() == "pairs" ? std::to_string(e.pairs()) + " point pairs" : "a matrix",
+        e.set_by());
+  PrintTransform(e);
+  if (e.source() == "pairs")
+    Print("  fit: RMS {:.3f} mm, largest residual {:.3f} mm\n", e.rms_mm(),
+          e.max_residual_mm());
+  for (int i = 0; i < r.residuals_mm_size(); ++i)
+    Print("    pair {}: residual {:.3f} mm\n", i + 1, r.residuals_mm(i));
+}
+
+void PrintExtrinsicsHistory(const v1::ExtrinsicsHistory& h) {
+  Print("camera {}: {} extrinsics changes, in force: {}\n", h.camera_id(),
+        h.changes_size(),
+        h.current_id() > 0 ? std::to_string(h.current_id()) : std::string("none"));
+  for (const auto& c : h.changes()) {
+    Print("  {} {} by {} at {}{}\n", c.id(),
+          c.cleared() ? "cleared" : "set from " + c.extrinsics().source(), c.set_by(),
+          c.set_at_unix(), c.rolled_back() ? " (rolled back)" : "");
+    if (!c.cleared()) PrintTransform(c.extrinsics());
   }
 }
 

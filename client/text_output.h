@@ -45,6 +45,10 @@ void PrintPrediction(const v1::Prediction& p);
 void PrintVerification(const v1::VerifyResponse& r, double true_z);
 // Per version: live MAE against nested, coverage, spans.
 void PrintDrift(const v1::DriftResponse& r);
+// production vs shadow (or any two aliases) on the same verifications.
+void PrintCompare(const v1::CompareResponse& r);
+void PrintExtrinsics(const v1::ExtrinsicsResponse& r);
+void PrintExtrinsicsHistory(const v1::ExtrinsicsHistory& h);
 // "  95% interval: ..." when the prediction carries one.
 void PrintInterval(const v1::Prediction& p);
 // Every marker's corrected pose.

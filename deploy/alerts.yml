@@ -79,3 +79,16 @@ groups:
           description: >
             The light at the cells has moved outside what the cameras were calibrated
             on. Calibrate under the light the cells have now.
+      # A server on PostgreSQL whose feed of other servers' model changes has been lost
+      # for 2 minutes: its versions and aliases stop following the fleet's.
+      - alert: LuxposeReplicaFeedDisconnected
+        expr: luxpose_replica_feed_connected == 0
+        for: 2m
+        labels:
+          severity: critical
+        annotations:
+          summary: "{{ $labels.instance }}: not following the other servers' model changes"
+          description: >
+            Its connection to PostgreSQL for notifications is lost and it keeps
+            reconnecting; until then it may serve versions other servers have moved
+            away from. Check the database and the server's log.

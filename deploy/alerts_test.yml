@@ -126,3 +126,26 @@ tests:
               description: >
                 The light at the cells has moved outside what the cameras were calibrated
                 on. Calibrate under the light the cells have now.
+  # Replica b loses its feed for 3 minutes and a for 1: only b fires, after its 2m.
+  - interval: 30s
+    input_series:
+      - series: 'luxpose_replica_feed_connected{instance="a:9464"}'
+        values: "1 1 0 0 1 1 1 1 1 1"
+      - series: 'luxpose_replica_feed_connected{instance="b:9464"}'
+        values: "1 1 0 0 0 0 0 0 0 1"
+    alert_rule_test:
+      - eval_time: 90s
+        alertname: LuxposeReplicaFeedDisconnected
+        exp_alerts: []
+      - eval_time: 4m
+        alertname: LuxposeReplicaFeedDisconnected
+        exp_alerts:
+          - exp_labels:
+              severity: critical
+              instance: b:9464
+            exp_annotations:
+              summary: "b:9464: not following the other servers' model changes"
+              description: >
+                Its connection to PostgreSQL for notifications is lost and it keeps
+                reconnecting; until then it may serve versions other servers have moved
+                away from. Check the database and the server's log.

@@ -16,7 +16,10 @@ struct ModelEvent {
     kVersionCreated,
     kVersionDeleted,
     kCameraDeleted,
-    kSynced
+    kSynced,
+    // The camera's extrinsics changed: version is the id of those in force now (0:
+    // none), previous_version the id before.
+    kExtrinsicsChanged
   };
   Kind kind = kAliasMoved;
   std::string camera_id;

@@ -1,7 +1,7 @@
 # The domain behind every RPC: the Engine (cameras, runs, training, prediction, frames),
 # the VersionManager and ModelManager (model versions and their aliases), the
 # ReplicaSource (following other servers on PostgreSQL) and run uploads. No gRPC.
-add_library(luxpose_engine engine.cc engine_frames.cc engine_verify.cc run_upload.cc model_events.cc
+add_library(luxpose_engine engine.cc engine_frames.cc engine_verify.cc engine_extrinsics.cc extrinsics_manager.cc run_upload.cc model_events.cc
                            model_manager.cc version_manager.cc replica_source.cc)
 target_link_libraries(luxpose_engine PUBLIC luxpose_storage luxpose_vision spdlog::spdlog)
 

@@ -21,7 +21,8 @@ Engine::Engine(EngineOptions options, std::unique_ptr<storage::Store> store,
     : options_(std::move(options)),
       store_(std::move(store)),
       observer_(observer ? observer : &no_observer_),
-      versions_(*store_, *observer_, [this](const std::string& c) { ForgetCaches(c); }) {}
+      versions_(*store_, *observer_, [this](const std::string& c) { ForgetCaches(c); }),
+      extrinsics_(*store_, versions_.events()) {}
 
 Engine::~Engine() = default;
 
@@ -30,10 +31,11 @@ Result<std::unique_ptr<Engine>> Engine::Open(const EngineOptions& options,
   LUXPOSE_ASSIGN_OR_RETURN(auto store, storage::Store::Open(options.db_path));
   std::unique_ptr<Engine> engine(new Engine(options, std::move(store), observer));
   LUXPOSE_RETURN_IF_ERROR(engine->versions_.LoadServing());
+  LUXPOSE_RETURN_IF_ERROR(engine->extrinsics_.LoadAll());
   engine->ReportStoredCounts();
   if (storage::Database::IsPostgresUrl(options.db_path)) {
-    engine->replicas_ = std::make_unique<ReplicaSource>(options.db_path, *engine->store_,
-                                                        engine->versions_);
+    engine->replicas_ = std::make_unique<ReplicaSource>(
+        options.db_path, *engine->store_, engine->versions_, engine->extrinsics_);
   }
   return engine;
 }
@@ -86,6 +88,7 @@ Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_i
 }
 
 void Engine::ForgetCaches(const std::string& camera_id) {
+  extrinsics_.Forget(camera_id);
   {
     std::lock_guard lock(detectors_mu_);
     detectors_.erase(camera_id);
@@ -230,6 +233,10 @@ Result<CalibrationReport> Engine::Report(const std::string& camera_id, int64_t v
   report.model = model;
   report.samples = std::move(set->samples);
   report.fixed_boundaries = options.light_ranges.boundaries();
+  LUXPOSE_ASSIGN_OR_RETURN(
+      report.verifications,
+      store_->ListVerifications(camera_id, 0, kMaxReportVerifications, true));
+  LUXPOSE_ASSIGN_OR_RETURN(report.extrinsics, store_->CurrentExtrinsics(camera_id));
   return report;
 }
 
@@ -321,7 +328,7 @@ Result<PredictOutcome> Engine::CorrectWith(const ModelHandle& model, const Measu
     return c.status();
   }
   observer_->OnPrediction(model->camera_id, c->range);
-  return PredictOutcome{*c, model->version};
+  return PredictOutcome{*c, model->version, extrinsics_.Of(model->camera_id)};
 }
 
 Result<PredictOutcome> Engine::Predict(const std::string& camera_id, const Measurement& m,

@@ -19,9 +19,11 @@
 #include "common/status.h"
 #include "model/camera.h"
 #include "model/correction.h"
+#include "model/paired_comparison.h"
 #include "model/trainer.h"
 #include "model/verification.h"
 #include "server/engine_observer.h"
+#include "server/extrinsics_manager.h"
 #include "server/model_manager.h"
 #include "server/replica_source.h"
 #include "server/run_upload.h"
@@ -50,7 +52,12 @@ struct CalibrationReport {
   std::vector<Sample> samples;
   TrainingTrace trace;
   std::vector<double> fixed_boundaries;
+  // The camera's latest verifications, oldest first (at most kMaxReportVerifications).
+  std::vector<Verification> verifications;
+  std::optional<Extrinsics> extrinsics;
 };
+
+inline constexpr size_t kMaxReportVerifications = 10'000;
 
 // What a training may force: the method, the features, the reported confidence.
 struct TrainChoice {
@@ -63,6 +70,8 @@ struct TrainChoice {
 struct PredictOutcome {
   Correction correction;
   int64_t version = 0;
+  // The camera's extrinsics when the answer was made (null: none), for its robot frame.
+  ExtrinsicsHandle extrinsics;
 };
 
 // One tracked marker found in a frame, and its correction.
@@ -95,8 +104,17 @@ struct DriftReport {
   size_t verifications = 0;
 };
 
-// At most this many verifications, the oldest of those asked for, make a drift report.
+// At most this many verifications, the oldest of those asked for, make a drift report
+// or a comparison.
 inline constexpr size_t kMaxDriftVerifications = 100'000;
+
+// Two aliased versions of a camera judged on the same verifications.
+struct CompareReport {
+  PairedComparison paired;
+  std::string baseline_alias, candidate_alias;
+  // What each one's training promised (nested held-out MAE).
+  double baseline_nested_mae_mm = 0, candidate_nested_mae_mm = 0;
+};
 
 // Which model a request wants: a version number, an alias, or (neither) production.
 struct ModelChoice {
@@ -201,6 +219,38 @@ class Engine {
   // Per version, the camera's verifications measured since `since_unix` (0: all) against
   // what its training promised. NOT_FOUND for an unknown camera.
   Result<DriftReport> Drift(const std::string& camera_id, int64_t since_unix);
+  // The version behind `candidate_alias` against the one behind `baseline_alias`, on
+  // the verifications since `since_unix` that asked both. FAILED_PRECONDITION when an
+  // alias points nowhere.
+  Result<CompareReport> Compare(const std::string& camera_id,
+                                const std::string& baseline_alias,
+                                const std::string& candidate_alias, int64_t since_unix);
+  // Stores the camera's verifications since `since_unix` as a new run (each a sample of
+  // its own stop), as an upload with `meta` would. FAILED_PRECONDITION when there are
+  // none.
+  Result<UploadOutcome> RunFromVerifications(const std::string& camera_id,
+                                             int64_t since_unix, storage::RunMeta meta);
+
+  // Extrinsics (engine_extrinsics.cc): robot_T_camera per camera, with its history.
+  // From point pairs (least squares; INVALID_ARGUMENT for too few, degenerate or
+  // non-finite pairs), from a transform (INVALID_ARGUMENT unless a proper rotation), or
+  // cleared (both none). NOT_FOUND for an unknown camera.
+  // Each answers what was stored (none: cleared).
+  Result<std::optional<Extrinsics>> FitExtrinsics(const std::string& camera_id,
+                                                  const std::vector<PointPair>& pairs,
+                                                  bool with_scale,
+                                                  const std::string& set_by);
+  Result<std::optional<Extrinsics>> SetExtrinsics(const std::string& camera_id,
+                                                  const std::optional<RigidTransform>& t,
+                                                  const std::string& set_by);
+  Result<std::optional<Extrinsics>> GetExtrinsics(const std::string& camera_id);
+  Result<std::vector<storage::ExtrinsicsChange>> ExtrinsicsHistory(
+      const std::string& camera_id);
+  Result<std::optional<Extrinsics>> RollbackExtrinsics(const std::string& camera_id);
+  // The camera's extrinsics in force, from memory (null: none).
+  ExtrinsicsHandle ExtrinsicsOf(const std::string& camera_id) const {
+    return extrinsics_.Of(camera_id);
+  }
 
   const EngineOptions& options() const { return options_; }
 
@@ -231,6 +281,7 @@ class Engine {
   EngineObserver no_observer_;
   EngineObserver* observer_;
   VersionManager versions_;
+  ExtrinsicsManager extrinsics_;
   // The camera cells asked for, and the detectors of the cameras that sent frames; a
   // camera's config never changes while it is registered (but for the image size its
   // first frame sets), so an entry stays valid until the camera is deleted.

@@ -32,6 +32,9 @@ class EngineObserver {
   // what the version of answer i promised (its nested held-out MAE).
   virtual void OnVerification(const Verification& /*v*/,
                               const std::vector<double>& /*nested_mae_mm*/) {}
+  // On PostgreSQL: this server's feed of other servers' model changes is listening
+  // (true) or lost and reconnecting (false). Never called on SQLite.
+  virtual void OnReplicaFeed(bool /*connected*/) {}
 };
 
 }  // namespace luxpose::server

@@ -30,6 +30,30 @@ VerifiedAnswer AnswerOf(const std::string& alias, const ModelVersion& model,
   return a;
 }
 
+// since_unix (seconds) as microseconds: INVALID_ARGUMENT when negative or past 9999.
+Result<int64_t> SinceMicros(int64_t since_unix) {
+  constexpr int64_t kYear10000 = 253'402'300'800;
+  if (since_unix < 0 || since_unix >= kYear10000)
+    return InvalidArgument(
+        "since_unix is out of range; accepted: seconds since the Unix epoch, before the "
+        "year 10000, or 0 for all");
+  return since_unix * 1'000'000;
+}
+
+// A verification as a calibration sample: a stop of its own, the measured x or y as
+// the truth where none was given.
+Sample SampleOf(const Verification& v) {
+  Sample s;
+  s.measured = v.measured;
+  s.true_x_mm = v.true_x_mm.value_or(v.measured.x_mm);
+  s.true_y_mm = v.true_y_mm.value_or(v.measured.y_mm);
+  s.true_z_mm = v.true_z_mm;
+  return s;
+}
+
+// Verifications read into a run at a time.
+constexpr size_t kVerificationPage = 10'000;
+
 }  // namespace
 
 Result<VerifyOutcome> Engine::Verify(Verification v, bool allow_extrapolation,
@@ -64,12 +88,11 @@ Result<VerifyOutcome> Engine::Verify(Verification v, bool allow_extrapolation,
 
 Result<DriftReport> Engine::Drift(const std::string& camera_id, int64_t since_unix) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
-  if (since_unix < 0)
-    return InvalidArgument("since is negative; accepted: seconds since the Unix epoch");
+  LUXPOSE_ASSIGN_OR_RETURN(const int64_t since_us, SinceMicros(since_unix));
   LUXPOSE_RETURN_IF_ERROR(store_->GetCamera(camera_id).status());
-  LUXPOSE_ASSIGN_OR_RETURN(auto verifications,
-                           store_->ListVerifications(camera_id, since_unix * 1'000'000,
-                                                     kMaxDriftVerifications));
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto verifications,
+      store_->ListVerifications(camera_id, since_us, kMaxDriftVerifications));
   std::map<int64_t, ModelHandle> held;
   std::map<int64_t, const ModelVersion*> versions;
   for (const Verification& v : verifications) {
@@ -81,6 +104,65 @@ Result<DriftReport> Engine::Drift(const std::string& camera_id, int64_t since_un
     }
   }
   return DriftReport{DriftOf(verifications, versions), verifications.size()};
+}
+
+Result<CompareReport> Engine::Compare(const std::string& camera_id,
+                                      const std::string& baseline_alias,
+                                      const std::string& candidate_alias,
+                                      int64_t since_unix) {
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", baseline_alias));
+  LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", candidate_alias));
+  LUXPOSE_ASSIGN_OR_RETURN(const int64_t since_us, SinceMicros(since_unix));
+  LUXPOSE_RETURN_IF_ERROR(store_->GetCamera(camera_id).status());
+  const auto live = versions_.AliasedModels(camera_id);
+  for (const std::string* alias : {&baseline_alias, &candidate_alias}) {
+    if (!live.count(*alias))
+      return FailedPrecondition("alias '" + *alias + "' of camera '" + camera_id +
+                                "' points at no version; set it with models activate "
+                                "CAMERA VERSION --alias " +
+                                *alias);
+  }
+  const ModelVersion& base = *live.at(baseline_alias);
+  const ModelVersion& cand = *live.at(candidate_alias);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto verifications,
+      store_->ListVerifications(camera_id, since_us, kMaxDriftVerifications));
+  return CompareReport{ComparePaired(verifications, base.version, cand.version),
+                       baseline_alias, candidate_alias, base.holdout.nested.mae_mm,
+                       cand.holdout.nested.mae_mm};
+}
+
+Result<UploadOutcome> Engine::RunFromVerifications(const std::string& camera_id,
+                                                   int64_t since_unix,
+                                                   storage::RunMeta meta) {
+  LUXPOSE_ASSIGN_OR_RETURN(int64_t since_us, SinceMicros(since_unix));
+  LUXPOSE_ASSIGN_OR_RETURN(auto prior, PriorUpload(camera_id, meta.idempotency_key));
+  if (prior) return *prior;
+  if (meta.note.empty()) meta.note = "from verifications";
+  meta.source_file = "verifications";
+  LUXPOSE_ASSIGN_OR_RETURN(auto upload, BeginUpload(camera_id, meta, false));
+  // Pages in (measured_at_us, id) order; a page starts at the last one's time, so the
+  // ones already copied at that microsecond are skipped.
+  std::pair<int64_t, int64_t> last{since_us, 0};
+  for (;;) {
+    LUXPOSE_ASSIGN_OR_RETURN(
+        auto page, store_->ListVerifications(camera_id, last.first, kVerificationPage));
+    size_t fresh = 0;
+    for (const Verification& v : page) {
+      if (std::pair{v.measured_at_us, v.id} <= last) continue;
+      LUXPOSE_RETURN_IF_ERROR(upload->Add(SampleOf(v)));
+      last = {v.measured_at_us, v.id}, ++fresh;
+    }
+    if (page.size() < kVerificationPage) break;
+    if (fresh == 0)
+      return ResourceExhausted("more than " + std::to_string(kVerificationPage) +
+                               " verifications share one microsecond; nothing stored");
+  }
+  if (upload->rows() == 0)
+    return FailedPrecondition("camera '" + camera_id +
+                              "' has no verifications since then to copy into a run");
+  return upload->Finish();
 }
 
 }  // namespace luxpose::server

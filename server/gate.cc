@@ -45,6 +45,12 @@ Status Gate::Check(const grpc::ServerContextBase* ctx, Permission what,
   return Authorize(*who, what, camera_id, *own);
 }
 
+std::string Gate::CallerName(const grpc::ServerContextBase* ctx) const {
+  if (open()) return "open";
+  auto who = Authenticate(ctx);
+  return who.ok() ? (*who)->name : "unknown";
+}
+
 std::vector<std::string> Gate::VisibleCells(const grpc::ServerContextBase* ctx) const {
   if (open()) return {};
   auto who = Authenticate(ctx);

@@ -30,6 +30,9 @@ class Gate {
     if (open()) return Status::Ok();
     return Authenticate(ctx).status();
   }
+  // Who the caller is, for records (who set what): its token's name, or "open" on a
+  // server without tokens; call after a successful Check.
+  std::string CallerName(const grpc::ServerContextBase* ctx) const;
   // The cells the caller may see (empty: all); call after a successful Check.
   std::vector<std::string> VisibleCells(const grpc::ServerContextBase* ctx) const;
 

@@ -183,6 +183,16 @@ Metrics::Metrics()
                         .Help("The nested held-out MAE of the version an alias answered "
                               "its latest verification with")
                         .Register(*registry_)),
+      replica_feed_(prometheus::BuildGauge()
+                        .Name("luxpose_replica_feed_connected")
+                        .Help("On PostgreSQL: 1 while this server follows the model "
+                              "changes of other servers, 0 while its feed reconnects")
+                        .Register(*registry_)),
+      replica_feed_losses_(prometheus::BuildCounter()
+                               .Name("luxpose_replica_feed_losses_total")
+                               .Help("On PostgreSQL: times this server's feed of other "
+                                     "servers' model changes was lost or could not open")
+                               .Register(*registry_)),
       runs_stored_(prometheus::BuildGauge()
                        .Name("luxpose_runs_stored")
                        .Help("Calibration runs in the database")
@@ -315,6 +325,11 @@ void Metrics::OnVerification(const Verification& v,
       live_intervals_.Add(with("held", held ? "true" : "false")).Increment();
     }
   }
+}
+
+void Metrics::OnReplicaFeed(bool connected) {
+  replica_feed_.Add({}).Set(connected ? 1 : 0);
+  if (!connected) replica_feed_losses_.Add({}).Increment();
 }
 
 void Metrics::OnCameraDeleted(const std::string& camera_id) {

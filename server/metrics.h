@@ -49,6 +49,7 @@ class Metrics : public EngineObserver {
   void OnCameraDeleted(const std::string& camera_id) override;
   void OnVerification(const Verification& v,
                       const std::vector<double>& nested_mae_mm) override;
+  void OnReplicaFeed(bool connected) override;
 
  private:
   std::shared_ptr<prometheus::Registry> registry_;
@@ -77,6 +78,9 @@ class Metrics : public EngineObserver {
   // The aliases seen per camera, to drop their series with the camera.
   std::mutex verified_mu_;
   std::map<std::string, std::set<std::string>> verified_aliases_;
+  // 1 while the replica feed listens, 0 while it reconnects; no series on SQLite.
+  prometheus::Family<prometheus::Gauge>& replica_feed_;
+  prometheus::Family<prometheus::Counter>& replica_feed_losses_;
   prometheus::Gauge& runs_stored_;
   prometheus::Gauge& samples_stored_;
 };

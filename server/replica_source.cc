@@ -10,8 +10,11 @@
 namespace luxpose::server {
 
 ReplicaSource::ReplicaSource(std::string db_url, storage::Store& store,
-                             VersionManager& versions)
-    : db_url_(std::move(db_url)), store_(store), versions_(versions) {
+                             VersionManager& versions, ExtrinsicsManager& extrinsics)
+    : db_url_(std::move(db_url)),
+      store_(store),
+      versions_(versions),
+      extrinsics_(extrinsics) {
   follower_ = std::thread([this] { Follow(); });
 }
 
@@ -29,6 +32,7 @@ void ReplicaSource::Follow() {
       auto opened = storage::ChangeFeed::Open(db_url_);
       if (!opened.ok()) {
         if (!warned) spdlog::warn("{}; retrying", opened.status().message());
+        if (!warned) versions_.observer_.OnReplicaFeed(false);
         warned = true;
         for (int i = 0; i < 5 && !stopping_; ++i) std::this_thread::sleep_for(100ms);
         continue;
@@ -38,10 +42,12 @@ void ReplicaSource::Follow() {
       // Notifications sent while not listening are lost: take everything from the store.
       if (Status s = SyncAll(); !s.ok()) spdlog::warn("resync: {}", s.ToString());
       spdlog::info("following the model changes of other servers");
+      versions_.observer_.OnReplicaFeed(true);
     }
     auto cameras = feed->Wait(200ms);
     if (!cameras.ok()) {
       spdlog::warn("{}; reconnecting", cameras.status().message());
+      versions_.observer_.OnReplicaFeed(false);
       feed.reset();
       continue;
     }
@@ -66,7 +72,8 @@ Status ReplicaSource::SyncCamera(const std::string& camera_id) {
     return Status::Ok();
   }
   LUXPOSE_RETURN_IF_ERROR(SyncVersions(camera_id));
-  return SyncAliases(camera_id);
+  LUXPOSE_RETURN_IF_ERROR(SyncAliases(camera_id));
+  return extrinsics_.Sync(camera_id);
 }
 
 Status ReplicaSource::SyncVersions(const std::string& camera_id) {
@@ -104,8 +111,11 @@ Status ReplicaSource::SyncAliases(const std::string& camera_id) {
 
 Status ReplicaSource::SyncAll() {
   LUXPOSE_ASSIGN_OR_RETURN(auto aliases, store_.ListAliases());
-  std::vector<std::string> cameras;
+  LUXPOSE_ASSIGN_OR_RETURN(auto placed, store_.AllCurrentExtrinsics());
+  std::vector<std::string> cameras = extrinsics_.Cameras();
   for (const auto& a : aliases) cameras.push_back(a.camera_id);
+  for (const auto& p : placed) cameras.push_back(p.first);
+  std::sort(cameras.begin(), cameras.end());
   cameras.erase(std::unique(cameras.begin(), cameras.end()), cameras.end());
   for (const std::string& c : cameras) LUXPOSE_RETURN_IF_ERROR(SyncCamera(c));
   return Status::Ok();

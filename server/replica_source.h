@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "common/status.h"
+#include "server/extrinsics_manager.h"
 #include "server/version_manager.h"
 #include "storage/store.h"
 
@@ -19,17 +20,19 @@ namespace luxpose::server {
 
 class ReplicaSource {
  public:
-  // Follows the database at `db_url`; `store` and `versions` must outlive the source.
-  ReplicaSource(std::string db_url, storage::Store& store, VersionManager& versions);
+  // Follows the database at `db_url`; `store`, `versions` and `extrinsics` must outlive
+  // the source.
+  ReplicaSource(std::string db_url, storage::Store& store, VersionManager& versions,
+                ExtrinsicsManager& extrinsics);
   ~ReplicaSource();
   ReplicaSource(const ReplicaSource&) = delete;
   ReplicaSource& operator=(const ReplicaSource&) = delete;
 
-  // Brings the camera's versions and aliases in memory to what the store holds (made or
-  // moved by other servers), publishing each change as if made here; a camera deleted
-  // elsewhere is forgotten.
+  // Brings the camera's versions, aliases and extrinsics in memory to what the store
+  // holds (made or moved by other servers), publishing each change as if made here; a
+  // camera deleted elsewhere is forgotten.
   Status SyncCamera(const std::string& camera_id);
-  // SyncCamera for every camera with an alias.
+  // SyncCamera for every camera with an alias or extrinsics.
   Status SyncAll();
 
  private:
@@ -42,6 +45,7 @@ class ReplicaSource {
   const std::string db_url_;
   storage::Store& store_;
   VersionManager& versions_;
+  ExtrinsicsManager& extrinsics_;
   std::atomic<bool> stopping_{false};
   std::thread follower_;
 };

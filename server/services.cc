@@ -16,6 +16,7 @@
 #include "server/stream_filter.h"
 #include "wire/camera.h"
 #include "wire/events.h"
+#include "wire/extrinsics.h"
 #include "wire/limits.h"
 #include "wire/model_version.h"
 #include "wire/prediction.h"
@@ -45,11 +46,15 @@ void ToProto(const CameraView& v, v1::Camera* p) {
 
 void ToProto(const PredictOutcome& o, const Measurement& measured, v1::Prediction* p) {
   ToProto(o.correction, o.version, measured, p);
+  if (o.extrinsics) wire::AddRobotFrame(*o.extrinsics, p);
 }
 
 void ToProto(const FramePrediction& f, double lux, v1::FramePredictResponse* p) {
   for (const MarkerCorrection& m : f.markers) {
-    ToProto(m.pose, m.outcome.correction, m.outcome.version, lux, p->add_markers());
+    v1::MarkerPrediction* marker = p->add_markers();
+    ToProto(m.pose, m.outcome.correction, m.outcome.version, lux, marker);
+    if (m.outcome.extrinsics)
+      wire::AddRobotFrame(*m.outcome.extrinsics, marker->mutable_prediction());
   }
   p->set_rejected_candidates(f.rejected_candidates);
   p->set_found(!f.markers.empty());
@@ -281,6 +286,75 @@ grpc::Status CalibrationService::Detect(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+namespace {
+
+void ToProto(const std::string& camera_id, const std::optional<Extrinsics>& e,
+             v1::ExtrinsicsResponse* resp) {
+  resp->set_camera_id(camera_id);
+  if (!e) return;
+  ToProto(*e, resp->mutable_extrinsics());
+  for (double r : e->residuals_mm) resp->add_residuals_mm(r);
+}
+
+}  // namespace
+
+grpc::Status CalibrationService::SetExtrinsics(grpc::ServerContext* ctx,
+                                               const v1::SetExtrinsicsRequest* req,
+                                               v1::ExtrinsicsResponse* resp) {
+  GUARD(kActivate, req->camera_id());
+  const std::string who = gate_.CallerName(ctx);
+  Result<std::optional<Extrinsics>> out = InvalidArgument(
+      "say how: pairs (point pairs to fit), transform (a rotation and translation) or "
+      "clear");
+  if (req->has_pairs()) {
+    out = engine_.FitExtrinsics(req->camera_id(), FromProto(req->pairs()),
+                                req->with_scale(), who);
+  } else if (req->has_transform()) {
+    auto t = FromProto(req->transform());
+    if (!t.ok()) return ToGrpc(t.status());
+    out = engine_.SetExtrinsics(req->camera_id(), *t, who);
+  } else if (req->has_clear()) {
+    out = engine_.SetExtrinsics(req->camera_id(), std::nullopt, who);
+  }
+  if (!out.ok()) return ToGrpc(out.status());
+  ToProto(req->camera_id(), *out, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::GetExtrinsics(grpc::ServerContext* ctx,
+                                               const v1::ExtrinsicsRequest* req,
+                                               v1::ExtrinsicsResponse* resp) {
+  GUARD(kRead, req->camera_id());
+  auto e = engine_.GetExtrinsics(req->camera_id());
+  if (!e.ok()) return ToGrpc(e.status());
+  ToProto(req->camera_id(), *e, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::ListExtrinsics(grpc::ServerContext* ctx,
+                                                const v1::ExtrinsicsRequest* req,
+                                                v1::ExtrinsicsHistory* resp) {
+  GUARD(kRead, req->camera_id());
+  auto history = engine_.ExtrinsicsHistory(req->camera_id());
+  if (!history.ok()) return ToGrpc(history.status());
+  resp->set_camera_id(req->camera_id());
+  for (const storage::ExtrinsicsChange& c : *history) {
+    ToProto(c, resp->add_changes());
+    if (!c.rolled_back) resp->set_current_id(c.cleared ? 0 : c.id);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationService::RollbackExtrinsics(grpc::ServerContext* ctx,
+                                                    const v1::ExtrinsicsRequest* req,
+                                                    v1::ExtrinsicsResponse* resp) {
+  GUARD(kActivate, req->camera_id());
+  auto e = engine_.RollbackExtrinsics(req->camera_id());
+  if (!e.ok()) return ToGrpc(e.status());
+  ToProto(req->camera_id(), *e, resp);
+  return grpc::Status::OK;
+}
+
 grpc::Status ModelService::Train(grpc::ServerContext* ctx, const v1::TrainRequest* req,
                                  v1::ModelVersion* resp) {
   GUARD(kTrain, req->camera_id());
@@ -364,6 +438,9 @@ grpc::Status ModelService::GetReport(grpc::ServerContext* ctx,
     ToProto(report->samples[i], report->trace, i, m.interval, confidence,
             resp->add_samples());
   }
+  for (const Verification& v : report->verifications)
+    ToProto(v, resp->mutable_verifications());
+  ToProto(req->camera_id(), report->extrinsics, resp->mutable_extrinsics());
   return grpc::Status::OK;
 }
 
@@ -558,7 +635,12 @@ PredictionService::PredictStream(grpc::CallbackServerContext* ctx) {
       [this, ctx, filter](const v1::PredictRequest& req, v1::Prediction* resp) {
         grpc::Status s = Answer(ctx, req, resp);
         if (!s.ok()) return s;
-        return ToGrpc(filter->Apply(req, resp));
+        if (Status f = filter->Apply(req, resp); !f.ok()) return ToGrpc(f);
+        // Smoothed in the camera's frame: the robot's follows it.
+        if (resp->filtered() && resp->has_robot_x_mm())
+          if (auto e = engine_.ExtrinsicsOf(req.camera_id()))
+            wire::AddRobotFrame(*e, resp);
+        return grpc::Status::OK;
       });
 }
 
@@ -626,6 +708,12 @@ grpc::Status PredictionService::PredictFrameStream(
   auto write_oldest = [&] {
     v1::FramePredictResponse resp = pending.front().answer.get();
     filter.Apply(*pending.front().req, &resp);
+    // Smoothed in the camera's frame: the robot's follows it.
+    if (auto e = engine_.ExtrinsicsOf(pending.front().req->camera_id())) {
+      for (auto& m : *resp.mutable_markers())
+        if (m.prediction().filtered() && m.prediction().has_robot_x_mm())
+          wire::AddRobotFrame(*e, m.mutable_prediction());
+    }
     pending.pop_front();
     return stream->Write(resp);
   };
@@ -726,6 +814,35 @@ grpc::Status MonitoringService::Drift(grpc::ServerContext* ctx,
   resp->set_camera_id(req->camera_id());
   for (const VersionDrift& d : report->versions) ToProto(d, resp->add_versions());
   resp->set_verifications(static_cast<int64_t>(report->verifications));
+  return grpc::Status::OK;
+}
+
+grpc::Status MonitoringService::Compare(grpc::ServerContext* ctx,
+                                        const v1::CompareRequest* req,
+                                        v1::CompareResponse* resp) {
+  GUARD(kRead, req->camera_id());
+  const std::string& base = req->baseline_alias();
+  const std::string& cand = req->alias();
+  auto report = engine_.Compare(req->camera_id(), base.empty() ? "production" : base,
+                                cand.empty() ? "shadow" : cand, req->since_unix());
+  if (!report.ok()) return ToGrpc(report.status());
+  resp->set_camera_id(req->camera_id());
+  ToProto(report->paired, resp);
+  resp->mutable_baseline()->set_alias(report->baseline_alias);
+  resp->mutable_baseline()->set_nested_mae_mm(report->baseline_nested_mae_mm);
+  resp->mutable_candidate()->set_alias(report->candidate_alias);
+  resp->mutable_candidate()->set_nested_mae_mm(report->candidate_nested_mae_mm);
+  return grpc::Status::OK;
+}
+
+grpc::Status MonitoringService::RunFromVerifications(
+    grpc::ServerContext* ctx, const v1::RunFromVerificationsRequest* req,
+    v1::UploadRunResponse* resp) {
+  GUARD(kUpload, req->camera_id());
+  auto out = engine_.RunFromVerifications(req->camera_id(), req->since_unix(),
+                                          {req->note(), "", req->idempotency_key()});
+  if (!out.ok()) return ToGrpc(out.status());
+  ToProto(*out, resp);
   return grpc::Status::OK;
 }
 

@@ -30,6 +30,16 @@ class CalibrationService final : public v1::CalibrationService::Service {
                          v1::DeleteRunResponse* resp) override;
   grpc::Status Detect(grpc::ServerContext*, const v1::DetectRequest* req,
                       v1::DetectResponse* resp) override;
+  grpc::Status SetExtrinsics(grpc::ServerContext* ctx,
+                             const v1::SetExtrinsicsRequest* req,
+                             v1::ExtrinsicsResponse* resp) override;
+  grpc::Status GetExtrinsics(grpc::ServerContext* ctx, const v1::ExtrinsicsRequest* req,
+                             v1::ExtrinsicsResponse* resp) override;
+  grpc::Status ListExtrinsics(grpc::ServerContext* ctx, const v1::ExtrinsicsRequest* req,
+                              v1::ExtrinsicsHistory* resp) override;
+  grpc::Status RollbackExtrinsics(grpc::ServerContext* ctx,
+                                  const v1::ExtrinsicsRequest* req,
+                                  v1::ExtrinsicsResponse* resp) override;
 
  private:
   Engine& engine_;
@@ -110,6 +120,11 @@ class MonitoringService final : public v1::MonitoringService::Service {
                       v1::VerifyResponse* resp) override;
   grpc::Status Drift(grpc::ServerContext* ctx, const v1::DriftRequest* req,
                      v1::DriftResponse* resp) override;
+  grpc::Status Compare(grpc::ServerContext* ctx, const v1::CompareRequest* req,
+                       v1::CompareResponse* resp) override;
+  grpc::Status RunFromVerifications(grpc::ServerContext* ctx,
+                                    const v1::RunFromVerificationsRequest* req,
+                                    v1::UploadRunResponse* resp) override;
 
  private:
   Engine& engine_;

@@ -70,6 +70,12 @@ Result<Statement> Database::Prepare(const std::string& sql) {
   return Statement(std::move(impl));
 }
 
+Status Database::CopyIn(const std::string& table, const std::string& columns,
+                        const std::string& rows) {
+  if (rows.empty()) return Status::Ok();
+  return impl_->CopyIn("COPY " + table + " (" + columns + ") FROM STDIN", rows);
+}
+
 Status Database::Error(const std::string& what) const {
   return Internal(std::string(dialect() == Dialect::kSqlite ? "sqlite " : "postgres ") +
                   what + ": " + impl_->LastError());

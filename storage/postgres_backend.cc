@@ -185,6 +185,30 @@ class PgConnection final : public ConnectionImpl {
   }
   std::string LastError() const override { return PQerrorMessage(conn_); }
 
+  Status CopyIn(const std::string& copy_sql, const std::string& rows) override {
+    ResultPtr start(PQexec(conn_, copy_sql.c_str()));
+    if (!start || PQresultStatus(start.get()) != PGRES_COPY_IN)
+      return PgError("copy", conn_);
+    // In pieces of at most 1 MiB: PQputCopyData takes an int length.
+    constexpr size_t kPiece = 1 << 20;
+    bool sent = true;
+    for (size_t at = 0; at < rows.size() && sent; at += kPiece) {
+      const size_t n = std::min(kPiece, rows.size() - at);
+      sent = PQputCopyData(conn_, rows.data() + at, static_cast<int>(n)) == 1;
+    }
+    const bool ended = PQputCopyEnd(conn_, sent ? nullptr : "client failed to send") == 1;
+    Status status = Status::Ok();
+    while (PGresult* r = PQgetResult(conn_)) {
+      ResultPtr owned(r);
+      if (PQresultStatus(r) != PGRES_COMMAND_OK && status.ok())
+        status = PgError("copy", conn_);
+      else if (status.ok())
+        changes_ = std::atoll(PQcmdTuples(r));
+    }
+    if (status.ok() && !(sent && ended)) return PgError("copy data", conn_);
+    return status;
+  }
+
  private:
   PGconn* conn_;
   int64_t changes_ = 0;

@@ -67,6 +67,10 @@ class SqliteConnection final : public ConnectionImpl {
 
   Dialect dialect() const override { return Dialect::kSqlite; }
 
+  Status CopyIn(const std::string&, const std::string&) override {
+    return Status(Code::kUnimplemented, "COPY is PostgreSQL's; SQLite inserts rows");
+  }
+
   Status Exec(const std::string& sql) override {
     char* err = nullptr;
     if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) == SQLITE_OK)

@@ -11,6 +11,7 @@
 
 #include "client/run_csv.h"
 #include "model/trainer.h"
+#include "storage/copy_rows.h"
 #include "storage/database.h"
 #include "storage/migrations.h"
 #include "storage/store.h"
@@ -374,7 +375,8 @@ TEST_P(StoreTest, VerificationsRoundTripAndGoWithTheirCamera) {
   v.true_x_mm = 1.25;
   v.measured_at_us = 2'000'000;
   VerifiedAnswer production{"production", 3, true, "", 1.0, -2.0, 471.0, true, 466, 476};
-  VerifiedAnswer shadow{"shadow", 4, false, "lux 210 is outside the trained span"};
+  // A refusal with what COPY's text format must escape.
+  VerifiedAnswer shadow{"shadow", 4, false, "lux 210\tis outside\nthe trained \\N span"};
   v.answers = {production, shadow};
   auto first = store_->InsertVerification(v);
   ASSERT_TRUE(first.ok()) << first.status().ToString();
@@ -406,13 +408,22 @@ TEST_P(StoreTest, VerificationsRoundTripAndGoWithTheirCamera) {
   EXPECT_EQ(back.answers[0].z_hi_mm, 476);
   EXPECT_EQ(back.answers[1].version, 4);
   EXPECT_FALSE(back.answers[1].answered);
-  EXPECT_EQ(back.answers[1].refusal, "lux 210 is outside the trained span");
+  EXPECT_EQ(back.answers[1].refusal, "lux 210\tis outside\nthe trained \\N span");
 
   auto since = store_->ListVerifications("cam-1", 1'500'000, 100);
   ASSERT_TRUE(since.ok());
   ASSERT_EQ(since->size(), 1u);
   EXPECT_EQ((*since)[0].id, *first);
-  EXPECT_EQ(store_->ListVerifications("cam-1", 0, 1)->size(), 1u);
+  auto oldest = store_->ListVerifications("cam-1", 0, 1);
+  ASSERT_EQ(oldest->size(), 1u);
+  EXPECT_EQ((*oldest)[0].measured_at_us, 1'000'000);
+  // The latest ones, still oldest first, with their answers.
+  auto latest = store_->ListVerifications("cam-1", 0, 1, true);
+  ASSERT_EQ(latest->size(), 1u);
+  EXPECT_EQ((*latest)[0].id, *first);
+  EXPECT_EQ((*latest)[0].answers.size(), 2u);
+  EXPECT_EQ(store_->ListVerifications("cam-1", 0, 5, true)->front().measured_at_us,
+            1'000'000);
 
   ASSERT_TRUE(store_->DeleteCamera("cam-1").ok());
   EXPECT_EQ(CountRows("verifications"), 1);
@@ -454,6 +465,109 @@ TEST_P(StoreTest, VisionConfigAndDetectionStatsRoundTrip) {
   EXPECT_EQ(set->samples[2].detection->z_spread_mm, 0.3);
   EXPECT_EQ(set->samples[2].detection->ambiguity, 0.6);
   EXPECT_EQ(set->samples[2].detection->frames_outliers, 1);
+}
+
+// Sample numbers come back bit for bit, whichever way they went in (COPY's text on
+// PostgreSQL, bound parameters on SQLite), and a missing stop stays missing.
+TEST_P(StoreTest, SampleNumbersRoundTripExactly) {
+  AddCamera("cam-1");
+  auto samples = Acteck();
+  samples[0].measured = {0.1 + 0.2, -1.0 / 3, 1e-7 + 480, 123456.789012345678};
+  samples[0].true_z_mm = std::nextafter(470.0, 500.0);
+  samples[1].stop.reset();
+  samples[2].stop = -7;
+  ASSERT_TRUE(store_->InsertRun("cam-1", {}, samples).ok());
+  Reopen();
+  auto set = store_->LoadTrainingSet("cam-1", {});
+  ASSERT_TRUE(set.ok()) << set.status().ToString();
+  ASSERT_EQ(set->samples.size(), samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Sample& a = samples[i];
+    const Sample& b = set->samples[i];
+    EXPECT_EQ(a.measured.x_mm, b.measured.x_mm) << i;
+    EXPECT_EQ(a.measured.y_mm, b.measured.y_mm) << i;
+    EXPECT_EQ(a.measured.z_mm, b.measured.z_mm) << i;
+    EXPECT_EQ(a.measured.lux, b.measured.lux) << i;
+    EXPECT_EQ(a.true_z_mm, b.true_z_mm) << i;
+    EXPECT_EQ(a.stop, b.stop) << i;
+  }
+}
+
+// Extrinsics keep their history: each set or clear is a change, a rollback undoes the
+// latest change in force (repeatably), and they go with their camera.
+TEST_P(StoreTest, ExtrinsicsHistoryAndRollback) {
+  AddCamera("cam-1");
+  AddCamera("cam-2");
+  EXPECT_FALSE(*store_->CurrentExtrinsics("cam-1"));
+  Extrinsics e;
+  e.transform.rotation =
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  e.transform.translation_mm = {1.5, -2.25, 300.125};
+  e.source = "pairs";
+  e.pairs = 12;
+  e.rms_mm = 0.07;
+  e.max_residual_mm = 0.15;
+  auto first = store_->SetExtrinsics("cam-1", e, "op-1");
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_TRUE(*first);
+  EXPECT_GT((*first)->id, 0);
+  Extrinsics moved = e;
+  moved.transform.translation_mm.x() = 10;
+  moved.source = "matrix";
+  auto second = store_->SetExtrinsics("cam-1", moved, "op-2");
+  ASSERT_TRUE(second.ok());
+  ASSERT_TRUE(store_->SetExtrinsics("cam-1", std::nullopt, "op-3").ok());  // clear
+  ASSERT_TRUE(store_->SetExtrinsics("cam-2", e, "op-1").ok());
+  EXPECT_EQ(store_->SetExtrinsics("cam-9", e, "op-1").status().code(), Code::kNotFound);
+
+  Reopen();
+  EXPECT_FALSE(*store_->CurrentExtrinsics("cam-1"));  // cleared
+  auto all = store_->AllCurrentExtrinsics();
+  ASSERT_TRUE(all.ok());
+  ASSERT_EQ(all->size(), 1u);
+  EXPECT_EQ((*all)[0].first, "cam-2");
+  // Undo the clear: the matrix is back; undo that: the fit; then nothing.
+  auto back = store_->RollbackExtrinsics("cam-1");
+  ASSERT_TRUE(back.ok() && *back) << back.status().ToString();
+  EXPECT_EQ((*back)->id, (*second)->id);
+  EXPECT_EQ((*back)->transform.translation_mm.x(), 10);
+  back = store_->RollbackExtrinsics("cam-1");
+  ASSERT_TRUE(back.ok() && *back);
+  const Extrinsics& got = **back;
+  EXPECT_EQ(got.transform.rotation, e.transform.rotation);  // bit for bit
+  EXPECT_EQ(got.transform.translation_mm, e.transform.translation_mm);
+  EXPECT_EQ(got.transform.scale, 1);
+  EXPECT_EQ(got.source, "pairs");
+  EXPECT_EQ(got.pairs, 12);
+  EXPECT_EQ(got.rms_mm, 0.07);
+  EXPECT_EQ(got.set_by, "op-1");
+  EXPECT_GT(got.set_at_unix, 0);
+  back = store_->RollbackExtrinsics("cam-1");
+  ASSERT_TRUE(back.ok());
+  EXPECT_FALSE(*back);
+  EXPECT_EQ(store_->RollbackExtrinsics("cam-1").status().code(),
+            Code::kFailedPrecondition);
+
+  auto history = store_->ExtrinsicsHistory("cam-1");
+  ASSERT_TRUE(history.ok());
+  ASSERT_EQ(history->size(), 3u);
+  EXPECT_TRUE((*history)[2].cleared);
+  EXPECT_EQ((*history)[2].extrinsics.set_by, "op-3");
+  for (const auto& c : *history) EXPECT_TRUE(c.rolled_back);
+
+  ASSERT_TRUE(store_->DeleteCamera("cam-1").ok());
+  EXPECT_EQ(CountRows("camera_extrinsics"), 1);
+}
+
+TEST(CopyRows, EscapesTextAndWritesNulls) {
+  CopyRows rows;
+  rows.Int(int64_t{-42}).Double(0.1 + 0.2).Text("a\tb\nc\\d").Null();
+  rows.EndRow();
+  rows.Int(std::optional<int64_t>()).Double(std::optional<double>(2.5)).Text("");
+  rows.EndRow();
+  rows.Double(std::nan("")).EndRow();  // NaN is NULL, as a bound parameter
+  EXPECT_EQ(rows.rows(), 3u);
+  EXPECT_EQ(rows.data(), "-42\t0.30000000000000004\ta\\tb\\nc\\\\d\t\\N\n\\N\t2.5\t\n\\N\n");
 }
 
 // Every distortion term and the lens model; an image size left to the first frame is

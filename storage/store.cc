@@ -11,6 +11,7 @@
 #include "common/clock.h"
 #include "common/text.h"
 #include "model/regression.h"
+#include "storage/copy_rows.h"
 #include "storage/migrations.h"
 #include "storage/version_details.h"
 
@@ -356,16 +357,49 @@ Result<int64_t> Store::InsertRunRow(const std::string& camera_id, const RunMeta&
   return id;
 }
 
+namespace {
+
+constexpr const char* kSampleColumns =
+    "run_id, row, stop, measured_x_mm, measured_y_mm, measured_z_mm, lux, true_x_mm, "
+    "true_y_mm, true_z_mm, frames, frames_used, frames_found, x_spread_mm, y_spread_mm, "
+    "z_spread_mm, reprojection_px, ambiguity, frames_outliers";
+
+// The samples as COPY rows, in kSampleColumns' order.
+CopyRows SampleRows(int64_t run_id, int64_t first_row,
+                    const std::vector<Sample>& samples) {
+  CopyRows rows;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Sample& s = samples[i];
+    rows.Int(run_id).Int(first_row + static_cast<int64_t>(i));
+    rows.Int(s.stop ? std::optional<int64_t>(*s.stop) : std::nullopt);
+    rows.Double(s.measured.x_mm).Double(s.measured.y_mm).Double(s.measured.z_mm);
+    rows.Double(s.measured.lux).Double(s.true_x_mm).Double(s.true_y_mm);
+    rows.Double(s.true_z_mm);
+    if (s.detection) {
+      const DetectionStats& d = *s.detection;
+      rows.Int(d.frames).Int(d.frames_used).Int(d.frames_found);
+      rows.Double(d.x_spread_mm).Double(d.y_spread_mm).Double(d.z_spread_mm);
+      rows.Double(d.reprojection_px).Double(d.ambiguity).Int(d.frames_outliers);
+    } else {
+      for (int k = 0; k < 9; ++k) rows.Null();
+    }
+    rows.EndRow();
+  }
+  return rows;
+}
+
+}  // namespace
+
 Status Store::InsertSamples(int64_t run_id, int64_t first_row,
                             const std::vector<Sample>& samples) {
+  // PostgreSQL: one COPY per batch instead of a round trip per row.
+  if (db_.dialect() == Dialect::kPostgres)
+    return db_.CopyIn("samples", kSampleColumns,
+                      SampleRows(run_id, first_row, samples).data());
   LUXPOSE_ASSIGN_OR_RETURN(
       auto row,
-      db_.Prepare(
-          "INSERT INTO samples (run_id, row, stop, measured_x_mm, measured_y_mm, "
-          "measured_z_mm, lux, true_x_mm, true_y_mm, true_z_mm, frames, frames_used, "
-          "frames_found, x_spread_mm, y_spread_mm, z_spread_mm, reprojection_px, "
-          "ambiguity, frames_outliers) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+      db_.Prepare(std::string("INSERT INTO samples (") + kSampleColumns +
+                  ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   for (size_t i = 0; i < samples.size(); ++i) {
     const Sample& s = samples[i];
     row.Reset();

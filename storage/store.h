@@ -15,6 +15,7 @@
 
 #include "common/status.h"
 #include "model/camera.h"
+#include "model/extrinsics.h"
 #include "model/model_version.h"
 #include "model/sample.h"
 #include "model/verification.h"
@@ -47,6 +48,15 @@ struct AliasMove {
   std::string alias;
   int64_t version = 0;
   int64_t previous_version = 0;
+};
+
+// One change of a camera's extrinsics: a set (`extrinsics`) or a clear, and whether a
+// rollback undid it since.
+struct ExtrinsicsChange {
+  int64_t id = 0;
+  bool cleared = false;
+  bool rolled_back = false;
+  Extrinsics extrinsics;  // set_by and set_at_unix also for a clear
 };
 
 inline constexpr const char* kProductionAlias = "production";
@@ -146,12 +156,30 @@ class Store {
   // (sets received_at_unix), and returns its id; NOT_FOUND for an unknown camera.
   Result<int64_t> InsertVerification(const Verification& v);
   // The camera's verifications measured at or after `since_us`, oldest first, with
-  // their answers: at most `limit`, from the oldest.
+  // their answers: at most `limit`, the oldest ones (the latest ones with `latest`).
   Result<std::vector<Verification>> ListVerifications(const std::string& camera_id,
-                                                      int64_t since_us, size_t limit);
+                                                      int64_t since_us, size_t limit,
+                                                      bool latest = false);
+
+  // Extrinsics (store_extrinsics.cc): each camera's robot_T_camera with its history.
+  // Set stores `e` (none: a clear) as the camera's latest change, with set_by and now,
+  // and tells the other servers; it returns what was stored (id and time set).
+  // Rollback undoes the latest change still in force: the camera's extrinsics are then
+  // what they were before it (FAILED_PRECONDITION when nothing is left to undo).
+  // NOT_FOUND for an unknown camera.
+  Result<std::optional<Extrinsics>> SetExtrinsics(const std::string& camera_id,
+                                                  const std::optional<Extrinsics>& e,
+                                                  const std::string& set_by);
+  Result<std::optional<Extrinsics>> RollbackExtrinsics(const std::string& camera_id);
+  Result<std::optional<Extrinsics>> CurrentExtrinsics(const std::string& camera_id);
+  // Every camera's extrinsics in force (cameras without have no entry).
+  Result<std::vector<std::pair<std::string, Extrinsics>>> AllCurrentExtrinsics();
+  // Every change of the camera, oldest first.
+  Result<std::vector<ExtrinsicsChange>> ExtrinsicsHistory(const std::string& camera_id);
 
  private:
   explicit Store(Database db) : db_(std::move(db)) {}
+  Result<std::optional<Extrinsics>> CurrentExtrinsicsLocked(const std::string& camera_id);
   Status Migrate();
   // On PostgreSQL, tells the other servers sharing the database that the camera's
   // versions or aliases changed (NOTIFY on kModelsChannel, sent at commit).

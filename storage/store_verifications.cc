@@ -1,7 +1,9 @@
 // The Store's verifications: one row per verification, one per live version's answer.
+#include <algorithm>
 #include <map>
 
 #include "common/clock.h"
+#include "storage/copy_rows.h"
 #include "storage/store.h"
 
 namespace luxpose::storage {
@@ -43,6 +45,30 @@ VerifiedAnswer ReadAnswer(const Statement& s) {
   return a;
 }
 
+constexpr const char* kAnswerColumns =
+    "verification_id, alias, version, refusal, x_mm, y_mm, z_mm, z_lo_mm, z_hi_mm, "
+    "extrapolated";
+
+// The answers as COPY rows, in kAnswerColumns' order.
+CopyRows AnswerRows(int64_t verification_id, const Verification& v) {
+  CopyRows rows;
+  for (const VerifiedAnswer& a : v.answers) {
+    rows.Int(verification_id).Text(a.alias).Int(a.version);
+    if (a.answered) {
+      rows.Null().Double(a.x_mm).Double(a.y_mm).Double(a.z_mm);
+    } else {
+      rows.Text(a.refusal).Null().Null().Null();
+    }
+    if (a.answered && a.has_interval) {
+      rows.Double(a.z_lo_mm).Double(a.z_hi_mm);
+    } else {
+      rows.Null().Null();
+    }
+    rows.Int(int64_t{a.extrapolated ? 1 : 0}).EndRow();
+  }
+  return rows;
+}
+
 }  // namespace
 
 Result<int64_t> Store::InsertVerification(const Verification& v) {
@@ -71,10 +97,15 @@ Result<int64_t> Store::InsertVerification(const Verification& v) {
   }
   const int64_t id = ins.Int(0);
   LUXPOSE_RETURN_IF_ERROR(ins.Run());  // finish the statement
+  if (db_.dialect() == Dialect::kPostgres) {
+    LUXPOSE_RETURN_IF_ERROR(
+        db_.CopyIn("verification_answers", kAnswerColumns, AnswerRows(id, v).data()));
+    LUXPOSE_RETURN_IF_ERROR(txn.Commit());
+    return id;
+  }
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto row, db_.Prepare("INSERT INTO verification_answers (verification_id, alias, "
-                            "version, refusal, x_mm, y_mm, z_mm, z_lo_mm, z_hi_mm, "
-                            "extrapolated) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+      auto row, db_.Prepare(std::string("INSERT INTO verification_answers (") +
+                            kAnswerColumns + ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   for (const VerifiedAnswer& a : v.answers) {
     row.Reset();
     row.Bind(1, id).Bind(2, a.alias).Bind(3, a.version);
@@ -96,24 +127,26 @@ Result<int64_t> Store::InsertVerification(const Verification& v) {
 }
 
 Result<std::vector<Verification>> Store::ListVerifications(const std::string& camera_id,
-                                                           int64_t since_us,
-                                                           size_t limit) {
+                                                           int64_t since_us, size_t limit,
+                                                           bool latest) {
   // Answers are written with their verification, in one transaction: whichever
   // verifications the first query sees, the second finds all their answers.
   std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto s, db_.Prepare(std::string("SELECT ") + kVerificationColumns +
-                          " FROM verifications WHERE camera_id = ? AND measured_at_us "
-                          ">= ? ORDER BY measured_at_us, id LIMIT ?"));
+      auto s,
+      db_.Prepare(std::string("SELECT ") + kVerificationColumns +
+                  " FROM verifications WHERE camera_id = ? AND measured_at_us "
+                  ">= ? ORDER BY " +
+                  (latest ? "measured_at_us DESC, id DESC" : "measured_at_us, id") +
+                  " LIMIT ?"));
   s.Bind(1, camera_id).Bind(2, since_us).Bind(3, static_cast<int64_t>(limit));
   std::vector<Verification> out;
-  std::map<int64_t, size_t> index;
-  while (s.Step()) {
-    index[s.Int(0)] = out.size();
-    out.push_back(ReadVerification(s));
-  }
+  while (s.Step()) out.push_back(ReadVerification(s));
   LUXPOSE_RETURN_IF_ERROR(s.status());
   if (out.empty()) return out;
+  if (latest) std::reverse(out.begin(), out.end());
+  std::map<int64_t, size_t> index;
+  for (size_t i = 0; i < out.size(); ++i) index[out[i].id] = i;
   LUXPOSE_ASSIGN_OR_RETURN(
       auto a, db_.Prepare("SELECT a.verification_id, a.alias, a.version, a.refusal, "
                           "a.x_mm, a.y_mm, a.z_mm, a.z_lo_mm, a.z_hi_mm, a.extrapolated "

@@ -91,6 +91,10 @@ luxpose_test(monitoring_test monitoring_test.cc)
 target_link_libraries(monitoring_test PRIVATE luxpose_test_support luxpose_client
                                              nlohmann_json::nlohmann_json)
 
+luxpose_test(extrinsics_test extrinsics_test.cc)
+target_link_libraries(extrinsics_test PRIVATE luxpose_test_support luxpose_client luxpose_rig
+                                             nlohmann_json::nlohmann_json)
+
 luxpose_test(metrics_test metrics_test.cc)
 target_link_libraries(metrics_test PRIVATE luxpose_test_support luxpose_client luxpose_rig)
 target_compile_definitions(metrics_test PRIVATE LUXPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

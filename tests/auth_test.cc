@@ -112,6 +112,12 @@ TEST_F(AuthTest, RobotPredictsForItsCellsOnly) {
   ExpectStatus(robot->Train(t).status(), Code::kPermissionDenied,
                "lacks permission 'train'");
   ExpectStatus(robot->ListRuns("cam-1").status(), Code::kPermissionDenied, "'read'");
+  v1::SetExtrinsicsRequest place;
+  place.set_camera_id("cam-1");
+  place.set_clear(true);
+  ExpectStatus(robot->SetExtrinsics(place).status(), Code::kPermissionDenied,
+               "lacks permission 'activate'");
+  EXPECT_TRUE(As("op-1")->SetExtrinsics(place).ok());
   // A camera that does not exist is in no cell: the answer says so, not "other cells".
   auto missing = robot->Predict(PredictOn("no-such-camera")).status();
   ExpectStatus(missing, Code::kNotFound, "no-such-camera");
@@ -154,6 +160,14 @@ TEST_F(AuthTest, RobotsAndOperatorsVerifyTheirCellsOnly) {
   auto drift = viewer->Drift("cam-1");
   ASSERT_TRUE(drift.ok()) << drift.status().ToString();
   EXPECT_EQ(drift->verifications(), 2);  // the robot's and the operator's
+  // Copying verifications into training data is an operator's upload, not a robot's.
+  v1::RunFromVerificationsRequest copy;
+  copy.set_camera_id("cam-1");
+  ExpectStatus(As("robot-1")->RunFromVerifications(copy).status(),
+               Code::kPermissionDenied, "lacks permission 'upload'");
+  auto copied = As("op-1")->RunFromVerifications(copy);
+  ASSERT_TRUE(copied.ok()) << copied.status().ToString();
+  EXPECT_EQ(copied->accepted(), 2);
 }
 
 TEST_F(AuthTest, OperatorManagesItsCellsOnly) {

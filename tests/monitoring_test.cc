@@ -3,7 +3,9 @@
 // each version's live error with what its training promised.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "client/client.h"
@@ -224,6 +226,133 @@ TEST_F(MonitoringTest, VerifyAndDriftThroughTheCli) {
       testing::RunCtl(server_->address(), {"models", "promote", "cam", "--from", "beta"});
   EXPECT_NE(none.exit_code, 0);
   EXPECT_NE(none.err.find("no alias 'beta'"), std::string::npos) << none.err;
+}
+
+// Shadow against production on the same verifications: each side's MAE is its own
+// live error, the paired difference is theirs, and a verdict comes with its interval.
+TEST_F(MonitoringTest, CompareJudgesShadowAgainstProductionOnTheSamePairs) {
+  ASSERT_NO_FATAL_FAILURE(TrainTwo());
+  for (const Sample& s : testing::ActeckRun())
+    ASSERT_TRUE(client_->Verify(VerifyOf(s)).ok());
+  auto drift = client_->Drift("cam");
+  ASSERT_TRUE(drift.ok());
+  v1::CompareRequest req;
+  req.set_camera_id("cam");
+  auto c = client_->Compare(req);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->baseline().alias(), "production");
+  EXPECT_EQ(c->candidate().alias(), "shadow");
+  EXPECT_EQ(c->baseline().version(), 1);
+  EXPECT_EQ(c->candidate().version(), 2);
+  EXPECT_EQ(c->verifications(), 41);
+  EXPECT_EQ(c->pairs(), 41);
+  EXPECT_NEAR(c->baseline().mae_mm(), drift->versions(0).live_mae_mm(), 1e-9);
+  EXPECT_NEAR(c->candidate().mae_mm(), drift->versions(1).live_mae_mm(), 1e-9);
+  EXPECT_NEAR(c->mean_difference_mm(), c->candidate().mae_mm() - c->baseline().mae_mm(),
+              1e-9);
+  EXPECT_DOUBLE_EQ(c->baseline().nested_mae_mm(), drift->versions(0).nested_mae_mm());
+  EXPECT_GT(c->difference_se_mm(), 0);
+  EXPECT_LT(c->difference_lo_mm(), c->mean_difference_mm());
+  EXPECT_GT(c->difference_hi_mm(), c->mean_difference_mm());
+  EXPECT_EQ(c->candidate_closer() + c->baseline_closer() + c->ties(), 41);
+  const auto expected = c->difference_hi_mm() < 0   ? v1::COMPARE_VERDICT_CANDIDATE_BETTER
+                        : c->difference_lo_mm() > 0 ? v1::COMPARE_VERDICT_BASELINE_BETTER
+                                                    : v1::COMPARE_VERDICT_UNDECIDED;
+  EXPECT_EQ(c->verdict(), expected);
+  std::printf(
+      "shadow (one range) - production (published): %+.3f mm, 95%% [%+.3f, %+.3f]\n",
+      c->mean_difference_mm(), c->difference_lo_mm(), c->difference_hi_mm());
+  // The report carries the history: each version's answer to each verification.
+  auto report = client_->GetReport("cam", 1);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  ASSERT_EQ(report->verifications_size(), 82);
+  EXPECT_EQ(report->verifications(0).version(), 1);
+  EXPECT_EQ(report->verifications(1).alias(), "shadow");
+  EXPECT_LE(report->verifications(0).measured_at_us(),
+            report->verifications(81).measured_at_us());
+  // Swapped, the difference changes sign.
+  req.set_alias("production");
+  req.set_baseline_alias("shadow");
+  EXPECT_NEAR(client_->Compare(req)->mean_difference_mm(), -c->mean_difference_mm(),
+              1e-9);
+
+  req.set_alias("beta");
+  ExpectStatus(client_->Compare(req).status(), Code::kFailedPrecondition,
+               "alias 'beta' of camera 'cam' points at no version");
+  req.set_alias("");
+  req.set_since_unix(std::numeric_limits<int64_t>::max());
+  ExpectStatus(client_->Compare(req).status(), Code::kInvalidArgument, "since_unix");
+  ExpectStatus(client_->Drift("cam", std::numeric_limits<int64_t>::max()).status(),
+               Code::kInvalidArgument, "since_unix");
+
+  auto cli = testing::RunCtl(server_->address(), {"models", "compare", "cam", "--json"});
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  json j = json::parse(cli.out);
+  EXPECT_EQ(j["pairs"], 41);
+  EXPECT_EQ(j["candidate"]["alias"], "shadow");
+  EXPECT_TRUE(j["difference_95_mm"].is_array());
+  EXPECT_TRUE(j["verdict"].is_string());
+  auto text = testing::RunCtl(server_->address(), {"models", "compare", "cam"});
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("41 pairs answered by both"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("verdict: "), std::string::npos) << text.out;
+}
+
+// Verifications become training data only when an operator copies them into a run.
+TEST_F(MonitoringTest, RunFromVerificationsCopiesThemIntoARun) {
+  ASSERT_NO_FATAL_FAILURE(TrainTwo());
+  const auto run = testing::ActeckRun();
+  for (size_t i = 0; i < 10; ++i) {
+    auto req = VerifyOf(run[i]);
+    req.set_timestamp_us(1'700'000'000'000'000 + static_cast<int64_t>(i) * 1'000'000);
+    ASSERT_TRUE(client_->Verify(req).ok());
+  }
+  v1::RunFromVerificationsRequest req;
+  req.set_camera_id("cam");
+  req.set_since_unix(1'700'000'005);  // the last five
+  req.set_idempotency_key("copy-1");
+  auto r = client_->RunFromVerifications(req);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->accepted(), 5);
+  auto runs = client_->ListRuns("cam");
+  ASSERT_TRUE(runs.ok());
+  ASSERT_EQ(runs->runs_size(), 2);
+  const v1::Run& copied = runs->runs(1);
+  EXPECT_EQ(copied.id(), r->run_id());
+  EXPECT_EQ(copied.samples(), 5);
+  EXPECT_EQ(copied.source_file(), "verifications");
+  EXPECT_EQ(copied.note(), "from verifications");
+  double lux_min = run[5].measured.lux;
+  for (size_t i = 5; i < 10; ++i) lux_min = std::min(lux_min, run[i].measured.lux);
+  EXPECT_DOUBLE_EQ(copied.lux_min(), lux_min);
+  // Sent again with its key: the same run, nothing stored twice.
+  auto again = client_->RunFromVerifications(req);
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->replayed());
+  EXPECT_EQ(again->run_id(), r->run_id());
+  EXPECT_EQ(client_->ListRuns("cam")->runs_size(), 2);
+
+  req.set_idempotency_key("");
+  req.set_since_unix(1'800'000'000);
+  ExpectStatus(client_->RunFromVerifications(req).status(), Code::kFailedPrecondition,
+               "no verifications since then");
+  EXPECT_EQ(client_->ListRuns("cam")->runs_size(), 2);
+
+  auto cli = testing::RunCtl(server_->address(), {"runs", "from-verifications", "cam",
+                                                  "--note", "fixture", "--json"});
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  json j = json::parse(cli.out);
+  EXPECT_EQ(j["accepted"], 10);
+  auto list = testing::RunCtl(server_->address(), {"runs", "cam"});
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  EXPECT_NE(list.out.find("fixture"), std::string::npos) << list.out;
+  // The copied run trains like any other.
+  v1::TrainRequest t;
+  t.set_camera_id("cam");
+  t.add_run_ids(j["run_id"].get<int64_t>());
+  t.set_method("simple");
+  auto trained = client_->Train(t);
+  EXPECT_TRUE(trained.ok()) << trained.status().ToString();
 }
 
 }  // namespace

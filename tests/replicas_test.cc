@@ -171,6 +171,15 @@ TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
   EXPECT_LT(resync_b.count(), 5000) << "B did not resync after losing its feed";
   EXPECT_LT(resync_c.count(), 5000) << "C did not resync after losing its feed";
   EXPECT_NE(b.Log().find("reconnecting"), std::string::npos) << b.Log();
+  // The feed's metric says it was lost, and that it listens again.
+  if (b.metrics_port() > 0) {
+    const std::string scrape = testing::HttpGet(b.metrics_port(), "/metrics");
+    EXPECT_NE(scrape.find("luxpose_replica_feed_connected 1"), std::string::npos)
+        << scrape;
+    const size_t at = scrape.find("\nluxpose_replica_feed_losses_total ");
+    ASSERT_NE(at, std::string::npos) << scrape;
+    EXPECT_GE(std::atof(scrape.c_str() + at + 35), 1) << scrape;
+  }
   std::cout << "after every feed was cut: B served the move after " << resync_b.count()
             << " ms, C after " << resync_c.count() << " ms\n";
   std::cout << "propagation lag: first version to B " << first_b.count() << " ms, to C "
@@ -283,6 +292,46 @@ TEST(ConnectionAge, CallsSurviveTheServerClosingAgedConnections) {
   EXPECT_TRUE(client.channel()->WaitForStateChange(
       GRPC_CHANNEL_READY, std::chrono::system_clock::now() + std::chrono::seconds(1)))
       << "the connection outlived --max-connection-age-ms";
+}
+
+// Extrinsics set through one replica reach the other's answers, and a rollback through
+// the other reaches the first.
+TEST_F(ReplicasTest, ExtrinsicsThroughOneReplicaReachTheOthers) {
+  testing::ServerProcess a(db_), b(db_);
+  ASSERT_FALSE(a.address().empty() || b.address().empty());
+  Client ca(ClientOptions{a.address()}), cb(ClientOptions{b.address()});
+  ASSERT_NO_FATAL_FAILURE(AddActeckCamera(ca));
+  v1::TrainRequest t;
+  t.set_camera_id("cam");
+  ASSERT_TRUE(ca.Train(t).ok());
+  ASSERT_LT(UntilServed(cb, 1, Clock::now(), std::chrono::milliseconds(5000)).count(),
+            5000);
+
+  v1::SetExtrinsicsRequest set;
+  set.set_camera_id("cam");
+  v1::Extrinsics* e = set.mutable_transform();
+  for (double r : {0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0}) e->add_rotation(r);
+  e->mutable_translation()->set_x_mm(100);
+  auto stored = ca.SetExtrinsics(set);
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  auto until = [&](Client& c, bool with) {
+    const auto since = Clock::now();
+    while (Clock::now() - since < std::chrono::seconds(5)) {
+      auto p = c.Predict(Request());
+      if (p.ok() && p->has_robot_x_mm() == with) return p;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return c.Predict(Request());
+  };
+  auto on_b = until(cb, true);
+  ASSERT_TRUE(on_b.ok() && on_b->has_robot_x_mm())
+      << "B never answered in the robot frame";
+  EXPECT_EQ(on_b->extrinsics_id(), stored->extrinsics().id());
+  EXPECT_NEAR(on_b->robot_x_mm(), 100 - on_b->y_mm(), 1e-9);  // R maps y onto -x
+  ASSERT_TRUE(cb.RollbackExtrinsics("cam").ok());
+  auto on_a = until(ca, false);
+  ASSERT_TRUE(on_a.ok());
+  EXPECT_FALSE(on_a->has_robot_x_mm()) << "A kept the extrinsics B rolled back";
 }
 
 }  // namespace

@@ -295,6 +295,11 @@ TEST(ReportRenderTest, EveryChartOfTheActeckReportDrawsOffline) {
   ReportCheck check = CheckReportHtml(file.path());
   std::cout << "render and check: " << check.seconds << " s\n";
   ExpectAllChartsDrawn(doc, check);
+  // No verifications: no chart for them, and the page says how to make one.
+  EXPECT_EQ(check.chart("chart-verifications"), nullptr);
+  EXPECT_NE(check.dom.find("id=\"verification-note\">No verifications of this camera yet"),
+            std::string::npos);
+  EXPECT_NE(check.dom.find("id=\"extrinsics-none\""), std::string::npos);
 
   ASSERT_EQ(check.figures.size(), doc["figures"].size()) << check.Describe();
   for (const json& row : doc["figures"]) {
@@ -338,6 +343,51 @@ TEST(ReportRenderTest, NullsAndNoBoundariesStillDrawEveryChart) {
   ReportCheck check = CheckReportHtml(file.path());
   ExpectAllChartsDrawn(doc, check);
   EXPECT_FALSE(check.figures.at("raw tracker").at("nested_mae_mm").has_value());
+}
+
+// The verification history: every version's live error against time, a refusal
+// (null error) left out.
+TEST(ReportRenderTest, VerificationHistoryDrawsEveryVersion) {
+  json doc = ActeckReport(/*serve_ranges=*/true);
+  json& history = doc["verifications"];
+  int drawable = 0;
+  for (int i = 0; i < 40; ++i) {
+    for (int version : {1, 2}) {
+      const bool refused = i % 9 == 0 && version == 2;
+      const double error = (version == 1 ? 2.0 : 9.0) * std::sin(0.7 * i) + (i > 20) * 6;
+      history.push_back({{"at_unix", 1765929600.0 + 3600.0 * i},
+                         {"version", version},
+                         {"alias", version == 1 ? "production" : "shadow"},
+                         {"z_error_mm", refused ? json(nullptr) : json(error)},
+                         {"covered", std::abs(error) < 5}});
+      drawable += !refused;
+    }
+  }
+  doc["extrinsics"] = {{"angle_deg", 37.0},
+                       {"axis", {0.27, -0.53, 0.8}},
+                       {"translation_mm", {412.5, -233.1, 87.9}},
+                       {"scale", 1},
+                       {"source", "pairs"},
+                       {"pairs", 3},
+                       {"rms_mm", 0.05},
+                       {"max_residual_mm", 0.08},
+                       {"residuals_mm", {0.01, 0.08, 0.04}},
+                       {"set_by", "op-1"},
+                       {"set_at_unix", 1765929600}};
+  TempHtml file(RenderReportHtml(doc));
+  ReportCheckOptions options;
+  options.expected_charts.push_back("chart-verifications");
+  ReportCheck check = CheckReportHtml(file.path(), options);
+  ExpectAllChartsDrawn(doc, check);
+  const testing::ChartCheck* chart = check.chart("chart-verifications");
+  ASSERT_NE(chart, nullptr) << check.Describe();
+  EXPECT_TRUE(chart->drawn) << check.Describe();
+  EXPECT_EQ(chart->points, drawable);
+  EXPECT_NE(check.dom.find("id=\"verification-note\">Measurements of known truth"),
+            std::string::npos);
+  // The extrinsics with each pair's residual.
+  EXPECT_NE(check.dom.find("id=\"extrinsics-residuals\""), std::string::npos);
+  EXPECT_NE(check.dom.find("37.0000"), std::string::npos);
 }
 
 TEST(ReportRenderTest, EmbeddedTextCannotEndTheScript) {

@@ -1,5 +1,5 @@
-// Wire forms of verifications and drift (luxpose.v1 VerifyRequest, VerifyResponse,
-// VersionDrift). Pure functions; safe from any thread.
+// Wire forms of verifications, drift and comparisons (luxpose.v1 VerifyRequest,
+// VerifyResponse, VersionDrift, CompareResponse). Pure functions; safe from any thread.
 #pragma once
 
 #include <optional>
@@ -7,6 +7,7 @@
 
 #include "luxpose/v1/luxpose.pb.h"
 #include "model/correction.h"
+#include "model/paired_comparison.h"
 #include "model/verification.h"
 
 namespace luxpose::wire {
@@ -19,5 +20,10 @@ Verification FromProto(const v1::VerifyRequest& req);
 void ToProto(const Verification& v, const std::vector<std::optional<Correction>>& c,
              v1::VerifyResponse* p);
 void ToProto(const VersionDrift& d, v1::VersionDrift* p);
+// The verification's answers as the report's history: one per version.
+void ToProto(const Verification& v,
+             google::protobuf::RepeatedPtrField<v1::ReportVerification>* out);
+// The comparison's figures; the sides' aliases and promises are the caller's.
+void ToProto(const PairedComparison& c, v1::CompareResponse* p);
 
 }  // namespace luxpose::wire

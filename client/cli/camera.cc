@@ -125,7 +125,8 @@ void AddCameraAdd(CLI::App& camera, Globals& g, const std::shared_ptr<CameraOpti
 
 void AddCameraCommands(CLI::App& app, Globals& g) {
   auto o = std::make_shared<CameraOptions>();
-  auto* camera = app.add_subcommand("camera", "register, list, show and delete cameras");
+  auto* camera = app.add_subcommand(
+      "camera", "register, list, show and delete cameras; their extrinsics");
   camera->require_subcommand(1);
   AddCameraAdd(*camera, g, o);
   auto* list = camera->add_subcommand("list", "list cameras");
@@ -138,6 +139,7 @@ void AddCameraCommands(CLI::App& app, Globals& g) {
       camera->add_subcommand("delete", "delete a camera with its runs and models");
   del->add_option("id", o->camera_id)->required();
   OnParsed(del, g, [o, &g](Client& c) { return CameraDelete(*o, g, c); });
+  AddExtrinsicsCommand(*camera, g);
 }
 
 }  // namespace luxpose::cli

@@ -11,6 +11,8 @@ namespace luxpose::cli {
 
 // camera add, list, get, delete.
 void AddCameraCommands(CLI::App& app, Globals& globals);
+// camera extrinsics: a subcommand of `camera`.
+void AddExtrinsicsCommand(CLI::App& camera, Globals& globals);
 // upload, runs, delete-run.
 void AddRunCommands(CLI::App& app, Globals& globals);
 // train, report.

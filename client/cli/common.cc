@@ -1,6 +1,7 @@
 #include "client/cli/common.h"
 
 #include <cstdlib>
+#include <ctime>
 #include <iostream>
 
 #include "client/csv.h"
@@ -32,6 +33,24 @@ ClientOptions ClientOptionsOf(const Globals& g) {
 void OnParsed(CLI::App* cmd, Globals& g, Action run) {
   cmd->add_flag("--json", g.json, "print exactly one JSON document");
   cmd->callback([&g, run = std::move(run)] { g.action = run; });
+}
+
+// --since: seconds since the Unix epoch, or a UTC date YYYY-MM-DD[THH:MM[:SS]][Z].
+Result<int64_t> ParseSince(const std::string& text) {
+  if (text.empty()) return int64_t{0};
+  char* end = nullptr;
+  const long long seconds = std::strtoll(text.c_str(), &end, 10);
+  if (end == text.c_str() + text.size() && seconds >= 0) return int64_t{seconds};
+  std::tm tm{};
+  for (const char* format : {"%Y-%m-%dT%H:%M:%S", "%Y-%m-%dT%H:%M", "%Y-%m-%d"}) {
+    tm = std::tm{};
+    const char* rest = strptime(text.c_str(), format, &tm);
+    if (rest && (*rest == '\0' || (rest[0] == 'Z' && rest[1] == '\0')))
+      return int64_t{timegm(&tm)};
+  }
+  return InvalidArgument(
+      "--since is neither seconds since the Unix epoch nor a UTC date: accepted e.g. "
+      "1765929600, 2026-12-17 or 2026-12-17T08:30:00Z");
 }
 
 }  // namespace luxpose::cli

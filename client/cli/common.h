@@ -46,6 +46,15 @@ nlohmann::json JsonArray(const Repeated& items) {
 // program).
 ClientOptions ClientOptionsOf(const Globals& g);
 
+// --since: seconds since the Unix epoch, or a UTC date YYYY-MM-DD[THH:MM[:SS]][Z];
+// empty: 0.
+Result<int64_t> ParseSince(const std::string& text);
+
+// The help of every --since option.
+inline constexpr const char* kSinceHelp =
+    "only verifications measured since: Unix seconds or a UTC date (2026-12-17, "
+    "2026-12-17T08:30:00Z)";
+
 // Adds --json to `cmd`, and makes `run` the program's action when `cmd` is given.
 void OnParsed(CLI::App* cmd, Globals& g, Action run);
 

@@ -22,6 +22,8 @@ struct ModelOptions {
   int64_t other_version = 0;
   std::string alias;
   std::string from_alias;
+  std::string baseline_alias;
+  std::string since;
   std::string out_file;
   std::string file;
   bool activate = false;
@@ -119,6 +121,23 @@ int Promote(const ModelOptions& o, const Globals& g, Client& client) {
   return PrintAliasState(client.ActivateModel(o.camera_id, it->second), g);
 }
 
+// The version behind --alias (default shadow) against --baseline (default production)
+// on the same verifications.
+int Compare(const ModelOptions& o, const Globals& g, Client& client) {
+  auto since = ParseSince(o.since);
+  if (!since.ok()) return Fail(since.status());
+  v1::CompareRequest req;
+  req.set_camera_id(o.camera_id);
+  req.set_alias(o.alias);
+  req.set_baseline_alias(o.baseline_alias);
+  req.set_since_unix(*since);
+  auto r = client.Compare(req);
+  if (!r.ok()) return Fail(r.status());
+  if (g.json) return PrintJson(ToJson(*r)), 0;
+  PrintCompare(*r);
+  return 0;
+}
+
 int Rollback(const ModelOptions& o, const Globals& g, Client& client) {
   return PrintAliasState(client.RollbackModel(o.camera_id, o.alias), g);
 }
@@ -183,6 +202,14 @@ void AddSubcommands(CLI::App& models, Globals& g,
   add("promote", "point production at the version another alias points at", Promote)
       ->add_option("--from", o->from_alias, "the alias to promote (say shadow)")
       ->required();
+  auto* compare = add("compare",
+                      "an alias's version (default shadow) against production on the "
+                      "same verifications: MAE, coverage, the paired difference",
+                      Compare);
+  compare->add_option("--alias", o->alias, "the alias judged (default: shadow)");
+  compare->add_option("--baseline", o->baseline_alias,
+                      "the alias it is judged against (default: production)");
+  compare->add_option("--since", o->since, kSinceHelp);
   add("rollback", "move an alias back to its previous version", Rollback)
       ->add_option("--alias", o->alias, "alias name (default: production)");
   auto* exp = add("export", "write a version to a JSON file", Export);
@@ -200,8 +227,8 @@ void AddModelCommands(CLI::App& app, Globals& g) {
   auto o = std::make_shared<ModelOptions>();
   auto* models = app.add_subcommand(
       "models",
-      "model versions and aliases: list, show, diff, delete, activate, rollback, "
-      "export, import (`models ID` lists)");
+      "model versions and aliases: list, show, diff, delete, activate, promote, compare, "
+      "rollback, export, import (`models ID` lists)");
   models->add_option("id", o->camera_id,
                      "camera id (for `models ID`: list its versions)");
   models->add_option("--version", o->version,

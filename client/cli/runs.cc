@@ -22,6 +22,7 @@ struct RunOptions {
   std::string note;
   std::string idempotency_key;
   int64_t run_id = 0;
+  std::string since;
 };
 
 int Upload(const RunOptions& o, const Globals& g, Client& client) {
@@ -64,6 +65,22 @@ int Runs(const RunOptions& o, const Globals& g, Client& client) {
   return 0;
 }
 
+// Copies the camera's verifications (since --since) into a new run.
+int FromVerifications(const RunOptions& o, const Globals& g, Client& client) {
+  auto since = ParseSince(o.since);
+  if (!since.ok()) return Fail(since.status());
+  v1::RunFromVerificationsRequest req;
+  req.set_camera_id(o.camera_id);
+  req.set_since_unix(*since);
+  req.set_note(o.note);
+  req.set_idempotency_key(o.idempotency_key);
+  auto r = client.RunFromVerifications(req);
+  if (!r.ok()) return Fail(r.status());
+  if (g.json) return PrintJson(ToJson(*r)), 0;
+  PrintUpload(*r, o.camera_id);
+  return 0;
+}
+
 int DeleteRun(const RunOptions& o, const Globals& g, Client& client) {
   auto r = client.DeleteRun(o.camera_id, o.run_id);
   if (!r.ok()) return Fail(r.status());
@@ -98,9 +115,28 @@ void AddRunCommands(CLI::App& app, Globals& g) {
                      "nothing is stored twice");
   OnParsed(upload, g, [o, &g](Client& c) { return Upload(*o, g, c); });
 
-  auto* runs = app.add_subcommand("runs", "list a camera's calibration runs");
-  runs->add_option("id", o->camera_id)->required();
-  OnParsed(runs, g, [o, &g](Client& c) { return Runs(*o, g, c); });
+  auto* runs = app.add_subcommand(
+      "runs",
+      "list a camera's calibration runs (`runs ID`), or make one from-verifications");
+  runs->add_option("id", o->camera_id, "camera id (for `runs ID`: list its runs)");
+  runs->add_flag("--json", g.json, "print exactly one JSON document");
+  auto* from = runs->add_subcommand(
+      "from-verifications",
+      "copy the camera's verifications into a new calibration run (each a stop of its "
+      "own; the measured x or y stands in for a truth not given)");
+  from->add_option("id", o->camera_id)->required();
+  from->add_option("--since", o->since, kSinceHelp);
+  from->add_option("--note", o->note, "note stored with the run");
+  from->add_option("--idempotency-key", o->idempotency_key,
+                   "a key of your choice: sent again, the first run is answered and "
+                   "nothing is stored twice");
+  OnParsed(from, g, [o, &g](Client& c) { return FromVerifications(*o, g, c); });
+  runs->callback([runs, o, &g] {
+    if (!runs->get_subcommands().empty()) return;
+    if (o->camera_id.empty())
+      throw CLI::RequiredError("runs: a camera id or a subcommand");
+    g.action = [o, &g](Client& c) { return Runs(*o, g, c); };
+  });
   auto* delete_run = app.add_subcommand("delete-run", "delete one calibration run");
   delete_run->add_option("id", o->camera_id)->required();
   delete_run->add_option("run", o->run_id)->required();

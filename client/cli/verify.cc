@@ -1,6 +1,5 @@
 // verify, drift: measurements of known truth judged by every live version, and what
 // they reveal about each version over time.
-#include <ctime>
 #include <memory>
 
 #include "client/cli/commands.h"
@@ -78,24 +77,6 @@ int Verify(const VerifyOptions& o, const Globals& g, Client& client) {
   return 0;
 }
 
-// --since: seconds since the Unix epoch, or a UTC date YYYY-MM-DD[THH:MM[:SS]][Z].
-Result<int64_t> ParseSince(const std::string& text) {
-  if (text.empty()) return int64_t{0};
-  char* end = nullptr;
-  const long long seconds = std::strtoll(text.c_str(), &end, 10);
-  if (end == text.c_str() + text.size() && seconds >= 0) return int64_t{seconds};
-  std::tm tm{};
-  for (const char* format : {"%Y-%m-%dT%H:%M:%S", "%Y-%m-%dT%H:%M", "%Y-%m-%d"}) {
-    tm = std::tm{};
-    const char* rest = strptime(text.c_str(), format, &tm);
-    if (rest && (*rest == '\0' || (rest[0] == 'Z' && rest[1] == '\0')))
-      return int64_t{timegm(&tm)};
-  }
-  return InvalidArgument(
-      "--since is neither seconds since the Unix epoch nor a UTC date: accepted e.g. "
-      "1765929600, 2026-12-17 or 2026-12-17T08:30:00Z");
-}
-
 int Drift(const VerifyOptions& o, const Globals& g, Client& client) {
   auto since = ParseSince(o.since);
   if (!since.ok()) return Fail(since.status());
@@ -149,9 +130,7 @@ void AddDrift(CLI::App& app, Globals& g) {
       "each version's live error on the camera's verifications against what "
       "its training promised");
   drift->add_option("id", o->camera_id)->required();
-  drift->add_option("--since", o->since,
-                    "only verifications measured since: Unix seconds or a UTC date "
-                    "(2026-12-17, 2026-12-17T08:30:00Z)");
+  drift->add_option("--since", o->since, kSinceHelp);
   OnParsed(drift, g, [o, &g](Client& c) { return Drift(*o, g, c); });
 }
 

@@ -6,7 +6,7 @@ import os
 import subprocess
 import unittest
 
-from support import ClientTestCase, acteck_samples, pb, upload_messages
+from support import ClientTestCase, pb
 
 BUF = os.environ.get("LUXPOSE_BUF_BIN", os.path.join(
     os.path.dirname(__file__), "..", "..", "build-tools", "node_modules", ".bin", "buf"))
@@ -18,9 +18,7 @@ class BufCurlTest(ClientTestCase):
     @classmethod
     def setUpClass(cls):
         cls.start_server()
-        cls.register(CAMERA, boundaries_lux=[165.0, 200.0])
-        cls.upload(upload_messages(CAMERA, acteck_samples()))
-        cls.models.Train(pb.TrainRequest(camera_id=CAMERA), timeout=60)
+        cls.add_trained_camera(CAMERA)
 
     def buf(self, *args):
         proc = subprocess.run(

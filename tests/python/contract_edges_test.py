@@ -41,9 +41,7 @@ class _TrainedCamera(ClientTestCase):
     @classmethod
     def setUpClass(cls):
         cls.start_server("--max-message-bytes", str(MAX_MESSAGE_BYTES))
-        cls.register(CAMERA, boundaries_lux=[165.0, 200.0])
-        cls.upload(upload_messages(CAMERA, acteck_samples()))
-        cls.model = cls.models.Train(pb.TrainRequest(camera_id=CAMERA), timeout=60)
+        cls.model = cls.add_trained_camera(CAMERA)
 
     def assertUploadRefused(self, code, messages, fragments=()):
         try:

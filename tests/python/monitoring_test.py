@@ -87,3 +87,24 @@ class MonitoringContractTest(ClientTestCase):
         self.assertRpcError(Code.INVALID_ARGUMENT, self.monitoring.Drift,
                             pb.DriftRequest(camera_id=CAMERA, since_unix=-1),
                             fragments=["since"])
+        self.assertRpcError(Code.INVALID_ARGUMENT, self.monitoring.Drift,
+                            pb.DriftRequest(camera_id=CAMERA, since_unix=2**62),
+                            fragments=["since_unix", "year 10000"])
+
+    def test_compare_pairs_shadow_with_production(self):
+        for s in acteck_samples()[::4]:
+            self.monitoring.Verify(self.verify_req(s), timeout=20)
+        c = self.monitoring.Compare(pb.CompareRequest(camera_id=CAMERA), timeout=20)
+        self.assertEqual(c.baseline.alias, "production")
+        self.assertEqual(c.candidate.version, self.second.version)
+        self.assertGreaterEqual(c.pairs, 3)
+        self.assertAlmostEqual(c.mean_difference_mm,
+                               c.candidate.mae_mm - c.baseline.mae_mm, places=9)
+        self.assertLessEqual(c.difference_lo_mm, c.difference_hi_mm)
+        self.assertNotEqual(c.verdict, pb.COMPARE_VERDICT_UNSPECIFIED)
+        self.assertRpcError(Code.FAILED_PRECONDITION, self.monitoring.Compare,
+                            pb.CompareRequest(camera_id=CAMERA, alias="canary"),
+                            fragments=["canary", "points at no version"])
+        self.assertRpcError(Code.INVALID_ARGUMENT, self.monitoring.Compare,
+                            pb.CompareRequest(camera_id=CAMERA, alias="bad alias!"),
+                            fragments=["alias"])

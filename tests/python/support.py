@@ -158,7 +158,8 @@ def describe_change(before, after):
 
 
 def api_state(channel):
-    """What the API says is stored: cameras (with aliases), runs and versions."""
+    """What the API says is stored: cameras (with aliases), runs, versions and
+    extrinsics."""
     cal = pb_grpc.CalibrationServiceStub(channel)
     models = pb_grpc.ModelServiceStub(channel)
     state = {}
@@ -171,6 +172,8 @@ def api_state(channel):
             "aliases": dict(cam.aliases),
             "runs": [(r.id, r.samples) for r in runs.runs],
             "versions": [(v.version, sorted(v.aliases)) for v in versions.versions],
+            "extrinsics": cal.GetExtrinsics(pb.ExtrinsicsRequest(camera_id=cam.id),
+                                            timeout=RPC_TIMEOUT_S).extrinsics.id,
         }
     return state
 
@@ -311,6 +314,13 @@ class ClientTestCase(unittest.TestCase):
         return cls.cal.RegisterCamera(pb.RegisterCameraRequest(
             camera=pb.Camera(id=camera_id, **camera_fields), single_range=single_range),
             timeout=RPC_TIMEOUT_S)
+
+    @classmethod
+    def add_trained_camera(cls, camera_id):
+        """The bundled run's camera (ranges 165, 200 lux) with its run and a first version."""
+        cls.register(camera_id, boundaries_lux=[165.0, 200.0])
+        cls.upload(upload_messages(camera_id, acteck_samples()))
+        return cls.models.Train(pb.TrainRequest(camera_id=camera_id), timeout=60)
 
     @classmethod
     def upload(cls, messages, metadata=None):

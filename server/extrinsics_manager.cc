@@ -1,0 +1,78 @@
+#include "server/extrinsics_manager.h"
+
+namespace luxpose::server {
+
+ExtrinsicsManager::ExtrinsicsManager(storage::Store& store, ModelEvents& events)
+    : store_(store), events_(events), snapshot_(std::make_shared<const Snapshot>()) {}
+
+Status ExtrinsicsManager::LoadAll() {
+  LUXPOSE_ASSIGN_OR_RETURN(auto all, store_.AllCurrentExtrinsics());
+  auto next = std::make_shared<Snapshot>();
+  for (auto& [camera_id, e] : all)
+    (*next)[camera_id] = std::make_shared<const Extrinsics>(std::move(e));
+  std::lock_guard lock(write_mu_);
+  snapshot_.store(std::move(next), std::memory_order_release);
+  return Status::Ok();
+}
+
+ExtrinsicsHandle ExtrinsicsManager::Of(const std::string& camera_id) const {
+  auto snap = snapshot_.load(std::memory_order_acquire);
+  auto it = snap->find(camera_id);
+  return it == snap->end() ? nullptr : it->second;
+}
+
+void ExtrinsicsManager::Install(const std::string& camera_id,
+                                const std::optional<Extrinsics>& e) {
+  auto next = std::make_shared<Snapshot>(*snapshot_.load());
+  auto& slot = (*next)[camera_id];
+  const int64_t before = slot ? slot->id : 0;
+  const int64_t now = e ? e->id : 0;
+  if (e) {
+    slot = std::make_shared<const Extrinsics>(*e);
+  } else {
+    next->erase(camera_id);
+  }
+  snapshot_.store(std::move(next), std::memory_order_release);
+  if (before != now)
+    events_.Publish({ModelEvent::kExtrinsicsChanged, camera_id, "", now, before, 0});
+}
+
+Result<std::optional<Extrinsics>> ExtrinsicsManager::Set(
+    const std::string& camera_id, const std::optional<Extrinsics>& e,
+    const std::string& set_by) {
+  std::lock_guard lock(write_mu_);
+  LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.SetExtrinsics(camera_id, e, set_by));
+  Install(camera_id, stored);
+  return stored;
+}
+
+Result<std::optional<Extrinsics>> ExtrinsicsManager::Rollback(
+    const std::string& camera_id) {
+  std::lock_guard lock(write_mu_);
+  LUXPOSE_ASSIGN_OR_RETURN(auto now, store_.RollbackExtrinsics(camera_id));
+  Install(camera_id, now);
+  return now;
+}
+
+Status ExtrinsicsManager::Sync(const std::string& camera_id) {
+  std::lock_guard lock(write_mu_);
+  LUXPOSE_ASSIGN_OR_RETURN(auto now, store_.CurrentExtrinsics(camera_id));
+  Install(camera_id, now);
+  return Status::Ok();
+}
+
+std::vector<std::string> ExtrinsicsManager::Cameras() const {
+  std::vector<std::string> out;
+  for (const auto& [camera_id, e] : *snapshot_.load(std::memory_order_acquire))
+    out.push_back(camera_id);
+  return out;
+}
+
+void ExtrinsicsManager::Forget(const std::string& camera_id) {
+  std::lock_guard lock(write_mu_);
+  auto next = std::make_shared<Snapshot>(*snapshot_.load());
+  next->erase(camera_id);
+  snapshot_.store(std::move(next), std::memory_order_release);
+}
+
+}  // namespace luxpose::server

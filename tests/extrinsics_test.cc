@@ -1,0 +1,352 @@
+// Camera extrinsics on a real server: robot_T_camera fitted from noisy point pairs
+// (through luxposectl, from a CSV), every kind of answer (unary, batch, stream, frame) in
+// both frames, WatchModels told of each change, history and rollback, and degenerate
+// input refused with nothing stored.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "client/client.h"
+#include "rig/render.h"
+#include "tests/test_support.h"
+#include "wire/sample.h"
+
+namespace luxpose {
+namespace {
+
+using nlohmann::json;
+using testing::ExpectStatus;
+
+// The truth the pairs are drawn from: 37 degrees about a skewed axis, a translation.
+Eigen::Matrix3d TrueRotation() {
+  return Eigen::AngleAxisd(37.0 * M_PI / 180, Eigen::Vector3d(1, -2, 3).normalized())
+      .toRotationMatrix();
+}
+const Eigen::Vector3d kTrueTranslation(412.5, -233.1, 87.9);
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// `n` pairs with robot positions off by up to `noise_mm` on each axis, as CSV.
+std::string PairsCsv(int n, double noise_mm) {
+  std::string csv =
+      "camera_x_mm,camera_y_mm,camera_z_mm,robot_x_mm,robot_y_mm,robot_z_mm\n";
+  cv::RNG rng(7);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d c(rng.uniform(-150.0, 150.0), rng.uniform(-100.0, 100.0),
+                            rng.uniform(300.0, 600.0));
+    const Eigen::Vector3d noise(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0),
+                                rng.uniform(-1.0, 1.0));
+    const Eigen::Vector3d r = TrueRotation() * c + kTrueTranslation + noise_mm * noise;
+    csv += Num(c.x()) + "," + Num(c.y()) + "," + Num(c.z()) + "," + Num(r.x()) + "," +
+           Num(r.y()) + "," + Num(r.z()) + "\n";
+  }
+  return csv;
+}
+
+Eigen::Matrix3d RotationOf(const v1::Extrinsics& e) {
+  Eigen::Matrix3d r;
+  for (int k = 0; k < 9; ++k) r(k / 3, k % 3) = e.rotation(k);
+  return r;
+}
+
+Eigen::Vector3d TranslationOf(const v1::Extrinsics& e) {
+  return {e.translation().x_mm(), e.translation().y_mm(), e.translation().z_mm()};
+}
+
+// Expects `p`'s robot fields to be R p + t of its camera-frame fields, with the
+// covariance R Σ Rᵀ and the interval's ends mapped.
+void ExpectRobotFrame(const v1::Prediction& p, const v1::Extrinsics& e) {
+  ASSERT_TRUE(p.has_robot_x_mm());
+  const Eigen::Matrix3d r = RotationOf(e);
+  const Eigen::Vector3d t = TranslationOf(e);
+  const Eigen::Vector3d robot = r * Eigen::Vector3d(p.x_mm(), p.y_mm(), p.z_mm()) + t;
+  EXPECT_NEAR(p.robot_x_mm(), robot.x(), 1e-9);
+  EXPECT_NEAR(p.robot_y_mm(), robot.y(), 1e-9);
+  EXPECT_NEAR(p.robot_z_mm(), robot.z(), 1e-9);
+  EXPECT_EQ(p.extrinsics_id(), e.id());
+  ASSERT_EQ(p.robot_covariance_mm2_size(), 9);
+  const Eigen::Vector3d sd(p.x_sd_mm(), p.y_sd_mm(), p.z_sd_mm());
+  const Eigen::Matrix3d cov = r * sd.cwiseProduct(sd).asDiagonal() * r.transpose();
+  for (int k = 0; k < 9; ++k)
+    EXPECT_NEAR(p.robot_covariance_mm2(k), cov(k / 3, k % 3), 1e-9);
+  ASSERT_TRUE(p.has_robot_z_hi());
+  const Eigen::Vector3d hi = r * Eigen::Vector3d(p.x_mm(), p.y_mm(), p.z_hi_mm()) + t;
+  EXPECT_NEAR(p.robot_z_hi().x_mm(), hi.x(), 1e-9);
+  EXPECT_NEAR(p.robot_z_hi().z_mm(), hi.z(), 1e-9);
+}
+
+class ExtrinsicsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server_ = std::make_unique<testing::ServerProcess>(Db());
+    ASSERT_FALSE(server_->address().empty());
+    client_ = std::make_unique<Client>(ClientOptions{server_->address()});
+    v1::RegisterCameraRequest reg;
+    v1::Camera* c = reg.mutable_camera();
+    c->set_id("cam");
+    for (double b : {165.0, 200.0}) c->add_boundaries_lux(b);
+    v1::Intrinsics* k = c->mutable_intrinsics();
+    k->set_fx(1000), k->set_fy(1000), k->set_cx(640), k->set_cy(360);
+    k->set_width(1280), k->set_height(720);
+    c->mutable_marker()->set_dictionary("DICT_6X6_250");
+    c->mutable_marker()->set_side_mm(40);
+    ASSERT_TRUE(client_->RegisterCamera(reg).ok());
+    v1::RunHeader h;
+    h.set_camera_id("cam");
+    ASSERT_TRUE(client_->UploadRun(h, testing::ActeckRun()).ok());
+    v1::TrainRequest t;
+    t.set_camera_id("cam");
+    ASSERT_TRUE(client_->Train(t).ok());
+  }
+  std::string Db() const { return (dir_.path() / "luxpose.db").string(); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const std::string path = (dir_.path() / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+  v1::PredictRequest Request() const {
+    v1::PredictRequest req;
+    req.set_camera_id("cam");
+    wire::ToProto(testing::ActeckRun()[20].measured, req.mutable_measurement());
+    return req;
+  }
+
+  testing::TempDir dir_;
+  std::unique_ptr<testing::ServerProcess> server_;
+  std::unique_ptr<Client> client_;
+};
+
+// Fitted through the CLI from 40 noisy pairs: the transform comes back within 0.1 mm
+// and 0.01 degrees, and every kind of answer carries the robot frame.
+TEST_F(ExtrinsicsTest, FittedFromPairsAndEveryAnswerInBothFrames) {
+  auto before = client_->Predict(Request());
+  ASSERT_TRUE(before.ok());
+  EXPECT_FALSE(before->has_robot_x_mm());  // no extrinsics: camera frame only
+
+  const std::string pairs = Write("pairs.csv", PairsCsv(40, 0.05));
+  auto cli = testing::RunCtl(server_->address(),
+                             {"camera", "extrinsics", "cam", "--pairs", pairs, "--json"});
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  json j = json::parse(cli.out);
+  EXPECT_EQ(j["extrinsics"]["pairs"], 40);
+  EXPECT_EQ(j["residuals_mm"].size(), 40u);
+  auto got = client_->GetExtrinsics("cam");
+  ASSERT_TRUE(got.ok() && got->has_extrinsics());
+  const v1::Extrinsics& e = got->extrinsics();
+  const double angle =
+      Eigen::AngleAxisd(RotationOf(e) * TrueRotation().transpose()).angle() * 180 / M_PI;
+  const double offset = (TranslationOf(e) - kTrueTranslation).norm();
+  std::printf(
+      "40 pairs, 0.05 mm noise: rotation within %.5f deg, translation within %.4f "
+      "mm, RMS %.4f mm, largest residual %.4f mm\n",
+      angle, offset, e.rms_mm(), e.max_residual_mm());
+  EXPECT_LT(angle, 0.01);
+  EXPECT_LT(offset, 0.1);
+  EXPECT_NEAR(e.angle_deg(), 37, 0.01);
+  EXPECT_EQ(e.set_by(), "open");
+
+  auto unary = client_->Predict(Request());
+  ASSERT_TRUE(unary.ok());
+  ExpectRobotFrame(*unary, e);
+  EXPECT_DOUBLE_EQ(unary->z_mm(), before->z_mm());  // the camera frame is unchanged
+
+  v1::PredictBatchRequest batch;
+  batch.set_camera_id("cam");
+  for (int i : {5, 20, 30})
+    wire::ToProto(testing::ActeckRun()[i].measured, batch.add_measurements());
+  auto answers = client_->PredictBatch(batch);
+  ASSERT_TRUE(answers.ok());
+  for (const auto& p : answers->predictions()) ExpectRobotFrame(p, e);
+
+  // A stream, smoothed: the robot frame follows the smoothed position.
+  auto stub = v1::PredictionService::NewStub(client_->channel());
+  grpc::ClientContext ctx;
+  auto stream = stub->PredictStream(&ctx);
+  for (int i = 0; i < 3; ++i) {
+    v1::PredictRequest req = Request();
+    req.mutable_measurement()->set_z_mm(req.measurement().z_mm() + i);
+    if (i == 0) req.mutable_filter()->set_min_cutoff_hz(1);
+    ASSERT_TRUE(stream->Write(req));
+    v1::Prediction p;
+    ASSERT_TRUE(stream->Read(&p));
+    EXPECT_TRUE(p.filtered());
+    ExpectRobotFrame(p, e);
+  }
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
+
+  // A frame: each marker in both frames.
+  rig::RigScene scene;
+  cv::RNG rng(1);
+  std::vector<uchar> png;
+  cv::imencode(".png", rig::RenderFrame(scene, {-7, 33, 600}, {150}, rng), png);
+  v1::FramePredictRequest f;
+  f.set_camera_id("cam");
+  f.mutable_frame()->set_encoded(std::string(png.begin(), png.end()));
+  f.set_lux(150);
+  auto frame = client_->PredictFrame(f);
+  ASSERT_TRUE(frame.ok()) << frame.status().ToString();
+  ASSERT_GT(frame->markers_size(), 0);
+  for (const auto& m : frame->markers()) ExpectRobotFrame(m.prediction(), e);
+
+  // luxposectl predict prints both.
+  auto predict = testing::RunCtl(
+      server_->address(),
+      {"predict", "cam", "--x", "-12.4", "--y", "29.9", "--z", "452", "--lux", "180"});
+  ASSERT_EQ(predict.exit_code, 0) << predict.err;
+  EXPECT_NE(predict.out.find("corrected z "), std::string::npos) << predict.out;
+  EXPECT_NE(predict.out.find("robot frame: x "), std::string::npos) << predict.out;
+
+  // Stored: after a restart, answers still carry them.
+  server_.reset();
+  server_ = std::make_unique<testing::ServerProcess>(Db());
+  client_ = std::make_unique<Client>(ClientOptions{server_->address()});
+  auto again = client_->Predict(Request());
+  ASSERT_TRUE(again.ok());
+  ExpectRobotFrame(*again, e);
+}
+
+// Each change is an event to watchers and a line of the history; rollback undoes the
+// latest (repeatably), through the API and the CLI.
+TEST_F(ExtrinsicsTest, HistoryRollbackAndEvents) {
+  auto stub = v1::ModelService::NewStub(client_->channel());
+  grpc::ClientContext watch_ctx;
+  watch_ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+  v1::WatchModelsRequest watch_req;
+  watch_req.set_camera_id("cam");
+  auto watch = stub->WatchModels(&watch_ctx, watch_req);
+  v1::ModelEvent event;
+  while (watch->Read(&event) && event.kind() != v1::ModelEvent::SYNCED) {
+  }
+  ASSERT_EQ(event.kind(), v1::ModelEvent::SYNCED);
+
+  const std::string yaml = Write("t.yml",
+                                 "# robot_T_camera, mm\n"
+                                 "robot_T_camera:\n"
+                                 "  - [0, -1, 0, 100]\n"
+                                 "  - [1, 0, 0, -50.5]\n"
+                                 "  - [0, 0, 1, 20]\n"
+                                 "  - [0, 0, 0, 1]\n");
+  auto set = testing::RunCtl(server_->address(),
+                             {"camera", "extrinsics", "cam", "--matrix", yaml});
+  ASSERT_EQ(set.exit_code, 0) << set.err;
+  EXPECT_NE(set.out.find("rotation 90.0000°"), std::string::npos) << set.out;
+  ASSERT_TRUE(watch->Read(&event));
+  EXPECT_EQ(event.kind(), v1::ModelEvent::EXTRINSICS_CHANGED);
+  EXPECT_EQ(event.previous_version(), 0);
+  const int64_t first = event.version();
+  EXPECT_GT(first, 0);
+
+  const std::string pairs = Write("pairs.csv", PairsCsv(12, 0.05));
+  ASSERT_EQ(testing::RunCtl(server_->address(),
+                            {"camera", "extrinsics", "cam", "--pairs", pairs})
+                .exit_code,
+            0);
+  ASSERT_TRUE(watch->Read(&event));
+  EXPECT_EQ(event.kind(), v1::ModelEvent::EXTRINSICS_CHANGED);
+  EXPECT_EQ(event.previous_version(), first);
+  const int64_t second = event.version();
+
+  auto history = client_->ListExtrinsics("cam");
+  ASSERT_TRUE(history.ok());
+  ASSERT_EQ(history->changes_size(), 2);
+  EXPECT_EQ(history->current_id(), second);
+  EXPECT_EQ(history->changes(0).extrinsics().source(), "matrix");
+
+  // Rollback: the matrix again; rollback: none; once more: nothing left.
+  auto back = testing::RunCtl(server_->address(),
+                              {"camera", "extrinsics", "cam", "--rollback", "--json"});
+  ASSERT_EQ(back.exit_code, 0) << back.err;
+  EXPECT_EQ(json::parse(back.out)["extrinsics"]["id"], first);
+  auto p = client_->Predict(Request());
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->extrinsics_id(), first);
+  EXPECT_NEAR(p->robot_x_mm(), 100 - p->y_mm(), 1e-9);
+  EXPECT_NEAR(p->robot_y_mm(), p->x_mm() - 50.5, 1e-9);
+  ASSERT_TRUE(watch->Read(&event));
+  EXPECT_EQ(event.version(), first);
+  EXPECT_EQ(event.previous_version(), second);
+  ASSERT_TRUE(client_->RollbackExtrinsics("cam").ok());
+  EXPECT_FALSE(client_->Predict(Request())->has_robot_x_mm());
+  ExpectStatus(client_->RollbackExtrinsics("cam").status(), Code::kFailedPrecondition,
+               "no extrinsics change left to roll back");
+  auto listed =
+      testing::RunCtl(server_->address(), {"camera", "extrinsics", "cam", "--history"});
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  EXPECT_NE(listed.out.find("in force: none"), std::string::npos) << listed.out;
+  EXPECT_NE(listed.out.find("(rolled back)"), std::string::npos) << listed.out;
+
+  // --clear: a change of its own.
+  ASSERT_TRUE(client_->RollbackExtrinsics("cam").status().code() ==
+              Code::kFailedPrecondition);
+  auto clear =
+      testing::RunCtl(server_->address(), {"camera", "extrinsics", "cam", "--clear"});
+  ASSERT_EQ(clear.exit_code, 0) << clear.err;
+  EXPECT_NE(clear.out.find("no extrinsics"), std::string::npos) << clear.out;
+  watch_ctx.TryCancel();
+}
+
+// Degenerate or malformed input is refused with what was wrong, and nothing is stored.
+TEST_F(ExtrinsicsTest, BadInputIsRefusedAndStoresNothing) {
+  auto refused = [&](const v1::SetExtrinsicsRequest& req, const std::string& fragment) {
+    ExpectStatus(client_->SetExtrinsics(req).status(), Code::kInvalidArgument, fragment);
+    EXPECT_EQ(client_->ListExtrinsics("cam")->changes_size(), 0) << fragment;
+  };
+  v1::SetExtrinsicsRequest req;
+  req.set_camera_id("cam");
+  auto add = [&](double cx, double cy, double cz) {
+    v1::PointPair* p = req.mutable_pairs()->add_pairs();
+    p->set_camera_x_mm(cx), p->set_camera_y_mm(cy), p->set_camera_z_mm(cz);
+    p->set_robot_x_mm(cx + 1), p->set_robot_y_mm(cy), p->set_robot_z_mm(cz);
+  };
+  add(0, 0, 300);
+  add(10, 0, 300);
+  refused(req, "at least 3 point pairs; got 2");
+  add(20, 0, 300);
+  refused(req, "camera points are collinear");
+  req.mutable_pairs()->clear_pairs();
+  for (int i = 0; i < 3; ++i) add(5, 5, 400);
+  refused(req, "camera points are coincident");
+  add(50, -20, 350);
+  req.mutable_pairs()->mutable_pairs(3)->set_robot_z_mm(NAN);
+  refused(req, "point pair 4");
+
+  v1::SetExtrinsicsRequest matrix;
+  matrix.set_camera_id("cam");
+  for (double r : {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.000002})
+    matrix.mutable_transform()->add_rotation(r);
+  refused(matrix, "not orthonormal");
+  matrix.mutable_transform()->mutable_rotation()->RemoveLast();
+  refused(matrix, "9 numbers");
+  v1::SetExtrinsicsRequest none;
+  none.set_camera_id("cam");
+  refused(none, "say how");
+  none.set_camera_id("nope");
+  none.set_clear(true);
+  ExpectStatus(client_->SetExtrinsics(none).status(), Code::kNotFound, "nope");
+
+  const std::string bad = Write("bad.json", R"({"matrix": [[1, 0, 0], [0, 1, 0]]})");
+  auto cli = testing::RunCtl(server_->address(),
+                             {"camera", "extrinsics", "cam", "--matrix", bad});
+  EXPECT_NE(cli.exit_code, 0);
+  EXPECT_NE(cli.err.find("16 or 12 numbers; found 6"), std::string::npos) << cli.err;
+  const std::string no_pairs = Write("empty.csv", "camera_x_mm,camera_y_mm\n1,2\n");
+  cli = testing::RunCtl(server_->address(),
+                        {"camera", "extrinsics", "cam", "--pairs", no_pairs});
+  EXPECT_NE(cli.exit_code, 0);
+  EXPECT_NE(cli.err.find("camera_z_mm"), std::string::npos) << cli.err;
+  auto both = testing::RunCtl(server_->address(),
+                              {"camera", "extrinsics", "cam", "--clear", "--rollback"});
+  EXPECT_NE(both.exit_code, 0);
+}
+
+}  // namespace
+}  // namespace luxpose
