@@ -252,6 +252,34 @@ Status AwaitReplicas(std::vector<std::unique_ptr<Client>>& clients, int cameras)
   return Status::Ok();
 }
 
+// Robot streams spread evenly over the replicas, at most kStreamsPerConnection on one
+// connection: a server takes only so many concurrent streams per connection (gRPC's
+// default is 100), and robots have connections of their own.
+class Connections {
+ public:
+  static constexpr size_t kStreamsPerConnection = 25;
+  explicit Connections(std::vector<std::string> targets) : targets_(std::move(targets)) {}
+
+  // The stub for stream `i`: replica i mod n, a new connection every
+  // kStreamsPerConnection streams there.
+  v1::PredictionService::Stub& For(size_t i) {
+    const size_t slot = i / (kStreamsPerConnection * targets_.size()) * targets_.size() +
+                        i % targets_.size();
+    while (stubs_.size() <= slot) {
+      grpc::ChannelArguments args;
+      args.SetInt("luxpose.bench.connection", static_cast<int>(stubs_.size()));  // own one
+      stubs_.push_back(v1::PredictionService::NewStub(grpc::CreateCustomChannel(
+          targets_[stubs_.size() % targets_.size()], grpc::InsecureChannelCredentials(),
+          args)));
+    }
+    return *stubs_[slot];
+  }
+
+ private:
+  std::vector<std::string> targets_;
+  std::vector<std::unique_ptr<v1::PredictionService::Stub>> stubs_;
+};
+
 void Print(const Step& s) {
   std::cout << "  " << s.streams << " streams: " << s.predictions_per_s
             << " predictions/s, p50 " << s.p50_ms << " ms, p99 " << s.p99_ms << " ms, "
@@ -284,8 +312,7 @@ int RunFleetLoad(const FleetLoadArgs& a, Results& results) {
         std::make_unique<Client>(ClientOptions{t, std::chrono::minutes(10)}));
   if (Status s = SetUpFleet(*clients[0], a); !s.ok()) return Fail(s);
   if (Status s = AwaitReplicas(clients, a.cameras); !s.ok()) return Fail(s);
-  std::vector<std::unique_ptr<v1::PredictionService::Stub>> stubs;
-  for (auto& c : clients) stubs.push_back(v1::PredictionService::NewStub(c->channel()));
+  Connections connections(a.targets);
 
   std::vector<std::unique_ptr<RobotStream>> streams;
   Step held, failed;
@@ -294,7 +321,7 @@ int RunFleetLoad(const FleetLoadArgs& a, Results& results) {
     while (static_cast<int>(streams.size()) < m) {
       const size_t i = streams.size();
       streams.push_back(std::make_unique<RobotStream>(
-          *stubs[i % stubs.size()], RequestFor(static_cast<int>(i % a.cameras))));
+          connections.For(i), RequestFor(static_cast<int>(i % a.cameras))));
     }
     Step step = Measure(streams, a);
     Print(step);

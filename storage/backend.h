@@ -53,8 +53,8 @@ class ConnectionImpl {
   // Inside the migration's transaction.
   virtual Status SetSchemaVersion(int version) = 0;
   virtual std::string LastError() const = 0;
-  // Runs `copy_sql` (COPY table (columns) FROM STDIN) with `rows` in COPY's text
-  // format: PostgreSQL only; SQLite answers UNIMPLEMENTED.
+  // Runs `copy_sql` (COPY table (columns) FROM STDIN ...) with `rows` as its data:
+  // PostgreSQL only; SQLite answers UNIMPLEMENTED.
   virtual Status CopyIn(const std::string& copy_sql, const std::string& rows) = 0;
 };
 

@@ -72,8 +72,8 @@ Result<Statement> Database::Prepare(const std::string& sql) {
 
 Status Database::CopyIn(const std::string& table, const std::string& columns,
                         const std::string& rows) {
-  if (rows.empty()) return Status::Ok();
-  return impl_->CopyIn("COPY " + table + " (" + columns + ") FROM STDIN", rows);
+  return impl_->CopyIn("COPY " + table + " (" + columns + ") FROM STDIN (FORMAT binary)",
+                       rows);
 }
 
 Status Database::Error(const std::string& what) const {

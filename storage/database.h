@@ -66,8 +66,9 @@ class Database {
   int64_t Changes() const { return impl_->Changes(); }
   Result<int> SchemaVersion() { return impl_->SchemaVersion(); }
   Status SetSchemaVersion(int version) { return impl_->SetSchemaVersion(version); }
-  // PostgreSQL: appends `rows` (CopyRows' text) to `table` (`columns`, comma-separated)
-  // in one COPY. SQLite: UNIMPLEMENTED (its prepared inserts are as fast).
+  // PostgreSQL: appends `rows` (CopyRows' binary data) to `table` (`columns`,
+  // comma-separated) in one COPY. SQLite: UNIMPLEMENTED (its prepared inserts are as
+  // fast).
   Status CopyIn(const std::string& table, const std::string& columns,
                 const std::string& rows);
   // The last error of this connection as an INTERNAL status, prefixed with `what`.

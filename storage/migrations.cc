@@ -429,6 +429,20 @@ CREATE TABLE camera_extrinsics (
 );
 CREATE INDEX camera_extrinsics_by_camera ON camera_extrinsics(camera_id, id);
 )sql",
+      // 8: samples without a foreign key to runs: its check, a locking lookup of the run
+      // for every row inserted, cost more than half of a run's COPY. A trigger deletes
+      // a run's samples with it instead, and the store locks the run (FOR KEY SHARE)
+      // while it adds samples, as the check did, so a deletion waits for them.
+      R"sql(
+ALTER TABLE samples DROP CONSTRAINT IF EXISTS samples_run_id_fkey;
+CREATE FUNCTION luxpose_delete_run_samples() RETURNS trigger LANGUAGE plpgsql AS $$
+BEGIN
+  DELETE FROM samples WHERE run_id = OLD.id;
+  RETURN OLD;
+END $$;
+CREATE TRIGGER runs_delete_samples AFTER DELETE ON runs
+  FOR EACH ROW EXECUTE FUNCTION luxpose_delete_run_samples();
+)sql",
   };
   return migrations;
 }

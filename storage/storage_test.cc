@@ -559,15 +559,25 @@ TEST_P(StoreTest, ExtrinsicsHistoryAndRollback) {
   EXPECT_EQ(CountRows("camera_extrinsics"), 1);
 }
 
-TEST(CopyRows, EscapesTextAndWritesNulls) {
+// COPY's binary format: a header, per row its field count and each field as a length
+// (-1: NULL) and network-order bytes, then a trailer.
+TEST(CopyRows, WritesPostgresBinaryRows) {
   CopyRows rows;
-  rows.Int(int64_t{-42}).Double(0.1 + 0.2).Text("a\tb\nc\\d").Null();
-  rows.EndRow();
-  rows.Int(std::optional<int64_t>()).Double(std::optional<double>(2.5)).Text("");
+  rows.Int(int64_t{-2}).Double(1.5).Text("a\tb").Null();
   rows.EndRow();
   rows.Double(std::nan("")).EndRow();  // NaN is NULL, as a bound parameter
-  EXPECT_EQ(rows.rows(), 3u);
-  EXPECT_EQ(rows.data(), "-42\t0.30000000000000004\ta\\tb\\nc\\\\d\t\\N\n\\N\t2.5\t\n\\N\n");
+  EXPECT_EQ(rows.rows(), 2u);
+  const std::string data = rows.Take();
+  const std::string expected =
+      std::string("PGCOPY\n\377\r\n\0", 11) + std::string(8, '\0') +  // header
+      std::string("\0\4", 2) +                                            // 4 fields
+      std::string("\0\0\0\x08", 4) + std::string(7, '\xff') + "\xfe" +  // -2
+      std::string("\0\0\0\x08", 4) + std::string("\x3f\xf8", 2) + std::string(6, '\0') +
+      std::string("\0\0\0\x03", 4) + "a\tb" +  // text
+      std::string(4, '\xff') +                   // NULL
+      std::string("\0\1", 2) + std::string(4, '\xff') +  // 1 field: NULL
+      std::string(2, '\xff');                             // trailer
+  EXPECT_EQ(data, expected);
 }
 
 // Every distortion term and the lens model; an image size left to the first frame is

@@ -377,9 +377,9 @@ CopyRows SampleRows(int64_t run_id, int64_t first_row,
     rows.Double(s.true_z_mm);
     if (s.detection) {
       const DetectionStats& d = *s.detection;
-      rows.Int(d.frames).Int(d.frames_used).Int(d.frames_found);
+      rows.Int(int64_t{d.frames}).Int(int64_t{d.frames_used}).Int(int64_t{d.frames_found});
       rows.Double(d.x_spread_mm).Double(d.y_spread_mm).Double(d.z_spread_mm);
-      rows.Double(d.reprojection_px).Double(d.ambiguity).Int(d.frames_outliers);
+      rows.Double(d.reprojection_px).Double(d.ambiguity).Int(int64_t{d.frames_outliers});
     } else {
       for (int k = 0; k < 9; ++k) rows.Null();
     }
@@ -395,7 +395,7 @@ Status Store::InsertSamples(int64_t run_id, int64_t first_row,
   // PostgreSQL: one COPY per batch instead of a round trip per row.
   if (db_.dialect() == Dialect::kPostgres)
     return db_.CopyIn("samples", kSampleColumns,
-                      SampleRows(run_id, first_row, samples).data());
+                      SampleRows(run_id, first_row, samples).Take());
   LUXPOSE_ASSIGN_OR_RETURN(
       auto row,
       db_.Prepare(std::string("INSERT INTO samples (") + kSampleColumns +
@@ -509,8 +509,13 @@ Status Store::AppendSamples(int64_t run_id, int64_t first_row,
   // once, and a run that never completes is deleted on the next open.
   Transaction txn(db_, Transaction::Durability::kDeferred);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
+  // On PostgreSQL the run is locked against deletion until the samples are in: no
+  // foreign key checks them row by row (see its migration 8).
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto live, db_.Prepare("SELECT 1 FROM runs WHERE id = ? AND complete = 0"));
+      auto live, db_.Prepare(db_.dialect() == Dialect::kPostgres
+                                 ? "SELECT 1 FROM runs WHERE id = ? AND complete = 0 FOR "
+                                   "KEY SHARE"
+                                 : "SELECT 1 FROM runs WHERE id = ? AND complete = 0"));
   live.Bind(1, run_id);
   if (!live.Step()) {
     LUXPOSE_RETURN_IF_ERROR(live.status());

@@ -99,7 +99,7 @@ Result<int64_t> Store::InsertVerification(const Verification& v) {
   LUXPOSE_RETURN_IF_ERROR(ins.Run());  // finish the statement
   if (db_.dialect() == Dialect::kPostgres) {
     LUXPOSE_RETURN_IF_ERROR(
-        db_.CopyIn("verification_answers", kAnswerColumns, AnswerRows(id, v).data()));
+        db_.CopyIn("verification_answers", kAnswerColumns, AnswerRows(id, v).Take()));
     LUXPOSE_RETURN_IF_ERROR(txn.Commit());
     return id;
   }
