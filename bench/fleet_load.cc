@@ -267,10 +267,11 @@ class Connections {
                         i % targets_.size();
     while (stubs_.size() <= slot) {
       grpc::ChannelArguments args;
-      args.SetInt("luxpose.bench.connection", static_cast<int>(stubs_.size()));  // own one
-      stubs_.push_back(v1::PredictionService::NewStub(grpc::CreateCustomChannel(
-          targets_[stubs_.size() % targets_.size()], grpc::InsecureChannelCredentials(),
-          args)));
+      args.SetInt("luxpose.bench.connection",
+                  static_cast<int>(stubs_.size()));  // own one
+      stubs_.push_back(v1::PredictionService::NewStub(
+          grpc::CreateCustomChannel(targets_[stubs_.size() % targets_.size()],
+                                    grpc::InsecureChannelCredentials(), args)));
     }
     return *stubs_[slot];
   }
