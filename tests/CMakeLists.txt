@@ -41,7 +41,8 @@ target_link_libraries(storage_test PRIVATE luxpose_storage luxpose_run_csv)
 
 # Tests against real processes: the built server and CLI.
 add_library(luxpose_test_support test_support.cc)
-target_link_libraries(luxpose_test_support PUBLIC luxpose_run_csv GTest::gtest PRIVATE gRPC::grpc)
+target_link_libraries(luxpose_test_support PUBLIC luxpose_run_csv luxpose_proto GTest::gtest
+                                           PRIVATE gRPC::grpc)
 target_compile_definitions(luxpose_test_support PRIVATE
   LUXPOSE_DATA_DIR="${LUXPOSE_DATA_DIR}"
   LUXPOSE_SERVER_BIN="$<TARGET_FILE:luxpose-server>"

@@ -89,15 +89,8 @@ class ExtrinsicsTest : public ::testing::Test {
     server_ = std::make_unique<testing::ServerProcess>(Db());
     ASSERT_FALSE(server_->address().empty());
     client_ = std::make_unique<Client>(ClientOptions{server_->address()});
-    v1::RegisterCameraRequest reg;
-    v1::Camera* c = reg.mutable_camera();
-    c->set_id("cam");
-    for (double b : {165.0, 200.0}) c->add_boundaries_lux(b);
-    v1::Intrinsics* k = c->mutable_intrinsics();
-    k->set_fx(1000), k->set_fy(1000), k->set_cx(640), k->set_cy(360);
-    k->set_width(1280), k->set_height(720);
-    c->mutable_marker()->set_dictionary("DICT_6X6_250");
-    c->mutable_marker()->set_side_mm(40);
+    v1::RegisterCameraRequest reg = testing::RigCamera("cam");
+    for (double b : {165.0, 200.0}) reg.mutable_camera()->add_boundaries_lux(b);
     ASSERT_TRUE(client_->RegisterCamera(reg).ok());
     v1::RunHeader h;
     h.set_camera_id("cam");

@@ -156,18 +156,7 @@ TEST_F(MetricsTest, ValuesMoveAsTheServerWorks) {
 // files against it.
 TEST_F(MetricsTest, ExpositionPassesPromtoolAndFeedsTheDashboard) {
   rig::RigScene scene;
-  v1::RegisterCameraRequest reg;
-  v1::Camera* c = reg.mutable_camera();
-  c->set_id("acteck");
-  c->mutable_intrinsics()->set_fx(1000);
-  c->mutable_intrinsics()->set_fy(1000);
-  c->mutable_intrinsics()->set_cx(640);
-  c->mutable_intrinsics()->set_cy(360);
-  c->mutable_intrinsics()->set_width(1280);
-  c->mutable_intrinsics()->set_height(720);
-  c->mutable_marker()->set_dictionary("DICT_6X6_250");
-  c->mutable_marker()->set_side_mm(40);
-  ASSERT_TRUE(client_->RegisterCamera(reg).ok());
+  ASSERT_TRUE(client_->RegisterCamera(testing::RigCamera("acteck")).ok());
   v1::RunHeader h;
   h.set_camera_id("acteck");
   ASSERT_TRUE(client_->UploadRun(h, testing::ActeckRun()).ok());

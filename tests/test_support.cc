@@ -195,6 +195,18 @@ std::string DataPath(const std::string& name) {
   return std::string(LUXPOSE_DATA_DIR) + "/" + name;
 }
 
+v1::RegisterCameraRequest RigCamera(const std::string& id) {
+  v1::RegisterCameraRequest reg;
+  v1::Camera* c = reg.mutable_camera();
+  c->set_id(id);
+  v1::Intrinsics* k = c->mutable_intrinsics();
+  k->set_fx(1000), k->set_fy(1000), k->set_cx(640), k->set_cy(360);
+  k->set_width(1280), k->set_height(720);
+  c->mutable_marker()->set_dictionary("DICT_6X6_250");
+  c->mutable_marker()->set_side_mm(40);
+  return reg;
+}
+
 std::vector<Sample> ActeckRun() {
   auto samples = ReadRunCsv(DataPath("acteck_cw760.csv"));
   EXPECT_TRUE(samples.ok()) << samples.status().ToString();

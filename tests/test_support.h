@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "client/run_csv.h"
+#include "luxpose/v1/luxpose.pb.h"
 
 namespace luxpose::testing {
 
@@ -82,5 +83,9 @@ std::string HttpGet(int port, const std::string& path);
 
 std::string DataPath(const std::string& name);
 std::vector<Sample> ActeckRun();
+
+// A camera that sends frames as the rig renders them: 1280x720, fx = fy = 1000, a 40 mm
+// DICT_6X6_250 marker.
+v1::RegisterCameraRequest RigCamera(const std::string& id);
 
 }  // namespace luxpose::testing
