@@ -567,7 +567,8 @@ grpc::Status ModelService::WatchModels(grpc::ServerContext* ctx,
 
 grpc::Status PredictionService::Answer(const grpc::ServerContextBase* ctx,
                                        const v1::PredictRequest& req,
-                                       v1::Prediction* resp) const {
+                                       v1::Prediction* resp,
+                                       ExtrinsicsHandle* extrinsics) const {
   if (Status s = gate_.Check(ctx, Permission::kPredict, req.camera_id()); !s.ok())
     return ToGrpc(s);
   Measurement m = FromProto(req.measurement());
@@ -577,7 +578,8 @@ grpc::Status PredictionService::Answer(const grpc::ServerContextBase* ctx,
                              req.allow_extrapolation(), *confidence);
   if (!out.ok()) return ToGrpc(out.status());
   if (Status s = RequireInterval(*out, req.confidence()); !s.ok()) return ToGrpc(s);
-  ToProto(*out, m, resp);
+  ToProto(out->correction, out->version, m, resp);
+  *extrinsics = out->extrinsics;
   return grpc::Status::OK;
 }
 
@@ -594,7 +596,10 @@ grpc::ServerUnaryReactor* PredictionService::Predict(grpc::CallbackServerContext
         "filter"));
     return reactor;
   }
-  reactor->Finish(Answer(ctx, *req, resp));
+  ExtrinsicsHandle extrinsics;
+  grpc::Status s = Answer(ctx, *req, resp, &extrinsics);
+  if (s.ok() && extrinsics) wire::AddRobotFrame(*extrinsics, resp);
+  reactor->Finish(s);
   return reactor;
 }
 
@@ -633,13 +638,12 @@ PredictionService::PredictStream(grpc::CallbackServerContext* ctx) {
   auto filter = std::make_shared<StreamFilter>();
   return new AnswerEachReactor(
       [this, ctx, filter](const v1::PredictRequest& req, v1::Prediction* resp) {
-        grpc::Status s = Answer(ctx, req, resp);
+        ExtrinsicsHandle extrinsics;
+        grpc::Status s = Answer(ctx, req, resp, &extrinsics);
         if (!s.ok()) return s;
         if (Status f = filter->Apply(req, resp); !f.ok()) return ToGrpc(f);
-        // Smoothed in the camera's frame: the robot's follows it.
-        if (resp->filtered() && resp->has_robot_x_mm())
-          if (auto e = engine_.ExtrinsicsOf(req.camera_id()))
-            wire::AddRobotFrame(*e, resp);
+        // Smoothed in the camera's frame: the robot's follows from the final answer.
+        if (extrinsics) wire::AddRobotFrame(*extrinsics, resp);
         return grpc::Status::OK;
       });
 }

@@ -102,9 +102,11 @@ class PredictionService final
       override;
 
  private:
-  // The answer to one request, for Predict and each message of PredictStream.
+  // The answer to one request, for Predict and each message of PredictStream, in the
+  // camera's frame; `extrinsics` gets the camera's extrinsics it was made with (null:
+  // none), for the robot frame to be added once the answer is final.
   grpc::Status Answer(const grpc::ServerContextBase* ctx, const v1::PredictRequest& req,
-                      v1::Prediction* resp) const;
+                      v1::Prediction* resp, ExtrinsicsHandle* extrinsics) const;
 
   Engine& engine_;
   const Gate& gate_;
