@@ -135,7 +135,8 @@ Result<v1::Camera> Client::GetCamera(const std::string& camera_id) {
 Result<v1::ListCamerasResponse> Client::ListCameras(const std::string& cell_id) {
   v1::ListCamerasRequest req;
   req.set_cell_id(cell_id);
-  return Call<v1::ListCamerasResponse>(
+  return AllPages<v1::ListCamerasResponse>(
+      req, [](auto& r) { return r.mutable_cameras(); },
       [&](auto* r) { return calibration_->ListCameras(Context().get(), req, r); });
 }
 

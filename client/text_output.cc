@@ -216,6 +216,13 @@ void PrintCoverageGroups(
 }  // namespace
 
 void PrintModel(const v1::ModelVersion& m) {
+  if (!m.quarantined().empty()) {
+    Print(
+        "camera {}: model version {} is quarantined and serves nothing: {}\n"
+        "  point its aliases at a sound version (models activate), or delete it\n",
+        m.camera_id(), m.version(), m.quarantined());
+    return;
+  }
   Print(
       "camera {}: model version {}, {} samples from run(s) {}\n"
       "  serving: {}, light ranges {} lux, features {}\n",
@@ -249,6 +256,7 @@ void PrintModels(const v1::ListModelsResponse& r) {
           m.sample_count(), BoundariesText(m.boundaries_lux()), m.raw().mae_mm(),
           m.ranged().mae_mm(), m.holdout().simple().mae_mm(),
           m.holdout().ranged().mae_mm(), Joined(m.aliases()));
+    if (!m.quarantined().empty()) Print("{:>8} quarantined: {}\n", "", m.quarantined());
   }
 }
 

@@ -1,5 +1,6 @@
 #include "model/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -36,11 +37,24 @@ Status CheckTextLength(const std::string& what, const std::string& value) {
 
 namespace {
 
-Status CheckPositive(const std::string& field, double v, const std::string& accepted) {
-  if (std::isfinite(v) && v > 0) return Status::Ok();
-  std::ostringstream msg;
-  msg << field << " " << v << " is not accepted; accepted: " << accepted;
-  return InvalidArgument(msg.str());
+Status CheckWithin(const std::string& field, double v, double lo, double hi,
+                   const std::string& accepted) {
+  if (std::isfinite(v) && v >= lo && v <= hi) return Status::Ok();
+  return InvalidArgument(field + " " + ShowNumber(v, 6) +
+                         " is not accepted; accepted: " + accepted);
+}
+
+// A focal length a lens can have: 1 to 100,000 px, and, for a known image size, 0.05 to
+// 50 times its longer side (from a fisheye to a long telephoto).
+Status CheckFocal(const char* name, double f, const Intrinsics& in) {
+  const std::string field = std::string("intrinsics ") + name;
+  LUXPOSE_RETURN_IF_ERROR(
+      CheckWithin(field, f, 1, 1e5, "a focal length of 1 to 100000 px"));
+  if (!in.HasImageSize()) return Status::Ok();
+  const double side = std::max(in.width, in.height);
+  return CheckWithin(field, f, 0.05 * side, 50 * side,
+                     "0.05 to 50 times the image's longer side (" +
+                         std::to_string(static_cast<int>(side)) + " px)");
 }
 
 }  // namespace
@@ -94,7 +108,8 @@ namespace {
 
 Status ValidateImageSize(const Intrinsics& in) {
   if (in.width == 0 && in.height == 0) return Status::Ok();
-  if (in.width <= 0 || in.height <= 0 || in.width > 20000 || in.height > 20000) {
+  if (in.width <= 0 || in.height <= 0 || in.width > kMaxImageSide ||
+      in.height > kMaxImageSide) {
     return InvalidArgument("image size " + std::to_string(in.width) + "x" +
                            std::to_string(in.height) +
                            " is not accepted; accepted: 1 to 20000 pixels each way, or "
@@ -104,9 +119,10 @@ Status ValidateImageSize(const Intrinsics& in) {
 }
 
 Status ValidatePrincipalPoint(const char* name, double c, int size) {
-  if (std::isfinite(c) && c >= 0 && (size == 0 || c <= size)) return Status::Ok();
+  if (std::isfinite(c) && c >= 0 && c <= (size == 0 ? kMaxImageSide : size))
+    return Status::Ok();
   return InvalidArgument(
-      std::string("intrinsics ") + name + " " + std::to_string(c) +
+      std::string("intrinsics ") + name + " " + ShowNumber(c, 6) +
       " is outside the image; accepted: 0 to " +
       (size == 0 ? std::string("the image size") : std::to_string(size)));
 }
@@ -119,8 +135,8 @@ Status ValidateDistortion(const Intrinsics& in) {
                            AcceptedDistortionTerms(in.model));
   }
   for (double d : in.distortion) {
-    if (!std::isfinite(d))
-      return InvalidArgument("distortion coefficients must be finite");
+    if (!std::isfinite(d) || std::abs(d) > 1e4)
+      return InvalidArgument("distortion coefficients must be finite, within +-10000");
   }
   return Status::Ok();
 }
@@ -130,13 +146,13 @@ Status ValidateDistortion(const Intrinsics& in) {
 Status ValidateVisionConfig(const VisionConfig& vision) {
   const Intrinsics& in = vision.intrinsics;
   LUXPOSE_RETURN_IF_ERROR(ValidateImageSize(in));
-  LUXPOSE_RETURN_IF_ERROR(CheckPositive("intrinsics fx", in.fx, "a focal length > 0 px"));
-  LUXPOSE_RETURN_IF_ERROR(CheckPositive("intrinsics fy", in.fy, "a focal length > 0 px"));
+  LUXPOSE_RETURN_IF_ERROR(CheckFocal("fx", in.fx, in));
+  LUXPOSE_RETURN_IF_ERROR(CheckFocal("fy", in.fy, in));
   LUXPOSE_RETURN_IF_ERROR(ValidatePrincipalPoint("cx", in.cx, in.width));
   LUXPOSE_RETURN_IF_ERROR(ValidatePrincipalPoint("cy", in.cy, in.height));
   LUXPOSE_RETURN_IF_ERROR(ValidateDistortion(in));
-  LUXPOSE_RETURN_IF_ERROR(
-      CheckPositive("marker side_mm", vision.marker.side_mm, "a side length > 0 mm"));
+  LUXPOSE_RETURN_IF_ERROR(CheckWithin("marker side_mm", vision.marker.side_mm, 1, 10'000,
+                                      "a side length of 1 to 10000 mm"));
   for (int id : vision.marker.ids) {
     if (id < 0) {
       return InvalidArgument("marker id " + std::to_string(id) +

@@ -86,10 +86,15 @@ Status CheckTextLength(const std::string& what, const std::string& value);
 // INVALID_ARGUMENT unless `value` matches [A-Za-z0-9._-]{1,64}; `what` names the field.
 Status ValidateId(const std::string& what, const std::string& value);
 
-// Checks the numbers of a vision config: positive focal lengths, principal point inside
-// the image (when its size is known), finite distortion with a term count its model
-// accepts, image size 0 x 0 (unknown) or positive, marker side > 0, ids >= 0. The
-// dictionary name is checked by the vision module, which knows OpenCV's list.
+// The longest image side a camera may have, in pixels.
+inline constexpr int kMaxImageSide = 20'000;
+
+// Checks the numbers of a vision config against physical limits: focal lengths of 1 to
+// 100,000 px (and 0.05 to 50 times the longer image side when the size is known),
+// principal point inside the image (or within kMaxImageSide), distortion within +-10,000
+// with a term count its model accepts, image size 0 x 0 (unknown) or 1 to kMaxImageSide,
+// marker side 1 to 10,000 mm, ids >= 0. The dictionary name is checked by the vision
+// module, which knows OpenCV's list.
 Status ValidateVisionConfig(const VisionConfig& vision);
 
 // Checks id, cell id, boundaries, minimum samples and vision config of a camera.

@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "common/text.h"
+
 namespace luxpose {
 namespace {
 
@@ -14,8 +16,8 @@ Status CheckFiniteAnswer(const Correction& c, const ModelVersion& model) {
   const std::pair<const char*, double> fields[] = {
       {"x_mm", c.x_mm},       {"y_mm", c.y_mm},       {"z_mm", c.z_mm},
       {"z_lo_mm", c.z_lo_mm}, {"z_hi_mm", c.z_hi_mm}, {"z_sd_mm", c.z_sd_mm},
-      {"x_lo_mm", c.x_lo_mm}, {"x_hi_mm", c.x_hi_mm}, {"y_lo_mm", c.y_lo_mm},
-      {"y_hi_mm", c.y_hi_mm}};
+      {"x_lo_mm", c.x_lo_mm}, {"x_hi_mm", c.x_hi_mm}, {"x_sd_mm", c.x_sd_mm},
+      {"y_lo_mm", c.y_lo_mm}, {"y_hi_mm", c.y_hi_mm}, {"y_sd_mm", c.y_sd_mm}};
   for (const auto& [name, v] : fields) {
     if (std::isfinite(v)) continue;
     return OutOfRange(std::string("version ") + std::to_string(model.version) +
@@ -105,11 +107,16 @@ void SetIntervals(const ModelVersion& model, double lux, double confidence,
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                            bool allow_extrapolation, double confidence) {
   LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement(m));
+  if (!model.quarantined.empty()) {
+    return FailedPrecondition(
+        "version " + std::to_string(model.version) +
+        " is quarantined and serves nothing: " + model.quarantined.substr(0, 160) +
+        "; point the alias at a sound version");
+  }
   int index = model.light_ranges.RangeOf(m.lux);
   const RangeModel& range = model.ranges[index];
   if (!range.fit) {
-    return FailedPrecondition("lux " + std::to_string(m.lux) +
-                              " falls into light range " +
+    return FailedPrecondition("lux " + ShowNumber(m.lux, 6) + " falls into light range " +
                               model.light_ranges.Describe(index) + " of version " +
                               std::to_string(model.version) +
                               ", which was not fitted: " + range.skipped_reason);
@@ -134,6 +141,7 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
 
 const char* RefusalReason(const ModelVersion& model, const Measurement& m) {
   if (!ValidateMeasurement(m).ok()) return "invalid_measurement";
+  if (!model.quarantined.empty()) return "quarantined";
   const RangeModel& range = model.ranges[model.light_ranges.RangeOf(m.lux)];
   if (!range.fit) return "skipped_range";
   const Outside* outside = FirstOutside(range.fit->span, m);

@@ -38,15 +38,15 @@ struct Correction {
   bool extrapolated = false;
 };
 
-// INVALID_ARGUMENT for a bad measurement; FAILED_PRECONDITION when the lux falls into a
-// range that was skipped at training; OUT_OF_RANGE outside the range model's trained
-// lux or z span unless `allow_extrapolation`.
+// INVALID_ARGUMENT for a bad measurement; FAILED_PRECONDITION for a quarantined version
+// or when the lux falls into a range that was skipped at training; OUT_OF_RANGE outside
+// the range model's trained lux or z span unless `allow_extrapolation`.
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                            bool allow_extrapolation,
                            double confidence = kDefaultConfidence);
 
 // Why Correct refused `m`, as a metric label: outside_lux_span, outside_z_span,
-// skipped_range or invalid_measurement ("" when it would not refuse).
+// skipped_range, quarantined or invalid_measurement ("" when it would not refuse).
 const char* RefusalReason(const ModelVersion& model, const Measurement& m);
 
 }  // namespace luxpose

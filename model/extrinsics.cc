@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "common/text.h"
 #include "model/sample.h"
 
 namespace luxpose {
@@ -97,7 +98,7 @@ Status ValidateTransform(const RigidTransform& t) {
   if (off > 1e-6)
     return InvalidArgument(
         "the rotation is not orthonormal (R Rᵀ differs from I by up to " +
-        std::to_string(off) + "); accepted: within 1e-6");
+        ShowNumber(off, 3) + "); accepted: within 1e-6");
   if (t.rotation.determinant() < 0)
     return InvalidArgument(
         "the rotation is a reflection (determinant -1); accepted: a proper rotation");
@@ -105,7 +106,7 @@ Status ValidateTransform(const RigidTransform& t) {
     return InvalidArgument("the translation must be within +-100 m");
   if (!(t.scale > 0.5 && t.scale < 2))
     return InvalidArgument("the scale must lie in (0.5, 2); got " +
-                           std::to_string(t.scale));
+                           ShowNumber(t.scale, 6));
   return Status::Ok();
 }
 

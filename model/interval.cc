@@ -274,14 +274,15 @@ ScaleCandidate JudgeScale(ScaleKind kind, const std::vector<Held>& held,
   }
   ScaleCandidate c;
   c.kind = kind;
-  c.mean_interval_score_mm = score / static_cast<double>(held.size());
+  // Some stop had no finite interval (too few residuals without it): the scale is not
+  // valid, and its width and score, infinite, are reported 0.
+  const bool every_finite = all.finite == all.count;
+  c.mean_interval_score_mm = every_finite ? score / static_cast<double>(held.size()) : 0;
   CoverageGroup overall = all.Group("", 0, 0);
   c.coverage = overall.coverage;
-  c.mean_half_width_mm = all.finite == all.count
-                             ? overall.mean_half_width_mm
-                             : std::numeric_limits<double>::infinity();
+  c.mean_half_width_mm = every_finite ? overall.mean_half_width_mm : 0;
   c.by_depth = ByDepth(held, width);
-  c.valid = c.coverage >= required && std::isfinite(c.mean_half_width_mm);
+  c.valid = c.coverage >= required && every_finite;
   for (const CoverageGroup& g : c.by_depth)
     c.valid = c.valid && (g.count == 0 || g.coverage >= required_third);
   return c;

@@ -13,7 +13,6 @@
 #include "client/run_csv.h"
 #include "model/correction.h"
 #include "model/extrinsics.h"
-#include "model/import_checks.h"
 #include "model/paired_comparison.h"
 #include "model/retrain.h"
 #include "model/shrinkage.h"
@@ -804,71 +803,6 @@ TEST(RetrainOptionsOf, OlderVersionForcesWhatItServes) {
   EXPECT_EQ(refused.status().code(), Code::kInvalidArgument);
 }
 
-// The checks of an imported version, with the messages the engine gives.
-TEST(ValidateImported, RefusesInconsistentOrNonFiniteVersions) {
-  auto trained = TrainModel(ActeckRun(), Boundaries({165, 200}));
-  ASSERT_TRUE(trained.ok());
-  EXPECT_TRUE(ValidateImported(*trained).ok());
-  auto refused = [](const ModelVersion& m) {
-    Status s = ValidateImported(m);
-    EXPECT_EQ(s.code(), Code::kInvalidArgument) << s.ToString();
-    return s.message();
-  };
-
-  ModelVersion m = *trained;
-  m.ranges.pop_back();
-  EXPECT_EQ(refused(m), "model has 2 range models for 3 light ranges");
-
-  m = *trained;
-  m.ranges[1].fit->coef.lux = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(refused(m), "range 1 [165, 200) lux: coefficients and spans must be finite");
-
-  m = *trained;
-  m.ranges[2].fit->span.lux_max = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(refused(m), "range 2 [200, inf) lux: coefficients and spans must be finite");
-
-  m = *trained;
-  std::swap(m.ranges[0].fit->span.z_min_mm, m.ranges[0].fit->span.z_max_mm);
-  EXPECT_EQ(refused(m),
-            "range 0 [0, 165) lux: its trained span is empty (min above max)");
-
-  m = *trained;
-  m.ranges[0].fit->span.y_max_mm = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(
-      refused(m),
-      "range 0 [0, 165) lux: the x and y span must be four finite numbers or unset");
-
-  m = *trained;
-  std::swap(m.ranges[0].fit->span.x_min_mm, m.ranges[0].fit->span.x_max_mm);
-  EXPECT_EQ(refused(m),
-            "range 0 [0, 165) lux: its trained span is empty (min above max)");
-
-  // An export from before x and y spans were recorded: accepted, checked on lux and z.
-  m = *trained;
-  for (RangeModel& r : m.ranges) {
-    Span& s = r.fit->span;
-    s.x_min_mm = s.y_min_mm = -Span::kInf;
-    s.x_max_mm = s.y_max_mm = Span::kInf;
-  }
-  EXPECT_TRUE(ValidateImported(m).ok());
-  EXPECT_TRUE(Correct(m, {5000, 33, 600, 180}, false).ok());
-  EXPECT_EQ(Correct(*trained, {5000, 33, 600, 180}, false).status().code(),
-            Code::kOutOfRange);
-
-  m = *trained;
-  for (RangeModel& r : m.ranges) r.fit.reset();
-  EXPECT_EQ(refused(m), "model has no fitted light range");
-
-  m = *trained;
-  m.simple.coef.intercept = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(refused(m), "simple model: coefficients and spans must be finite");
-
-  // A range that was skipped at training is not checked.
-  m = *trained;
-  m.ranges[1].fit.reset();
-  EXPECT_TRUE(ValidateImported(m).ok());
-}
-
 // Drift: each version judged on its own answers; a refusal counts as a verification
 // but not in the error; a version on two aliases answers once; the ratio is against
 // what its training promised.
@@ -976,9 +910,9 @@ TEST(PairedComparison, JudgesTheSameVerifications) {
 }
 
 TEST(PairedComparison, StudentQuantileMatchesTables) {
-  const std::pair<size_t, double> table[] = {
-      {1, 12.7062047}, {4, 2.7764451}, {5, 2.5705818}, {10, 2.2281389},
-      {30, 2.0422725}, {1000, 1.9623391}};
+  const std::pair<size_t, double> table[] = {{1, 12.7062047}, {4, 2.7764451},
+                                             {5, 2.5705818},  {10, 2.2281389},
+                                             {30, 2.0422725}, {1000, 1.9623391}};
   for (const auto& [dof, t] : table) EXPECT_NEAR(StudentT975(dof), t, 2e-4 * t) << dof;
 }
 

@@ -32,4 +32,23 @@ Result<Method> ParseMethod(const std::string& name) {
                          "(boundaries searched by held-out error)");
 }
 
+ModelVersion Quarantined(const ModelVersion& identity, const std::string& reason) {
+  constexpr size_t kMaxReason = 512;
+  ModelVersion m;
+  m.camera_id = identity.camera_id;
+  m.version = identity.version;
+  m.trained_at_unix = identity.trained_at_unix;
+  m.run_ids = identity.run_ids;
+  m.server_build = identity.server_build.substr(0, kMaxReason);
+  m.origin = identity.origin;
+  m.method = Method::kSimple;
+  m.light_ranges = LightRanges();
+  RangeModel none;
+  none.lux_hi = m.light_ranges.hi(0);
+  none.skipped_reason = "quarantined";
+  m.ranges = {none};
+  m.quarantined = reason.empty() ? "quarantined" : reason.substr(0, kMaxReason);
+  return m;
+}
+
 }  // namespace luxpose

@@ -98,6 +98,8 @@ struct CoverageGroup {
 struct ScaleCandidate {
   ScaleKind kind = ScaleKind::kConstant;
   double coverage = 0;
+  // Both 0 when some stop had no finite interval under this scale (it is then not
+  // valid): never infinite.
   double mean_half_width_mm = 0;
   // Mean interval (Winkler) score, mm: the width plus 2 / (1 - confidence) times the
   // miss of every residual outside; lower is better, and wide or missing both cost.
@@ -200,6 +202,16 @@ struct ModelVersion {
   Lateral lateral_x;
   Lateral lateral_y;
   IntervalCalibration interval;
+
+  // Why this stored version serves nothing, "" when it is sound: it could not be read
+  // whole, or it failed CheckVersion (model/version_checks.h). A quarantined version
+  // keeps only its identity and provenance (see Quarantined); Correct refuses it.
+  std::string quarantined;
 };
+
+// A stand-in for a stored version that cannot serve: `identity`'s camera, number,
+// training time, runs, build and origin, one unfitted range, and `reason` (at most
+// 512 bytes kept).
+ModelVersion Quarantined(const ModelVersion& identity, const std::string& reason);
 
 }  // namespace luxpose

@@ -190,7 +190,7 @@ Figures FigureSums::Get() const {
   double tot = tt_ - t_ * t_ / n;
   f.mae_mm = abs_ / n;
   f.rmse_mm = std::sqrt(sq_ / n);
-  f.r2 = tot > 0 ? 1.0 - sq_ / tot : std::numeric_limits<double>::quiet_NaN();
+  f.r2 = tot > 0 ? 1.0 - sq_ / tot : 0.0;  // undefined where the truths do not vary
   f.reduction_pct = raw_abs_ > 0 ? 100.0 * (1.0 - abs_ / raw_abs_) : 0.0;
   return f;
 }

@@ -51,7 +51,7 @@ struct Coefficients {
 // How well a correction matches the ground truth over some samples.
 struct Figures {
   size_t samples = 0;
-  double r2 = 0;
+  double r2 = 0;  // 0 where undefined: the truths do not vary
   double mae_mm = 0;
   double rmse_mm = 0;
   // MAE reduction against the raw tracker on the same samples, in %.

@@ -7,11 +7,13 @@
 #include <sstream>
 #include <utility>
 
+#include "common/text.h"
 #include "model/candidates.h"
 #include "model/folds.h"
 #include "model/interval.h"
 #include "model/range_search.h"
 #include "model/shrinkage.h"
+#include "model/version_checks.h"
 
 namespace luxpose {
 namespace {
@@ -32,7 +34,7 @@ Status CheckInputs(const std::vector<Sample>& samples, const TrainOptions& optio
                            " is outside 1..8");
   }
   if (!(options.confidence > 0 && options.confidence < 1)) {
-    return InvalidArgument("confidence " + std::to_string(options.confidence) +
+    return InvalidArgument("confidence " + ShowNumber(options.confidence, 6) +
                            " is outside (0, 1)");
   }
   for (size_t i = 0; i < samples.size(); ++i) {
@@ -524,9 +526,18 @@ void FigureServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion&
     served_sums.Add(s, z);
   }
   for (size_t k = 0; k < model.ranges.size(); ++k) {
-    if (!model.ranges[k].fit) continue;
-    model.ranges[k].fit->span = spans[k];
-    model.ranges[k].fit->figures = range_sums[k].Get();
+    RangeModel& r = model.ranges[k];
+    if (!r.fit) continue;
+    if (range_sums[k].Get().samples == 0) {
+      // A fit borrowed for a range no sample fell in (a fallback, a shrunk range) was
+      // tested on no light of its own: it serves nothing rather than an empty span.
+      r.fit.reset();
+      r.fallback = false;
+      r.skipped_reason = "no training sample falls in this light range";
+      continue;
+    }
+    r.fit->span = spans[k];
+    r.fit->figures = range_sums[k].Get();
   }
   model.raw = raw_sums.Get();
   model.ranged = served_sums.Get();
@@ -648,6 +659,11 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   JudgeServed(t, pick, served, nested.of_method[served], model);
   if (trace) FillTrace(t, pick.config, nested.of_method[served], *trace);
   FitLateral(t, pick.config, nested.of_method[served], model);
+  // What serves must be sound where it is stored, exported or read back.
+  if (Status checked = CheckVersion(model); !checked.ok()) {
+    return FailedPrecondition("the trained model fails its checks: " + checked.message() +
+                              "; the runs may hold too few distinct stops or truths");
+  }
   return model;
 }
 

@@ -72,17 +72,22 @@ VersionDrift Finish(DriftSums& sums, const std::vector<Verification>& all,
   return d;
 }
 
-bool Finite(const std::optional<double>& v) { return !v || std::isfinite(*v); }
-
 }  // namespace
 
 Status CheckVerification(const Verification& v) {
   LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement(v.measured));
-  if (!(std::isfinite(v.true_z_mm) && v.true_z_mm > 0) || !Finite(v.true_x_mm) ||
-      !Finite(v.true_y_mm))
+  // The truth obeys a calibration sample's limits: it may become one.
+  Sample s;
+  s.measured = v.measured;
+  s.true_x_mm = v.true_x_mm.value_or(0);
+  s.true_y_mm = v.true_y_mm.value_or(0);
+  s.true_z_mm = v.true_z_mm;
+  if (auto e = CheckSample(s)) return InvalidArgument(e->field + ": " + e->reason);
+  if (v.measured_at_us < 0 || v.measured_at_us >= kMaxMeasuredAtUs) {
     return InvalidArgument(
-        "the true position is not finite: accepted true_z_mm > 0, and finite true_x_mm "
-        "and true_y_mm when given");
+        "timestamp_us is out of range; accepted: microseconds since the Unix epoch, "
+        "before the year 10000, or 0 for now");
+  }
   return Status::Ok();
 }
 

@@ -44,8 +44,12 @@ struct Verification {
   std::vector<VerifiedAnswer> answers;  // by alias
 };
 
-// INVALID_ARGUMENT unless the measurement is valid (ValidateMeasurement), the true z
-// positive and every truth finite.
+// measured_at_us must lie before the year 10000 (as Drift's since_unix).
+inline constexpr int64_t kMaxMeasuredAtUs = 253'402'300'800LL * 1'000'000;
+
+// INVALID_ARGUMENT unless the measurement is valid (ValidateMeasurement) and the truth
+// obeys a calibration sample's limits (CheckSample: finite, within +-100,000 mm, true z
+// above 0), and measured_at_us lies in [0, kMaxMeasuredAtUs).
 Status CheckVerification(const Verification& v);
 
 // One version's record over a camera's verifications.

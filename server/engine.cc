@@ -8,9 +8,9 @@
 
 #include "common/clock.h"
 #include "common/text.h"
-#include "model/import_checks.h"
 #include "model/retrain.h"
 #include "model/trainer.h"
+#include "model/version_checks.h"
 #include "storage/database.h"
 #include "vision/dictionary.h"
 
@@ -178,6 +178,9 @@ Result<ModelHandle> Engine::Train(const std::string& camera_id,
   model.run_ids = set->run_ids;
   model.server_build = options_.server_build;
   model.trained_at_unix = NowUnix();
+  // The identity set here is checked too (TrainModel checked the rest).
+  if (Status checked = CheckVersion(model); !checked.ok())
+    return fail(FailedPrecondition("nothing stored: " + checked.message()));
   // A caller that gave up (deadline passed, cancelled) gets no version stored behind
   // its back.
   if (abandoned && abandoned()) {
@@ -304,6 +307,7 @@ Result<ModelHandle> Engine::ModelFor(const std::string& camera_id,
   if (choice.version > 0 && !choice.alias.empty()) {
     return InvalidArgument("give a version or an alias, not both");
   }
+  if (!choice.alias.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", choice.alias));
   if (choice.version > 0) {
     // An older version is loaded once, on first use, and stays loaded.
     return versions_.Load(camera_id, choice.version);
@@ -322,13 +326,21 @@ Result<ModelHandle> Engine::ModelFor(const std::string& camera_id,
 
 Result<PredictOutcome> Engine::CorrectWith(const ModelHandle& model, const Measurement& m,
                                            bool allow_extrapolation, double confidence) {
+  return CorrectWith(model, extrinsics_.Of(model->camera_id), m, allow_extrapolation,
+                     confidence);
+}
+
+Result<PredictOutcome> Engine::CorrectWith(const ModelHandle& model,
+                                           const ExtrinsicsHandle& extrinsics,
+                                           const Measurement& m, bool allow_extrapolation,
+                                           double confidence) {
   auto c = Correct(*model, m, allow_extrapolation, confidence);
   if (!c.ok()) {
     observer_->OnRejection(RefusalReason(*model, m));
     return c.status();
   }
   observer_->OnPrediction(model->camera_id, c->range);
-  return PredictOutcome{*c, model->version, extrinsics_.Of(model->camera_id)};
+  return PredictOutcome{*c, model->version, extrinsics};
 }
 
 Result<PredictOutcome> Engine::Predict(const std::string& camera_id, const Measurement& m,

@@ -83,6 +83,8 @@ struct MarkerCorrection {
 struct FramePrediction {
   std::vector<MarkerCorrection> markers;
   int rejected_candidates = 0;
+  // The extrinsics every marker's answer was made with (null: none).
+  ExtrinsicsHandle extrinsics;
 };
 
 struct CameraView {
@@ -96,6 +98,8 @@ struct CameraView {
 struct VerifyOutcome {
   Verification stored;
   std::vector<std::optional<Correction>> corrections;
+  // The camera's extrinsics when it was answered (null: none), for the robot frame.
+  ExtrinsicsHandle extrinsics;
 };
 
 // A camera's drift: per version, over the verifications judged.
@@ -181,10 +185,16 @@ class Engine {
                                  double confidence = kDefaultConfidence);
   // The model a Predict with `choice` would use, pinned for the caller.
   Result<ModelHandle> ModelFor(const std::string& camera_id, const ModelChoice& choice);
-  // Correct() on a pinned model, reported to the observer.
+  // Correct() on a pinned model, reported to the observer, with the camera's extrinsics
+  // in force now, or with `extrinsics` pinned by the caller (a batch's or a frame's one
+  // snapshot, so that every answer of it names the same).
   Result<PredictOutcome> CorrectWith(const ModelHandle& model, const Measurement& m,
                                      bool allow_extrapolation,
                                      double confidence = kDefaultConfidence);
+  Result<PredictOutcome> CorrectWith(const ModelHandle& model,
+                                     const ExtrinsicsHandle& extrinsics,
+                                     const Measurement& m, bool allow_extrapolation,
+                                     double confidence);
 
   // Frames (engine_frames.cc).
   // Every marker of the camera's dictionary in the frame. FAILED_PRECONDITION for a

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "server/engine.h"
 #include "vision/stop.h"
@@ -51,14 +52,33 @@ Result<std::shared_ptr<const vision::MarkerDetector>> Engine::SizedDetector(
   return DetectorFor(camera_id);
 }
 
+namespace {
+
+// A pose with a number that is not finite is no answer: it counts as rejected.
+vision::Detection FiniteOnly(vision::Detection d) {
+  const size_t before = d.markers.size();
+  std::erase_if(d.markers, [](const vision::MarkerPose& p) {
+    for (double v : {p.x_mm, p.y_mm, p.z_mm, p.rvec[0], p.rvec[1], p.rvec[2],
+                     p.reprojection_px, p.side_px})
+      if (!std::isfinite(v)) return true;
+    return false;
+  });
+  d.rejected_candidates += static_cast<int>(before - d.markers.size());
+  return d;
+}
+
+}  // namespace
+
 Result<vision::Detection> Engine::Detect(const std::string& camera_id,
                                          const vision::FrameView& frame,
                                          vision::MarkerTracker* tracker) {
   LUXPOSE_ASSIGN_OR_RETURN(auto detector, DetectorFor(camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(auto image, vision::DecodeFrame(frame, options_.frame_limits));
   LUXPOSE_ASSIGN_OR_RETURN(detector, SizedDetector(camera_id, detector, image));
-  if (tracker != nullptr) return tracker->Detect(camera_id, *detector, image);
-  return detector->Detect(image);
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto detection, tracker != nullptr ? tracker->Detect(camera_id, *detector, image)
+                                         : detector->Detect(image));
+  return FiniteOnly(std::move(detection));
 }
 
 Result<std::optional<FieldError>> Engine::MeasureStop(
@@ -131,9 +151,10 @@ Result<FramePrediction> Engine::PredictFrame(const std::string& camera_id,
 
   FramePrediction out;
   out.rejected_candidates = detection.rejected_candidates;
+  out.extrinsics = extrinsics_.Of(camera_id);  // one snapshot for every marker
   for (const vision::MarkerPose& pose : detection.markers) {
     if (!pose.tracked) continue;
-    auto c = CorrectWith(model, {pose.x_mm, pose.y_mm, pose.z_mm, lux},
+    auto c = CorrectWith(model, out.extrinsics, {pose.x_mm, pose.y_mm, pose.z_mm, lux},
                          allow_extrapolation, confidence);
     if (!c.ok()) {
       return Status(c.status().code(),

@@ -16,14 +16,16 @@ class EngineObserver {
  public:
   virtual ~EngineObserver() = default;
   virtual void OnPrediction(const std::string& /*camera_id*/, int /*range*/) {}
-  // reason: outside_lux_span, outside_z_span, skipped_range, no_model, no_marker,
-  // invalid_measurement.
+  // reason: outside_lux_span, outside_z_span, skipped_range, quarantined, no_model,
+  // no_marker, invalid_measurement.
   virtual void OnRejection(const char* /*reason*/) {}
   virtual void OnFrame(double /*detect_seconds*/, bool /*found*/) {}
   virtual void OnTraining(double /*seconds*/, bool /*ok*/) {}
   // A version is stored (trained or imported).
   virtual void OnVersion(const ModelVersion& /*model*/) {}
   virtual void OnVersionDeleted(const std::string& /*camera_id*/, int64_t /*version*/) {}
+  // A stored version was found quarantined (once per version and process).
+  virtual void OnQuarantined(const ModelVersion& /*model*/) {}
   // The camera's production alias now points at `model`.
   virtual void OnProduction(const ModelVersion& /*model*/) {}
   virtual void OnStoredCounts(int64_t /*runs*/, int64_t /*samples*/) {}

@@ -51,6 +51,18 @@ Sample SampleOf(const Verification& v) {
   return s;
 }
 
+// The camera's verifications since `since_us` (at most kMaxDriftVerifications), without
+// those whose truth fails today's checks (stored by builds before them): no figure
+// is made of a truth of 1e300 mm.
+Result<std::vector<Verification>> SoundVerifications(storage::Store& store,
+                                                     const std::string& camera_id,
+                                                     int64_t since_us) {
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto all, store.ListVerifications(camera_id, since_us, kMaxDriftVerifications));
+  std::erase_if(all, [](const Verification& v) { return !CheckVerification(v).ok(); });
+  return all;
+}
+
 // Verifications read into a run at a time.
 constexpr size_t kVerificationPage = 10'000;
 
@@ -60,10 +72,6 @@ Result<VerifyOutcome> Engine::Verify(Verification v, bool allow_extrapolation,
                                      double confidence) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", v.camera_id));
   LUXPOSE_RETURN_IF_ERROR(CheckVerification(v));
-  if (v.measured_at_us < 0)
-    return InvalidArgument(
-        "timestamp_us is negative; accepted: microseconds since the "
-        "Unix epoch, or 0 for now");
   const auto live = versions_.AliasedModels(v.camera_id);
   if (live.empty()) {
     LUXPOSE_RETURN_IF_ERROR(store_->GetCamera(v.camera_id).status());
@@ -72,6 +80,7 @@ Result<VerifyOutcome> Engine::Verify(Verification v, bool allow_extrapolation,
   }
   if (v.measured_at_us == 0) v.measured_at_us = NowMicros();
   VerifyOutcome out;
+  out.extrinsics = extrinsics_.Of(v.camera_id);
   std::vector<double> promised;
   v.answers.clear();
   for (const auto& [alias, model] : live) {
@@ -90,9 +99,8 @@ Result<DriftReport> Engine::Drift(const std::string& camera_id, int64_t since_un
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(const int64_t since_us, SinceMicros(since_unix));
   LUXPOSE_RETURN_IF_ERROR(store_->GetCamera(camera_id).status());
-  LUXPOSE_ASSIGN_OR_RETURN(
-      auto verifications,
-      store_->ListVerifications(camera_id, since_us, kMaxDriftVerifications));
+  LUXPOSE_ASSIGN_OR_RETURN(auto verifications,
+                           SoundVerifications(*store_, camera_id, since_us));
   std::map<int64_t, ModelHandle> held;
   std::map<int64_t, const ModelVersion*> versions;
   for (const Verification& v : verifications) {
@@ -125,9 +133,8 @@ Result<CompareReport> Engine::Compare(const std::string& camera_id,
   }
   const ModelVersion& base = *live.at(baseline_alias);
   const ModelVersion& cand = *live.at(candidate_alias);
-  LUXPOSE_ASSIGN_OR_RETURN(
-      auto verifications,
-      store_->ListVerifications(camera_id, since_us, kMaxDriftVerifications));
+  LUXPOSE_ASSIGN_OR_RETURN(auto verifications,
+                           SoundVerifications(*store_, camera_id, since_us));
   return CompareReport{ComparePaired(verifications, base.version, cand.version),
                        baseline_alias, candidate_alias, base.holdout.nested.mae_mm,
                        cand.holdout.nested.mae_mm};
@@ -141,7 +148,9 @@ Result<UploadOutcome> Engine::RunFromVerifications(const std::string& camera_id,
   if (prior) return *prior;
   if (meta.note.empty()) meta.note = "from verifications";
   meta.source_file = "verifications";
-  LUXPOSE_ASSIGN_OR_RETURN(auto upload, BeginUpload(camera_id, meta, false));
+  // Skipping invalid rows: a verification stored by a build before today's checks may
+  // hold a truth no sample may (it is counted as rejected, not copied).
+  LUXPOSE_ASSIGN_OR_RETURN(auto upload, BeginUpload(camera_id, meta, true));
   // Pages in (measured_at_us, id) order; a page starts at the last one's time, so the
   // ones already copied at that microsecond are skipped.
   std::pair<int64_t, int64_t> last{since_us, 0};

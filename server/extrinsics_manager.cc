@@ -1,6 +1,22 @@
 #include "server/extrinsics_manager.h"
 
+#include <spdlog/spdlog.h>
+
 namespace luxpose::server {
+namespace {
+
+// Stored extrinsics that fail the checks a new transform passes (a hand-edited row, a
+// build before them) are not put in force: answers then carry no robot frame rather
+// than one made of non-finite numbers.
+bool Sound(const std::string& camera_id, const Extrinsics& e) {
+  Status s = ValidateTransform(e.transform);
+  if (s.ok()) return true;
+  spdlog::error("camera {}: stored extrinsics {} are not put in force: {}", camera_id,
+                e.id, s.message());
+  return false;
+}
+
+}  // namespace
 
 ExtrinsicsManager::ExtrinsicsManager(storage::Store& store, ModelEvents& events)
     : store_(store), events_(events), snapshot_(std::make_shared<const Snapshot>()) {}
@@ -8,8 +24,10 @@ ExtrinsicsManager::ExtrinsicsManager(storage::Store& store, ModelEvents& events)
 Status ExtrinsicsManager::LoadAll() {
   LUXPOSE_ASSIGN_OR_RETURN(auto all, store_.AllCurrentExtrinsics());
   auto next = std::make_shared<Snapshot>();
-  for (auto& [camera_id, e] : all)
-    (*next)[camera_id] = std::make_shared<const Extrinsics>(std::move(e));
+  for (auto& [camera_id, e] : all) {
+    if (Sound(camera_id, e))
+      (*next)[camera_id] = std::make_shared<const Extrinsics>(std::move(e));
+  }
   std::lock_guard lock(write_mu_);
   snapshot_.store(std::move(next), std::memory_order_release);
   return Status::Ok();
@@ -26,8 +44,9 @@ void ExtrinsicsManager::Install(const std::string& camera_id,
   auto next = std::make_shared<Snapshot>(*snapshot_.load());
   auto& slot = (*next)[camera_id];
   const int64_t before = slot ? slot->id : 0;
-  const int64_t now = e ? e->id : 0;
-  if (e) {
+  const bool sound = e && Sound(camera_id, *e);
+  const int64_t now = sound ? e->id : 0;
+  if (sound) {
     slot = std::make_shared<const Extrinsics>(*e);
   } else {
     next->erase(camera_id);

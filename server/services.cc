@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 
+#include "common/text.h"
 #include "server/answer_each_reactor.h"
 #include "server/frame_stream_filter.h"
 #include "server/pages.h"
@@ -64,7 +65,7 @@ void ToProto(const FramePrediction& f, double lux, v1::FramePredictResponse* p) 
 Result<double> ConfidenceOf(double requested) {
   if (requested == 0) return kDefaultConfidence;
   if (!(requested > 0 && requested < 1)) {
-    return InvalidArgument("confidence " + std::to_string(requested) +
+    return InvalidArgument("confidence " + ShowNumber(requested, 6) +
                            " is outside (0, 1); give e.g. 0.95, or 0 for the default");
   }
   return requested;
@@ -89,6 +90,7 @@ grpc::Status CalibrationService::RegisterCamera(grpc::ServerContext* ctx,
   GUARD(kManageCameras, "",
         req->camera().cell_id().empty() ? "(none)" : req->camera().cell_id());
   const v1::Camera& p = req->camera();
+  if (Status s = wire::CheckEnums(p); !s.ok()) return ToGrpc(s);
   Camera c = FromProto(p);
   if (req->single_range()) {
     if (p.boundaries_lux_size() > 0) {
@@ -117,16 +119,24 @@ grpc::Status CalibrationService::ListCameras(grpc::ServerContext* ctx,
                                              const v1::ListCamerasRequest* req,
                                              v1::ListCamerasResponse* resp) {
   GUARD(kRead, "", req->cell_id());
+  auto page = ParseNamePage(req->page_size(), req->page_token());
+  if (!page.ok()) return ToGrpc(page.status());
   auto views = engine_.ListCameras(req->cell_id());
   if (!views.ok()) return ToGrpc(views.status());
+  // Pages follow byte order, whatever collation the database sorts with.
+  std::sort(views->begin(), views->end(), [](const CameraView& a, const CameraView& b) {
+    return a.camera.id < b.camera.id;
+  });
   std::vector<std::string> visible = gate_.VisibleCells(ctx);
-  for (const auto& v : *views) {
-    if (!visible.empty() &&
-        std::find(visible.begin(), visible.end(), v.camera.cell_id) == visible.end()) {
-      continue;
-    }
-    ToProto(v, resp->add_cameras());
-  }
+  auto shown = [&](const CameraView& v) {
+    return v.camera.id > page->after &&
+           (visible.empty() ||
+            std::find(visible.begin(), visible.end(), v.camera.cell_id) != visible.end());
+  };
+  resp->set_next_page_token(FillPageAfter(
+      *views, page->size, shown, [](const CameraView& v) { return v.camera.id; },
+      [](const CameraView& v, v1::Camera* p) { ToProto(v, p); },
+      resp->mutable_cameras()));
   return grpc::Status::OK;
 }
 
@@ -434,7 +444,10 @@ grpc::Status ModelService::GetReport(grpc::ServerContext* ctx,
   for (double b : report->fixed_boundaries) resp->add_fixed_boundaries_lux(b);
   const double confidence =
       m.interval.confidence > 0 ? m.interval.confidence : kDefaultConfidence;
-  for (size_t i = 0; i < report->samples.size(); ++i) {
+  const size_t n = report->samples.size();
+  const size_t stride = (n + wire::kMaxReportSamples - 1) / wire::kMaxReportSamples;
+  resp->set_samples_total(static_cast<int64_t>(n));
+  for (size_t i = 0; i < n; i += std::max<size_t>(stride, 1)) {
     ToProto(report->samples[i], report->trace, i, m.interval, confidence,
             resp->add_samples());
   }
@@ -476,6 +489,11 @@ grpc::Status ModelService::ImportModel(grpc::ServerContext* ctx,
                                        v1::ModelVersion* resp) {
   GUARD(kTrain, req->camera_id());
   if (req->activate()) GUARD(kActivate, req->camera_id());
+  if (const size_t bytes = req->model().ByteSizeLong(); bytes > wire::kMaxImportBytes) {
+    return ToGrpc(InvalidArgument(
+        "the version is " + std::to_string(bytes) + " bytes; accepted: at most " +
+        std::to_string(wire::kMaxImportBytes) + " (a trained one is far smaller)"));
+  }
   auto domain = FromProto(req->model());
   if (!domain.ok()) return ToGrpc(domain.status());
   auto model =
@@ -619,9 +637,12 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
   if (!confidence.ok()) return ToGrpc(confidence.status());
   auto model = engine_.ModelFor(req->camera_id(), {req->version(), req->alias()});
   if (!model.ok()) return ToGrpc(model.status());
+  // And one snapshot of the extrinsics: every answer names the same.
+  const ExtrinsicsHandle extrinsics = engine_.ExtrinsicsOf(req->camera_id());
   for (int i = 0; i < req->measurements_size(); ++i) {
     Measurement m = FromProto(req->measurements(i));
-    auto c = engine_.CorrectWith(*model, m, req->allow_extrapolation(), *confidence);
+    auto c = engine_.CorrectWith(*model, extrinsics, m, req->allow_extrapolation(),
+                                 *confidence);
     if (!c.ok()) {
       return ToGrpc(Status(c.status().code(), "measurement " + std::to_string(i) + ": " +
                                                   c.status().message()));
@@ -701,22 +722,29 @@ grpc::Status PredictionService::PredictFrameStream(
   // stream's last detected frame showed (vision::MarkerTracker); answers leave in
   // arrival order, through the stream's filters. The request lives in the task, so the
   // frame's bytes outlive the work on them.
+  // A frame's answer, with the extrinsics its markers were mapped with (null: none).
+  struct Answered {
+    v1::FramePredictResponse resp;
+    ExtrinsicsHandle extrinsics;
+  };
   struct Pending {
     std::shared_ptr<v1::FramePredictRequest> req;
-    std::future<v1::FramePredictResponse> answer;
+    std::future<Answered> answer;
   };
   // Declared before the tasks, so that it outlives every one of them.
   vision::MarkerTracker tracker;
   std::deque<Pending> pending;
   FrameStreamFilter filter;
   auto write_oldest = [&] {
-    v1::FramePredictResponse resp = pending.front().answer.get();
+    Answered a = pending.front().answer.get();
+    v1::FramePredictResponse& resp = a.resp;
     filter.Apply(*pending.front().req, &resp);
-    // Smoothed in the camera's frame: the robot's follows it.
-    if (auto e = engine_.ExtrinsicsOf(pending.front().req->camera_id())) {
+    // Smoothed in the camera's frame: the robot's follows it, with the extrinsics the
+    // answer was made with (never a second lookup).
+    if (a.extrinsics) {
       for (auto& m : *resp.mutable_markers())
         if (m.prediction().filtered() && m.prediction().has_robot_x_mm())
-          wire::AddRobotFrame(*e, m.mutable_prediction());
+          wire::AddRobotFrame(*a.extrinsics, m.mutable_prediction());
     }
     pending.pop_front();
     return stream->Write(resp);
@@ -730,24 +758,25 @@ grpc::Status PredictionService::PredictFrameStream(
       // Answered in order, like any failing frame; the stream goes on.
       pending.push_back({req, std::async(std::launch::deferred,
                                          [s = confidence.status(), seq = sequence++] {
-                                           v1::FramePredictResponse resp;
-                                           resp.set_sequence(seq);
-                                           FrameStreamFilter::Fail(s, &resp);
-                                           return resp;
+                                           Answered a;
+                                           a.resp.set_sequence(seq);
+                                           FrameStreamFilter::Fail(s, &a.resp);
+                                           return a;
                                          })});
     } else {
       pending.push_back(
           {req, std::async(std::launch::async,
                            [this, req, c = *confidence, seq = sequence++, &tracker] {
-                             v1::FramePredictResponse resp;
+                             Answered a;
                              auto out = PredictFrameOf(engine_, *req, c, &tracker);
                              if (out.ok()) {
-                               ToProto(*out, req->lux(), &resp);
+                               ToProto(*out, req->lux(), &a.resp);
+                               a.extrinsics = out->extrinsics;
                              } else {
-                               FrameStreamFilter::Fail(out.status(), &resp);
+                               FrameStreamFilter::Fail(out.status(), &a.resp);
                              }
-                             resp.set_sequence(seq);
-                             return resp;
+                             a.resp.set_sequence(seq);
+                             return a;
                            })});
     }
     req = std::make_shared<v1::FramePredictRequest>();
@@ -806,6 +835,11 @@ grpc::Status MonitoringService::Verify(grpc::ServerContext* ctx,
   auto out = engine_.Verify(FromProto(*req), req->allow_extrapolation(), *confidence);
   if (!out.ok()) return ToGrpc(out.status());
   ToProto(out->stored, out->corrections, resp);
+  if (out->extrinsics) {
+    for (v1::VerifyAnswer& a : *resp->mutable_answers())
+      if (a.has_prediction())
+        wire::AddRobotFrame(*out->extrinsics, a.mutable_prediction());
+  }
   return grpc::Status::OK;
 }
 

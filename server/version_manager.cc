@@ -7,10 +7,17 @@ namespace luxpose::server {
 Status VersionManager::LoadServing() {
   LUXPOSE_ASSIGN_OR_RETURN(auto aliases, store_.ListAliases());
   for (const storage::AliasMove& a : aliases) {
-    LUXPOSE_ASSIGN_OR_RETURN(auto model, Load(a.camera_id, a.version));
+    // A version that cannot be read loads quarantined (see Get): the server starts, and
+    // a request on its alias says why it is refused.
+    auto model = Load(a.camera_id, a.version);
+    if (!model.ok()) {
+      spdlog::error("camera {}: {} -> version {} not loaded: {}", a.camera_id, a.alias,
+                    a.version, model.status().message());
+      continue;
+    }
     LUXPOSE_RETURN_IF_ERROR(models_.SetAlias(a.camera_id, a.alias, a.version));
-    observer_.OnVersion(*model);
-    if (a.alias == storage::kProductionAlias) observer_.OnProduction(*model);
+    observer_.OnVersion(**model);
+    if (a.alias == storage::kProductionAlias) observer_.OnProduction(**model);
   }
   LUXPOSE_ASSIGN_OR_RETURN(auto numbers, store_.ListVersionNumbers());
   {
@@ -57,7 +64,19 @@ Result<ModelHandle> VersionManager::Get(const std::string& camera_id, int64_t ve
   }
   if (ModelHandle loaded = models_.Loaded(camera_id, version)) return loaded;
   LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.GetModelVersion(camera_id, version));
+  NoteQuarantine(stored);
   return ModelHandle(std::make_shared<const ModelVersion>(std::move(stored)));
+}
+
+void VersionManager::NoteQuarantine(const ModelVersion& m) {
+  if (m.quarantined.empty()) return;
+  {
+    std::lock_guard lock(quarantine_mu_);
+    if (!quarantined_.emplace(m.camera_id, m.version).second) return;
+  }
+  spdlog::error("camera {}: stored version {} is quarantined and serves nothing: {}",
+                m.camera_id, m.version, m.quarantined);
+  observer_.OnQuarantined(m);
 }
 
 Result<ModelHandle> VersionManager::Load(const std::string& camera_id, int64_t version) {
@@ -69,7 +88,9 @@ Result<ModelHandle> VersionManager::Load(const std::string& camera_id, int64_t v
 
 Result<std::vector<ModelVersion>> VersionManager::List(const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
-  return store_.ListModelVersions(camera_id);
+  LUXPOSE_ASSIGN_OR_RETURN(auto all, store_.ListModelVersions(camera_id));
+  for (const ModelVersion& m : all) NoteQuarantine(m);
+  return all;
 }
 
 Status VersionManager::Delete(const std::string& camera_id, int64_t version) {
@@ -90,7 +111,12 @@ Result<storage::AliasMove> VersionManager::Activate(const std::string& camera_id
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", name));
   // Load before the alias moves: a label may only point at a loaded version.
-  LUXPOSE_RETURN_IF_ERROR(Load(camera_id, version).status());
+  LUXPOSE_ASSIGN_OR_RETURN(auto model, Load(camera_id, version));
+  if (!model->quarantined.empty()) {
+    return FailedPrecondition(
+        "version " + std::to_string(version) +
+        " is quarantined and cannot serve: " + model->quarantined.substr(0, 160));
+  }
   std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(auto move, store_.MoveAlias(camera_id, name, version));
   LUXPOSE_RETURN_IF_ERROR(PublishAlias(move));

@@ -32,7 +32,9 @@ class VersionManager {
                  std::function<void(const std::string&)> on_forget)
       : store_(store), observer_(observer), on_forget_(std::move(on_forget)) {}
 
-  // Loads every version an alias points at, and learns every stored version number.
+  // Loads every version an alias points at, and learns every stored version number. A
+  // stored version that cannot be read or fails its checks loads quarantined (logged,
+  // reported to the observer): it never stops the server from starting.
   Status LoadServing();
 
   // Stores a new version (its number is the camera's next), loads it, and publishes it;
@@ -47,6 +49,7 @@ class VersionManager {
   Status Delete(const std::string& camera_id, int64_t version);
 
   // Loads the version, then points the alias ("" : production) at it.
+  // FAILED_PRECONDITION for a quarantined version.
   Result<storage::AliasMove> Activate(const std::string& camera_id, int64_t version,
                                       const std::string& alias);
   // Points the alias ("": production) back where it pointed before.
@@ -77,6 +80,8 @@ class VersionManager {
   Status PublishAlias(const storage::AliasMove& move);
   // Drops the camera from memory and says so; called with mu_ held.
   void Forget(const std::string& camera_id);
+  // Logs and reports a quarantined version the first time this server meets it.
+  void NoteQuarantine(const ModelVersion& m);
 
   storage::Store& store_;
   EngineObserver& observer_;
@@ -88,6 +93,8 @@ class VersionManager {
   // The version numbers of every camera this server knows of (guarded by mu_), so that
   // a sync can tell versions made or deleted by other servers.
   std::map<std::string, std::set<int64_t>> versions_;
+  std::mutex quarantine_mu_;
+  std::set<std::pair<std::string, int64_t>> quarantined_;  // guarded by quarantine_mu_
 };
 
 }  // namespace luxpose::server

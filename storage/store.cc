@@ -11,6 +11,7 @@
 #include "common/clock.h"
 #include "common/text.h"
 #include "model/regression.h"
+#include "model/version_checks.h"
 #include "storage/copy_rows.h"
 #include "storage/migrations.h"
 #include "storage/version_details.h"
@@ -63,8 +64,9 @@ Result<std::vector<double>> SplitNumbers(const std::string& text) {
   return out;
 }
 
-double NullableDouble(const Statement& s, int column) {
-  return s.IsNull(column) ? std::numeric_limits<double>::quiet_NaN() : s.Double(column);
+// An R² stored as NULL (undefined, by builds before it read 0 there) reads as 0.
+double StoredR2(const Statement& s, int column) {
+  return s.IsNull(column) ? 0.0 : s.Double(column);
 }
 
 std::optional<double> Finite(double v) {
@@ -175,7 +177,7 @@ std::optional<LinearFit> ReadFit(const Statement& s) {
   f.dropped_features = SplitNames(s.Text(12));
   f.span = {s.Double(13), s.Double(14), s.Double(15), s.Double(16)};
   f.figures.samples = static_cast<size_t>(s.Int(17));
-  f.figures.r2 = NullableDouble(s, 18);
+  f.figures.r2 = StoredR2(s, 18);
   f.figures.mae_mm = s.Double(19);
   f.figures.rmse_mm = s.Double(20);
   f.figures.reduction_pct = s.Double(21);
@@ -377,7 +379,9 @@ CopyRows SampleRows(int64_t run_id, int64_t first_row,
     rows.Double(s.true_z_mm);
     if (s.detection) {
       const DetectionStats& d = *s.detection;
-      rows.Int(int64_t{d.frames}).Int(int64_t{d.frames_used}).Int(int64_t{d.frames_found});
+      rows.Int(int64_t{d.frames})
+          .Int(int64_t{d.frames_used})
+          .Int(int64_t{d.frames_found});
       rows.Double(d.x_spread_mm).Double(d.y_spread_mm).Double(d.z_spread_mm);
       rows.Double(d.reprojection_px).Double(d.ambiguity).Int(int64_t{d.frames_outliers});
     } else {
@@ -811,7 +815,7 @@ Status ReadFigures(Statement& fig, ModelVersion& m) {
   fig.Reset();
   fig.Bind(1, m.camera_id).Bind(2, m.version);
   while (fig.Step()) {
-    Figures f{static_cast<size_t>(fig.Int(1)), NullableDouble(fig, 2), fig.Double(3),
+    Figures f{static_cast<size_t>(fig.Int(1)), StoredR2(fig, 2), fig.Double(3),
               fig.Double(4), fig.Double(5)};
     std::string kind = fig.Text(0);
     if (kind == "raw") m.raw = f;
@@ -821,6 +825,42 @@ Status ReadFigures(Statement& fig, ModelVersion& m) {
     if (kind == "holdout_ranged") m.holdout.ranged = f;
   }
   return fig.status();
+}
+
+// A stored version whole: its row, range models, figures and details.
+Result<ModelVersion> ReadWholeVersion(const std::string& camera_id, Statement& v,
+                                      Statement& fit, Statement& fig) {
+  LUXPOSE_ASSIGN_OR_RETURN(ModelVersion m, ReadVersionRow(camera_id, v));
+  LUXPOSE_RETURN_IF_ERROR(ReadRangeModels(fit, m));
+  LUXPOSE_RETURN_IF_ERROR(ReadFigures(fig, m));
+  if (!v.IsNull(13)) LUXPOSE_RETURN_IF_ERROR(DecodeDetails(v.Text(13), m));
+  return m;
+}
+
+// The identity of a stored version, from the columns that cannot fail to read.
+ModelVersion IdentityOf(const std::string& camera_id, Statement& v) {
+  ModelVersion m;
+  m.camera_id = camera_id;
+  m.version = v.Int(0);
+  m.trained_at_unix = v.Int(1);
+  m.server_build = v.Text(5);
+  return m;
+}
+
+// A stored version, checked as an import is; a quarantined stand-in, with why, when it
+// cannot be read whole or fails its checks, so that one bad row never hides the rest.
+ModelVersion ReadVersion(const std::string& camera_id, Statement& v, Statement& fit,
+                         Statement& fig) {
+  Result<ModelVersion> m = Internal("unreadable");
+  try {
+    m = ReadWholeVersion(camera_id, v, fit, fig);
+  } catch (const std::exception& e) {
+    m = Internal(std::string("unreadable: ") + e.what());
+  }
+  if (!m.ok()) return Quarantined(IdentityOf(camera_id, v), m.status().message());
+  Status checked = CheckVersion(*m);
+  if (!checked.ok()) return Quarantined(*m, "fails its checks: " + checked.message());
+  return std::move(*m);
 }
 
 }  // namespace
@@ -846,13 +886,7 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
   if (!fig.ok()) return fig.status();
 
   std::vector<ModelVersion> out;
-  while (v.Step()) {
-    LUXPOSE_ASSIGN_OR_RETURN(ModelVersion m, ReadVersionRow(camera_id, v));
-    LUXPOSE_RETURN_IF_ERROR(ReadRangeModels(*fit, m));
-    LUXPOSE_RETURN_IF_ERROR(ReadFigures(*fig, m));
-    if (!v.IsNull(13)) LUXPOSE_RETURN_IF_ERROR(DecodeDetails(v.Text(13), m));
-    out.push_back(std::move(m));
-  }
+  while (v.Step()) out.push_back(ReadVersion(camera_id, v, *fit, *fig));
   LUXPOSE_RETURN_IF_ERROR(v.status());
   return out;
 }

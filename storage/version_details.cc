@@ -20,8 +20,8 @@ json FiguresJson(const Figures& f) {
 Figures FiguresOf(const json& j) {
   Figures f;
   f.samples = j.at("samples").get<size_t>();
-  f.r2 = j.at("r2").is_null() ? std::numeric_limits<double>::quiet_NaN()
-                              : j.at("r2").get<double>();
+  // An undefined R² was stored as null by builds before it read 0 there.
+  f.r2 = j.at("r2").is_null() ? 0.0 : j.at("r2").get<double>();
   f.mae_mm = j.at("mae_mm").get<double>();
   f.rmse_mm = j.at("rmse_mm").get<double>();
   f.reduction_pct = j.at("reduction_pct").get<double>();

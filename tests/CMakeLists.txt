@@ -33,6 +33,8 @@ target_link_libraries(pages_test PRIVATE luxpose_grpc)
 
 luxpose_unit_test(model_test ${PROJECT_SOURCE_DIR}/model/model_test.cc)
 target_link_libraries(model_test PRIVATE luxpose_model luxpose_run_csv)
+luxpose_unit_test(version_checks_test ${PROJECT_SOURCE_DIR}/model/version_checks_test.cc)
+target_link_libraries(version_checks_test PRIVATE luxpose_model luxpose_run_csv)
 
 # Beside their code too, but against real parts that take seconds: the storage suite on
 # SQLite and PostgreSQL, detection on rendered and real images.
@@ -118,6 +120,11 @@ target_compile_definitions(tls_test PRIVATE LUXPOSE_SERVER_BIN="$<TARGET_FILE:lu
 luxpose_test(validation_test validation_test.cc)
 target_link_libraries(validation_test PRIVATE luxpose_test_support luxpose_client)
 
+# Imports and stored versions that cannot take the server down.
+luxpose_test(stored_versions_test stored_versions_test.cc)
+target_link_libraries(stored_versions_test PRIVATE luxpose_test_support luxpose_client
+                                                   SQLite::SQLite3)
+
 luxpose_test(load_test load_test.cc)
 target_link_libraries(load_test PRIVATE luxpose_test_support luxpose_client)
 
@@ -165,6 +172,9 @@ target_link_libraries(filter_test PRIVATE luxpose_test_support luxpose_client lu
 # contract_edges_test.py holds the edges of the contract; a class still marked @defect
 # (a known defect) is skipped unless
 # LUXPOSE_DEFECT_TESTS=1.
+# Every tests/python/*_test.py is one of its suites, found by the pattern below: so is
+# front_proxy_test.py, which runs deploy/haproxy.cfg's HAProxy (installed by
+# scripts/setup; the suite skips it where haproxy is missing) in front of a server.
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
 # The system interpreter, whose dist-packages hold python3-grpcio and python3-protobuf,
 # ahead of any other python3 on PATH (HINTS are searched before PATH).

@@ -5,10 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <atomic>
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
+#include <thread>
 
 #include "client/client.h"
 #include "rig/render.h"
@@ -205,6 +210,89 @@ TEST_F(ExtrinsicsTest, FittedFromPairsAndEveryAnswerInBothFrames) {
   auto again = client_->Predict(Request());
   ASSERT_TRUE(again.ok());
   ExpectRobotFrame(*again, e);
+}
+
+// While the extrinsics change under them, a batch answers from one snapshot (every
+// answer names the same extrinsics) and a smoothed frame stream maps each answer with
+// the extrinsics it names: robot - camera is that extrinsics' translation.
+TEST_F(ExtrinsicsTest, BatchesAndFrameStreamsArePinnedToOneExtrinsicsWhileItChanges) {
+  std::atomic<bool> done{false};
+  std::mutex mu;
+  std::map<int64_t, double> shift;  // extrinsics id -> its translation in x
+  auto set = [&](int k) {
+    v1::SetExtrinsicsRequest req;
+    req.set_camera_id("cam");
+    v1::Extrinsics* t = req.mutable_transform();
+    for (double v : {1, 0, 0, 0, 1, 0, 0, 0, 1}) t->add_rotation(v);
+    t->mutable_translation()->set_x_mm(10.0 * k);
+    auto r = client_->SetExtrinsics(req);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    std::lock_guard lock(mu);
+    shift[r->extrinsics().id()] = 10.0 * k;
+  };
+  set(1);
+  std::thread changer([&] {
+    for (int k = 2; !done; ++k) set(k);
+  });
+  auto shift_of = [&](int64_t id) {
+    std::lock_guard lock(mu);
+    auto it = shift.find(id);
+    return it == shift.end() ? std::nan("") : it->second;
+  };
+
+  v1::PredictBatchRequest batch;
+  batch.set_camera_id("cam");
+  for (int i = 0; i < 10'000; ++i)
+    wire::ToProto(testing::ActeckRun()[i % 41].measured, batch.add_measurements());
+  std::set<int64_t> seen;
+  for (int round = 0; round < 4; ++round) {
+    auto answers = client_->PredictBatch(batch);
+    ASSERT_TRUE(answers.ok()) << answers.status().ToString();
+    std::set<int64_t> ids;
+    for (const auto& p : answers->predictions()) {
+      ids.insert(p.extrinsics_id());
+      EXPECT_NEAR(p.robot_x_mm() - p.x_mm(), shift_of(p.extrinsics_id()), 1e-6);
+    }
+    EXPECT_EQ(ids.size(), 1u) << "a batch mixed extrinsics";
+    seen.insert(ids.begin(), ids.end());
+  }
+
+  rig::RigScene scene;
+  cv::RNG rng(3);
+  auto stub = v1::PredictionService::NewStub(client_->channel());
+  grpc::ClientContext ctx;
+  auto stream = stub->PredictFrameStream(&ctx);
+  int mapped = 0;
+  for (int i = 0; i < 40; ++i) {
+    std::vector<uchar> png;
+    cv::imencode(".png", rig::RenderFrame(scene, {-7, 33, 600.0 + i}, {150}, rng), png);
+    v1::FramePredictRequest f;
+    f.set_camera_id("cam");
+    f.mutable_frame()->set_encoded(std::string(png.begin(), png.end()));
+    f.set_lux(150);
+    f.set_timestamp_us(1'000'000 + 33'000 * i);
+    f.mutable_filter()->set_min_cutoff_hz(1);
+    ASSERT_TRUE(stream->Write(f));
+  }
+  stream->WritesDone();
+  v1::FramePredictResponse resp;
+  while (stream->Read(&resp)) {
+    for (const auto& m : resp.markers()) {
+      const v1::Prediction& p = m.prediction();
+      ASSERT_TRUE(p.has_robot_x_mm());
+      EXPECT_NEAR(p.robot_x_mm() - p.x_mm(), shift_of(p.extrinsics_id()), 1e-6)
+          << "frame " << resp.sequence() << " mapped with other extrinsics";
+      seen.insert(p.extrinsics_id());
+      ++mapped;
+    }
+  }
+  EXPECT_TRUE(stream->Finish().ok());
+  done = true;
+  changer.join();
+  EXPECT_GT(mapped, 30);
+  std::printf(
+      "%d frame answers and 4 batches of 10,000 over %zu extrinsics, %zu changes\n",
+      mapped, seen.size(), shift.size());
 }
 
 // Each change is an event to watchers and a line of the history; rollback undoes the

@@ -230,7 +230,7 @@ TEST(Validation, EveryBadRequestIsNamedAndNothingStoredChanges) {
              .status();
        },
        Code::kInvalidArgument,
-       "intrinsics fx -5 is not accepted; accepted: a focal length > 0"},
+       "intrinsics fx -5 is not accepted; accepted: a focal length of 1 to 100000 px"},
       {"unknown dictionary",
        [&] {
          return c

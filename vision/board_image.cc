@@ -5,6 +5,7 @@
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/text.h"
 #include "vision/dictionary.h"
 #include "vision/marker_image.h"
 
@@ -99,7 +100,7 @@ Result<cv::Mat> DrawPrintableMarker(const std::string& dictionary, int id, doubl
                                     double dpi) {
   LUXPOSE_RETURN_IF_ERROR(CheckDpi(dpi));
   if (!(side_mm >= 5 && side_mm <= 2000)) {
-    return InvalidArgument("marker side " + std::to_string(side_mm) +
+    return InvalidArgument("marker side " + ShowNumber(side_mm, 6) +
                            " mm is not accepted; accepted: 5 to 2000 mm");
   }
   LUXPOSE_ASSIGN_OR_RETURN(Dictionary d, FindDictionary(dictionary));

@@ -69,6 +69,13 @@ Camera FromProto(const v1::Camera& p) {
   return c;
 }
 
+Status CheckEnums(const v1::Camera& p) {
+  if (v1::DistortionModel_IsValid(p.intrinsics().distortion_model())) return Status::Ok();
+  return InvalidArgument(
+      "intrinsics.distortion_model " + std::to_string(p.intrinsics().distortion_model()) +
+      " is not defined; accepted: 0 (RADIAL_TANGENTIAL) or 1 (FISHEYE)");
+}
+
 void ToProto(const Camera& c, int64_t serving_version,
              const std::map<std::string, int64_t>& aliases, v1::Camera* p) {
   p->set_id(c.id);

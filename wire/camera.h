@@ -26,6 +26,10 @@ void ToProto(const VisionConfig& v, v1::Camera* p);
 // A camera as a client registers it: boundaries left at the default when the message
 // has none, min_samples_per_range 0 meaning the default. Unchecked (ValidateCamera).
 Camera FromProto(const v1::Camera& p);
+// INVALID_ARGUMENT when `p` holds an enum value the contract does not define (a
+// distortion_model other than RADIAL_TANGENTIAL or FISHEYE), which FromProto could
+// only guess at.
+Status CheckEnums(const v1::Camera& p);
 // A camera with where its aliases point (`serving_version`: production, 0 when none).
 void ToProto(const Camera& c, int64_t serving_version,
              const std::map<std::string, int64_t>& aliases, v1::Camera* p);

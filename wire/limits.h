@@ -15,4 +15,12 @@ inline constexpr int kMaxBatchMeasurements = 10'000;
 inline constexpr int kMaxPageSize = 1'000;
 inline constexpr size_t kListPageBytes = 3 << 20;
 
+// An imported version, as the ModelVersion message: a trained one is tens of kB, and a
+// version within VersionLimits stays well under this.
+inline constexpr size_t kMaxImportBytes = 2 << 20;
+
+// A GetReport answer carries at most this many training samples (every k-th beyond):
+// with its 10,000 verifications and the version, it stays under 3 MB.
+inline constexpr size_t kMaxReportSamples = 12'000;
+
 }  // namespace luxpose::wire

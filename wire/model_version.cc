@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "model/interval.h"
+#include "model/version_checks.h"
 #include "wire/interval.h"
 
 namespace luxpose::wire {
@@ -144,6 +145,7 @@ void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliase
   ToProto(m.ranged, p->mutable_ranged());
   ToProto(m.holdout, p->mutable_holdout());
   p->set_server_build(m.server_build);
+  p->set_quarantined(m.quarantined);
 }
 
 namespace {
@@ -265,9 +267,34 @@ Status ChoiceFromProto(const v1::ModelVersion& p, ModelVersion& m) {
   return Status::Ok();
 }
 
+// The counts of `p` within VersionLimits, before anything is converted: an oversized
+// import costs no more than its parse. The rest is CheckVersion's, after conversion.
+Status CheckCounts(const v1::ModelVersion& p) {
+  using L = VersionLimits;
+  const std::pair<const char*, size_t> counts[] = {
+      {"candidates", L::kMaxCandidates},
+      {"methods", L::kMaxMethods},
+      {"run_ids", L::kMaxRunIds},
+      {"ranges", LightRanges::kMaxBoundaries + 1}};
+  const int sizes[] = {p.candidates_size(), p.methods_size(), p.run_ids_size(),
+                       p.ranges_size()};
+  for (size_t i = 0; i < std::size(sizes); ++i) {
+    if (static_cast<size_t>(sizes[i]) > counts[i].second) {
+      return InvalidArgument(std::string("model.") + counts[i].first + " holds " +
+                             std::to_string(sizes[i]) + " entries; accepted: at most " +
+                             std::to_string(counts[i].second));
+    }
+  }
+  if (!p.quarantined().empty())
+    return InvalidArgument(
+        "model is quarantined (see its 'quarantined'); import a sound one");
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
+  LUXPOSE_RETURN_IF_ERROR(CheckCounts(p));
   LUXPOSE_ASSIGN_OR_RETURN(auto ranges, LightRanges::Make({p.boundaries_lux().begin(),
                                                            p.boundaries_lux().end()}));
   ModelVersion m;
