@@ -158,6 +158,11 @@ Metrics::Metrics()
               .Name("luxpose_model_r2")
               .Help("In-sample R^2 of a version's per-range correction")
               .Register(*registry_)),
+      quarantined_(prometheus::BuildGauge()
+                       .Name("luxpose_version_quarantined")
+                       .Help("1 for a stored version that failed its checks when read "
+                             "and serves nothing")
+                       .Register(*registry_)),
       coverage_(prometheus::BuildGauge()
                     .Name("luxpose_interval_holdout_coverage_ratio")
                     .Help("Held-out coverage of a version's prediction interval, overall "
@@ -206,11 +211,13 @@ Metrics::Metrics()
 
 int Metrics::Serve(const std::string& listen) {
   try {
-    // Enough threads that idle connections cannot hold every one, and a request
-    // timeout that frees a thread a silent connection holds.
+    // Idle connections (silent, or a request half sent) each hold a thread until the
+    // request timeout and queue ahead of a scrape: threads and timeout bound the wait,
+    // the backlog keeps the scrape's SYN from being dropped (see metrics.h).
     exposer_ = std::make_unique<prometheus::Exposer>(std::vector<std::string>{
         "listening_ports", listen, "num_threads", std::to_string(kExposerThreads),
-        "request_timeout_ms", std::to_string(kExposerRequestTimeoutMs)});
+        "request_timeout_ms", std::to_string(kExposerRequestTimeoutMs), "listen_backlog",
+        std::to_string(kExposerListenBacklog)});
   } catch (const std::exception& e) {
     spdlog::critical(
         "cannot serve metrics on {}: {}. Is another luxpose-server on this host? Give "
@@ -253,6 +260,7 @@ void Metrics::OnTraining(double seconds, bool ok) {
 }
 
 void Metrics::OnVersion(const ModelVersion& m) {
+  if (!m.quarantined.empty()) return;  // its figures are gone: OnQuarantined says so
   std::string version = std::to_string(m.version);
   holdout_mae_.Add({{"camera", m.camera_id}, {"version", version}, {"model", "ranged"}})
       .Set(m.holdout.ranged.mae_mm / 1000);
@@ -282,6 +290,7 @@ void Metrics::OnVersionDeleted(const std::string& camera_id, int64_t version) {
         &holdout_mae_.Add({{"camera", camera_id}, {"version", v}, {"model", model}}));
   }
   r2_.Remove(&r2_.Add({{"camera", camera_id}, {"version", v}}));
+  quarantined_.Remove(&quarantined_.Add({{"camera", camera_id}, {"version", v}}));
   std::vector<std::string> groups = {"all", "depth_near", "depth_middle", "depth_far"};
   for (size_t r = 1; r <= IntervalCalibration::kMaxGroups; ++r)
     groups.push_back("range_" + std::to_string(r));
@@ -289,6 +298,11 @@ void Metrics::OnVersionDeleted(const std::string& camera_id, int64_t version) {
     coverage_.Remove(
         &coverage_.Add({{"camera", camera_id}, {"version", v}, {"group", group}}));
   }
+}
+
+void Metrics::OnQuarantined(const ModelVersion& m) {
+  quarantined_.Add({{"camera", m.camera_id}, {"version", std::to_string(m.version)}})
+      .Set(1);
 }
 
 void Metrics::OnProduction(const ModelVersion& m) {

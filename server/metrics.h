@@ -29,9 +29,17 @@ class Metrics : public EngineObserver {
   // Serves /metrics on `listen` (host:port, port 0: any). Throws nothing; returns the
   // port bound, or 0 when it cannot listen.
   int Serve(const std::string& listen);
-  // Idle connections each hold an exposer thread until the request timeout.
-  static constexpr int kExposerThreads = 16;
-  static constexpr int kExposerRequestTimeoutMs = 2000;
+  // Every /metrics connection holds an exposer (civetweb) thread until its request has
+  // arrived or the request timeout has passed, in the order the connections came: a
+  // scrape waits about idle connections x timeout / threads (512 idle: 0.4 s; was 16
+  // threads and 2 s: 128 idle, 16 s; docs/operations.md). A scraper sends its request
+  // with the connection, so 50 ms is ample (on a loaded host scrapes first failed at
+  // 2 ms); it bounds a half-sent request too. The kernel queues up to the backlog
+  // (capped by net.core.somaxconn) before civetweb accepts; past it a scrape's SYN is
+  // dropped and retried a second later.
+  static constexpr int kExposerThreads = 64;
+  static constexpr int kExposerRequestTimeoutMs = 50;
+  static constexpr int kExposerListenBacklog = 4096;
 
   // Counts and times every RPC: install on the ServerBuilder.
   std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>
@@ -44,6 +52,7 @@ class Metrics : public EngineObserver {
   void OnTraining(double seconds, bool ok) override;
   void OnVersion(const ModelVersion& model) override;
   void OnVersionDeleted(const std::string& camera_id, int64_t version) override;
+  void OnQuarantined(const ModelVersion& model) override;
   void OnProduction(const ModelVersion& model) override;
   void OnStoredCounts(int64_t runs, int64_t samples) override;
   void OnCameraDeleted(const std::string& camera_id) override;
@@ -65,6 +74,8 @@ class Metrics : public EngineObserver {
   prometheus::Family<prometheus::Gauge>& production_version_;
   prometheus::Family<prometheus::Gauge>& holdout_mae_;
   prometheus::Family<prometheus::Gauge>& r2_;
+  // 1 for every stored version this server found quarantined (it serves nothing).
+  prometheus::Family<prometheus::Gauge>& quarantined_;
   // Held-out coverage of a version's interval: overall ("all"), per depth third
   // ("depth_near", "depth_middle", "depth_far") and per light range ("range_1"...).
   prometheus::Family<prometheus::Gauge>& coverage_;

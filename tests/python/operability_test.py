@@ -58,6 +58,23 @@ class OperabilityTest(unittest.TestCase):
             for s in idle:
                 s.close()
 
+    def test_128_idle_connections_delay_a_scrape_under_a_second(self):
+        # Each idle connection holds one of 64 exposer threads for the 50 ms request
+        # timeout, ahead of the scrape: about 0.1 s here (16 s with 16 threads and 2 s).
+        idle = []
+        self.addCleanup(lambda: [s.close() for s in idle])
+        for _ in range(128):
+            idle.append(socket.create_connection(("127.0.0.1", self.server.metrics_port)))
+        seconds = []
+        for _ in range(3):
+            start = time.monotonic()
+            self.assertIn("luxpose_runs_stored", self.scrape(timeout_s=30.0))
+            seconds.append(time.monotonic() - start)
+        print(f"\n  128 idle connections: scrapes took "
+              f"{', '.join(f'{s:.3f}' for s in seconds)} s", file=sys.stderr)
+        for s in seconds:
+            self.assertLess(s, 1.0, seconds)
+
     def test_unknown_methods_share_one_label(self):
         for i in range(20):
             call = self.channel.unary_unary(f"/luxpose.v1.Nope{i}/Call{i}",
