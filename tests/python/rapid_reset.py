@@ -10,20 +10,29 @@ each new odd stream id. A reader thread reads and discards everything the server
 GOAWAY and whether the server closed the connection. Frames are hand-written: stdlib
 only. Only loopback addresses are accepted.
 
+With --tls the same frames go over TLS (stdlib ssl, ALPN "h2", no certificate check):
+the way to attack a TLS-terminating front proxy, such as deploy/haproxy.cfg's.
+
 Usage:
 
   # against a running server (optionally measuring its process):
   python3 rapid_reset.py --port 50051 --seconds 3 [--pid PID] [--health]
   # start a server of its own (tests/python/server.py), measure it, stop it:
   python3 rapid_reset.py --spawn build/server/luxpose-server --seconds 3 --runs 3
+  # the same with deploy/haproxy.cfg in front of it, attacked over TLS:
+  python3 rapid_reset.py --spawn build/server/luxpose-server --proxy --seconds 3 --runs 3
+  # at a TLS front proxy on 8443, measuring the server behind it, health probed direct:
+  python3 rapid_reset.py --port 8443 --tls --pid PID --health --health-port 50051
 
 Importable:
 
-  attack(port, seconds=3.0) -> dict             the figures of one attack
+  attack(port, seconds=3.0, tls=False) -> dict  the figures of one attack
   proc_sample(pid) -> dict                      CPU seconds, RSS of a process
   health_latency(address) -> (seconds, status)  one grpc.health.v1.Health/Check
+  tls_credentials(ca_file) -> (credentials, options)  a TLS channel's, for the two above
   measure(port, pid, seconds=3.0) -> dict       attack + CPU/RSS + health during/after
   measure_spawned(binary, seconds=3.0) -> dict  the same against a fresh server
+                                                (proxy=True: behind deploy/haproxy.cfg)
 
 The gRPC parts (health checks, --spawn) need Debian's python3-grpcio; the attack alone
 does not.
@@ -34,6 +43,7 @@ import json
 import os
 import select
 import socket
+import ssl
 import struct
 import sys
 import threading
@@ -102,11 +112,11 @@ def hpack_literal(name, value):
     return b"\x00" + hpack_string(name) + hpack_string(value)
 
 
-def request_headers(authority, path=PREDICT_PATH):
+def request_headers(authority, path=PREDICT_PATH, scheme="http"):
     # Literals without indexing leave the dynamic table untouched, so one block serves
     # every stream of the connection.
     return b"".join(hpack_literal(n, v) for n, v in (
-        (":method", "POST"), (":scheme", "http"), (":path", path),
+        (":method", "POST"), (":scheme", scheme), (":path", path),
         (":authority", authority), ("content-type", "application/grpc"),
         ("te", "trailers")))
 
@@ -115,11 +125,74 @@ def request_headers(authority, path=PREDICT_PATH):
 # The attack
 # ---------------------------------------------------------------------------
 
+class _Tls:
+    """TLS on the connection's socket through memory BIOs (ssl.SSLObject): the socket
+    I/O stays the non-blocking poll loops of the cleartext path, and the one SSLObject,
+    shared by the sender and the reader thread, is only used under a lock (an OpenSSL
+    connection must not be used by two threads at once). Never verifies the
+    certificate: loopback only, it attacks, it does not trust."""
+
+    def __init__(self, sock, server_name=None, timeout_s=5.0):
+        ctx = ssl.SSLContext(ssl.PROTOCOL_TLS_CLIENT)
+        ctx.check_hostname = False
+        ctx.verify_mode = ssl.CERT_NONE
+        ctx.set_alpn_protocols(["h2"])
+        self.incoming, self.outgoing = ssl.MemoryBIO(), ssl.MemoryBIO()
+        self.obj = ctx.wrap_bio(self.incoming, self.outgoing, server_hostname=server_name)
+        self.lock = threading.Lock()
+        sock.settimeout(timeout_s)
+        while True:
+            try:
+                self.obj.do_handshake()
+                break
+            except ssl.SSLWantReadError:
+                pending = self.outgoing.read()
+                if pending:
+                    sock.sendall(pending)
+                data = sock.recv(1 << 16)
+                if not data:
+                    raise ConnectionError("TLS handshake: the server closed the "
+                                          "connection")
+                self.incoming.write(data)
+        pending = self.outgoing.read()
+        if pending:
+            sock.sendall(pending)
+        sock.settimeout(None)
+        self.alpn = self.obj.selected_alpn_protocol()
+        self.version = self.obj.version()
+
+    def encrypt(self, data):
+        """The TLS records of data (and of anything OpenSSL left to send before it)."""
+        view = memoryview(data)
+        with self.lock:
+            while view:
+                view = view[self.obj.write(view):]
+            return self.outgoing.read()
+
+    def decrypt(self, data):
+        """(plaintext, closed): what data (received bytes) decrypts to, and whether the
+        server ended TLS (close_notify)."""
+        out = []
+        with self.lock:
+            self.incoming.write(data)
+            while True:
+                try:
+                    chunk = self.obj.read(1 << 16)
+                except ssl.SSLWantReadError:
+                    return b"".join(out), False
+                except ssl.SSLZeroReturnError:
+                    return b"".join(out), True
+                if not chunk:
+                    return b"".join(out), True
+                out.append(chunk)
+
+
 class _Connection:
     """The socket, a send lock, and what the reader thread saw."""
 
-    def __init__(self, sock, ack_settings):
+    def __init__(self, sock, ack_settings, tls=None):
         self.sock = sock
+        self.tls = tls  # a _Tls, or None for cleartext
         self.ack_settings = ack_settings
         self.lock = threading.Lock()
         self.stop = threading.Event()
@@ -143,10 +216,22 @@ class _Connection:
         """Writes all of data (non-blocking sends + poll); False when the connection is
         gone. A frame begun is finished if at all possible, so `deadline` only bounds
         the wait for the socket to become writable before the first byte; a server that
-        reads nothing for STUCK_S fails the write (and the attack) instead."""
-        view = memoryview(data)
+        reads nothing for STUCK_S fails the write (and the attack) instead. Over TLS
+        the data is encrypted once the socket is writable: records made are sent."""
         poller = select.poll()
         poller.register(self.sock, select.POLLOUT)
+        if self.tls is not None:
+            if deadline is not None:
+                wait_ms = max(0, int((deadline - time.monotonic()) * 1000))
+                if not poller.poll(wait_ms):
+                    return None  # not writable before the deadline: nothing sent
+                deadline = None
+            try:
+                data = self.tls.encrypt(data)
+            except ssl.SSLError as e:
+                self.mark_closed(f"TLS: {e}")
+                return False
+        view = memoryview(data)
         sent_any = False
         stuck_at = time.monotonic() + STUCK_S
         while view:
@@ -179,19 +264,32 @@ def _reader(conn):
     buf = bytearray()
     poller = select.poll()
     poller.register(conn.sock, select.POLLIN)
+    # Over TLS, records read along with the handshake's wait in the BIO: decrypt them
+    # first (the server's SETTINGS may be among them).
+    buffered = conn.tls is not None
     while not conn.stop.is_set():
-        if not poller.poll(100):
-            continue
-        try:
-            chunk = conn.sock.recv(1 << 16)
-        except (BlockingIOError, InterruptedError):
-            continue
-        except OSError as e:
-            conn.mark_closed(f"recv: {e.__class__.__name__}: {e}")
-            return
-        if not chunk:
-            conn.mark_closed("EOF from server")
-            return
+        if buffered:
+            buffered, chunk = False, b""
+        else:
+            if not poller.poll(100):
+                continue
+            try:
+                chunk = conn.sock.recv(1 << 16)
+            except (BlockingIOError, InterruptedError):
+                continue
+            except OSError as e:
+                conn.mark_closed(f"recv: {e.__class__.__name__}: {e}")
+                return
+            if not chunk:
+                conn.mark_closed("EOF from server")
+                return
+        tls_closed = False
+        if conn.tls is not None:
+            try:
+                chunk, tls_closed = conn.tls.decrypt(chunk)
+            except ssl.SSLError as e:
+                conn.mark_closed(f"TLS: {e}")
+                return
         conn.bytes_received += len(chunk)
         buf += chunk
         while len(buf) >= 9:
@@ -227,6 +325,9 @@ def _reader(conn):
                     conn.goaway = goaway
                 if len(conn.goaways) < 10:
                     conn.goaways.append(goaway)
+        if tls_closed:
+            conn.mark_closed("TLS close_notify from server")
+            return
 
 
 def _check_loopback(host):
@@ -236,7 +337,7 @@ def _check_loopback(host):
 
 def attack(port, host="127.0.0.1", seconds=3.0, streams=0, batch=100,
            ack_settings=True, end_stream=False, linger_s=1.0, path=PREDICT_PATH,
-           on_send_end=None):
+           on_send_end=None, tls=False, server_name=None):
     """One rapid-reset connection; returns a dict of figures.
 
     seconds: how long to send (at most MAX_SECONDS); streams: stop after this many
@@ -244,7 +345,9 @@ def attack(port, host="127.0.0.1", seconds=3.0, streams=0, batch=100,
     SETTINGS (without the ACK its MAX_CONCURRENT_STREAMS never applies); end_stream: set
     END_STREAM on HEADERS; linger_s: how long to keep reading after the last stream, to
     see a GOAWAY or the close; on_send_end: called with no argument when the last
-    stream has been written (measure() samples the server there)."""
+    stream has been written (measure() samples the server there); tls: speak TLS
+    (ALPN h2, the certificate not checked; ValueError unless the server picks h2);
+    server_name: the TLS SNI (default none)."""
     _check_loopback(host)
     seconds = min(float(seconds), MAX_SECONDS)
     if seconds <= 0 and streams <= 0:
@@ -256,12 +359,24 @@ def attack(port, host="127.0.0.1", seconds=3.0, streams=0, batch=100,
     batch = max(1, min(int(batch), 10000))
 
     sock = socket.create_connection((host, port), timeout=5)
-    sock.settimeout(None)
     sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-    conn = _Connection(sock, ack_settings)
+    session = None
+    if tls:
+        try:
+            session = _Tls(sock, server_name)
+        except BaseException:
+            sock.close()
+            raise
+        if session.alpn != "h2":
+            sock.close()
+            raise ValueError(f"TLS to {host}:{port}: ALPN chose {session.alpn!r}, not h2")
+    sock.settimeout(None)
+    conn = _Connection(sock, ack_settings, session)
     reader = threading.Thread(target=_reader, args=(conn,), daemon=True)
     result = {"host": host, "port": port, "seconds_asked": seconds,
-              "ack_settings": ack_settings, "end_stream": end_stream}
+              "ack_settings": ack_settings, "end_stream": end_stream, "tls": bool(tls)}
+    if session is not None:
+        result.update(tls_version=session.version, alpn=session.alpn)
     sent, next_id, unit = 0, 1, 0
     t_start = t_end = time.monotonic()
     try:
@@ -274,7 +389,7 @@ def attack(port, host="127.0.0.1", seconds=3.0, streams=0, batch=100,
             time.sleep(0.05)  # let the reader's ACK go out first
 
         # One batch: `batch` x (HEADERS + RST_STREAM), stream ids patched in place.
-        block = request_headers(f"{host}:{port}", path)
+        block = request_headers(f"{host}:{port}", path, "https" if tls else "http")
         hflags = FLAG_END_HEADERS | (FLAG_END_STREAM if end_stream else 0)
         one = frame(HEADERS, hflags, 1, block) + frame(RST_STREAM, 0, 1,
                                                        struct.pack(">I", CANCEL))
@@ -368,13 +483,31 @@ def proc_sample(pid):
 # A normal call still answering
 # ---------------------------------------------------------------------------
 
-def health_latency(address, timeout_s=1.0, channel=None):
+def tls_credentials(ca_file, server_name="localhost"):
+    """(credentials, channel options) of a TLS channel that trusts the certificate(s) in
+    ca_file and checks the name server_name (a self-signed one's CN or SAN) whatever
+    the address dialled: for health_latency, HealthProbe and measure()."""
+    import grpc
+    with open(ca_file, "rb") as f:
+        credentials = grpc.ssl_channel_credentials(root_certificates=f.read())
+    return credentials, (("grpc.ssl_target_name_override", server_name),)
+
+
+def _channel(address, credentials=None, options=()):
+    import grpc
+    if credentials is None:
+        return grpc.insecure_channel(address, options=list(options))
+    return grpc.secure_channel(address, credentials, options=list(options))
+
+
+def health_latency(address, timeout_s=1.0, channel=None, credentials=None, options=()):
     """One grpc.health.v1.Health/Check (service ""): (seconds, status or error name).
-    Status 1 is SERVING. Needs python3-grpcio."""
+    Status 1 is SERVING. Without a channel, one of its own: cleartext, or TLS with
+    credentials (and options, see tls_credentials). Needs python3-grpcio."""
     import grpc
     own = channel is None
     if own:
-        channel = grpc.insecure_channel(address)
+        channel = _channel(address, credentials, options)
     try:
         call = channel.unary_unary(HEALTH_PATH, request_serializer=None,
                                    response_deserializer=None)
@@ -395,12 +528,12 @@ def health_latency(address, timeout_s=1.0, channel=None):
 class HealthProbe:
     """Health/Check every interval_s on its own connection, in a thread."""
 
-    def __init__(self, address, interval_s=0.1, timeout_s=1.0):
-        import grpc
+    def __init__(self, address, interval_s=0.1, timeout_s=1.0, credentials=None,
+                 options=()):
         self.address, self.interval_s, self.timeout_s = address, interval_s, timeout_s
         # Its own subchannel: not sharing a connection with any other channel.
-        self.channel = grpc.insecure_channel(
-            address, options=[("grpc.use_local_subchannel_pool", 1)])
+        self.channel = _channel(address, credentials,
+                                (("grpc.use_local_subchannel_pool", 1),) + tuple(options))
         self.samples = []
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
@@ -441,18 +574,25 @@ def summarize_health(samples, timeout_s=1.0):
 # Measurement
 # ---------------------------------------------------------------------------
 
-def measure(port, pid, seconds=3.0, streams=0, settle_s=5.0, health=True, **attack_kw):
+def measure(port, pid, seconds=3.0, streams=0, settle_s=5.0, health=True,
+            health_address=None, health_credentials=None, health_options=(), **attack_kw):
     """Attack a running server on 127.0.0.1:port and measure its process pid: CPU
     seconds during the attack and the settle_s after it, RSS before / right after /
-    settle_s after, health latency during the attack and after it."""
-    address = f"127.0.0.1:{port}"
+    settle_s after, health latency during the attack and after it.
+
+    Health goes to health_address (default: the attacked port), cleartext or with
+    health_credentials and health_options (tls_credentials); pid may be a server behind
+    the attacked port (a front proxy: attack_kw tls=True)."""
+    address = health_address or f"127.0.0.1:{port}"
+    hkw = {"credentials": health_credentials, "options": health_options}
     if health:
-        health_latency(address, 5.0)  # warm: the first call's costs are not the attack's
+        # Warm: the first call's costs are not the attack's.
+        health_latency(address, 5.0, **hkw)
     before = proc_sample(pid)
     at_end = []
     attack_kw["on_send_end"] = lambda: at_end.append(proc_sample(pid))
     if health:
-        probe = HealthProbe(address)
+        probe = HealthProbe(address, **hkw)
         with probe:
             figures = attack(port, seconds=seconds, streams=streams, **attack_kw)
         during = probe.summary()
@@ -461,13 +601,13 @@ def measure(port, pid, seconds=3.0, streams=0, settle_s=5.0, health=True, **atta
     after = proc_sample(pid)
     after_health = None
     if health:
-        dt, status = health_latency(address, 1.0)
+        dt, status = health_latency(address, 1.0, **hkw)
         after_health = {"ms": round(dt * 1000, 1), "status": status}
     time.sleep(settle_s)
     settled = proc_sample(pid)
     settled_health = None
     if health:
-        dt, status = health_latency(address, 1.0)
+        dt, status = health_latency(address, 1.0, **hkw)
         settled_health = {"ms": round(dt * 1000, 1), "status": status}
     end = at_end[0] if at_end else after
     wall = end["t"] - before["t"]
@@ -493,17 +633,43 @@ def measure(port, pid, seconds=3.0, streams=0, settle_s=5.0, health=True, **atta
     return figures
 
 
-def measure_spawned(binary, seconds=3.0, extra_args=(), **kw):
+def measure_spawned(binary, seconds=3.0, extra_args=(), proxy=False, **kw):
     """measure() against a fresh luxpose-server (tests/python/server.py) that is always
-    stopped afterwards."""
+    stopped afterwards. proxy: put deploy/haproxy.cfg in front of it (a throwaway
+    certificate, tests/python/front_proxy.py), attack the proxy over TLS and probe
+    health through it; figures["proxy"] has the proxy's CPU and RSS."""
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     from server import LuxposeServer
     with LuxposeServer(binary, extra_args=extra_args) as srv:
         port = int(srv.address.rsplit(":", 1)[1])
-        time.sleep(1.0)  # idle baseline
-        figures = measure(port, srv.proc.pid, seconds=seconds, **kw)
-        figures["server"]["alive"] = srv.running()
-        return figures
+        if not proxy:
+            time.sleep(1.0)  # idle baseline
+            figures = measure(port, srv.proc.pid, seconds=seconds, **kw)
+            figures["server"]["alive"] = srv.running()
+            return figures
+        import shutil
+        import tempfile
+        from front_proxy import CERT_NAME, FrontProxy, make_cert
+        directory = tempfile.mkdtemp(prefix="luxpose-proxy-")
+        try:
+            cert, bundle = make_cert(directory)
+            credentials, options = tls_credentials(cert, CERT_NAME)
+            with FrontProxy(srv.address, bundle, directory) as front:
+                time.sleep(1.0)  # idle baseline
+                before = proc_sample(front.proc.pid)
+                figures = measure(front.port, srv.proc.pid, seconds=seconds,
+                                  health_address=front.address,
+                                  health_credentials=credentials, health_options=options,
+                                  tls=True, **kw)
+                after = proc_sample(front.proc.pid)
+                figures["server"]["alive"] = srv.running()
+                figures["proxy"] = {"cpu_s": round(after["cpu_s"] - before["cpu_s"], 2),
+                                    "rss_mb_before": round(before["rss_kb"] / 1024, 1),
+                                    "rss_mb_after": round(after["rss_kb"] / 1024, 1),
+                                    "alive": front.running()}
+                return figures
+        finally:
+            shutil.rmtree(directory, ignore_errors=True)
 
 
 def _row(run, f):
@@ -514,7 +680,9 @@ def _row(run, f):
             f"{goaway:<14} {str(f['closed_by_server']):<6} {s['cpu_s_attack']:>6} "
             f"{s['rss_mb_before']:>7} {s['rss_mb_after']:>7} "
             f"{s[[k for k in s if k.startswith('rss_mb_after_')][0]]:>7} "
-            f"{str(h.get('p50_ms')):>7} {str(h.get('max_ms')):>7} {h.get('failed', '-')!s:>5}")
+            f"{str(h.get('p50_ms')):>7} {str(h.get('max_ms')):>7} {h.get('failed', '-')!s:>5}"
+            + (f" {f['proxy']['cpu_s']:>6} {f['proxy']['rss_mb_after']:>6}"
+               if "proxy" in f else ""))
 
 
 def main(argv=None):
@@ -532,18 +700,42 @@ def main(argv=None):
     p.add_argument("--no-settings-ack", action="store_true",
                    help="never ACK the server SETTINGS (its stream limit then never applies)")
     p.add_argument("--end-stream", action="store_true", help="END_STREAM on each HEADERS")
+    p.add_argument("--tls", action="store_true",
+                   help="attack over TLS (ALPN h2, certificate not checked): a TLS front "
+                        "proxy such as deploy/haproxy.cfg's")
+    p.add_argument("--server-name", default=None,
+                   help="with --tls: the SNI sent; with --ca: the name checked "
+                        "(default localhost)")
     p.add_argument("--pid", type=int, help="with --port: measure this server process")
     p.add_argument("--health", action="store_true",
                    help="with --port --pid: probe grpc health during and after")
+    p.add_argument("--health-port", type=int,
+                   help="with --health: probe 127.0.0.1:PORT instead of --port (e.g. the "
+                        "server behind the proxy)")
+    p.add_argument("--ca", metavar="PEM",
+                   help="with --health: probe over TLS trusting this certificate (e.g. the "
+                        "proxy's self-signed one)")
     p.add_argument("--settle", type=float, default=5.0,
                    help="seconds to wait before the last RSS sample (default 5)")
     p.add_argument("--runs", type=int, default=1, help="with --spawn: fresh servers in turn")
+    p.add_argument("--proxy", action="store_true",
+                   help="with --spawn: deploy/haproxy.cfg's HAProxy in front (a throwaway "
+                        "certificate); attack it over TLS, probe health through it")
     p.add_argument("--server-arg", action="append", default=[],
                    help="with --spawn: one more luxpose-server argument (repeatable)")
     p.add_argument("--json", action="store_true", help="print the figures as JSON")
     a = p.parse_args(argv)
     kw = dict(streams=a.streams, batch=a.batch, ack_settings=not a.no_settings_ack,
               end_stream=a.end_stream)
+    if a.tls:
+        kw.update(tls=True, server_name=a.server_name)
+    if a.tls and a.spawn:
+        p.error("--tls attacks a TLS port: --port (a front proxy, or a server with "
+                "--tls-cert), or --spawn with --proxy")
+    if a.proxy and not a.spawn:
+        p.error("--proxy goes with --spawn")
+    if a.tls and a.health and not (a.ca or a.health_port):
+        p.error("--tls --health: give --ca PEM (probe over TLS) or --health-port PORT")
     try:
         _check_loopback(a.host)
     except ValueError as e:
@@ -552,17 +744,23 @@ def main(argv=None):
     if a.spawn:
         for _ in range(max(1, a.runs)):
             results.append(measure_spawned(a.spawn, a.seconds, extra_args=a.server_arg,
-                                           settle_s=a.settle, **kw))
+                                           proxy=a.proxy, settle_s=a.settle, **kw))
     elif a.pid:
+        hkw = {}
+        if a.health_port:
+            hkw["health_address"] = f"127.0.0.1:{a.health_port}"
+        if a.ca:
+            hkw["health_credentials"], hkw["health_options"] = tls_credentials(
+                a.ca, a.server_name or "localhost")
         results.append(measure(a.port, a.pid, a.seconds, settle_s=a.settle,
-                               health=a.health, **kw))
+                               health=a.health, **hkw, **kw))
     else:
         results.append(attack(a.port, host=a.host, seconds=a.seconds, **kw))
     if a.json or "server" not in results[0]:
         print(json.dumps(results if len(results) > 1 else results[0], indent=2))
         return 0
     print("run  streams  per_s   goaway         closed  cpu_s  rss_MB  after  +settle "
-          "hp50_ms hmax_ms hfail")
+          "hp50_ms hmax_ms hfail" + (" px_cpu  px_MB" if a.proxy else ""))
     for i, f in enumerate(results, 1):
         print(_row(i, f))
     return 0
