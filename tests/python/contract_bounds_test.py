@@ -9,7 +9,7 @@ import unittest
 
 import grpc
 
-from support import ClientTestCase, acteck_samples, pb, upload_messages
+from support import SANITIZED, ClientTestCase, acteck_samples, pb, upload_messages
 
 Code = grpc.StatusCode
 CAMERA = "acteck-cw760"
@@ -148,7 +148,8 @@ class ListCamerasFitsTest(ClientTestCase):
     """4,200 cameras with 1 KB descriptions list through a default 4 MB client in pages
     of at most 3 MiB, each camera once."""
 
-    CAMERAS = 4200
+    # Under the sanitizers, fewer (the paging is the same; the byte cut is plain-only).
+    CAMERAS = 600 if SANITIZED else 4200
 
     @classmethod
     def setUpClass(cls):
@@ -175,7 +176,7 @@ class ListCamerasFitsTest(ClientTestCase):
         self.assertEqual(len(ids), self.CAMERAS)
         self.assertEqual(len(set(ids)), self.CAMERAS)
         self.assertEqual(ids, sorted(ids))
-        self.assertGreater(pages, 1)
+        self.assertGreater(pages, 0 if SANITIZED else 1)
         small = self.cal.ListCameras(pb.ListCamerasRequest(page_size=7), timeout=30)
         self.assertEqual(len(small.cameras), 7)
         self.assertEqual(small.next_page_token, "cam-00006")
@@ -189,7 +190,8 @@ class ReportFitsTest(ClientTestCase):
     """The report of a version trained on 50,000 samples fits a default 4 MB client: its
     samples are thinned evenly, and it says how many there were."""
 
-    SAMPLES = 50_000
+    # Under the sanitizers, just past the cap: the same thinning, a fifth of the work.
+    SAMPLES = 13_000 if SANITIZED else 50_000
 
     @classmethod
     def setUpClass(cls):
@@ -210,7 +212,7 @@ class ReportFitsTest(ClientTestCase):
         self.assertLess(report.ByteSize(), DEFAULT_CLIENT_BYTES)
         self.assertEqual(report.samples_total, self.SAMPLES)
         self.assertLessEqual(len(report.samples), 12_000)
-        self.assertGreaterEqual(len(report.samples), 10_000)
+        self.assertGreaterEqual(len(report.samples), 6_000 if SANITIZED else 10_000)
 
 
 if __name__ == "__main__":

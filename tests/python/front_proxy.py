@@ -11,12 +11,11 @@ the caller's (a temporary one: keys are never kept). Stdlib only.
 import os
 import resource
 import shutil
-import signal
 import socket
 import subprocess
 import time
 
-from server import _die_with_parent
+from server import ChildProcess, _die_with_parent
 
 _ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CONFIG = os.path.join(_ROOT, "deploy", "haproxy.cfg")
@@ -51,7 +50,7 @@ def make_cert(directory, name=CERT_NAME):
     return cert, bundle
 
 
-class FrontProxy:
+class FrontProxy(ChildProcess):
     """haproxy -db -f deploy/haproxy.cfg on a free 127.0.0.1 port, forwarding to
     upstream (HOST:PORT), serving the certificate + key PEM cert_bundle; its log in
     directory. Unprivileged (LUXPOSE_PROXY_UNPRIVILEGED); every other LUXPOSE_PROXY_*
@@ -98,31 +97,6 @@ class FrontProxy:
                 time.sleep(0.05)
         raise RuntimeError(f"haproxy does not listen on {self.port}: {self.log()[-2000:]}")
 
-    def log(self):
-        try:
-            with open(self.log_path, "rb") as f:
-                return f.read().decode("utf-8", "replace")
-        except OSError:
-            return ""
-
-    def running(self):
-        return self.proc is not None and self.proc.poll() is None
-
     def stop(self, grace_s=5.0):
         """SIGTERM (haproxy -db stops at once), SIGKILL after grace_s. Idempotent."""
-        if self.proc is not None and self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                self.proc.wait(timeout=grace_s)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        if not self._log.closed:
-            self._log.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.stop()
-        return False
+        self._terminate(grace_s)

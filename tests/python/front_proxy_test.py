@@ -18,7 +18,7 @@ import urllib.request
 
 import grpc
 
-from support import HEALTH_SERVING, SERVER_BIN, health_check
+from support import HEALTH_SERVING, SANITIZED, SERVER_BIN, health_check
 from server import LuxposeServer
 from front_proxy import CERT_NAME, HAPROXY, FrontProxy, make_cert
 import rapid_reset
@@ -27,6 +27,10 @@ ATTACK_S = 2.5  # at the proxy
 END_STREAM_S = 1.5  # at the proxy, with END_STREAM on each HEADERS
 STRAIGHT_S, STRAIGHT_STREAMS = 2.0, 30000  # straight at the server, as RapidResetTest
 RSS_LIMIT_MB = 150
+# Under the sanitizers the server's memory is the allocator's (quarantine, shadow): what
+# is checked there is growth during the attack, against the same budget over the 61 MB a
+# plain server starts with.
+RSS_GROWTH_LIMIT_MB = RSS_LIMIT_MB - 61
 REQUESTS_PER_CONNECTION = 2000  # deploy/haproxy.cfg's default, requests a second
 
 
@@ -86,6 +90,17 @@ class FrontProxyTest(unittest.TestCase):
         proxy = FrontProxy(server.address, self.bundle, self.dir)
         self.addCleanup(proxy.stop)
         return proxy
+
+    def assertRssHeld(self, before, after, what):
+        """The server's peak RSS stays under RSS_LIMIT_MB (under the sanitizers: grows
+        by less than RSS_GROWTH_LIMIT_MB)."""
+        if SANITIZED:
+            grown = mb(after, "hwm_kb") - mb(before)
+            self.assertLess(grown, RSS_GROWTH_LIMIT_MB,
+                            f"server RSS grew {grown} MB {what} (sanitized build)")
+        else:
+            self.assertLess(mb(after, "hwm_kb"), RSS_LIMIT_MB,
+                            f"server RSS peaked at {mb(after, 'hwm_kb')} MB {what}")
 
     def tls_channel(self, proxy):
         channel = grpc.secure_channel(proxy.address, self.credentials,
@@ -180,11 +195,9 @@ class FrontProxyTest(unittest.TestCase):
               f"{health(bare_health)}", file=sys.stderr)
 
         self.assertGreater(sent, 10000, "the attack hardly ran")
-        self.assertLess(mb(after, "hwm_kb"), RSS_LIMIT_MB,
-                        f"server RSS peaked at {mb(after, 'hwm_kb')} MB behind the proxy")
+        self.assertRssHeld(before, after, "behind the proxy")
         self.assertLessEqual(reached, 0.01 * sent, "reset streams reached the server")
-        self.assertLess(mb(es_after, "hwm_kb"), RSS_LIMIT_MB,
-                        f"server RSS peaked at {mb(es_after, 'hwm_kb')} MB (END_STREAM)")
+        self.assertRssHeld(before, es_after, "with END_STREAM")
         self.assertLessEqual(es_reached, REQUESTS_PER_CONNECTION * (END_STREAM_S + 1) *
                              es_connections, "the proxy's request rate limit did not hold")
         for name, h in (("through the proxy", via_health), ("straight", straight_health)):

@@ -42,7 +42,43 @@ class ServerError(RuntimeError):
     pass
 
 
-class LuxposeServer:
+class ChildProcess:
+    """What every process a test starts has: its log (self.log_path, written through
+    self._log), whether it runs, a stop by SIGTERM then SIGKILL, and use as a context."""
+
+    proc = None
+
+    def log(self):
+        try:
+            with open(self.log_path, "rb") as f:
+                return f.read().decode("utf-8", "replace")
+        except OSError:
+            return ""
+
+    def running(self):
+        return self.proc is not None and self.proc.poll() is None
+
+    def _terminate(self, grace_s):
+        """SIGTERM, SIGKILL after grace_s, and the log closed. Idempotent."""
+        if self.running():
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=grace_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if not self._log.closed:
+            self._log.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+        return False
+
+
+class LuxposeServer(ChildProcess):
     """One luxpose-server on 127.0.0.1 with its own temp dir and database."""
 
     def __init__(self, binary, extra_args=(), start_timeout_s=20.0, metrics=False):
@@ -117,16 +153,6 @@ class LuxposeServer:
     def channel(self, options=()):
         return grpc.insecure_channel(self.address, options=list(options))
 
-    def log(self):
-        try:
-            with open(self.log_path, "rb") as f:
-                return f.read().decode("utf-8", "replace")
-        except OSError:
-            return ""
-
-    def running(self):
-        return self.proc is not None and self.proc.poll() is None
-
     def kill(self):
         if self.proc is not None and self.proc.poll() is None:
             self.proc.kill()
@@ -134,23 +160,7 @@ class LuxposeServer:
 
     def stop(self, grace_s=5.0):
         """SIGTERM, then SIGKILL after grace_s; removes the temp dir. Idempotent."""
-        if self.proc is not None:
-            if self.proc.poll() is None:
-                self.proc.send_signal(signal.SIGTERM)
-                try:
-                    self.proc.wait(timeout=grace_s)
-                except subprocess.TimeoutExpired:
-                    self.proc.kill()
-                    self.proc.wait()
+        self._terminate(grace_s)
         _running.discard(self)
-        if not self._log.closed:
-            self._log.close()
         if os.path.isdir(self.dir):
             shutil.rmtree(self.dir, ignore_errors=True)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.stop()
-        return False

@@ -8,6 +8,7 @@ Configuration comes from the environment (ctest sets it, see tests/CMakeLists.tx
   LUXPOSE_SERVER_BIN   the luxpose-server binary
   LUXPOSECTL_BIN       the luxposectl binary
   LUXPOSE_DATA_DIR     the repository's data/ folder (acteck_cw760.csv)
+  LUXPOSE_SANITIZED    1 when the server is built with the sanitizers
 
 Each defaults to the usual place in a checkout built into build/.
 """
@@ -35,6 +36,9 @@ SERVER_BIN = os.environ.get("LUXPOSE_SERVER_BIN",
 CTL_BIN = os.environ.get("LUXPOSECTL_BIN",
                          os.path.join(_ROOT, "build", "client", "luxposectl"))
 DATA_DIR = os.environ.get("LUXPOSE_DATA_DIR", os.path.join(_ROOT, "data"))
+# The server under test was built with AddressSanitizer and UBSan (scripts/sanitize): its
+# memory figures mean nothing, and it runs several times slower.
+SANITIZED = os.environ.get("LUXPOSE_SANITIZED", "0").upper() in ("1", "ON", "TRUE")
 ACTECK_CSV = os.path.join(DATA_DIR, "acteck_cw760.csv")
 
 if not os.path.isfile(os.path.join(STUBS_DIR, "luxpose", "v1", "luxpose_pb2.py")):
