@@ -234,7 +234,7 @@ Status SetUpFleet(Client& client, const FleetLoadArgs& a) {
 v1::PredictRequest RequestFor(int camera) {
   v1::PredictRequest req;
   req.set_camera_id("load-" + std::to_string(camera));
-  wire::ToProto(Measurement{-10.5, 30.2, 452.0, 180.0}, req.mutable_measurement());
+  wire::ToProto(Measurement{-10.5, 30.2, 600.0, 180.0}, req.mutable_measurement());
   return req;
 }
 

@@ -220,10 +220,28 @@ json IntervalJson(const v1::IntervalCalibration& ic) {
 
 }  // namespace
 
+namespace {
+
+json FeatureSupportJson(const v1::ModelVersion& m) {
+  json out = json::array();
+  for (const v1::FeatureSupport& f : m.feature_support()) {
+    out.push_back({{"name", f.name()},
+                   {"identifiable", f.identifiable()},
+                   {"span", f.span()},
+                   {"scatter", f.scatter()},
+                   {"note", f.note()}});
+  }
+  return out;
+}
+
+}  // namespace
+
 json ToJson(const v1::ModelVersion& m) {
   const v1::Holdout& h = m.holdout();
   const v1::IntervalCalibration& ic = m.interval();
   return {
+      {"quarantined", m.quarantined().empty() ? json(nullptr) : json(m.quarantined())},
+      {"feature_support", FeatureSupportJson(m)},
       {"method", m.method()},
       {"served", m.method()},
       {"candidates", CandidatesJson(m)},

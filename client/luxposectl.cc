@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   AddModelCommands(app, g);
   AddPredictCommands(app, g);
   AddVerifyCommands(app, g);
+  AddPlanCommand(app, g);
   AddPrintCommands(app, g);
   AddCalibrateCommand(app, g);
   AddHealthCommand(app, g);

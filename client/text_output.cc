@@ -228,6 +228,8 @@ void PrintModel(const v1::ModelVersion& m) {
       "  serving: {}, light ranges {} lux, features {}\n",
       m.camera_id(), m.version(), m.sample_count(), Joined(m.run_ids()), m.method(),
       BoundariesText(m.boundaries_lux()), Joined(m.features()));
+  for (const v1::FeatureSupport& f : m.feature_support())
+    if (!f.identifiable()) Print("  {}\n", f.note());
   PrintFits(m);
   PrintHoldout(m);
   if (m.candidates_size() > 0) PrintCandidates(m);

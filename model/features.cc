@@ -7,24 +7,22 @@
 namespace luxpose {
 
 Result<FeatureSet> FeatureSet::FromNames(const std::vector<std::string>& names) {
-  bool seen[kFeatureCount] = {};
+  constexpr const char* kAccepted =
+      "; a feature set names z and any of x, y, lux, z2 and lux_z, each once";
+  FeatureSet f;
+  f.mask_ = 0;
   for (const std::string& name : names) {
     int j = 0;
     while (j < kFeatureCount && name != kAllFeatureNames[j]) ++j;
-    if (j == kFeatureCount || seen[j]) {
+    if (j == kFeatureCount || f.Uses(j)) {
       return InvalidArgument("feature " + Quoted(name) + " is " +
-                             (j == kFeatureCount ? "unknown" : "repeated") +
-                             "; a feature set is x,y,z,lux plus any of z2 and lux_z");
+                             (j == kFeatureCount ? "unknown" : "repeated") + kAccepted);
     }
-    seen[j] = true;
+    f.mask_ |= 1u << j;
   }
-  for (int j = 0; j < kLinearFeatureCount; ++j) {
-    if (!seen[j]) {
-      return InvalidArgument(std::string("feature set lacks '") + kAllFeatureNames[j] +
-                             "'; a feature set is x,y,z,lux plus any of z2 and lux_z");
-    }
-  }
-  return FeatureSet(seen[4], seen[5]);
+  if (!f.Uses(kZFeature))
+    return InvalidArgument(std::string("feature set lacks 'z'") + kAccepted);
+  return f;
 }
 
 Result<FeatureSet> FeatureSet::Parse(const std::string& text) {

@@ -3,7 +3,8 @@
 // The published method regresses on the measured x, y, z and lux. Two more are offered:
 // z² (the tracker's depth error grows roughly with the square of the distance) and
 // lux·z (the light's effect grows with the distance). A feature set is the published
-// four plus any of the two. Plain values; safe to share between threads.
+// four plus any of the two, less those the runs did not move. Plain values; safe to
+// share between threads.
 #pragma once
 
 #include <array>
@@ -27,38 +28,44 @@ inline std::array<double, kFeatureCount> FeatureValues(const Measurement& m) {
   return {m.x_mm, m.y_mm, m.z_mm, m.lux, m.z_mm * m.z_mm, m.lux * m.z_mm};
 }
 
-// Which features a fit uses: the published four always, z² and lux·z when set.
+// Which features a fit uses: by default the published four, plus z² and lux·z when set;
+// any of x, y and lux may be left out (where the runs did not move them, see
+// model/identifiability.h). z is always in.
 class FeatureSet {
  public:
   FeatureSet() = default;  // the published four
-  FeatureSet(bool z2, bool lux_z) : z2_(z2), lux_z_(lux_z) {}
+  FeatureSet(bool z2, bool lux_z) : mask_(kPublished | (z2 << 4) | (lux_z << 5)) {}
 
-  // Every set, fewest features first: the order the parsimony rule walks.
+  // Every set of the published four plus any of z² and lux·z, fewest features first:
+  // the order the parsimony rule walks.
   static std::vector<FeatureSet> All() {
     return {FeatureSet(false, false), FeatureSet(true, false), FeatureSet(false, true),
             FeatureSet(true, true)};
   }
   // "x,y,z,lux,z2": names joined by commas, in coefficient order. INVALID_ARGUMENT
-  // unless the names are the published four plus any of z2 and lux_z.
+  // unless they name distinct features and include z.
   static Result<FeatureSet> Parse(const std::string& text);
   static Result<FeatureSet> FromNames(const std::vector<std::string>& names);
 
-  bool Uses(int feature) const {
-    return feature < kLinearFeatureCount || (feature == 4 && z2_) ||
-           (feature == 5 && lux_z_);
+  bool Uses(int feature) const { return (mask_ >> feature) & 1u; }
+  // The same set without `feature` (z stays: it cannot be left out).
+  FeatureSet Without(int feature) const {
+    FeatureSet f = *this;
+    if (feature != kZFeature) f.mask_ &= ~(1u << feature);
+    return f;
   }
-  int size() const { return kLinearFeatureCount + z2_ + lux_z_; }
+  int size() const { return __builtin_popcount(mask_); }
   std::vector<std::string> Names() const;
   std::string ToString() const;
 
-  bool operator==(const FeatureSet& o) const {
-    return z2_ == o.z2_ && lux_z_ == o.lux_z_;
-  }
+  bool operator==(const FeatureSet& o) const { return mask_ == o.mask_; }
   bool operator!=(const FeatureSet& o) const { return !(*this == o); }
 
+  static constexpr int kXFeature = 0, kYFeature = 1, kZFeature = 2, kLuxFeature = 3;
+
  private:
-  bool z2_ = false;
-  bool lux_z_ = false;
+  static constexpr unsigned kPublished = 0b1111;
+  unsigned mask_ = kPublished;
 };
 
 }  // namespace luxpose

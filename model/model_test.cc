@@ -344,18 +344,26 @@ TEST(Candidates, ServedIsNoWorseHeldOutThanSimpleOrFixed) {
     EXPECT_EQ(m.nested.samples, 41u);
   }
   EXPECT_LE(model->holdout.nested.mae_mm, best);
-  EXPECT_EQ(model->method, Method::kSimple);
+  // The run never moved x or y: every candidate fits z and lux (with z², lux·z), and
+  // the searched ranges have the lowest nested MAE of the methods.
+  EXPECT_EQ(model->method, Method::kAuto);
   EXPECT_EQ(model->candidates.size(), 16u);
-  // Simple and fixed choose nothing: nested is held-out. The published figures stand.
+  for (const Candidate& c : model->candidates)
+    EXPECT_FALSE(c.features.Uses(0) || c.features.Uses(1)) << c.features.ToString();
+  // Simple and fixed choose nothing: nested is held-out.
   for (const Candidate& c : model->candidates) {
     if (c.method != Method::kAuto && c.method != Method::kFixedShrunk) {
       EXPECT_EQ(c.nested.mae_mm, c.holdout.mae_mm);
     }
-    if (c.method == Method::kFixed && c.features == FeatureSet()) {
-      ExpectPrinted(c.in_sample.mae_mm, "2.225");
-      ExpectPrinted(c.holdout.mae_mm, "4.027");
-    }
   }
+  // Forced, the published features give the published figures.
+  TrainOptions published = o;
+  published.features = FeatureSet();
+  published.method = Method::kFixed;
+  auto fixed = TrainModel(ActeckRun(), published);
+  ASSERT_TRUE(fixed.ok());
+  ExpectPrinted(fixed->candidates[0].in_sample.mae_mm, "2.225");
+  ExpectPrinted(fixed->candidates[0].holdout.mae_mm, "4.027");
   // The searched boundaries are optimistic held out, and nested says by how much.
   for (const Candidate& c : model->candidates) {
     if (c.method == Method::kAuto && c.features == FeatureSet()) {
@@ -427,10 +435,10 @@ TEST(Intervals, CoverageIsReportedByDepthThirdAndByLightRange) {
   EXPECT_EQ(ic.by_depth[0].label.rfind("near [", 0), 0u);
   EXPECT_LT(ic.by_depth[0].lo, ic.by_depth[2].hi);
   EXPECT_EQ(ic.by_depth[0].hi, ic.by_depth[1].lo);
-  // One range serves on this run: coverage by the camera's ranges.
-  ASSERT_EQ(ic.by_range.size(), 3u);
-  EXPECT_EQ(ic.by_range[1].lo, 165);
-  EXPECT_TRUE(std::isinf(ic.by_range[2].hi));
+  // Searched ranges serve on this run: coverage by those.
+  ASSERT_EQ(ic.by_range.size(), model->light_ranges.count());
+  EXPECT_EQ(ic.by_range[1].lo, model->light_ranges.lo(1));
+  EXPECT_TRUE(std::isinf(ic.by_range.back().hi));
 }
 
 // Split-conformal intervals from the held-out residuals cover what they claim, where
@@ -490,6 +498,7 @@ TEST(Intervals, HeldOutCoverageIsNearTheConfidence) {
 TEST(Intervals, AdaptiveWidthFollowsTheErrorWithDepth) {
   TrainOptions o;
   o.light_ranges = *LightRanges::Make({165, 200});
+  o.features = FeatureSet();  // the published four, whose error grows with depth here
   const std::vector<Sample> samples = ActeckRun();
   auto model = TrainModel(samples, o);
   ASSERT_TRUE(model.ok());
@@ -731,7 +740,9 @@ TEST(Features, SquareOfDistanceIsChosenWhenTheErrorIsQuadratic) {
   ASSERT_TRUE(model.ok());
   EXPECT_TRUE(model->features.Uses(4)) << model->features.ToString();
   EXPECT_LT(model->holdout.ranged.mae_mm, 0.5 * model->holdout.simple.mae_mm);
-  EXPECT_FALSE(FeatureSet::Parse("x,y,z").ok());
+  EXPECT_EQ(FeatureSet::Parse("x,y,z")->ToString(), "x,y,z");  // lux left out
+  EXPECT_FALSE(FeatureSet::Parse("x,y,lux").ok());             // never without z
+  EXPECT_FALSE(FeatureSet::Parse("z,z").ok());
   EXPECT_FALSE(FeatureSet::Parse("x,y,z,lux,w").ok());
   EXPECT_EQ(FeatureSet::Parse("x,y,z,lux,lux_z")->ToString(), "x,y,z,lux,lux_z");
 }

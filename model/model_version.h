@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "model/features.h"
+#include "model/identifiability.h"
 #include "model/interval_scale.h"
 #include "model/light_ranges.h"
 #include "model/regression.h"
@@ -182,6 +183,10 @@ struct ModelVersion {
   std::string server_build;
   // Set for a version imported from another server.
   std::optional<Origin> origin;
+
+  // What the runs moved beyond noise (x, y, z, lux): unless the training forced its
+  // features, no candidate uses one they did not.
+  std::vector<FeatureSupport> feature_support;
 
   // What serves: the method, its light ranges and features, and a fit per range.
   Method method = Method::kFixed;

@@ -10,6 +10,7 @@
 #include "common/text.h"
 #include "model/candidates.h"
 #include "model/folds.h"
+#include "model/identifiability.h"
 #include "model/interval.h"
 #include "model/range_search.h"
 #include "model/shrinkage.h"
@@ -133,8 +134,9 @@ struct Training {
         split(AssignFolds(samples, options.max_leave_one_out_stops,
                           options.max_leave_one_out_samples, options.k_folds)),
         methods(MethodsOf(samples, options, split)),
+        support(JudgeFeatures(samples)),
         feature_sets(options.features ? std::vector<FeatureSet>{*options.features}
-                                      : FeatureSet::All()),
+                                      : IdentifiableSets(support)),
         searching(std::find(methods.begin(), methods.end(), Method::kAuto) !=
                   methods.end()),
         // With one feature set, no search and no strength there is nothing to choose
@@ -167,6 +169,8 @@ struct Training {
   const size_t min_samples;
   const FoldAssignment split;
   const std::vector<Method> methods;
+  // What the runs moved beyond noise; unless forced, the feature sets leave out the rest.
+  const std::vector<FeatureSupport> support;
   const std::vector<FeatureSet> feature_sets;
   const bool searching;
   const bool choosing;
@@ -647,6 +651,7 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   model.sample_count = samples.size();
   model.holdout.folds = t.split.folds;
   model.holdout.scheme = t.split.scheme;
+  model.feature_support = t.support;
 
   LUXPOSE_RETURN_IF_ERROR(FitBaseline(t, model));
   SearchOnAllData(t);

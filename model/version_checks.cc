@@ -207,6 +207,20 @@ Status CheckFiguresOf(const ModelVersion& m) {
   return CheckFigures(m.holdout.nested, "holdout.nested");
 }
 
+Status CheckSupport(const std::vector<FeatureSupport>& support) {
+  LUXPOSE_RETURN_IF_ERROR(
+      CheckCount("feature_support", support.size(), L::kMaxFeatureSupport));
+  for (const FeatureSupport& f : support) {
+    if (std::find(kAllFeatureNames.begin(), kAllFeatureNames.end(), f.name) ==
+        kAllFeatureNames.end())
+      return Bad("feature_support.name", "must name a feature");
+    LUXPOSE_RETURN_IF_ERROR(CheckFinite("feature_support.span", f.span));
+    LUXPOSE_RETURN_IF_ERROR(CheckFinite("feature_support.scatter", f.scatter));
+    LUXPOSE_RETURN_IF_ERROR(CheckText("feature_support.note", f.note));
+  }
+  return Status::Ok();
+}
+
 Status CheckProvenance(const ModelVersion& m) {
   // An import's own camera id becomes its origin's.
   if (!m.camera_id.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("camera_id", m.camera_id));
@@ -222,6 +236,7 @@ Status CheckProvenance(const ModelVersion& m) {
 
 Status CheckVersion(const ModelVersion& m) {
   LUXPOSE_RETURN_IF_ERROR(CheckProvenance(m));
+  LUXPOSE_RETURN_IF_ERROR(CheckSupport(m.feature_support));
   LUXPOSE_RETURN_IF_ERROR(CheckRanges(m));
   LUXPOSE_RETURN_IF_ERROR(CheckFit(m.simple, "simple"));
   LUXPOSE_RETURN_IF_ERROR(CheckFiguresOf(m));

@@ -21,6 +21,7 @@ struct VersionLimits {
   static constexpr size_t kMaxCandidates = 256;
   static constexpr size_t kMaxMethods = 16;
   static constexpr size_t kMaxRunIds = 10'000;
+  static constexpr size_t kMaxFeatureSupport = kFeatureCount;
   static constexpr size_t kMaxBoundaries = LightRanges::kMaxBoundaries;
   // server_build, notes, skipped and not-compared reasons, coverage group labels.
   static constexpr size_t kMaxTextBytes = 512;

@@ -237,6 +237,15 @@ std::string EncodeDetails(const ModelVersion& m) {
             {"lateral_x", LateralJson(m.lateral_x)},
             {"lateral_y", LateralJson(m.lateral_y)},
             {"interval", IntervalJson(m.interval)}};
+  json support = json::array();
+  for (const FeatureSupport& f : m.feature_support) {
+    support.push_back({{"name", f.name},
+                       {"identifiable", f.identifiable},
+                       {"span", f.span},
+                       {"scatter", f.scatter},
+                       {"note", f.note}});
+  }
+  j["feature_support"] = support;
   return j.dump();
 }
 
@@ -290,6 +299,13 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
     m.lateral_x = LateralOf(j.at("lateral_x"));
     m.lateral_y = LateralOf(j.at("lateral_y"));
     m.interval = IntervalOf(j.at("interval"));
+    // Versions stored before identifiability lack it.
+    for (const json& f : j.value("feature_support", json::array())) {
+      m.feature_support.push_back(
+          {f.at("name").get<std::string>(), f.at("identifiable").get<bool>(),
+           f.at("span").get<double>(), f.at("scatter").get<double>(),
+           f.at("note").get<std::string>()});
+    }
   } catch (const std::exception& e) {
     return Internal("stored version " + std::to_string(m.version) +
                     " has malformed details: " + e.what());

@@ -35,6 +35,10 @@ luxpose_unit_test(model_test ${PROJECT_SOURCE_DIR}/model/model_test.cc)
 target_link_libraries(model_test PRIVATE luxpose_model luxpose_run_csv)
 luxpose_unit_test(version_checks_test ${PROJECT_SOURCE_DIR}/model/version_checks_test.cc)
 target_link_libraries(version_checks_test PRIVATE luxpose_model luxpose_run_csv)
+luxpose_unit_test(identifiability_test ${PROJECT_SOURCE_DIR}/model/identifiability_test.cc)
+target_link_libraries(identifiability_test PRIVATE luxpose_model luxpose_run_csv)
+luxpose_unit_test(calibration_plan_test ${PROJECT_SOURCE_DIR}/model/calibration_plan_test.cc)
+target_link_libraries(calibration_plan_test PRIVATE luxpose_model)
 
 # Beside their code too, but against real parts that take seconds: the storage suite on
 # SQLite and PostgreSQL, detection on rendered and real images.
@@ -204,7 +208,7 @@ add_test(NAME python_client
 set_tests_properties(python_client PROPERTIES
   TIMEOUT 480
   ENVIRONMENT
-  "LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
+  "LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};LUXPOSE_SANITIZED=$<BOOL:${LUXPOSE_SANITIZE}>;PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
 
 luxpose_test(intrinsics_calibration_test
              ${PROJECT_SOURCE_DIR}/vision/intrinsics_calibration_test.cc)

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "tests/report_check.h"
 #include "tests/test_support.h"
@@ -238,8 +239,9 @@ TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
           std::min(best_simple_or_fixed, m["nested_mae_mm"].get<double>());
   }
   EXPECT_LE(t["nested_mae_mm"].get<double>(), best_simple_or_fixed);
-  EXPECT_EQ(t["served"], "simple");
-  EXPECT_EQ(t["ranges"].size(), 1u);
+  // x and y left out (the rail never moved them): ranges searched on z and lux serve.
+  EXPECT_EQ(t["served"], "auto");
+  EXPECT_EQ(t["ranges"].size(), 3u);
   int served = 0;
   for (const json& c : t["candidates"]) {
     for (const char* key : {"method", "boundaries", "features", "mae_mm",
@@ -273,7 +275,7 @@ TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
     EXPECT_EQ(stops, 41) << key;
   }
   EXPECT_EQ(t["coverage_by_depth"].size(), 3u);
-  EXPECT_EQ(t["coverage_by_range"].size(), 3u);            // the camera's 165, 200 lux
+  EXPECT_EQ(t["coverage_by_range"].size(), 3u);            // the served 97, 186.5 lux
   EXPECT_TRUE(t["coverage_by_range"][2]["hi"].is_null());  // open-ended
   EXPECT_FALSE(t["lateral"]["x"]["corrected"].get<bool>());
   EXPECT_NE(t["lateral"]["x"]["note"].get<std::string>().find("passes through"),
@@ -282,7 +284,7 @@ TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
   CommandResult human = Ctl({"models", "acteck", "--version", "1"});
   EXPECT_NE(human.out.find("candidates"), std::string::npos) << human.out;
   EXPECT_NE(human.out.find("by depth: near ["), std::string::npos) << human.out;
-  EXPECT_NE(human.out.find("by light: 0 [0, 165) lux"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("by light: 0 [0, 97) lux"), std::string::npos) << human.out;
   EXPECT_NE(human.out.find("<- serves"), std::string::npos) << human.out;
 
   json forced = CtlJson({"train", "acteck", "--method", "auto"});
@@ -292,9 +294,9 @@ TEST_F(CliTest, TrainServesTheCandidateOfLowestNestedError) {
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("INVALID_ARGUMENT"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("simple"), std::string::npos) << bad.err;
-  CommandResult bad_features = Ctl({"train", "acteck", "--features", "x,y,z"});
+  CommandResult bad_features = Ctl({"train", "acteck", "--features", "x,y,lux"});
   EXPECT_NE(bad_features.exit_code, 0);
-  EXPECT_NE(bad_features.err.find("lux"), std::string::npos) << bad_features.err;
+  EXPECT_NE(bad_features.err.find("lacks 'z'"), std::string::npos) << bad_features.err;
 }
 
 TEST_F(CliTest, PredictGivesAnIntervalAtTheAskedConfidence) {
@@ -435,6 +437,84 @@ TEST(CliOffline, UnreachableServerIsUnavailable) {
   CommandResult r = RunCtl("127.0.0.1:1", {"camera", "list", "--timeout-ms", "2000"});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("UNAVAILABLE"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace luxpose
+
+namespace luxpose {
+namespace {
+
+class PlanCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server_ =
+        std::make_unique<testing::ServerProcess>((dir_.path() / "luxpose.db").string());
+    ASSERT_FALSE(server_->address().empty());
+  }
+  testing::CommandResult Ctl(const std::vector<std::string>& args) {
+    return testing::RunCtl(server_->address(), args);
+  }
+  testing::TempDir dir_;
+  std::unique_ptr<testing::ServerProcess> server_;
+};
+
+// The bundled rail run and a robot's workspace: x and y were never moved (left out,
+// said per feature), and the plan asks for rails at the lateral corners over the whole
+// z and light range, in luxpose-rig's flag names.
+TEST_F(PlanCliTest, TrainSaysWhatWasLeftOutAndPlanSaysWhatToAdd) {
+  ASSERT_EQ(Ctl({"camera", "add", "acteck", "--ranges", "165,200"}).exit_code, 0);
+  ASSERT_EQ(Ctl({"upload", "acteck", testing::DataPath("acteck_cw760.csv")}).exit_code,
+            0);
+  auto trained = Ctl({"train", "acteck", "--json"});
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  nlohmann::json t = nlohmann::json::parse(trained.out);
+  ASSERT_EQ(t["feature_support"].size(), 4u);
+  EXPECT_EQ(t["feature_support"][0]["name"], "x");
+  EXPECT_EQ(t["feature_support"][0]["identifiable"], false);
+  EXPECT_EQ(t["feature_support"][2]["identifiable"], true);
+  for (const auto& f : t["features"]) EXPECT_TRUE(f != "x" && f != "y") << t["features"];
+  EXPECT_EQ(t["quarantined"], nullptr);
+  auto text = Ctl({"models", "show", "acteck", "1"});
+  EXPECT_NE(text.out.find("x left out: the runs moved it 0 mm"), std::string::npos)
+      << text.out;
+
+  const std::vector<std::string> workspace = {"plan",   "acteck", "--x-mm", "-60,60",
+                                              "--y-mm", "-40,40", "--z-mm", "240,1040",
+                                              "--lux",  "45,300"};
+  auto args = workspace;
+  args.push_back("--json");
+  auto planned = Ctl(args);
+  ASSERT_EQ(planned.exit_code, 0) << planned.err;
+  nlohmann::json p = nlohmann::json::parse(planned.out);
+  EXPECT_EQ(p["version"], 1);
+  std::set<std::string> gaps;
+  for (const auto& g : p["gaps"]) gaps.insert(g["what"].get<std::string>());
+  EXPECT_EQ(gaps, (std::set<std::string>{"x", "y", "z", "lux"})) << p["gaps"];
+  ASSERT_GE(p["runs"].size(), 4u);
+  size_t stops = 0;
+  for (const auto& r : p["runs"]) {
+    for (const char* key :
+         {"x_mm", "y_mm", "z_from_mm", "z_to_mm", "z_step_mm", "lux_from", "lux_to"})
+      EXPECT_TRUE(r.contains(key)) << key;
+    EXPECT_EQ(r["z_from_mm"], 240);
+    EXPECT_EQ(r["z_to_mm"], 1040);
+    stops += 41;
+  }
+  EXPECT_EQ(p["stops"], stops);
+  EXPECT_EQ(p["runs"][0]["x_mm"], -60);
+  EXPECT_EQ(p["runs"][0]["y_mm"], -40);
+
+  auto human = Ctl(workspace);
+  ASSERT_EQ(human.exit_code, 0) << human.err;
+  EXPECT_NE(human.out.find("--x-mm -60 --y-mm -40 --z-from 240 --z-to 1040 --z-step 20"),
+            std::string::npos)
+      << human.out;
+
+  auto bad = Ctl({"plan", "acteck", "--x-mm", "60", "--y-mm", "-40,40", "--z-mm",
+                  "240,1040", "--lux", "45,300"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--x-mm takes LO,HI"), std::string::npos) << bad.err;
 }
 
 }  // namespace

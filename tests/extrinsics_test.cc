@@ -198,7 +198,7 @@ TEST_F(ExtrinsicsTest, FittedFromPairsAndEveryAnswerInBothFrames) {
   // luxposectl predict prints both.
   auto predict = testing::RunCtl(
       server_->address(),
-      {"predict", "cam", "--x", "-12.4", "--y", "29.9", "--z", "452", "--lux", "180"});
+      {"predict", "cam", "--x", "-12.4", "--y", "29.9", "--z", "600", "--lux", "180"});
   ASSERT_EQ(predict.exit_code, 0) << predict.err;
   EXPECT_NE(predict.out.find("corrected z "), std::string::npos) << predict.out;
   EXPECT_NE(predict.out.find("robot frame: x "), std::string::npos) << predict.out;

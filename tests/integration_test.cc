@@ -184,6 +184,8 @@ TEST_F(ServerTest, NewVersionServesOnlyWhenActivatedAndOldStaysAddressable) {
   v1::TrainRequest req;
   req.set_camera_id("acteck");
   req.mutable_boundaries();  // one range: the simple model per range
+  req.set_method("simple");
+  for (const char* f : {"x", "y", "z", "lux"}) req.add_features(f);  // the published
   auto v2 = client_->Train(req);
   ASSERT_TRUE(v2.ok()) << v2.status().ToString();
   EXPECT_EQ(v2->version(), 2);

@@ -146,6 +146,14 @@ void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliase
   ToProto(m.holdout, p->mutable_holdout());
   p->set_server_build(m.server_build);
   p->set_quarantined(m.quarantined);
+  for (const FeatureSupport& f : m.feature_support) {
+    v1::FeatureSupport* q = p->add_feature_support();
+    q->set_name(f.name);
+    q->set_identifiable(f.identifiable);
+    q->set_span(f.span);
+    q->set_scatter(f.scatter);
+    q->set_note(f.note);
+  }
 }
 
 namespace {
@@ -275,9 +283,10 @@ Status CheckCounts(const v1::ModelVersion& p) {
       {"candidates", L::kMaxCandidates},
       {"methods", L::kMaxMethods},
       {"run_ids", L::kMaxRunIds},
-      {"ranges", LightRanges::kMaxBoundaries + 1}};
+      {"ranges", LightRanges::kMaxBoundaries + 1},
+      {"feature_support", L::kMaxFeatureSupport}};
   const int sizes[] = {p.candidates_size(), p.methods_size(), p.run_ids_size(),
-                       p.ranges_size()};
+                       p.ranges_size(), p.feature_support_size()};
   for (size_t i = 0; i < std::size(sizes); ++i) {
     if (static_cast<size_t>(sizes[i]) > counts[i].second) {
       return InvalidArgument(std::string("model.") + counts[i].first + " holds " +
@@ -318,6 +327,9 @@ Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
   LUXPOSE_RETURN_IF_ERROR(CheckInterval(p.lateral_x().interval(), "lateral_x.interval"));
   LUXPOSE_RETURN_IF_ERROR(CheckInterval(p.lateral_y().interval(), "lateral_y.interval"));
   m.interval = FromProto(p.interval());
+  for (const v1::FeatureSupport& f : p.feature_support())
+    m.feature_support.push_back(
+        {f.name(), f.identifiable(), f.span(), f.scatter(), f.note()});
   return m;
 }
 

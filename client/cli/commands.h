@@ -25,6 +25,8 @@ void AddPredictCommands(CLI::App& app, Globals& globals);
 void AddVerifyCommands(CLI::App& app, Globals& globals);
 // health.
 void AddHealthCommand(CLI::App& app, Globals& globals);
+// plan: the rail runs that would cover a workspace.
+void AddPlanCommand(CLI::App& app, Globals& globals);
 // make-marker, make-board (local, no server).
 void AddPrintCommands(CLI::App& app, Globals& globals);
 // calibrate-intrinsics (local, no server).

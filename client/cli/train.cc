@@ -123,8 +123,9 @@ void AddTrain(CLI::App& app, Globals& g) {
                     "force what the interval's width follows: constant, z, z2 or lux; "
                     "default: the valid scale of the lowest held-out interval score");
   train->add_option("--features", o->features,
-                    "force the features: x,y,z,lux plus any of z2,lux_z; default: "
-                    "chosen by held-out MAE");
+                    "force the features: z and any of x,y,lux,z2,lux_z (the published: "
+                    "x,y,z,lux); default: chosen by held-out MAE among those the runs "
+                    "moved beyond noise");
   train->add_option(
       "--confidence", o->confidence,
       "confidence whose held-out interval coverage to report (default 0.95)");

@@ -153,8 +153,8 @@ class ClientContractTest(ClientTestCase):
         if scale != "constant":
             self.assertGreater(len(widths), 1, scale)
 
-        # The README's example: 547 mm measured at 185 lux is about 420.9 mm.
-        self.assertAlmostEqual(unary[0].z_mm, 420.909, delta=0.01)
+        # The README's example: 547 mm measured at 185 lux is about 420.87 mm.
+        self.assertAlmostEqual(unary[0].z_mm, 420.869, delta=0.01)
 
     def test_pinned_version_and_alias_answer_the_same(self):
         m = measurement()

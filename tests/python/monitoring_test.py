@@ -37,14 +37,14 @@ class MonitoringContractTest(ClientTestCase):
         before = self.monitoring.Drift(pb.DriftRequest(camera_id=CAMERA), timeout=20)
         errors = []
         for s in samples[::5]:
-            r = self.monitoring.Verify(self.verify_req(s, offset=10.0), timeout=20)
+            r = self.monitoring.Verify(self.verify_req(s, offset=20.0), timeout=20)
             self.assertGreater(r.verification_id, 0)
             by_alias = {a.alias: a for a in r.answers}
             self.assertEqual(set(by_alias), {"production", "shadow"})
             self.assertEqual(by_alias["shadow"].version, self.second.version)
             p = by_alias["production"]
             self.assertTrue(p.answered, p.refusal)
-            self.assertAlmostEqual(p.z_error_mm, p.prediction.z_mm - (s.true_z_mm + 10))
+            self.assertAlmostEqual(p.z_error_mm, p.prediction.z_mm - (s.true_z_mm + 20))
             self.assertFalse(p.HasField("x_error_mm"))
             errors.append(abs(p.z_error_mm))
         after = self.monitoring.Drift(pb.DriftRequest(camera_id=CAMERA), timeout=20)

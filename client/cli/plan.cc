@@ -1,0 +1,126 @@
+// plan: which rail runs to add so that the camera's corrections hold over a workspace.
+#include <cstdio>
+
+#include "client/cli/commands.h"
+#include "client/text_output.h"
+#include "model/calibration_plan.h"
+#include "wire/model_version.h"
+
+namespace luxpose::cli {
+namespace {
+
+using nlohmann::json;
+
+struct PlanOptions {
+  std::string camera_id;
+  std::string x, y, z, lux;
+  double z_step = 20;
+};
+
+// "LO,HI" as two numbers.
+Result<std::pair<double, double>> Pair(const char* flag, const std::string& text) {
+  double lo = 0, hi = 0;
+  char rest = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf%c", &lo, &hi, &rest) != 2)
+    return InvalidArgument(std::string(flag) + " takes LO,HI (two numbers and a comma)");
+  return std::pair{lo, hi};
+}
+
+Result<Workspace> WorkspaceOf(const PlanOptions& o) {
+  Workspace w;
+  LUXPOSE_ASSIGN_OR_RETURN(auto x, Pair("--x-mm", o.x));
+  LUXPOSE_ASSIGN_OR_RETURN(auto y, Pair("--y-mm", o.y));
+  LUXPOSE_ASSIGN_OR_RETURN(auto z, Pair("--z-mm", o.z));
+  LUXPOSE_ASSIGN_OR_RETURN(auto lux, Pair("--lux", o.lux));
+  std::tie(w.x_lo_mm, w.x_hi_mm) = x;
+  std::tie(w.y_lo_mm, w.y_hi_mm) = y;
+  std::tie(w.z_lo_mm, w.z_hi_mm) = z;
+  std::tie(w.lux_lo, w.lux_hi) = lux;
+  return w;
+}
+
+// The camera's production version, or none when it has not been trained.
+Result<std::optional<ModelVersion>> Serving(Client& client,
+                                            const std::string& camera_id) {
+  LUXPOSE_ASSIGN_OR_RETURN(auto camera, client.GetCamera(camera_id));
+  if (camera.serving_version() == 0) return std::optional<ModelVersion>();
+  LUXPOSE_ASSIGN_OR_RETURN(auto proto,
+                           client.GetModel(camera_id, camera.serving_version()));
+  if (!proto.quarantined().empty()) return std::optional<ModelVersion>();
+  LUXPOSE_ASSIGN_OR_RETURN(auto version, wire::FromProto(proto));
+  return std::optional<ModelVersion>(std::move(version));
+}
+
+json PlanJson(const std::string& camera_id, int64_t version, const CalibrationPlan& p) {
+  json gaps = json::array(), runs = json::array();
+  for (const CoverageGap& g : p.gaps)
+    gaps.push_back({{"what", g.what}, {"lo", g.lo}, {"hi", g.hi}, {"why", g.why}});
+  for (const PlannedRun& r : p.runs) {
+    runs.push_back({{"x_mm", r.x_mm},
+                    {"y_mm", r.y_mm},
+                    {"z_from_mm", r.z_from_mm},
+                    {"z_to_mm", r.z_to_mm},
+                    {"z_step_mm", r.z_step_mm},
+                    {"lux_from", r.lux_from},
+                    {"lux_to", r.lux_to},
+                    {"why", r.why}});
+  }
+  return {{"camera_id", camera_id},
+          {"version", version == 0 ? json(nullptr) : json(version)},
+          {"gaps", gaps},
+          {"runs", runs},
+          {"stops", p.stops}};
+}
+
+void PrintPlan(const std::string& camera_id, int64_t version, const CalibrationPlan& p) {
+  Print("camera {}: {} tested by {}\n", camera_id,
+        p.gaps.empty() ? "the whole workspace is" : "the workspace is not all",
+        version == 0 ? std::string("no version") : "version " + std::to_string(version));
+  for (const CoverageGap& g : p.gaps)
+    Print("  gap in {}: [{:g}, {:g}]; {}\n", g.what, g.lo, g.hi, g.why);
+  if (p.runs.empty()) return;
+  Print("add {} rail run(s), {} stops in all (luxpose-rig flags):\n", p.runs.size(),
+        p.stops);
+  for (const PlannedRun& r : p.runs) {
+    Print(
+        "  --x-mm {:g} --y-mm {:g} --z-from {:g} --z-to {:g} --z-step {:g} --lux-from "
+        "{:g} "
+        "--lux-to {:g}   # {}\n",
+        r.x_mm, r.y_mm, r.z_from_mm, r.z_to_mm, r.z_step_mm, r.lux_from, r.lux_to, r.why);
+  }
+  Print("then upload them and train on them together with the runs you have\n");
+}
+
+int Plan(const PlanOptions& o, const Globals& g, Client& client) {
+  auto w = WorkspaceOf(o);
+  if (!w.ok()) return Fail(w.status());
+  auto serving = Serving(client, o.camera_id);
+  if (!serving.ok()) return Fail(serving.status());
+  const ModelVersion* v = *serving ? &**serving : nullptr;
+  auto plan = PlanCalibration(v, *w, o.z_step);
+  if (!plan.ok()) return Fail(plan.status());
+  const int64_t version = v ? v->version : 0;
+  if (g.json) return PrintJson(PlanJson(o.camera_id, version, *plan)), 0;
+  PrintPlan(o.camera_id, version, *plan);
+  return 0;
+}
+
+}  // namespace
+
+void AddPlanCommand(CLI::App& app, Globals& g) {
+  auto o = std::make_shared<PlanOptions>();
+  auto* plan = app.add_subcommand(
+      "plan",
+      "which rail runs to add so that the camera's corrections hold over a workspace");
+  plan->add_option("camera", o->camera_id)->required();
+  plan->add_option("--x-mm", o->x, "the workspace's x: LO,HI mm (camera frame)")
+      ->required();
+  plan->add_option("--y-mm", o->y, "its y: LO,HI mm")->required();
+  plan->add_option("--z-mm", o->z, "its z (depth): LO,HI mm")->required();
+  plan->add_option("--lux", o->lux, "its light: LO,HI lux")->required();
+  plan->add_option("--z-step", o->z_step, "the rail step of the planned runs, mm")
+      ->capture_default_str();
+  OnParsed(plan, g, [o, &g](Client& c) { return Plan(*o, g, c); });
+}
+
+}  // namespace luxpose::cli
