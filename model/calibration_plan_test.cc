@@ -4,31 +4,15 @@
 
 #include <gtest/gtest.h>
 
-#include <random>
-
+#include "model/test_data.h"
 #include "model/trainer.h"
 
 namespace luxpose {
 namespace {
 
-const Workspace kCell{-60, 60, -40, 40, 240, 1040, 45, 300};
+using testdata::Rail;
 
-std::vector<Sample> Rail(double x, double y, int first_stop, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0, 0.2);
-  std::uniform_real_distribution<double> light(45, 300);
-  std::vector<Sample> out;
-  for (int k = 0; k <= 42; ++k) {
-    Sample s;
-    s.true_x_mm = x, s.true_y_mm = y, s.true_z_mm = 220 + 20 * k;
-    const double lux = k == 0 ? 45 : k == 1 ? 300 : light(rng);
-    const double z = s.true_z_mm;
-    s.measured = {x + noise(rng), y + noise(rng), z + 2e-4 * z * z + 0.05 * lux, lux};
-    s.stop = first_stop + k;
-    out.push_back(s);
-  }
-  return out;
-}
+const Workspace kCell{-60, 60, -40, 40, 240, 1040, 45, 300};
 
 ModelVersion Trained(const std::vector<Sample>& samples) {
   TrainOptions o;

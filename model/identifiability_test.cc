@@ -5,42 +5,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 #include <string>
 #include <vector>
 
-#include "client/run_csv.h"
 #include "model/correction.h"
+#include "model/test_data.h"
 #include "model/trainer.h"
 
 namespace luxpose {
 namespace {
 
-std::vector<Sample> ActeckRun() {
-  auto samples = ReadRunCsv(std::string(LUXPOSE_DATA_DIR) + "/acteck_cw760.csv");
-  EXPECT_TRUE(samples.ok()) << samples.status().ToString();
-  return *samples;
-}
-
-// A rail run along z at a lateral offset: the tracker reads z too far (more with
-// distance and light), x and y with a little noise.
-std::vector<Sample> Rail(double x_mm, double y_mm, int first_stop, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0, 0.2);
-  std::uniform_real_distribution<double> light(45, 300);
-  std::vector<Sample> out;
-  for (int k = 0; k <= 42; ++k) {
-    Sample s;
-    s.true_x_mm = x_mm, s.true_y_mm = y_mm, s.true_z_mm = 220 + 20 * k;
-    const double lux = light(rng);
-    const double z = s.true_z_mm;
-    s.measured = {x_mm + noise(rng), y_mm + noise(rng),
-                  z + 2e-4 * z * z + 0.05 * lux + 5 * noise(rng), lux};
-    s.stop = first_stop + k;
-    out.push_back(s);
-  }
-  return out;
-}
+using testdata::ActeckRun;
+using testdata::Rail;
 
 TEST(Identifiability, TheBundledRailRunMovedOnlyZAndLux) {
   auto support = JudgeFeatures(ActeckRun());
@@ -75,9 +51,11 @@ TEST(Identifiability, AServedVersionNeverUsesWhatTheRunsDidNotMove) {
   ASSERT_EQ(model->feature_support.size(), 4u);
   EXPECT_FALSE(model->feature_support[0].identifiable);
   // A marker 4 mm off the rail gets the answer the rail gives.
-  auto on = Correct(*model, {0.1, 0.0, 560, 150}, false);
-  auto off = Correct(*model, {4.0, 0.75, 560, 150}, false);
-  ASSERT_TRUE(on.ok() && off.ok());
+  Measurement on_rail = rail[20].measured, off_rail = on_rail;
+  off_rail.x_mm += 4, off_rail.y_mm += 0.75;
+  auto on = Correct(*model, on_rail, false);
+  auto off = Correct(*model, off_rail, false);
+  ASSERT_TRUE(on.ok() && off.ok()) << on.status().ToString() << off.status().ToString();
   EXPECT_EQ(on->z_mm, off->z_mm);
 
   // Forced, the published features are fitted as asked (the published tables).

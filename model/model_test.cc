@@ -16,18 +16,15 @@
 #include "model/paired_comparison.h"
 #include "model/retrain.h"
 #include "model/shrinkage.h"
+#include "model/test_data.h"
 #include "model/trainer.h"
 #include "model/verification.h"
 
 namespace luxpose {
 namespace {
 
-std::vector<Sample> ActeckRun() {
-  auto samples = ReadRunCsv(std::string(LUXPOSE_DATA_DIR) + "/acteck_cw760.csv");
-  EXPECT_TRUE(samples.ok()) << samples.status().ToString();
-  EXPECT_EQ(samples->size(), 41u);
-  return *samples;
-}
+using testdata::ActeckRun;
+using testdata::Boundaries;
 
 // Asserts `actual` rounds to `printed`, to the number of decimals printed; with
 // `last_digit_units`, within that many units of the last printed digit instead.
@@ -58,14 +55,6 @@ void ExpectCoefficients(const Coefficients& c, const std::string& b0,
 }
 
 // The published method: these boundaries, the linear features.
-TrainOptions Boundaries(std::vector<double> b) {
-  TrainOptions o;
-  o.light_ranges = *LightRanges::Make(std::move(b));
-  o.method = Method::kFixed;
-  o.features = FeatureSet();
-  return o;
-}
-
 TEST(TrainModel, ReproducesPublishedSimpleRegression) {
   auto model = TrainModel(ActeckRun(), Boundaries({165, 200}));
   ASSERT_TRUE(model.ok()) << model.status().ToString();

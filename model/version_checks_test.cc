@@ -9,29 +9,18 @@
 #include <string>
 #include <vector>
 
-#include "client/run_csv.h"
 #include "model/correction.h"
+#include "model/test_data.h"
 #include "model/trainer.h"
 
 namespace luxpose {
 namespace {
 
+using testdata::ActeckRun;
+using testdata::Boundaries;
+
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::vector<Sample> ActeckRun() {
-  auto samples = ReadRunCsv(std::string(LUXPOSE_DATA_DIR) + "/acteck_cw760.csv");
-  EXPECT_TRUE(samples.ok()) << samples.status().ToString();
-  return *samples;
-}
-
-TrainOptions Boundaries(std::vector<double> b) {
-  TrainOptions o;
-  o.light_ranges = *LightRanges::Make(std::move(b));
-  o.method = Method::kFixed;
-  o.features = FeatureSet();
-  return o;
-}
 
 std::string Refused(const ModelVersion& m) {
   Status s = CheckVersion(m);

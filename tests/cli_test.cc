@@ -439,30 +439,10 @@ TEST(CliOffline, UnreachableServerIsUnavailable) {
   EXPECT_NE(r.err.find("UNAVAILABLE"), std::string::npos) << r.err;
 }
 
-}  // namespace
-}  // namespace luxpose
-
-namespace luxpose {
-namespace {
-
-class PlanCliTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    server_ =
-        std::make_unique<testing::ServerProcess>((dir_.path() / "luxpose.db").string());
-    ASSERT_FALSE(server_->address().empty());
-  }
-  testing::CommandResult Ctl(const std::vector<std::string>& args) {
-    return testing::RunCtl(server_->address(), args);
-  }
-  testing::TempDir dir_;
-  std::unique_ptr<testing::ServerProcess> server_;
-};
-
 // The bundled rail run and a robot's workspace: x and y were never moved (left out,
 // said per feature), and the plan asks for rails at the lateral corners over the whole
 // z and light range, in luxpose-rig's flag names.
-TEST_F(PlanCliTest, TrainSaysWhatWasLeftOutAndPlanSaysWhatToAdd) {
+TEST_F(CliTest, TrainSaysWhatWasLeftOutAndPlanSaysWhatToAdd) {
   ASSERT_EQ(Ctl({"camera", "add", "acteck", "--ranges", "165,200"}).exit_code, 0);
   ASSERT_EQ(Ctl({"upload", "acteck", testing::DataPath("acteck_cw760.csv")}).exit_code,
             0);

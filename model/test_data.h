@@ -1,0 +1,54 @@
+// Data the model's tests train on: the bundled real run, and synthetic rail runs.
+// For tests only (gtest assertions inside).
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "client/run_csv.h"
+#include "model/trainer.h"
+
+namespace luxpose::testdata {
+
+// data/acteck_cw760.csv: 41 stops, true x = y = 0.
+inline std::vector<Sample> ActeckRun() {
+  auto samples = ReadRunCsv(std::string(LUXPOSE_DATA_DIR) + "/acteck_cw760.csv");
+  EXPECT_TRUE(samples.ok()) << samples.status().ToString();
+  EXPECT_EQ(samples->size(), 41u);
+  return *samples;
+}
+
+// The published method forced: the fixed ranges `b`, the published features.
+inline TrainOptions Boundaries(std::vector<double> b) {
+  TrainOptions o;
+  o.light_ranges = *LightRanges::Make(std::move(b));
+  o.method = Method::kFixed;
+  o.features = FeatureSet();
+  return o;
+}
+
+// A rail run along z (220 to 1060 mm, 20 mm steps) at a lateral offset, stops numbered
+// from `first_stop`: the tracker reads z too far (more with distance and light), x and y
+// with 0.2 mm of noise. Light drawn in 45..300 lux, the first two stops at its ends.
+inline std::vector<Sample> Rail(double x_mm, double y_mm, int first_stop, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, 0.2);
+  std::uniform_real_distribution<double> light(45, 300);
+  std::vector<Sample> out;
+  for (int k = 0; k <= 42; ++k) {
+    Sample s;
+    s.true_x_mm = x_mm, s.true_y_mm = y_mm, s.true_z_mm = 220 + 20 * k;
+    const double lux = k == 0 ? 45 : k == 1 ? 300 : light(rng);
+    const double z = s.true_z_mm;
+    s.measured = {x_mm + noise(rng), y_mm + noise(rng),
+                  z + 2e-4 * z * z + 0.05 * lux + 5 * noise(rng), lux};
+    s.stop = first_stop + k;
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace luxpose::testdata
