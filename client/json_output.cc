@@ -117,6 +117,17 @@ json ToJson(const v1::Run& r) {
 namespace {
 
 // Each light range's fit, or why it was skipped.
+// The light inside a fitted range that its samples did not reach, as [lo, hi] pairs
+// (hi null: unbounded): answers there are refused unless extrapolation is allowed.
+json UntestedLux(const v1::RangeModel& r) {
+  json gaps = json::array();
+  if (!r.has_fit()) return gaps;
+  if (r.fit().lux_min() > r.lux_lo()) gaps.push_back({r.lux_lo(), r.fit().lux_min()});
+  if (r.fit().lux_max() < r.lux_hi())
+    gaps.push_back({r.fit().lux_max(), Number(r.lux_hi())});
+  return gaps;
+}
+
 json RangesJson(const v1::ModelVersion& m) {
   json ranges = json::array();
   for (const auto& r : m.ranges()) {
@@ -132,6 +143,7 @@ json RangesJson(const v1::ModelVersion& m) {
     }
     if (r.has_x_fit()) j["x_fit"] = FitJson(r.x_fit());
     if (r.has_y_fit()) j["y_fit"] = FitJson(r.y_fit());
+    j["untested_lux"] = UntestedLux(r);
     ranges.push_back(std::move(j));
   }
   return ranges;

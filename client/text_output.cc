@@ -32,8 +32,31 @@ void PrintFitRow(const std::string& name, int64_t samples, const v1::Fit& f, boo
 }
 
 // The fit of each light range, then the published simple fit.
+// The range's trained span, and the light inside the range it was not trained on
+// (refused there unless extrapolation is allowed).
+void PrintCoverage(const v1::RangeModel& r) {
+  const v1::Fit& f = r.fit();
+  std::string line =
+      fmt::format("tested lux {:g}..{:g}, measured z {:.1f}..{:.1f} mm", f.lux_min(),
+                  f.lux_max(), f.measured_z_min_mm(), f.measured_z_max_mm());
+  if (f.has_measured_x_min_mm()) {
+    line += fmt::format(", x {:.1f}..{:.1f}, y {:.1f}..{:.1f} mm (+-5)",
+                        f.measured_x_min_mm(), f.measured_x_max_mm(),
+                        f.measured_y_min_mm(), f.measured_y_max_mm());
+  }
+  std::vector<std::string> gaps;
+  if (f.lux_min() > r.lux_lo())
+    gaps.push_back(fmt::format("[{:g}, {:g})", r.lux_lo(), f.lux_min()));
+  if (f.lux_max() < r.lux_hi())
+    gaps.push_back(fmt::format("({:g}, {})", f.lux_max(), Hi(r.lux_hi())));
+  if (!gaps.empty()) line += "; light not tested: " + Joined(gaps, " and ") + " lux";
+  Print("  {:<22} {:>7}  {}\n", "", "", line);
+}
+
 void PrintFits(const v1::ModelVersion& m) {
-  const bool extra = m.features_size() > 4;
+  const bool extra =
+      std::any_of(m.features().begin(), m.features().end(),
+                  [](const std::string& f) { return f == "z2" || f == "lux_z"; });
   Print("  true_z = intercept + x*measured_x + y*measured_y + z*measured_z + lux*lux{}\n",
         extra ? " + z2*measured_z^2 + lux_z*lux*measured_z" : "");
   Print("  {:<22} {:>7} {:>10} {:>9} {:>9} {:>9} {:>9}", "model", "samples", "intercept",
@@ -45,6 +68,7 @@ void PrintFits(const v1::ModelVersion& m) {
         fmt::format("{} [{:g}, {}) lux", r.index(), r.lux_lo(), Hi(r.lux_hi()));
     if (r.has_fit()) {
       PrintFitRow(name, r.samples(), r.fit(), extra);
+      PrintCoverage(r);
       if (r.fallback())
         Print("  {:<22} {:>7}  served by the one-range fit: {}\n", "", "",
               r.skipped_reason());

@@ -455,9 +455,14 @@ TEST_F(CliTest, TrainSaysWhatWasLeftOutAndPlanSaysWhatToAdd) {
   EXPECT_EQ(t["feature_support"][2]["identifiable"], true);
   for (const auto& f : t["features"]) EXPECT_TRUE(f != "x" && f != "y") << t["features"];
   EXPECT_EQ(t["quarantined"], nullptr);
+  // Each range says which light inside it no sample reached (answers there are refused).
+  for (const auto& r : t["ranges"]) ASSERT_TRUE(r["untested_lux"].is_array()) << r;
+  EXPECT_EQ(t["ranges"].back()["untested_lux"].back()[1], nullptr);  // up to inf
   auto text = Ctl({"models", "show", "acteck", "1"});
   EXPECT_NE(text.out.find("x left out: the runs moved it 0 mm"), std::string::npos)
       << text.out;
+  EXPECT_NE(text.out.find("light not tested: "), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("+ z2*measured_z^2"), std::string::npos) << text.out;
 
   const std::vector<std::string> workspace = {"plan",   "acteck", "--x-mm", "-60,60",
                                               "--y-mm", "-40,40", "--z-mm", "240,1040",
