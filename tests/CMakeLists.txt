@@ -139,7 +139,9 @@ if(LUXPOSE_BENCH)
            COMMAND env BENCH_SMOKE=1 BENCH_BUILD=0 BUILD_DIR=${CMAKE_BINARY_DIR}
                    BENCH_OUT=${CMAKE_BINARY_DIR}/bench-smoke.json
                    ${PROJECT_SOURCE_DIR}/scripts/bench)
-  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
+  # COST: the longest tests start first, so that the others run beside them (a clean
+  # checkout has no timings for ctest to order by).
+  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300 COST 900)
 endif()
 
 luxpose_test(replicas_test replicas_test.cc)
@@ -207,6 +209,7 @@ add_test(NAME python_client
                  -p "*_test.py" -v)
 set_tests_properties(python_client PROPERTIES
   TIMEOUT 480
+  COST 1000
   ENVIRONMENT
   "LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};LUXPOSE_SANITIZED=$<BOOL:${LUXPOSE_SANITIZE}>;PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
 
