@@ -139,9 +139,7 @@ if(LUXPOSE_BENCH)
            COMMAND env BENCH_SMOKE=1 BENCH_BUILD=0 BUILD_DIR=${CMAKE_BINARY_DIR}
                    BENCH_OUT=${CMAKE_BINARY_DIR}/bench-smoke.json
                    ${PROJECT_SOURCE_DIR}/scripts/bench)
-  # COST: the longest tests start first, so that the others run beside them (a clean
-  # checkout has no timings for ctest to order by).
-  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300 COST 900)
+  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
 endif()
 
 luxpose_test(replicas_test replicas_test.cc)
@@ -209,7 +207,6 @@ add_test(NAME python_client
                  -p "*_test.py" -v)
 set_tests_properties(python_client PROPERTIES
   TIMEOUT 480
-  COST 1000
   ENVIRONMENT
   "LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};LUXPOSE_SANITIZED=$<BOOL:${LUXPOSE_SANITIZE}>;PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
 
