@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 
+#include "client/range_view.h"
 #include "model/interval.h"
 #include "wire/model_version.h"
 
@@ -117,15 +118,35 @@ json ToJson(const v1::Run& r) {
 namespace {
 
 // Each light range's fit, or why it was skipped.
-// The light inside a fitted range that its samples did not reach, as [lo, hi] pairs
-// (hi null: unbounded): answers there are refused unless extrapolation is allowed.
+// The light inside a fitted range that it does not answer (neither trained on nor
+// reached by a held edge), as [lo, hi] pairs (hi null: unbounded): answers there are
+// refused unless extrapolation is allowed.
 json UntestedLux(const v1::RangeModel& r) {
   json gaps = json::array();
   if (!r.has_fit()) return gaps;
-  if (r.fit().lux_min() > r.lux_lo()) gaps.push_back({r.lux_lo(), r.fit().lux_min()});
-  if (r.fit().lux_max() < r.lux_hi())
-    gaps.push_back({r.fit().lux_max(), Number(r.lux_hi())});
+  if (AnswersLuxFrom(r) > r.lux_lo()) gaps.push_back({r.lux_lo(), AnswersLuxFrom(r)});
+  if (AnswersLuxTo(r) < r.lux_hi()) gaps.push_back({AnswersLuxTo(r), Number(r.lux_hi())});
   return gaps;
+}
+
+json EdgeJson(const v1::LuxEdge& e) {
+  return {{"held_out", e.held_out()},
+          {"covered", e.covered()},
+          {"tested_lux", e.tested_lux()},
+          {"passed", e.passed()},
+          {"reach", e.reach()}};
+}
+
+// What a fitted range answers: its light (with the edge checks) and where in the image.
+void PutDomain(const v1::RangeModel& r, json& j) {
+  if (!r.has_fit()) return;
+  j["answers_lux"] = {AnswersLuxFrom(r), AnswersLuxTo(r)};
+  if (r.has_lux_low())
+    j["lux_edges"] = {{"low", EdgeJson(r.lux_low())}, {"high", EdgeJson(r.lux_high())}};
+  const v1::Fit& f = r.fit();
+  if (f.has_image_x_min())
+    j["image_span"] = {{"x_over_z", {f.image_x_min(), f.image_x_max()}},
+                       {"y_over_z", {f.image_y_min(), f.image_y_max()}}};
 }
 
 json RangesJson(const v1::ModelVersion& m) {
@@ -144,6 +165,7 @@ json RangesJson(const v1::ModelVersion& m) {
     if (r.has_x_fit()) j["x_fit"] = FitJson(r.x_fit());
     if (r.has_y_fit()) j["y_fit"] = FitJson(r.y_fit());
     j["untested_lux"] = UntestedLux(r);
+    PutDomain(r, j);
     ranges.push_back(std::move(j));
   }
   return ranges;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "client/range_view.h"
 #include "model/light_ranges.h"
 
 namespace luxpose {
@@ -32,23 +33,30 @@ void PrintFitRow(const std::string& name, int64_t samples, const v1::Fit& f, boo
 }
 
 // The fit of each light range, then the published simple fit.
-// The range's trained span, and the light inside the range it was not trained on
-// (refused there unless extrapolation is allowed).
+// The range's trained span, what it answers, and the light inside the range it does
+// not answer (refused there unless extrapolation is allowed).
 void PrintCoverage(const v1::RangeModel& r) {
   const v1::Fit& f = r.fit();
   std::string line =
-      fmt::format("tested lux {:g}..{:g}, measured z {:.1f}..{:.1f} mm", f.lux_min(),
+      fmt::format("tested lux {:.1f}..{:.1f}, measured z {:.1f}..{:.1f} mm", f.lux_min(),
                   f.lux_max(), f.measured_z_min_mm(), f.measured_z_max_mm());
-  if (f.has_measured_x_min_mm()) {
+  if (f.has_image_x_min()) {
+    line +=
+        fmt::format(", x/z {:.3f}..{:.3f}, y/z {:.3f}..{:.3f} (+-0.005)", f.image_x_min(),
+                    f.image_x_max(), f.image_y_min(), f.image_y_max());
+  } else if (f.has_measured_x_min_mm()) {
     line += fmt::format(", x {:.1f}..{:.1f}, y {:.1f}..{:.1f} mm (+-5)",
                         f.measured_x_min_mm(), f.measured_x_max_mm(),
                         f.measured_y_min_mm(), f.measured_y_max_mm());
   }
+  if (AnswersLuxFrom(r) != f.lux_min() || AnswersLuxTo(r) != f.lux_max())
+    line += fmt::format("; answers lux {:.1f}..{:.1f} (edges held out and covered)",
+                        AnswersLuxFrom(r), AnswersLuxTo(r));
   std::vector<std::string> gaps;
-  if (f.lux_min() > r.lux_lo())
-    gaps.push_back(fmt::format("[{:g}, {:g})", r.lux_lo(), f.lux_min()));
-  if (f.lux_max() < r.lux_hi())
-    gaps.push_back(fmt::format("({:g}, {})", f.lux_max(), Hi(r.lux_hi())));
+  if (AnswersLuxFrom(r) > r.lux_lo())
+    gaps.push_back(fmt::format("[{:g}, {:.1f})", r.lux_lo(), AnswersLuxFrom(r)));
+  if (AnswersLuxTo(r) < r.lux_hi())
+    gaps.push_back(fmt::format("({:.1f}, {})", AnswersLuxTo(r), Hi(r.lux_hi())));
   if (!gaps.empty()) line += "; light not tested: " + Joined(gaps, " and ") + " lux";
   Print("  {:<22} {:>7}  {}\n", "", "", line);
 }

@@ -9,47 +9,147 @@
 namespace luxpose {
 namespace {
 
-// What a version covers: the union of its fitted ranges' spans, x and y widened by the
-// margin an answer is given (Span::kLateralMarginMm).
-struct Covered {
-  double x_lo = Span::kInf, x_hi = -Span::kInf, y_lo = Span::kInf, y_hi = -Span::kInf;
-  double z_lo = Span::kInf, z_hi = -Span::kInf, lux_lo = Span::kInf, lux_hi = -Span::kInf;
-  bool x_used = false, y_used = false;
+// A lux gap narrower than this share of the workspace's light is not one: a lux meter
+// reads within a few per cent, and a range answers a little beyond its trained light
+// where its edges held (model/lux_edges.h).
+constexpr double kLuxTolerance = 0.02;
+// Planned light reaches this share of the workspace's light beyond each end: a rail
+// whose light is set stop by stop then reaches the ends instead of approaching them.
+constexpr double kLuxPadding = 0.02;
+
+// Where in the image a workspace or a version's runs put the marker: x/z and y/z.
+struct ImageBox {
+  double u_lo = Span::kInf, u_hi = -Span::kInf, v_lo = Span::kInf, v_hi = -Span::kInf;
+  bool empty() const { return u_lo > u_hi; }
 };
 
-Covered CoveredBy(const ModelVersion* v) {
-  Covered c;
-  if (v == nullptr || !v->quarantined.empty()) return c;
-  for (const RangeModel& r : v->ranges) {
-    if (!r.fit) continue;
-    const Span& s = r.fit->span;
-    c.z_lo = std::min(c.z_lo, s.z_min_mm), c.z_hi = std::max(c.z_hi, s.z_max_mm);
-    c.lux_lo = std::min(c.lux_lo, s.lux_min), c.lux_hi = std::max(c.lux_hi, s.lux_max);
-    const double m = Span::kLateralMarginMm;
-    c.x_lo = std::min(c.x_lo, s.x_min_mm - m), c.x_hi = std::max(c.x_hi, s.x_max_mm + m);
-    c.y_lo = std::min(c.y_lo, s.y_min_mm - m), c.y_hi = std::max(c.y_hi, s.y_max_mm + m);
+// The z the tracker reads at true depth `z` at (x, y) under `lux`: the version's
+// correction there inverted, at the first measured z in [z / 4, 4 z] it corrects to `z`
+// or beyond (a scan, then bisection); `z` itself without a version or a crossing.
+double MeasuredZ(const ModelVersion* v, double x, double y, double z, double lux) {
+  if (v == nullptr) return z;
+  const RangeModel& r = v->ranges[v->light_ranges.RangeOf(lux)];
+  const Coefficients& c = r.fit ? r.fit->coef : v->simple.coef;
+  auto truth = [&](double measured) { return c.Apply({x, y, measured, lux}); };
+  constexpr int kSteps = 256;
+  double lo = 0.25 * z;
+  if (truth(lo) >= z) return z;
+  for (int i = 1; i <= kSteps; ++i) {
+    double hi = 0.25 * z + (4 * z - 0.25 * z) * i / kSteps;
+    if (truth(hi) < z) {
+      lo = hi;
+      continue;
+    }
+    for (int k = 0; k < 40; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (truth(mid) < z ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
   }
-  c.x_used = v->features.Uses(FeatureSet::kXFeature);
-  c.y_used = v->features.Uses(FeatureSet::kYFeature);
-  return c;
+  return z;
 }
 
-std::string Interval(double lo, double hi, const char* unit) {
-  return "[" + ShowNumber(lo, 6) + ", " + ShowNumber(hi, 6) + "] " + unit;
+// Where the workspace's corners appear at its nearest and farthest depth, as the
+// tracker measures them: the image span a version is checked against is measured.
+ImageBox ImageOf(const Workspace& w, const ModelVersion* v) {
+  ImageBox b;
+  const double lux = 0.5 * (w.lux_lo + w.lux_hi);
+  for (double x : {w.x_lo_mm, w.x_hi_mm}) {
+    for (double y : {w.y_lo_mm, w.y_hi_mm}) {
+      for (double z : {w.z_lo_mm, w.z_hi_mm}) {
+        const double m = MeasuredZ(v, x, y, z, lux);
+        b.u_lo = std::min(b.u_lo, x / m), b.u_hi = std::max(b.u_hi, x / m);
+        b.v_lo = std::min(b.v_lo, y / m), b.v_hi = std::max(b.v_hi, y / m);
+      }
+    }
+  }
+  return b;
 }
 
-// The parts of [lo, hi] outside [c_lo, c_hi], as gaps of `what`.
-void AddGaps(const char* what, const char* unit, double lo, double hi, double c_lo,
-             double c_hi, std::vector<CoverageGap>& gaps) {
-  const std::string tested = c_lo > c_hi
-                                 ? std::string("nothing was tested")
-                                 : "the runs tested " + Interval(c_lo, c_hi, unit);
+// What the version's runs saw, widened by the margin an answer is given; empty for a
+// version from before image spans were recorded.
+ImageBox ImageOf(const ModelVersion& v) {
+  ImageBox b;
+  for (const RangeModel& r : v.ranges) {
+    if (!r.fit || !r.fit->span.ImageKnown()) continue;
+    const Span& s = r.fit->span;
+    const double m = Span::kImageMargin;
+    b.u_lo = std::min(b.u_lo, s.u_min - m), b.u_hi = std::max(b.u_hi, s.u_max + m);
+    b.v_lo = std::min(b.v_lo, s.v_min - m), b.v_hi = std::max(b.v_hi, s.v_max + m);
+  }
+  return b;
+}
+
+std::string Interval(double lo, double hi, const char* unit, int digits = 6) {
+  return "[" + ShowNumber(lo, digits) + ", " + ShowNumber(hi, digits) + "]" + unit;
+}
+
+// The parts of [lo, hi] outside [c_lo, c_hi] wider than `tolerance`, as gaps of `what`.
+void AddGaps(const std::string& what, double lo, double hi, double c_lo, double c_hi,
+             double tolerance, const std::string& tested,
+             std::vector<CoverageGap>& gaps) {
   if (c_lo > c_hi) {
     gaps.push_back({what, lo, hi, tested});
     return;
   }
-  if (lo < c_lo) gaps.push_back({what, lo, std::min(hi, c_lo), tested});
-  if (hi > c_hi) gaps.push_back({what, std::max(lo, c_hi), hi, tested});
+  if (c_lo - lo > tolerance) gaps.push_back({what, lo, std::min(hi, c_lo), tested});
+  if (hi - c_hi > tolerance) gaps.push_back({what, std::max(lo, c_hi), hi, tested});
+}
+
+void AddImageGaps(const Workspace& w, const ModelVersion* v,
+                  std::vector<CoverageGap>& gaps) {
+  const ImageBox want = ImageOf(w, v);
+  const ImageBox got = v ? ImageOf(*v) : ImageBox{};
+  const std::string where = " (the workspace's x " +
+                            Interval(w.x_lo_mm, w.x_hi_mm, " mm") + " and y " +
+                            Interval(w.y_lo_mm, w.y_hi_mm, " mm") + " seen at z " +
+                            Interval(w.z_lo_mm, w.z_hi_mm, " mm") + ")";
+  auto tested = [&](double lo, double hi) {
+    return got.empty() ? "no run saw the marker there" + where
+                       : "the runs saw the marker at " + Interval(lo, hi, "", 3) + where;
+  };
+  AddGaps("x/z", want.u_lo, want.u_hi, got.u_lo, got.u_hi, 0, tested(got.u_lo, got.u_hi),
+          gaps);
+  AddGaps("y/z", want.v_lo, want.v_hi, got.v_lo, got.v_hi, 0, tested(got.v_lo, got.v_hi),
+          gaps);
+}
+
+// The true z a fitted range was trained on: its measured z span, corrected by its fit
+// on the optical axis at the middle of its light.
+std::pair<double, double> TrueZSpan(const RangeModel& r) {
+  const Span& s = r.fit->span;
+  const double lux = 0.5 * (s.lux_min + s.lux_max);
+  return {r.fit->coef.Apply({0, 0, s.z_min_mm, lux}),
+          r.fit->coef.Apply({0, 0, s.z_max_mm, lux})};
+}
+
+// The light of the workspace inside range `r`, [lo, hi]; empty when none.
+std::pair<double, double> LightIn(const Workspace& w, const RangeModel& r) {
+  return {std::max(w.lux_lo, r.lux_lo), std::min(w.lux_hi, r.lux_hi)};
+}
+
+// The gaps of one light range: its share of the workspace's light it does not answer,
+// and the depth it was not trained on.
+void AddRangeGaps(const Workspace& w, const ModelVersion& v, const RangeModel& r,
+                  double z_step, std::vector<CoverageGap>& gaps) {
+  const auto [lux_lo, lux_hi] = LightIn(w, r);
+  if (lux_lo > lux_hi || (lux_lo == lux_hi && lux_hi == r.lux_hi)) return;
+  const std::string name = "light range " + v.light_ranges.Describe(r.index);
+  if (!r.fit) {
+    gaps.push_back(
+        {"lux", lux_lo, lux_hi, name + " was not fitted: " + r.skipped_reason});
+    return;
+  }
+  const double tol = kLuxTolerance * (w.lux_hi - w.lux_lo);
+  AddGaps("lux", lux_lo, lux_hi, r.AnswersLuxFrom(), r.AnswersLuxTo(), tol,
+          name + " answers " + Interval(r.AnswersLuxFrom(), r.AnswersLuxTo(), " lux", 5),
+          gaps);
+  const auto [z_lo, z_hi] = TrueZSpan(r);
+  // Depth within half a rail step of the range's stops is not a gap: a planned rail
+  // could not close less.
+  AddGaps("z", w.z_lo_mm, w.z_hi_mm, z_lo, z_hi, 0.5 * z_step,
+          name + " was trained on true z of about " + Interval(z_lo, z_hi, " mm", 5),
+          gaps);
 }
 
 Status CheckWorkspace(const Workspace& w, double z_step) {
@@ -69,13 +169,65 @@ Status CheckWorkspace(const Workspace& w, double z_step) {
   return Status::Ok();
 }
 
-PlannedRun RailAt(double x, double y, const Workspace& w, double step, std::string why) {
-  return {x, y, w.z_lo_mm, w.z_hi_mm, step, w.lux_lo, w.lux_hi, std::move(why)};
-}
-
 size_t StopsOf(const PlannedRun& r) {
   return static_cast<size_t>(std::floor((r.z_to_mm - r.z_from_mm) / r.z_step_mm + 1e-9)) +
          1;
+}
+
+// A rail at (x, y) over the workspace's depth, under light [lux_lo, lux_hi] padded.
+PlannedRun RailAt(double x, double y, const Workspace& w, double step, double lux_lo,
+                  double lux_hi, std::string why) {
+  const double pad = kLuxPadding * (w.lux_hi - w.lux_lo);
+  return {x,
+          y,
+          w.z_lo_mm,
+          w.z_hi_mm,
+          step,
+          std::max(0.0, lux_lo - pad),
+          lux_hi + pad,
+          std::move(why)};
+}
+
+// Rails at the workspace's lateral corners: the marker then reaches every corner of the
+// image the workspace does, and x and y move well beyond noise.
+void AddCornerRails(const Workspace& w, double step, std::vector<PlannedRun>& runs) {
+  for (double x : {w.x_lo_mm, w.x_hi_mm})
+    for (double y : {w.y_lo_mm, w.y_hi_mm})
+      runs.push_back(RailAt(x, y, w, step, w.lux_lo, w.lux_hi,
+                            "a lateral corner of the workspace: the marker reaches that "
+                            "corner of the image at every depth"));
+  std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.x_mm, a.y_mm) < std::tie(b.x_mm, b.y_mm);
+  });
+  runs.erase(std::unique(runs.begin(), runs.end(),
+                         [](const auto& a, const auto& b) {
+                           return a.x_mm == b.x_mm && a.y_mm == b.y_mm;
+                         }),
+             runs.end());
+}
+
+// A rail at the workspace's centre under one light range's share of its light, for
+// each range with a gap in depth or light.
+void AddRangeRails(const Workspace& w, const ModelVersion* v,
+                   const std::vector<CoverageGap>& gaps, double step,
+                   std::vector<PlannedRun>& runs) {
+  const double xm = 0.5 * (w.x_lo_mm + w.x_hi_mm), ym = 0.5 * (w.y_lo_mm + w.y_hi_mm);
+  if (v == nullptr) {
+    runs.push_back(RailAt(xm, ym, w, step, w.lux_lo, w.lux_hi,
+                          "the workspace's centre over its whole depth and light"));
+    return;
+  }
+  for (const RangeModel& r : v->ranges) {
+    const std::string name = "light range " + v->light_ranges.Describe(r.index);
+    const bool gap = std::any_of(gaps.begin(), gaps.end(), [&](const CoverageGap& g) {
+      return (g.what == "z" || g.what == "lux") && g.why.rfind(name, 0) == 0;
+    });
+    if (!gap) continue;
+    const auto [lo, hi] = LightIn(w, r);
+    runs.push_back(RailAt(xm, ym, w, step, lo, std::min(hi, w.lux_hi),
+                          "the workspace's centre under " + name +
+                              "'s light, where its depth or light was not tested"));
+  }
 }
 
 }  // namespace
@@ -83,39 +235,23 @@ size_t StopsOf(const PlannedRun& r) {
 Result<CalibrationPlan> PlanCalibration(const ModelVersion* version, const Workspace& w,
                                         double z_step_mm) {
   LUXPOSE_RETURN_IF_ERROR(CheckWorkspace(w, z_step_mm));
-  const Covered c = CoveredBy(version);
+  if (version != nullptr && !version->quarantined.empty()) version = nullptr;
   CalibrationPlan plan;
-  AddGaps("x", "mm", w.x_lo_mm, w.x_hi_mm, c.x_lo, c.x_hi, plan.gaps);
-  AddGaps("y", "mm", w.y_lo_mm, w.y_hi_mm, c.y_lo, c.y_hi, plan.gaps);
+  AddImageGaps(w, version, plan.gaps);
   const bool lateral = !plan.gaps.empty();
-  AddGaps("z", "mm", w.z_lo_mm, w.z_hi_mm, c.z_lo, c.z_hi, plan.gaps);
-  AddGaps("lux", "lux", w.lux_lo, w.lux_hi, c.lux_lo, c.lux_hi, plan.gaps);
+  if (version != nullptr) {
+    for (const RangeModel& r : version->ranges)
+      AddRangeGaps(w, *version, r, z_step_mm, plan.gaps);
+  } else {
+    plan.gaps.push_back({"z", w.z_lo_mm, w.z_hi_mm, "nothing was tested"});
+    plan.gaps.push_back({"lux", w.lux_lo, w.lux_hi, "nothing was tested"});
+  }
   if (plan.gaps.empty()) return plan;
-  const double xm = 0.5 * (w.x_lo_mm + w.x_hi_mm), ym = 0.5 * (w.y_lo_mm + w.y_hi_mm);
-  if (lateral) {
-    // The corners make the true x and y span the workspace; the centre ties them.
-    for (double x : {w.x_lo_mm, w.x_hi_mm})
-      for (double y : {w.y_lo_mm, w.y_hi_mm})
-        plan.runs.push_back(RailAt(x, y, w, z_step_mm,
-                                   "a lateral corner of the workspace: x and y spanned "
-                                   "and moved beyond noise"));
-    std::sort(plan.runs.begin(), plan.runs.end(), [](const auto& a, const auto& b) {
-      return std::tie(a.x_mm, a.y_mm) < std::tie(b.x_mm, b.y_mm);
-    });
-    plan.runs.erase(std::unique(plan.runs.begin(), plan.runs.end(),
-                                [](const auto& a, const auto& b) {
-                                  return a.x_mm == b.x_mm && a.y_mm == b.y_mm;
-                                }),
-                    plan.runs.end());
-  }
-  const bool centre_covered =
-      xm >= c.x_lo && xm <= c.x_hi && ym >= c.y_lo && ym <= c.y_hi;
-  if (!lateral || !centre_covered) {
-    plan.runs.push_back(RailAt(xm, ym, w, z_step_mm,
-                               lateral ? "the workspace's centre, which no run tested"
-                                       : "the workspace's z and light where the runs "
-                                         "did not go"));
-  }
+  if (lateral) AddCornerRails(w, z_step_mm, plan.runs);
+  const bool depth_or_light =
+      std::any_of(plan.gaps.begin(), plan.gaps.end(),
+                  [](const CoverageGap& g) { return g.what == "z" || g.what == "lux"; });
+  if (depth_or_light) AddRangeRails(w, version, plan.gaps, z_step_mm, plan.runs);
   for (const PlannedRun& r : plan.runs) plan.stops += StopsOf(r);
   return plan;
 }

@@ -1,13 +1,17 @@
 // The calibration plan: which rail runs to add so that a camera's corrections hold over
 // a workspace, from what its serving version was tested on.
 //
-// A version answers only inside what its runs covered: per light range, the lux and the
-// measured z they spanned, and x and y within 5 mm of theirs; and it uses x and y only
-// where the runs moved them (model/identifiability.h). A workspace beyond that is a gap.
-// A lateral gap is closed by rails at the workspace's lateral corners (true x and y then
-// span it, and x and y become identifiable), a gap in z or light by a rail at its centre
-// over the whole z and light range. The runs use luxpose-rig's flags: a real rail can
-// follow them, and the rig can render them.
+// A version answers only inside what its runs covered (model/correction.h): where in
+// the image its runs saw the marker (x/z and y/z, widened by Span::kImageMargin), and
+// per light range the light it answers (model/lux_edges.h) and the depth it was trained
+// on. The workspace is given in true coordinates; its corners are converted to where
+// they appear in the image, and each range's measured depth to true depth by the
+// range's own fit. What lies beyond is a gap (in depth: by more than half a rail step).
+// An image gap is closed by rails at the workspace's lateral corners over its whole depth
+// and light; a range's gap in depth or light by a rail at the centre under that range's
+// share of the light. Planned light reaches 2% of the workspace's light beyond each end,
+// so that a lamp set stop by stop reaches the ends. The runs use luxpose-rig's flags: a
+// real rail can follow them, and the rig can render them.
 //
 // Pure; safe from any thread.
 #pragma once
@@ -36,8 +40,8 @@ struct PlannedRun {
   std::string why;
 };
 
-// A part of the workspace the version was not tested on: "x", "y", "z" or "lux", the
-// interval missing, and why.
+// A part of the workspace the version was not tested on: "x/z", "y/z" (where in the
+// image, x and y over z), "z" (true, mm) or "lux", the interval missing, and why.
 struct CoverageGap {
   std::string what;
   double lo = 0, hi = 0;

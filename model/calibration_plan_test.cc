@@ -26,16 +26,20 @@ TEST(CalibrationPlan, AnUntrainedCameraNeedsTheWholeWorkspace) {
   auto plan = PlanCalibration(nullptr, kCell);
   ASSERT_TRUE(plan.ok()) << plan.status().ToString();
   ASSERT_EQ(plan->gaps.size(), 4u);
-  EXPECT_EQ(plan->gaps[0].what, "x");
-  EXPECT_EQ(plan->gaps[0].why, "nothing was tested");
+  EXPECT_EQ(plan->gaps[0].what, "x/z");
+  EXPECT_DOUBLE_EQ(plan->gaps[0].lo, -60.0 / 240);  // the near corner, in the image
+  EXPECT_DOUBLE_EQ(plan->gaps[0].hi, 60.0 / 240);
+  EXPECT_EQ(plan->gaps[0].why.rfind("no run saw the marker there", 0), 0u);
+  EXPECT_EQ(plan->gaps[2].what, "z");
   ASSERT_EQ(plan->runs.size(), 5u);  // four corners and the centre
   EXPECT_EQ(plan->runs[0].x_mm, -60);
   EXPECT_EQ(plan->runs[0].y_mm, -40);
   EXPECT_EQ(plan->runs[0].z_from_mm, 240);
   EXPECT_EQ(plan->runs[0].z_to_mm, 1040);
   EXPECT_EQ(plan->runs[0].z_step_mm, 20);
-  EXPECT_EQ(plan->runs[0].lux_from, 45);
-  EXPECT_EQ(plan->runs[0].lux_to, 300);
+  // The light reaches 2% of its span beyond the workspace's.
+  EXPECT_DOUBLE_EQ(plan->runs[0].lux_from, 45 - 0.02 * 255);
+  EXPECT_DOUBLE_EQ(plan->runs[0].lux_to, 300 + 0.02 * 255);
   EXPECT_EQ(plan->runs[4].x_mm, 0);
   EXPECT_EQ(plan->stops, 5u * 41);
 }
@@ -45,27 +49,42 @@ TEST(CalibrationPlan, OneRailOnTheAxisLacksOnlyTheLateralWorkspace) {
   auto plan = PlanCalibration(&v, kCell);
   ASSERT_TRUE(plan.ok()) << plan.status().ToString();
   for (const CoverageGap& g : plan->gaps)
-    EXPECT_TRUE(g.what == "x" || g.what == "y") << g.what;
-  EXPECT_EQ(plan->gaps.size(), 4u);      // below and above the rail, in x and in y
-  EXPECT_NEAR(plan->gaps[0].hi, -5, 1);  // the rail's x, widened by 5 mm
-  ASSERT_EQ(plan->runs.size(), 4u);      // the corners; the centre is the rail's
+    EXPECT_TRUE(g.what == "x/z" || g.what == "y/z") << g.what << ": " << g.why;
+  // Left and right of the rail in the image, above and below it.
+  EXPECT_EQ(plan->gaps.size(), 4u);
+  // The rail's x/z (noise about 0), widened by the image margin.
+  EXPECT_NEAR(plan->gaps[0].hi, -Span::kImageMargin, 0.002);
+  ASSERT_EQ(plan->runs.size(), 4u);  // the corners; the centre is the rail's
   EXPECT_EQ(plan->stops, 4u * 41);
 }
 
-TEST(CalibrationPlan, FollowingThePlanClosesEveryGap) {
-  auto first = PlanCalibration(nullptr, kCell);
-  ASSERT_TRUE(first.ok());
-  std::vector<Sample> runs;
-  uint32_t seed = 7;
-  for (const PlannedRun& r : first->runs) {
-    auto rail = Rail(r.x_mm, r.y_mm, static_cast<int>(runs.size()), seed++);
+// The runs a plan asks for, as the synthetic rail renders them.
+void Follow(const CalibrationPlan& plan, uint32_t& seed, std::vector<Sample>& runs) {
+  for (const PlannedRun& r : plan.runs) {
+    auto rail = Rail(r.x_mm, r.y_mm, static_cast<int>(runs.size()), seed++, r.lux_from,
+                     r.lux_to, r.z_from_mm, r.z_to_mm, r.z_step_mm);
     runs.insert(runs.end(), rail.begin(), rail.end());
   }
-  const ModelVersion v = Trained(runs);
-  EXPECT_TRUE(v.features.Uses(FeatureSet::kXFeature)) << v.features.ToString();
-  auto plan = PlanCalibration(&v, kCell);
+}
+
+TEST(CalibrationPlan, FollowingThePlanClosesEveryGap) {
+  auto plan = PlanCalibration(nullptr, kCell);
   ASSERT_TRUE(plan.ok());
-  EXPECT_TRUE(plan->gaps.empty()) << plan->gaps.front().what;
+  std::vector<Sample> runs;
+  uint32_t seed = 7;
+  // Light is drawn stop by stop, so a light range may miss an end of the depth: the
+  // plan then asks for a rail under that range's light. Two rounds close everything.
+  ModelVersion v;
+  for (int round = 0; round < 2 && !plan->runs.empty(); ++round) {
+    Follow(*plan, seed, runs);
+    v = Trained(runs);
+    plan = PlanCalibration(&v, kCell);
+    ASSERT_TRUE(plan.ok());
+  }
+  EXPECT_TRUE(v.features.Uses(FeatureSet::kXFeature)) << v.features.ToString();
+  EXPECT_TRUE(plan->gaps.empty())
+      << plan->gaps.front().what << " " << plan->gaps.front().lo << ".."
+      << plan->gaps.front().hi << ": " << plan->gaps.front().why;
   EXPECT_TRUE(plan->runs.empty());
   EXPECT_EQ(plan->stops, 0u);
 }

@@ -28,51 +28,110 @@ Status CheckFiniteAnswer(const Correction& c, const ModelVersion& model) {
   return Status::Ok();
 }
 
-// One input of the model checked against the trained span.
+// What a measurement is checked against: the fitted range its lux falls into, and
+// where in the image any of the version's runs saw the marker. The image span is the
+// version's, not the range's: where in the image the tracker errs how is the lens's
+// doing, whatever the light, and a rail's light changes stop by stop.
+struct Domain {
+  const RangeModel& range;
+  Span image;  // x/z and y/z of every fitted range; unbounded for versions from before
+};
+
+Domain DomainFor(const ModelVersion& model, const RangeModel& range) {
+  Domain d{range, Span::Empty()};
+  for (const RangeModel& r : model.ranges) {
+    if (!r.fit) continue;
+    const Span& s = r.fit->span;
+    d.image.u_min = std::min(d.image.u_min, s.u_min);
+    d.image.u_max = std::max(d.image.u_max, s.u_max);
+    d.image.v_min = std::min(d.image.v_min, s.v_min);
+    d.image.v_max = std::max(d.image.v_max, s.v_max);
+  }
+  return d;
+}
+
+const Span& Trained(const Domain& d) { return d.range.fit->span; }
+
+// One input of the model checked against its domain.
 struct Outside {
   const char* field;
   const char* reason;  // the refusal reason label
-  double Measurement::*value;
-  double Span::*min;
-  double Span::*max;
-  double margin;  // accepted beyond min and max
+  double (*value)(const Measurement&);
+  double (*lo)(const Domain&);
+  double (*hi)(const Domain&);
+  double margin;                             // accepted beyond lo and hi
+  bool (*applies)(const Domain&) = nullptr;  // null: always
 };
 
-constexpr Outside kSpanChecks[] = {
-    {"lux", "outside_lux_span", &Measurement::lux, &Span::lux_min, &Span::lux_max, 0},
-    {"z", "outside_z_span", &Measurement::z_mm, &Span::z_min_mm, &Span::z_max_mm, 0},
-    {"x", "outside_x_span", &Measurement::x_mm, &Span::x_min_mm, &Span::x_max_mm,
-     Span::kLateralMarginMm},
-    {"y", "outside_y_span", &Measurement::y_mm, &Span::y_min_mm, &Span::y_max_mm,
-     Span::kLateralMarginMm}};
+constexpr Outside kDomainChecks[] = {
+    {"lux", "outside_lux_span", [](const Measurement& m) { return m.lux; },
+     [](const Domain& d) { return d.range.AnswersLuxFrom(); },
+     [](const Domain& d) { return d.range.AnswersLuxTo(); }, 0},
+    {"z", "outside_z_span", [](const Measurement& m) { return m.z_mm; },
+     [](const Domain& d) { return Trained(d).z_min_mm; },
+     [](const Domain& d) { return Trained(d).z_max_mm; }, 0},
+    {"x/z", "outside_x_span", Span::ImageU, [](const Domain& d) { return d.image.u_min; },
+     [](const Domain& d) { return d.image.u_max; }, Span::kImageMargin,
+     [](const Domain& d) { return d.image.ImageKnown(); }},
+    {"y/z", "outside_y_span", Span::ImageV, [](const Domain& d) { return d.image.v_min; },
+     [](const Domain& d) { return d.image.v_max; }, Span::kImageMargin,
+     [](const Domain& d) { return d.image.ImageKnown(); }},
+    {"x", "outside_x_span", [](const Measurement& m) { return m.x_mm; },
+     [](const Domain& d) { return Trained(d).x_min_mm; },
+     [](const Domain& d) { return Trained(d).x_max_mm; }, Span::kLateralMarginMm,
+     [](const Domain& d) { return !d.image.ImageKnown() && Trained(d).LateralKnown(); }},
+    {"y", "outside_y_span", [](const Measurement& m) { return m.y_mm; },
+     [](const Domain& d) { return Trained(d).y_min_mm; },
+     [](const Domain& d) { return Trained(d).y_max_mm; }, Span::kLateralMarginMm,
+     [](const Domain& d) { return !d.image.ImageKnown() && Trained(d).LateralKnown(); }}};
 
-// The first input of `m` outside `span`; null when `span` contains `m`.
-const Outside* FirstOutside(const Span& span, const Measurement& m) {
-  for (const Outside& o : kSpanChecks) {
-    if (m.*o.value < span.*o.min - o.margin || m.*o.value > span.*o.max + o.margin)
-      return &o;
+// The first input of `m` outside `d`; null when inside.
+const Outside* FirstOutside(const Domain& d, const Measurement& m) {
+  for (const Outside& o : kDomainChecks) {
+    if (o.applies && !o.applies(d)) continue;
+    const double v = o.value(m);
+    if (v < o.lo(d) - o.margin || v > o.hi(d) + o.margin) return &o;
   }
   return nullptr;
 }
 
-// OUT_OF_RANGE naming the input outside what range `index` was trained on, and the span.
-Status OutsideSpan(const ModelVersion& model, int index, const Measurement& m) {
-  const Span& span = model.ranges[index].fit->span;
-  const Outside* outside = FirstOutside(span, m);
-  std::ostringstream msg;
-  msg << "measurement (x " << m.x_mm << ", y " << m.y_mm << ", z " << m.z_mm
-      << " mm, lux " << m.lux << ") is outside what light range "
-      << model.light_ranges.Describe(index) << " of version " << model.version
-      << " was trained on";
-  if (outside) msg << ", in " << outside->field;
-  msg << ": lux " << span.lux_min << ".." << span.lux_max << ", measured z "
-      << span.z_min_mm << ".." << span.z_max_mm << " mm";
-  if (span.LateralKnown()) {
-    msg << ", x " << span.x_min_mm << ".." << span.x_max_mm << " mm, y " << span.y_min_mm
-        << ".." << span.y_max_mm << " mm (x and y accepted up to "
-        << Span::kLateralMarginMm << " mm beyond)";
+std::string Between(double lo, double hi, int digits) {
+  return ShowNumber(lo, digits) + ".." + ShowNumber(hi, digits);
+}
+
+// What `d` answers, for a refusal: "lux 45..98, measured z 230..1100 mm, ...".
+std::string Describe(const Domain& d) {
+  const Span& span = Trained(d);
+  std::string out = "lux " +
+                    Between(d.range.AnswersLuxFrom(), d.range.AnswersLuxTo(), 5) +
+                    ", measured z " + Between(span.z_min_mm, span.z_max_mm, 5) + " mm";
+  if (d.image.ImageKnown()) {
+    out += ", x/z " + Between(d.image.u_min, d.image.u_max, 3) + " and y/z " +
+           Between(d.image.v_min, d.image.v_max, 3) + " (where in the image, accepted " +
+           ShowNumber(Span::kImageMargin, 3) + " beyond)";
+  } else if (span.LateralKnown()) {
+    out += ", x " + Between(span.x_min_mm, span.x_max_mm, 5) + " mm, y " +
+           Between(span.y_min_mm, span.y_max_mm, 5) + " mm (accepted " +
+           ShowNumber(Span::kLateralMarginMm, 3) + " mm beyond)";
   }
-  msg << "; set allow_extrapolation to answer anyway";
+  return out;
+}
+
+// OUT_OF_RANGE naming the input outside what range `index` was tested on, and its
+// domain.
+Status OutsideSpan(const ModelVersion& model, int index, const Measurement& m) {
+  const Domain d = DomainFor(model, model.ranges[index]);
+  const Outside* outside = FirstOutside(d, m);
+  std::ostringstream msg;
+  msg << "measurement (x " << ShowNumber(m.x_mm, 6) << ", y " << ShowNumber(m.y_mm, 6)
+      << ", z " << ShowNumber(m.z_mm, 6) << " mm, lux " << ShowNumber(m.lux, 6)
+      << ") is outside what light range " << model.light_ranges.Describe(index)
+      << " of version " << model.version << " was tested on";
+  if (outside)
+    msg << ", in " << outside->field << " (" << ShowNumber(outside->value(m), 4) << ")";
+  msg << ": " << Describe(d)
+      << "; luxposectl plan says which runs cover it; set allow_extrapolation "
+         "(--allow-extrapolation) to answer anyway";
   return OutOfRange(msg.str());
 }
 
@@ -122,7 +181,7 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                               ", which was not fitted: " + range.skipped_reason);
   }
   const LinearFit& fit = *range.fit;
-  bool inside = fit.span.Contains(m);
+  bool inside = FirstOutside(DomainFor(model, range), m) == nullptr;
   if (!inside && !allow_extrapolation) return OutsideSpan(model, index, m);
   Correction c;
   c.x_corrected = range.x_fit.has_value();
@@ -144,7 +203,7 @@ const char* RefusalReason(const ModelVersion& model, const Measurement& m) {
   if (!model.quarantined.empty()) return "quarantined";
   const RangeModel& range = model.ranges[model.light_ranges.RangeOf(m.lux)];
   if (!range.fit) return "skipped_range";
-  const Outside* outside = FirstOutside(range.fit->span, m);
+  const Outside* outside = FirstOutside(DomainFor(model, range), m);
   return outside ? outside->reason : "";
 }
 

@@ -237,7 +237,7 @@ TEST_F(CorrectTest, RefusesExtrapolationUnlessAllowed) {
   auto refused = Correct(model_, far, false);
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), Code::kOutOfRange);
-  EXPECT_NE(refused.status().message().find("measured z 322.788"), std::string::npos)
+  EXPECT_NE(refused.status().message().find("measured z 322.79.."), std::string::npos)
       << refused.status().message();
   auto allowed = Correct(model_, far, true);
   ASSERT_TRUE(allowed.ok());

@@ -15,6 +15,7 @@
 #include "model/identifiability.h"
 #include "model/interval_scale.h"
 #include "model/light_ranges.h"
+#include "model/lux_edges.h"
 #include "model/regression.h"
 
 namespace luxpose {
@@ -33,6 +34,19 @@ struct RangeModel {
   // Corrections of x and y, set when the training runs varied them (see Lateral).
   std::optional<LinearFit> x_fit;
   std::optional<LinearFit> y_fit;
+  // How far beyond the fit's trained lux the range answers (see model/lux_edges.h).
+  LuxEdges lux_edges;
+
+  // The light the range answers in: the fit's trained lux, widened where an edge check
+  // passed. Only for a fitted range.
+  double AnswersLuxFrom() const {
+    return lux_edges.checked && lux_edges.low.passed ? lux_edges.low.reach
+                                                     : fit->span.lux_min;
+  }
+  double AnswersLuxTo() const {
+    return lux_edges.checked && lux_edges.high.passed ? lux_edges.high.reach
+                                                      : fit->span.lux_max;
+  }
 };
 
 // How a version chooses its light ranges: none (one range for all lux), the camera's

@@ -58,13 +58,17 @@ struct Figures {
   double reduction_pct = 0;
 };
 
-// The lux and measured-z span a fit was trained on.
+// The lux and measured-z span a fit was trained on, and where the marker was.
 struct Span {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  // How far beyond the trained x and y span a measurement is still inside. A rail run
-  // moves the marker along z; its x and y vary only by the tracker's lateral noise
-  // (tenths of a mm to a few mm), so the same marker seen again may land just outside.
+  // How far beyond the trained x and y span a measurement is still inside, for versions
+  // that recorded x and y in mm only. A rail run moves the marker along z; its x and y
+  // vary only by the tracker's lateral noise, so the same marker seen again may land
+  // just outside.
   static constexpr double kLateralMarginMm = 5;
+  // How far beyond the trained image span (below) a measurement is still inside: 5 px
+  // at a focal length of 1000 px, ten times the tracker's lateral noise.
+  static constexpr double kImageMargin = 0.005;
   double lux_min = 0;
   double lux_max = 0;
   double z_min_mm = 0;
@@ -75,9 +79,21 @@ struct Span {
   double x_max_mm = kInf;
   double y_min_mm = -kInf;
   double y_max_mm = kInf;
+  // Where in the image the marker was seen: the measured x/z and y/z (normalized image
+  // coordinates, the pixel offset from the principal point over the focal length). The
+  // tracker's errors follow the optics (distortion, vignetting, blur across the field),
+  // so this, not x and y in mm, is what a rail at another depth or offset must have
+  // tested. Unbounded for versions stored before they were recorded: those are checked
+  // on x and y in mm.
+  double u_min = -kInf;
+  double u_max = kInf;
+  double v_min = -kInf;
+  double v_max = kInf;
 
   // Contains nothing; Add widens it.
-  static Span Empty() { return {kInf, -kInf, kInf, -kInf, kInf, -kInf, kInf, -kInf}; }
+  static Span Empty() {
+    return {kInf, -kInf, kInf, -kInf, kInf, -kInf, kInf, -kInf, kInf, -kInf, kInf, -kInf};
+  }
   void Add(const Measurement& m) {
     lux_min = std::min(lux_min, m.lux);
     lux_max = std::max(lux_max, m.lux);
@@ -87,14 +103,20 @@ struct Span {
     x_max_mm = std::max(x_max_mm, m.x_mm);
     y_min_mm = std::min(y_min_mm, m.y_mm);
     y_max_mm = std::max(y_max_mm, m.y_mm);
+    u_min = std::min(u_min, ImageU(m));
+    u_max = std::max(u_max, ImageU(m));
+    v_min = std::min(v_min, ImageV(m));
+    v_max = std::max(v_max, ImageV(m));
   }
+  // Widens this span to hold `o` as well.
+  void Merge(const Span& o);
   bool LateralKnown() const { return std::isfinite(x_min_mm); }
-  bool Contains(const Measurement& m) const {
-    return m.lux >= lux_min && m.lux <= lux_max && m.z_mm >= z_min_mm &&
-           m.z_mm <= z_max_mm && m.x_mm >= x_min_mm - kLateralMarginMm &&
-           m.x_mm <= x_max_mm + kLateralMarginMm &&
-           m.y_mm >= y_min_mm - kLateralMarginMm && m.y_mm <= y_max_mm + kLateralMarginMm;
-  }
+  bool ImageKnown() const { return std::isfinite(u_min); }
+  // Checked in mm: known in mm only.
+  bool LateralOnlyInMm() const { return LateralKnown() && !ImageKnown(); }
+
+  static double ImageU(const Measurement& m) { return m.x_mm / m.z_mm; }
+  static double ImageV(const Measurement& m) { return m.y_mm / m.z_mm; }
 };
 
 // 0, 1, ..., n - 1: every row of n samples.

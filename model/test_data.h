@@ -30,18 +30,22 @@ inline TrainOptions Boundaries(std::vector<double> b) {
   return o;
 }
 
-// A rail run along z (220 to 1060 mm, 20 mm steps) at a lateral offset, stops numbered
-// from `first_stop`: the tracker reads z too far (more with distance and light), x and y
-// with 0.2 mm of noise. Light drawn in 45..300 lux, the first two stops at its ends.
-inline std::vector<Sample> Rail(double x_mm, double y_mm, int first_stop, uint32_t seed) {
+// A rail run along z (by default 220 to 1060 mm, 20 mm steps) at a lateral offset, stops
+// numbered from `first_stop`: the tracker reads z too far (more with distance and
+// light), x and y with 0.2 mm of noise. Light drawn in lux_lo..lux_hi (by default
+// 45..300), the first two stops at its ends.
+inline std::vector<Sample> Rail(double x_mm, double y_mm, int first_stop, uint32_t seed,
+                                double lux_lo = 45, double lux_hi = 300,
+                                double z_from = 220, double z_to = 1060,
+                                double z_step = 20) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0, 0.2);
-  std::uniform_real_distribution<double> light(45, 300);
+  std::uniform_real_distribution<double> light(lux_lo, lux_hi);
   std::vector<Sample> out;
-  for (int k = 0; k <= 42; ++k) {
+  for (int k = 0; z_from + z_step * k <= z_to + 1e-9; ++k) {
     Sample s;
-    s.true_x_mm = x_mm, s.true_y_mm = y_mm, s.true_z_mm = 220 + 20 * k;
-    const double lux = k == 0 ? 45 : k == 1 ? 300 : light(rng);
+    s.true_x_mm = x_mm, s.true_y_mm = y_mm, s.true_z_mm = z_from + z_step * k;
+    const double lux = k == 0 ? lux_lo : k == 1 ? lux_hi : light(rng);
     const double z = s.true_z_mm;
     s.measured = {x_mm + noise(rng), y_mm + noise(rng),
                   z + 2e-4 * z * z + 0.05 * lux + 5 * noise(rng), lux};

@@ -60,6 +60,43 @@ Status CheckLateralSpan(const Span& s, const std::string& field) {
   return Status::Ok();
 }
 
+Status CheckImageSpan(const Span& s, const std::string& field) {
+  const bool unknown = s.u_min == -Span::kInf && s.u_max == Span::kInf &&
+                       s.v_min == -Span::kInf && s.v_max == Span::kInf;
+  if (unknown) return Status::Ok();
+  for (double v : {s.u_min, s.u_max, s.v_min, s.v_max}) {
+    if (!std::isfinite(v) || std::abs(v) > L::kMaxAbsValue)
+      return Bad(field, "image span must be four finite numbers or unset");
+  }
+  if (s.u_min > s.u_max || s.v_min > s.v_max)
+    return Bad(field, "image span is empty (min above max)");
+  return Status::Ok();
+}
+
+// A side's reach lies between the range's bound and the fit's trained lux.
+Status CheckEdge(const LuxEdge& e, const RangeModel& r, double lo, double hi,
+                 const std::string& field) {
+  if (e.covered > e.held_out || e.held_out > r.samples)
+    return Bad(field, "covered must not exceed held_out, nor held_out the samples");
+  LUXPOSE_RETURN_IF_ERROR(CheckFinite(field + ".tested_lux", e.tested_lux));
+  LUXPOSE_RETURN_IF_ERROR(CheckFinite(field + ".reach", e.reach));
+  if (e.tested_lux < 0) return Bad(field + ".tested_lux", "must be at least 0");
+  if (e.reach < lo || e.reach > hi)
+    return Bad(field + ".reach",
+               "must lie between the range's bound and its trained lux");
+  return Status::Ok();
+}
+
+Status CheckLuxEdges(const RangeModel& r, double lo, double hi,
+                     const std::string& field) {
+  if (!r.lux_edges.checked || !r.fit)
+    return Status::Ok();  // a skipped range answers none
+  const Span& s = r.fit->span;
+  LUXPOSE_RETURN_IF_ERROR(
+      CheckEdge(r.lux_edges.low, r, lo, s.lux_min, field + ".lux_low"));
+  return CheckEdge(r.lux_edges.high, r, s.lux_max, hi, field + ".lux_high");
+}
+
 Status CheckFit(const LinearFit& f, const std::string& field) {
   const Coefficients& c = f.coef;
   for (double v : {c.intercept, c.x, c.y, c.z, c.lux, c.z2, c.lux_z}) {
@@ -71,6 +108,7 @@ Status CheckFit(const LinearFit& f, const std::string& field) {
   if (s.lux_min > s.lux_max || s.z_min_mm > s.z_max_mm)
     return Bad(field, "trained span is empty (min above max)");
   LUXPOSE_RETURN_IF_ERROR(CheckLateralSpan(s, field));
+  LUXPOSE_RETURN_IF_ERROR(CheckImageSpan(s, field));
   LUXPOSE_RETURN_IF_ERROR(CheckCount(field + ".dropped_features",
                                      f.dropped_features.size(), kAllFeatureNames.size()));
   for (const std::string& name : f.dropped_features) {
@@ -171,6 +209,8 @@ Status CheckRanges(const ModelVersion& m) {
     if (r.fit) LUXPOSE_RETURN_IF_ERROR(CheckFit(*r.fit, field + ".fit"));
     if (r.x_fit) LUXPOSE_RETURN_IF_ERROR(CheckFit(*r.x_fit, field + ".x_fit"));
     if (r.y_fit) LUXPOSE_RETURN_IF_ERROR(CheckFit(*r.y_fit, field + ".y_fit"));
+    LUXPOSE_RETURN_IF_ERROR(CheckLuxEdges(r, m.light_ranges.lo(static_cast<int>(i)),
+                                          m.light_ranges.hi(static_cast<int>(i)), field));
     any = any || r.fit.has_value();
   }
   if (!any) return InvalidArgument("model has no fitted light range");

@@ -76,12 +76,13 @@ TEST(CheckVersion, RefusesInconsistentOrNonFiniteVersions) {
   m.ranges[1].fit.reset();
   EXPECT_TRUE(CheckVersion(m).ok());
 
-  // An export from before x and y spans were recorded: accepted, checked on lux and z.
+  // An export from before x and y spans and image spans were recorded: accepted,
+  // checked on lux and z.
   m = *trained;
   for (RangeModel& r : m.ranges) {
     Span& s = r.fit->span;
-    s.x_min_mm = s.y_min_mm = -Span::kInf;
-    s.x_max_mm = s.y_max_mm = Span::kInf;
+    s.x_min_mm = s.y_min_mm = s.u_min = s.v_min = -Span::kInf;
+    s.x_max_mm = s.y_max_mm = s.u_max = s.v_max = Span::kInf;
   }
   EXPECT_TRUE(CheckVersion(m).ok());
   EXPECT_TRUE(Correct(m, {5000, 33, 600, 180}, false).ok());

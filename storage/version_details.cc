@@ -28,16 +28,37 @@ Figures FiguresOf(const json& j) {
   return f;
 }
 
-// The x and y span, [x_min, x_max, y_min, y_max]; absent when not known.
+// The x and y span, [x_min, x_max, y_min, y_max], and the image span, [u_min, u_max,
+// v_min, v_max]; each absent when not known.
 void PutLateralSpan(const Span& s, json& j) {
   if (s.LateralKnown()) j["xy_span"] = {s.x_min_mm, s.x_max_mm, s.y_min_mm, s.y_max_mm};
+  if (s.ImageKnown()) j["uv_span"] = {s.u_min, s.u_max, s.v_min, s.v_max};
 }
 
 void GetLateralSpan(const json& j, Span& s) {
-  if (!j.contains("xy_span")) return;
-  auto v = j.at("xy_span").get<std::vector<double>>();
-  if (v.size() != 4) throw std::runtime_error("an x and y span needs 4 numbers");
-  s.x_min_mm = v[0], s.x_max_mm = v[1], s.y_min_mm = v[2], s.y_max_mm = v[3];
+  if (j.contains("xy_span")) {
+    auto v = j.at("xy_span").get<std::vector<double>>();
+    if (v.size() != 4) throw std::runtime_error("an x and y span needs 4 numbers");
+    s.x_min_mm = v[0], s.x_max_mm = v[1], s.y_min_mm = v[2], s.y_max_mm = v[3];
+  }
+  if (j.contains("uv_span")) {
+    auto v = j.at("uv_span").get<std::vector<double>>();
+    if (v.size() != 4) throw std::runtime_error("an image span needs 4 numbers");
+    s.u_min = v[0], s.u_max = v[1], s.v_min = v[2], s.v_max = v[3];
+  }
+}
+
+// One lux edge: [held_out, covered, tested_lux, passed, reach].
+json EdgeJson(const LuxEdge& e) {
+  return {e.held_out, e.covered, e.tested_lux, e.passed ? 1 : 0, e.reach};
+}
+
+LuxEdge EdgeOf(const json& j) {
+  auto v = j.get<std::vector<double>>();
+  if (v.size() != 5) throw std::runtime_error("a lux edge needs 5 numbers");
+  if (!(v[0] >= 0 && v[0] <= 1e12 && v[1] >= 0 && v[1] <= v[0]))
+    throw std::runtime_error("a lux edge's counts are out of range");
+  return {static_cast<size_t>(v[0]), static_cast<size_t>(v[1]), v[2], v[3] != 0, v[4]};
 }
 
 json FitJson(const LinearFit& f) {
@@ -202,6 +223,8 @@ std::string EncodeDetails(const ModelVersion& m) {
       PutLateralSpan(r.fit->span, jr);
     }
     if (r.fallback) jr["fallback"] = true;
+    if (r.lux_edges.checked)
+      jr["lux_edges"] = {EdgeJson(r.lux_edges.low), EdgeJson(r.lux_edges.high)};
     if (r.x_fit) jr["x_fit"] = FitJson(*r.x_fit);
     if (r.y_fit) jr["y_fit"] = FitJson(*r.y_fit);
     ranges.push_back(jr);
@@ -266,6 +289,11 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
       }
       if (r.fit) GetLateralSpan(jr, r.fit->span);
       r.fallback = jr.value("fallback", false);
+      if (jr.contains("lux_edges")) {
+        const json& e = jr.at("lux_edges");
+        if (e.size() != 2) throw std::runtime_error("lux edges need a low and a high");
+        r.lux_edges = {true, EdgeOf(e[0]), EdgeOf(e[1])};
+      }
       if (jr.contains("x_fit")) r.x_fit = FitOf(jr.at("x_fit"));
       if (jr.contains("y_fit")) r.y_fit = FitOf(jr.at("y_fit"));
     }

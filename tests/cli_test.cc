@@ -475,7 +475,11 @@ TEST_F(CliTest, TrainSaysWhatWasLeftOutAndPlanSaysWhatToAdd) {
   EXPECT_EQ(p["version"], 1);
   std::set<std::string> gaps;
   for (const auto& g : p["gaps"]) gaps.insert(g["what"].get<std::string>());
-  EXPECT_EQ(gaps, (std::set<std::string>{"x", "y", "z", "lux"})) << p["gaps"];
+  // One rail on the axis: the image around its centre is all it tested.
+  EXPECT_EQ(gaps.count("x/z"), 1u) << p["gaps"];
+  EXPECT_EQ(gaps.count("y/z"), 1u) << p["gaps"];
+  for (const std::string& g : gaps)
+    EXPECT_TRUE(g == "x/z" || g == "y/z" || g == "z" || g == "lux") << g;
   ASSERT_GE(p["runs"].size(), 4u);
   size_t stops = 0;
   for (const auto& r : p["runs"]) {

@@ -336,7 +336,7 @@ TEST_F(ServerTest, PredictErrorsNameTheProblemAndChangeNothing) {
                Code::kInvalidArgument, "negative");
   Measurement far{-12, 30, 2000, 230};
   ExpectStatus(client_->Predict(PredictOf("acteck", far)).status(), Code::kOutOfRange,
-               "measured z 322.788..589.164 mm");
+               "measured z 322.79..589.16 mm");
   auto allowed = client_->Predict(PredictOf("acteck", far, 0, true));
   ASSERT_TRUE(allowed.ok());
   EXPECT_TRUE(allowed->extrapolated());

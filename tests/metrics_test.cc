@@ -80,7 +80,7 @@ TEST_F(MetricsTest, ValuesMoveAsTheServerWorks) {
     ASSERT_TRUE(client_->Predict(PredictOf(samples[i].measured)).ok());
   EXPECT_FALSE(client_->Predict(PredictOf({-12, 30, 5000, 230})).ok());  // z far outside
   EXPECT_FALSE(
-      client_->Predict(PredictOf({-12, 30, 400, 5})).ok());  // lux below the span
+      client_->Predict(PredictOf({-12, 30, 400, 5000})).ok());  // lux above the span
 
   std::string after = Scrape();
   EXPECT_EQ(Value(after, predict_ok), 5);

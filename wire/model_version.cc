@@ -46,6 +46,20 @@ void ToProto(const LinearFit& f, v1::Fit* p) {
     p->set_measured_y_min_mm(f.span.y_min_mm);
     p->set_measured_y_max_mm(f.span.y_max_mm);
   }
+  if (f.span.ImageKnown()) {
+    p->set_image_x_min(f.span.u_min);
+    p->set_image_x_max(f.span.u_max);
+    p->set_image_y_min(f.span.v_min);
+    p->set_image_y_max(f.span.v_max);
+  }
+}
+
+void ToProto(const LuxEdge& e, v1::LuxEdge* p) {
+  p->set_held_out(static_cast<int64_t>(e.held_out));
+  p->set_covered(static_cast<int64_t>(e.covered));
+  p->set_tested_lux(e.tested_lux);
+  p->set_passed(e.passed);
+  p->set_reach(e.reach);
 }
 
 void ToProto(const Lateral& l, v1::Lateral* p) {
@@ -101,6 +115,10 @@ void ToProto(const RangeModel& r, v1::RangeModel* rp) {
   if (r.fit) ToProto(*r.fit, rp->mutable_fit());
   if (r.x_fit) ToProto(*r.x_fit, rp->mutable_x_fit());
   if (r.y_fit) ToProto(*r.y_fit, rp->mutable_y_fit());
+  if (r.lux_edges.checked) {
+    ToProto(r.lux_edges.low, rp->mutable_lux_low());
+    ToProto(r.lux_edges.high, rp->mutable_lux_high());
+  }
 }
 
 void ToProto(const Holdout& holdout, v1::Holdout* h) {
@@ -178,6 +196,14 @@ LinearFit FromProto(const v1::Fit& p) {
     f.span.y_min_mm = p.has_measured_y_min_mm() ? p.measured_y_min_mm() : nan;
     f.span.y_max_mm = p.has_measured_y_max_mm() ? p.measured_y_max_mm() : nan;
   }
+  if (p.has_image_x_min() || p.has_image_x_max() || p.has_image_y_min() ||
+      p.has_image_y_max()) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    f.span.u_min = p.has_image_x_min() ? p.image_x_min() : nan;
+    f.span.u_max = p.has_image_x_max() ? p.image_x_max() : nan;
+    f.span.v_min = p.has_image_y_min() ? p.image_y_min() : nan;
+    f.span.v_max = p.has_image_y_max() ? p.image_y_max() : nan;
+  }
   f.figures = FromProto(p.figures());
   return f;
 }
@@ -193,6 +219,14 @@ Result<FeatureSet> FeaturesFromProto(
   return FeatureSet::FromNames({f.begin(), f.end()});
 }
 
+// A negative count reads as one no range can hold, which CheckVersion refuses.
+size_t CountOf(int64_t n) { return n < 0 ? std::numeric_limits<size_t>::max() : n; }
+
+LuxEdge FromProto(const v1::LuxEdge& p) {
+  return {CountOf(p.held_out()), CountOf(p.covered()), p.tested_lux(), p.passed(),
+          p.reach()};
+}
+
 RangeModel FromProto(const v1::RangeModel& r) {
   RangeModel rm;
   rm.samples = static_cast<size_t>(r.samples());
@@ -201,6 +235,8 @@ RangeModel FromProto(const v1::RangeModel& r) {
   if (r.has_fit()) rm.fit = FromProto(r.fit());
   if (r.has_x_fit()) rm.x_fit = FromProto(r.x_fit());
   if (r.has_y_fit()) rm.y_fit = FromProto(r.y_fit());
+  if (r.has_lux_low() || r.has_lux_high())
+    rm.lux_edges = {true, FromProto(r.lux_low()), FromProto(r.lux_high())};
   return rm;
 }
 

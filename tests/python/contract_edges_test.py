@@ -66,8 +66,9 @@ class _TrainedCamera(ClientTestCase):
 
 
 class TrainedSpanTest(_TrainedCamera):
-    """Every measured coordinate outside the version's trained span is OUT_OF_RANGE;
-    x and y are accepted up to 5 mm beyond theirs (a rail run moves along z only)."""
+    """Every measured coordinate outside what the version was tested on is OUT_OF_RANGE:
+    lux and z per light range, and where in the image (x/z, y/z) over all its ranges,
+    accepted up to 0.005 beyond (a rail run moves along z only)."""
 
     def test_x_outside_trained_span_is_out_of_range(self):
         # The bundled run's measured x lies within a few mm of -12; 5000 mm is far out.
@@ -93,12 +94,21 @@ class TrainedSpanTest(_TrainedCamera):
                 return r.fit
         self.fail(f"no range holds lux {lux}")
 
+    def image_span(self):
+        """The version's x/z and y/z span: the union of its fitted ranges'."""
+        fits = [r.fit for r in self.model.ranges if r.HasField("fit")]
+        for f in fits:
+            self.assertTrue(f.HasField("image_x_min"), "the version has no image span")
+        return (min(f.image_x_min for f in fits), max(f.image_x_max for f in fits),
+                min(f.image_y_min for f in fits), max(f.image_y_max for f in fits))
+
     def test_every_input_is_checked_and_named(self):
         fit = self.fit_of(185.0)
-        self.assertTrue(fit.HasField("measured_x_min_mm"), "the version has no x span")
+        u_lo, u_hi, v_lo, v_hi = self.image_span()
+        z = 547.0
         cases = {
-            "x": measurement(x=fit.measured_x_max_mm + 5.5),
-            "y": measurement(y=fit.measured_y_min_mm - 5.5),
+            "x/z": measurement(x=(u_hi + 0.0055) * z, z=z),
+            "y/z": measurement(y=(v_lo - 0.0055) * z, z=z),
             "z": measurement(z=fit.measured_z_max_mm + 1),
             "lux": measurement(lux=fit.lux_max + 1),
         }
@@ -107,13 +117,15 @@ class TrainedSpanTest(_TrainedCamera):
                 details = self.assertRpcError(Code.OUT_OF_RANGE, self.predict.Predict,
                                               pb.PredictRequest(camera_id=CAMERA,
                                                                 measurement=m))
-                self.assertIn(f"was trained on, in {field}:", details)
-                self.assertIn("set allow_extrapolation", details)
+                self.assertIn(f"was tested on, in {field} (", details)
+                self.assertIn("--allow-extrapolation", details)
+                self.assertLess(len(details), 600)
 
     def test_x_and_y_within_the_margin_are_inside(self):
-        fit = self.fit_of(185.0)
-        for m in (measurement(x=fit.measured_x_max_mm + 4.5),
-                  measurement(y=fit.measured_y_min_mm - 4.5)):
+        u_lo, u_hi, v_lo, v_hi = self.image_span()
+        z = 547.0
+        for m in (measurement(x=(u_hi + 0.0045) * z, z=z),
+                  measurement(y=(v_lo - 0.0045) * z, z=z)):
             p = self.predict.Predict(pb.PredictRequest(camera_id=CAMERA, measurement=m),
                                      timeout=20)
             self.assertFalse(p.extrapolated)
