@@ -129,20 +129,24 @@ json UntestedLux(const v1::RangeModel& r) {
   return gaps;
 }
 
-json EdgeJson(const v1::LuxEdge& e) {
+json EdgeJson(const v1::EdgeCheck& e) {
   return {{"held_out", e.held_out()},
           {"covered", e.covered()},
-          {"tested_lux", e.tested_lux()},
+          {"tested", e.tested()},
           {"passed", e.passed()},
           {"reach", e.reach()}};
 }
 
-// What a fitted range answers: its light (with the edge checks) and where in the image.
+// What a fitted range answers: its light and measured z (with the edge checks that
+// widened them) and where in the image.
 void PutDomain(const v1::RangeModel& r, json& j) {
   if (!r.has_fit()) return;
   j["answers_lux"] = {AnswersLuxFrom(r), AnswersLuxTo(r)};
+  j["answers_z_mm"] = {AnswersZFrom(r), AnswersZTo(r)};
   if (r.has_lux_low())
     j["lux_edges"] = {{"low", EdgeJson(r.lux_low())}, {"high", EdgeJson(r.lux_high())}};
+  if (r.has_z_near())
+    j["z_edges"] = {{"near", EdgeJson(r.z_near())}, {"far", EdgeJson(r.z_far())}};
   const v1::Fit& f = r.fit();
   if (f.has_image_x_min())
     j["image_span"] = {{"x_over_z", {f.image_x_min(), f.image_x_max()}},
@@ -268,6 +272,31 @@ json FeatureSupportJson(const v1::ModelVersion& m) {
   return out;
 }
 
+// What the version was tested on, in one place: per light range what it trained on
+// and what it answers, the version's image span, and per feature what the runs did
+// (`coverage` is the interval's held-out coverage, a number since before).
+json TestedDomainJson(const v1::ModelVersion& m) {
+  json ranges = json::array();
+  double u_lo = INFINITY, u_hi = -INFINITY, v_lo = INFINITY, v_hi = -INFINITY;
+  for (const auto& r : m.ranges()) {
+    if (!r.has_fit()) continue;
+    const v1::Fit& f = r.fit();
+    ranges.push_back({{"index", r.index()},
+                      {"trained_lux", {f.lux_min(), f.lux_max()}},
+                      {"trained_z_mm", {f.measured_z_min_mm(), f.measured_z_max_mm()}},
+                      {"answers_lux", {AnswersLuxFrom(r), AnswersLuxTo(r)}},
+                      {"answers_z_mm", {AnswersZFrom(r), AnswersZTo(r)}},
+                      {"untested_lux", UntestedLux(r)}});
+    if (!f.has_image_x_min()) continue;
+    u_lo = std::min(u_lo, f.image_x_min()), u_hi = std::max(u_hi, f.image_x_max());
+    v_lo = std::min(v_lo, f.image_y_min()), v_hi = std::max(v_hi, f.image_y_max());
+  }
+  json image = nullptr;
+  if (u_lo <= u_hi)
+    image = {{"x_over_z", {u_lo, u_hi}}, {"y_over_z", {v_lo, v_hi}}, {"margin", 0.005}};
+  return {{"ranges", ranges}, {"image", image}, {"features", FeatureSupportJson(m)}};
+}
+
 }  // namespace
 
 json ToJson(const v1::ModelVersion& m) {
@@ -276,6 +305,7 @@ json ToJson(const v1::ModelVersion& m) {
   return {
       {"quarantined", m.quarantined().empty() ? json(nullptr) : json(m.quarantined())},
       {"feature_support", FeatureSupportJson(m)},
+      {"tested_domain", TestedDomainJson(m)},
       {"method", m.method()},
       {"served", m.method()},
       {"candidates", CandidatesJson(m)},

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "client/json_output.h"
+#include "client/range_view.h"
 #include "model/interval.h"
 #include "model/light_ranges.h"
 #include "wire/interval.h"
@@ -83,6 +84,19 @@ json ExtrinsicsDocument(const v1::ReportResponse& report) {
   return e;
 }
 
+// What each fitted range answers: its light and measured z (widened where its edges
+// held); a measurement outside every box is refused.
+json DomainsDocument(const v1::ModelVersion& m) {
+  json out = json::array();
+  for (const auto& r : m.ranges()) {
+    if (!r.has_fit()) continue;
+    out.push_back({{"range", r.index()},
+                   {"lux", {AnswersLuxFrom(r), AnswersLuxTo(r)}},
+                   {"z_mm", {AnswersZFrom(r), AnswersZTo(r)}}});
+  }
+  return out;
+}
+
 }  // namespace
 
 json ReportDocument(const v1::ReportResponse& report) {
@@ -145,6 +159,7 @@ json ReportDocument(const v1::ReportResponse& report) {
   }
   const v1::IntervalCalibration& ic = m.interval();
   return {{"camera_id", m.camera_id()},
+          {"domains", DomainsDocument(m)},
           {"version", m.version()},
           {"trained_at_unix", m.trained_at_unix()},
           {"server_build", m.server_build()},

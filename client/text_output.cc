@@ -49,9 +49,11 @@ void PrintCoverage(const v1::RangeModel& r) {
                         f.measured_x_min_mm(), f.measured_x_max_mm(),
                         f.measured_y_min_mm(), f.measured_y_max_mm());
   }
-  if (AnswersLuxFrom(r) != f.lux_min() || AnswersLuxTo(r) != f.lux_max())
-    line += fmt::format("; answers lux {:.1f}..{:.1f} (edges held out and covered)",
-                        AnswersLuxFrom(r), AnswersLuxTo(r));
+  if (AnswersLuxFrom(r) != f.lux_min() || AnswersLuxTo(r) != f.lux_max() ||
+      AnswersZFrom(r) != f.measured_z_min_mm() || AnswersZTo(r) != f.measured_z_max_mm())
+    line += fmt::format(
+        "; answers lux {:.1f}..{:.1f}, z {:.1f}..{:.1f} mm (edges held out and covered)",
+        AnswersLuxFrom(r), AnswersLuxTo(r), AnswersZFrom(r), AnswersZTo(r));
   std::vector<std::string> gaps;
   if (AnswersLuxFrom(r) > r.lux_lo())
     gaps.push_back(fmt::format("[{:g}, {:.1f})", r.lux_lo(), AnswersLuxFrom(r)));

@@ -11,7 +11,7 @@ namespace {
 
 // A lux gap narrower than this share of the workspace's light is not one: a lux meter
 // reads within a few per cent, and a range answers a little beyond its trained light
-// where its edges held (model/lux_edges.h).
+// where its edges held (model/edge_checks.h).
 constexpr double kLuxTolerance = 0.02;
 // Planned light reaches this share of the workspace's light beyond each end: a rail
 // whose light is set stop by stop then reaches the ends instead of approaching them.
@@ -114,13 +114,13 @@ void AddImageGaps(const Workspace& w, const ModelVersion* v,
           gaps);
 }
 
-// The true z a fitted range was trained on: its measured z span, corrected by its fit
+// The true z a fitted range answers: the measured z it answers, corrected by its fit
 // on the optical axis at the middle of its light.
 std::pair<double, double> TrueZSpan(const RangeModel& r) {
   const Span& s = r.fit->span;
   const double lux = 0.5 * (s.lux_min + s.lux_max);
-  return {r.fit->coef.Apply({0, 0, s.z_min_mm, lux}),
-          r.fit->coef.Apply({0, 0, s.z_max_mm, lux})};
+  return {r.fit->coef.Apply({0, 0, r.AnswersZFrom(), lux}),
+          r.fit->coef.Apply({0, 0, r.AnswersZTo(), lux})};
 }
 
 // The light of the workspace inside range `r`, [lo, hi]; empty when none.
@@ -148,8 +148,7 @@ void AddRangeGaps(const Workspace& w, const ModelVersion& v, const RangeModel& r
   // Depth within half a rail step of the range's stops is not a gap: a planned rail
   // could not close less.
   AddGaps("z", w.z_lo_mm, w.z_hi_mm, z_lo, z_hi, 0.5 * z_step,
-          name + " was trained on true z of about " + Interval(z_lo, z_hi, " mm", 5),
-          gaps);
+          name + " answers true z of about " + Interval(z_lo, z_hi, " mm", 5), gaps);
 }
 
 Status CheckWorkspace(const Workspace& w, double z_step) {

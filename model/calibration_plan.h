@@ -3,7 +3,7 @@
 //
 // A version answers only inside what its runs covered (model/correction.h): where in
 // the image its runs saw the marker (x/z and y/z, widened by Span::kImageMargin), and
-// per light range the light it answers (model/lux_edges.h) and the depth it was trained
+// per light range the light it answers (model/edge_checks.h) and the depth it was trained
 // on. The workspace is given in true coordinates; its corners are converted to where
 // they appear in the image, and each range's measured depth to true depth by the
 // range's own fit. What lies beyond is a gap (in depth: by more than half a rail step).

@@ -68,8 +68,8 @@ constexpr Outside kDomainChecks[] = {
      [](const Domain& d) { return d.range.AnswersLuxFrom(); },
      [](const Domain& d) { return d.range.AnswersLuxTo(); }, 0},
     {"z", "outside_z_span", [](const Measurement& m) { return m.z_mm; },
-     [](const Domain& d) { return Trained(d).z_min_mm; },
-     [](const Domain& d) { return Trained(d).z_max_mm; }, 0},
+     [](const Domain& d) { return d.range.AnswersZFrom(); },
+     [](const Domain& d) { return d.range.AnswersZTo(); }, 0},
     {"x/z", "outside_x_span", Span::ImageU, [](const Domain& d) { return d.image.u_min; },
      [](const Domain& d) { return d.image.u_max; }, Span::kImageMargin,
      [](const Domain& d) { return d.image.ImageKnown(); }},
@@ -102,9 +102,9 @@ std::string Between(double lo, double hi, int digits) {
 // What `d` answers, for a refusal: "lux 45..98, measured z 230..1100 mm, ...".
 std::string Describe(const Domain& d) {
   const Span& span = Trained(d);
-  std::string out = "lux " +
-                    Between(d.range.AnswersLuxFrom(), d.range.AnswersLuxTo(), 5) +
-                    ", measured z " + Between(span.z_min_mm, span.z_max_mm, 5) + " mm";
+  std::string out =
+      "lux " + Between(d.range.AnswersLuxFrom(), d.range.AnswersLuxTo(), 5) +
+      ", measured z " + Between(d.range.AnswersZFrom(), d.range.AnswersZTo(), 5) + " mm";
   if (d.image.ImageKnown()) {
     out += ", x/z " + Between(d.image.u_min, d.image.u_max, 3) + " and y/z " +
            Between(d.image.v_min, d.image.v_max, 3) + " (where in the image, accepted " +

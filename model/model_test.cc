@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "client/run_csv.h"
+#include "common/text.h"
 #include "model/correction.h"
 #include "model/extrinsics.h"
 #include "model/paired_comparison.h"
@@ -237,7 +238,14 @@ TEST_F(CorrectTest, RefusesExtrapolationUnlessAllowed) {
   auto refused = Correct(model_, far, false);
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), Code::kOutOfRange);
-  EXPECT_NE(refused.status().message().find("measured z 322.79.."), std::string::npos)
+  // The span it answers: trained, widened where its edges held.
+  const RangeModel& r = model_.ranges[2];
+  EXPECT_LE(r.AnswersZFrom(), r.fit->span.z_min_mm);
+  EXPECT_GE(r.AnswersZTo(), r.fit->span.z_max_mm);
+  EXPECT_NE(
+      refused.status().message().find("measured z " + ShowNumber(r.AnswersZFrom(), 5) +
+                                      ".." + ShowNumber(r.AnswersZTo(), 5) + " mm"),
+      std::string::npos)
       << refused.status().message();
   auto allowed = Correct(model_, far, true);
   ASSERT_TRUE(allowed.ok());

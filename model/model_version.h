@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "model/edge_checks.h"
 #include "model/features.h"
 #include "model/identifiability.h"
 #include "model/interval_scale.h"
 #include "model/light_ranges.h"
-#include "model/lux_edges.h"
 #include "model/regression.h"
 
 namespace luxpose {
@@ -34,11 +34,13 @@ struct RangeModel {
   // Corrections of x and y, set when the training runs varied them (see Lateral).
   std::optional<LinearFit> x_fit;
   std::optional<LinearFit> y_fit;
-  // How far beyond the fit's trained lux the range answers (see model/lux_edges.h).
-  LuxEdges lux_edges;
+  // How far beyond the fit's trained lux and measured z the range answers (see
+  // model/edge_checks.h).
+  Edges lux_edges;
+  Edges z_edges;
 
-  // The light the range answers in: the fit's trained lux, widened where an edge check
-  // passed. Only for a fitted range.
+  // The light and measured z the range answers in: the fit's trained span, widened
+  // where an edge check passed. Only for a fitted range.
   double AnswersLuxFrom() const {
     return lux_edges.checked && lux_edges.low.passed ? lux_edges.low.reach
                                                      : fit->span.lux_min;
@@ -46,6 +48,13 @@ struct RangeModel {
   double AnswersLuxTo() const {
     return lux_edges.checked && lux_edges.high.passed ? lux_edges.high.reach
                                                       : fit->span.lux_max;
+  }
+  double AnswersZFrom() const {
+    return z_edges.checked && z_edges.low.passed ? z_edges.low.reach : fit->span.z_min_mm;
+  }
+  double AnswersZTo() const {
+    return z_edges.checked && z_edges.high.passed ? z_edges.high.reach
+                                                  : fit->span.z_max_mm;
   }
 };
 

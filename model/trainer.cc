@@ -563,19 +563,22 @@ void JudgeServed(const Training& t, const MethodPick& pick, size_t served,
       t.options.confidence, ranges, t.options.interval_scale);
 }
 
-// Stage: how far beyond its trained light each served range answers, by holding out
-// its lowest and highest lux stops (see model/lux_edges.h). A fallback range borrows
-// the one-range fit and answers its own trained light only.
-void CheckEdges(const Training& t, const RangeConfig& cfg, ModelVersion& model) {
+// Stage: how far beyond its trained light and depth each served range answers, by
+// holding out its lowest and highest stops in each (see model/edge_checks.h). A
+// fallback range borrows the one-range fit and answers its own trained span only.
+void CheckServedEdges(const Training& t, const RangeConfig& cfg, ModelVersion& model) {
   std::vector<std::vector<size_t>> rows(model.ranges.size());
   for (size_t i = 0; i < t.samples.size(); ++i)
     rows[cfg.SegmentOf(t.samples[i].measured.lux)].push_back(i);
+  const double conf = t.options.confidence;
   for (RangeModel& r : model.ranges) {
     if (!r.fit || r.fallback) continue;
     EdgeCheckInput in{t.samples,      std::move(rows[r.index]),
                       model.features, r.lux_lo,
                       r.lux_hi,       t.min_samples};
-    r.lux_edges = CheckLuxEdges(in, model.interval, t.options.confidence);
+    r.lux_edges = CheckEdges(in, EdgeInput::kLux, model.interval, conf);
+    in.lo = 0, in.hi = kInf;
+    r.z_edges = CheckEdges(in, EdgeInput::kZ, model.interval, conf);
   }
 }
 
@@ -678,7 +681,7 @@ Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
   LUXPOSE_RETURN_IF_ERROR(FitServedRanges(t, pick.config, model));
   FigureServedRanges(t, pick.config, model);
   JudgeServed(t, pick, served, nested.of_method[served], model);
-  CheckEdges(t, pick.config, model);
+  CheckServedEdges(t, pick.config, model);
   if (trace) FillTrace(t, pick.config, nested.of_method[served], *trace);
   FitLateral(t, pick.config, nested.of_method[served], model);
   // What serves must be sound where it is stored, exported or read back.

@@ -73,28 +73,35 @@ Status CheckImageSpan(const Span& s, const std::string& field) {
   return Status::Ok();
 }
 
-// A side's reach lies between the range's bound and the fit's trained lux.
-Status CheckEdge(const LuxEdge& e, const RangeModel& r, double lo, double hi,
+// A side's reach lies between how far it may go and the fit's trained span.
+Status CheckEdge(const EdgeCheck& e, const RangeModel& r, double lo, double hi,
                  const std::string& field) {
   if (e.covered > e.held_out || e.held_out > r.samples)
     return Bad(field, "covered must not exceed held_out, nor held_out the samples");
-  LUXPOSE_RETURN_IF_ERROR(CheckFinite(field + ".tested_lux", e.tested_lux));
+  LUXPOSE_RETURN_IF_ERROR(CheckFinite(field + ".tested", e.tested));
   LUXPOSE_RETURN_IF_ERROR(CheckFinite(field + ".reach", e.reach));
-  if (e.tested_lux < 0) return Bad(field + ".tested_lux", "must be at least 0");
+  if (e.tested < 0) return Bad(field + ".tested", "must be at least 0");
   if (e.reach < lo || e.reach > hi)
     return Bad(field + ".reach",
-               "must lie between the range's bound and its trained lux");
+               "must lie between the range's bound and its trained span");
   return Status::Ok();
 }
 
-Status CheckLuxEdges(const RangeModel& r, double lo, double hi,
-                     const std::string& field) {
-  if (!r.lux_edges.checked || !r.fit)
-    return Status::Ok();  // a skipped range answers none
+// The lux edges reach at most the range's bounds, the z edges at most 0 and the
+// physical limit.
+Status CheckRangeEdges(const RangeModel& r, double lo, double hi,
+                       const std::string& field) {
+  if (!r.fit) return Status::Ok();  // a skipped range answers none
   const Span& s = r.fit->span;
-  LUXPOSE_RETURN_IF_ERROR(
-      CheckEdge(r.lux_edges.low, r, lo, s.lux_min, field + ".lux_low"));
-  return CheckEdge(r.lux_edges.high, r, s.lux_max, hi, field + ".lux_high");
+  if (r.lux_edges.checked) {
+    LUXPOSE_RETURN_IF_ERROR(
+        CheckEdge(r.lux_edges.low, r, lo, s.lux_min, field + ".lux_low"));
+    LUXPOSE_RETURN_IF_ERROR(
+        CheckEdge(r.lux_edges.high, r, s.lux_max, hi, field + ".lux_high"));
+  }
+  if (!r.z_edges.checked) return Status::Ok();
+  LUXPOSE_RETURN_IF_ERROR(CheckEdge(r.z_edges.low, r, 0, s.z_min_mm, field + ".z_near"));
+  return CheckEdge(r.z_edges.high, r, s.z_max_mm, L::kMaxAbsValue, field + ".z_far");
 }
 
 Status CheckFit(const LinearFit& f, const std::string& field) {
@@ -209,8 +216,9 @@ Status CheckRanges(const ModelVersion& m) {
     if (r.fit) LUXPOSE_RETURN_IF_ERROR(CheckFit(*r.fit, field + ".fit"));
     if (r.x_fit) LUXPOSE_RETURN_IF_ERROR(CheckFit(*r.x_fit, field + ".x_fit"));
     if (r.y_fit) LUXPOSE_RETURN_IF_ERROR(CheckFit(*r.y_fit, field + ".y_fit"));
-    LUXPOSE_RETURN_IF_ERROR(CheckLuxEdges(r, m.light_ranges.lo(static_cast<int>(i)),
-                                          m.light_ranges.hi(static_cast<int>(i)), field));
+    LUXPOSE_RETURN_IF_ERROR(CheckRangeEdges(r, m.light_ranges.lo(static_cast<int>(i)),
+                                            m.light_ranges.hi(static_cast<int>(i)),
+                                            field));
     any = any || r.fit.has_value();
   }
   if (!any) return InvalidArgument("model has no fitted light range");

@@ -285,6 +285,18 @@ TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
         std::vector<double>({span.x_min_mm, span.x_max_mm, span.y_min_mm, span.y_max_mm}),
         std::vector<double>(
             {want.x_min_mm, want.x_max_mm, want.y_min_mm, want.y_max_mm}));
+    ASSERT_TRUE(want.ImageKnown());
+    EXPECT_EQ(std::vector<double>({span.u_min, span.u_max, span.v_min, span.v_max}),
+              std::vector<double>({want.u_min, want.u_max, want.v_min, want.v_max}));
+    // What the range answers, with the edge checks that widened it.
+    const RangeModel& r = got->ranges[i];
+    ASSERT_TRUE(r.lux_edges.checked && r.z_edges.checked);
+    EXPECT_EQ(r.AnswersLuxFrom(), model->ranges[i].AnswersLuxFrom());
+    EXPECT_EQ(r.AnswersLuxTo(), model->ranges[i].AnswersLuxTo());
+    EXPECT_EQ(r.AnswersZFrom(), model->ranges[i].AnswersZFrom());
+    EXPECT_EQ(r.AnswersZTo(), model->ranges[i].AnswersZTo());
+    EXPECT_EQ(r.z_edges.high.held_out, model->ranges[i].z_edges.high.held_out);
+    EXPECT_EQ(r.lux_edges.low.tested, model->ranges[i].lux_edges.low.tested);
     EXPECT_EQ(got->ranges[i].fit->coef.z2, model->ranges[i].fit->coef.z2);
     EXPECT_EQ(got->ranges[i].fit->coef.lux_z, model->ranges[i].fit->coef.lux_z);
     EXPECT_NE(got->ranges[i].fit->coef.z2, 0);
@@ -569,14 +581,14 @@ TEST(CopyRows, WritesPostgresBinaryRows) {
   EXPECT_EQ(rows.rows(), 2u);
   const std::string data = rows.Take();
   const std::string expected =
-      std::string("PGCOPY\n\377\r\n\0", 11) + std::string(8, '\0') +  // header
-      std::string("\0\4", 2) +                                            // 4 fields
+      std::string("PGCOPY\n\377\r\n\0", 11) + std::string(8, '\0') +    // header
+      std::string("\0\4", 2) +                                          // 4 fields
       std::string("\0\0\0\x08", 4) + std::string(7, '\xff') + "\xfe" +  // -2
       std::string("\0\0\0\x08", 4) + std::string("\x3f\xf8", 2) + std::string(6, '\0') +
-      std::string("\0\0\0\x03", 4) + "a\tb" +  // text
-      std::string(4, '\xff') +                   // NULL
+      std::string("\0\0\0\x03", 4) + "a\tb" +            // text
+      std::string(4, '\xff') +                           // NULL
       std::string("\0\1", 2) + std::string(4, '\xff') +  // 1 field: NULL
-      std::string(2, '\xff');                             // trailer
+      std::string(2, '\xff');                            // trailer
   EXPECT_EQ(data, expected);
 }
 

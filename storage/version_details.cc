@@ -48,17 +48,22 @@ void GetLateralSpan(const json& j, Span& s) {
   }
 }
 
-// One lux edge: [held_out, covered, tested_lux, passed, reach].
-json EdgeJson(const LuxEdge& e) {
-  return {e.held_out, e.covered, e.tested_lux, e.passed ? 1 : 0, e.reach};
+// One edge check: [held_out, covered, tested, passed, reach].
+json EdgeJson(const EdgeCheck& e) {
+  return {e.held_out, e.covered, e.tested, e.passed ? 1 : 0, e.reach};
 }
 
-LuxEdge EdgeOf(const json& j) {
+EdgeCheck EdgeOf(const json& j) {
   auto v = j.get<std::vector<double>>();
-  if (v.size() != 5) throw std::runtime_error("a lux edge needs 5 numbers");
+  if (v.size() != 5) throw std::runtime_error("an edge check needs 5 numbers");
   if (!(v[0] >= 0 && v[0] <= 1e12 && v[1] >= 0 && v[1] <= v[0]))
-    throw std::runtime_error("a lux edge's counts are out of range");
+    throw std::runtime_error("an edge check's counts are out of range");
   return {static_cast<size_t>(v[0]), static_cast<size_t>(v[1]), v[2], v[3] != 0, v[4]};
+}
+
+Edges EdgesOf(const json& j) {
+  if (j.size() != 2) throw std::runtime_error("edge checks need a low and a high side");
+  return {true, EdgeOf(j[0]), EdgeOf(j[1])};
 }
 
 json FitJson(const LinearFit& f) {
@@ -225,6 +230,8 @@ std::string EncodeDetails(const ModelVersion& m) {
     if (r.fallback) jr["fallback"] = true;
     if (r.lux_edges.checked)
       jr["lux_edges"] = {EdgeJson(r.lux_edges.low), EdgeJson(r.lux_edges.high)};
+    if (r.z_edges.checked)
+      jr["z_edges"] = {EdgeJson(r.z_edges.low), EdgeJson(r.z_edges.high)};
     if (r.x_fit) jr["x_fit"] = FitJson(*r.x_fit);
     if (r.y_fit) jr["y_fit"] = FitJson(*r.y_fit);
     ranges.push_back(jr);
@@ -289,11 +296,8 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
       }
       if (r.fit) GetLateralSpan(jr, r.fit->span);
       r.fallback = jr.value("fallback", false);
-      if (jr.contains("lux_edges")) {
-        const json& e = jr.at("lux_edges");
-        if (e.size() != 2) throw std::runtime_error("lux edges need a low and a high");
-        r.lux_edges = {true, EdgeOf(e[0]), EdgeOf(e[1])};
-      }
+      if (jr.contains("lux_edges")) r.lux_edges = EdgesOf(jr.at("lux_edges"));
+      if (jr.contains("z_edges")) r.z_edges = EdgesOf(jr.at("z_edges"));
       if (jr.contains("x_fit")) r.x_fit = FitOf(jr.at("x_fit"));
       if (jr.contains("y_fit")) r.y_fit = FitOf(jr.at("y_fit"));
     }

@@ -37,6 +37,8 @@ luxpose_unit_test(version_checks_test ${PROJECT_SOURCE_DIR}/model/version_checks
 target_link_libraries(version_checks_test PRIVATE luxpose_model luxpose_run_csv)
 luxpose_unit_test(identifiability_test ${PROJECT_SOURCE_DIR}/model/identifiability_test.cc)
 target_link_libraries(identifiability_test PRIVATE luxpose_model luxpose_run_csv)
+luxpose_unit_test(edge_checks_test ${PROJECT_SOURCE_DIR}/model/edge_checks_test.cc)
+target_link_libraries(edge_checks_test PRIVATE luxpose_model)
 luxpose_unit_test(calibration_plan_test ${PROJECT_SOURCE_DIR}/model/calibration_plan_test.cc)
 target_link_libraries(calibration_plan_test PRIVATE luxpose_model)
 
@@ -213,3 +215,8 @@ set_tests_properties(python_client PROPERTIES
 luxpose_test(intrinsics_calibration_test
              ${PROJECT_SOURCE_DIR}/vision/intrinsics_calibration_test.cc)
 target_link_libraries(intrinsics_calibration_test PRIVATE luxpose_vision luxpose_rig)
+
+# Where a version answers: the image span, the edge checks, the plan and multi-run training.
+luxpose_test(domain_test domain_test.cc)
+target_link_libraries(domain_test PRIVATE luxpose_test_support luxpose_client
+                                          nlohmann_json::nlohmann_json)

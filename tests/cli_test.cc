@@ -387,7 +387,7 @@ TEST_F(CliTest, ReportRendersOfflineWithTheVersionsFigures) {
   EXPECT_EQ(r["samples"], 41);
   testing::ReportCheck check = testing::CheckReportHtml(out);
   ASSERT_TRUE(check.ok()) << check.Describe();
-  ASSERT_EQ(check.charts.size(), 5u) << check.Describe();
+  ASSERT_EQ(check.charts.size(), 6u) << check.Describe();
   for (const auto& c : check.charts) {
     EXPECT_TRUE(c.drawn) << c.id;
     EXPECT_GE(c.points, 41) << c.id;

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "client/client.h"
+#include "client/range_view.h"
 #include "model/correction.h"
 #include "model/trainer.h"
 #include "tests/test_support.h"
@@ -335,8 +336,15 @@ TEST_F(ServerTest, PredictErrorsNameTheProblemAndChangeNothing) {
   ExpectStatus(client_->Predict(PredictOf("acteck", negative)).status(),
                Code::kInvalidArgument, "negative");
   Measurement far{-12, 30, 2000, 230};
+  // Named with what the range answers: its measured z (trained 322.79..589.16 mm),
+  // widened where its edges held.
   ExpectStatus(client_->Predict(PredictOf("acteck", far)).status(), Code::kOutOfRange,
-               "measured z 322.79..589.16 mm");
+               "in z (2000): lux 200..");
+  auto range = client_->GetModel("acteck", 1);
+  ASSERT_TRUE(range.ok());
+  const v1::RangeModel& top = range->ranges(2);
+  EXPECT_LE(AnswersZFrom(top), 322.79);
+  EXPECT_GE(AnswersZTo(top), 589.16);
   auto allowed = client_->Predict(PredictOf("acteck", far, 0, true));
   ASSERT_TRUE(allowed.ok());
   EXPECT_TRUE(allowed->extrapolated());

@@ -244,7 +244,8 @@ void ExpectAllChartsDrawn(const json& doc, const ReportCheck& check) {
             {"true_z_mm", "ranged_holdout_z_mm"}}},
           {"chart-residual-lux", {{"lux", "true_z_mm", "served_holdout_z_mm"}}},
           {"chart-coverage", {{"true_z_mm", "served_holdout_z_mm"}}},
-          {"chart-width-depth", {{"true_z_mm", "z_hi_mm", "served_holdout_z_mm"}}}};
+          {"chart-width-depth", {{"true_z_mm", "z_hi_mm", "served_holdout_z_mm"}}},
+          {"chart-domain", {{"lux", "raw_z_mm"}}}};
   for (const auto& [id, series] : expected) {
     const testing::ChartCheck* chart = check.chart(id);
     ASSERT_NE(chart, nullptr) << id << "\n" << check.Describe();
@@ -297,8 +298,9 @@ TEST(ReportRenderTest, EveryChartOfTheActeckReportDrawsOffline) {
   ExpectAllChartsDrawn(doc, check);
   // No verifications: no chart for them, and the page says how to make one.
   EXPECT_EQ(check.chart("chart-verifications"), nullptr);
-  EXPECT_NE(check.dom.find("id=\"verification-note\">No verifications of this camera yet"),
-            std::string::npos);
+  EXPECT_NE(
+      check.dom.find("id=\"verification-note\">No verifications of this camera yet"),
+      std::string::npos);
   EXPECT_NE(check.dom.find("id=\"extrinsics-none\""), std::string::npos);
 
   ASSERT_EQ(check.figures.size(), doc["figures"].size()) << check.Describe();

@@ -133,6 +133,11 @@ std::vector<std::pair<std::string, Mutation>> NonFiniteFields() {
          m.mutable_interval()->mutable_coverage_by_depth(0)->set_mean_half_width_mm(kNaN);
        }},
       {"raw figures", [](auto& m) { m.mutable_raw()->set_reduction_pct(kNaN); }},
+      {"image span", [=](auto& m) { fit(m)->set_image_x_max(kNaN); }},
+      {"lux edge reach",
+       [](auto& m) { m.mutable_ranges(0)->mutable_lux_low()->set_reach(-kInf); }},
+      {"z edge tested",
+       [](auto& m) { m.mutable_ranges(0)->mutable_z_far()->set_tested(kNaN); }},
   };
 }
 

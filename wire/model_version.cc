@@ -54,10 +54,10 @@ void ToProto(const LinearFit& f, v1::Fit* p) {
   }
 }
 
-void ToProto(const LuxEdge& e, v1::LuxEdge* p) {
+void ToProto(const EdgeCheck& e, v1::EdgeCheck* p) {
   p->set_held_out(static_cast<int64_t>(e.held_out));
   p->set_covered(static_cast<int64_t>(e.covered));
-  p->set_tested_lux(e.tested_lux);
+  p->set_tested(e.tested);
   p->set_passed(e.passed);
   p->set_reach(e.reach);
 }
@@ -118,6 +118,10 @@ void ToProto(const RangeModel& r, v1::RangeModel* rp) {
   if (r.lux_edges.checked) {
     ToProto(r.lux_edges.low, rp->mutable_lux_low());
     ToProto(r.lux_edges.high, rp->mutable_lux_high());
+  }
+  if (r.z_edges.checked) {
+    ToProto(r.z_edges.low, rp->mutable_z_near());
+    ToProto(r.z_edges.high, rp->mutable_z_far());
   }
 }
 
@@ -222,9 +226,8 @@ Result<FeatureSet> FeaturesFromProto(
 // A negative count reads as one no range can hold, which CheckVersion refuses.
 size_t CountOf(int64_t n) { return n < 0 ? std::numeric_limits<size_t>::max() : n; }
 
-LuxEdge FromProto(const v1::LuxEdge& p) {
-  return {CountOf(p.held_out()), CountOf(p.covered()), p.tested_lux(), p.passed(),
-          p.reach()};
+EdgeCheck FromProto(const v1::EdgeCheck& p) {
+  return {CountOf(p.held_out()), CountOf(p.covered()), p.tested(), p.passed(), p.reach()};
 }
 
 RangeModel FromProto(const v1::RangeModel& r) {
@@ -237,6 +240,8 @@ RangeModel FromProto(const v1::RangeModel& r) {
   if (r.has_y_fit()) rm.y_fit = FromProto(r.y_fit());
   if (r.has_lux_low() || r.has_lux_high())
     rm.lux_edges = {true, FromProto(r.lux_low()), FromProto(r.lux_high())};
+  if (r.has_z_near() || r.has_z_far())
+    rm.z_edges = {true, FromProto(r.z_near()), FromProto(r.z_far())};
   return rm;
 }
 
