@@ -23,43 +23,42 @@ struct ImageBox {
   bool empty() const { return u_lo > u_hi; }
 };
 
-// The z the tracker reads at true depth `z` at (x, y) under `lux`: the version's
-// correction there inverted, at the first measured z in [z / 4, 4 z] it corrects to `z`
-// or beyond (a scan, then bisection); `z` itself without a version or a crossing.
-double MeasuredZ(const ModelVersion* v, double x, double y, double z, double lux) {
-  if (v == nullptr) return z;
-  const RangeModel& r = v->ranges[v->light_ranges.RangeOf(lux)];
-  const Coefficients& c = r.fit ? r.fit->coef : v->simple.coef;
-  auto truth = [&](double measured) { return c.Apply({x, y, measured, lux}); };
-  constexpr int kSteps = 256;
-  double lo = 0.25 * z;
-  if (truth(lo) >= z) return z;
-  for (int i = 1; i <= kSteps; ++i) {
-    double hi = 0.25 * z + (4 * z - 0.25 * z) * i / kSteps;
-    if (truth(hi) < z) {
-      lo = hi;
-      continue;
-    }
-    for (int k = 0; k < 40; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      (truth(mid) < z ? lo : hi) = mid;
-    }
-    return 0.5 * (lo + hi);
+// The z the tracker reads at true depth `z` at (x, y), by fitted range `r` at the middle
+// of its light: its correction inverted inside the measured z it answers (corrections
+// rise with z), and beyond that the tracker's bias at the nearer end carried on. A fit
+// is never extrapolated: its z² term would invent depths.
+double MeasuredZ(const RangeModel& r, double x, double y, double z) {
+  const double lux = 0.5 * (r.fit->span.lux_min + r.fit->span.lux_max);
+  auto truth = [&](double m) { return r.fit->coef.Apply({x, y, m, lux}); };
+  double lo = r.AnswersZFrom(), hi = r.AnswersZTo();
+  if (z <= truth(lo)) return z + lo - truth(lo);
+  if (z >= truth(hi)) return z + hi - truth(hi);
+  for (int k = 0; k < 50; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (truth(mid) < z ? lo : hi) = mid;
   }
-  return z;
+  return 0.5 * (lo + hi);
 }
 
 // Where the workspace's corners appear at its nearest and farthest depth, as the
-// tracker measures them: the image span a version is checked against is measured.
+// tracker measures them (the image span a version is checked against is measured): the
+// widest over the version's fitted ranges; at the true depth without a version.
 ImageBox ImageOf(const Workspace& w, const ModelVersion* v) {
   ImageBox b;
-  const double lux = 0.5 * (w.lux_lo + w.lux_hi);
+  auto add = [&](double x, double y, double m) {
+    b.u_lo = std::min(b.u_lo, x / m), b.u_hi = std::max(b.u_hi, x / m);
+    b.v_lo = std::min(b.v_lo, y / m), b.v_hi = std::max(b.v_hi, y / m);
+  };
   for (double x : {w.x_lo_mm, w.x_hi_mm}) {
     for (double y : {w.y_lo_mm, w.y_hi_mm}) {
       for (double z : {w.z_lo_mm, w.z_hi_mm}) {
-        const double m = MeasuredZ(v, x, y, z, lux);
-        b.u_lo = std::min(b.u_lo, x / m), b.u_hi = std::max(b.u_hi, x / m);
-        b.v_lo = std::min(b.v_lo, y / m), b.v_hi = std::max(b.v_hi, y / m);
+        bool any = false;
+        for (const RangeModel& r : v ? v->ranges : std::vector<RangeModel>()) {
+          if (!r.fit) continue;
+          const double m = MeasuredZ(r, x, y, z);
+          if (m > 0) add(x, y, m), any = true;
+        }
+        if (!any) add(x, y, z);
       }
     }
   }

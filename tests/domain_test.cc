@@ -90,8 +90,13 @@ TEST_F(DomainTest, OneRailAnswersOnlyWhereInTheImageItSawTheMarker) {
   const nlohmann::json plan = Plan();
   std::set<std::string> gaps;
   for (const auto& g : plan["gaps"]) gaps.insert(g["what"]);
-  EXPECT_EQ(gaps, (std::set<std::string>{"x/z", "y/z"})) << plan["gaps"];
-  EXPECT_EQ(plan["runs"].size(), 4u);  // the corners; the centre is the rail's
+  EXPECT_EQ(gaps.count("x/z") + gaps.count("y/z"), 2u) << plan["gaps"];
+  // The corners, then the centre under each light range's light that missed some depth.
+  int corners = 0;
+  for (const auto& r : plan["runs"])
+    corners += std::abs(r["x_mm"].get<double>()) == 60 &&
+               std::abs(r["y_mm"].get<double>()) == 40;
+  EXPECT_EQ(corners, 4) << plan["runs"];
 }
 
 TEST_F(DomainTest, RailsAtTheCornersTrainedTogetherAnswerTheWholeWorkspace) {

@@ -356,7 +356,14 @@ Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
   if (p.has_origin()) m.origin = FromProto(p.origin());
   m.light_ranges = ranges;
   m.sample_count = static_cast<size_t>(p.sample_count());
-  for (const v1::RangeModel& r : p.ranges()) m.ranges.push_back(FromProto(r));
+  // A range's index and bounds follow from its place and the boundaries.
+  for (int k = 0; k < p.ranges_size(); ++k) {
+    RangeModel r = FromProto(p.ranges(k));
+    r.index = k;
+    if (static_cast<size_t>(k) < ranges.count())
+      r.lux_lo = ranges.lo(k), r.lux_hi = ranges.hi(k);
+    m.ranges.push_back(std::move(r));
+  }
   m.simple = FromProto(p.simple());
   m.raw = FromProto(p.raw());
   m.ranged = FromProto(p.ranged());
