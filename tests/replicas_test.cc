@@ -172,8 +172,14 @@ TEST_F(ReplicasTest, AMoveThroughOneReplicaReachesTheOthersWithinASecond) {
   EXPECT_LT(resync_c.count(), 5000) << "C did not resync after losing its feed";
   EXPECT_NE(b.Log().find("reconnecting"), std::string::npos) << b.Log();
   // The feed's metric says it was lost, and that it listens again.
+  // It reconnects on its own schedule, after the resync: the gauge is polled.
   if (b.metrics_port() > 0) {
-    const std::string scrape = testing::HttpGet(b.metrics_port(), "/metrics");
+    std::string scrape;
+    for (auto until = Clock::now() + std::chrono::seconds(10); Clock::now() < until;
+         std::this_thread::sleep_for(std::chrono::milliseconds(100))) {
+      scrape = testing::HttpGet(b.metrics_port(), "/metrics");
+      if (scrape.find("luxpose_replica_feed_connected 1") != std::string::npos) break;
+    }
     EXPECT_NE(scrape.find("luxpose_replica_feed_connected 1"), std::string::npos)
         << scrape;
     const size_t at = scrape.find("\nluxpose_replica_feed_losses_total ");
