@@ -7,24 +7,22 @@
 
 namespace luxpose {
 
+// How far one side answers: the edge check's reach where it passed, else `trained`.
+inline double Reach(bool checked, const v1::EdgeCheck& e, double trained) {
+  return checked && e.passed() ? e.reach() : trained;
+}
+
 inline double AnswersLuxFrom(const v1::RangeModel& r) {
-  return r.has_lux_low() && r.lux_low().passed() ? r.lux_low().reach()
-                                                 : r.fit().lux_min();
+  return Reach(r.has_lux_low(), r.lux_low(), r.fit().lux_min());
 }
-
 inline double AnswersLuxTo(const v1::RangeModel& r) {
-  return r.has_lux_high() && r.lux_high().passed() ? r.lux_high().reach()
-                                                   : r.fit().lux_max();
+  return Reach(r.has_lux_high(), r.lux_high(), r.fit().lux_max());
 }
-
 inline double AnswersZFrom(const v1::RangeModel& r) {
-  return r.has_z_near() && r.z_near().passed() ? r.z_near().reach()
-                                               : r.fit().measured_z_min_mm();
+  return Reach(r.has_z_near(), r.z_near(), r.fit().measured_z_min_mm());
 }
-
 inline double AnswersZTo(const v1::RangeModel& r) {
-  return r.has_z_far() && r.z_far().passed() ? r.z_far().reach()
-                                             : r.fit().measured_z_max_mm();
+  return Reach(r.has_z_far(), r.z_far(), r.fit().measured_z_max_mm());
 }
 
 }  // namespace luxpose

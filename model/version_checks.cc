@@ -47,30 +47,35 @@ Status CheckFigures(const Figures& f, const std::string& field) {
   return Status::Ok();
 }
 
-Status CheckLateralSpan(const Span& s, const std::string& field) {
-  const bool unknown = s.x_min_mm == -Span::kInf && s.x_max_mm == Span::kInf &&
-                       s.y_min_mm == -Span::kInf && s.y_max_mm == Span::kInf;
+// Two intervals recorded together: unset (each -inf, inf) or four finite, ordered ends.
+struct SpanPair {
+  double a_lo, a_hi, b_lo, b_hi;
+  const char* both;    // "x and y span"
+  const char* either;  // "x or y span"
+};
+
+Status CheckSpanPair(const SpanPair& p, const std::string& field) {
+  const bool unknown = p.a_lo == -Span::kInf && p.a_hi == Span::kInf &&
+                       p.b_lo == -Span::kInf && p.b_hi == Span::kInf;
   if (unknown) return Status::Ok();
-  for (double v : {s.x_min_mm, s.x_max_mm, s.y_min_mm, s.y_max_mm}) {
+  for (double v : {p.a_lo, p.a_hi, p.b_lo, p.b_hi}) {
     if (!std::isfinite(v) || std::abs(v) > L::kMaxAbsValue)
-      return Bad(field, "x and y span must be four finite numbers or unset");
+      return Bad(field, std::string(p.both) + " must be four finite numbers or unset");
   }
-  if (s.x_min_mm > s.x_max_mm || s.y_min_mm > s.y_max_mm)
-    return Bad(field, "x or y span is empty (min above max)");
+  if (p.a_lo > p.a_hi || p.b_lo > p.b_hi)
+    return Bad(field, std::string(p.either) + " is empty (min above max)");
   return Status::Ok();
 }
 
+Status CheckLateralSpan(const Span& s, const std::string& field) {
+  return CheckSpanPair(
+      {s.x_min_mm, s.x_max_mm, s.y_min_mm, s.y_max_mm, "x and y span", "x or y span"},
+      field);
+}
+
 Status CheckImageSpan(const Span& s, const std::string& field) {
-  const bool unknown = s.u_min == -Span::kInf && s.u_max == Span::kInf &&
-                       s.v_min == -Span::kInf && s.v_max == Span::kInf;
-  if (unknown) return Status::Ok();
-  for (double v : {s.u_min, s.u_max, s.v_min, s.v_max}) {
-    if (!std::isfinite(v) || std::abs(v) > L::kMaxAbsValue)
-      return Bad(field, "image span must be four finite numbers or unset");
-  }
-  if (s.u_min > s.u_max || s.v_min > s.v_max)
-    return Bad(field, "image span is empty (min above max)");
-  return Status::Ok();
+  return CheckSpanPair({s.u_min, s.u_max, s.v_min, s.v_max, "image span", "image span"},
+                       field);
 }
 
 // A side's reach lies between how far it may go and the fit's trained span.
