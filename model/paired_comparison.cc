@@ -96,18 +96,4 @@ PairedComparison ComparePaired(const std::vector<Verification>& verifications,
   return c;
 }
 
-const char* PairedVerdictName(PairedVerdict v) {
-  switch (v) {
-    case PairedVerdict::kTooFew:
-      return "too_few";
-    case PairedVerdict::kUndecided:
-      return "undecided";
-    case PairedVerdict::kCandidateBetter:
-      return "candidate_better";
-    case PairedVerdict::kBaselineBetter:
-      return "baseline_better";
-  }
-  return "too_few";
-}
-
 }  // namespace luxpose

@@ -59,6 +59,4 @@ PairedComparison ComparePaired(const std::vector<Verification>& verifications,
 // The two-sided 95% quantile of Student's t with `dof` degrees of freedom (dof >= 1).
 double StudentT975(size_t dof);
 
-const char* PairedVerdictName(PairedVerdict v);
-
 }  // namespace luxpose

@@ -207,13 +207,6 @@ SegmentHeldOut HeldOutOfSegment(const BinnedSet& set, int a, int b, FeatureSet f
   return out;
 }
 
-bool FitSegment(const BinnedSet& set, int a, int b, FeatureSet features, Target target,
-                int skip, size_t min_samples, Coefficients* out) {
-  Moments m = set.Sum(a, b);
-  if (skip >= 0) m -= set.SumFold(a, b, skip);
-  return SolveMomentsFast(m, set.origin(), min_samples, features, target, out);
-}
-
 int ChooseParsimonious(const std::vector<double>& mae, double margin) {
   int chosen = -1;
   for (size_t i = 0; i < mae.size(); ++i) {

@@ -86,11 +86,6 @@ SegmentHeldOut HeldOutOfSegment(const BinnedSet& set, int a, int b, FeatureSet f
                                 Target target, int skip, size_t min_samples,
                                 bool search_only, std::vector<double>* predictions);
 
-// The fit over bins [a, b) without fold `skip` (-1: none); false when it cannot be
-// fitted.
-bool FitSegment(const BinnedSet& set, int a, int b, FeatureSet features, Target target,
-                int skip, size_t min_samples, Coefficients* out);
-
 // A partition of the bins into consecutive segments: segment k is bins
 // [starts[k], starts[k + 1]), the last one ending at bins().
 struct Partition {

@@ -220,12 +220,4 @@ Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
   return fit;
 }
 
-Figures ComputeFigures(const std::vector<Sample>& samples,
-                       const std::vector<size_t>& rows,
-                       const std::vector<double>& predicted_z) {
-  FigureSums sums;
-  for (size_t i = 0; i < rows.size(); ++i) sums.Add(samples[rows[i]], predicted_z[i]);
-  return sums.Get();
-}
-
 }  // namespace luxpose

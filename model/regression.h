@@ -239,10 +239,4 @@ struct LinearFit {
 Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
                             const std::vector<size_t>& rows, size_t min_samples);
 
-// Figures of `predicted_z` against the samples' true z; reduction against their
-// measured z.
-Figures ComputeFigures(const std::vector<Sample>& samples,
-                       const std::vector<size_t>& rows,
-                       const std::vector<double>& predicted_z);
-
 }  // namespace luxpose

@@ -4,14 +4,14 @@
 //
 // Lighting model (lux at the marker -> image), chosen to behave like a webcam's
 // auto-exposure that does not quite keep up:
-//   white level  W(lux) = 255 * (lux / 150)^0.6   (115 at 40 lux, 255 at 150, 394 at 310)
+//   white level  W(lux) = 255 * (lux / 100)^0.8   (123 at 40 lux, 255 at 100, 630 at 310)
 //   black level  B(lux) = 8 + 0.04 * W             (flare)
 //   optics blur  sigma  = 0.8 + 1.2 * sqrt(40 / lux) px   (darker: longer exposure)
 //   sensor noise sigma  = 1.5 + 5.0 * sqrt(40 / lux) grey levels (darker: more gain)
 //   autofocus    frame f after the rail stops adds a blur of 3 * exp(-f / 2) px
 //                (settling; with one frame per stop, the frame is the settled one)
 // The image is B + (W - B) * albedo, blurred, noised, then clipped to 0..255. Above
-// about 150 lux the white quiet zone saturates; clipping a blurred edge moves it into
+// about 100 lux the white quiet zone saturates; clipping a blurred edge moves it into
 // the black border. The marker then looks smaller, so it reads too far. The error
 // grows with the blur relative to the marker's size in pixels, which is roughly with
 // the square of the distance. The tracker thus errs in z the way the published one
