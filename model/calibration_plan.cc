@@ -68,15 +68,10 @@ ImageBox ImageOf(const Workspace& w, const ModelVersion* v) {
 // What the version's runs saw, widened by the margin an answer is given; empty for a
 // version from before image spans were recorded.
 ImageBox ImageOf(const ModelVersion& v) {
-  ImageBox b;
-  for (const RangeModel& r : v.ranges) {
-    if (!r.fit || !r.fit->span.ImageKnown()) continue;
-    const Span& s = r.fit->span;
-    const double m = Span::kImageMargin;
-    b.u_lo = std::min(b.u_lo, s.u_min - m), b.u_hi = std::max(b.u_hi, s.u_max + m);
-    b.v_lo = std::min(b.v_lo, s.v_min - m), b.v_hi = std::max(b.v_hi, s.v_max + m);
-  }
-  return b;
+  const Span s = ImageSpanOf(v);
+  if (!s.ImageKnown()) return {};
+  const double m = Span::kImageMargin;
+  return {s.u_min - m, s.u_max + m, s.v_min - m, s.v_max + m};
 }
 
 std::string Interval(double lo, double hi, const char* unit, int digits = 6) {

@@ -38,16 +38,7 @@ struct Domain {
 };
 
 Domain DomainFor(const ModelVersion& model, const RangeModel& range) {
-  Domain d{range, Span::Empty()};
-  for (const RangeModel& r : model.ranges) {
-    if (!r.fit) continue;
-    const Span& s = r.fit->span;
-    d.image.u_min = std::min(d.image.u_min, s.u_min);
-    d.image.u_max = std::max(d.image.u_max, s.u_max);
-    d.image.v_min = std::min(d.image.v_min, s.v_min);
-    d.image.v_max = std::max(d.image.v_max, s.v_max);
-  }
-  return d;
+  return {range, ImageSpanOf(model)};
 }
 
 const Span& Trained(const Domain& d) { return d.range.fit->span; }
@@ -117,10 +108,10 @@ std::string Describe(const Domain& d) {
   return out;
 }
 
-// OUT_OF_RANGE naming the input outside what range `index` was tested on, and its
-// domain.
-Status OutsideSpan(const ModelVersion& model, int index, const Measurement& m) {
-  const Domain d = DomainFor(model, model.ranges[index]);
+// OUT_OF_RANGE naming the input outside what range `index` was tested on (`d`), and
+// its domain.
+Status OutsideSpan(const ModelVersion& model, int index, const Domain& d,
+                   const Measurement& m) {
   const Outside* outside = FirstOutside(d, m);
   std::ostringstream msg;
   msg << "measurement (x " << ShowNumber(m.x_mm, 6) << ", y " << ShowNumber(m.y_mm, 6)
@@ -181,8 +172,9 @@ Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                               ", which was not fitted: " + range.skipped_reason);
   }
   const LinearFit& fit = *range.fit;
-  bool inside = FirstOutside(DomainFor(model, range), m) == nullptr;
-  if (!inside && !allow_extrapolation) return OutsideSpan(model, index, m);
+  const Domain domain = DomainFor(model, range);
+  bool inside = FirstOutside(domain, m) == nullptr;
+  if (!inside && !allow_extrapolation) return OutsideSpan(model, index, domain, m);
   Correction c;
   c.x_corrected = range.x_fit.has_value();
   c.y_corrected = range.y_fit.has_value();

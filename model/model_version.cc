@@ -1,5 +1,7 @@
 #include "model/model_version.h"
 
+#include <algorithm>
+
 #include "common/text.h"
 
 namespace luxpose {
@@ -49,6 +51,19 @@ ModelVersion Quarantined(const ModelVersion& identity, const std::string& reason
   m.ranges = {none};
   m.quarantined = reason.empty() ? "quarantined" : reason.substr(0, kMaxReason);
   return m;
+}
+
+Span ImageSpanOf(const ModelVersion& v) {
+  Span image = Span::Empty();
+  for (const RangeModel& r : v.ranges) {
+    if (!r.fit) continue;
+    const Span& s = r.fit->span;
+    image.u_min = std::min(image.u_min, s.u_min),
+    image.u_max = std::max(image.u_max, s.u_max);
+    image.v_min = std::min(image.v_min, s.v_min),
+    image.v_max = std::max(image.v_max, s.v_max);
+  }
+  return image;
 }
 
 }  // namespace luxpose

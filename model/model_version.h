@@ -242,4 +242,9 @@ struct ModelVersion {
 // 512 bytes kept).
 ModelVersion Quarantined(const ModelVersion& identity, const std::string& reason);
 
+// Where in the image any of the version's runs saw the marker: the union of its fitted
+// ranges' x/z and y/z spans (the other fields are left empty); unbounded when a range
+// lacks one (a version from before image spans).
+Span ImageSpanOf(const ModelVersion& v);
+
 }  // namespace luxpose

@@ -154,15 +154,6 @@ bool SolveMomentsFast(const Moments& moments, const Moments::Vector& origin,
   return true;
 }
 
-void Span::Merge(const Span& o) {
-  lux_min = std::min(lux_min, o.lux_min), lux_max = std::max(lux_max, o.lux_max);
-  z_min_mm = std::min(z_min_mm, o.z_min_mm), z_max_mm = std::max(z_max_mm, o.z_max_mm);
-  x_min_mm = std::min(x_min_mm, o.x_min_mm), x_max_mm = std::max(x_max_mm, o.x_max_mm);
-  y_min_mm = std::min(y_min_mm, o.y_min_mm), y_max_mm = std::max(y_max_mm, o.y_max_mm);
-  u_min = std::min(u_min, o.u_min), u_max = std::max(u_max, o.u_max);
-  v_min = std::min(v_min, o.v_min), v_max = std::max(v_max, o.v_max);
-}
-
 Span SpanOf(const std::vector<Sample>& samples, const std::vector<size_t>& rows) {
   Span s = Span::Empty();
   for (size_t r : rows) s.Add(samples[r].measured);

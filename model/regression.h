@@ -108,8 +108,6 @@ struct Span {
     v_min = std::min(v_min, ImageV(m));
     v_max = std::max(v_max, ImageV(m));
   }
-  // Widens this span to hold `o` as well.
-  void Merge(const Span& o);
   bool LateralKnown() const { return std::isfinite(x_min_mm); }
   bool ImageKnown() const { return std::isfinite(u_min); }
   // Checked in mm: known in mm only.
