@@ -53,6 +53,7 @@ add_library(luxpose_common common/status.cc)
 
 add_subdirectory(proto)
 add_subdirectory(model)
+add_subdirectory(formats)
 add_subdirectory(vision)
 add_subdirectory(storage)
 add_subdirectory(wire)

@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "client/client.h"
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 #include "wire/sample.h"
 
 namespace luxpose::bench {

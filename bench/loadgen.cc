@@ -28,7 +28,7 @@
 #include "bench/results.h"
 #include "bench/synthetic.h"
 #include "client/client.h"
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 #include "model/median.h"
 
 namespace luxpose::bench {

@@ -1,10 +1,6 @@
-# CSV reading of calibration runs: no gRPC, shared by the CLI and the tests.
-add_library(luxpose_run_csv csv.cc run_csv.cc verification_csv.cc frame_manifest.cc)
-target_link_libraries(luxpose_run_csv PUBLIC luxpose_model)
-
 # The client library: typed calls over one channel, and JSON forms for the CLI.
 add_library(luxpose_client client.cc json_output.cc report_document.cc extrinsics_files.cc)
-target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_run_csv nlohmann_json::nlohmann_json)
+target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_formats nlohmann_json::nlohmann_json)
 
 # The CLI: a small main, one file per command group in cli/, text forms of the messages
 # beside their JSON forms. fmt comes with spdlog (Debian's libspdlog-dev needs libfmt-dev).

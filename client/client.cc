@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "client/csv.h"
+#include "formats/csv.h"
 #include "wire/limits.h"
 #include "wire/sample.h"
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "client/frame_manifest.h"
+#include "formats/frame_manifest.h"
 #include "common/status.h"
 #include "luxpose/v1/luxpose.grpc.pb.h"
 #include "model/sample.h"

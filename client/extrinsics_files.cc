@@ -5,7 +5,7 @@
 #include <regex>
 #include <vector>
 
-#include "client/csv.h"
+#include "formats/csv.h"
 
 namespace luxpose {
 namespace {

@@ -5,6 +5,7 @@
 // values: copy them freely; const methods are safe from any thread.
 #pragma once
 
+#include <cassert>
 #include <optional>
 #include <string>
 #include <utility>
@@ -72,10 +73,15 @@ inline Status Internal(std::string m) { return {Code::kInternal, std::move(m)}; 
 inline Status Aborted(std::string m) { return {Code::kAborted, std::move(m)}; }
 
 template <typename T>
-class Result {
+class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}          // NOLINT: implicit by design
-  Result(Status status) : status_(std::move(status)) {}  // NOLINT: implicit by design
+  Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
+  // An error, never OK: a Result without a value must say why (asserted; a release
+  // build turns the mistake into INTERNAL rather than an empty value read as OK).
+  Result(Status status) : status_(std::move(status)) {  // NOLINT: implicit by design
+    assert(!status_.ok() && "a Result is a value or an error, never an OK status alone");
+    if (status_.ok()) status_ = Status(Code::kInternal, "a result without a value");
+  }
 
   bool ok() const { return status_.ok(); }
   const Status& status() const { return status_; }

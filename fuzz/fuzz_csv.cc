@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string>
 
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 #include "model/sample.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

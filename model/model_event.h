@@ -9,17 +9,17 @@
 namespace luxpose {
 
 struct ModelEvent {
-  // Numbered as luxpose.v1.ModelEvent.Kind.
+  // Numbered as luxpose.v1.ModelEvent.Kind (wire/events.cc asserts it). SYNCED (6) is
+  // the watch stream's own marker, sent by the gRPC layer, never published.
   enum Kind {
     kAliasCurrent = 1,
-    kAliasMoved,
-    kVersionCreated,
-    kVersionDeleted,
-    kCameraDeleted,
-    kSynced,
+    kAliasMoved = 2,
+    kVersionCreated = 3,
+    kVersionDeleted = 4,
+    kCameraDeleted = 5,
     // The camera's extrinsics changed: version is the id of those in force now (0:
     // none), previous_version the id before.
-    kExtrinsicsChanged
+    kExtrinsicsChanged = 7
   };
   Kind kind = kAliasMoved;
   std::string camera_id;

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 #include "common/text.h"
 #include "model/correction.h"
 #include "model/extrinsics.h"

@@ -16,9 +16,10 @@ const char* MethodName(Method m) {
       return "fixed-fallback";
     case Method::kFixedShrunk:
       return "fixed-shrunk";
-    default:
+    case Method::kAuto:
       return "auto";
   }
+  return "unknown";
 }
 
 Result<Method> ParseMethod(const std::string& name) {

@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstddef>
 #include <random>
 #include <string>
 #include <vector>
 
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 #include "model/trainer.h"
 
 namespace luxpose::testdata {
@@ -53,6 +55,31 @@ inline std::vector<Sample> Rail(double x_mm, double y_mm, int first_stop, uint32
     out.push_back(s);
   }
   return out;
+}
+
+// A rail that moves only in z: measured x = y = 0 everywhere.
+inline std::vector<Sample> ZOnlyRail(size_t n, double lux_base) {
+  std::vector<Sample> out;
+  for (size_t i = 0; i < n; ++i) {
+    Sample s;
+    s.true_z_mm = 250 + 10.0 * i;
+    double lux = lux_base + 7.0 * ((i * 5) % 11);
+    s.measured = {0, 0, 1.3 * s.true_z_mm + 0.05 * lux + 0.5 * std::sin(i), lux};
+    out.push_back(s);
+  }
+  return out;
+}
+
+// Asserts `actual` rounds to `printed`, to the number of decimals printed; with
+// `last_digit_units`, within that many units of the last printed digit instead.
+inline void ExpectPrinted(double actual, const std::string& printed,
+                          double last_digit_units = 0.5) {
+  size_t dot = printed.find('.');
+  int decimals =
+      dot == std::string::npos ? 0 : static_cast<int>(printed.size() - dot - 1);
+  EXPECT_NEAR(actual, std::stod(printed),
+              last_digit_units * std::pow(10.0, -decimals) + 1e-12)
+      << "printed " << printed;
 }
 
 }  // namespace luxpose::testdata

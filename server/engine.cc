@@ -48,7 +48,7 @@ void Engine::ReportStoredCounts() {
 CameraView Engine::View(Camera camera) const {
   CameraView view;
   view.aliases = versions_.Aliases(camera.id);
-  auto production = view.aliases.find(storage::kProductionAlias);
+  auto production = view.aliases.find(kProductionAlias);
   view.serving_version = production == view.aliases.end() ? 0 : production->second;
   view.camera = std::move(camera);
   return view;
@@ -78,7 +78,7 @@ Result<std::vector<CameraView>> Engine::ListCameras(const std::string& cell_id) 
   return out;
 }
 
-Result<storage::CameraDeletion> Engine::DeleteCamera(const std::string& camera_id) {
+Result<CameraDeletion> Engine::DeleteCamera(const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(auto deleted, versions_.DeleteCamera(camera_id));
   ReportStoredCounts();
@@ -98,7 +98,7 @@ void Engine::ForgetCaches(const std::string& camera_id) {
 }
 
 Result<std::unique_ptr<RunUpload>> Engine::BeginUpload(const std::string& camera_id,
-                                                       const storage::RunMeta& meta,
+                                                       const RunMeta& meta,
                                                        bool skip_invalid) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   LUXPOSE_RETURN_IF_ERROR(CheckTextLength("note", meta.note));
@@ -125,7 +125,7 @@ void Engine::RunStored(const std::string& camera_id, const UploadOutcome& out) {
                out.run.id, out.accepted, out.rejected);
 }
 
-Result<std::vector<storage::Run>> Engine::ListRuns(const std::string& camera_id) {
+Result<std::vector<Run>> Engine::ListRuns(const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   return store_->ListRuns(camera_id);
 }
@@ -285,13 +285,13 @@ std::string Engine::CellOf(const std::string& camera_id) {
   return CellOfKnown(camera_id).value_or("");
 }
 
-Result<std::vector<storage::AliasMove>> Engine::CurrentAliases(
+Result<std::vector<AliasMove>> Engine::CurrentAliases(
     const std::string& camera_id, const std::string& cell_id) {
   if (!camera_id.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   if (!cell_id.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("cell id", cell_id));
   auto all = store_->ListAliases(camera_id);
   if (!all.ok() || cell_id.empty()) return all;
-  std::vector<storage::AliasMove> out;
+  std::vector<AliasMove> out;
   for (auto& a : *all) {
     if (CellOf(a.camera_id) == cell_id) out.push_back(std::move(a));
   }
@@ -313,7 +313,7 @@ Result<ModelHandle> Engine::ModelFor(const std::string& camera_id,
     return versions_.Load(camera_id, choice.version);
   }
   const std::string& alias =
-      choice.alias.empty() ? storage::kProductionAlias : choice.alias;
+      choice.alias.empty() ? kProductionAlias : choice.alias;
   if (ModelHandle model = versions_.Aliased(camera_id, alias)) return model;
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   LUXPOSE_RETURN_IF_ERROR(store_->GetCamera(camera_id).status());

@@ -136,20 +136,20 @@ class Engine {
   Result<CameraView> RegisterCamera(Camera camera);
   Result<CameraView> GetCamera(const std::string& camera_id);
   Result<std::vector<CameraView>> ListCameras(const std::string& cell_id);
-  Result<storage::CameraDeletion> DeleteCamera(const std::string& camera_id);
+  Result<CameraDeletion> DeleteCamera(const std::string& camera_id);
 
   // An upload of a run to the camera: add its samples, then Finish (see RunUpload).
   // Default policy: any invalid sample rejects the whole run (INVALID_ARGUMENT listing
   // the first offending rows). With `skip_invalid`, bad rows are dropped and counted.
   // NOT_FOUND for an unknown camera.
   Result<std::unique_ptr<RunUpload>> BeginUpload(const std::string& camera_id,
-                                                 const storage::RunMeta& meta,
+                                                 const RunMeta& meta,
                                                  bool skip_invalid);
   // The answer to an upload with idempotency key `key` when a run of the camera was
   // already stored with it (replayed); none for an empty or unused key.
   Result<std::optional<UploadOutcome>> PriorUpload(const std::string& camera_id,
                                                    const std::string& key);
-  Result<std::vector<storage::Run>> ListRuns(const std::string& camera_id);
+  Result<std::vector<Run>> ListRuns(const std::string& camera_id);
   Result<int64_t> DeleteRun(const std::string& camera_id, int64_t run_id);
 
   // Trains and stores a new version, and loads it. It becomes production when
@@ -171,7 +171,7 @@ class Engine {
   // The lifecycle of the versions: list, get, delete, activate, roll back, aliases.
   VersionManager& versions() { return versions_; }
   // Where every alias of the matching cameras points now (for WatchModels).
-  Result<std::vector<storage::AliasMove>> CurrentAliases(const std::string& camera_id,
+  Result<std::vector<AliasMove>> CurrentAliases(const std::string& camera_id,
                                                          const std::string& cell_id);
   // The cell of a camera ("" for none), or nothing when the camera is not registered.
   // Cached: a camera's cell never changes.
@@ -239,7 +239,7 @@ class Engine {
   // its own stop), as an upload with `meta` would. FAILED_PRECONDITION when there are
   // none.
   Result<UploadOutcome> RunFromVerifications(const std::string& camera_id,
-                                             int64_t since_unix, storage::RunMeta meta);
+                                             int64_t since_unix, RunMeta meta);
 
   // Extrinsics (engine_extrinsics.cc): robot_T_camera per camera, with its history.
   // From point pairs (least squares; INVALID_ARGUMENT for too few, degenerate or
@@ -254,7 +254,7 @@ class Engine {
                                                   const std::optional<RigidTransform>& t,
                                                   const std::string& set_by);
   Result<std::optional<Extrinsics>> GetExtrinsics(const std::string& camera_id);
-  Result<std::vector<storage::ExtrinsicsChange>> ExtrinsicsHistory(
+  Result<std::vector<ExtrinsicsChange>> ExtrinsicsHistory(
       const std::string& camera_id);
   Result<std::optional<Extrinsics>> RollbackExtrinsics(const std::string& camera_id);
   // The camera's extrinsics in force, from memory (null: none).

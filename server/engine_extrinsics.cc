@@ -48,7 +48,7 @@ Result<std::optional<Extrinsics>> Engine::GetExtrinsics(const std::string& camer
   return store_->CurrentExtrinsics(camera_id);
 }
 
-Result<std::vector<storage::ExtrinsicsChange>> Engine::ExtrinsicsHistory(
+Result<std::vector<ExtrinsicsChange>> Engine::ExtrinsicsHistory(
     const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   return store_->ExtrinsicsHistory(camera_id);

@@ -1,17 +1,10 @@
 // The Engine's verifications: live answers of every aliased version to measurements of
 // known truth, stored; and the drift they reveal.
-#include <chrono>
-
+#include "common/clock.h"
 #include "server/engine.h"
 
 namespace luxpose::server {
 namespace {
-
-int64_t NowMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 VerifiedAnswer AnswerOf(const std::string& alias, const ModelVersion& model,
                         const Result<Correction>& c) {
@@ -78,7 +71,7 @@ Result<VerifyOutcome> Engine::Verify(Verification v, bool allow_extrapolation,
     return FailedPrecondition("camera '" + v.camera_id +
                               "' has no live version to verify; train one first");
   }
-  if (v.measured_at_us == 0) v.measured_at_us = NowMicros();
+  if (v.measured_at_us == 0) v.measured_at_us = NowUnixMicros();
   VerifyOutcome out;
   out.extrinsics = extrinsics_.Of(v.camera_id);
   std::vector<double> promised;
@@ -141,8 +134,7 @@ Result<CompareReport> Engine::Compare(const std::string& camera_id,
 }
 
 Result<UploadOutcome> Engine::RunFromVerifications(const std::string& camera_id,
-                                                   int64_t since_unix,
-                                                   storage::RunMeta meta) {
+                                                   int64_t since_unix, RunMeta meta) {
   LUXPOSE_ASSIGN_OR_RETURN(int64_t since_us, SinceMicros(since_unix));
   LUXPOSE_ASSIGN_OR_RETURN(auto prior, PriorUpload(camera_id, meta.idempotency_key));
   if (prior) return *prior;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "common/clock.h"
+
 namespace luxpose::server {
 
 bool ModelEvents::Subscription::Next(ModelEvent* event, std::chrono::milliseconds wait) {
@@ -28,9 +30,7 @@ std::shared_ptr<ModelEvents::Subscription> ModelEvents::Subscribe() {
 
 void ModelEvents::Publish(ModelEvent event) {
   if (event.at_unix_ms == 0) {
-    event.at_unix_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
-                           std::chrono::system_clock::now().time_since_epoch())
-                           .count();
+    event.at_unix_ms = NowUnixMs();
   }
   std::lock_guard lock(mu_);
   std::erase_if(subscribers_, [](const auto& w) { return w.expired(); });

@@ -98,7 +98,7 @@ Status ReplicaSource::SyncVersions(const std::string& camera_id) {
 Status ReplicaSource::SyncAliases(const std::string& camera_id) {
   LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.ListAliases(camera_id));
   std::map<std::string, int64_t> memory = versions_.models_.Aliases(camera_id);
-  for (const storage::AliasMove& a : stored) {
+  for (const AliasMove& a : stored) {
     auto it = memory.find(a.alias);
     if (it != memory.end() && it->second == a.version) continue;
     LUXPOSE_ASSIGN_OR_RETURN(auto model, versions_.Load(camera_id, a.version));

@@ -10,7 +10,7 @@
 namespace luxpose::server {
 
 RunUpload::RunUpload(Engine& engine, storage::Store& store, std::string camera_id,
-                     storage::RunMeta meta, bool skip_invalid)
+                     RunMeta meta, bool skip_invalid)
     : engine_(engine),
       store_(store),
       camera_id_(std::move(camera_id)),
@@ -148,7 +148,7 @@ Result<UploadOutcome> RunUpload::Finish() {
     return InvalidArgument(rows_ == 0 ? "run has no samples; accepted: at least one"
                                       : "run has no valid samples; nothing stored");
   }
-  auto commit = [&]() -> Result<storage::Run> {
+  auto commit = [&]() -> Result<Run> {
     if (!handed_any_) {
       finished_ = true;  // a small run: one transaction, nothing left behind on failure
       return store_.InsertRun(camera_id_, meta_, batch_);
@@ -184,7 +184,7 @@ Result<UploadOutcome> RunUpload::Replayed() {
   return ReplayOf(*prior);
 }
 
-UploadOutcome ReplayOf(const storage::Run& prior) {
+UploadOutcome ReplayOf(const Run& prior) {
   UploadOutcome out;
   out.run = prior;
   out.accepted = static_cast<size_t>(prior.samples);

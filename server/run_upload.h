@@ -26,7 +26,7 @@ namespace luxpose::server {
 class Engine;
 
 struct UploadOutcome {
-  storage::Run run;
+  Run run;
   size_t accepted = 0;
   size_t rejected = 0;
   std::vector<SampleProblem> problems;
@@ -37,7 +37,7 @@ struct UploadOutcome {
 };
 
 // What an upload answers when its idempotency key names a run already stored.
-UploadOutcome ReplayOf(const storage::Run& prior);
+UploadOutcome ReplayOf(const Run& prior);
 
 class RunUpload {
  public:
@@ -47,7 +47,7 @@ class RunUpload {
   static constexpr size_t kQueued = 4;
 
   RunUpload(Engine& engine, storage::Store& store, std::string camera_id,
-            storage::RunMeta meta, bool skip_invalid);
+            RunMeta meta, bool skip_invalid);
   ~RunUpload();
   RunUpload(const RunUpload&) = delete;
   RunUpload& operator=(const RunUpload&) = delete;
@@ -77,7 +77,7 @@ class RunUpload {
   Engine& engine_;
   storage::Store& store_;
   const std::string camera_id_;
-  const storage::RunMeta meta_;
+  const RunMeta meta_;
   const bool skip_invalid_;
   const size_t limit_;
 

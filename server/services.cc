@@ -267,8 +267,8 @@ grpc::Status CalibrationService::ListRuns(grpc::ServerContext* ctx,
   auto runs = engine_.ListRuns(req->camera_id());
   if (!runs.ok()) return ToGrpc(runs.status());
   resp->set_next_page_token(FillPage(
-      *runs, *page, [](const storage::Run& r) { return r.id; },
-      [](const storage::Run& r, v1::Run* p) { ToProto(r, p); }, resp->mutable_runs()));
+      *runs, *page, [](const Run& r) { return r.id; },
+      [](const Run& r, v1::Run* p) { ToProto(r, p); }, resp->mutable_runs()));
   return grpc::Status::OK;
 }
 
@@ -348,7 +348,7 @@ grpc::Status CalibrationService::ListExtrinsics(grpc::ServerContext* ctx,
   auto history = engine_.ExtrinsicsHistory(req->camera_id());
   if (!history.ok()) return ToGrpc(history.status());
   resp->set_camera_id(req->camera_id());
-  for (const storage::ExtrinsicsChange& c : *history) {
+  for (const ExtrinsicsChange& c : *history) {
     ToProto(c, resp->add_changes());
     if (!c.rolled_back) resp->set_current_id(c.cleared ? 0 : c.id);
   }

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 #include "model/sample.h"
 
 namespace luxpose::server {

@@ -6,7 +6,7 @@ namespace luxpose::server {
 
 Status VersionManager::LoadServing() {
   LUXPOSE_ASSIGN_OR_RETURN(auto aliases, store_.ListAliases());
-  for (const storage::AliasMove& a : aliases) {
+  for (const AliasMove& a : aliases) {
     // A version that cannot be read loads quarantined (see Get): the server starts, and
     // a request on its alias says why it is refused.
     auto model = Load(a.camera_id, a.version);
@@ -17,7 +17,7 @@ Status VersionManager::LoadServing() {
     }
     LUXPOSE_RETURN_IF_ERROR(models_.SetAlias(a.camera_id, a.alias, a.version));
     observer_.OnVersion(**model);
-    if (a.alias == storage::kProductionAlias) observer_.OnProduction(**model);
+    if (a.alias == kProductionAlias) observer_.OnProduction(**model);
   }
   LUXPOSE_ASSIGN_OR_RETURN(auto numbers, store_.ListVersionNumbers());
   {
@@ -30,7 +30,7 @@ Status VersionManager::LoadServing() {
 
 Result<ModelHandle> VersionManager::Add(ModelVersion model, bool activate) {
   std::lock_guard lock(mu_);
-  std::optional<storage::AliasMove> moved;
+  std::optional<AliasMove> moved;
   LUXPOSE_ASSIGN_OR_RETURN(auto version,
                            store_.InsertModelVersion(model, activate, &moved));
   model.version = version;
@@ -44,11 +44,11 @@ Result<ModelHandle> VersionManager::Add(ModelVersion model, bool activate) {
   return handle;
 }
 
-Status VersionManager::PublishAlias(const storage::AliasMove& move) {
+Status VersionManager::PublishAlias(const AliasMove& move) {
   LUXPOSE_RETURN_IF_ERROR(models_.SetAlias(move.camera_id, move.alias, move.version));
   events_.Publish({ModelEvent::kAliasMoved, move.camera_id, move.alias, move.version,
                    move.previous_version, 0});
-  if (move.alias == storage::kProductionAlias) {
+  if (move.alias == kProductionAlias) {
     observer_.OnProduction(*models_.Loaded(move.camera_id, move.version));
   }
   spdlog::info("camera {}: {} -> version {} (was {})", move.camera_id, move.alias,
@@ -104,10 +104,10 @@ Status VersionManager::Delete(const std::string& camera_id, int64_t version) {
   return Status::Ok();
 }
 
-Result<storage::AliasMove> VersionManager::Activate(const std::string& camera_id,
+Result<AliasMove> VersionManager::Activate(const std::string& camera_id,
                                                     int64_t version,
                                                     const std::string& alias) {
-  std::string name = alias.empty() ? storage::kProductionAlias : alias;
+  std::string name = alias.empty() ? kProductionAlias : alias;
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", name));
   // Load before the alias moves: a label may only point at a loaded version.
@@ -123,9 +123,9 @@ Result<storage::AliasMove> VersionManager::Activate(const std::string& camera_id
   return move;
 }
 
-Result<storage::AliasMove> VersionManager::Rollback(const std::string& camera_id,
+Result<AliasMove> VersionManager::Rollback(const std::string& camera_id,
                                                     const std::string& alias) {
-  std::string name = alias.empty() ? storage::kProductionAlias : alias;
+  std::string name = alias.empty() ? kProductionAlias : alias;
   LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
   LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", name));
   std::lock_guard lock(mu_);
@@ -135,7 +135,7 @@ Result<storage::AliasMove> VersionManager::Rollback(const std::string& camera_id
   return move;
 }
 
-Result<storage::CameraDeletion> VersionManager::DeleteCamera(
+Result<CameraDeletion> VersionManager::DeleteCamera(
     const std::string& camera_id) {
   std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(auto deleted, store_.DeleteCamera(camera_id));

@@ -50,10 +50,10 @@ class VersionManager {
 
   // Loads the version, then points the alias ("" : production) at it.
   // FAILED_PRECONDITION for a quarantined version.
-  Result<storage::AliasMove> Activate(const std::string& camera_id, int64_t version,
+  Result<AliasMove> Activate(const std::string& camera_id, int64_t version,
                                       const std::string& alias);
   // Points the alias ("": production) back where it pointed before.
-  Result<storage::AliasMove> Rollback(const std::string& camera_id,
+  Result<AliasMove> Rollback(const std::string& camera_id,
                                       const std::string& alias);
   std::map<std::string, int64_t> Aliases(const std::string& camera_id) const {
     return models_.Aliases(camera_id);
@@ -68,7 +68,7 @@ class VersionManager {
   }
 
   // Deletes the camera with its runs and versions from the store, then forgets it.
-  Result<storage::CameraDeletion> DeleteCamera(const std::string& camera_id);
+  Result<CameraDeletion> DeleteCamera(const std::string& camera_id);
 
   ModelEvents& events() { return events_; }
 
@@ -77,7 +77,7 @@ class VersionManager {
 
   // After an alias moved in the store: the same in memory, then events and metrics.
   // Called with mu_ held.
-  Status PublishAlias(const storage::AliasMove& move);
+  Status PublishAlias(const AliasMove& move);
   // Drops the camera from memory and says so; called with mu_ held.
   void Forget(const std::string& camera_id);
   // Logs and reports a quarantined version the first time this server meets it.

@@ -12,6 +12,7 @@
 #include "common/text.h"
 #include "model/regression.h"
 #include "model/version_checks.h"
+#include "storage/columns.h"
 #include "storage/copy_rows.h"
 #include "storage/migrations.h"
 #include "storage/version_details.h"
@@ -77,29 +78,46 @@ Result<std::vector<double>> ReadBoundaries(const std::string& text) {
   return ParseBoundaries(text);
 }
 
-constexpr const char* kCameraColumns =
-    "id, cell_id, description, boundaries_lux, min_samples_per_range, created_at, fx, "
-    "fy, cx, "
-    "cy, k1, k2, p1, p2, k3, image_width, image_height, marker_dictionary, marker_ids, "
-    "marker_mm, distortion, distortion_model";
+constexpr Columns<22> kCamera{{"id",
+                               "cell_id",
+                               "description",
+                               "boundaries_lux",
+                               "min_samples_per_range",
+                               "created_at",
+                               "fx",
+                               "fy",
+                               "cx",
+                               "cy",
+                               "k1",
+                               "k2",
+                               "p1",
+                               "p2",
+                               "k3",
+                               "image_width",
+                               "image_height",
+                               "marker_dictionary",
+                               "marker_ids",
+                               "marker_mm",
+                               "distortion",
+                               "distortion_model"}};
 
-// Columns 6..16, 20 and 21 of kCameraColumns. A camera stored before schema 8 has its
-// five terms in k1..k3 only.
+// A camera stored before schema 8 has its five terms in k1..k3 only.
 Result<Intrinsics> ReadIntrinsics(const Statement& s, const std::string& camera_id) {
-  Intrinsics in{s.Double(6),
-                s.Double(7),
-                s.Double(8),
-                s.Double(9),
+  Intrinsics in{s.Double(kCamera["fx"]),
+                s.Double(kCamera["fy"]),
+                s.Double(kCamera["cx"]),
+                s.Double(kCamera["cy"]),
                 {},
-                static_cast<int>(s.Int(15)),
-                static_cast<int>(s.Int(16))};
-  if (s.IsNull(20)) {
-    in.distortion = {s.Double(10), s.Double(11), s.Double(12), s.Double(13),
-                     s.Double(14)};
+                static_cast<int>(s.Int(kCamera["image_width"])),
+                static_cast<int>(s.Int(kCamera["image_height"]))};
+  if (s.IsNull(kCamera["distortion"])) {
+    in.distortion = {s.Double(kCamera["k1"]), s.Double(kCamera["k2"]),
+                     s.Double(kCamera["p1"]), s.Double(kCamera["p2"]),
+                     s.Double(kCamera["k3"])};
     return in;
   }
-  auto terms = SplitNumbers(s.Text(20));
-  auto model = ParseDistortionModel(s.Text(21));
+  auto terms = SplitNumbers(s.Text(kCamera["distortion"]));
+  auto model = ParseDistortionModel(s.Text(kCamera["distortion_model"]));
   if (!terms.ok() || !model)
     return Internal("stored camera " + camera_id + ": unreadable distortion");
   in.distortion = *terms;
@@ -107,80 +125,132 @@ Result<Intrinsics> ReadIntrinsics(const Statement& s, const std::string& camera_
   return in;
 }
 
+void BindVision(Statement& s, const VisionConfig& vision) {
+  const Intrinsics& in = vision.intrinsics;
+  s.Bind(kCamera.Param("fx"), in.fx).Bind(kCamera.Param("fy"), in.fy);
+  s.Bind(kCamera.Param("cx"), in.cx).Bind(kCamera.Param("cy"), in.cy);
+  // k1..k3 keep the first five terms readable by a server before schema 8.
+  constexpr int kFirstTerm = kCamera.Param("k1");
+  static_assert(kCamera.Param("k3") == kFirstTerm + 4);
+  for (int k = 0; k < 5; ++k) s.Bind(kFirstTerm + k, in.Coefficient(k));
+  s.Bind(kCamera.Param("image_width"), int64_t{in.width});
+  s.Bind(kCamera.Param("image_height"), int64_t{in.height});
+  s.Bind(kCamera.Param("marker_dictionary"), vision.marker.dictionary);
+  s.Bind(kCamera.Param("marker_ids"), JoinIds(vision.marker.ids));
+  s.Bind(kCamera.Param("marker_mm"), vision.marker.side_mm);
+  s.Bind(kCamera.Param("distortion"), JoinNumbers(in.distortion));
+  s.Bind(kCamera.Param("distortion_model"), std::string(DistortionModelName(in.model)));
+}
+
 Result<Camera> ReadCamera(const Statement& s) {
   Camera c;
-  c.id = s.Text(0);
-  c.cell_id = s.Text(1);
-  c.description = s.Text(2);
-  auto boundaries = ReadBoundaries(s.Text(3));
+  c.id = s.Text(kCamera["id"]);
+  c.cell_id = s.Text(kCamera["cell_id"]);
+  c.description = s.Text(kCamera["description"]);
+  auto boundaries = ReadBoundaries(s.Text(kCamera["boundaries_lux"]));
   if (!boundaries.ok())
     return Internal("stored camera " + c.id + ": " + boundaries.status().message());
   c.boundaries_lux = *boundaries;
-  c.min_samples_per_range = static_cast<uint32_t>(s.Int(4));
-  c.created_at_unix = s.Int(5);
-  if (!s.IsNull(6)) {
+  c.min_samples_per_range =
+      static_cast<uint32_t>(s.Int(kCamera["min_samples_per_range"]));
+  c.created_at_unix = s.Int(kCamera["created_at"]);
+  if (!s.IsNull(kCamera["fx"])) {
     VisionConfig v;
     LUXPOSE_ASSIGN_OR_RETURN(v.intrinsics, ReadIntrinsics(s, c.id));
-    v.marker.dictionary = s.Text(17);
-    for (int64_t id : SplitIds(s.Text(18))) v.marker.ids.push_back(static_cast<int>(id));
-    v.marker.side_mm = s.Double(19);
+    v.marker.dictionary = s.Text(kCamera["marker_dictionary"]);
+    for (int64_t id : SplitIds(s.Text(kCamera["marker_ids"])))
+      v.marker.ids.push_back(static_cast<int>(id));
+    v.marker.side_mm = s.Double(kCamera["marker_mm"]);
     c.vision = v;
   }
   return c;
 }
 
-constexpr const char* kRunColumns =
-    "id, camera_id, note, source_file, created_at, sample_count, lux_min, lux_max, "
-    "measured_z_min_mm, measured_z_max_mm, idempotency_key";
+constexpr Columns<11> kRun{{"id", "camera_id", "note", "source_file", "created_at",
+                            "sample_count", "lux_min", "lux_max", "measured_z_min_mm",
+                            "measured_z_max_mm", "idempotency_key"}};
 
 Run ReadRun(const Statement& s) {
   Run r;
-  r.id = s.Int(0);
-  r.camera_id = s.Text(1);
-  r.meta.note = s.Text(2);
-  r.meta.source_file = s.Text(3);
-  r.created_at_unix = s.Int(4);
-  r.samples = s.Int(5);
-  r.lux_min = s.Double(6);
-  r.lux_max = s.Double(7);
-  r.measured_z_min_mm = s.Double(8);
-  r.measured_z_max_mm = s.Double(9);
-  if (!s.IsNull(10)) r.meta.idempotency_key = s.Text(10);
+  r.id = s.Int(kRun["id"]);
+  r.camera_id = s.Text(kRun["camera_id"]);
+  r.meta.note = s.Text(kRun["note"]);
+  r.meta.source_file = s.Text(kRun["source_file"]);
+  r.created_at_unix = s.Int(kRun["created_at"]);
+  r.samples = s.Int(kRun["sample_count"]);
+  r.lux_min = s.Double(kRun["lux_min"]);
+  r.lux_max = s.Double(kRun["lux_max"]);
+  r.measured_z_min_mm = s.Double(kRun["measured_z_min_mm"]);
+  r.measured_z_max_mm = s.Double(kRun["measured_z_max_mm"]);
+  if (!s.IsNull(kRun["idempotency_key"]))
+    r.meta.idempotency_key = s.Text(kRun["idempotency_key"]);
   return r;
 }
+
+constexpr Columns<22> kRangeModel{{"camera_id",
+                                   "version",
+                                   "range_index",
+                                   "lux_lo",
+                                   "lux_hi",
+                                   "samples",
+                                   "skipped_reason",
+                                   "intercept",
+                                   "coef_x",
+                                   "coef_y",
+                                   "coef_z",
+                                   "coef_lux",
+                                   "dropped_features",
+                                   "lux_min",
+                                   "lux_max",
+                                   "measured_z_min_mm",
+                                   "measured_z_max_mm",
+                                   "fit_samples",
+                                   "r2",
+                                   "mae_mm",
+                                   "rmse_mm",
+                                   "reduction_pct"}};
 
 Status WriteFit(Statement& s, const std::string& camera_id, int64_t version, int index,
                 double lux_lo, double lux_hi, size_t samples, const std::string& skipped,
                 const std::optional<LinearFit>& fit) {
+  const auto& c = kRangeModel;
   s.Reset();
-  s.Bind(1, camera_id).Bind(2, version).Bind(3, int64_t{index}).Bind(4, lux_lo);
-  s.Bind(5, Finite(lux_hi)).Bind(6, static_cast<int64_t>(samples)).Bind(7, skipped);
+  s.Bind(c.Param("camera_id"), camera_id).Bind(c.Param("version"), version);
+  s.Bind(c.Param("range_index"), int64_t{index}).Bind(c.Param("lux_lo"), lux_lo);
+  s.Bind(c.Param("lux_hi"), Finite(lux_hi));
+  s.Bind(c.Param("samples"), static_cast<int64_t>(samples));
+  s.Bind(c.Param("skipped_reason"), skipped);
   if (fit) {
     const LinearFit& f = *fit;
-    s.Bind(8, f.coef.intercept).Bind(9, f.coef.x).Bind(10, f.coef.y).Bind(11, f.coef.z);
-    s.Bind(12, f.coef.lux).Bind(13, JoinNames(f.dropped_features));
-    s.Bind(14, f.span.lux_min).Bind(15, f.span.lux_max);
-    s.Bind(16, f.span.z_min_mm).Bind(17, f.span.z_max_mm);
-    s.Bind(18, static_cast<int64_t>(f.figures.samples)).Bind(19, Finite(f.figures.r2));
-    s.Bind(20, f.figures.mae_mm)
-        .Bind(21, f.figures.rmse_mm)
-        .Bind(22, f.figures.reduction_pct);
+    s.Bind(c.Param("intercept"), f.coef.intercept).Bind(c.Param("coef_x"), f.coef.x);
+    s.Bind(c.Param("coef_y"), f.coef.y).Bind(c.Param("coef_z"), f.coef.z);
+    s.Bind(c.Param("coef_lux"), f.coef.lux);
+    s.Bind(c.Param("dropped_features"), JoinNames(f.dropped_features));
+    s.Bind(c.Param("lux_min"), f.span.lux_min).Bind(c.Param("lux_max"), f.span.lux_max);
+    s.Bind(c.Param("measured_z_min_mm"), f.span.z_min_mm);
+    s.Bind(c.Param("measured_z_max_mm"), f.span.z_max_mm);
+    s.Bind(c.Param("fit_samples"), static_cast<int64_t>(f.figures.samples));
+    s.Bind(c.Param("r2"), Finite(f.figures.r2)).Bind(c.Param("mae_mm"), f.figures.mae_mm);
+    s.Bind(c.Param("rmse_mm"), f.figures.rmse_mm);
+    s.Bind(c.Param("reduction_pct"), f.figures.reduction_pct);
   }
   return s.Run();
 }
 
 std::optional<LinearFit> ReadFit(const Statement& s) {
-  // Columns of SELECT * FROM range_models: the fit starts at column 7 (intercept).
-  if (s.IsNull(7)) return std::nullopt;
+  const auto& c = kRangeModel;
+  if (s.IsNull(c["intercept"])) return std::nullopt;
   LinearFit f;
-  f.coef = {s.Double(7), s.Double(8), s.Double(9), s.Double(10), s.Double(11)};
-  f.dropped_features = SplitNames(s.Text(12));
-  f.span = {s.Double(13), s.Double(14), s.Double(15), s.Double(16)};
-  f.figures.samples = static_cast<size_t>(s.Int(17));
-  f.figures.r2 = StoredR2(s, 18);
-  f.figures.mae_mm = s.Double(19);
-  f.figures.rmse_mm = s.Double(20);
-  f.figures.reduction_pct = s.Double(21);
+  f.coef = {s.Double(c["intercept"]), s.Double(c["coef_x"]), s.Double(c["coef_y"]),
+            s.Double(c["coef_z"]), s.Double(c["coef_lux"])};
+  f.dropped_features = SplitNames(s.Text(c["dropped_features"]));
+  f.span = {s.Double(c["lux_min"]), s.Double(c["lux_max"]),
+            s.Double(c["measured_z_min_mm"]), s.Double(c["measured_z_max_mm"])};
+  f.figures.samples = static_cast<size_t>(s.Int(c["fit_samples"]));
+  f.figures.r2 = StoredR2(s, c["r2"]);
+  f.figures.mae_mm = s.Double(c["mae_mm"]);
+  f.figures.rmse_mm = s.Double(c["rmse_mm"]);
+  f.figures.reduction_pct = s.Double(c["reduction_pct"]);
   return f;
 }
 
@@ -255,25 +325,14 @@ Result<Camera> Store::CreateCamera(Camera camera) {
     return AlreadyExists("camera '" + camera.id + "' is already registered");
   }
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto s,
-      db_.Prepare(
-          std::string("INSERT INTO cameras (") + kCameraColumns +
-          ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
-  s.Bind(1, camera.id).Bind(2, camera.cell_id).Bind(3, camera.description);
-  s.Bind(4, FormatBoundaries(camera.boundaries_lux));
-  s.Bind(5, int64_t{camera.min_samples_per_range}).Bind(6, camera.created_at_unix);
-  if (camera.vision) {
-    const Intrinsics& in = camera.vision->intrinsics;
-    s.Bind(7, in.fx).Bind(8, in.fy).Bind(9, in.cx).Bind(10, in.cy);
-    // k1..k3 keep the first five terms readable by a server before schema 8.
-    for (int k = 0; k < 5; ++k) s.Bind(11 + k, in.Coefficient(k));
-    s.Bind(16, int64_t{in.width}).Bind(17, int64_t{in.height});
-    s.Bind(18, camera.vision->marker.dictionary)
-        .Bind(19, JoinIds(camera.vision->marker.ids));
-    s.Bind(20, camera.vision->marker.side_mm);
-    s.Bind(21, JoinNumbers(in.distortion))
-        .Bind(22, std::string(DistortionModelName(in.model)));
-  }
+      auto s, db_.Prepare("INSERT INTO cameras (" + kCamera.List() + ") VALUES (" +
+                          kCamera.Placeholders() + ")"));
+  s.Bind(kCamera.Param("id"), camera.id).Bind(kCamera.Param("cell_id"), camera.cell_id);
+  s.Bind(kCamera.Param("description"), camera.description);
+  s.Bind(kCamera.Param("boundaries_lux"), FormatBoundaries(camera.boundaries_lux));
+  s.Bind(kCamera.Param("min_samples_per_range"), int64_t{camera.min_samples_per_range});
+  s.Bind(kCamera.Param("created_at"), camera.created_at_unix);
+  if (camera.vision) BindVision(s, *camera.vision);
   LUXPOSE_RETURN_IF_ERROR(s.Run());
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return camera;
@@ -281,8 +340,8 @@ Result<Camera> Store::CreateCamera(Camera camera) {
 
 Result<Camera> Store::GetCamera(const std::string& camera_id) {
   std::lock_guard lock(mu_);
-  LUXPOSE_ASSIGN_OR_RETURN(auto s, db_.Prepare(std::string("SELECT ") + kCameraColumns +
-                                               " FROM cameras WHERE id = ?"));
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s, db_.Prepare("SELECT " + kCamera.List() + " FROM cameras WHERE id = ?"));
   s.Bind(1, camera_id);
   if (s.Step()) return ReadCamera(s);
   LUXPOSE_RETURN_IF_ERROR(s.status());
@@ -305,7 +364,7 @@ Result<Camera> Store::SetImageSizeIfUnset(const std::string& camera_id, int widt
 Result<std::vector<Camera>> Store::ListCameras(const std::string& cell_id) {
   std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto s, db_.Prepare(std::string("SELECT ") + kCameraColumns +
+      auto s, db_.Prepare("SELECT " + kCamera.List() +
                           " FROM cameras WHERE ?1 = '' OR cell_id = ?1 ORDER BY id"));
   s.Bind(1, cell_id);
   std::vector<Camera> out;
@@ -432,7 +491,7 @@ Result<std::optional<Run>> Store::FindRunByKey(const std::string& camera_id,
                                                const std::string& idempotency_key) {
   std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto s, db_.Prepare(std::string("SELECT ") + kRunColumns +
+      auto s, db_.Prepare("SELECT " + kRun.List() +
                           " FROM runs WHERE camera_id = ? AND idempotency_key = ? AND "
                           "complete = 1"));
   s.Bind(1, camera_id).Bind(2, idempotency_key);
@@ -473,8 +532,8 @@ Result<Run> Store::CompleteRunRow(int64_t run_id, int64_t samples, const Span& s
   if (db_.Changes() != 1)
     return Aborted("run " + std::to_string(run_id) +
                    " is gone: it was deleted meanwhile");
-  LUXPOSE_ASSIGN_OR_RETURN(auto s, db_.Prepare(std::string("SELECT ") + kRunColumns +
-                                               " FROM runs WHERE id = ?"));
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto s, db_.Prepare("SELECT " + kRun.List() + " FROM runs WHERE id = ?"));
   s.Bind(1, run_id);
   if (!s.Step()) return db_.Error("read run back");
   return ReadRun(s);
@@ -562,7 +621,7 @@ Result<std::vector<Run>> Store::ListRuns(const std::string& camera_id) {
   std::lock_guard lock(mu_);
   LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto s, db_.Prepare(std::string("SELECT ") + kRunColumns +
+      auto s, db_.Prepare("SELECT " + kRun.List() +
                           " FROM runs WHERE camera_id = ? AND complete = 1 ORDER BY id"));
   s.Bind(1, camera_id);
   std::vector<Run> out;
@@ -692,9 +751,9 @@ Status Store::InsertVersionRow(const ModelVersion& model, int64_t version) {
 }
 
 Status Store::InsertRangeModels(const ModelVersion& model, int64_t version) {
-  LUXPOSE_ASSIGN_OR_RETURN(
-      auto fit, db_.Prepare("INSERT INTO range_models VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                            "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+  LUXPOSE_ASSIGN_OR_RETURN(auto fit,
+                           db_.Prepare("INSERT INTO range_models (" + kRangeModel.List() +
+                                       ") VALUES (" + kRangeModel.Placeholders() + ")"));
   LUXPOSE_RETURN_IF_ERROR(WriteFit(fit, model.camera_id, version, -1, 0,
                                    std::numeric_limits<double>::infinity(),
                                    model.sample_count, "", model.simple));
@@ -785,7 +844,8 @@ Status ReadRangeModels(Statement& fit, ModelVersion& m) {
   fit.Reset();
   fit.Bind(1, m.camera_id).Bind(2, m.version);
   while (fit.Step()) {
-    int index = static_cast<int>(fit.Int(2));
+    const auto& c = kRangeModel;
+    int index = static_cast<int>(fit.Int(c["range_index"]));
     if (index < 0) {
       auto simple = ReadFit(fit);
       if (!simple) return Internal("stored version lacks its simple model");
@@ -794,10 +854,11 @@ Status ReadRangeModels(Statement& fit, ModelVersion& m) {
     }
     RangeModel r;
     r.index = index;
-    r.lux_lo = fit.Double(3);
-    r.lux_hi = fit.IsNull(4) ? std::numeric_limits<double>::infinity() : fit.Double(4);
-    r.samples = static_cast<size_t>(fit.Int(5));
-    r.skipped_reason = fit.Text(6);
+    r.lux_lo = fit.Double(c["lux_lo"]);
+    r.lux_hi = fit.IsNull(c["lux_hi"]) ? std::numeric_limits<double>::infinity()
+                                       : fit.Double(c["lux_hi"]);
+    r.samples = static_cast<size_t>(fit.Int(c["samples"]));
+    r.skipped_reason = fit.Text(c["skipped_reason"]);
     r.fit = ReadFit(fit);
     m.ranges.push_back(std::move(r));
   }
@@ -876,9 +937,10 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
                           "FROM model_versions WHERE camera_id = ?1 " +
                           where + " ORDER BY version"));
   v.Bind(1, camera_id).Bind(2, arg);
-  auto fit = db_.Prepare(
-      "SELECT * FROM range_models WHERE camera_id = ? AND version = ? ORDER BY "
-      "range_index");
+  auto fit =
+      db_.Prepare("SELECT " + kRangeModel.List() +
+                  " FROM range_models WHERE camera_id = ? AND version = ? ORDER BY "
+                  "range_index");
   auto fig = db_.Prepare(
       "SELECT kind, samples, r2, mae_mm, rmse_mm, reduction_pct FROM version_figures "
       "WHERE camera_id = ? AND version = ?");

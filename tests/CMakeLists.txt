@@ -23,20 +23,20 @@ set(SERVER_DIR ${PROJECT_SOURCE_DIR}/server)
 luxpose_unit_test(model_manager_test ${SERVER_DIR}/model_manager_test.cc)
 target_link_libraries(model_manager_test PRIVATE luxpose_engine)
 luxpose_unit_test(version_manager_test ${SERVER_DIR}/version_manager_test.cc)
-target_link_libraries(version_manager_test PRIVATE luxpose_engine luxpose_run_csv)
+target_link_libraries(version_manager_test PRIVATE luxpose_engine luxpose_formats)
 luxpose_unit_test(run_upload_test ${SERVER_DIR}/run_upload_test.cc)
-target_link_libraries(run_upload_test PRIVATE luxpose_engine luxpose_run_csv)
+target_link_libraries(run_upload_test PRIVATE luxpose_engine luxpose_formats)
 luxpose_unit_test(stream_filter_test ${SERVER_DIR}/stream_filter_test.cc)
 target_link_libraries(stream_filter_test PRIVATE luxpose_grpc)
 luxpose_unit_test(pages_test ${SERVER_DIR}/pages_test.cc)
 target_link_libraries(pages_test PRIVATE luxpose_grpc)
 
 luxpose_unit_test(model_test ${PROJECT_SOURCE_DIR}/model/model_test.cc)
-target_link_libraries(model_test PRIVATE luxpose_model luxpose_run_csv)
+target_link_libraries(model_test PRIVATE luxpose_model luxpose_formats)
 luxpose_unit_test(version_checks_test ${PROJECT_SOURCE_DIR}/model/version_checks_test.cc)
-target_link_libraries(version_checks_test PRIVATE luxpose_model luxpose_run_csv)
+target_link_libraries(version_checks_test PRIVATE luxpose_model luxpose_formats)
 luxpose_unit_test(identifiability_test ${PROJECT_SOURCE_DIR}/model/identifiability_test.cc)
-target_link_libraries(identifiability_test PRIVATE luxpose_model luxpose_run_csv)
+target_link_libraries(identifiability_test PRIVATE luxpose_model luxpose_formats)
 luxpose_unit_test(edge_checks_test ${PROJECT_SOURCE_DIR}/model/edge_checks_test.cc)
 target_link_libraries(edge_checks_test PRIVATE luxpose_model)
 luxpose_unit_test(calibration_plan_test ${PROJECT_SOURCE_DIR}/model/calibration_plan_test.cc)
@@ -45,11 +45,11 @@ target_link_libraries(calibration_plan_test PRIVATE luxpose_model)
 # Beside their code too, but against real parts that take seconds: the storage suite on
 # SQLite and PostgreSQL, detection on rendered and real images.
 luxpose_test(storage_test ${PROJECT_SOURCE_DIR}/storage/storage_test.cc)
-target_link_libraries(storage_test PRIVATE luxpose_storage luxpose_run_csv)
+target_link_libraries(storage_test PRIVATE luxpose_storage luxpose_formats)
 
 # Tests against real processes: the built server and CLI.
 add_library(luxpose_test_support test_support.cc)
-target_link_libraries(luxpose_test_support PUBLIC luxpose_run_csv luxpose_proto GTest::gtest
+target_link_libraries(luxpose_test_support PUBLIC luxpose_formats luxpose_proto GTest::gtest
                                            PRIVATE gRPC::grpc)
 target_compile_definitions(luxpose_test_support PRIVATE
   LUXPOSE_DATA_DIR="${LUXPOSE_DATA_DIR}"
@@ -160,7 +160,7 @@ target_link_libraries(luxpose_report_check PUBLIC nlohmann_json::nlohmann_json
 
 luxpose_test(report_render_test report_render_test.cc)
 target_link_libraries(report_render_test PRIVATE luxpose_report luxpose_report_check
-                                                 luxpose_run_csv Eigen3::Eigen)
+                                                 luxpose_formats Eigen3::Eigen)
 
 # Light ranges on simulated calibration data: several runs of one camera make per-range
 # models win where one run is too small for them.

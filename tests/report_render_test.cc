@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "client/report.h"
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 #include "tests/report_check.h"
 
 namespace luxpose {

@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "client/client.h"
-#include "client/csv.h"
+#include "formats/csv.h"
 #include "tests/test_support.h"
 
 namespace luxpose {

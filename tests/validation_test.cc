@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "client/client.h"
-#include "client/csv.h"
+#include "formats/csv.h"
 #include "tests/test_support.h"
 
 namespace luxpose {

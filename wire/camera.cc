@@ -89,7 +89,7 @@ void ToProto(const Camera& c, int64_t serving_version,
   if (c.vision) ToProto(*c.vision, p);
 }
 
-void ToProto(const storage::Run& r, v1::Run* p) {
+void ToProto(const Run& r, v1::Run* p) {
   p->set_id(r.id);
   p->set_camera_id(r.camera_id);
   p->set_note(r.meta.note);
@@ -103,7 +103,7 @@ void ToProto(const storage::Run& r, v1::Run* p) {
   p->set_measured_z_max_mm(r.measured_z_max_mm);
 }
 
-void ToProto(const storage::CameraDeletion& d, v1::DeleteCameraResponse* p) {
+void ToProto(const CameraDeletion& d, v1::DeleteCameraResponse* p) {
   p->set_runs_deleted(d.runs);
   p->set_samples_deleted(d.samples);
   p->set_versions_deleted(d.versions);

@@ -9,7 +9,7 @@
 
 #include "luxpose/v1/luxpose.pb.h"
 #include "model/camera.h"
-#include "storage/store.h"
+#include "model/records.h"
 
 namespace luxpose::wire {
 
@@ -34,7 +34,7 @@ Status CheckEnums(const v1::Camera& p);
 void ToProto(const Camera& c, int64_t serving_version,
              const std::map<std::string, int64_t>& aliases, v1::Camera* p);
 
-void ToProto(const storage::Run& r, v1::Run* p);
-void ToProto(const storage::CameraDeletion& d, v1::DeleteCameraResponse* p);
+void ToProto(const Run& r, v1::Run* p);
+void ToProto(const CameraDeletion& d, v1::DeleteCameraResponse* p);
 
 }  // namespace luxpose::wire

@@ -1,8 +1,23 @@
 #include "wire/events.h"
 
 namespace luxpose::wire {
+namespace {
 
-void ToProto(const storage::AliasMove& m, v1::AliasState* p) {
+// ModelEvent::Kind is numbered as the wire's, so that the conversion is a cast.
+constexpr bool SameNumber(ModelEvent::Kind k, v1::ModelEvent::Kind w) {
+  return static_cast<int>(k) == static_cast<int>(w);
+}
+static_assert(SameNumber(ModelEvent::kAliasCurrent, v1::ModelEvent::ALIAS_CURRENT));
+static_assert(SameNumber(ModelEvent::kAliasMoved, v1::ModelEvent::ALIAS_MOVED));
+static_assert(SameNumber(ModelEvent::kVersionCreated, v1::ModelEvent::VERSION_CREATED));
+static_assert(SameNumber(ModelEvent::kVersionDeleted, v1::ModelEvent::VERSION_DELETED));
+static_assert(SameNumber(ModelEvent::kCameraDeleted, v1::ModelEvent::CAMERA_DELETED));
+static_assert(SameNumber(ModelEvent::kExtrinsicsChanged,
+                         v1::ModelEvent::EXTRINSICS_CHANGED));
+
+}  // namespace
+
+void ToProto(const AliasMove& m, v1::AliasState* p) {
   p->set_camera_id(m.camera_id);
   p->set_alias(m.alias);
   p->set_version(m.version);

@@ -4,13 +4,13 @@
 
 #include "luxpose/v1/luxpose.pb.h"
 #include "model/model_event.h"
-#include "storage/store.h"
+#include "model/records.h"
 
 namespace luxpose::wire {
 
 namespace v1 = ::luxpose::v1;
 
-void ToProto(const storage::AliasMove& m, v1::AliasState* p);
+void ToProto(const AliasMove& m, v1::AliasState* p);
 void ToProto(const ModelEvent& e, v1::ModelEvent* p);
 
 }  // namespace luxpose::wire

@@ -28,7 +28,7 @@ void ToProto(const Extrinsics& e, v1::Extrinsics* p) {
   p->set_set_at_unix(e.set_at_unix);
 }
 
-void ToProto(const storage::ExtrinsicsChange& c, v1::ExtrinsicsChange* p) {
+void ToProto(const ExtrinsicsChange& c, v1::ExtrinsicsChange* p) {
   p->set_id(c.id);
   p->set_cleared(c.cleared);
   p->set_rolled_back(c.rolled_back);

@@ -7,14 +7,14 @@
 
 #include "luxpose/v1/luxpose.pb.h"
 #include "model/extrinsics.h"
-#include "storage/store.h"
+#include "model/records.h"
 
 namespace luxpose::wire {
 
 namespace v1 = ::luxpose::v1;
 
 void ToProto(const Extrinsics& e, v1::Extrinsics* p);
-void ToProto(const storage::ExtrinsicsChange& c, v1::ExtrinsicsChange* p);
+void ToProto(const ExtrinsicsChange& c, v1::ExtrinsicsChange* p);
 // A transform as given: INVALID_ARGUMENT unless the rotation has 9 numbers; scale 0
 // means 1. (ValidateTransform checks the rest.)
 Result<RigidTransform> FromProto(const v1::Extrinsics& p);

@@ -4,7 +4,7 @@
 #include <ctime>
 #include <iostream>
 
-#include "client/csv.h"
+#include "formats/csv.h"
 
 namespace luxpose::cli {
 

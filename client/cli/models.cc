@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "client/cli/commands.h"
-#include "client/csv.h"
+#include "formats/csv.h"
 #include "client/json_output.h"
 #include "client/text_output.h"
 

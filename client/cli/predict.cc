@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "client/cli/commands.h"
-#include "client/frame_manifest.h"
+#include "formats/frame_manifest.h"
 #include "client/json_output.h"
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 #include "client/text_output.h"
 #include "model/interval.h"
 #include "wire/sample.h"

@@ -3,9 +3,9 @@
 #include <memory>
 
 #include "client/cli/commands.h"
-#include "client/frame_manifest.h"
+#include "formats/frame_manifest.h"
 #include "client/json_output.h"
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 #include "client/text_output.h"
 
 namespace luxpose::cli {

@@ -5,7 +5,7 @@
 #include "client/cli/commands.h"
 #include "client/json_output.h"
 #include "client/text_output.h"
-#include "client/verification_csv.h"
+#include "formats/verification_csv.h"
 #include "wire/sample.h"
 
 namespace luxpose::cli {

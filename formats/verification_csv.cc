@@ -1,8 +1,8 @@
-#include "client/verification_csv.h"
+#include "formats/verification_csv.h"
 
 #include <cstdlib>
 
-#include "client/csv.h"
+#include "formats/csv.h"
 
 namespace luxpose {
 namespace {

@@ -1,9 +1,9 @@
-#include "client/frame_manifest.h"
+#include "formats/frame_manifest.h"
 
 #include <filesystem>
 #include <map>
 
-#include "client/csv.h"
+#include "formats/csv.h"
 
 namespace luxpose {
 

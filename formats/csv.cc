@@ -1,4 +1,4 @@
-#include "client/csv.h"
+#include "formats/csv.h"
 
 #include <algorithm>
 #include <charconv>

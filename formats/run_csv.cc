@@ -1,6 +1,6 @@
-#include "client/run_csv.h"
+#include "formats/run_csv.h"
 
-#include "client/csv.h"
+#include "formats/csv.h"
 
 namespace luxpose {
 
