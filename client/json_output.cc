@@ -1,11 +1,13 @@
 #include "client/json_output.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 
 #include "client/range_view.h"
 #include "model/interval.h"
+#include "wire/camera.h"
 #include "wire/model_version.h"
 
 namespace luxpose {
@@ -84,9 +86,10 @@ json ToJson(const v1::Camera& c) {
                                                             c.aliases().end()))}};
   if (c.has_intrinsics()) {
     const auto& i = c.intrinsics();
+    const std::array<double, 5> legacy = wire::LegacyTerms(i);
     j["intrinsics"] = {{"fx", i.fx()},       {"fy", i.fy()},        {"cx", i.cx()},
-                       {"cy", i.cy()},       {"k1", i.k1()},        {"k2", i.k2()},
-                       {"p1", i.p1()},       {"p2", i.p2()},        {"k3", i.k3()},
+                       {"cy", i.cy()},       {"k1", legacy[0]},     {"k2", legacy[1]},
+                       {"p1", legacy[2]},    {"p2", legacy[3]},     {"k3", legacy[4]},
                        {"width", i.width()}, {"height", i.height()}};
     j["intrinsics"]["distortion"] =
         std::vector<double>(i.distortion().begin(), i.distortion().end());

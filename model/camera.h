@@ -85,6 +85,10 @@ Status CheckTextLength(const std::string& what, const std::string& value);
 
 // INVALID_ARGUMENT unless `value` matches [A-Za-z0-9._-]{1,64}; `what` names the field.
 Status ValidateId(const std::string& what, const std::string& value);
+// ValidateId for a camera id, the one most requests carry.
+inline Status ValidateCameraId(const std::string& id) {
+  return ValidateId("camera id", id);
+}
 
 // The longest image side a camera may have, in pixels.
 inline constexpr int kMaxImageSide = 20'000;

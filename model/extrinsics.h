@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -76,5 +77,8 @@ Result<ExtrinsicsFit> FitExtrinsics(const std::vector<PointPair>& pairs, bool wi
 // INVALID_ARGUMENT unless the rotation is orthonormal within 1e-6 with determinant +1,
 // every number is finite, positions within kMaxPositionMm and the scale in (0.5, 2).
 Status ValidateTransform(const RigidTransform& t);
+
+// Extrinsics shared read-only by the answers made with them (null: none).
+using ExtrinsicsHandle = std::shared_ptr<const Extrinsics>;
 
 }  // namespace luxpose

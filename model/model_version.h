@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -246,5 +247,8 @@ ModelVersion Quarantined(const ModelVersion& identity, const std::string& reason
 // ranges' x/z and y/z spans (the other fields are left empty); unbounded when a range
 // lacks one (a version from before image spans).
 Span ImageSpanOf(const ModelVersion& v);
+
+// A version shared read-only between its users (it is immutable once made).
+using ModelHandle = std::shared_ptr<const ModelVersion>;
 
 }  // namespace luxpose

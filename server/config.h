@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "server/engine.h"
+#include "server/domain/engine.h"
 
 namespace luxpose::server {
 

@@ -12,11 +12,11 @@
 #include <sstream>
 #include <thread>
 
-#include "server/auth.h"
 #include "server/config.h"
-#include "server/gate.h"
+#include "server/grpc/auth.h"
+#include "server/grpc/gate.h"
+#include "server/grpc/services.h"
 #include "server/metrics.h"
-#include "server/services.h"
 
 #ifndef LUXPOSE_BUILD
 #define LUXPOSE_BUILD "luxpose"
@@ -125,16 +125,18 @@ int Run(const ServerConfig& config) {
   } else {
     spdlog::warn("no --tokens: serving open, on loopback only");
   }
-  Gate gate(**engine, tokens);
-  CalibrationService calibration(**engine, gate);
-  ModelService models(**engine, gate);
+  Engine& domain = **engine;
+  Gate gate(domain.cameras(), tokens);
+  CalibrationService calibration(domain.cameras(), domain.predictor(),
+                                 domain.extrinsics(), gate);
+  ModelService models(domain.training(), domain.versions(), domain.cameras(), gate);
   int window =
       config.frame_window > 0
           ? config.frame_window
           : 2 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  PredictionService prediction(**engine, gate, window);
+  PredictionService prediction(domain.predictor(), domain.extrinsics(), gate, window);
   DiagnosticsService diagnostics(gate);
-  MonitoringService monitoring(**engine, gate);
+  MonitoringService monitoring(domain.monitor(), gate);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

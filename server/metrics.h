@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "server/engine_observer.h"
+#include "server/domain/engine_observer.h"
 
 namespace luxpose::server {
 
@@ -46,6 +46,8 @@ class Metrics : public EngineObserver {
   InterceptorFactory();
   void OnRpc(const std::string& method, grpc::StatusCode code, double seconds);
 
+ private:
+  // The EngineObserver: called by the domain through its interface only.
   void OnPrediction(const std::string& camera_id, int range) override;
   void OnRejection(const char* reason) override;
   void OnFrame(double detect_seconds, bool found) override;
@@ -60,7 +62,6 @@ class Metrics : public EngineObserver {
                       const std::vector<double>& nested_mae_mm) override;
   void OnReplicaFeed(bool connected) override;
 
- private:
   std::shared_ptr<prometheus::Registry> registry_;
   std::unique_ptr<prometheus::Exposer> exposer_;
   prometheus::Family<prometheus::Counter>& requests_;

@@ -1,6 +1,6 @@
 // Tokens and roles on a real server: who may do what, to which cameras, and what a
 // refusal says.
-#include "server/auth.h"
+#include "server/grpc/auth.h"
 
 #include <gtest/gtest.h>
 

@@ -1,19 +1,35 @@
 #include "wire/camera.h"
 
+#include <algorithm>
+
 namespace luxpose::wire {
+
+// The deprecated k1..k3 fields are read and written here only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+std::array<double, 5> LegacyTerms(const v1::Intrinsics& i) {
+  return {i.k1(), i.k2(), i.p1(), i.p2(), i.k3()};
+}
+
+namespace {
+
+void SetLegacyTerms(const Intrinsics& in, v1::Intrinsics* i) {
+  i->set_k1(in.Coefficient(0));
+  i->set_k2(in.Coefficient(1));
+  i->set_p1(in.Coefficient(2));
+  i->set_p2(in.Coefficient(3));
+  i->set_k3(in.Coefficient(4));
+}
+
+}  // namespace
+#pragma GCC diagnostic pop
 
 void ToProto(const Intrinsics& in, v1::Intrinsics* i) {
   i->set_fx(in.fx);
   i->set_fy(in.fy);
   i->set_cx(in.cx);
   i->set_cy(in.cy);
-  if (in.model == DistortionModel::kRadialTangential) {
-    i->set_k1(in.Coefficient(0));
-    i->set_k2(in.Coefficient(1));
-    i->set_p1(in.Coefficient(2));
-    i->set_p2(in.Coefficient(3));
-    i->set_k3(in.Coefficient(4));
-  }
+  if (in.model == DistortionModel::kRadialTangential) SetLegacyTerms(in, i);
   for (double d : in.distortion) i->add_distortion(d);
   i->set_distortion_model(in.model == DistortionModel::kFisheye
                               ? v1::DISTORTION_MODEL_FISHEYE
@@ -28,11 +44,12 @@ Intrinsics FromProto(const v1::Intrinsics& i) {
                  ? DistortionModel::kFisheye
                  : DistortionModel::kRadialTangential;
   in.distortion.assign(i.distortion().begin(), i.distortion().end());
-  bool legacy_terms =
-      i.k1() != 0 || i.k2() != 0 || i.p1() != 0 || i.p2() != 0 || i.k3() != 0;
+  const std::array<double, 5> legacy = LegacyTerms(i);
+  const bool legacy_terms =
+      std::any_of(legacy.begin(), legacy.end(), [](double t) { return t != 0; });
   if (in.distortion.empty() && in.model == DistortionModel::kRadialTangential &&
       legacy_terms) {
-    in.distortion = {i.k1(), i.k2(), i.p1(), i.p2(), i.k3()};
+    in.distortion.assign(legacy.begin(), legacy.end());
   }
   return in;
 }

@@ -2,6 +2,7 @@
 // ways. Pure functions; safe from any thread.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -15,6 +16,9 @@ namespace luxpose::wire {
 
 namespace v1 = ::luxpose::v1;
 
+// The five radial-tangential terms k1 k2 p1 p2 k3 of the deprecated fields, for clients
+// that show them.
+std::array<double, 5> LegacyTerms(const v1::Intrinsics& p);
 void ToProto(const Intrinsics& in, v1::Intrinsics* p);
 // A radial-tangential camera from an old client may give only k1..k3.
 Intrinsics FromProto(const v1::Intrinsics& p);

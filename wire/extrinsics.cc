@@ -1,5 +1,7 @@
 #include "wire/extrinsics.h"
 
+#include "wire/enums.h"
+
 namespace luxpose::wire {
 namespace {
 
@@ -20,6 +22,7 @@ void ToProto(const Extrinsics& e, v1::Extrinsics* p) {
   ToProto(aa.axis, p->mutable_axis());
   p->set_angle_deg(aa.degrees);
   p->set_source(e.source);
+  p->set_source_kind(ExtrinsicsSourceOf(e.source));
   p->set_pairs(e.pairs);
   p->set_rms_mm(e.rms_mm);
   p->set_max_residual_mm(e.max_residual_mm);

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "wire/enums.h"
+
 namespace luxpose::wire {
 namespace {
 
@@ -32,6 +34,7 @@ std::vector<CoverageGroup> GroupsOf(const Groups& groups) {
 
 void ToProto(const IntervalScale& s, v1::IntervalScale* p) {
   p->set_kind(ScaleKindName(s.kind));
+  p->set_scale_kind(IntervalScaleKindOf(s.kind));
   p->set_intercept(s.intercept);
   p->set_slope(s.slope);
   p->set_floor(s.floor);
@@ -46,6 +49,7 @@ IntervalScale FromProto(const v1::IntervalScale& p) {
 
 void ToProto(const ScaleCandidate& c, v1::ScaleCandidate* p) {
   p->set_kind(ScaleKindName(c.kind));
+  p->set_scale_kind(IntervalScaleKindOf(c.kind));
   p->set_coverage(c.coverage);
   p->set_mean_half_width_mm(c.mean_half_width_mm);
   p->set_mean_interval_score_mm(c.mean_interval_score_mm);

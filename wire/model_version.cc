@@ -6,6 +6,7 @@
 
 #include "model/interval.h"
 #include "model/version_checks.h"
+#include "wire/enums.h"
 #include "wire/interval.h"
 
 namespace luxpose::wire {
@@ -77,6 +78,7 @@ void AddNames(const FeatureSet& f, Repeated* out) {
 
 void ToProto(const Candidate& c, v1::Candidate* k) {
   k->set_method(MethodName(c.method));
+  k->set_method_kind(TrainingMethodOf(c.method));
   for (double b : c.boundaries) k->add_boundaries_lux(b);
   AddNames(c.features, k->mutable_features());
   ToProto(c.in_sample, k->mutable_in_sample());
@@ -90,6 +92,7 @@ void ToProto(const Candidate& c, v1::Candidate* k) {
 
 void ToProto(const MethodSummary& ms, v1::MethodSummary* k) {
   k->set_method(MethodName(ms.method));
+  k->set_method_kind(TrainingMethodOf(ms.method));
   AddNames(ms.features, k->mutable_features());
   for (double b : ms.boundaries) k->add_boundaries_lux(b);
   ToProto(ms.nested, k->mutable_nested());
@@ -127,6 +130,7 @@ void ToProto(const RangeModel& r, v1::RangeModel* rp) {
 
 void ToProto(const Holdout& holdout, v1::Holdout* h) {
   h->set_scheme(holdout.scheme);
+  h->set_scheme_kind(HoldoutSchemeOf(holdout.scheme));
   h->set_folds(holdout.folds);
   ToProto(holdout.raw, h->mutable_raw());
   ToProto(holdout.simple, h->mutable_simple());
@@ -139,6 +143,7 @@ void ToProto(const Holdout& holdout, v1::Holdout* h) {
 void ChoiceToProto(const ModelVersion& m, v1::ModelVersion* p) {
   AddNames(m.features, p->mutable_features());
   p->set_method(MethodName(m.method));
+  p->set_method_kind(TrainingMethodOf(m.method));
   for (const Candidate& c : m.candidates) ToProto(c, p->add_candidates());
   for (const MethodSummary& ms : m.methods) ToProto(ms, p->add_methods());
   ToProto(m.lateral_x, p->mutable_lateral_x());

@@ -273,6 +273,46 @@ class ClientContractTest(ClientTestCase):
         self.assertIn("constant, z, z2, lux", e.exception.details())
         self.assertNotIn("cubic", e.exception.details())  # input is never echoed
 
+    def test_closed_sets_are_also_enums_and_either_form_trains(self):
+        # Answers carry each closed set as its string and, beside it, as an enum.
+        m = self.model
+        self.assertEqual(pb.TrainingMethod.Name(m.method_kind),
+                         "TRAINING_METHOD_" + m.method.upper().replace("-", "_"))
+        for c in m.candidates:
+            self.assertEqual(pb.TrainingMethod.Name(c.method_kind),
+                             "TRAINING_METHOD_" + c.method.upper().replace("-", "_"))
+        self.assertEqual(pb.IntervalScaleKind.Name(m.interval.scale.scale_kind),
+                         "INTERVAL_SCALE_KIND_" + m.interval.scale.kind.upper())
+        self.assertEqual(m.holdout.scheme_kind,
+                         pb.HOLDOUT_SCHEME_LEAVE_ONE_STOP_OUT
+                         if m.holdout.scheme == "leave-one-stop-out"
+                         else pb.HOLDOUT_SCHEME_K_FOLD_BY_STOP)
+        # A training may force the method by enum: the same version as by name (on a
+        # camera of its own, so that the class's versions stay as they are).
+        cam = "enum-cam"
+        self.register(cam, boundaries_lux=[165.0, 200.0])
+        self.upload(upload_messages(cam, acteck_samples(), batch_size=16))
+        by_enum = self.models.Train(pb.TrainRequest(
+            camera_id=cam, method_kind=pb.TRAINING_METHOD_SIMPLE,
+            interval_scale_kind=pb.INTERVAL_SCALE_KIND_CONSTANT), timeout=60)
+        self.assertEqual((by_enum.method, by_enum.interval.scale.kind), ("simple", "constant"))
+        by_name = self.models.Train(pb.TrainRequest(
+            camera_id=cam, method="simple", interval_scale="constant"), timeout=60)
+        self.assertEqual(by_name.ranged.mae_mm, by_enum.ranged.mae_mm)
+        # Both forms given must agree; an unknown enum value is refused.
+        for req, field in ((pb.TrainRequest(camera_id=cam, method="auto",
+                                            method_kind=pb.TRAINING_METHOD_SIMPLE),
+                            "method and method_kind disagree"),
+                           (pb.TrainRequest(camera_id=cam, method_kind=99),
+                            "method_kind 99 is unknown"),
+                           (pb.TrainRequest(camera_id=cam, interval_scale="z",
+                                            interval_scale_kind=pb.INTERVAL_SCALE_KIND_LUX),
+                            "interval_scale and interval_scale_kind disagree")):
+            with self.subTest(field=field), self.assertNothingStored():
+                self.assertRpcError(Code.INVALID_ARGUMENT, self.models.Train, req,
+                                    fragments=(field,))
+        self.cal.DeleteCamera(pb.DeleteCameraRequest(camera_id=cam), timeout=20)
+
     def test_version_and_alias_together_is_invalid_argument(self):
         self.assertPathsFail(Code.INVALID_ARGUMENT, measurement(), version=1,
                              alias="production")
