@@ -60,7 +60,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     Measurement m{predict.measurement().x_mm(), predict.measurement().y_mm(),
                   predict.measurement().z_mm(), predict.measurement().lux()};
     (void)ValidateMeasurement(m);
-    (void)ValidateId("camera id", predict.camera_id());
+    (void)ValidateCameraId(predict.camera_id());
   }
   return 0;
 }

@@ -57,7 +57,7 @@ Status VersionManager::PublishAlias(const AliasMove& move) {
 }
 
 Result<ModelHandle> VersionManager::Get(const std::string& camera_id, int64_t version) {
-  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   if (version <= 0) {
     return InvalidArgument("version " + std::to_string(version) +
                            " is not a version number; accepted: 1 or more");
@@ -87,14 +87,14 @@ Result<ModelHandle> VersionManager::Load(const std::string& camera_id, int64_t v
 }
 
 Result<std::vector<ModelVersion>> VersionManager::List(const std::string& camera_id) {
-  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(auto all, store_.ListModelVersions(camera_id));
   for (const ModelVersion& m : all) NoteQuarantine(m);
   return all;
 }
 
 Status VersionManager::Delete(const std::string& camera_id, int64_t version) {
-  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   std::lock_guard lock(mu_);
   LUXPOSE_RETURN_IF_ERROR(store_.DeleteModelVersion(camera_id, version));
   models_.Unload(camera_id, version);
@@ -107,7 +107,7 @@ Status VersionManager::Delete(const std::string& camera_id, int64_t version) {
 Result<AliasMove> VersionManager::Activate(const std::string& camera_id, int64_t version,
                                            const std::string& alias) {
   std::string name = alias.empty() ? kProductionAlias : alias;
-  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", name));
   // Load before the alias moves: a label may only point at a loaded version.
   LUXPOSE_ASSIGN_OR_RETURN(auto model, Load(camera_id, version));
@@ -125,7 +125,7 @@ Result<AliasMove> VersionManager::Activate(const std::string& camera_id, int64_t
 Result<AliasMove> VersionManager::Rollback(const std::string& camera_id,
                                            const std::string& alias) {
   std::string name = alias.empty() ? kProductionAlias : alias;
-  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera_id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", name));
   std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(auto move, store_.RollbackAlias(camera_id, name));
