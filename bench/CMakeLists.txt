@@ -19,5 +19,5 @@ target_link_libraries(luxpose-bench-model PRIVATE luxpose_bench_synthetic luxpos
 
 # Detectors against their peers (bare ArUco, ArUco subpixel, libapriltag) on rig frames.
 add_executable(luxpose-bench-peers peer_bench.cc)
-target_link_libraries(luxpose-bench-peers PRIVATE luxpose_rig CLI11::CLI11
+target_link_libraries(luxpose-bench-peers PRIVATE luxpose_rig CLI11::CLI11 apriltag::apriltag
                                                   nlohmann_json::nlohmann_json)

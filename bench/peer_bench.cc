@@ -6,11 +6,14 @@
 // detection rate (the marker's own id found), raw z MAE against the rig's truth, and
 // the median time per frame; each as a ratio to bare ArUco on the same frames.
 //
-//   luxpose-bench-peers [--stops N] [--reps R] [--only aruco|apriltag|video]
-//                       [--video-frames N] [--out FILE.json]
+//   luxpose-bench-peers [--stops N] [--reps R] [--only aruco|apriltag|video|memory]
+//                       [--video-frames N] [--memory-cameras N] [--out FILE.json]
 //
 // Then video: a moving marker at 1080p through the stream's MarkerTracker, next to a full
-// search and bare ArUco per frame.
+// search and bare ArUco per frame. Then memory: the resident size N tag36h11 cameras add
+// (luxpose's detectors, which share one decode table per family) next to N bare
+// libapriltag detectors, each with its family and table as libapriltag's examples make
+// them.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -24,6 +27,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+
+extern "C" {
+#include <apriltag/apriltag.h>
+}
+#include <unistd.h>
 
 #include "model/median.h"
 #include "rig/render.h"
@@ -295,6 +303,51 @@ nlohmann::json MeasureTracking(int frames) {
           {"flips_corrected", tracker.flips_corrected()}};
 }
 
+// Resident bytes of this process now (Linux /proc/self/statm).
+double ResidentMb() {
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1e6;
+}
+
+// What `cameras` tag36h11 cameras cost in resident memory, luxpose's against bare
+// libapriltag's one detector and family per camera.
+nlohmann::json MeasureAprilTagMemory(int cameras) {
+  VisionConfig config;
+  config.intrinsics = {1000, 1000, 960, 540, {}, 1920, 1080};
+  config.marker.dictionary = "tag36h11";
+  config.marker.side_mm = 40;
+  const double before = ResidentMb();
+  std::vector<std::shared_ptr<const vision::MarkerDetector>> ours;
+  for (int i = 0; i < cameras; ++i) {
+    config.intrinsics.fx = 1000 + i;  // each camera its own
+    ours.push_back(*vision::MarkerDetector::Make(config));
+  }
+  const double ours_mb = (ResidentMb() - before) / cameras;
+  ours.clear();
+  const double between = ResidentMb();
+  std::vector<std::pair<vision::AprilTagFamilyPtr, apriltag_detector_t*>> bare;
+  for (int i = 0; i < cameras; ++i) {
+    bare.emplace_back(vision::CreateAprilTagFamily("tag36h11"),
+                      apriltag_detector_create());
+    apriltag_detector_add_family_bits(bare.back().second, bare.back().first.get(), 2);
+  }
+  const double bare_mb = (ResidentMb() - between) / cameras;
+  for (auto& [family, detector] : bare) apriltag_detector_destroy(detector);
+  std::printf(
+      "\nmemory, %d tag36h11 cameras: luxpose %.2f MB per camera (one decode table per "
+      "family, shared), bare libapriltag %.2f MB per camera: x%.3f\n",
+      cameras, ours_mb, bare_mb, ours_mb / bare_mb);
+  return {{"row", "memory tag36h11"},
+          {"cameras", cameras},
+          {"luxpose_mb_per_camera", ours_mb},
+          {"apriltag_bare_mb_per_camera", bare_mb},
+          {"ratio", ours_mb / bare_mb}};
+}
+
 void PrintRow(const std::string& family, int width, const std::string& row,
               const std::string& peer, const Score& s, const Score& base) {
   std::printf("%-9s %5d  %-12s %-13s %6.1f%%  %8.2f  %7.2f   x%.2f  x%.2f\n",
@@ -311,8 +364,11 @@ int main(int argc, char** argv) {
   CLI::App app{"luxpose detectors against their peers on rig frames"};
   int stops = 22, reps = 3;
   std::string out, only;
-  int video_frames = 120;
-  app.add_option("--only", only, "one part: aruco, apriltag or video");
+  int video_frames = 120, memory_cameras = 100;
+  app.add_option("--only", only, "one part: aruco, apriltag, video or memory");
+  app.add_option("--memory-cameras", memory_cameras,
+                 "tag36h11 cameras for the memory row")
+      ->check(CLI::Range(1, 1000));
   app.add_option("--video-frames", video_frames, "frames of the tracking video")
       ->check(CLI::Range(2, 10000));
   app.add_option("--stops", stops, "rail stops per run, 220..1060 mm")
@@ -363,6 +419,8 @@ int main(int argc, char** argv) {
     }
   }
   if (only.empty() || only == "video") results.push_back(MeasureTracking(video_frames));
+  if (only.empty() || only == "memory")
+    results.push_back(MeasureAprilTagMemory(memory_cameras));
   if (!out.empty()) std::ofstream(out) << results.dump(1) << "\n";
   return 0;
 }

@@ -82,10 +82,12 @@ std::optional<DistortionModel> ParseDistortionModel(const std::string& name) {
 
 Result<Intrinsics> IntrinsicsForSize(const Intrinsics& in, int width, int height) {
   if (!in.HasImageSize() || (width == in.width && height == in.height)) return in;
-  // Same aspect: each side scaled from the other lands within half a pixel.
+  // Same aspect: each side scaled from the other lands within one pixel, so that a
+  // frame resized from an odd side (400x309 to 200x154, the floor of half) is taken.
+  // Each axis keeps its own scale, as a resize of the image to that size makes it.
   double s = static_cast<double>(width) / in.width;
   double t = static_cast<double>(height) / in.height;
-  if (std::abs(in.height * s - height) > 0.5 || std::abs(in.width * t - width) > 0.5) {
+  if (std::abs(in.height * s - height) > 1.0 || std::abs(in.width * t - width) > 1.0) {
     return InvalidArgument("frame is " + std::to_string(width) + "x" +
                            std::to_string(height) +
                            " pixels, but the camera's intrinsics are for " +
@@ -163,7 +165,7 @@ Status ValidateVisionConfig(const VisionConfig& vision) {
 }
 
 Status ValidateCamera(const Camera& camera) {
-  LUXPOSE_RETURN_IF_ERROR(ValidateId("camera id", camera.id));
+  LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera.id));
   if (!camera.cell_id.empty())
     LUXPOSE_RETURN_IF_ERROR(ValidateId("cell id", camera.cell_id));
   LUXPOSE_RETURN_IF_ERROR(CheckTextLength("description", camera.description));

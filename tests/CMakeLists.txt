@@ -118,6 +118,12 @@ target_link_libraries(false_positive_test PRIVATE luxpose_vision)
 target_compile_definitions(false_positive_test
                            PRIVATE LUXPOSE_PHOTOS_DIR="${PROJECT_SOURCE_DIR}/build-tools/photos")
 
+# Real photos of printed markers unpacked by scripts/setup (OpenCV's tutorial images).
+luxpose_test(doc_photos_test ${PROJECT_SOURCE_DIR}/vision/doc_photos_test.cc)
+target_link_libraries(doc_photos_test PRIVATE luxpose_vision)
+target_compile_definitions(doc_photos_test PRIVATE
+  LUXPOSE_DOC_PHOTOS_DIR="${PROJECT_SOURCE_DIR}/build-tools/opencv-photos")
+
 luxpose_test(frames_test frames_test.cc)
 target_link_libraries(frames_test PRIVATE luxpose_test_support luxpose_client luxpose_rig
                                           nlohmann_json::nlohmann_json)

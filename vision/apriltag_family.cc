@@ -1,7 +1,12 @@
 #include "vision/apriltag_family.h"
 
+#include <map>
+#include <mutex>
+#include <utility>
+
 extern "C" {
 #include <apriltag/apriltag.h>
+#include <apriltag/common/zarray.h>
 #include <apriltag/tag16h5.h>
 #include <apriltag/tag25h9.h>
 #include <apriltag/tag36h10.h>
@@ -55,6 +60,48 @@ void AprilTagFamilyDeleter::operator()(apriltag_family* family) const {
 AprilTagFamilyPtr CreateAprilTagFamily(const std::string& name) {
   const FamilyEntry* f = Find(name);
   return AprilTagFamilyPtr(f ? f->create() : nullptr);
+}
+
+SharedAprilTagFamily::SharedAprilTagFamily(AprilTagFamilyPtr family, int bits_corrected)
+    : family_(std::move(family)), bits_corrected_(bits_corrected) {
+  // libapriltag builds a family's table when a detector first adds it; this detector
+  // lets go of the family before it goes, so that the table stays.
+  apriltag_detector_t* builder = apriltag_detector_create();
+  apriltag_detector_add_family_bits(builder, family_.get(), bits_corrected_);
+  RemoveAll(builder);
+  apriltag_detector_destroy(builder);
+}
+
+SharedAprilTagFamily::~SharedAprilTagFamily() {
+  // Removing a family from a detector frees its table (whether the detector held it).
+  apriltag_detector_t* remover = apriltag_detector_create();
+  apriltag_detector_remove_family(remover, family_.get());
+  apriltag_detector_destroy(remover);
+}
+
+std::shared_ptr<const SharedAprilTagFamily> SharedAprilTagFamily::Get(
+    const std::string& name, int bits_corrected) {
+  static std::mutex mu;
+  static std::map<std::pair<std::string, int>, std::weak_ptr<const SharedAprilTagFamily>>
+      shared;
+  std::lock_guard lock(mu);
+  std::weak_ptr<const SharedAprilTagFamily>& entry = shared[{name, bits_corrected}];
+  if (auto held = entry.lock()) return held;
+  AprilTagFamilyPtr family = CreateAprilTagFamily(name);
+  if (!family) return nullptr;
+  std::shared_ptr<const SharedAprilTagFamily> made(
+      new SharedAprilTagFamily(std::move(family), bits_corrected));
+  entry = made;
+  return made;
+}
+
+void SharedAprilTagFamily::AddTo(apriltag_detector* detector) const {
+  // The table is built, so libapriltag only adds the family to the detector's list.
+  apriltag_detector_add_family_bits(detector, family_.get(), bits_corrected_);
+}
+
+void SharedAprilTagFamily::RemoveAll(apriltag_detector* detector) {
+  zarray_clear(detector->tag_families);
 }
 
 const std::vector<std::string>& AprilTagFamilyNames() {

@@ -8,13 +8,14 @@ extern "C" {
 
 namespace luxpose::vision {
 
-// One libapriltag detector with its own instance of the family (the family holds the
-// detector's decode table, so it cannot be shared either).
+// One libapriltag detector, decoding with the family's shared table.
 struct AprilTagFinder::Slot {
-  AprilTagFamilyPtr family;
+  std::shared_ptr<const SharedAprilTagFamily> family;
   apriltag_detector_t* detector = nullptr;
   ~Slot() {
-    if (detector != nullptr) apriltag_detector_destroy(detector);
+    if (detector == nullptr) return;
+    SharedAprilTagFamily::RemoveAll(detector);  // the table is not this detector's
+    apriltag_detector_destroy(detector);
   }
 };
 
@@ -46,11 +47,11 @@ int BitsCorrected(const Dictionary& family) {
 
 }  // namespace
 
+float QuadDecimateFor(int width) { return width >= 1280 ? 2 : 1; }
+
 AprilTagSettings DefaultAprilTagSettings(const Dictionary& family, int width) {
   AprilTagSettings s;
-  // At 1280 px and wider, quads are found on a half-resolution frame: ~3x faster, and
-  // the markers luxpose serves are far larger than the 2x loss of reach.
-  s.quad_decimate = width >= 1920 ? 3 : width >= 1280 ? 2 : 1;
+  s.quad_decimate = QuadDecimateFor(width);
   s.bits_corrected = BitsCorrected(family);
   // tag16h5's codes are only 5 bits apart: even uncorrected, faint decodes of plain
   // texture match one.
@@ -83,15 +84,14 @@ std::unique_ptr<AprilTagFinder::Slot> AprilTagFinder::Acquire() const {
     }
   }
   auto slot = std::make_unique<Slot>();
-  slot->family = CreateAprilTagFamily(family_);
+  slot->family = SharedAprilTagFamily::Get(family_, settings_.bits_corrected);
   slot->detector = apriltag_detector_create();
   slot->detector->quad_decimate = settings_.quad_decimate;
   slot->detector->quad_sigma = settings_.quad_sigma;
   slot->detector->refine_edges = settings_.refine_edges;
   slot->detector->decode_sharpening = settings_.decode_sharpening;
   slot->detector->nthreads = settings_.threads;
-  apriltag_detector_add_family_bits(slot->detector, slot->family.get(),
-                                    settings_.bits_corrected);
+  slot->family->AddTo(slot->detector);
   return slot;
 }
 
@@ -101,9 +101,14 @@ void AprilTagFinder::Release(std::unique_ptr<Slot> slot) const {
 }
 
 std::vector<TagCorners> AprilTagFinder::Find(const cv::Mat& gray) const {
+  return Find(gray, settings_.quad_decimate);
+}
+
+std::vector<TagCorners> AprilTagFinder::Find(const cv::Mat& gray, float decimate) const {
   CV_Assert(gray.type() == CV_8UC1);
   image_u8_t image{gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]), gray.data};
   std::unique_ptr<Slot> slot = Acquire();
+  slot->detector->quad_decimate = decimate;  // the slot is this call's alone
   zarray_t* found = apriltag_detector_detect(slot->detector, &image);
   Release(std::move(slot));
   std::vector<TagCorners> out;

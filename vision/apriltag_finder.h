@@ -41,6 +41,11 @@ struct AprilTagSettings {
 // The settings luxpose uses for `family` on frames `width` pixels wide.
 AprilTagSettings DefaultAprilTagSettings(const Dictionary& family, int width);
 
+// The decimation quads are searched at on a frame `width` pixels wide: 2 from 1280 px,
+// else none; never more than libapriltag's own default (2), since every step of it
+// loses small tags (on AprilTag's test photos: 46 of 47 tags at 1, 34 at 2, 20 at 3).
+float QuadDecimateFor(int width);
+
 struct TagCorners {
   int id = 0;
   // ArUco's corner order: top-left, top-right, bottom-right, bottom-left of the tag.
@@ -55,8 +60,10 @@ class AprilTagFinder {
                                                       const AprilTagSettings& settings);
   ~AprilTagFinder();
 
-  // Every tag of the family found in an 8-bit gray frame.
+  // Every tag of the family found in an 8-bit gray frame, quads searched at the
+  // settings' decimation, or at `decimate` (1: full resolution).
   std::vector<TagCorners> Find(const cv::Mat& gray) const;
+  std::vector<TagCorners> Find(const cv::Mat& gray, float decimate) const;
 
  private:
   struct Slot;

@@ -2,7 +2,10 @@
 // own tag images; OpenCV's AprilTag names must give the same detector.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <opencv2/aruco.hpp>
+#include <opencv2/core.hpp>
 
 #include "rig/render.h"
 #include "vision/detector.h"
@@ -94,6 +97,118 @@ TEST(AprilTag, OpenCvNamesGoToLibapriltagWithArucoCornerOrder) {
   for (int k = 0; k < 4; ++k) {
     EXPECT_LT(cv::norm(tags[0].corners[k] - corners[0][(k + 2) % 4]), 1.5) << k;
   }
+}
+
+// Every camera of a family decodes with one table (tag36h11's is about 35 MB): asked
+// twice, the same; a camera's detector gone, the others still decode.
+TEST(AprilTag, CamerasOfAFamilyShareOneDecodeTable) {
+  auto a = vision::SharedAprilTagFamily::Get("tag36h11", 2);
+  ASSERT_NE(a, nullptr);
+  EXPECT_EQ(vision::SharedAprilTagFamily::Get("tag36h11", 2), a);
+  EXPECT_NE(vision::SharedAprilTagFamily::Get("tag36h11", 1), a);
+  EXPECT_EQ(vision::SharedAprilTagFamily::Get("tag99h1", 2), nullptr);
+
+  RigScene scene = TagScene("apriltag:tag36h11", 42, 1280, 720);
+  auto first = DetectorFor(scene);
+  auto second = DetectorFor(scene);
+  ASSERT_NE(second, nullptr);
+  cv::RNG rng(6);
+  cv::Mat image = rig::RenderFrame(scene, {-30, 20, 600}, Light{150, true}, rng);
+  ASSERT_EQ(first->Detect(image)->markers.size(), 1u);
+  first.reset();
+  a.reset();
+  for (int round = 0; round < 2; ++round) {
+    auto d = second->Detect(image);
+    ASSERT_TRUE(d.ok()) << d.status().ToString();
+    ASSERT_EQ(d->markers.size(), 1u);
+    EXPECT_EQ(d->markers[0].id, 42);
+  }
+}
+
+// libapriltag with its own defaults (quads on a frame decimated by 2, two bits
+// corrected): the peer luxpose must find at least what it finds.
+std::vector<int> BareIds(const cv::Mat& image) {
+  vision::AprilTagSettings defaults;
+  defaults.quad_decimate = 2;
+  defaults.bits_corrected = 2;
+  auto bare = vision::AprilTagFinder::Make("tag36h11", defaults);
+  std::vector<int> ids;
+  for (const auto& tag : (*bare)->Find(image)) ids.push_back(tag.id);
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+std::vector<int> OurIds(const RigScene& scene, const cv::Mat& image) {
+  std::vector<int> ids;
+  auto d = DetectorFor(scene)->Detect(image);
+  EXPECT_TRUE(d.ok()) << d.status().ToString();
+  if (d.ok()) {
+    for (const auto& m : d->markers) ids.push_back(m.id);
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+// Eight tags of `side_px` pixels in one 1920x1080 frame, ids 1..8.
+cv::Mat SmallTags(RigScene& scene, double side_px) {
+  const double z = scene.intrinsics.fx * scene.marker_mm / side_px;
+  cv::Mat frame;
+  int id = 1;
+  for (double u : {-0.6, -0.2, 0.2, 0.6}) {
+    for (double v : {-0.3, 0.3}) {
+      scene.marker_id = id++;
+      cv::RNG rng(id);
+      cv::Mat one = rig::RenderFrame(scene, {u * z, v * z, z}, Light{150, true}, rng);
+      frame = frame.empty() ? one : cv::min(frame, one);
+    }
+  }
+  return frame;
+}
+
+// Small tags at 1080p: every one libapriltag's defaults find is found, at 16 to 24 px
+// (quads searched on a frame decimated by 2 at most; a camera listing its ids has the
+// frame searched again at full resolution when one is missing).
+TEST(AprilTag, SmallTagsAreFoundAsLibapriltagsDefaultsFindThem) {
+  for (double side : {16.0, 18.0, 20.0, 24.0}) {
+    RigScene scene = TagScene("apriltag:tag36h11", 1, 1920, 1080);
+    cv::Mat frame = SmallTags(scene, side);
+    const std::vector<int> bare = BareIds(frame);
+    const std::vector<int> ours = OurIds(scene, frame);
+    EXPECT_TRUE(std::includes(ours.begin(), ours.end(), bare.begin(), bare.end()))
+        << side << " px: ours " << ours.size() << ", bare " << bare.size();
+    std::printf(
+        "%4.0f px tags at 1920x1080: luxpose %zu of 8, libapriltag defaults %zu\n", side,
+        ours.size(), bare.size());
+    if (side >= 20) {
+      EXPECT_EQ(ours.size(), 8u) << side << " px";
+    }
+  }
+}
+
+// A tag whose border lies 2 or 3 px from the frame's edge, on every side: found
+// wherever libapriltag's defaults find it.
+TEST(AprilTag, TagsAtTheFramesEdgeAreFoundAsLibapriltagsDefaultsFindThem) {
+  RigScene scene = TagScene("apriltag:tag36h11", 5, 1920, 1080);
+  const double z = 1000, half = scene.marker_mm / 2;  // 40 px tags
+  const Intrinsics& in = scene.intrinsics;
+  int ours = 0, bare = 0;
+  for (double gap : {2.0, 3.0}) {
+    const double left = (gap - in.cx) * z / in.fx + half;
+    const double right = (in.width - 1 - gap - in.cx) * z / in.fx - half;
+    const double top = (gap - in.cy) * z / in.fy + half;
+    const double bottom = (in.height - 1 - gap - in.cy) * z / in.fy - half;
+    for (rig::MarkerPlacement where :
+         {rig::MarkerPlacement{left, 0, z}, {right, 0, z}, {0, top, z}, {0, bottom, z}}) {
+      cv::RNG rng(8);
+      cv::Mat frame = rig::RenderFrame(scene, where, Light{150, true}, rng);
+      const bool found_bare = !BareIds(frame).empty();
+      const bool found_ours = !OurIds(scene, frame).empty();
+      EXPECT_TRUE(found_ours || !found_bare) << gap << " px from the edge";
+      ours += found_ours, bare += found_bare;
+    }
+  }
+  std::printf("tags 2-3 px from the edge: luxpose %d of 8, libapriltag defaults %d\n",
+              ours, bare);
 }
 
 TEST(AprilTag, UnknownFamilyIsRefusedWithTheList) {

@@ -1,16 +1,43 @@
 #include "vision/border_check.h"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 namespace luxpose::vision {
 namespace {
 
 constexpr int kPxPerCell = 10;
-constexpr int kPadPx = 4;  // the strip outside: 1 to 3.5 px of 10 per cell
+// The strip just outside the quad, in the canonical patch's pixels (kPxPerCell a cell)
+// past its edge: the first 0.3 cell, clear of the border's own blur on a marker of many
+// pixels per cell. On a small or blurred marker that strip lies within a pixel of the
+// border and takes its darkness (a 20 px DICT_6X6_250 marker in OpenCV's ChArUco
+// photo was lost so), so there it runs from 1 to 2.5 image pixels out instead, never
+// past one cell (the narrowest quiet zone printed).
+struct Strip {
+  int from = 0, to = 3;
+};
+
+Strip StripFor(double cell_px) {
+  constexpr double kCells = 0.3, kFromPx = 1.0, kToPx = 2.5;
+  if (kCells * cell_px >= kToPx) return Strip{};
+  auto canonical = [&](double px) {
+    return static_cast<int>(std::lround(std::min(1.0, px / cell_px) * kPxPerCell));
+  };
+  Strip s{canonical(kFromPx), canonical(kToPx)};
+  s.from = std::min(s.from, kPxPerCell - 2);
+  s.to = std::max(s.to, s.from + 2);
+  return s;
+}
 
 double MeanOf(const cv::Mat& patch, cv::Rect r) {
   return cv::mean(patch(r & cv::Rect(0, 0, patch.cols, patch.rows)))[0];
+}
+
+double SidePx(const std::vector<cv::Point2f>& c) {
+  double side = 0;
+  for (int k = 0; k < 4; ++k) side += cv::norm(c[k] - c[(k + 1) % 4]) / 4;
+  return side;
 }
 
 }  // namespace
@@ -18,19 +45,21 @@ double MeanOf(const cv::Mat& patch, cv::Rect r) {
 bool HasMarkerBorder(const cv::Mat& gray, const std::vector<cv::Point2f>& corners,
                      int border_cells) {
   if (corners.size() != 4 || border_cells < 3) return false;
+  const Strip strip = StripFor(std::max(SidePx(corners) / border_cells, 0.1));
+  const int pad = strip.to + 1;
   int side = border_cells * kPxPerCell;
-  float lo = kPadPx, hi = static_cast<float>(kPadPx + side);
+  float lo = static_cast<float>(pad), hi = static_cast<float>(pad + side);
   std::vector<cv::Point2f> square = {{lo, lo}, {hi, lo}, {hi, hi}, {lo, hi}};
   cv::Mat h = cv::getPerspectiveTransform(corners, square);
   cv::Mat patch;
-  cv::warpPerspective(gray, patch, h, cv::Size(side + 2 * kPadPx, side + 2 * kPadPx),
+  cv::warpPerspective(gray, patch, h, cv::Size(side + 2 * pad, side + 2 * pad),
                       cv::INTER_LINEAR, cv::BORDER_REPLICATE);
 
   // The middle half of each cell: clear of the blur at its edges.
   auto cell = [&](int row, int col) {
-    return MeanOf(patch, cv::Rect(kPadPx + col * kPxPerCell + kPxPerCell / 4,
-                                  kPadPx + row * kPxPerCell + kPxPerCell / 4,
-                                  kPxPerCell / 2, kPxPerCell / 2));
+    return MeanOf(patch, cv::Rect(pad + col * kPxPerCell + kPxPerCell / 4,
+                                  pad + row * kPxPerCell + kPxPerCell / 4, kPxPerCell / 2,
+                                  kPxPerCell / 2));
   };
   std::vector<double> border, bits;
   for (int r = 0; r < border_cells; ++r) {
@@ -41,12 +70,14 @@ bool HasMarkerBorder(const cv::Mat& gray, const std::vector<cv::Point2f>& corner
   }
   // The strip outside, one segment per cell along each side.
   std::vector<double> outside;
+  const int depth = strip.to - strip.from, near = pad - strip.to;
+  const int far = pad + side + strip.from;
   for (int k = 0; k < border_cells; ++k) {
-    int along = kPadPx + k * kPxPerCell + kPxPerCell / 4, len = kPxPerCell / 2;
-    outside.push_back(MeanOf(patch, cv::Rect(along, 1, len, kPadPx - 1)));
-    outside.push_back(MeanOf(patch, cv::Rect(along, kPadPx + side, len, kPadPx - 1)));
-    outside.push_back(MeanOf(patch, cv::Rect(1, along, kPadPx - 1, len)));
-    outside.push_back(MeanOf(patch, cv::Rect(kPadPx + side, along, kPadPx - 1, len)));
+    int along = pad + k * kPxPerCell + kPxPerCell / 4, len = kPxPerCell / 2;
+    outside.push_back(MeanOf(patch, cv::Rect(along, near, len, depth)));
+    outside.push_back(MeanOf(patch, cv::Rect(along, far, len, depth)));
+    outside.push_back(MeanOf(patch, cv::Rect(near, along, depth, len)));
+    outside.push_back(MeanOf(patch, cv::Rect(far, along, depth, len)));
   }
   std::sort(border.begin(), border.end());
   std::sort(outside.begin(), outside.end());

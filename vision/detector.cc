@@ -79,7 +79,7 @@ Result<Detection> MarkerDetector::Detect(const cv::Mat& gray) const {
   LUXPOSE_ASSIGN_OR_RETURN(Lens lens, LensFor(gray));
   Candidates found;
   if (apriltag_) {
-    FindAprilTags(gray, cv::Point(0, 0), found);
+    FindAprilTagsInFrame(gray, found);
   } else {
     FindArucoMarkers(gray, found);
   }
@@ -118,12 +118,28 @@ void MarkerDetector::FindInWindow(const cv::Mat& gray, const cv::Rect& window,
 }
 
 void MarkerDetector::FindAprilTags(const cv::Mat& gray, cv::Point offset,
-                                   Candidates& found) const {
-  for (TagCorners& tag : apriltag_->Find(gray)) {
+                                   Candidates& found,
+                                   std::optional<float> decimate) const {
+  for (TagCorners& tag :
+       apriltag_->Find(gray, decimate.value_or(QuadDecimateFor(gray.cols)))) {
     for (auto& p : tag.corners) p += cv::Point2f(offset);
     found.corners.push_back(std::move(tag.corners));
     found.ids.push_back(tag.id);
   }
+}
+
+void MarkerDetector::FindAprilTagsInFrame(const cv::Mat& gray, Candidates& found) const {
+  FindAprilTags(gray, cv::Point(0, 0), found);
+  if (QuadDecimateFor(gray.cols) <= 1 || FoundEveryListedId(found)) return;
+  found = Candidates{};
+  FindAprilTags(gray, cv::Point(0, 0), found, 1.0f);
+}
+
+bool MarkerDetector::FoundEveryListedId(const Candidates& found) const {
+  const auto& wanted = config_.marker.ids;
+  return std::all_of(wanted.begin(), wanted.end(), [&](int id) {
+    return std::find(found.ids.begin(), found.ids.end(), id) != found.ids.end();
+  });
 }
 
 Detection MarkerDetector::Finish(const cv::Mat& gray, const Lens& lens,
@@ -176,10 +192,7 @@ bool MarkerDetector::FindAroundHalfResolution(const cv::Mat& gray,
     FindInWindow(gray, roi & frame, found);
     found.rejected = rejected;  // the coarse search's count stands for the frame
   }
-  const auto& wanted = config_.marker.ids;
-  return std::all_of(wanted.begin(), wanted.end(), [&](int id) {
-    return std::find(found.ids.begin(), found.ids.end(), id) != found.ids.end();
-  });
+  return FoundEveryListedId(found);
 }
 
 bool MarkerDetector::IsTracked(int id) const {

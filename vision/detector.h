@@ -96,7 +96,15 @@ class MarkerDetector {
     int rejected = 0;
   };
   Result<Lens> LensFor(const cv::Mat& gray) const;
-  void FindAprilTags(const cv::Mat& gray, cv::Point offset, Candidates& found) const;
+  // Tags in `gray` (a frame, or a region of one at `offset`), quads searched at the
+  // decimation its width takes.
+  void FindAprilTags(const cv::Mat& gray, cv::Point offset, Candidates& found,
+                     std::optional<float> decimate = std::nullopt) const;
+  // The whole frame; again at full resolution when a listed id was not found (small
+  // tags vanish in a decimated frame).
+  void FindAprilTagsInFrame(const cv::Mat& gray, Candidates& found) const;
+  // Every id the camera lists is among `found` (true when it lists none).
+  bool FoundEveryListedId(const Candidates& found) const;
   // Refines, checks and estimates the pose of every candidate.
   Detection Finish(const cv::Mat& gray, const Lens& lens, Candidates& found) const;
   void FindArucoMarkers(const cv::Mat& gray, Candidates& found) const;

@@ -189,6 +189,19 @@ double MeasuredZ(const Intrinsics& in, const Intrinsics& configured) {
   return d->markers[0].z_mm;
 }
 
+// A camera of odd height sending half-size frames (the floor of half: 400x309 sends
+// 200x154) is taken, each axis scaled as a resize to that size scales it, and measures
+// true depth; two pixels short is another aspect ratio.
+TEST(IntrinsicsForSize, AHalfSizeFrameOfAnOddSizedCameraIsTaken) {
+  const Intrinsics full{1000, 1000, 199.5, 154, {}, 400, 309};
+  auto half = IntrinsicsForSize(full, 200, 154);
+  ASSERT_TRUE(half.ok()) << half.status().ToString();
+  EXPECT_DOUBLE_EQ(half->fx, 500);
+  EXPECT_DOUBLE_EQ(half->fy, 1000 * 154.0 / 309);
+  EXPECT_EQ(IntrinsicsForSize(full, 200, 152).status().code(), Code::kInvalidArgument);
+  EXPECT_NEAR(MeasuredZ(*half, full), 600, 6);
+}
+
 TEST(IntrinsicsForSize, FramesOfAnotherSizeAndFisheyeLensesMeasureTrueDepth) {
   // Frames at 1280x720 from a camera calibrated at 1920x1080.
   Intrinsics at720 = Webcam();
