@@ -318,13 +318,18 @@ double ResidentMb() {
 nlohmann::json MeasureAprilTagMemory(int cameras) {
   VisionConfig config;
   config.intrinsics = {1000, 1000, 960, 540, {}, 1920, 1080};
-  config.marker.dictionary = "tag36h11";
+  config.marker.dictionary = "apriltag:tag36h11";
   config.marker.side_mm = 40;
   const double before = ResidentMb();
   std::vector<std::shared_ptr<const vision::MarkerDetector>> ours;
   for (int i = 0; i < cameras; ++i) {
     config.intrinsics.fx = 1000 + i;  // each camera its own
-    ours.push_back(*vision::MarkerDetector::Make(config));
+    auto detector = vision::MarkerDetector::Make(config);
+    if (!detector.ok()) {
+      std::fprintf(stderr, "%s\n", detector.status().ToString().c_str());
+      return {};
+    }
+    ours.push_back(*detector);
   }
   const double ours_mb = (ResidentMb() - before) / cameras;
   ours.clear();
