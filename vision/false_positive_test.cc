@@ -9,23 +9,14 @@
 
 #include "vision/detector.h"
 #include "vision/dictionary.h"
+#include "vision/test_photos.h"
 
 namespace luxpose {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<fs::path> Photos() {
-  std::vector<fs::path> out;
-  fs::path dir = LUXPOSE_PHOTOS_DIR;
-  if (!fs::is_directory(dir)) return out;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    auto ext = e.path().extension();
-    if (ext == ".png" || ext == ".jpg") out.push_back(e.path());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
+std::vector<fs::path> Photos() { return testdata::PhotosIn(LUXPOSE_PHOTOS_DIR); }
 
 TEST(FalsePositives, NaturalPhotosHoldNoMarkerOfAnyDictionary) {
   std::vector<fs::path> photos = Photos();
