@@ -27,8 +27,11 @@ std::vector<cv::Point2f> ProjectSquare(const RigScene& scene,
     pts.emplace_back(where.x_mm + u * std::cos(yaw), where.y_mm + v,
                      where.z_mm + u * std::sin(yaw));
   }
-  Intrinsics fine = in;  // the supersampled image's
-  for (double* v : {&fine.fx, &fine.fy, &fine.cx, &fine.cy}) *v *= kSupersample;
+  // The supersampled image's camera. Pixel centres sit at whole coordinates in both
+  // images, so a coarse pixel's centre x is the fine (x + 0.5) * S - 0.5.
+  Intrinsics fine = in;
+  for (double* v : {&fine.fx, &fine.fy}) *v *= kSupersample;
+  for (double* v : {&fine.cx, &fine.cy}) *v = (*v + 0.5) * kSupersample - 0.5;
   const vision::Lens lens = vision::Lens::Of(fine);
   const cv::Vec3d none(0, 0, 0);
   std::vector<cv::Point2d> img;
@@ -50,8 +53,10 @@ void Paste(cv::Mat texture, const std::vector<cv::Point2f>& quad, cv::Mat& albed
     cv::resize(texture, texture, cv::Size(), side / texture.cols, side / texture.rows,
                cv::INTER_AREA);
   }
-  float w = static_cast<float>(texture.cols), h = static_cast<float>(texture.rows);
-  std::vector<cv::Point2f> src = {{0, 0}, {w, 0}, {w, h}, {0, h}};
+  // The texture's outer edges (half a texel beyond its corner texels' centres) go on
+  // the quad's corners.
+  float w = texture.cols - 0.5f, h = texture.rows - 0.5f;
+  std::vector<cv::Point2f> src = {{-0.5f, -0.5f}, {w, -0.5f}, {w, h}, {-0.5f, h}};
   cv::Mat homography = cv::getPerspectiveTransform(src, quad);
   cv::Mat warped, mask;
   cv::warpPerspective(texture, warped, homography, albedo.size(), cv::INTER_LINEAR,

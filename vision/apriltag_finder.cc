@@ -122,9 +122,10 @@ std::vector<TagCorners> AprilTagFinder::Find(const cv::Mat& gray, float decimate
     // libapriltag's corners wrap counter-clockwise from the bottom-left of the tag as
     // apriltag_to_image draws it. (OpenCV's DICT_APRILTAG_* codes are the same tags
     // turned 180 degrees: its aruco module starts at the drawn bottom-right.)
+    // libapriltag puts a pixel's centre at (i + 0.5, j + 0.5), OpenCV at (i, j).
     for (int k : {3, 2, 1, 0}) {
-      tag.corners.emplace_back(static_cast<float>(det->p[k][0]),
-                               static_cast<float>(det->p[k][1]));
+      tag.corners.emplace_back(static_cast<float>(det->p[k][0] - 0.5),
+                               static_cast<float>(det->p[k][1] - 0.5));
     }
     out.push_back(std::move(tag));
   }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <opencv2/aruco.hpp>
 #include <opencv2/core.hpp>
@@ -122,6 +123,63 @@ TEST(AprilTag, CamerasOfAFamilyShareOneDecodeTable) {
     ASSERT_TRUE(d.ok()) << d.status().ToString();
     ASSERT_EQ(d->markers.size(), 1u);
     EXPECT_EQ(d->markers[0].id, 42);
+  }
+}
+
+// Where a fronto-parallel square's diagonals cross, on the plane z = `z_mm`: the
+// projection of its centre, whichever of the two poses a solver would pick.
+cv::Point2d CentreOnPlane(const vision::MarkerPose& m, const Intrinsics& in,
+                          double z_mm) {
+  const cv::Point2d a = m.corners[0], b = m.corners[1], c = m.corners[2],
+                    d = m.corners[3];
+  const cv::Point2d r = c - a, s = d - b;
+  const double t = ((b - a).x * s.y - (b - a).y * s.x) / (r.x * s.y - r.y * s.x);
+  const cv::Point2d px = a + t * r;
+  return {(px.x - in.cx) * z_mm / in.fx, (px.y - in.cy) * z_mm / in.fy};
+}
+
+// Corners in OpenCV's pixel convention (a pixel's centre at whole coordinates), as for
+// ArUco markers: tags at 400 mm, nine places across the view and five ids, facing the
+// camera and turned 25 degrees, their centres within 0.02 mm laterally on average (a
+// half-pixel offset would be 0.2 mm) and within 0.1 mm each, at 1280x720 and
+// 1920x1080 (quads decimated by 2). Turned (a pose without the ambiguity of a square
+// seen face on), the tag at (43.750, 77.316, 400) reads x and y within 0.02 mm.
+TEST(AprilTag, LateralPositionHasNoHalfPixelOffset) {
+  for (auto [w, h] : {std::pair{1280, 720}, {1920, 1080}}) {
+    double sum_x = 0, sum_y = 0, worst = 0;
+    int n = 0;
+    for (int id : {3, 17, 42, 99, 123}) {
+      for (double yaw : {0.0, 25.0}) {
+        RigScene scene = TagScene("apriltag:tag36h11", id, w, h);
+        scene.yaw_deg = yaw;
+        auto detector = DetectorFor(scene);
+        for (double u : {-0.25, 0.0, 0.25}) {
+          for (double v : {-0.4, -0.2, 0.0}) {
+            MarkerPlacement where{43.750 + u * 400, 77.316 + v * 400, 400};
+            cv::RNG rng(id);
+            cv::Mat image = rig::RenderFrame(scene, where, Light{150, true}, rng);
+            auto d = detector->Detect(image);
+            ASSERT_TRUE(d.ok() && d->FirstTracked()) << id << " at " << where.x_mm;
+            const vision::MarkerPose& m = *d->FirstTracked();
+            const cv::Point2d c = CentreOnPlane(m, scene.intrinsics, where.z_mm);
+            const double dx = c.x - where.x_mm, dy = c.y - where.y_mm;
+            sum_x += dx, sum_y += dy, ++n;
+            worst = std::max({worst, std::abs(dx), std::abs(dy)});
+            if (u == 0 && v == 0 && yaw > 0) {
+              EXPECT_NEAR(m.x_mm, where.x_mm, 0.02) << id << " " << w;
+              EXPECT_NEAR(m.y_mm, where.y_mm, 0.02) << id << " " << w;
+            }
+          }
+        }
+      }
+    }
+    std::printf(
+        "tag36h11 at 400 mm, %dx%d, %d tags: centre mean x %+.3f mm, y %+.3f mm, "
+        "worst %.3f mm\n",
+        w, h, n, sum_x / n, sum_y / n, worst);
+    EXPECT_LT(std::abs(sum_x / n), 0.02) << w;
+    EXPECT_LT(std::abs(sum_y / n), 0.02) << w;
+    EXPECT_LT(worst, 0.1) << w;
   }
 }
 

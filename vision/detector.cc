@@ -145,8 +145,11 @@ bool MarkerDetector::FoundEveryListedId(const Candidates& found) const {
 Detection MarkerDetector::Finish(const cv::Mat& gray, const Lens& lens,
                                  Candidates& found) const {
   if (apriltag_) {
-    // libapriltag refines each edge on the full frame itself (refine_edges); a corner
-    // window on top of that only moves its corners off the edges' intersection.
+    // libapriltag's own edges (refine_edges) sit 0.03-0.08 px inwards: each is
+    // fitted again along its whole length, as an ArUco marker's. A corner window would
+    // only move the corners off the edges' intersection, so a tag whose edges cannot
+    // all be fitted (cut by the frame's border) keeps libapriltag's corners.
+    for (auto& corners : found.corners) RefineAlongEdges(gray, corners);
     return Estimate(lens, found.corners, found.ids, found.rejected);
   }
   std::vector<std::vector<cv::Point2f>> kept;
@@ -207,22 +210,27 @@ double MarkerDetector::SidePx(const std::vector<cv::Point2f>& c) {
   return side;
 }
 
-void MarkerDetector::RefineCorners(const cv::Mat& gray,
-                                   std::vector<cv::Point2f>& corners) const {
+bool MarkerDetector::RefineAlongEdges(const cv::Mat& gray,
+                                      std::vector<cv::Point2f>& corners) const {
   // Every search stays well inside one cell of the marker: a wider one reaches the next
   // edge (a bit's, or a narrow quiet zone's outer one) and pulls the corner there.
   double cell_px = SidePx(corners) / spec_.border_cells;
   double reach = std::clamp(kEdgeReachCells * cell_px, 1.5, 6.0);
-  if (RefineCornersFromEdges(gray, corners, reach)) {
-    // Each pass searches across the edges the last one found: a search window centred
-    // on the edge sees the whole of a blurred step, not one side of it.
-    for (int pass = 1; pass < kEdgePasses; ++pass) {
-      if (!RefineCornersFromEdges(gray, corners, reach)) break;
-    }
-    return;
+  if (!RefineCornersFromEdges(gray, corners, reach)) return false;
+  // Each pass searches across the edges the last one found: a search window centred
+  // on the edge sees the whole of a blurred step, not one side of it.
+  for (int pass = 1; pass < kEdgePasses; ++pass) {
+    if (!RefineCornersFromEdges(gray, corners, reach)) break;
   }
+  return true;
+}
+
+void MarkerDetector::RefineCorners(const cv::Mat& gray,
+                                   std::vector<cv::Point2f>& corners) const {
+  if (RefineAlongEdges(gray, corners)) return;
   // No clear step on some side (a marker cut by the frame's border, or too faint): the
   // corner window instead.
+  double cell_px = SidePx(corners) / spec_.border_cells;
   int half =
       std::clamp(static_cast<int>(0.4 * cell_px), 2, params_->cornerRefinementWinSize);
   cv::cornerSubPix(gray, corners, cv::Size(half, half), cv::Size(-1, -1),

@@ -121,6 +121,9 @@ class MarkerDetector {
   bool IsTracked(int id) const;
   static double SidePx(const std::vector<cv::Point2f>& corners);
   void RefineCorners(const cv::Mat& gray, std::vector<cv::Point2f>& corners) const;
+  // Corners from lines fitted along the four edges; false (corners unchanged) when
+  // some edge shows no clear step.
+  bool RefineAlongEdges(const cv::Mat& gray, std::vector<cv::Point2f>& corners) const;
   // The better of IPPE's n solutions into `m`, the other (n = 2) as m.other.
   static void SetSolutions(const std::vector<cv::Mat>& rvecs,
                            const std::vector<cv::Mat>& tvecs, cv::Mat errors, int n,
