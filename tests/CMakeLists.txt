@@ -109,6 +109,9 @@ target_link_libraries(vision_test PRIVATE luxpose_vision luxpose_rig)
 luxpose_test(apriltag_test ${PROJECT_SOURCE_DIR}/vision/apriltag_test.cc)
 target_link_libraries(apriltag_test PRIVATE luxpose_vision luxpose_rig)
 
+luxpose_test(tilt_test ${PROJECT_SOURCE_DIR}/vision/tilt_test.cc)
+target_link_libraries(tilt_test PRIVATE luxpose_vision luxpose_rig)
+
 luxpose_test(tracker_test ${PROJECT_SOURCE_DIR}/vision/tracker_test.cc)
 target_link_libraries(tracker_test PRIVATE luxpose_vision luxpose_rig)
 

@@ -44,7 +44,7 @@ Result<std::shared_ptr<const MarkerDetector>> MarkerDetector::Make(
     d->dictionary_ = cv::aruco::getPredefinedDictionary(spec.aruco_id);
   }
   d->params_ = cv::aruco::DetectorParameters::create();
-  // Corners are refined by RefineCorners, along the edges.
+  // Corners are refined by RefineAndCheckBorder, along the edges.
   d->params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
   // The default 0.05 loses a printed marker whose narrow white quiet zone sits on a
   // darker part: the zone's outer edge and the marker border are two nested candidates
@@ -155,8 +155,7 @@ Detection MarkerDetector::Finish(const cv::Mat& gray, const Lens& lens,
   std::vector<std::vector<cv::Point2f>> kept;
   std::vector<int> kept_ids;
   for (size_t i = 0; i < found.ids.size(); ++i) {
-    RefineCorners(gray, found.corners[i]);
-    if (!HasMarkerBorder(gray, found.corners[i], spec_.border_cells)) {
+    if (!RefineAndCheckBorder(gray, found.corners[i])) {
       ++found.rejected;
       continue;
     }
@@ -225,11 +224,23 @@ bool MarkerDetector::RefineAlongEdges(const cv::Mat& gray,
   return true;
 }
 
-void MarkerDetector::RefineCorners(const cv::Mat& gray,
-                                   std::vector<cv::Point2f>& corners) const {
-  if (RefineAlongEdges(gray, corners)) return;
-  // No clear step on some side (a marker cut by the frame's border, or too faint): the
-  // corner window instead.
+bool MarkerDetector::RefineAndCheckBorder(const cv::Mat& gray,
+                                          std::vector<cv::Point2f>& corners) const {
+  const std::vector<cv::Point2f> found = corners;
+  if (RefineAlongEdges(gray, corners) &&
+      HasMarkerBorder(gray, corners, spec_.border_cells)) {
+    return true;
+  }
+  // No clear step on some side (a marker cut by the frame's border, or too faint), or
+  // a bit's edge taken for the border's (a marker turned so far that a cell is two
+  // pixels across): the corner window, from the corners as found.
+  corners = found;
+  RefineInWindow(gray, corners);
+  return HasMarkerBorder(gray, corners, spec_.border_cells);
+}
+
+void MarkerDetector::RefineInWindow(const cv::Mat& gray,
+                                    std::vector<cv::Point2f>& corners) const {
   double cell_px = SidePx(corners) / spec_.border_cells;
   int half =
       std::clamp(static_cast<int>(0.4 * cell_px), 2, params_->cornerRefinementWinSize);

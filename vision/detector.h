@@ -120,7 +120,10 @@ class MarkerDetector {
   bool FindAroundHalfResolution(const cv::Mat& gray, Candidates& found) const;
   bool IsTracked(int id) const;
   static double SidePx(const std::vector<cv::Point2f>& corners);
-  void RefineCorners(const cv::Mat& gray, std::vector<cv::Point2f>& corners) const;
+  // Refines a candidate's corners along its edges, or else in a corner window, and
+  // checks its border on them: false when no refinement shows a marker's border.
+  bool RefineAndCheckBorder(const cv::Mat& gray, std::vector<cv::Point2f>& corners) const;
+  void RefineInWindow(const cv::Mat& gray, std::vector<cv::Point2f>& corners) const;
   // Corners from lines fitted along the four edges; false (corners unchanged) when
   // some edge shows no clear step.
   bool RefineAlongEdges(const cv::Mat& gray, std::vector<cv::Point2f>& corners) const;
