@@ -6,14 +6,18 @@
 // detection rate (the marker's own id found), raw z MAE against the rig's truth, and
 // the median time per frame; each as a ratio to bare ArUco on the same frames.
 //
-//   luxpose-bench-peers [--stops N] [--reps R] [--only aruco|apriltag|video|memory]
-//                       [--video-frames N] [--memory-cameras N] [--out FILE.json]
+//   luxpose-bench-peers [--stops N] [--reps R]
+//                       [--only aruco|apriltag|size|tilt|anyid|video|memory]
+//                       [--video-frames N] [--memory-cameras N] [--tilt-step DEG]
+//                       [--out FILE.json]
 //
-// Then video: a moving marker at 1080p through the stream's MarkerTracker, next to a full
-// search and bare ArUco per frame. Then memory: the resident size N tag36h11 cameras add
-// (luxpose's detectors, which share one decode table per family) next to N bare
-// libapriltag detectors, each with its family and table as libapriltag's examples make
-// them.
+// Then recall by size (eight markers of 16 to 32 px a frame), tilt (0 to 70 degrees,
+// against bare ArUco and subpix) and any id allowed (1080p and 2160p, OpenCV on two
+// threads, against bare ArUco). Then video: a moving marker at 1080p through the stream's
+// MarkerTracker, next to a full search and bare ArUco per frame. Then memory: the
+// resident size N tag36h11 cameras add (luxpose's detectors, which share one decode table
+// per family) next to N bare libapriltag detectors, each with its family and table as
+// libapriltag's examples make them.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -27,6 +31,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <tuple>
 
 extern "C" {
 #include <apriltag/apriltag.h>
@@ -35,6 +40,7 @@ extern "C" {
 
 #include "model/median.h"
 #include "rig/render.h"
+#include "rig/scenes.h"
 #include "vision/apriltag_finder.h"
 #include "vision/detector.h"
 #include "vision/dictionary.h"
@@ -303,6 +309,181 @@ nlohmann::json MeasureTracking(int frames) {
           {"flips_corrected", tracker.flips_corrected()}};
 }
 
+// How many of the eight markers 1..8 a detector reads in a frame.
+using IdCounter = std::function<int(const cv::Mat&)>;
+
+int CountOneToEight(const std::vector<int>& ids) {
+  return static_cast<int>(
+      std::count_if(ids.begin(), ids.end(), [](int id) { return id >= 1 && id <= 8; }));
+}
+
+IdCounter OursCounting(const rig::RigScene& scene) {
+  VisionConfig config;
+  config.intrinsics = scene.intrinsics;
+  config.marker.dictionary = scene.dictionary;
+  config.marker.side_mm = scene.marker_mm;
+  auto detector = *vision::MarkerDetector::Make(config);
+  return [detector](const cv::Mat& image) {
+    std::vector<int> ids;
+    if (auto d = detector->Detect(image); d.ok()) {
+      for (const auto& m : d->markers) ids.push_back(m.id);
+    }
+    return CountOneToEight(ids);
+  };
+}
+
+IdCounter ArucoCounting(int aruco_dictionary) {
+  auto dict = cv::aruco::getPredefinedDictionary(aruco_dictionary);
+  return [dict](const cv::Mat& image) {
+    std::vector<Corners> corners;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(image, dict, corners, ids);
+    return CountOneToEight(ids);
+  };
+}
+
+IdCounter LibAprilTagCounting() {
+  vision::AprilTagSettings defaults;
+  defaults.quad_decimate = 2;
+  std::shared_ptr<vision::AprilTagFinder> finder =
+      vision::AprilTagFinder::Make("tag36h11", defaults).value();
+  return [finder](const cv::Mat& image) {
+    std::vector<int> ids;
+    for (const vision::TagCorners& tag : finder->Find(image)) ids.push_back(tag.id);
+    return CountOneToEight(ids);
+  };
+}
+
+// Recall by size: eight markers of 16 to 32 px in one ideal 1920x1080 frame (f = 1000
+// px, a two-cell quiet zone), ArUco and tag36h11, each detector's count of the eight.
+nlohmann::json MeasureRecallBySize() {
+  nlohmann::json rows = nlohmann::json::array();
+  std::printf("\nrecall by size, 8 markers per 1920x1080 frame: found of 8\n");
+  std::printf("%-19s %-13s %4s %4s %4s %4s %4s\n", "dictionary", "detector", "16", "18",
+              "20", "24", "32");
+  rig::RigScene scene;
+  scene.intrinsics = {1000, 1000, 960, 540, {}, 1920, 1080};
+  scene.quiet_zone_cells = 2;
+  using cv::aruco::DICT_6X6_250;
+  using cv::aruco::DICT_APRILTAG_36h11;
+  const std::vector<std::tuple<std::string, std::string, IdCounter>> detectors = {
+      {"DICT_6X6_250", "luxpose", nullptr},
+      {"DICT_6X6_250", "aruco_bare", ArucoCounting(DICT_6X6_250)},
+      {"apriltag:tag36h11", "luxpose", nullptr},
+      {"apriltag:tag36h11", "libapriltag", LibAprilTagCounting()},
+      {"apriltag:tag36h11", "aruco_bare", ArucoCounting(DICT_APRILTAG_36h11)}};
+  for (const auto& [dictionary, name, given] : detectors) {
+    scene.dictionary = dictionary;
+    IdCounter count = given ? given : OursCounting(scene);
+    std::printf("%-19s %-13s", dictionary.c_str(), name.c_str());
+    for (double side : {16.0, 18.0, 20.0, 24.0, 32.0}) {
+      const int found = count(rig::EightMarkersOfSide(scene, side));
+      std::printf(" %4d", found);
+      rows.push_back({{"row", "recall by size"},
+                      {"dictionary", dictionary},
+                      {"detector", name},
+                      {"side_px", side},
+                      {"found_of_8", found}});
+    }
+    std::printf("\n");
+  }
+  return rows;
+}
+
+// Tilt: rig::TiltedFrames at 0 to 70 degrees, luxpose (any id) against bare ArUco with
+// and without subpixel refinement: found, and z MAE on the frames all three found.
+nlohmann::json MeasureTilt(int step_deg) {
+  nlohmann::json rows = nlohmann::json::array();
+  std::printf(
+      "\ntilt, 60 ideal 1920x1080 frames an angle: found; z MAE mm where all "
+      "found\n%5s  %-26s %-26s\n",
+      "angle", "luxpose / bare / subpix", "z MAE luxpose / bare / subpix");
+  const rig::RigScene scene = rig::TiltScene();
+  VisionConfig config;
+  config.intrinsics = scene.intrinsics;
+  config.marker.side_mm = scene.marker_mm;
+  auto detector = *vision::MarkerDetector::Make(config);
+  for (int angle = 0; angle <= 70; angle += step_deg) {
+    int found[3] = {0, 0, 0}, all = 0;
+    double abs_z[3] = {0, 0, 0};
+    for (const rig::TiltedFrame& f : rig::TiltedFrames(angle)) {
+      rig::RigScene of = scene;
+      of.marker_id = f.id;
+      std::optional<double> z[3];
+      if (auto d = detector->Detect(f.image); d.ok()) {
+        for (const auto& m : d->markers) z[0] = m.id == f.id ? m.z_mm : z[0];
+      }
+      z[1] = Aruco(of, cv::aruco::DICT_6X6_250, false)(f.image);
+      z[2] = Aruco(of, cv::aruco::DICT_6X6_250, true)(f.image);
+      for (int k = 0; k < 3; ++k) found[k] += z[k].has_value();
+      if (!z[0] || !z[1] || !z[2]) continue;
+      ++all;
+      for (int k = 0; k < 3; ++k) abs_z[k] += std::abs(*z[k] - f.true_z_mm);
+    }
+    auto mae = [&](int k) { return all ? abs_z[k] / all : NAN; };
+    std::printf("%4d°  %2d / %2d / %2d of 60         %6.2f / %6.2f / %6.2f (%d frames)\n",
+                angle, found[0], found[1], found[2], mae(0), mae(1), mae(2), all);
+    rows.push_back({{"row", "tilt"},
+                    {"angle_deg", angle},
+                    {"found_luxpose", found[0]},
+                    {"found_aruco_bare", found[1]},
+                    {"found_aruco_subpix", found[2]},
+                    {"z_mae_luxpose_mm", mae(0)},
+                    {"z_mae_aruco_bare_mm", mae(1)},
+                    {"z_mae_aruco_subpix_mm", mae(2)}});
+  }
+  return rows;
+}
+
+// Any id allowed: a camera that lists no ids searches the whole frame at full resolution
+// (a marker too small for the half-resolution pass must not be lost), against a camera
+// listing the marker's id (half resolution first) and bare ArUco, each with OpenCV on
+// two threads as a service would run it. Rail frames at 1080p and 2160p (f scaled with
+// the width); median ms per frame and ratios to bare ArUco.
+nlohmann::json MeasureAnyId(int stops, int reps) {
+  nlohmann::json rows = nlohmann::json::array();
+  cv::setNumThreads(2);
+  std::printf("\nany id, OpenCV on 2 threads: median ms per frame (x bare ArUco)\n");
+  for (auto [w, h] : {std::pair{1920, 1080}, {3840, 2160}}) {
+    rig::RigScene scene;
+    const double f = 1000.0 * w / 1920;
+    scene.intrinsics = {f, f, w / 2.0, h / 2.0, {}, w, h};
+    std::vector<Frame> frames = RailFrames(scene, stops, 150);
+    rig::RigScene any = scene;
+    auto any_peer = [&] {
+      VisionConfig config;
+      config.intrinsics = any.intrinsics;
+      config.marker.side_mm = any.marker_mm;
+      auto detector = *vision::MarkerDetector::Make(config);
+      return Peer([detector](const cv::Mat& image) -> std::optional<double> {
+        auto d = detector->Detect(image);
+        if (!d.ok() || d->markers.empty()) return std::nullopt;
+        return d->markers[0].z_mm;
+      });
+    }();
+    Score bare = Measure(Aruco(scene, cv::aruco::DICT_6X6_250, false), frames, reps);
+    Score listed = Measure(Ours(scene), frames, reps);
+    Score anyid = Measure(any_peer, frames, reps);
+    std::printf(
+        "%5dx%-5d bare ArUco %7.2f   luxpose any id %7.2f (x%.2f)   listed id "
+        "%7.2f (x%.2f)   found %.0f%% / %.0f%% / %.0f%%\n",
+        w, h, bare.ms_per_frame, anyid.ms_per_frame,
+        anyid.ms_per_frame / bare.ms_per_frame, listed.ms_per_frame,
+        listed.ms_per_frame / bare.ms_per_frame, 100 * bare.found_ratio,
+        100 * anyid.found_ratio, 100 * listed.found_ratio);
+    rows.push_back(
+        {{"row", "any id"},
+         {"width", w},
+         {"aruco_bare_ms", bare.ms_per_frame},
+         {"any_id_ms", anyid.ms_per_frame},
+         {"listed_id_ms", listed.ms_per_frame},
+         {"any_id_vs_aruco_bare", anyid.ms_per_frame / bare.ms_per_frame},
+         {"listed_id_vs_aruco_bare", listed.ms_per_frame / bare.ms_per_frame}});
+  }
+  cv::setNumThreads(1);
+  return rows;
+}
+
 // Resident bytes of this process now (Linux /proc/self/statm).
 double ResidentMb() {
   long pages = 0, resident = 0;
@@ -369,11 +550,14 @@ int main(int argc, char** argv) {
   CLI::App app{"luxpose detectors against their peers on rig frames"};
   int stops = 22, reps = 3;
   std::string out, only;
-  int video_frames = 120, memory_cameras = 100;
-  app.add_option("--only", only, "one part: aruco, apriltag, video or memory");
+  int video_frames = 120, memory_cameras = 100, tilt_step = 10;
+  app.add_option("--only", only,
+                 "one part: aruco, apriltag, size, tilt, anyid, video or memory");
   app.add_option("--memory-cameras", memory_cameras,
                  "tag36h11 cameras for the memory row")
       ->check(CLI::Range(1, 1000));
+  app.add_option("--tilt-step", tilt_step, "degrees between the tilt rows, from 0 to 70")
+      ->check(CLI::Range(1, 70));
   app.add_option("--video-frames", video_frames, "frames of the tracking video")
       ->check(CLI::Range(2, 10000));
   app.add_option("--stops", stops, "rail stops per run, 220..1060 mm")
@@ -422,6 +606,15 @@ int main(int argc, char** argv) {
       }
       std::fflush(stdout);
     }
+  }
+  if (only.empty() || only == "size") {
+    for (auto& row : MeasureRecallBySize()) results.push_back(row);
+  }
+  if (only.empty() || only == "tilt") {
+    for (auto& row : MeasureTilt(tilt_step)) results.push_back(row);
+  }
+  if (only.empty() || only == "anyid") {
+    for (auto& row : MeasureAnyId(stops, reps)) results.push_back(row);
   }
   if (only.empty() || only == "video") results.push_back(MeasureTracking(video_frames));
   if (only.empty() || only == "memory")

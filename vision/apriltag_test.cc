@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "rig/render.h"
+#include "rig/scenes.h"
 #include "vision/detector.h"
 #include "vision/dictionary.h"
 #include "vision/marker_image.h"
@@ -207,29 +208,13 @@ std::vector<int> OurIds(const RigScene& scene, const cv::Mat& image) {
   return ids;
 }
 
-// Eight tags of `side_px` pixels in one 1920x1080 frame, ids 1..8.
-cv::Mat SmallTags(RigScene& scene, double side_px) {
-  const double z = scene.intrinsics.fx * scene.marker_mm / side_px;
-  cv::Mat frame;
-  int id = 1;
-  for (double u : {-0.6, -0.2, 0.2, 0.6}) {
-    for (double v : {-0.3, 0.3}) {
-      scene.marker_id = id++;
-      cv::RNG rng(id);
-      cv::Mat one = rig::RenderFrame(scene, {u * z, v * z, z}, Light{150, true}, rng);
-      frame = frame.empty() ? one : cv::min(frame, one);
-    }
-  }
-  return frame;
-}
-
 // Small tags at 1080p: every one libapriltag's defaults find is found, at 16 to 24 px
 // (quads searched on a frame decimated by 2 at most; a camera listing its ids has the
 // frame searched again at full resolution when one is missing).
 TEST(AprilTag, SmallTagsAreFoundAsLibapriltagsDefaultsFindThem) {
   for (double side : {16.0, 18.0, 20.0, 24.0}) {
     RigScene scene = TagScene("apriltag:tag36h11", 1, 1920, 1080);
-    cv::Mat frame = SmallTags(scene, side);
+    cv::Mat frame = rig::EightMarkersOfSide(scene, side);
     const std::vector<int> bare = BareIds(frame);
     const std::vector<int> ours = OurIds(scene, frame);
     EXPECT_TRUE(std::includes(ours.begin(), ours.end(), bare.begin(), bare.end()))

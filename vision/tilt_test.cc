@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "rig/render.h"
+#include "rig/scenes.h"
 #include "vision/detector.h"
 
 namespace luxpose {
@@ -67,37 +68,25 @@ std::optional<double> SubpixZ(const RigScene& s, const cv::Mat& image) {
   return std::nullopt;
 }
 
-// At every angle from 0 to 70 degrees in steps of 10, turned either way, five ids at
-// three places and two depths (60 frames an angle): luxpose finds every marker bare
-// ArUco subpix finds, and its z MAE is no larger.
+// At every angle from 0 to 70 degrees in steps of 10 (rig::TiltedFrames: 60 frames an
+// angle, turned either way): luxpose finds every marker bare ArUco subpix finds, and
+// its z MAE is no larger.
 TEST(Tilt, FoundAndAccurateAtEveryAngleAsArucoSubpix) {
   std::printf(
       "tilt  found: luxpose / subpix   z MAE mm (both found): luxpose / subpix\n");
+  const RigScene scene = rig::TiltScene();
+  auto detector = Ours(scene);
   for (int angle = 0; angle <= 70; angle += 10) {
     Tally t;
-    for (int id : {0, 17, 54, 101, 200}) {
-      for (double sign : {-1.0, 1.0}) {
-        RigScene scene;
-        scene.intrinsics = {1000, 1000, 960, 540, {}, 1920, 1080};
-        scene.marker_id = id;
-        scene.yaw_deg = sign * angle;
-        scene.quiet_zone_cells = 2;  // bare ArUco loses markers with less
-        auto detector = Ours(scene);
-        for (double z : {500.0, 900.0}) {
-          for (double x : {-0.3 * z, 0.0, 0.3 * z}) {
-            MarkerPlacement where{x + id * 0.1, 0.1 * z - id * 0.05, z};
-            cv::RNG rng(id + angle);
-            cv::Mat image = rig::RenderFrame(scene, where, Light{150, true}, rng);
-            auto d = detector->Detect(image);
-            const vision::MarkerPose* m = nullptr;
-            if (d.ok()) {
-              for (const auto& p : d->markers) m = p.id == id ? &p : m;
-            }
-            t.Add(m ? std::optional<double>(m->z_mm) : std::nullopt,
-                  SubpixZ(scene, image), z);
-          }
-        }
+    for (const rig::TiltedFrame& f : rig::TiltedFrames(angle)) {
+      auto d = detector->Detect(f.image);
+      std::optional<double> z;
+      if (d.ok()) {
+        for (const auto& m : d->markers) z = m.id == f.id ? m.z_mm : z;
       }
+      RigScene of = scene;
+      of.marker_id = f.id;
+      t.Add(z, SubpixZ(of, f.image), f.true_z_mm);
     }
     std::printf("%3d°  %2d / %2d of %d   %.2f / %.2f (%d found by both)\n", angle, t.ours,
                 t.subpix, t.frames, t.OurMae(), t.SubpixMae(), t.both);
