@@ -14,10 +14,10 @@
 // Then recall by size (eight markers of 16 to 32 px a frame), tilt (0 to 70 degrees,
 // against bare ArUco and subpix) and any id allowed (1080p and 2160p, OpenCV on two
 // threads, against bare ArUco). Then video: a moving marker at 1080p through the stream's
-// MarkerTracker, next to a full search and bare ArUco per frame. Then memory: the
-// resident size N tag36h11 cameras add (luxpose's detectors, which share one decode table
-// per family) next to N bare libapriltag detectors, each with its family and table as
-// libapriltag's examples make them.
+// MarkerTracker, next to a full search and bare ArUco per frame. Memory, measured first
+// in a fresh process: the resident size N tag36h11 cameras add (luxpose's detectors,
+// which share one decode table per family) next to N bare libapriltag detectors, each
+// with its family and table as libapriltag's examples make them.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -569,6 +569,9 @@ int main(int argc, char** argv) {
 
   cv::setNumThreads(1);
   nlohmann::json results = nlohmann::json::array();
+  // First: the resident size only grows by what a fresh process allocates.
+  if (only.empty() || only == "memory")
+    results.push_back(MeasureAprilTagMemory(memory_cameras));
   std::printf("%-9s %5s  %-12s %-13s %7s  %8s  %7s  %6s %6s\n", "family", "width", "row",
               "detector", "found", "z MAE mm", "ms/frame", "z/bare", "t/bare");
   for (const Family& family : Families()) {
@@ -617,8 +620,6 @@ int main(int argc, char** argv) {
     for (auto& row : MeasureAnyId(stops, reps)) results.push_back(row);
   }
   if (only.empty() || only == "video") results.push_back(MeasureTracking(video_frames));
-  if (only.empty() || only == "memory")
-    results.push_back(MeasureAprilTagMemory(memory_cameras));
   if (!out.empty()) std::ofstream(out) << results.dump(1) << "\n";
   return 0;
 }

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "formats/frame_manifest.h"
 #include "common/status.h"
+#include "formats/frame_manifest.h"
 #include "luxpose/v1/luxpose.grpc.pb.h"
 #include "model/sample.h"
 

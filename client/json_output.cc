@@ -402,16 +402,24 @@ json ToJson(const v1::Prediction& p) {
           {"y_corrected", p.y_corrected()},
           {"filtered", p.filtered()},
           {"unfiltered_z_mm", p.filtered() ? json(p.unfiltered_z_mm()) : json(nullptr)},
+          {"robot_x_mm", p.has_robot_x_mm() ? json(p.robot_x_mm()) : json(nullptr)},
+          {"robot_y_mm", p.has_robot_y_mm() ? json(p.robot_y_mm()) : json(nullptr)},
+          {"robot_z_mm", p.has_robot_z_mm() ? json(p.robot_z_mm()) : json(nullptr)},
           {"robot", RobotJson(p)}};
 }
 
 json ToJson(const v1::VerifyResponse& r) {
   json answers = json::array();
   for (const auto& a : r.answers()) {
-    json j = {
-        {"alias", a.alias()},     {"version", a.version()}, {"answered", a.answered()},
-        {"refusal", a.refusal()}, {"z_error_mm", nullptr},  {"covered", nullptr},
-        {"x_error_mm", nullptr},  {"y_error_mm", nullptr},  {"prediction", nullptr}};
+    json j = {{"alias", a.alias()},
+              {"version", a.version()},
+              {"answered", a.answered()},
+              {"refusal", a.refusal().empty() ? json(nullptr) : json(a.refusal())},
+              {"z_error_mm", nullptr},
+              {"covered", nullptr},
+              {"x_error_mm", nullptr},
+              {"y_error_mm", nullptr},
+              {"prediction", nullptr}};
     if (a.answered()) {
       j["prediction"] = ToJson(a.prediction());
       j["z_error_mm"] = Number(a.z_error_mm());

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <vector>
 
 #include "client/range_view.h"
+#include "common/clock.h"
 #include "model/light_ranges.h"
 
 namespace luxpose {
@@ -162,12 +164,45 @@ std::string BoundariesText(const google::protobuf::RepeatedField<double>& bounda
                                                                    boundaries.end()));
 }
 
+namespace {
+
+std::string IntrinsicsText(const v1::Intrinsics& in) {
+  std::string terms;
+  for (double d : in.distortion())
+    terms += fmt::format("{}{:.6g}", terms.empty() ? "" : " ", d);
+  return fmt::format(
+      "{}x{} px, fx {:.2f} fy {:.2f} cx {:.2f} cy {:.2f} px, {} distortion{}{}",
+      in.width(), in.height(), in.fx(), in.fy(), in.cx(), in.cy(),
+      in.distortion_model() == v1::DISTORTION_MODEL_FISHEYE ? "fisheye"
+                                                            : "radial-tangential",
+      terms.empty() ? " none" : ": ", terms);
+}
+
+std::string MarkerText(const v1::MarkerSpec& m) {
+  std::string ids;
+  for (int id : m.marker_ids()) ids += fmt::format("{}{}", ids.empty() ? "" : ",", id);
+  return fmt::format("{}, side {:.1f} mm, tracks {}", m.dictionary(), m.side_mm(),
+                     ids.empty() ? "any id" : "ids " + ids);
+}
+
+}  // namespace
+
 void PrintCamera(const v1::Camera& c) {
   Print(
-      "camera {}\n  cell: {}\n  description: {}\n  light ranges: {} lux\n"
-      "  min samples per range: {}\n  serving version: {}\n",
-      c.id(), c.cell_id(), c.description(), BoundariesText(c.boundaries_lux()),
-      c.min_samples_per_range(), c.serving_version());
+      "camera {}\n  cell: {}\n  description: {}\n  created: {}\n"
+      "  light ranges: {} lux\n  min samples per range: {}\n  serving version: {}\n",
+      c.id(), c.cell_id().empty() ? "-" : c.cell_id(),
+      c.description().empty() ? "-" : c.description(), IsoUtc(c.created_at_unix()),
+      BoundariesText(c.boundaries_lux()), c.min_samples_per_range(),
+      c.serving_version() ? fmt::format("v{}", c.serving_version())
+                          : std::string("none (no model trained yet)"));
+  std::map<std::string, int64_t> aliases(c.aliases().begin(), c.aliases().end());
+  for (const auto& [alias, version] : aliases)
+    Print("  alias {} -> v{}\n", alias, version);
+  if (c.has_intrinsics()) Print("  intrinsics: {}\n", IntrinsicsText(c.intrinsics()));
+  if (c.has_marker()) Print("  marker: {}\n", MarkerText(c.marker()));
+  if (!c.has_intrinsics())
+    Print("  frames: not detected here (the camera sends poses from its own tracker)\n");
 }
 
 void PrintCameras(const v1::ListCamerasResponse& r) {
@@ -189,7 +224,8 @@ void PrintRuns(const v1::ListRunsResponse& r) {
   }
 }
 
-void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id) {
+void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id,
+                 const std::vector<std::string>& error_files) {
   if (r.replayed()) {
     Print(
         "run {} of camera {} was already stored with this idempotency key ({} samples); "
@@ -199,8 +235,12 @@ void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id) {
   }
   Print("stored run {} for camera {}: {} samples accepted, {} rejected\n", r.run_id(),
         camera_id, r.accepted(), r.rejected());
-  for (const auto& e : r.errors()) {
-    Print("  sample {} {}: {}\n", e.row(), e.field(), e.reason());
+  for (int i = 0; i < r.errors_size(); ++i) {
+    const auto& e = r.errors(i);
+    const bool named =
+        i < static_cast<int>(error_files.size()) && !error_files[i].empty();
+    Print("  sample {} {}{}: {}\n", e.row(), named ? "(" + error_files[i] + ") " : "",
+          e.field(), e.reason());
   }
   if (r.detections_size() > 0) {
     double spread = 0, found = 0, used = 0, outliers = 0;
@@ -440,7 +480,7 @@ void PrintExtrinsicsHistory(const v1::ExtrinsicsHistory& h) {
   for (const auto& c : h.changes()) {
     Print("  {} {} by {} at {}{}\n", c.id(),
           c.cleared() ? "cleared" : "set from " + c.extrinsics().source(), c.set_by(),
-          c.set_at_unix(), c.rolled_back() ? " (rolled back)" : "");
+          IsoUtc(c.set_at_unix()), c.rolled_back() ? " (rolled back)" : "");
     if (!c.cleared()) PrintTransform(c.extrinsics());
   }
 }

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "luxpose/v1/luxpose.pb.h"
 
@@ -29,7 +30,9 @@ void PrintCamera(const v1::Camera& c);
 void PrintCameras(const v1::ListCamerasResponse& r);
 void PrintRuns(const v1::ListRunsResponse& r);
 // The stored run of `camera_id` with its rejected rows and, from frames, detections.
-void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id);
+// `error_files`: for a frame run, the files of each listed error's stop.
+void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id,
+                 const std::vector<std::string>& error_files = {});
 // Per stop sent as frames: frames received, dropped as unsettled, used, found, outliers.
 void PrintStopFrames(const v1::UploadRunResponse& r);
 

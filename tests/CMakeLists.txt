@@ -133,6 +133,14 @@ target_link_libraries(frames_test PRIVATE luxpose_test_support luxpose_client lu
 target_compile_definitions(frames_test PRIVATE LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
 add_dependencies(frames_test luxpose-rig)
 
+# A calibration day through luxposectl: what the CLI says at each step.
+luxpose_test(calibration_day_test calibration_day_test.cc)
+target_link_libraries(calibration_day_test PRIVATE luxpose_test_support
+                                                   nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_compile_definitions(calibration_day_test PRIVATE
+  LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
+add_dependencies(calibration_day_test luxpose-rig)
+
 # Model versions and aliases end to end: training, activation, rollback, hot swap.
 luxpose_test(versions_test versions_test.cc)
 target_link_libraries(versions_test PRIVATE luxpose_test_support luxpose_client

@@ -1,6 +1,7 @@
 #include "client/cli/common.h"
 
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <iostream>
 
@@ -8,8 +9,31 @@
 
 namespace luxpose::cli {
 
+std::string InCliTerms(std::string message) {
+  // The request fields server messages name, as this program's flags. A message that
+  // already gives the flag in brackets loses the bracket.
+  static const std::pair<const char*, const char*> kFlags[] = {
+      {"allow_extrapolation", "--allow-extrapolation"},
+      {"skip_invalid", "--skip-invalid"},
+      {"drop_first_frames", "--drop-first"},
+      {"idempotency_key", "--idempotency-key"},
+  };
+  for (const auto& [field, flag] : kFlags) {
+    const std::string bracketed = std::string(" (") + flag + ")";
+    for (size_t at = message.find(bracketed); at != std::string::npos;
+         at = message.find(bracketed, at)) {
+      message.erase(at, bracketed.size());
+    }
+    for (size_t at = message.find(field); at != std::string::npos;
+         at = message.find(field, at + std::strlen(flag))) {
+      message.replace(at, std::strlen(field), flag);
+    }
+  }
+  return message;
+}
+
 int Fail(const Status& s) {
-  std::cerr << "error: " << s.ToString() << "\n";
+  std::cerr << "error: " << InCliTerms(s.ToString()) << "\n";
   return 1;
 }
 

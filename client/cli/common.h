@@ -29,7 +29,12 @@ struct Globals {
   Action action;
 };
 
-// Prints "error: CODE: message" on stderr; returns the exit code of a failed command (1).
+// A server message in this program's terms: the request fields it names
+// (allow_extrapolation, skip_invalid, ...) as the flags that set them.
+std::string InCliTerms(std::string message);
+
+// Prints "error: CODE: message" on stderr, in CLI terms; returns the exit code of a
+// failed command (1).
 int Fail(const Status& s);
 
 // Prints one JSON document on stdout, indented by 2.

@@ -5,9 +5,9 @@
 #include <vector>
 
 #include "client/cli/commands.h"
-#include "formats/csv.h"
 #include "client/json_output.h"
 #include "client/text_output.h"
+#include "formats/csv.h"
 
 namespace luxpose::cli {
 namespace {

@@ -8,10 +8,10 @@
 #include <vector>
 
 #include "client/cli/commands.h"
-#include "formats/frame_manifest.h"
 #include "client/json_output.h"
-#include "formats/run_csv.h"
 #include "client/text_output.h"
+#include "formats/frame_manifest.h"
+#include "formats/run_csv.h"
 #include "model/interval.h"
 #include "wire/sample.h"
 
@@ -228,14 +228,14 @@ int Evaluate(const EvaluateOptions& o, const Globals& g, Client& client) {
   double n = std::max<double>(1, rows.size());
   const IntervalCheck intervals = CheckIntervals(rows);
   if (g.json) {
-    return PrintJson({{"predictions", out},
-                      {"raw_mae_mm", raw_sum / n},
-                      {"corrected_mae_mm", corrected_sum / n},
-                      {"interval_coverage", intervals.answers.empty()
-                                                ? json(nullptr)
-                                                : json(intervals.coverage)},
-                      {"coverage_by_depth", CoverageGroupsJson(intervals.by_depth)},
-                      {"frames_without_marker", missing}}),
+    return PrintJson(
+               {{"predictions", out},
+                {"raw_mae_mm", raw_sum / n},
+                {"corrected_mae_mm", corrected_sum / n},
+                {"interval_coverage",
+                 intervals.answers.empty() ? json(nullptr) : json(intervals.coverage)},
+                {"coverage_by_depth", CoverageGroupsJson(intervals.by_depth)},
+                {"frames_without_marker", missing}}),
            0;
   }
   for (const auto& f : missing) Print("no tracked marker found in {}\n", f);

@@ -1,12 +1,13 @@
 // upload, runs, delete-run: a camera's calibration runs.
+#include <cctype>
 #include <filesystem>
 #include <memory>
 
 #include "client/cli/commands.h"
-#include "formats/frame_manifest.h"
 #include "client/json_output.h"
-#include "formats/run_csv.h"
 #include "client/text_output.h"
+#include "formats/frame_manifest.h"
+#include "formats/run_csv.h"
 
 namespace luxpose::cli {
 namespace {
@@ -25,6 +26,33 @@ struct RunOptions {
   std::string since;
 };
 
+// The files of the stop sent as sample `row` (1-based, as the server counts samples):
+// "stop0082_f000.png", or "stop0082_f000.png and 5 more" for a stop of several frames.
+std::string StopFiles(const std::vector<FrameStop>& stops, int64_t row) {
+  if (row < 1 || row > static_cast<int64_t>(stops.size())) return "";
+  const std::vector<std::string>& paths = stops[row - 1].frame_paths;
+  if (paths.empty()) return "";
+  std::string first = std::filesystem::path(paths.front()).filename().string();
+  if (paths.size() == 1) return first;
+  return first + " and " + std::to_string(paths.size() - 1) + " more";
+}
+
+// The server's "sample N" in a message, followed by that stop's files.
+std::string WithStopFiles(std::string message, const std::vector<FrameStop>& stops) {
+  static const std::string kSample = "sample ";
+  for (size_t at = message.find(kSample); at != std::string::npos;
+       at = message.find(kSample, at + 1)) {
+    size_t digits = at + kSample.size(), end = digits;
+    while (end < message.size() && std::isdigit(static_cast<unsigned char>(message[end])))
+      ++end;
+    if (end == digits) continue;
+    std::string files =
+        StopFiles(stops, std::stoll(message.substr(digits, end - digits)));
+    if (!files.empty()) message.insert(end, " (" + files + ")");
+  }
+  return message;
+}
+
 int Upload(const RunOptions& o, const Globals& g, Client& client) {
   if (o.file.empty() == o.frames_dir.empty()) {
     return Fail(InvalidArgument("give either a CSV file of poses or --frames DIR"));
@@ -35,6 +63,7 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
   header.set_skip_invalid(o.skip_invalid);
   header.set_idempotency_key(o.idempotency_key);
   Result<v1::UploadRunResponse> r = InvalidArgument("");
+  std::vector<std::string> error_files;  // a frame run's: each listed error's stop files
   if (!o.frames_dir.empty()) {
     auto stops = ReadFrameManifest(o.frames_dir);
     if (!stops.ok()) return Fail(stops.status());
@@ -42,6 +71,10 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
                            "/manifest.csv");
     if (o.drop_first >= 0) header.set_drop_first_frames(o.drop_first);
     r = client.UploadFrameRun(header, *stops);
+    if (!r.ok()) {
+      return Fail(Status(r.status().code(), WithStopFiles(r.status().message(), *stops)));
+    }
+    for (const auto& e : r->errors()) error_files.push_back(StopFiles(*stops, e.row()));
   } else {
     auto samples = ReadRunCsv(o.file);
     if (!samples.ok()) {
@@ -52,8 +85,13 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
     r = client.UploadRun(header, *samples);
   }
   if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  PrintUpload(*r, o.camera_id);
+  if (g.json) {
+    json j = ToJson(*r);
+    for (size_t i = 0; i < error_files.size(); ++i)
+      j["errors"][i]["files"] = error_files[i];
+    return PrintJson(j), 0;
+  }
+  PrintUpload(*r, o.camera_id, error_files);
   return 0;
 }
 
@@ -97,7 +135,8 @@ int DeleteRun(const RunOptions& o, const Globals& g, Client& client) {
 
 void AddRunCommands(CLI::App& app, Globals& g) {
   auto o = std::make_shared<RunOptions>();
-  auto* upload = app.add_subcommand("upload", "upload a calibration run from CSV");
+  auto* upload = app.add_subcommand(
+      "upload", "upload a calibration run: a CSV of measured poses, or --frames DIR");
   upload->add_option("id", o->camera_id)->required();
   upload->add_option("file", o->file, "CSV with the columns of data/acteck_cw760.csv");
   upload->add_option("--frames", o->frames_dir, "folder of frames with manifest.csv");
@@ -108,7 +147,8 @@ void AddRunCommands(CLI::App& app, Globals& g) {
                    "out outliers)")
       ->check(CLI::NonNegativeNumber);
   upload->add_flag("--skip-invalid", o->skip_invalid,
-                   "drop invalid rows instead of rejecting the run");
+                   "leave out invalid samples (rows, or stops whose frames show no "
+                   "marker) instead of rejecting the run");
   upload->add_option("--note", o->note, "note stored with the run");
   upload->add_option("--idempotency-key", o->idempotency_key,
                      "a key of your choice: sent again, the first run is answered and "

@@ -1,6 +1,7 @@
 // train, report: a new model version, and a version's calibration report.
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -11,9 +12,12 @@
 #include "client/text_output.h"
 #include "model/features.h"
 #include "model/light_ranges.h"
+#include "model/records.h"
 
 namespace luxpose::cli {
 namespace {
+
+using nlohmann::json;
 
 struct TrainOptions {
   std::string camera_id;
@@ -68,13 +72,46 @@ Result<v1::TrainRequest> TrainRequestOf(const TrainOptions& o) {
   return req;
 }
 
+// Where each of the camera's aliases points after the call, by alias.
+Result<std::map<std::string, int64_t>> AliasesOf(Client& client,
+                                                 const std::string& camera_id) {
+  LUXPOSE_ASSIGN_OR_RETURN(v1::Camera camera, client.GetCamera(camera_id));
+  return std::map<std::string, int64_t>(camera.aliases().begin(), camera.aliases().end());
+}
+
+// "production -> v1 (v2 is not serving: luxposectl models activate cam 2)".
+void PrintAliases(const std::map<std::string, int64_t>& aliases,
+                  const std::string& camera, int64_t trained) {
+  for (const auto& [alias, version] : aliases) {
+    Print("  {} -> v{}{}\n", alias, version, version == trained ? " (this version)" : "");
+  }
+  auto production = aliases.find(std::string(kProductionAlias));
+  if (production == aliases.end() || production->second != trained) {
+    Print(
+        "  v{} does not serve production; to serve it: luxposectl models activate {} "
+        "{}\n",
+        trained, camera, trained);
+  }
+}
+
 int Train(const TrainOptions& o, const Globals& g, Client& client) {
   auto req = TrainRequestOf(o);
   if (!req.ok()) return Fail(req.status());
   auto r = client.Train(*req);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
+  auto aliases = AliasesOf(client, o.camera_id);
+  if (!aliases.ok()) return Fail(aliases.status());
+  auto production = aliases->find(std::string(kProductionAlias));
+  const bool activated =
+      production != aliases->end() && production->second == r->version();
+  if (g.json) {
+    json j = ToJson(*r);
+    j["activated"] = activated;
+    j["aliases"] = *aliases;
+    return PrintJson(j), 0;
+  }
   PrintModel(*r);
+  PrintAliases(*aliases, o.camera_id, r->version());
   return 0;
 }
 

@@ -1,0 +1,135 @@
+// A camera's calibration day through luxposectl against a real server, as a newcomer
+// lives it: what the CLI says when a run has an unreadable stop, when a measurement is
+// out of range, after a second training, and what `camera get` shows.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tests/test_support.h"
+
+namespace luxpose {
+namespace {
+
+using nlohmann::json;
+using testing::CommandResult;
+using testing::DataPath;
+using testing::RunCtl;
+
+class CalibrationDayTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server_ =
+        std::make_unique<testing::ServerProcess>((dir_.path() / "luxpose.db").string());
+    ASSERT_FALSE(server_->address().empty());
+  }
+  CommandResult Ctl(const std::vector<std::string>& args) {
+    return RunCtl(server_->address(), args);
+  }
+  json CtlJson(std::vector<std::string> args) {
+    args.push_back("--json");
+    CommandResult r = Ctl(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? json::parse(r.out) : json();
+  }
+  // A three-stop rig run whose second stop's frame shows no marker.
+  std::string RunWithABlankStop() {
+    const std::string dir = (dir_.path() / "rail").string();
+    std::string cmd = std::string(LUXPOSE_RIG_BIN) + " --out '" + dir +
+                      "' --z-from 300 --z-to 500 --z-step 100 > /dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0);
+    cv::Mat blank(720, 1280, CV_8UC1, cv::Scalar(128));
+    EXPECT_TRUE(cv::imwrite(dir + "/stop0001_f000.png", blank));
+    return dir;
+  }
+
+  testing::TempDir dir_;
+  std::unique_ptr<testing::ServerProcess> server_;
+};
+
+// A frame run with a stop that shows no marker: refused naming the stop's file and the
+// CLI's flag; with --skip-invalid stored, the stop's file named in text and JSON.
+TEST_F(CalibrationDayTest, AnUnreadableStopIsNamedByItsFileAndTheFlag) {
+  const std::string dir = RunWithABlankStop();
+  CtlJson({"camera", "add", "rig", "--intrinsics", dir + "/intrinsics.yml", "--marker-mm",
+           "40"});
+  CommandResult refused = Ctl({"upload", "rig", "--frames", dir});
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.err.find("sample 2 (stop0001_f000.png) frames:"), std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("--skip-invalid"), std::string::npos) << refused.err;
+  EXPECT_EQ(refused.err.find("skip_invalid"), std::string::npos) << refused.err;
+
+  CommandResult stored = Ctl({"upload", "rig", "--frames", dir, "--skip-invalid"});
+  EXPECT_EQ(stored.exit_code, 0) << stored.err;
+  EXPECT_NE(stored.out.find("2 samples accepted, 1 rejected"), std::string::npos)
+      << stored.out;
+  EXPECT_NE(stored.out.find("sample 2 (stop0001_f000.png) frames:"), std::string::npos)
+      << stored.out;
+  json again = CtlJson({"upload", "rig", "--frames", dir, "--skip-invalid"});
+  ASSERT_EQ(again["errors"].size(), 1u);
+  EXPECT_EQ(again["errors"][0]["row"], 2);
+  EXPECT_EQ(again["errors"][0]["files"], "stop0001_f000.png");
+  EXPECT_EQ(again["errors"][0]["field"], "frames");
+}
+
+// Out of range: the CLI names its own flag, not the request field.
+TEST_F(CalibrationDayTest, OutOfRangeNamesTheCliFlag) {
+  CtlJson({"camera", "add", "acteck"});
+  CtlJson({"upload", "acteck", DataPath("acteck_cw760.csv")});
+  CtlJson({"train", "acteck"});
+  CommandResult r = Ctl({"predict", "acteck", "--x", "-10.7", "--y", "33.3", "--z",
+                         "1200", "--lux", "185"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("OUT_OF_RANGE"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--allow-extrapolation"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("allow_extrapolation"), std::string::npos) << r.err;
+}
+
+// A second training does not move production: the CLI says where each alias points
+// and how to serve the new version; --json carries `activated` and the aliases.
+TEST_F(CalibrationDayTest, ASecondTrainingSaysProductionStaysOnTheFirst) {
+  CtlJson({"camera", "add", "acteck"});
+  CtlJson({"upload", "acteck", DataPath("acteck_cw760.csv")});
+  json first = CtlJson({"train", "acteck"});
+  EXPECT_EQ(first["activated"], true);
+  EXPECT_EQ(first["aliases"]["production"], 1);
+  CommandResult second = Ctl({"train", "acteck"});
+  EXPECT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_NE(second.out.find("production -> v1\n"), std::string::npos) << second.out;
+  EXPECT_NE(second.out.find("v2 does not serve production; to serve it: luxposectl "
+                            "models activate acteck 2"),
+            std::string::npos)
+      << second.out;
+  json third = CtlJson({"train", "acteck", "--activate"});
+  EXPECT_EQ(third["version"], 3);
+  EXPECT_EQ(third["activated"], true);
+  EXPECT_EQ(third["aliases"]["production"], 3);
+}
+
+// `camera get`: readable times, "none" before a model, the intrinsics and the marker.
+TEST_F(CalibrationDayTest, CameraGetIsReadable) {
+  const std::string dir = (dir_.path() / "rail").string();
+  std::string cmd = std::string(LUXPOSE_RIG_BIN) + " --out '" + dir +
+                    "' --z-from 300 --z-to 300 > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  CtlJson({"camera", "add", "rig", "--intrinsics", dir + "/intrinsics.yml", "--marker-mm",
+           "40", "--marker-id", "0"});
+  CommandResult r = Ctl({"camera", "get", "rig"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("serving version: none"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("intrinsics: 1280x720 px, fx 1000.00 fy 1000.00"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("marker: DICT_6X6_250, side 40.0 mm, tracks ids 0"),
+            std::string::npos)
+      << r.out;
+  const size_t created = r.out.find("created: 20");
+  ASSERT_NE(created, std::string::npos) << r.out;
+  EXPECT_EQ(r.out[created + 9 + 10], 'T') << r.out;  // 2026-12-21T...Z
+}
+
+}  // namespace
+}  // namespace luxpose
