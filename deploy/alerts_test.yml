@@ -79,7 +79,7 @@ tests:
           alias="production", held="true"}
         values: "0+2x60"
       # 10% of the predictions asked for lie outside the trained lux.
-      - series: luxpose_predictions_total{instance="a:9464", camera="cam-1", range="1"}
+      - series: luxpose_predictions_total{instance="a:9464", camera="cam-1", range="0"}
         values: "0+900x60"
       - series: >-
           luxpose_prediction_rejections_total{instance="a:9464",

@@ -241,7 +241,7 @@ void Metrics::OnRpc(const std::string& method, grpc::StatusCode code, double sec
 }
 
 void Metrics::OnPrediction(const std::string& camera_id, int range) {
-  predictions_.Add({{"camera", camera_id}, {"range", std::to_string(range + 1)}})
+  predictions_.Add({{"camera", camera_id}, {"range", std::to_string(range)}})
       .Increment();
 }
 
@@ -279,7 +279,7 @@ void Metrics::OnVersion(const ModelVersion& m) {
   }
   for (size_t r = 0; r < m.interval.by_range.size(); ++r) {
     const CoverageGroup& g = m.interval.by_range[r];
-    if (g.count > 0) set("range_" + std::to_string(r + 1), g.coverage);
+    if (g.count > 0) set("range_" + std::to_string(r), g.coverage);
   }
 }
 
@@ -292,7 +292,7 @@ void Metrics::OnVersionDeleted(const std::string& camera_id, int64_t version) {
   r2_.Remove(&r2_.Add({{"camera", camera_id}, {"version", v}}));
   quarantined_.Remove(&quarantined_.Add({{"camera", camera_id}, {"version", v}}));
   std::vector<std::string> groups = {"all", "depth_near", "depth_middle", "depth_far"};
-  for (size_t r = 1; r <= IntervalCalibration::kMaxGroups; ++r)
+  for (size_t r = 0; r < IntervalCalibration::kMaxGroups; ++r)
     groups.push_back("range_" + std::to_string(r));
   for (const std::string& group : groups) {
     coverage_.Remove(

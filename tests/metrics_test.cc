@@ -90,7 +90,7 @@ TEST_F(MetricsTest, ValuesMoveAsTheServerWorks) {
   EXPECT_EQ(Value(after, "luxpose_trainings_total{result=\"ok\"}"), 1);
   EXPECT_EQ(Value(after, "luxpose_training_duration_seconds_count"), 1);
   EXPECT_EQ(Value(after, "luxpose_production_version{camera=\"acteck\"}"), 1);
-  EXPECT_EQ(Value(after, "luxpose_predictions_total{camera=\"acteck\",range=\"3\"}"), 5);
+  EXPECT_EQ(Value(after, "luxpose_predictions_total{camera=\"acteck\",range=\"2\"}"), 5);
   EXPECT_EQ(
       Value(after, "luxpose_prediction_rejections_total{reason=\"outside_z_span\"}"), 1);
   EXPECT_EQ(
@@ -102,7 +102,7 @@ TEST_F(MetricsTest, ValuesMoveAsTheServerWorks) {
             "\"1\"}"),
       0.004027, 5e-7);
   for (const char* group :
-       {"all", "depth_near", "depth_middle", "depth_far", "range_1"}) {
+       {"all", "depth_near", "depth_middle", "depth_far", "range_0"}) {
     double coverage =
         Value(after, std::string("luxpose_interval_holdout_coverage_ratio{camera="
                                  "\"acteck\",group=\"") +
