@@ -6,7 +6,7 @@ target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_f
 # beside their JSON forms. fmt comes with spdlog (Debian's libspdlog-dev needs libfmt-dev).
 find_package(fmt CONFIG REQUIRED)
 add_executable(luxposectl luxposectl.cc text_output.cc cli/common.cc cli/camera.cc
-                          cli/runs.cc cli/train.cc cli/models.cc cli/predict.cc cli/health.cc
+                          cli/runs.cc cli/train.cc cli/models.cc cli/predict.cc cli/evaluate.cc cli/health.cc
                           cli/printables.cc cli/calibrate.cc cli/verify.cc cli/extrinsics.cc
                           cli/plan.cc)
 target_link_libraries(luxposectl PRIVATE luxpose_client luxpose_report luxpose_vision

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   AddTrainCommands(app, g);
   AddModelCommands(app, g);
   AddPredictCommands(app, g);
+  AddEvaluateCommand(app, g);
   AddVerifyCommands(app, g);
   AddPlanCommand(app, g);
   AddPrintCommands(app, g);

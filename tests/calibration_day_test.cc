@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -86,6 +88,47 @@ TEST_F(CalibrationDayTest, OutOfRangeNamesTheCliFlag) {
   EXPECT_NE(r.err.find("OUT_OF_RANGE"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--allow-extrapolation"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("allow_extrapolation"), std::string::npos) << r.err;
+}
+
+// evaluate goes through every row: a row outside what the version was tested on is
+// listed as refused with its reason and counted; with --allow-extrapolation answered and
+// marked extrapolated.
+TEST_F(CalibrationDayTest, EvaluateListsRefusedRowsAndGoesOn) {
+  CtlJson({"camera", "add", "acteck"});
+  CtlJson({"upload", "acteck", DataPath("acteck_cw760.csv")});
+  CtlJson({"train", "acteck"});
+  std::ifstream in(DataPath("acteck_cw760.csv"));
+  std::string csv((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(
+      csv.substr(0, csv.find('\n')),
+      "true_x_mm,true_y_mm,true_z_mm,measured_x_mm,measured_y_mm,measured_z_mm,lux");
+  const std::string path = (dir_.path() / "with_far.csv").string();
+  std::ofstream(path) << csv << "0,0,1300,-10.7,33.3,1500,185\n";
+
+  CommandResult text = Ctl({"evaluate", "acteck", path});
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("refused: OUT_OF_RANGE: measurement"), std::string::npos)
+      << text.out;
+  EXPECT_NE(text.out.find(", 1 refused\n"), std::string::npos) << text.out;
+
+  json j = CtlJson({"evaluate", "acteck", path});
+  EXPECT_EQ(j["refused"], 1);
+  EXPECT_EQ(j["extrapolated"], 0);
+  const json& rows = j["predictions"];
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_EQ(j["answered"].get<size_t>(), rows.size() - 1);
+  EXPECT_TRUE(rows[0]["refused"].is_null());
+  EXPECT_NE(rows.back()["refused"].get<std::string>().find("OUT_OF_RANGE"),
+            std::string::npos);
+  EXPECT_EQ(rows.back()["true_z_mm"], 1300);
+
+  json anyway = CtlJson({"evaluate", "acteck", path, "--allow-extrapolation"});
+  EXPECT_EQ(anyway["refused"], 0);
+  EXPECT_EQ(anyway["extrapolated"], 1);
+  EXPECT_EQ(anyway["predictions"].back()["extrapolated"], true);
+  CommandResult marked = Ctl({"evaluate", "acteck", path, "--allow-extrapolation"});
+  EXPECT_NE(marked.out.find("  extrapolated\n"), std::string::npos) << marked.out;
+  EXPECT_NE(marked.out.find(", 1 extrapolated\n"), std::string::npos) << marked.out;
 }
 
 // A second training does not move production: the CLI says where each alias points

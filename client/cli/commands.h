@@ -19,8 +19,10 @@ void AddRunCommands(CLI::App& app, Globals& globals);
 void AddTrainCommands(CLI::App& app, Globals& globals);
 // models (list, show, diff, delete, activate, rollback, export, import).
 void AddModelCommands(CLI::App& app, Globals& globals);
-// predict, evaluate, detect.
+// predict, detect.
 void AddPredictCommands(CLI::App& app, Globals& globals);
+// evaluate.
+void AddEvaluateCommand(CLI::App& app, Globals& globals);
 // verify, drift.
 void AddVerifyCommands(CLI::App& app, Globals& globals);
 // health.
