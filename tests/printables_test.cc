@@ -144,6 +144,24 @@ TEST(Printables, CalibrateIntrinsicsFromRigBoardViews) {
   r = RunCtl("127.0.0.1:1", {"calibrate-intrinsics", "--frames", few, "--out", out,
                              "--squares", "7by5"});
   EXPECT_NE(r.err.find("COLSxROWS"), std::string::npos) << r.err;
+
+  // The views of a 7x5 board calibrated as 9x6: refused, exit 1, nothing written.
+  const std::string wrong = (dir.path() / "wrong.yml").string();
+  r = RunCtl("127.0.0.1:1", {"calibrate-intrinsics", "--squares", "9x6", "--frames",
+                             views, "--out", wrong});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("INVALID_ARGUMENT: the views do not calibrate: RMS"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("wrong.yml not written"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(wrong));
+
+  // --fix-k3: k3 is 0 in the file.
+  json held = Make({"calibrate-intrinsics", "--frames", views, "--out", out, "--fix-k3"});
+  EXPECT_LT(held["rms_px"].get<double>(), 0.5);
+  auto k3_held = vision::ReadIntrinsicsYaml(out);
+  ASSERT_TRUE(k3_held.ok()) << k3_held.status().ToString();
+  EXPECT_EQ(k3_held->Coefficient(4), 0);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "vision/intrinsics_calibration.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -107,10 +108,37 @@ Intrinsics FromMatrices(const cv::Mat& k, const cv::Mat& d, cv::Size size) {
   return in;
 }
 
+// INVALID_ARGUMENT unless the fit is a calibration (see kMaxFitRmsPx, kFocalRange).
+Status CheckPlausible(const IntrinsicsFit& fit) {
+  const Intrinsics& in = fit.intrinsics;
+  const double side = std::max(in.width, in.height);
+  auto focal_ok = [&](double f) {
+    return f >= kFocalRange[0] * side && f <= kFocalRange[1] * side;
+  };
+  const bool square = in.fx <= 2 * in.fy && in.fy <= 2 * in.fx;
+  if (fit.rms_px <= kMaxFitRmsPx && focal_ok(in.fx) && focal_ok(in.fy) && square) {
+    return Status::Ok();
+  }
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "the views do not calibrate: RMS reprojection error %.2f px (a "
+                "calibration has at most %.1f), fx %.2f, fy %.2f px for %dx%d images "
+                "(plausible: %.0f to %.0f px); most likely the board given (--board, "
+                "--squares, --square-mm, --marker-mm, --dictionary) is not the one in "
+                "the views",
+                fit.rms_px, kMaxFitRmsPx, in.fx, in.fy, in.width, in.height,
+                kFocalRange[0] * side, kFocalRange[1] * side);
+  return InvalidArgument(text);
+}
+
 }  // namespace
 
 Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
-                                          const std::vector<CalibrationView>& views) {
+                                          const std::vector<CalibrationView>& views,
+                                          const LensModelChoice& lens) {
+  if (lens.fix_k3 && lens.rational) {
+    return InvalidArgument("fix k3 or fit the rational model, not both");
+  }
   LUXPOSE_RETURN_IF_ERROR(CheckBoard(board));
   LUXPOSE_RETURN_IF_ERROR(CheckSizes(views));
   bool charuco = board.kind == "charuco";
@@ -135,18 +163,20 @@ Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
   if (fit.views_used < kMinCalibrationViews) return TooFew(fit.views, fit.views_used);
 
   cv::Size size = views[0].gray.size();
+  const int flags = (lens.fix_k3 ? cv::CALIB_FIX_K3 : 0) |
+                    (lens.rational ? cv::CALIB_RATIONAL_MODEL : 0);
   cv::Mat k, d, per_view;
   std::vector<cv::Mat> rvecs, tvecs;
   try {
     if (charuco) {
       fit.rms_px = cv::aruco::calibrateCameraCharuco(
           found.corners, found.ids, charuco_board, size, k, d, rvecs, tvecs,
-          cv::noArray(), cv::noArray(), per_view);
+          cv::noArray(), cv::noArray(), per_view, flags);
     } else {
       std::vector<std::vector<cv::Point3f>> object(found.corners.size(),
                                                    ChessboardPoints(board));
       fit.rms_px = cv::calibrateCamera(object, found.corners, size, k, d, rvecs, tvecs,
-                                       cv::noArray(), cv::noArray(), per_view);
+                                       cv::noArray(), cv::noArray(), per_view, flags);
     }
   } catch (const cv::Exception& e) {
     return InvalidArgument("the views do not calibrate: " + e.err.substr(0, 200));
@@ -157,6 +187,7 @@ Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
   for (size_t j = 0; j < found.view_of.size(); ++j)
     fit.views[found.view_of[j]].error_px = per_view.at<double>(static_cast<int>(j));
   fit.intrinsics = FromMatrices(k, d.reshape(1, 1), size);
+  LUXPOSE_RETURN_IF_ERROR(CheckPlausible(fit));
   return fit;
 }
 

@@ -1,6 +1,7 @@
 // Intrinsics calibration from views of a printed board (see board_image.h): ChArUco
 // through OpenCV 4.6's cv::aruco::calibrateCameraCharuco, a chessboard through
-// cv::calibrateCamera. The camera matrix and OpenCV's 5-term distortion.
+// cv::calibrateCamera. The camera matrix and OpenCV's 5-term distortion (k3 may be held
+// at 0, or the rational model's 8 terms fitted), refused when the fit is no calibration.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -37,9 +38,26 @@ struct IntrinsicsFit {
 inline constexpr int kMinBoardCorners = 6;
 inline constexpr int kMinCalibrationViews = 4;
 
-// INVALID_ARGUMENT for a bad board, views of different sizes, or too few views with
-// enough corners (the message says how many each view had).
+// The lens model fitted: OpenCV's 5 terms (k1 k2 p1 p2 k3) by default; k3 held at 0 for
+// a lens where it runs away on views that do not reach the image's corners; the
+// rational model's 8 terms for a wide lens.
+struct LensModelChoice {
+  bool fix_k3 = false;
+  bool rational = false;
+};
+
+// A fit is a calibration only with an RMS reprojection error of at most kMaxFitRmsPx
+// and focal lengths within kFocalRange times the image's larger side (fields of view
+// from about 3 to 160 degrees), fx and fy within 2x of each other.
+inline constexpr double kMaxFitRmsPx = 1.0;
+inline constexpr double kFocalRange[2] = {0.1, 20.0};
+
+// INVALID_ARGUMENT for a bad board, views of different sizes, too few views with enough
+// corners (the message says how many each view had), or a fit that is no calibration
+// (the message gives its RMS and focal lengths and the likely cause: the board's
+// geometry given does not match the printed one).
 Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
-                                          const std::vector<CalibrationView>& views);
+                                          const std::vector<CalibrationView>& views,
+                                          const LensModelChoice& lens = {});
 
 }  // namespace luxpose::vision

@@ -82,6 +82,40 @@ TEST(IntrinsicsCalibration, RefusesTooFewViewsAndSaysWhatEachHad) {
             Code::kInvalidArgument);
 }
 
+// Views of a 7x5 ChArUco board calibrated as a 9x6 one: refused, naming the RMS, the
+// focal lengths and the likely cause, instead of a file of nonsense.
+TEST(IntrinsicsCalibration, AWrongBoardIsRefused) {
+  vision::BoardSpec printed;  // 7x5
+  auto views = Views(Webcam(), printed, 8);
+  vision::BoardSpec given = printed;
+  given.squares_x = 9;
+  given.squares_y = 6;
+  auto fit = vision::CalibrateIntrinsics(given, views);
+  ASSERT_FALSE(fit.ok()) << "fx " << fit->intrinsics.fx << " rms " << fit->rms_px;
+  EXPECT_EQ(fit.status().code(), Code::kInvalidArgument);
+  EXPECT_NE(fit.status().message().find("the views do not calibrate: RMS"),
+            std::string::npos)
+      << fit.status().message();
+  EXPECT_NE(fit.status().message().find("--squares"), std::string::npos);
+  std::printf("7x5 views as 9x6: %s\n", fit.status().message().c_str());
+}
+
+// --fix-k3 holds k3 at 0; --rational fits 8 terms; both at once are refused.
+TEST(IntrinsicsCalibration, K3CanBeHeldAndTheRationalModelFitted) {
+  vision::BoardSpec board;
+  auto views = Views(Webcam(), board, 12);
+  auto held = vision::CalibrateIntrinsics(board, views, {.fix_k3 = true});
+  ASSERT_TRUE(held.ok()) << held.status().ToString();
+  EXPECT_EQ(held->intrinsics.Coefficient(4), 0);
+  ExpectRecovered(*held, Webcam());
+  auto rational = vision::CalibrateIntrinsics(board, views, {.rational = true});
+  ASSERT_TRUE(rational.ok()) << rational.status().ToString();
+  EXPECT_GE(rational->intrinsics.distortion.size(), 8u);  // OpenCV writes 14
+  EXPECT_NEAR(rational->intrinsics.fx / Webcam().fx, 1, 0.01);
+  EXPECT_EQ(vision::CalibrateIntrinsics(board, views, {true, true}).status().code(),
+            Code::kInvalidArgument);
+}
+
 TEST(IntrinsicsYaml, ReadsWhatRosCameraCalibrationWrites) {
   const std::string ros =
       "image_width: 640\n"

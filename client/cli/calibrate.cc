@@ -20,6 +20,7 @@ struct CalibrateOptions {
   std::string squares = "7x5";
   std::string frames_dir;
   std::string out;
+  vision::LensModelChoice lens;
 };
 
 bool IsImageFile(const fs::path& p) {
@@ -102,8 +103,11 @@ int Calibrate(const Globals& g, CalibrateOptions o) {
   if (Status s = vision::CheckBoard(o.board); !s.ok()) return Fail(s);
   auto views = ReadViews(o.frames_dir);
   if (!views.ok()) return Fail(views.status());
-  auto fit = vision::CalibrateIntrinsics(o.board, *views);
-  if (!fit.ok()) return Fail(fit.status());
+  auto fit = vision::CalibrateIntrinsics(o.board, *views, o.lens);
+  if (!fit.ok()) {
+    return Fail(Status(fit.status().code(),
+                       fit.status().message() + "; " + o.out + " not written"));
+  }
   std::ofstream file(o.out, std::ios::binary | std::ios::trunc);
   file << vision::IntrinsicsToYaml(fit->intrinsics);
   if (!file.flush()) return Fail(InvalidArgument("cannot write " + o.out));
@@ -134,6 +138,11 @@ void AddCalibrateCommand(CLI::App& app, Globals& g) {
   cmd->add_option("--frames", o->frames_dir, "folder of board views (.png, .jpg)")
       ->required();
   cmd->add_option("--out", o->out, "intrinsics YAML to write")->required();
+  cmd->add_flag("--fix-k3", o->lens.fix_k3,
+                "hold k3 at 0 (a lens where it runs away: views short of the corners)");
+  cmd->add_flag(
+      "--rational", o->lens.rational,
+      "fit the rational model's 8 terms (k1 k2 p1 p2 k3 k4 k5 k6; wide lenses)");
   OnParsed(cmd, g, [&g, o](Client&) { return Calibrate(g, *o); });
 }
 
