@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
@@ -13,6 +15,7 @@
 #include "tests/test_support.h"
 #include "vision/detector.h"
 #include "vision/intrinsics_yaml.h"
+#include "vision/png_dpi.h"
 
 namespace luxpose {
 namespace {
@@ -62,7 +65,9 @@ TEST(Printables, BoardsHaveTheirSquaresAndMarkers) {
   std::string charuco = (dir.path() / "charuco.png").string();
   json j = Make({"make-board", "--board", "charuco", "--squares", "7x5", "--square-mm",
                  "40", "--marker-mm", "30", "--dictionary", "DICT_6X6_250", "--dpi",
-                 "127", "--out", charuco});
+                 "127", "--page", "a3", "--out", charuco});
+  EXPECT_EQ(j["page"], "a3");
+  EXPECT_DOUBLE_EQ(j["square_mm"].get<double>(), 40);
   // 127 dpi: 5 px per mm, 200 px per square, a square of margin each side.
   EXPECT_EQ(j["width_px"], 9 * 200);
   EXPECT_EQ(j["height_px"], 7 * 200);
@@ -79,6 +84,48 @@ TEST(Printables, BoardsHaveTheirSquaresAndMarkers) {
   cv::Mat board = cv::imread(chess, cv::IMREAD_GRAYSCALE);
   std::vector<cv::Point2f> inner;
   EXPECT_TRUE(cv::findChessboardCorners(board, cv::Size(8, 5), inner));
+}
+
+// The PNG carries its dpi (a pHYs chunk, read back here and by OpenCV), and the size
+// reported is the size drawn: cells are whole pixels.
+TEST(Printables, PngsCarryTheirDpiAndTheTrueSize) {
+  testing::TempDir dir;
+  const std::string out = (dir.path() / "m.png").string();
+  json j = Make({"make-marker", "--dictionary", "DICT_4X4_50", "--mm", "40", "--dpi",
+                 "300", "--out", out});
+  std::ifstream in(out, std::ios::binary);
+  const std::string png((std::istreambuf_iterator<char>(in)),
+                        std::istreambuf_iterator<char>());
+  EXPECT_NEAR(vision::PngDpi(png), 300, 0.01);
+  EXPECT_FALSE(cv::imread(out, cv::IMREAD_GRAYSCALE).empty());
+  // 40 mm / 6 cells at 300 dpi: 78.74 px, drawn as 79 px cells: 40.13 mm.
+  EXPECT_NEAR(j["border_mm"].get<double>(), 6 * 79 / (300 / 25.4), 1e-9);
+  EXPECT_NEAR(j["border_mm"].get<double>(), 40.13, 0.005);
+  testing::CommandResult text =
+      RunCtl("127.0.0.1:1", {"make-marker", "--dictionary", "DICT_4X4_50", "--out", out});
+  EXPECT_NE(text.out.find("40.13 mm border"), std::string::npos) << text.out;
+}
+
+// The documented 7x5 board of 40 mm squares (360 x 280 mm with its margin) fits neither
+// A4 (the default) nor Letter: refused with the largest square that fits; A3 takes it.
+TEST(Printables, ABoardMustFitItsPage) {
+  testing::TempDir dir;
+  const std::string out = (dir.path() / "b.png").string();
+  testing::CommandResult r = RunCtl("127.0.0.1:1", {"make-board", "--out", out});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("does not fit a4 (210 x 297 mm); the largest square that fits is "
+                       "30 mm"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  r = RunCtl("127.0.0.1:1", {"make-board", "--page", "letter", "--out", out});
+  EXPECT_NE(r.err.find("the largest square that fits is 30.8 mm"), std::string::npos)
+      << r.err;
+  r = RunCtl("127.0.0.1:1", {"make-board", "--page", "b5", "--out", out});
+  EXPECT_NE(r.err.find("not one of a4, letter, a3"), std::string::npos) << r.err;
+  json a4 = Make({"make-board", "--square-mm", "30", "--marker-mm", "22", "--out", out});
+  EXPECT_EQ(a4["page"], "a4");
+  Make({"make-board", "--page", "a3", "--out", out});
 }
 
 TEST(Printables, BadBoardsAndMarkersAreRefusedWithWhatIsAccepted) {

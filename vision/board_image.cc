@@ -35,6 +35,59 @@ cv::Mat Chessboard(const BoardSpec& b, int square_px) {
 
 double PxPerMm(double dpi) { return dpi / 25.4; }
 
+namespace {
+
+int SquarePx(double square_mm, double dpi) {
+  return static_cast<int>(std::lround(square_mm * PxPerMm(dpi)));
+}
+
+int CellPx(const Dictionary& d, double side_mm, double dpi) {
+  return std::max(1,
+                  static_cast<int>(std::lround(side_mm / d.border_cells * PxPerMm(dpi))));
+}
+
+}  // namespace
+
+double PrintedSquareMm(const BoardSpec& board, double dpi) {
+  return SquarePx(board.square_mm, dpi) / PxPerMm(dpi);
+}
+
+Result<double> PrintedBorderMm(const std::string& dictionary, double side_mm,
+                               double dpi) {
+  LUXPOSE_ASSIGN_OR_RETURN(Dictionary d, FindDictionary(dictionary));
+  return CellPx(d, side_mm, dpi) * d.border_cells / PxPerMm(dpi);
+}
+
+Result<Page> FindPage(const std::string& name) {
+  for (const Page& p :
+       {Page{"a4", 210, 297}, Page{"letter", 215.9, 279.4}, Page{"a3", 297, 420}}) {
+    if (p.name == name) return p;
+  }
+  return InvalidArgument("page '" + name.substr(0, 16) +
+                         "' is not one of a4, letter, a3");
+}
+
+Status CheckFitsOnPage(const BoardSpec& b, const Page& page) {
+  const double cols = b.squares_x + 2, rows = b.squares_y + 2;  // with the margin
+  auto fits = [&](double w, double h) {
+    return cols * b.square_mm <= w && rows * b.square_mm <= h;
+  };
+  if (fits(page.width_mm, page.height_mm) || fits(page.height_mm, page.width_mm)) {
+    return Status::Ok();
+  }
+  const double largest = std::max(std::min(page.width_mm / cols, page.height_mm / rows),
+                                  std::min(page.height_mm / cols, page.width_mm / rows));
+  return InvalidArgument(
+      "the board (" + ShowNumber(cols * b.square_mm, 5) + " x " +
+      ShowNumber(rows * b.square_mm, 5) +
+      " mm with its one-square margin) does not fit " + page.name + " (" +
+      ShowNumber(page.width_mm, 5) + " x " + ShowNumber(page.height_mm, 5) +
+      " mm); the largest square that fits is " +
+      ShowNumber(std::floor(largest * 10) / 10, 5) + " mm (--square-mm" +
+      (b.kind == "charuco" ? ", with a smaller --marker-mm" : "") +
+      "), or a larger --page");
+}
+
 Status ParseSquares(const std::string& text, BoardSpec& board) {
   int x = 0, y = 0;
   char sep = 0, extra = 0;
@@ -84,7 +137,7 @@ Status CheckBoard(const BoardSpec& b) {
 Result<cv::Mat> DrawBoard(const BoardSpec& b, double dpi) {
   LUXPOSE_RETURN_IF_ERROR(CheckBoard(b));
   LUXPOSE_RETURN_IF_ERROR(CheckDpi(dpi));
-  int square_px = static_cast<int>(std::lround(b.square_mm * PxPerMm(dpi)));
+  const int square_px = SquarePx(b.square_mm, dpi);
   if (b.kind == "chessboard") return Chessboard(b, square_px);
   auto dict = cv::aruco::getPredefinedDictionary(*DictionaryId(b.dictionary));
   auto board = cv::aruco::CharucoBoard::create(b.squares_x, b.squares_y,
@@ -104,8 +157,7 @@ Result<cv::Mat> DrawPrintableMarker(const std::string& dictionary, int id, doubl
                            " mm is not accepted; accepted: 5 to 2000 mm");
   }
   LUXPOSE_ASSIGN_OR_RETURN(Dictionary d, FindDictionary(dictionary));
-  int cell_px =
-      std::max(1, static_cast<int>(std::lround(side_mm / d.border_cells * PxPerMm(dpi))));
+  const int cell_px = CellPx(d, side_mm, dpi);
   LUXPOSE_ASSIGN_OR_RETURN(cv::Mat marker, DrawMarkerImage(d, id, cell_px));
   cv::Mat out;
   cv::copyMakeBorder(marker, out, cell_px, cell_px, cell_px, cell_px, cv::BORDER_CONSTANT,

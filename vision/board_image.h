@@ -36,4 +36,23 @@ Result<cv::Mat> DrawBoard(const BoardSpec& board, double dpi);
 Result<cv::Mat> DrawPrintableMarker(const std::string& dictionary, int id, double side_mm,
                                     double dpi);
 
+// What a drawing really measures printed at `dpi`: its cells and squares are whole
+// pixels, so a 40 mm DICT_4X4_50 border at 300 dpi is 40.13 mm (79 px cells of 6.688 mm).
+double PrintedSquareMm(const BoardSpec& board, double dpi);
+Result<double> PrintedBorderMm(const std::string& dictionary, double side_mm, double dpi);
+
+// A sheet of paper, portrait.
+struct Page {
+  std::string name;
+  double width_mm = 0, height_mm = 0;
+};
+
+// "a4" (210 x 297 mm), "letter" (215.9 x 279.4), "a3" (297 x 420); INVALID_ARGUMENT
+// naming those for another.
+Result<Page> FindPage(const std::string& name);
+
+// INVALID_ARGUMENT unless the board with its one-square margin fits `page` upright or
+// turned, naming its size and the largest square (to 0.1 mm) that would fit.
+Status CheckFitsOnPage(const BoardSpec& board, const Page& page);
+
 }  // namespace luxpose::vision

@@ -1,10 +1,11 @@
 // make-marker, make-board: images an operator prints, at their true size for a given
 // dpi. Local: no server is called.
-#include <opencv2/imgcodecs.hpp>
+#include <fstream>
 
 #include "client/cli/commands.h"
 #include "client/text_output.h"
 #include "vision/board_image.h"
+#include "vision/png_dpi.h"
 
 namespace luxpose::cli {
 namespace {
@@ -19,47 +20,63 @@ struct PrintOptions {
   // make-board
   vision::BoardSpec board;
   std::string squares = "7x5";
+  std::string page = "a4";
 };
 
+// Writes `image` as a PNG that carries its dpi (pHYs), and says what it measures.
+// `printed`: the JSON fields of the true sizes of what was drawn.
 int Write(const Globals& g, const cv::Mat& image, const PrintOptions& o,
-          const std::string& what) {
-  if (!cv::imwrite(o.out, image)) {
-    return Fail(InvalidArgument("cannot write " + o.out + " (give a .png path)"));
-  }
+          const std::string& what, const nlohmann::json& printed) {
+  auto png = vision::EncodePngWithDpi(image, o.dpi);
+  if (!png.ok()) return Fail(png.status());
+  std::ofstream file(o.out, std::ios::binary | std::ios::trunc);
+  file << *png;
+  if (!file.flush()) return Fail(InvalidArgument("cannot write " + o.out));
   double width_mm = image.cols / vision::PxPerMm(o.dpi);
   double height_mm = image.rows / vision::PxPerMm(o.dpi);
   if (g.json) {
-    return PrintJson({{"file", o.out},
-                      {"what", what},
-                      {"width_px", image.cols},
-                      {"height_px", image.rows},
-                      {"dpi", o.dpi},
-                      {"width_mm", width_mm},
-                      {"height_mm", height_mm}}),
-           0;
+    nlohmann::json j = {{"file", o.out},          {"what", what},
+                        {"width_px", image.cols}, {"height_px", image.rows},
+                        {"dpi", o.dpi},           {"width_mm", width_mm},
+                        {"height_mm", height_mm}};
+    j.update(printed);
+    return PrintJson(j), 0;
   }
-  Print("wrote {}: {}, {}x{} px; print at {:g} dpi, no scaling: {:.1f} x {:.1f} mm\n",
-        o.out, what, image.cols, image.rows, o.dpi, width_mm, height_mm);
+  Print(
+      "wrote {}: {}, {}x{} px at {:g} dpi (written into the PNG); print with no scaling: "
+      "{:.2f} x {:.2f} mm\n",
+      o.out, what, image.cols, image.rows, o.dpi, width_mm, height_mm);
   return 0;
 }
 
 int MakeMarker(const Globals& g, const PrintOptions& o) {
   auto image = vision::DrawPrintableMarker(o.dictionary, o.id, o.side_mm, o.dpi);
   if (!image.ok()) return Fail(image.status());
+  const double border = *vision::PrintedBorderMm(o.dictionary, o.side_mm, o.dpi);
   return Write(g, *image, o,
-               fmt::format("{} marker {}, {:g} mm border with a one-cell quiet zone",
-                           o.dictionary, o.id, o.side_mm));
+               fmt::format("{} marker {}, {:.2f} mm border (asked {:g}: cells are whole "
+                           "pixels) with a one-cell quiet zone",
+                           o.dictionary, o.id, border, o.side_mm),
+               {{"border_mm", border}});
 }
 
 int MakeBoard(const Globals& g, PrintOptions o) {
   if (Status s = vision::ParseSquares(o.squares, o.board); !s.ok()) return Fail(s);
+  if (Status s = vision::CheckBoard(o.board); !s.ok()) return Fail(s);
+  auto page = vision::FindPage(o.page);
+  if (!page.ok()) return Fail(page.status());
+  if (Status s = vision::CheckFitsOnPage(o.board, *page); !s.ok()) return Fail(s);
   auto image = vision::DrawBoard(o.board, o.dpi);
   if (!image.ok()) return Fail(image.status());
-  std::string what = fmt::format("{} {}x{}, {:g} mm squares", o.board.kind,
-                                 o.board.squares_x, o.board.squares_y, o.board.square_mm);
+  const double square = vision::PrintedSquareMm(o.board, o.dpi);
+  std::string what = fmt::format("{} {}x{}, {:.2f} mm squares", o.board.kind,
+                                 o.board.squares_x, o.board.squares_y, square);
   if (o.board.kind == "charuco")
-    what += fmt::format(", {:g} mm {} markers", o.board.marker_mm, o.board.dictionary);
-  return Write(g, *image, o, what);
+    what +=
+        fmt::format(", {:.2f} mm {} markers",
+                    square * o.board.marker_mm / o.board.square_mm, o.board.dictionary);
+  what += ", fits " + page->name;
+  return Write(g, *image, o, what, {{"square_mm", square}, {"page", page->name}});
 }
 
 }  // namespace
@@ -85,6 +102,10 @@ void AddPrintCommands(CLI::App& app, Globals& g) {
   board->add_option("--dictionary", o->board.dictionary, "ChArUco only")
       ->capture_default_str();
   board->add_option("--dpi", o->dpi)->capture_default_str();
+  board
+      ->add_option("--page", o->page,
+                   "a4, letter or a3: the board must fit it, upright or turned")
+      ->capture_default_str();
   board->add_option("--out", o->out, "PNG file")->required();
   OnParsed(board, g, [&g, o](Client&) { return MakeBoard(g, *o); });
 }
