@@ -191,6 +191,21 @@ TEST_F(MonitoringTest, VerifyAndDriftThroughTheCli) {
   auto many = testing::RunCtl(server_->address(), {"verify", "cam", "--csv", run});
   ASSERT_EQ(many.exit_code, 0) << many.err;
   EXPECT_NE(many.out.find("production (version 1): z "), std::string::npos) << many.out;
+  // It ends with a summary: the count, and per alias answered, live MAE and refused.
+  EXPECT_NE(many.out.find("summary: 41 verifications\n  production (v1): "),
+            std::string::npos)
+      << many.out;
+  EXPECT_NE(many.out.find("answered, live MAE "), std::string::npos) << many.out;
+  auto many_json =
+      testing::RunCtl(server_->address(), {"verify", "cam", "--csv", run, "--json"});
+  ASSERT_EQ(many_json.exit_code, 0) << many_json.err;
+  json summary = json::parse(many_json.out)["summary"];
+  EXPECT_EQ(summary["count"], 41);
+  const json& production = summary["by_alias"]["production"];
+  EXPECT_EQ(production["version"], 1);
+  EXPECT_EQ(production["answered"].get<int>() + production["refused"].get<int>(), 41);
+  EXPECT_TRUE(production["live_mae_mm"].is_number());
+  EXPECT_TRUE(production["refused_by_reason"].is_object());
   auto drift = testing::RunCtl(server_->address(), {"drift", "cam", "--json"});
   ASSERT_EQ(drift.exit_code, 0) << drift.err;
   j = json::parse(drift.out);
@@ -200,11 +215,11 @@ TEST_F(MonitoringTest, VerifyAndDriftThroughTheCli) {
                           "z_span_mm", "trained_lux_span", "trained_z_span_mm"}) {
     EXPECT_TRUE(j["versions"][0].contains(key)) << key;
   }
-  EXPECT_EQ(j["versions"][0]["verifications"], 42);
+  EXPECT_EQ(j["versions"][0]["verifications"], 83);
   auto text =
       testing::RunCtl(server_->address(), {"drift", "cam", "--since", "2026-01-01"});
   ASSERT_EQ(text.exit_code, 0) << text.err;
-  EXPECT_NE(text.out.find("version 1 (production): 42 verifications"), std::string::npos)
+  EXPECT_NE(text.out.find("version 1 (production): 83 verifications"), std::string::npos)
       << text.out;
   auto bad =
       testing::RunCtl(server_->address(), {"drift", "cam", "--since", "yesterday"});

@@ -1,5 +1,7 @@
 // verify, drift: measurements of known truth judged by every live version, and what
 // they reveal about each version over time.
+#include <cmath>
+#include <map>
 #include <memory>
 
 #include "client/cli/commands.h"
@@ -53,10 +55,70 @@ Result<std::vector<Verification>> Asked(const VerifyOptions& o) {
   return std::vector<Verification>{v};
 }
 
+// One alias's record over a --csv file's verifications.
+struct AliasTally {
+  int64_t version = 0;
+  int answered = 0, refused = 0;
+  double abs_z_error = 0;
+  std::map<std::string, int> refused_by_reason;
+};
+
+// What a refusal was about: "outside in lux" (the field the measurement left), or its
+// first 60 characters.
+std::string ReasonKey(const std::string& refusal) {
+  static const std::string kIn = ", in ";
+  if (size_t at = refusal.find(kIn); at != std::string::npos) {
+    size_t end = refusal.find(' ', at + kIn.size());
+    return "outside in " + refusal.substr(at + kIn.size(), end - at - kIn.size());
+  }
+  return refusal.substr(0, 60);
+}
+
+void Tally(const v1::VerifyResponse& r, std::map<std::string, AliasTally>& by_alias) {
+  for (const auto& a : r.answers()) {
+    AliasTally& t = by_alias[a.alias()];
+    t.version = a.version();
+    if (a.answered()) {
+      ++t.answered;
+      t.abs_z_error += std::abs(a.z_error_mm());
+    } else {
+      ++t.refused;
+      ++t.refused_by_reason[ReasonKey(a.refusal())];
+    }
+  }
+}
+
+json SummaryJson(size_t count, const std::map<std::string, AliasTally>& by_alias) {
+  json aliases = json::object();
+  for (const auto& [alias, t] : by_alias) {
+    aliases[alias] = {
+        {"version", t.version},
+        {"answered", t.answered},
+        {"refused", t.refused},
+        {"refused_by_reason", t.refused_by_reason},
+        {"live_mae_mm", t.answered ? json(t.abs_z_error / t.answered) : json(nullptr)}};
+  }
+  return {{"count", count}, {"by_alias", aliases}};
+}
+
+void PrintSummary(size_t count, const std::map<std::string, AliasTally>& by_alias) {
+  Print("summary: {} verifications\n", count);
+  for (const auto& [alias, t] : by_alias) {
+    std::string reasons;
+    for (const auto& [reason, n] : t.refused_by_reason)
+      reasons += fmt::format("{}{} {}", reasons.empty() ? "" : ", ", reason, n);
+    Print("  {} (v{}): {} answered, live MAE {}, {} refused{}\n", alias, t.version,
+          t.answered,
+          t.answered ? fmt::format("{:.3f} mm", t.abs_z_error / t.answered) : "-",
+          t.refused, reasons.empty() ? "" : " (" + reasons + ")");
+  }
+}
+
 int Verify(const VerifyOptions& o, const Globals& g, Client& client) {
   auto asked = Asked(o);
   if (!asked.ok()) return Fail(asked.status());
   json all = json::array();
+  std::map<std::string, AliasTally> by_alias;
   for (size_t i = 0; i < asked->size(); ++i) {
     auto r = client.Verify(RequestOf(o, (*asked)[i]));
     if (!r.ok()) {
@@ -67,13 +129,23 @@ int Verify(const VerifyOptions& o, const Globals& g, Client& client) {
                                         std::to_string(i) +
                                         " stored before it): " + r.status().message()));
     }
+    Tally(*r, by_alias);
     if (g.json) {
       all.push_back(ToJson(*r));
     } else {
       PrintVerification(*r, (*asked)[i].true_z_mm);
     }
   }
-  if (g.json) PrintJson(o.csv.empty() ? all[0] : json{{"verifications", all}});
+  if (o.csv.empty()) {
+    if (g.json) PrintJson(all[0]);
+    return 0;
+  }
+  if (g.json) {
+    PrintJson(
+        {{"verifications", all}, {"summary", SummaryJson(asked->size(), by_alias)}});
+  } else {
+    PrintSummary(asked->size(), by_alias);
+  }
   return 0;
 }
 
