@@ -188,8 +188,9 @@ Result<v1::Frame> FrameFromFile(const std::string& path) {
   return frame;
 }
 
-Result<v1::UploadRunResponse> Client::UploadFrameRun(
-    const v1::RunHeader& header, const std::vector<FrameStop>& stops) {
+Result<v1::UploadRunResponse> Client::UploadFrameRun(const v1::RunHeader& header,
+                                                     const std::vector<FrameStop>& stops,
+                                                     const UploadProgress& on_sent) {
   auto ctx = Context();
   v1::UploadRunResponse resp;
   auto writer = calibration_->UploadRun(ctx.get(), &resp);
@@ -211,6 +212,7 @@ Result<v1::UploadRunResponse> Client::UploadFrameRun(
       *p->add_frames() = std::move(frame).value();
     }
     open = writer->Write(msg);
+    if (open && on_sent) on_sent(i + 1, stops.size());
   }
   if (open) writer->Write(EndOf(stops.size()));
   writer->WritesDone();

@@ -7,6 +7,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -62,9 +63,12 @@ class Client {
   Result<v1::UploadRunResponse> UploadRun(const v1::RunHeader& header,
                                           const std::vector<Sample>& samples);
   // Streams a run of frame stops, one stop per message, reading each stop's files as
-  // it goes (a whole run is never in memory).
+  // it goes (a whole run is never in memory). `on_sent`, when given, is called after
+  // each stop is written, with the stops sent so far and the total.
+  using UploadProgress = std::function<void(size_t sent, size_t total)>;
   Result<v1::UploadRunResponse> UploadFrameRun(const v1::RunHeader& header,
-                                               const std::vector<FrameStop>& stops);
+                                               const std::vector<FrameStop>& stops,
+                                               const UploadProgress& on_sent = nullptr);
   Result<v1::ListRunsResponse> ListRuns(const std::string& camera_id);
   Result<v1::DeleteRunResponse> DeleteRun(const std::string& camera_id, int64_t run_id);
 

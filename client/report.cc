@@ -1,5 +1,6 @@
 #include "client/report.h"
 
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <map>
@@ -54,14 +55,16 @@ std::string Dump(const json& value) {
   return value.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-// A value as plain text: strings as they are, numbers as JSON writes them (165.0 as
-// 165), lists joined with ", " ("none" when empty), null as "n/a".
+// A value as plain text: strings as they are, numbers to six significant digits
+// (232.14999999999998 as 232.15, 165.0 as 165; whole numbers from a million as they
+// are), lists joined with ", " ("none" when empty), null as "n/a".
 std::string Plain(const json& value) {
   if (value.is_null()) return "n/a";
   if (value.is_string()) return value.get<std::string>();
   if (value.is_number_float()) {
-    std::string text = Dump(value);
-    if (text.ends_with(".0")) text.resize(text.size() - 2);
+    const double v = value.get<double>();
+    char text[64];
+    std::snprintf(text, sizeof text, std::abs(v) < 1e6 ? "%.6g" : "%.0f", v);
     return text;
   }
   if (!value.is_array()) return Dump(value);
@@ -169,9 +172,11 @@ std::string FiguresTable(const json& figures) {
 std::string CandidatesTable(const json& candidates) {
   std::string out =
       "<h2>Candidates</h2>\n"
-      "<table id=\"candidates-table\">\n<thead><tr><th>method</th><th>boundaries lux</th>"
-      "<th>features</th><th>MAE mm</th><th>held-out MAE mm</th><th>nested MAE mm</th>"
-      "<th>stops judged</th><th>served</th></tr></thead>\n<tbody>\n";
+      "<table id=\"candidates-table\">\n<thead><tr><th>method</th>"
+      "<th class=\"text\">boundaries lux</th><th class=\"text\">features</th>"
+      "<th>MAE mm</th><th>held-out MAE mm</th><th>nested MAE mm</th>"
+      "<th class=\"text\">stops judged</th><th class=\"text\">served</th></tr></thead>\n"
+      "<tbody>\n";
   if (candidates.is_array()) {
     for (const json& row : candidates) {
       bool served = Field(row, "served") == true;
@@ -179,8 +184,8 @@ std::string CandidatesTable(const json& candidates) {
       out += TextCell(Field(row, "method")) + TextCell(Field(row, "boundaries_lux")) +
              TextCell(Field(row, "features")) + NumberCell(row, "mae_mm", 3) +
              NumberCell(row, "holdout_mae_mm", 3) + NumberCell(row, "nested_mae_mm", 3) +
-             TextCell(Field(row, "stops")) + "<td>" + (served ? "served" : "") +
-             "</td></tr>\n";
+             TextCell(Field(row, "stops")) + "<td class=\"text\">" +
+             (served ? "served" : "") + "</td></tr>\n";
     }
   }
   return out + "</tbody>\n</table>\n";
@@ -192,7 +197,8 @@ std::string MethodsTable(const json& methods) {
   std::string out =
       "<h2>Methods</h2>\n"
       "<table id=\"methods-table\">\n<thead><tr><th>method</th><th>nested MAE mm</th>"
-      "<th>stops judged</th><th>not compared because</th></tr></thead>\n<tbody>\n";
+      "<th class=\"text\">stops judged</th><th class=\"text\">not compared because</th>"
+      "</tr></thead>\n<tbody>\n";
   if (methods.is_array()) {
     for (const json& row : methods) {
       out += "<tr>" + TextCell(Field(row, "method")) +

@@ -343,6 +343,10 @@ void PrintPrediction(const v1::Prediction& p) {
       p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(), p.range(), p.range_lux_lo(),
       Hi(p.range_lux_hi()), p.version(), p.extrapolated() ? " (extrapolated)" : "");
   PrintInterval(p);
+  PrintRobotFrameAndPassThrough(p);
+}
+
+void PrintRobotFrameAndPassThrough(const v1::Prediction& p) {
   if (p.has_robot_x_mm()) {
     Print("  robot frame: x {:.3f} y {:.3f} z {:.3f} mm (extrinsics {})\n",
           p.robot_x_mm(), p.robot_y_mm(), p.robot_z_mm(), p.extrinsics_id());
@@ -507,6 +511,7 @@ void PrintFramePrediction(const v1::FramePredictResponse& r) {
         m.detection().id(), p.z_mm(), p.measured().z_mm(), p.x_mm(), p.y_mm(), p.range(),
         p.version(), p.extrapolated() ? " (extrapolated)" : "");
     PrintInterval(p);
+    PrintRobotFrameAndPassThrough(p);
   }
 }
 

@@ -44,6 +44,9 @@ void PrintModels(const v1::ListModelsResponse& r);
 
 // A corrected measurement with its interval, and which of x and y were passed through.
 void PrintPrediction(const v1::Prediction& p);
+// Its position in the robot's frame (with extrinsics), and which of x and y were
+// passed through as measured.
+void PrintRobotFrameAndPassThrough(const v1::Prediction& p);
 // A stored verification: each live version's answer and error against `true_z`.
 void PrintVerification(const v1::VerifyResponse& r, double true_z);
 // Per version: live MAE against nested, coverage, spans.

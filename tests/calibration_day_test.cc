@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "tests/cli_fixture.h"
 #include "tests/test_support.h"
 
 namespace luxpose {
@@ -20,22 +21,8 @@ using testing::CommandResult;
 using testing::DataPath;
 using testing::RunCtl;
 
-class CalibrationDayTest : public ::testing::Test {
+class CalibrationDayTest : public testing::CliFixture {
  protected:
-  void SetUp() override {
-    server_ =
-        std::make_unique<testing::ServerProcess>((dir_.path() / "luxpose.db").string());
-    ASSERT_FALSE(server_->address().empty());
-  }
-  CommandResult Ctl(const std::vector<std::string>& args) {
-    return RunCtl(server_->address(), args);
-  }
-  json CtlJson(std::vector<std::string> args) {
-    args.push_back("--json");
-    CommandResult r = Ctl(args);
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    return r.exit_code == 0 ? json::parse(r.out) : json();
-  }
   // A three-stop rig run whose second stop's frame shows no marker.
   std::string RunWithABlankStop() {
     const std::string dir = (dir_.path() / "rail").string();
@@ -46,9 +33,6 @@ class CalibrationDayTest : public ::testing::Test {
     EXPECT_TRUE(cv::imwrite(dir + "/stop0001_f000.png", blank));
     return dir;
   }
-
-  testing::TempDir dir_;
-  std::unique_ptr<testing::ServerProcess> server_;
 };
 
 // A frame run with a stop that shows no marker: refused naming the stop's file and the
@@ -75,6 +59,53 @@ TEST_F(CalibrationDayTest, AnUnreadableStopIsNamedByItsFileAndTheFlag) {
   EXPECT_EQ(again["errors"][0]["row"], 2);
   EXPECT_EQ(again["errors"][0]["files"], "stop0001_f000.png");
   EXPECT_EQ(again["errors"][0]["field"], "frames");
+}
+
+// A frame upload shows its progress on a terminal, and nothing of it elsewhere (a pipe,
+// or --json).
+TEST_F(CalibrationDayTest, AFrameUploadShowsProgressOnlyOnATerminal) {
+  const std::string dir = RunWithABlankStop();
+  CtlJson({"camera", "add", "rig", "--intrinsics", dir + "/intrinsics.yml", "--marker-mm",
+           "40"});
+  CommandResult piped = Ctl({"upload", "rig", "--frames", dir, "--skip-invalid"});
+  EXPECT_EQ(piped.exit_code, 0) << piped.err;
+  EXPECT_EQ(piped.err, "");
+  EXPECT_EQ(piped.out.find("sending stops"), std::string::npos) << piped.out;
+  CommandResult shown = testing::RunCtlOnTerminal(
+      server_->address(), {"upload", "rig", "--frames", dir, "--skip-invalid"});
+  EXPECT_EQ(shown.exit_code, 0) << shown.out;
+  EXPECT_NE(shown.out.find("sending stops: 1 of 3"), std::string::npos) << shown.out;
+  EXPECT_NE(shown.out.find("sending stops: 3 of 3"), std::string::npos) << shown.out;
+  EXPECT_NE(shown.out.find("2 samples accepted, 1 rejected"), std::string::npos)
+      << shown.out;
+  CommandResult json_shown = testing::RunCtlOnTerminal(
+      server_->address(), {"upload", "rig", "--frames", dir, "--skip-invalid", "--json"});
+  EXPECT_EQ(json_shown.out.find("sending stops"), std::string::npos) << json_shown.out;
+}
+
+// predict --frame prints what raw predict prints: the robot-frame position with
+// extrinsics, and which of x and y passed through.
+TEST_F(CalibrationDayTest, PredictFrameShowsTheRobotFrame) {
+  const std::string dir = (dir_.path() / "rail").string();
+  std::string cmd = std::string(LUXPOSE_RIG_BIN) + " --out '" + dir +
+                    "' --z-from 300 --z-to 900 --z-step 30 --seed 3 > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  CtlJson({"camera", "add", "rig", "--intrinsics", dir + "/intrinsics.yml", "--marker-mm",
+           "40", "--single-range"});
+  CtlJson({"upload", "rig", "--frames", dir, "--skip-invalid"});
+  CtlJson({"train", "rig"});
+  const std::string matrix = (dir_.path() / "t.yml").string();
+  std::ofstream(matrix) << "robot_T_camera:\n  - [1, 0, 0, 100]\n  - [0, 1, 0, 0]\n"
+                           "  - [0, 0, 1, 0]\n  - [0, 0, 0, 1]\n";
+  CtlJson({"camera", "extrinsics", "rig", "--matrix", matrix});
+  CommandResult r = Ctl({"predict", "rig", "--frame", dir + "/stop0010_f000.png", "--lux",
+                         "120", "--allow-extrapolation"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("marker 0: corrected z"), std::string::npos) << r.out;
+  // x + 100 mm: the marker sits near the axis, x about 0.
+  EXPECT_NE(r.out.find("  robot frame: x 99.9"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" mm (extrinsics 1)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("x and y passed through as measured"), std::string::npos) << r.out;
 }
 
 // Out of range: the CLI names its own flag, not the request field.

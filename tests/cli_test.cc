@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "tests/cli_fixture.h"
 #include "tests/report_check.h"
 #include "tests/test_support.h"
 
@@ -20,23 +21,8 @@ using testing::CommandResult;
 using testing::DataPath;
 using testing::RunCtl;
 
-class CliTest : public ::testing::Test {
+class CliTest : public testing::CliFixture {
  protected:
-  void SetUp() override {
-    server_ =
-        std::make_unique<testing::ServerProcess>((dir_.path() / "luxpose.db").string());
-    ASSERT_FALSE(server_->address().empty());
-  }
-  CommandResult Ctl(const std::vector<std::string>& args) {
-    return RunCtl(server_->address(), args);
-  }
-  json CtlJson(std::vector<std::string> args) {
-    args.push_back("--json");
-    CommandResult r = Ctl(args);
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_TRUE(r.err.empty()) << r.err;
-    return json::parse(r.out);  // throws (and fails the test) unless exactly one document
-  }
   void Calibrate() {
     CtlJson({"camera", "add", "acteck", "--cell", "cell-1", "--ranges", "165,200"});
     CtlJson({"upload", "acteck", DataPath("acteck_cw760.csv")});
@@ -46,9 +32,6 @@ class CliTest : public ::testing::Test {
     std::ofstream(path) << text;
     return path;
   }
-
-  testing::TempDir dir_;
-  std::unique_ptr<testing::ServerProcess> server_;
 };
 
 TEST_F(CliTest, TrainJsonHoldsTheModelAndItsFigures) {
@@ -400,7 +383,7 @@ TEST_F(CliTest, ReportRendersOfflineWithTheVersionsFigures) {
   EXPECT_NE(html.find("<tr class=\"served\"><td class=\"text\">" + scale + "</td>"),
             std::string::npos);
   EXPECT_NE(html.find("id=\"methods-table\""), std::string::npos);
-  EXPECT_NE(html.find("<th>stops judged</th>"), std::string::npos);
+  EXPECT_NE(html.find("<th class=\"text\">stops judged</th>"), std::string::npos);
   auto cell = [&](const std::string& model, const std::string& key) {
     auto row = check.figures.find(model);
     if (row == check.figures.end() || !row->second.count(key) || !row->second.at(key))

@@ -241,7 +241,8 @@ void ExpectAllChartsDrawn(const json& doc, const ReportCheck& check) {
            {{"true_z_mm", "simple_z_mm"},
             {"true_z_mm", "simple_holdout_z_mm"},
             {"true_z_mm", "ranged_z_mm"},
-            {"true_z_mm", "ranged_holdout_z_mm"}}},
+            {"true_z_mm", "ranged_holdout_z_mm"},
+            {"true_z_mm", "served_holdout_z_mm"}}},
           {"chart-residual-lux", {{"lux", "true_z_mm", "served_holdout_z_mm"}}},
           {"chart-coverage", {{"true_z_mm", "served_holdout_z_mm"}}},
           {"chart-width-depth", {{"true_z_mm", "z_hi_mm", "served_holdout_z_mm"}}},
@@ -385,11 +386,76 @@ TEST(ReportRenderTest, VerificationHistoryDrawsEveryVersion) {
   ASSERT_NE(chart, nullptr) << check.Describe();
   EXPECT_TRUE(chart->drawn) << check.Describe();
   EXPECT_EQ(chart->points, drawable);
+  // 39 hours of verifications: the axis in hours.
+  for (const json& c : check.render_status["charts"]) {
+    if (c.value("id", "") == "chart-verifications") {
+      EXPECT_EQ(c.value("x_title", "").rfind("hours since ", 0), 0u) << c.dump();
+    }
+  }
   EXPECT_NE(check.dom.find("id=\"verification-note\">Measurements of known truth"),
             std::string::npos);
   // The extrinsics with each pair's residual.
   EXPECT_NE(check.dom.find("id=\"extrinsics-residuals\""), std::string::npos);
   EXPECT_NE(check.dom.find("37.0000"), std::string::npos);
+}
+
+// The labels and x-axis title a chart was drawn with, from the render status.
+std::pair<std::vector<std::string>, std::string> LabelsOf(const ReportCheck& check,
+                                                          const std::string& id) {
+  for (const json& c : check.render_status["charts"]) {
+    if (c.value("id", "") != id) continue;
+    return {c.value("labels", std::vector<std::string>{}), c.value("x_title", "")};
+  }
+  return {};
+}
+
+// Numbers to their precision, headers over their columns, the served model among the
+// corrected errors, and a verification axis in the unit of its span (57 s: seconds),
+// the shadow's points drawn apart from production's.
+TEST(ReportRenderTest, NumbersHeadersAndAxesReadAsTheyShould) {
+  json doc = ActeckReport(/*serve_ranges=*/true);
+  doc["served"]["boundaries_lux"] = {100.1, 232.14999999999998};
+  doc["extrinsics"] = {{"angle_deg", 37.0},
+                       {"axis", {0.26726124191242440, -0.53452248382484879, 0.8017837}},
+                       {"translation_mm", {412.50000000000006, -233.1, 87.9}},
+                       {"scale", 1},
+                       {"source", "matrix"},
+                       {"set_by", "op-1"},
+                       {"set_at_unix", 1765929600}};
+  for (int i = 0; i < 20; ++i) {
+    for (int version : {1, 2}) {
+      doc["verifications"].push_back({{"at_unix", 1765929600.0 + 3.0 * i},
+                                      {"version", version},
+                                      {"alias", version == 1 ? "production" : "shadow"},
+                                      {"z_error_mm", 1.5 * std::sin(i)},
+                                      {"covered", true}});
+    }
+  }
+  TempHtml file(RenderReportHtml(doc));
+  ReportCheckOptions options;
+  options.expected_charts.push_back("chart-verifications");
+  ReportCheck check = CheckReportHtml(file.path(), options);
+  ASSERT_TRUE(check.ok()) << check.Describe();
+  EXPECT_NE(check.dom.find("100.1, 232.15"), std::string::npos);
+  // Nowhere in the page's text or the labels it drew (the data script keeps it exact).
+  const std::string status = check.render_status.dump();
+  EXPECT_EQ(status.find("232.1499"), std::string::npos) << status;
+  EXPECT_NE(status.find("range 1 [100.1, 232.15) lux"), std::string::npos) << status;
+  const std::string text = check.dom.substr(0, check.dom.find("id=\"report-data\""));
+  EXPECT_EQ(text.find("232.1499"), std::string::npos);
+  EXPECT_NE(check.dom.find("0.267261, -0.534522, 0.801784"), std::string::npos);
+  EXPECT_NE(check.dom.find("412.5, -233.1, 87.9"), std::string::npos);
+  EXPECT_NE(check.dom.find("<th class=\"text\">boundaries lux</th>"), std::string::npos);
+
+  auto [corrected, corrected_x] = LabelsOf(check, "chart-corrected-error");
+  EXPECT_NE(
+      std::find(corrected.begin(), corrected.end(),
+                "served (" + doc["served"]["method"].get<std::string>() + "), held-out"),
+      corrected.end())
+      << check.render_status.dump();
+  auto [verification, verification_x] = LabelsOf(check, "chart-verifications");
+  EXPECT_EQ(verification_x.rfind("seconds since ", 0), 0u) << verification_x;
+  EXPECT_EQ(check.chart("chart-verifications")->points, 40);
 }
 
 TEST(ReportRenderTest, EmbeddedTextCannotEndTheScript) {

@@ -169,6 +169,21 @@ CommandResult RunCtl(const std::string& server, const std::vector<std::string>& 
   return r;
 }
 
+CommandResult RunCtlOnTerminal(const std::string& server,
+                               const std::vector<std::string>& args) {
+  TempDir dir;
+  std::string ctl = Quote(LUXPOSECTL_BIN) + " --server " + Quote(server);
+  for (const auto& a : args) ctl += " " + Quote(a);
+  // script(1) runs the command on a pseudo-terminal and copies all it shows to stdout.
+  std::string cmd = "script -qec " + Quote(ctl) + " /dev/null >" +
+                    Quote((dir.path() / "out").string()) + " 2>/dev/null";
+  int status = std::system(cmd.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(dir.path() / "out");
+  return r;
+}
+
 std::string HttpGet(int port, const std::string& path) {
   int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   if (fd < 0) return "";

@@ -77,6 +77,10 @@ struct CommandResult {
 
 // Runs luxposectl with `args` against `server`.
 CommandResult RunCtl(const std::string& server, const std::vector<std::string>& args);
+// The same on a pseudo-terminal (script(1)): `out` is all the terminal showed, stdout and
+// stderr together.
+CommandResult RunCtlOnTerminal(const std::string& server,
+                               const std::vector<std::string>& args);
 
 // The body of GET http://127.0.0.1:port/path ("" when it fails).
 std::string HttpGet(int port, const std::string& path);

@@ -1,5 +1,8 @@
 // upload, runs, delete-run: a camera's calibration runs.
+#include <unistd.h>
+
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
@@ -53,6 +56,17 @@ std::string WithStopFiles(std::string message, const std::vector<FrameStop>& sto
   return message;
 }
 
+// On a terminal (stderr), without --json: "sending stops: 34 of 174" on one line,
+// rewritten as it goes and cleared at the end. Elsewhere nothing.
+Client::UploadProgress ProgressOnTerminal(const Globals& g) {
+  if (g.json || !isatty(STDERR_FILENO)) return nullptr;
+  return [](size_t sent, size_t total) {
+    std::fprintf(stderr, "\rsending stops: %zu of %zu", sent, total);
+    if (sent == total) std::fprintf(stderr, "\r%40s\r", "");
+    std::fflush(stderr);
+  };
+}
+
 int Upload(const RunOptions& o, const Globals& g, Client& client) {
   if (o.file.empty() == o.frames_dir.empty()) {
     return Fail(InvalidArgument("give either a CSV file of poses or --frames DIR"));
@@ -70,7 +84,7 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
     header.set_source_file(std::filesystem::path(o.frames_dir).filename().string() +
                            "/manifest.csv");
     if (o.drop_first >= 0) header.set_drop_first_frames(o.drop_first);
-    r = client.UploadFrameRun(header, *stops);
+    r = client.UploadFrameRun(header, *stops, ProgressOnTerminal(g));
     if (!r.ok()) {
       return Fail(Status(r.status().code(), WithStopFiles(r.status().message(), *stops)));
     }
