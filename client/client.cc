@@ -202,6 +202,7 @@ Result<v1::UploadRunResponse> Client::UploadFrameRun(const v1::RunHeader& header
     msg.Clear();
     v1::Sample* p = msg.mutable_samples()->add_samples();
     wire::ToProto(stop.truth, p);  // the pose is measured by the server: x, y, z are 0
+    p->set_source(SourceOf(stop));
     for (const std::string& path : stop.frame_paths) {
       auto frame = FrameFromFile(path);
       if (!frame.ok()) {

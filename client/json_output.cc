@@ -545,11 +545,15 @@ json ToJson(const v1::CompareResponse& r) {
 json ToJson(const v1::UploadRunResponse& r) {
   json errors = json::array();
   for (const auto& e : r.errors()) {
-    errors.push_back({{"row", e.row()}, {"field", e.field()}, {"reason", e.reason()}});
+    errors.push_back({{"row", e.row()},
+                      {"source", e.source()},
+                      {"field", e.field()},
+                      {"reason", e.reason()}});
   }
   json detections = json::array();
   for (const auto& d : r.detections()) {
     detections.push_back({{"row", d.row()},
+                          {"source", d.source()},
                           {"frames", d.frames()},
                           {"frames_used", d.frames_used()},
                           {"frames_found", d.frames_found()},

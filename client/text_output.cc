@@ -224,8 +224,7 @@ void PrintRuns(const v1::ListRunsResponse& r) {
   }
 }
 
-void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id,
-                 const std::vector<std::string>& error_files) {
+void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id) {
   if (r.replayed()) {
     Print(
         "run {} of camera {} was already stored with this idempotency key ({} samples); "
@@ -235,12 +234,9 @@ void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id,
   }
   Print("stored run {} for camera {}: {} samples accepted, {} rejected\n", r.run_id(),
         camera_id, r.accepted(), r.rejected());
-  for (int i = 0; i < r.errors_size(); ++i) {
-    const auto& e = r.errors(i);
-    const bool named =
-        i < static_cast<int>(error_files.size()) && !error_files[i].empty();
-    Print("  sample {} {}{}: {}\n", e.row(), named ? "(" + error_files[i] + ") " : "",
-          e.field(), e.reason());
+  for (const auto& e : r.errors()) {
+    Print("  sample {} {}{}: {}\n", e.row(),
+          e.source().empty() ? "" : "(" + e.source() + ") ", e.field(), e.reason());
   }
   if (r.detections_size() > 0) {
     double spread = 0, found = 0, used = 0, outliers = 0;

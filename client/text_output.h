@@ -29,10 +29,9 @@ std::string BoundariesText(const google::protobuf::RepeatedField<double>& bounda
 void PrintCamera(const v1::Camera& c);
 void PrintCameras(const v1::ListCamerasResponse& r);
 void PrintRuns(const v1::ListRunsResponse& r);
-// The stored run of `camera_id` with its rejected rows and, from frames, detections.
-// `error_files`: for a frame run, the files of each listed error's stop.
-void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id,
-                 const std::vector<std::string>& error_files = {});
+// The stored run of `camera_id` with its rejected rows (named by their source, when the
+// client gave one) and, from frames, detections.
+void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id);
 // Per stop sent as frames: frames received, dropped as unsettled, used, found, outliers.
 void PrintStopFrames(const v1::UploadRunResponse& r);
 

@@ -18,6 +18,15 @@ inline std::string Quoted(std::string_view value, size_t max = 64) {
          std::to_string(value.size()) + " characters)";
 }
 
+// `value` fit to be shown as it is: its printable ASCII, each other byte as '?', at
+// most `max` characters (cut with "...").
+inline std::string Printable(std::string_view value, size_t max) {
+  std::string out;
+  const size_t kept = value.size() <= max ? max : (max > 3 ? max - 3 : 0);
+  for (char c : value.substr(0, kept)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
+  return value.size() > max ? out + "..." : out;
+}
+
 // `v` as a client would write it: at most `precision` significant digits, no trailing
 // zeros ("0.5", "1e+308", "nan").
 inline std::string ShowNumber(double v, int precision = 10) {

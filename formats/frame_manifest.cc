@@ -60,4 +60,12 @@ Result<std::vector<FrameStop>> ReadFrameManifest(const std::string& dir) {
   return stops;
 }
 
+std::string SourceOf(const FrameStop& stop) {
+  const std::vector<std::string>& paths = stop.frame_paths;
+  if (paths.empty()) return "";
+  std::string first = std::filesystem::path(paths.front()).filename().string();
+  if (paths.size() == 1) return first;
+  return first + " and " + std::to_string(paths.size() - 1) + " more";
+}
+
 }  // namespace luxpose

@@ -18,6 +18,10 @@ struct FrameStop {
   int line = 0;  // manifest line of the stop's first frame
 };
 
+// Where the stop's sample comes from, as its Sample.source: "stop0082_f000.png", or
+// "stop0082_f000.png and 5 more" for a stop of several frames (file names only).
+std::string SourceOf(const FrameStop& stop);
+
 // INVALID_ARGUMENT naming the line for malformed rows, or frames of one stop that
 // disagree on truth or lux.
 Result<std::vector<FrameStop>> ReadFrameManifest(const std::string& dir);

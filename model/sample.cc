@@ -45,6 +45,11 @@ std::optional<FieldError> CheckLux(double lux) {
 
 }  // namespace
 
+std::string SampleLabel(size_t row, const std::string& source) {
+  std::string label = "sample " + std::to_string(row);
+  return source.empty() ? label : label + " (" + source + ")";
+}
+
 std::optional<FieldError> CheckMeasurement(const Measurement& m) {
   // The common case in one pass of compares (NaN fails every one); the field by field
   // checks below only find what is wrong.

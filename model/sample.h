@@ -56,17 +56,24 @@ struct FieldError {
   std::string reason;
 };
 
-// A sample of an upload found invalid: its 1-based position in the upload and why.
+// A sample of an upload found invalid: its 1-based position in the upload, where the
+// client says it came from (may be empty) and why.
 struct SampleProblem {
   size_t row = 0;
   FieldError error;
+  std::string source;
 };
 
-// A stop the server measured from frames: its row in the upload and what was found.
+// A stop the server measured from frames: its row in the upload, where the client says
+// it came from (may be empty) and what was found.
 struct DetectedStop {
   size_t row = 0;
   Sample sample;
+  std::string source;
 };
+
+// How messages name a sample: "sample 2", or "sample 2 (stop0001_f000.png)".
+std::string SampleLabel(size_t row, const std::string& source);
 
 // Physical limits of every input: positions within +-100 m of the camera, light up to
 // twice direct sunlight. Beyond them a number is a unit mistake or garbage, never a

@@ -299,6 +299,41 @@ TEST_F(FramesTest, StopWithoutMarkerIsReportedNotDropped) {
   EXPECT_NEAR(skipped->detections(1).measured_z_mm(), 400, 10);
 }
 
+TEST_F(FramesTest, TheServerQuotesWhereASampleCameFromBounded) {
+  rig::RigScene scene = Scene(640, 480);
+  RegisterVisionCamera("cam", scene);
+  cv::RNG rng(1);
+  std::vector<v1::Sample> stops = {
+      StopOf(300, 150, {EncodedFrame(rig::RenderFrame(scene, {0, 0, 300}, {150}, rng))}),
+      StopOf(600, 150,
+             {EncodedFrame(rig::RenderFrame(scene, {0, 0, 600, false}, {150}, rng))}),
+      StopOf(700, 150,
+             {EncodedFrame(rig::RenderFrame(scene, {0, 0, 700, false}, {150}, rng))})};
+  stops[0].set_source("rail/stop0000_f000.png");
+  stops[1].set_source("rail/stop0001_f000.png and 5 more");
+  stops[2].set_source(std::string(5000, 'x') + "\n\x01");
+  ExpectStatus(UploadStops("cam", stops).status(), Code::kInvalidArgument,
+               "sample 2 (rail/stop0001_f000.png and 5 more) frames: tracked marker");
+  auto refused = UploadStops("cam", stops);
+  EXPECT_LT(refused.status().message().size(), 600u) << "the long source is cut";
+  EXPECT_NE(refused.status().message().find("sample 3 (" + std::string(97, 'x') + "...)"),
+            std::string::npos)
+      << refused.status().message();
+
+  auto stored = UploadStops("cam", stops, true);
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  ASSERT_EQ(stored->errors_size(), 2);
+  EXPECT_EQ(stored->errors(0).source(), "rail/stop0001_f000.png and 5 more");
+  EXPECT_EQ(stored->errors(1).source(), std::string(97, 'x') + "...");
+  ASSERT_EQ(stored->detections_size(), 1);
+  EXPECT_EQ(stored->detections(0).source(), "rail/stop0000_f000.png");
+
+  // A frame the server will not take at all ends the upload, naming its sample.
+  Start({"--max-frame-bytes", "1000"});
+  ExpectStatus(UploadStops("cam", {stops[0]}).status(), Code::kResourceExhausted,
+               "sample 1 (rail/stop0000_f000.png): ");
+}
+
 TEST_F(FramesTest, BadFramesInAStopAreSampleErrorsAndOversizeStopsTheUpload) {
   rig::RigScene scene = Scene(640, 480);
   RegisterVisionCamera("cam", scene);

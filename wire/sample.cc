@@ -38,6 +38,7 @@ void ToProto(const SampleProblem& problem, v1::SampleError* p) {
   p->set_row(static_cast<int64_t>(problem.row));
   p->set_field(problem.error.field);
   p->set_reason(problem.error.reason);
+  p->set_source(problem.source);
 }
 
 void ToProto(const DetectedStop& stop, v1::StopDetection* p) {
@@ -53,6 +54,7 @@ void ToProto(const DetectedStop& stop, v1::StopDetection* p) {
   p->set_reprojection_px(s.detection->reprojection_px);
   p->set_ambiguity(s.detection->ambiguity);
   p->set_frames_outliers(s.detection->frames_outliers);
+  p->set_source(stop.source);
 }
 
 }  // namespace luxpose::wire

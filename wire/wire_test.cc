@@ -65,17 +65,20 @@ TEST(WireSample, SampleRoundTripsWithAndWithoutStop) {
   }
 }
 
-TEST(WireSample, ProblemSetsRowFieldAndReason) {
+TEST(WireSample, ProblemSetsRowFieldReasonAndSource) {
   v1::SampleError p;
-  ToProto(SampleProblem{12, {"true_z_mm", "-3 must be above 0"}}, &p);
+  ToProto(SampleProblem{12, {"true_z_mm", "-3 must be above 0"}, "stop0011_f000.png"},
+          &p);
   EXPECT_EQ(p.row(), 12);
   EXPECT_EQ(p.field(), "true_z_mm");
   EXPECT_EQ(p.reason(), "-3 must be above 0");
+  EXPECT_EQ(p.source(), "stop0011_f000.png");
 }
 
 TEST(WireSample, DetectedStopSetsEveryField) {
   DetectedStop stop;
   stop.row = 4;
+  stop.source = "stop0003_f000.png and 29 more";
   stop.sample = SampleAt(3);
   stop.sample.detection = DetectionStats{30, 25, 24, 0.1, 0.2, 0.35, 0.45, 0.55, 2};
   v1::StopDetection p;
@@ -91,6 +94,7 @@ TEST(WireSample, DetectedStopSetsEveryField) {
   EXPECT_EQ(p.reprojection_px(), 0.45);
   EXPECT_EQ(p.ambiguity(), 0.55);
   EXPECT_EQ(p.frames_outliers(), 2);
+  EXPECT_EQ(p.source(), "stop0003_f000.png and 29 more");
 }
 
 void ExpectSameIntrinsics(const Intrinsics& a, const Intrinsics& b) {

@@ -32,6 +32,25 @@ std::string InCliTerms(std::string message) {
   return message;
 }
 
+std::string ShortRefusal(std::string message) {
+  if (message.rfind("marker ", 0) == 0) {
+    if (size_t skip = message.find(": "); skip != std::string::npos)
+      message.erase(0, skip + 2);
+  }
+  if (size_t cut = message.find(": "); cut != std::string::npos) message.resize(cut);
+  if (message.size() > 160) message = message.substr(0, 157) + "...";
+  return InCliTerms(message);
+}
+
+std::string RefusalTopic(const std::string& message) {
+  static const std::string kIn = ", in ";
+  if (size_t at = message.find(kIn); at != std::string::npos) {
+    const size_t from = at + kIn.size();
+    return "outside in " + message.substr(from, message.find(' ', from) - from);
+  }
+  return ShortRefusal(message);
+}
+
 int Fail(const Status& s) {
   std::cerr << "error: " << InCliTerms(s.ToString()) << "\n";
   return 1;

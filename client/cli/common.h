@@ -33,6 +33,14 @@ struct Globals {
 // (allow_extrapolation, skip_invalid, ...) as the flags that set them.
 std::string InCliTerms(std::string message);
 
+// A server's refusal of one measurement, short enough for a row of a table: without a
+// "marker N: " prefix, up to its details (the first ": "), at most 160 characters, in
+// CLI terms.
+std::string ShortRefusal(std::string message);
+// What a refusal was about, to count refusals by: "outside in lux" (the field the
+// measurement left the tested domain in), else its short form.
+std::string RefusalTopic(const std::string& message);
+
 // Prints "error: CODE: message" on stderr, in CLI terms; returns the exit code of a
 // failed command (1).
 int Fail(const Status& s);

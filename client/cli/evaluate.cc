@@ -14,6 +14,7 @@
 #include "formats/frame_manifest.h"
 #include "formats/run_csv.h"
 #include "model/interval.h"
+#include "wire/sample.h"
 
 namespace luxpose::cli {
 namespace {
@@ -38,16 +39,9 @@ struct EvaluatedRow {
   std::string refusal;  // set when the server refused the row
 };
 
-// The part of a refusal worth a table cell: its code and the message up to its first
-// ": " (what was outside; after a frame's "marker N: "), at most 160 characters.
+// The part of a refusal worth a table cell: its code and its short form (ShortRefusal).
 std::string ShortReason(const Status& s) {
-  std::string m = s.message();
-  if (m.rfind("marker ", 0) == 0) {
-    if (size_t skip = m.find(": "); skip != std::string::npos) m.erase(0, skip + 2);
-  }
-  if (size_t cut = m.find(": "); cut != std::string::npos) m.resize(cut);
-  if (m.size() > 160) m = m.substr(0, 157) + "...";
-  return std::string(CodeName(s.code())) + ": " + InCliTerms(m);
+  return std::string(CodeName(s.code())) + ": " + ShortRefusal(s.message());
 }
 
 // A refusal of one row, as opposed to a failure of the whole evaluation (the server
@@ -59,11 +53,7 @@ v1::PredictRequest RequestOf(const EvaluateOptions& o, const Measurement& m) {
   req.set_camera_id(o.camera_id);
   req.set_version(o.version);
   req.set_allow_extrapolation(o.allow_extrapolation);
-  auto* out = req.mutable_measurement();
-  out->set_x_mm(m.x_mm);
-  out->set_y_mm(m.y_mm);
-  out->set_z_mm(m.z_mm);
-  out->set_lux(m.lux);
+  wire::ToProto(m, req.mutable_measurement());
   return req;
 }
 

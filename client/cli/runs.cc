@@ -1,7 +1,6 @@
 // upload, runs, delete-run: a camera's calibration runs.
 #include <unistd.h>
 
-#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -29,33 +28,6 @@ struct RunOptions {
   std::string since;
 };
 
-// The files of the stop sent as sample `row` (1-based, as the server counts samples):
-// "stop0082_f000.png", or "stop0082_f000.png and 5 more" for a stop of several frames.
-std::string StopFiles(const std::vector<FrameStop>& stops, int64_t row) {
-  if (row < 1 || row > static_cast<int64_t>(stops.size())) return "";
-  const std::vector<std::string>& paths = stops[row - 1].frame_paths;
-  if (paths.empty()) return "";
-  std::string first = std::filesystem::path(paths.front()).filename().string();
-  if (paths.size() == 1) return first;
-  return first + " and " + std::to_string(paths.size() - 1) + " more";
-}
-
-// The server's "sample N" in a message, followed by that stop's files.
-std::string WithStopFiles(std::string message, const std::vector<FrameStop>& stops) {
-  static const std::string kSample = "sample ";
-  for (size_t at = message.find(kSample); at != std::string::npos;
-       at = message.find(kSample, at + 1)) {
-    size_t digits = at + kSample.size(), end = digits;
-    while (end < message.size() && std::isdigit(static_cast<unsigned char>(message[end])))
-      ++end;
-    if (end == digits) continue;
-    std::string files =
-        StopFiles(stops, std::stoll(message.substr(digits, end - digits)));
-    if (!files.empty()) message.insert(end, " (" + files + ")");
-  }
-  return message;
-}
-
 // On a terminal (stderr), without --json: "sending stops: 34 of 174" on one line,
 // rewritten as it goes and cleared at the end. Elsewhere nothing.
 Client::UploadProgress ProgressOnTerminal(const Globals& g) {
@@ -77,7 +49,6 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
   header.set_skip_invalid(o.skip_invalid);
   header.set_idempotency_key(o.idempotency_key);
   Result<v1::UploadRunResponse> r = InvalidArgument("");
-  std::vector<std::string> error_files;  // a frame run's: each listed error's stop files
   if (!o.frames_dir.empty()) {
     auto stops = ReadFrameManifest(o.frames_dir);
     if (!stops.ok()) return Fail(stops.status());
@@ -85,10 +56,6 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
                            "/manifest.csv");
     if (o.drop_first >= 0) header.set_drop_first_frames(o.drop_first);
     r = client.UploadFrameRun(header, *stops, ProgressOnTerminal(g));
-    if (!r.ok()) {
-      return Fail(Status(r.status().code(), WithStopFiles(r.status().message(), *stops)));
-    }
-    for (const auto& e : r->errors()) error_files.push_back(StopFiles(*stops, e.row()));
   } else {
     auto samples = ReadRunCsv(o.file);
     if (!samples.ok()) {
@@ -101,11 +68,14 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
   if (!r.ok()) return Fail(r.status());
   if (g.json) {
     json j = ToJson(*r);
-    for (size_t i = 0; i < error_files.size(); ++i)
-      j["errors"][i]["files"] = error_files[i];
+    // A frame run's errors also carry "files", this command's name for their source
+    // from before the server quoted it.
+    if (!o.frames_dir.empty()) {
+      for (auto& e : j["errors"]) e["files"] = e["source"];
+    }
     return PrintJson(j), 0;
   }
-  PrintUpload(*r, o.camera_id, error_files);
+  PrintUpload(*r, o.camera_id);
   return 0;
 }
 

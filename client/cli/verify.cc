@@ -63,17 +63,6 @@ struct AliasTally {
   std::map<std::string, int> refused_by_reason;
 };
 
-// What a refusal was about: "outside in lux" (the field the measurement left), or its
-// first 60 characters.
-std::string ReasonKey(const std::string& refusal) {
-  static const std::string kIn = ", in ";
-  if (size_t at = refusal.find(kIn); at != std::string::npos) {
-    size_t end = refusal.find(' ', at + kIn.size());
-    return "outside in " + refusal.substr(at + kIn.size(), end - at - kIn.size());
-  }
-  return refusal.substr(0, 60);
-}
-
 void Tally(const v1::VerifyResponse& r, std::map<std::string, AliasTally>& by_alias) {
   for (const auto& a : r.answers()) {
     AliasTally& t = by_alias[a.alias()];
@@ -83,7 +72,7 @@ void Tally(const v1::VerifyResponse& r, std::map<std::string, AliasTally>& by_al
       t.abs_z_error += std::abs(a.z_error_mm());
     } else {
       ++t.refused;
-      ++t.refused_by_reason[ReasonKey(a.refusal())];
+      ++t.refused_by_reason[RefusalTopic(a.refusal())];
     }
   }
 }

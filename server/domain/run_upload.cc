@@ -20,7 +20,8 @@ RunUpload::~RunUpload() {
   if (!finished_) Abandon();
 }
 
-Status RunUpload::Add(Sample sample, std::optional<FieldError> problem) {
+Status RunUpload::Add(Sample sample, std::optional<FieldError> problem,
+                      std::string source) {
   if (rows_ >= policy_.max_samples) {
     return ResourceExhausted("run has more than " + std::to_string(policy_.max_samples) +
                              " samples, the server's maximum per run; nothing stored");
@@ -30,7 +31,7 @@ Status RunUpload::Add(Sample sample, std::optional<FieldError> problem) {
   if (problem) {
     ++out_.rejected;
     if (out_.problems.size() < policy_.max_listed_errors)
-      out_.problems.push_back({rows_, *problem});
+      out_.problems.push_back({rows_, *problem, std::move(source)});
     return Status::Ok();
   }
   if (out_.rejected > 0 && !policy_.skip_invalid)
@@ -38,7 +39,7 @@ Status RunUpload::Add(Sample sample, std::optional<FieldError> problem) {
   ++out_.accepted;
   const Measurement& m = sample.measured;
   span_.Add(m);
-  if (sample.detection) out_.detected.push_back({rows_, sample});
+  if (sample.detection) out_.detected.push_back({rows_, sample, std::move(source)});
   batch_.push_back(std::move(sample));
   if (batch_.size() >= kBatch) {
     std::vector<Sample> full;
@@ -129,7 +130,7 @@ Status RunUpload::Rejection() const {
   for (size_t i = 0; i < out_.problems.size() && i < 5; ++i) {
     const auto& p = out_.problems[i];
     msg +=
-        "; sample " + std::to_string(p.row) + " " + p.error.field + ": " + p.error.reason;
+        "; " + SampleLabel(p.row, p.source) + " " + p.error.field + ": " + p.error.reason;
   }
   if (out_.problems.size() > 5) msg += "; ...";
   return InvalidArgument(msg + " (upload with skip_invalid to drop invalid samples)");

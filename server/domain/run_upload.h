@@ -53,9 +53,11 @@ class RunUpload {
   RunUpload& operator=(const RunUpload&) = delete;
 
   // The next sample of the upload; `problem` when the server already found it invalid
-  // (a stop whose frames had no marker). RESOURCE_EXHAUSTED past the server's maximum
-  // per run; the store's error when writing failed.
-  Status Add(Sample sample, std::optional<FieldError> problem = std::nullopt);
+  // (a stop whose frames had no marker); `source`, where the client says it came from
+  // (shown as it is: bounded by the caller). RESOURCE_EXHAUSTED past the server's
+  // maximum per run; the store's error when writing failed.
+  Status Add(Sample sample, std::optional<FieldError> problem = std::nullopt,
+             std::string source = {});
   // Commits the run, or deletes it: INVALID_ARGUMENT when samples were invalid (unless
   // skip_invalid) or none was valid.
   Result<UploadOutcome> Finish();

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <optional>
 
+#include "common/text.h"
 #include "server/grpc/pages.h"
 #include "server/grpc/request_checks.h"
 #include "wire/answers.h"
@@ -94,20 +95,30 @@ std::optional<int> DropFirst(const v1::RunHeader& header) {
   return header.drop_first_frames();
 }
 
+// How much of a sample's source the server quotes.
+constexpr size_t kMaxSourceChars = 100;
+
 // Adds a batch of an upload, measuring the stops sent as frames now, as they arrive:
 // only their poses are kept, not their frames.
 Status AddBatch(Predictor& predictor, const v1::RunHeader& header,
                 const v1::SampleBatch& batch, RunUpload& upload) {
   for (const v1::Sample& p : batch.samples()) {
     Sample s = FromProto(p);
+    std::string source = Printable(p.source(), kMaxSourceChars);
     std::optional<FieldError> problem;
     if (p.frames_size() > 0) {
       std::vector<vision::FrameView> frames;
       for (const v1::Frame& f : p.frames()) frames.push_back(FromProto(f));
-      LUXPOSE_ASSIGN_OR_RETURN(problem, predictor.MeasureStop(header.camera_id(), frames,
-                                                              DropFirst(header), s));
+      auto measured =
+          predictor.MeasureStop(header.camera_id(), frames, DropFirst(header), s);
+      if (!measured.ok()) {
+        const Status& e = measured.status();
+        return Status(e.code(),
+                      SampleLabel(upload.rows() + 1, source) + ": " + e.message());
+      }
+      problem = *measured;
     }
-    LUXPOSE_RETURN_IF_ERROR(upload.Add(std::move(s), problem));
+    LUXPOSE_RETURN_IF_ERROR(upload.Add(std::move(s), problem, std::move(source)));
   }
   return Status::Ok();
 }

@@ -383,6 +383,26 @@ class SampleRangeTest(_TrainedCamera):
                 self.assertUploadRefused(Code.INVALID_ARGUMENT, upload_messages(CAMERA, samples),
                                          fragments=("sample 6", field))
 
+    def test_a_sample_is_named_by_its_source_bounded(self):
+        # Sample.source is the client's name for where a sample came from: quoted after
+        # its number, printable and cut at 100 characters, never stored.
+        samples = acteck_samples()
+        samples[5].true_z_mm = -1.0
+        samples[5].source = "rail-2026-12-01.csv line 7"
+        samples[8].lux = -2.0
+        samples[8].source = "y" * 10000 + "\n"
+        with self.assertNothingStored(settle_s=0.3):
+            self.assertUploadRefused(
+                Code.INVALID_ARGUMENT, upload_messages(CAMERA, samples),
+                fragments=("sample 6 (rail-2026-12-01.csv line 7) true_z_mm",
+                           "sample 9 (" + "y" * 97 + "...) lux"))
+        header = pb.RunHeader(camera_id=CAMERA, skip_invalid=True)
+        msgs = upload_messages(CAMERA, samples)
+        msgs[0] = pb.UploadRunRequest(header=header)
+        resp = self.upload(msgs)
+        self.assertEqual([(e.row, e.source) for e in resp.errors],
+                         [(6, "rail-2026-12-01.csv line 7"), (9, "y" * 97 + "...")])
+
 
 
 class UploadStreamTest(_TrainedCamera):
