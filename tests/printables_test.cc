@@ -106,6 +106,59 @@ TEST(Printables, PngsCarryTheirDpiAndTheTrueSize) {
   EXPECT_NE(text.out.find("40.13 mm border"), std::string::npos) << text.out;
 }
 
+// The markers' side in `page` (a rendered page): the mean over every DICT_6X6_250
+// marker found.
+double MeanMarkerSidePx(const cv::Mat& page, int* found) {
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(
+      page, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250), corners, ids);
+  double side = 0;
+  for (const auto& c : corners) {
+    for (int k = 0; k < 4; ++k) side += cv::norm(c[k] - c[(k + 1) % 4]) / 4;
+  }
+  *found = static_cast<int>(ids.size());
+  return ids.empty() ? 0 : side / ids.size();
+}
+
+// A .pdf --out is a page of the paper size with the board at its true size in the
+// middle, turned to landscape when only so it fits: rendered by poppler at 150 dpi,
+// the page is A4's pixels and the markers their size in mm.
+TEST(Printables, PdfsAreAPageWithTheBoardAtItsTrueSize) {
+  testing::TempDir dir;
+  const std::string pdf = (dir.path() / "board.pdf").string();
+  json j = Make({"make-board", "--square-mm", "30", "--marker-mm", "22", "--out", pdf});
+  EXPECT_EQ(j["format"], "pdf");
+  EXPECT_EQ(j["page"], "a4");
+  // 7x5 squares of 30 mm with a square's margin: 270 x 210 mm, only landscape.
+  EXPECT_DOUBLE_EQ(j["page_width_mm"].get<double>(), 297);
+  EXPECT_DOUBLE_EQ(j["page_height_mm"].get<double>(), 210);
+  const std::string png = (dir.path() / "page").string();
+  ASSERT_EQ(
+      std::system(("pdftoppm -r 150 -gray -png -singlefile " + pdf + " " + png).c_str()),
+      0);
+  const cv::Mat page = cv::imread(png + ".png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(page.empty());
+  EXPECT_NEAR(page.cols, 297 / 25.4 * 150, 1.0);
+  EXPECT_NEAR(page.rows, 210 / 25.4 * 150, 1.0);
+  int found = 0;
+  const double side = MeanMarkerSidePx(page, &found);
+  EXPECT_EQ(found, 17);  // a 7x5 ChArUco board's markers
+  const double marker_mm = j["square_mm"].get<double>() * 22 / 30;
+  EXPECT_NEAR(side / (150 / 25.4), marker_mm, 0.3) << side << " px";
+
+  const std::string text = RunCtl("127.0.0.1:1", {"make-marker", "--out", pdf}).out;
+  EXPECT_NE(text.find("in the middle of the a4 page (210 x 297 mm); print it at 100%"),
+            std::string::npos)
+      << text;
+  testing::CommandResult big =
+      RunCtl("127.0.0.1:1", {"make-marker", "--mm", "300", "--out", pdf});
+  EXPECT_EQ(big.exit_code, 1);
+  EXPECT_NE(big.err.find("does not fit a4 (210.0 x 297.0 mm) either way"),
+            std::string::npos)
+      << big.err;
+}
+
 // The documented 7x5 board of 40 mm squares (360 x 280 mm with its margin) fits neither
 // A4 (the default) nor Letter: refused with the largest square that fits; A3 takes it.
 TEST(Printables, ABoardMustFitItsPage) {
@@ -209,6 +262,38 @@ TEST(Printables, CalibrateIntrinsicsFromRigBoardViews) {
   auto k3_held = vision::ReadIntrinsicsYaml(out);
   ASSERT_TRUE(k3_held.ok()) << k3_held.status().ToString();
   EXPECT_EQ(k3_held->Coefficient(4), 0);
+}
+
+// Views through a fisheye lens (the rig renders them from a camera file that says so):
+// --fisheye writes the fisheye model's 4 terms and says so in the file.
+TEST(Printables, CalibrateIntrinsicsOfAFisheyeCamera) {
+  testing::TempDir dir;
+  Intrinsics truth{320, 320, 640, 360, {-0.02, 0.01, -0.004, 0.001}, 1280, 720};
+  truth.model = DistortionModel::kFisheye;
+  const std::string truth_file = (dir.path() / "fisheye.yml").string();
+  std::ofstream(truth_file) << vision::IntrinsicsToYaml(truth);
+  const std::string views = (dir.path() / "views").string();
+  const std::string cmd = std::string(LUXPOSE_RIG_BIN) + " --out " + views +
+                          " --board-views 10 --intrinsics " + truth_file + " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string out = (dir.path() / "cam.yml").string();
+  json j = Make({"calibrate-intrinsics", "--frames", views, "--out", out, "--fisheye"});
+  EXPECT_LT(j["rms_px"].get<double>(), 0.5);
+  EXPECT_EQ(j["intrinsics"]["distortion_model"], "fisheye");
+  EXPECT_NEAR(j["intrinsics"]["fx"].get<double>(), 320, 3.2);
+  auto written = vision::ReadIntrinsicsYaml(out);
+  ASSERT_TRUE(written.ok()) << written.status().ToString();
+  EXPECT_EQ(written->model, DistortionModel::kFisheye);
+  EXPECT_EQ(written->distortion.size(), 4u);
+  EXPECT_NEAR(written->Coefficient(0), truth.Coefficient(0), 0.03);
+
+  testing::CommandResult r = RunCtl("127.0.0.1:1", {"calibrate-intrinsics", "--frames",
+                                                    views, "--out", out, "--fisheye"});
+  EXPECT_NE(r.out.find("distortion (fisheye) k1 k2 k3 k4: "), std::string::npos) << r.out;
+  r = RunCtl("127.0.0.1:1", {"calibrate-intrinsics", "--frames", views, "--out", out,
+                             "--fisheye", "--rational"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("one lens model at a time"), std::string::npos) << r.err;
 }
 
 }  // namespace

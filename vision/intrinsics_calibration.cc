@@ -1,6 +1,7 @@
 #include "vision/intrinsics_calibration.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
@@ -73,6 +74,52 @@ std::vector<cv::Point3f> ChessboardPoints(const BoardSpec& b) {
   return points;
 }
 
+// The board points each used view's corners are of.
+std::vector<std::vector<cv::Point3f>> ObjectPoints(
+    const BoardSpec& b, const cv::Ptr<cv::aruco::CharucoBoard>& charuco,
+    const Found& found) {
+  std::vector<std::vector<cv::Point3f>> object;
+  for (size_t j = 0; j < found.corners.size(); ++j) {
+    if (!charuco) {
+      object.push_back(ChessboardPoints(b));
+      continue;
+    }
+    std::vector<cv::Point3f> points;
+    for (int r = 0; r < found.ids[j].rows; ++r)
+      points.push_back(charuco->chessboardCorners[found.ids[j].at<int>(r)]);
+    object.push_back(std::move(points));
+  }
+  return object;
+}
+
+// cv::fisheye's fit of the camera matrix and k1..k4 (no skew); the RMS over every
+// corner and each used view's own, from the points projected back.
+double FitFisheye(const std::vector<std::vector<cv::Point3f>>& object, const Found& found,
+                  cv::Size size, cv::Mat& k, cv::Mat& d, cv::Mat& per_view) {
+  std::vector<cv::Mat> rvecs, tvecs;
+  cv::fisheye::calibrate(
+      object, found.corners, size, k, d, rvecs, tvecs,
+      cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW,
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-10));
+  per_view.create(static_cast<int>(object.size()), 1, CV_64F);
+  double squared = 0;
+  size_t points = 0;
+  for (size_t j = 0; j < object.size(); ++j) {
+    std::vector<cv::Point2f> back;
+    cv::fisheye::projectPoints(object[j], back, rvecs[j], tvecs[j], k, d);
+    double view_squared = 0;
+    for (size_t i = 0; i < back.size(); ++i) {
+      const cv::Point2f diff =
+          back[i] - found.corners[j].at<cv::Point2f>(static_cast<int>(i));
+      view_squared += diff.dot(diff);
+    }
+    per_view.at<double>(static_cast<int>(j)) = std::sqrt(view_squared / back.size());
+    squared += view_squared;
+    points += back.size();
+  }
+  return std::sqrt(squared / points);
+}
+
 Status CheckSizes(const std::vector<CalibrationView>& views) {
   if (views.empty()) return InvalidArgument("no views to calibrate from");
   for (const CalibrationView& v : views) {
@@ -136,8 +183,9 @@ Status CheckPlausible(const IntrinsicsFit& fit) {
 Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
                                           const std::vector<CalibrationView>& views,
                                           const LensModelChoice& lens) {
-  if (lens.fix_k3 && lens.rational) {
-    return InvalidArgument("fix k3 or fit the rational model, not both");
+  if (lens.fix_k3 + lens.rational + lens.fisheye > 1) {
+    return InvalidArgument(
+        "one lens model at a time: fix k3, fit the rational model or the fisheye one");
   }
   LUXPOSE_RETURN_IF_ERROR(CheckBoard(board));
   LUXPOSE_RETURN_IF_ERROR(CheckSizes(views));
@@ -168,15 +216,17 @@ Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
   cv::Mat k, d, per_view;
   std::vector<cv::Mat> rvecs, tvecs;
   try {
-    if (charuco) {
+    if (lens.fisheye) {
+      fit.rms_px = FitFisheye(ObjectPoints(board, charuco_board, found), found, size, k,
+                              d, per_view);
+    } else if (charuco) {
       fit.rms_px = cv::aruco::calibrateCameraCharuco(
           found.corners, found.ids, charuco_board, size, k, d, rvecs, tvecs,
           cv::noArray(), cv::noArray(), per_view, flags);
     } else {
-      std::vector<std::vector<cv::Point3f>> object(found.corners.size(),
-                                                   ChessboardPoints(board));
-      fit.rms_px = cv::calibrateCamera(object, found.corners, size, k, d, rvecs, tvecs,
-                                       cv::noArray(), cv::noArray(), per_view, flags);
+      fit.rms_px = cv::calibrateCamera(ObjectPoints(board, nullptr, found), found.corners,
+                                       size, k, d, rvecs, tvecs, cv::noArray(),
+                                       cv::noArray(), per_view, flags);
     }
   } catch (const cv::Exception& e) {
     return InvalidArgument("the views do not calibrate: " + e.err.substr(0, 200));
@@ -187,6 +237,7 @@ Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
   for (size_t j = 0; j < found.view_of.size(); ++j)
     fit.views[found.view_of[j]].error_px = per_view.at<double>(static_cast<int>(j));
   fit.intrinsics = FromMatrices(k, d.reshape(1, 1), size);
+  if (lens.fisheye) fit.intrinsics.model = DistortionModel::kFisheye;
   LUXPOSE_RETURN_IF_ERROR(CheckPlausible(fit));
   return fit;
 }

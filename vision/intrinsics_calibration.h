@@ -1,7 +1,8 @@
 // Intrinsics calibration from views of a printed board (see board_image.h): ChArUco
 // through OpenCV 4.6's cv::aruco::calibrateCameraCharuco, a chessboard through
 // cv::calibrateCamera. The camera matrix and OpenCV's 5-term distortion (k3 may be held
-// at 0, or the rational model's 8 terms fitted), refused when the fit is no calibration.
+// at 0, or the rational model's 8 terms fitted), or the fisheye model's 4 terms through
+// cv::fisheye::calibrate; refused when the fit is no calibration.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -40,10 +41,12 @@ inline constexpr int kMinCalibrationViews = 4;
 
 // The lens model fitted: OpenCV's 5 terms (k1 k2 p1 p2 k3) by default; k3 held at 0 for
 // a lens where it runs away on views that do not reach the image's corners; the
-// rational model's 8 terms for a wide lens.
+// rational model's 8 terms for a wide lens; the fisheye model's 4 (k1 k2 k3 k4 of
+// cv::fisheye, ROS's equidistant) for a lens of 120 degrees and more. One at most.
 struct LensModelChoice {
   bool fix_k3 = false;
   bool rational = false;
+  bool fisheye = false;
 };
 
 // A fit is a calibration only with an RMS reprojection error of at most kMaxFitRmsPx

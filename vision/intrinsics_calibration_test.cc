@@ -116,6 +116,40 @@ TEST(IntrinsicsCalibration, K3CanBeHeldAndTheRationalModelFitted) {
             Code::kInvalidArgument);
 }
 
+// A 720p camera behind a fisheye lens (about 130 degrees across).
+Intrinsics Fisheye() {
+  Intrinsics in{300, 300, 641.5, 358.5, {-0.02, 0.01, -0.004, 0.001}, 1280, 720};
+  in.model = DistortionModel::kFisheye;
+  return in;
+}
+
+// --fisheye fits cv::fisheye's 4 terms, and through such a lens they recover the
+// camera; with another model flag it is refused. (On views that keep to the middle
+// half of the frame, as these do, OpenCV's 5 radial-tangential terms fit nearly as
+// well: printed for comparison.)
+TEST(IntrinsicsCalibration, AFisheyeLensIsFittedByTheFisheyeModel) {
+  vision::BoardSpec board;
+  auto views = Views(Fisheye(), board, 12);
+  auto fit = vision::CalibrateIntrinsics(board, views, {.fisheye = true});
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  EXPECT_EQ(fit->intrinsics.model, DistortionModel::kFisheye);
+  ASSERT_EQ(fit->intrinsics.distortion.size(), 4u);
+  ExpectRecovered(*fit, Fisheye());
+  EXPECT_NEAR(fit->intrinsics.Coefficient(1), Fisheye().Coefficient(1), 0.03);
+  auto pinhole = vision::CalibrateIntrinsics(board, views);
+  std::printf(
+      "fisheye: fx %.2f (true 300) cx %.2f cy %.2f k1 %.4f rms %.3f px; "
+      "5 terms: %s\n",
+      fit->intrinsics.fx, fit->intrinsics.cx, fit->intrinsics.cy,
+      fit->intrinsics.Coefficient(0), fit->rms_px,
+      pinhole.ok() ? ("rms " + std::to_string(pinhole->rms_px)).c_str()
+                   : pinhole.status().message().c_str());
+  EXPECT_EQ(vision::CalibrateIntrinsics(board, views, {.rational = true, .fisheye = true})
+                .status()
+                .code(),
+            Code::kInvalidArgument);
+}
+
 TEST(IntrinsicsYaml, ReadsWhatRosCameraCalibrationWrites) {
   const std::string ros =
       "image_width: 640\n"

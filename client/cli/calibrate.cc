@@ -78,6 +78,25 @@ nlohmann::json FitJson(const vision::IntrinsicsFit& fit, const std::string& out)
             {"height", in.height}}}};
 }
 
+// "distortion k1 k2 p1 p2 k3: ..." with the names of the model's terms: OpenCV's five
+// (more when a later one is not 0), or the fisheye model's four.
+std::string DistortionLine(const Intrinsics& in) {
+  static const char* kRadial[] = {"k1", "k2", "p1", "p2", "k3", "k4", "k5",
+                                  "k6", "s1", "s2", "s3", "s4", "tx", "ty"};
+  static const char* kFisheye[] = {"k1", "k2", "k3", "k4"};
+  const bool fisheye = in.model == DistortionModel::kFisheye;
+  size_t terms = fisheye ? 4 : 5;
+  for (size_t i = terms; !fisheye && i < in.distortion.size() && i < 14; ++i) {
+    if (in.distortion[i] != 0) terms = i + 1;
+  }
+  std::string names, values;
+  for (size_t i = 0; i < terms; ++i) {
+    names += std::string(" ") + (fisheye ? kFisheye[i] : kRadial[i]);
+    values += fmt::format(" {:.5f}", in.Coefficient(i));
+  }
+  return std::string("distortion") + (fisheye ? " (fisheye)" : "") + names + ":" + values;
+}
+
 void PrintFit(const vision::IntrinsicsFit& fit, const std::string& out) {
   const Intrinsics& in = fit.intrinsics;
   Print("{:<28} {:>7} {:>10}\n", "view", "corners", "error px");
@@ -92,9 +111,7 @@ void PrintFit(const vision::IntrinsicsFit& fit, const std::string& out) {
         fit.views.size(), fit.rms_px);
   Print("fx {:.2f}  fy {:.2f}  cx {:.2f}  cy {:.2f} px, {}x{}\n", in.fx, in.fy, in.cx,
         in.cy, in.width, in.height);
-  Print("distortion k1 k2 p1 p2 k3: {:.5f} {:.5f} {:.5f} {:.5f} {:.5f}\n",
-        in.Coefficient(0), in.Coefficient(1), in.Coefficient(2), in.Coefficient(3),
-        in.Coefficient(4));
+  Print("{}\n", DistortionLine(in));
   Print("wrote {} (camera add --intrinsics {})\n", out, out);
 }
 
@@ -143,6 +160,9 @@ void AddCalibrateCommand(CLI::App& app, Globals& g) {
   cmd->add_flag(
       "--rational", o->lens.rational,
       "fit the rational model's 8 terms (k1 k2 p1 p2 k3 k4 k5 k6; wide lenses)");
+  cmd->add_flag("--fisheye", o->lens.fisheye,
+                "fit the fisheye model's 4 terms (k1 k2 k3 k4 of cv::fisheye; lenses of "
+                "about 120 degrees and more)");
   OnParsed(cmd, g, [&g, o](Client&) { return Calibrate(g, *o); });
 }
 

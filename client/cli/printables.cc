@@ -1,11 +1,13 @@
 // make-marker, make-board: images an operator prints, at their true size for a given
 // dpi. Local: no server is called.
+#include <filesystem>
 #include <fstream>
 
 #include "client/cli/commands.h"
 #include "client/text_output.h"
 #include "vision/board_image.h"
 #include "vision/png_dpi.h"
+#include "vision/print_pdf.h"
 
 namespace luxpose::cli {
 namespace {
@@ -23,24 +25,55 @@ struct PrintOptions {
   std::string page = "a4";
 };
 
-// Writes `image` as a PNG that carries its dpi (pHYs), and says what it measures.
+bool IsPdf(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return ext == ".pdf" || ext == ".PDF";
+}
+
+// The file's bytes: a PNG that carries its dpi (pHYs), or for a .pdf file a page of
+// `o.page` with the image at its true size in the middle (`j` gets the page's size).
+Result<std::string> Encode(const cv::Mat& image, const PrintOptions& o,
+                           nlohmann::json& j) {
+  if (!IsPdf(o.out)) return vision::EncodePngWithDpi(image, o.dpi);
+  LUXPOSE_ASSIGN_OR_RETURN(vision::Page page, vision::FindPage(o.page));
+  vision::PdfPlacement placed;
+  LUXPOSE_ASSIGN_OR_RETURN(std::string pdf,
+                           vision::EncodePdfPage(image, o.dpi, page, &placed));
+  j["page"] = page.name;
+  j["page_width_mm"] = placed.page_width_mm;
+  j["page_height_mm"] = placed.page_height_mm;
+  return pdf;
+}
+
+// Writes `image` as a PNG or PDF at its true size, and says what it measures.
 // `printed`: the JSON fields of the true sizes of what was drawn.
 int Write(const Globals& g, const cv::Mat& image, const PrintOptions& o,
           const std::string& what, const nlohmann::json& printed) {
-  auto png = vision::EncodePngWithDpi(image, o.dpi);
-  if (!png.ok()) return Fail(png.status());
+  nlohmann::json j = {{"file", o.out},
+                      {"what", what},
+                      {"format", IsPdf(o.out) ? "pdf" : "png"},
+                      {"width_px", image.cols},
+                      {"height_px", image.rows},
+                      {"dpi", o.dpi},
+                      {"width_mm", image.cols / vision::PxPerMm(o.dpi)},
+                      {"height_mm", image.rows / vision::PxPerMm(o.dpi)}};
+  auto bytes = Encode(image, o, j);
+  if (!bytes.ok()) return Fail(bytes.status());
   std::ofstream file(o.out, std::ios::binary | std::ios::trunc);
-  file << *png;
+  file << *bytes;
   if (!file.flush()) return Fail(InvalidArgument("cannot write " + o.out));
-  double width_mm = image.cols / vision::PxPerMm(o.dpi);
-  double height_mm = image.rows / vision::PxPerMm(o.dpi);
   if (g.json) {
-    nlohmann::json j = {{"file", o.out},          {"what", what},
-                        {"width_px", image.cols}, {"height_px", image.rows},
-                        {"dpi", o.dpi},           {"width_mm", width_mm},
-                        {"height_mm", height_mm}};
     j.update(printed);
     return PrintJson(j), 0;
+  }
+  const double width_mm = j["width_mm"], height_mm = j["height_mm"];
+  if (IsPdf(o.out)) {
+    Print(
+        "wrote {}: {}, {:.2f} x {:.2f} mm in the middle of the {} page ({:g} x {:g} mm); "
+        "print it at 100% (actual size)\n",
+        o.out, what, width_mm, height_mm, o.page, j["page_width_mm"].get<double>(),
+        j["page_height_mm"].get<double>());
+    return 0;
   }
   Print(
       "wrote {}: {}, {}x{} px at {:g} dpi (written into the PNG); print with no scaling: "
@@ -89,7 +122,10 @@ void AddPrintCommands(CLI::App& app, Globals& g) {
   marker->add_option("--mm", o->side_mm, "side of the marker's border square")
       ->capture_default_str();
   marker->add_option("--dpi", o->dpi)->capture_default_str();
-  marker->add_option("--out", o->out, "PNG file")->required();
+  marker->add_option("--page", o->page, "a4, letter or a3: the page of a .pdf --out")
+      ->capture_default_str();
+  marker->add_option("--out", o->out, "PNG file, or PDF (a page, at true size)")
+      ->required();
   OnParsed(marker, g, [&g, o](Client&) { return MakeMarker(g, *o); });
 
   auto* board = app.add_subcommand("make-board", "write a printable calibration board");
@@ -106,7 +142,8 @@ void AddPrintCommands(CLI::App& app, Globals& g) {
       ->add_option("--page", o->page,
                    "a4, letter or a3: the board must fit it, upright or turned")
       ->capture_default_str();
-  board->add_option("--out", o->out, "PNG file")->required();
+  board->add_option("--out", o->out, "PNG file, or PDF (a page, at true size)")
+      ->required();
   OnParsed(board, g, [&g, o](Client&) { return MakeBoard(g, *o); });
 }
 
