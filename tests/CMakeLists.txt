@@ -255,12 +255,15 @@ add_test(NAME prometheus_rules
          COMMAND promtool test rules ${PROJECT_SOURCE_DIR}/deploy/alerts_test.yml)
 
 add_test(NAME python_client
-         COMMAND ${LUXPOSE_PYTHON3} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python
+         COMMAND ${LUXPOSE_PYTHON3} -X faulthandler -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python
                  -p "*_test.py" -v)
+# GRPC_ENABLE_FORK_SUPPORT=0: the suite starts servers, proxies and the CLI with
+# subprocess while its channels are live; gRPC's fork handlers (useless to a fork that
+# only execs) can crash the interpreter inside that fork on a busy machine.
 set_tests_properties(python_client PROPERTIES
   TIMEOUT 480
   ENVIRONMENT
-  "LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};LUXPOSE_SANITIZED=$<BOOL:${LUXPOSE_SANITIZE}>;PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
+  "GRPC_ENABLE_FORK_SUPPORT=0;LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};LUXPOSE_SANITIZED=$<BOOL:${LUXPOSE_SANITIZE}>;PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
 
 luxpose_test(intrinsics_calibration_test
              ${PROJECT_SOURCE_DIR}/vision/intrinsics_calibration_test.cc)
