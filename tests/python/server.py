@@ -21,15 +21,20 @@ import grpc
 
 _PR_SET_PDEATHSIG = 1
 _running = set()
+_TEST_PROCESS = os.getpid()
 
 
 def _die_with_parent():
-    # Runs in the child between fork and exec: SIGKILL when the test process goes.
+    # Runs in the child between fork and exec: SIGKILL when the test process goes. A
+    # test process that died before the signal was asked for (it crashed in the fork
+    # itself) sends none, so the child checks and goes at once.
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     except Exception:  # pragma: no cover - best effort only
         pass
+    if os.getppid() != _TEST_PROCESS:
+        os._exit(1)
 
 
 @atexit.register
