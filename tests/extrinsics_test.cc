@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include "client/client.h"
 #include "rig/render.h"
@@ -239,6 +240,10 @@ TEST_F(ExtrinsicsTest, BatchesAndFrameStreamsArePinnedToOneExtrinsicsWhileItChan
     auto it = shift.find(id);
     return it == shift.end() ? std::nan("") : it->second;
   };
+  // (extrinsics id, robot x - camera x, where) of every answer: checked once the
+  // changer has stopped, since an answer may name a change whose SetExtrinsics has not
+  // yet returned to the changer.
+  std::vector<std::tuple<int64_t, double, std::string>> answered;
 
   v1::PredictBatchRequest batch;
   batch.set_camera_id("cam");
@@ -251,7 +256,8 @@ TEST_F(ExtrinsicsTest, BatchesAndFrameStreamsArePinnedToOneExtrinsicsWhileItChan
     std::set<int64_t> ids;
     for (const auto& p : answers->predictions()) {
       ids.insert(p.extrinsics_id());
-      EXPECT_NEAR(p.robot_x_mm() - p.x_mm(), shift_of(p.extrinsics_id()), 1e-6);
+      answered.emplace_back(p.extrinsics_id(), p.robot_x_mm() - p.x_mm(),
+                            "batch " + std::to_string(round));
     }
     EXPECT_EQ(ids.size(), 1u) << "a batch mixed extrinsics";
     seen.insert(ids.begin(), ids.end());
@@ -280,8 +286,8 @@ TEST_F(ExtrinsicsTest, BatchesAndFrameStreamsArePinnedToOneExtrinsicsWhileItChan
     for (const auto& m : resp.markers()) {
       const v1::Prediction& p = m.prediction();
       ASSERT_TRUE(p.has_robot_x_mm());
-      EXPECT_NEAR(p.robot_x_mm() - p.x_mm(), shift_of(p.extrinsics_id()), 1e-6)
-          << "frame " << resp.sequence() << " mapped with other extrinsics";
+      answered.emplace_back(p.extrinsics_id(), p.robot_x_mm() - p.x_mm(),
+                            "frame " + std::to_string(resp.sequence()));
       seen.insert(p.extrinsics_id());
       ++mapped;
     }
@@ -289,6 +295,10 @@ TEST_F(ExtrinsicsTest, BatchesAndFrameStreamsArePinnedToOneExtrinsicsWhileItChan
   EXPECT_TRUE(stream->Finish().ok());
   done = true;
   changer.join();
+  for (const auto& [id, robot_minus_camera, where] : answered) {
+    ASSERT_NEAR(robot_minus_camera, shift_of(id), 1e-6)
+        << where << " mapped with other extrinsics than the " << id << " it names";
+  }
   EXPECT_GT(mapped, 30);
   std::printf(
       "%d frame answers and 4 batches of 10,000 over %zu extrinsics, %zu changes\n",
