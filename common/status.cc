@@ -42,6 +42,33 @@ const char* CodeName(Code code) {
   return "UNKNOWN";
 }
 
+const std::string& ErrorInfo::Get(const std::string& key) const {
+  static const std::string kNone;
+  for (const auto& [k, v] : metadata)
+    if (k == key) return v;
+  return kNone;
+}
+
+std::string Status::reason() const {
+  if (ok()) return "";
+  if (info_ && !info_->reason.empty()) return info_->reason;
+  return CodeName(code_);
+}
+
+Status Status::Prefixed(const std::string& prefix, const std::string& key,
+                        const std::string& value) const {
+  if (ok()) return *this;
+  Status out = *this;
+  out.message_ = prefix + message_;
+  if (!key.empty()) {
+    ErrorInfo info = info_ ? *info_ : ErrorInfo{};
+    if (info.reason.empty()) info.reason = CodeName(code_);
+    info.metadata.emplace_back(key, value);
+    out.info_ = std::make_shared<const ErrorInfo>(std::move(info));
+  }
+  return out;
+}
+
 std::string Status::ToString() const {
   if (ok()) return "OK";
   return std::string(CodeName(code_)) + ": " + message_;

@@ -6,10 +6,12 @@
 #pragma once
 
 #include <cassert>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <variant>
+#include <vector>
 
 namespace luxpose {
 
@@ -37,28 +39,59 @@ enum class Code {
 // The canonical upper-case name of a code ("INVALID_ARGUMENT").
 const char* CodeName(Code code);
 
+// What a client can act on without reading the message (Google AIP-193's ErrorInfo):
+// an UPPER_SNAKE reason from a closed set (docs/api.md lists them) and the facts behind
+// it as key/value pairs ("axis" "lux", "value" "320", ...), in a stable order.
+struct ErrorInfo {
+  std::string reason;
+  std::vector<std::pair<std::string, std::string>> metadata;
+
+  // The value of `key`; empty when absent.
+  const std::string& Get(const std::string& key) const;
+};
+
 class Status {
  public:
   Status() = default;
   Status(Code code, std::string message) : code_(code), message_(std::move(message)) {}
+  Status(Code code, std::string message, ErrorInfo info)
+      : code_(code),
+        message_(std::move(message)),
+        info_(std::make_shared<const ErrorInfo>(std::move(info))) {}
 
   static Status Ok() { return Status(); }
 
   bool ok() const { return code_ == Code::kOk; }
   Code code() const { return code_; }
   const std::string& message() const { return message_; }
+  // Why, for a machine: null when the error names no reason of its own (the wire then
+  // gives the code's name).
+  const ErrorInfo* info() const { return info_.get(); }
+  // The reason: info's, else the code's name ("OUTSIDE_LUX_SPAN", "NOT_FOUND").
+  std::string reason() const;
+  // The same error, its message after `prefix` ("measurement 3: "), and `key` `value`
+  // added to its metadata when `key` is not empty.
+  Status Prefixed(const std::string& prefix, const std::string& key = "",
+                  const std::string& value = "") const;
   // "NOT_FOUND: camera 'cam-1' is not registered"
   std::string ToString() const;
 
  private:
   Code code_ = Code::kOk;
   std::string message_;
+  std::shared_ptr<const ErrorInfo> info_;  // shared: a Status stays cheap to copy
 };
 
 inline Status InvalidArgument(std::string m) {
   return {Code::kInvalidArgument, std::move(m)};
 }
+inline Status InvalidArgument(std::string m, ErrorInfo info) {
+  return {Code::kInvalidArgument, std::move(m), std::move(info)};
+}
 inline Status NotFound(std::string m) { return {Code::kNotFound, std::move(m)}; }
+inline Status NotFound(std::string m, ErrorInfo info) {
+  return {Code::kNotFound, std::move(m), std::move(info)};
+}
 inline Status AlreadyExists(std::string m) {
   return {Code::kAlreadyExists, std::move(m)};
 }

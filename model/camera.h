@@ -41,9 +41,10 @@ const char* DistortionModelName(DistortionModel model);
 std::optional<DistortionModel> ParseDistortionModel(const std::string& name);
 
 // The intrinsics of the same camera delivering frames of width x height: the camera
-// matrix scaled when the aspect ratio is the same (within half a pixel either way),
+// matrix scaled when the aspect ratio is the same (each side within one pixel of the
+// other side scaled, so the tolerance shrinks as the frame grows),
 // distortion unchanged (it acts on normalized coordinates). INVALID_ARGUMENT for
-// another aspect ratio; `in` as is when it has no image size.
+// another aspect ratio (FRAME_SIZE_MISMATCH); `in` as is when it has no image size.
 Result<Intrinsics> IntrinsicsForSize(const Intrinsics& in, int width, int height);
 
 // The fiducial a camera tracks.

@@ -6,13 +6,14 @@
 #include <sstream>
 
 #include "common/text.h"
+#include "model/refusal.h"
 
 namespace luxpose {
 namespace {
 
 // An answer is never a non-finite number: a version whose coefficients blow up on this
 // measurement refuses it instead.
-Status CheckFiniteAnswer(const Correction& c, const ModelVersion& model) {
+std::optional<Refusal> NonFinite(const Correction& c, const ModelVersion& model) {
   const std::pair<const char*, double> fields[] = {
       {"x_mm", c.x_mm},       {"y_mm", c.y_mm},       {"z_mm", c.z_mm},
       {"z_lo_mm", c.z_lo_mm}, {"z_hi_mm", c.z_hi_mm}, {"z_sd_mm", c.z_sd_mm},
@@ -20,12 +21,14 @@ Status CheckFiniteAnswer(const Correction& c, const ModelVersion& model) {
       {"y_lo_mm", c.y_lo_mm}, {"y_hi_mm", c.y_hi_mm}, {"y_sd_mm", c.y_sd_mm}};
   for (const auto& [name, v] : fields) {
     if (std::isfinite(v)) continue;
-    return OutOfRange(std::string("version ") + std::to_string(model.version) +
-                      " gives no finite " + name +
-                      " for this measurement: it lies too far outside what the "
-                      "version was trained on");
+    Refusal r;
+    r.reason = Reason::kNonFinite;
+    r.axis = name;
+    r.version = model.version;
+    r.range = c.range;
+    return r;
   }
-  return Status::Ok();
+  return std::nullopt;
 }
 
 // What a measurement is checked against: the fitted range its lux falls into, and
@@ -46,7 +49,7 @@ const Span& Trained(const Domain& d) { return d.range.fit->span; }
 // One input of the model checked against its domain.
 struct Outside {
   const char* field;
-  const char* reason;  // the refusal reason label
+  Reason reason;
   double (*value)(const Measurement&);
   double (*lo)(const Domain&);
   double (*hi)(const Domain&);
@@ -55,23 +58,23 @@ struct Outside {
 };
 
 constexpr Outside kDomainChecks[] = {
-    {"lux", "outside_lux_span", [](const Measurement& m) { return m.lux; },
+    {"lux", Reason::kOutsideLuxSpan, [](const Measurement& m) { return m.lux; },
      [](const Domain& d) { return d.range.AnswersLuxFrom(); },
      [](const Domain& d) { return d.range.AnswersLuxTo(); }, 0},
-    {"z", "outside_z_span", [](const Measurement& m) { return m.z_mm; },
+    {"z", Reason::kOutsideDepthSpan, [](const Measurement& m) { return m.z_mm; },
      [](const Domain& d) { return d.range.AnswersZFrom(); },
      [](const Domain& d) { return d.range.AnswersZTo(); }, 0},
-    {"x/z", "outside_x_span", Span::ImageU, [](const Domain& d) { return d.image.u_min; },
+    {"x/z", Reason::kOutsideImageSpan, Span::ImageU, [](const Domain& d) { return d.image.u_min; },
      [](const Domain& d) { return d.image.u_max; }, Span::kImageMargin,
      [](const Domain& d) { return d.image.ImageKnown(); }},
-    {"y/z", "outside_y_span", Span::ImageV, [](const Domain& d) { return d.image.v_min; },
+    {"y/z", Reason::kOutsideImageSpan, Span::ImageV, [](const Domain& d) { return d.image.v_min; },
      [](const Domain& d) { return d.image.v_max; }, Span::kImageMargin,
      [](const Domain& d) { return d.image.ImageKnown(); }},
-    {"x", "outside_x_span", [](const Measurement& m) { return m.x_mm; },
+    {"x", Reason::kOutsideLateralSpan, [](const Measurement& m) { return m.x_mm; },
      [](const Domain& d) { return Trained(d).x_min_mm; },
      [](const Domain& d) { return Trained(d).x_max_mm; }, Span::kLateralMarginMm,
      [](const Domain& d) { return !d.image.ImageKnown() && Trained(d).LateralKnown(); }},
-    {"y", "outside_y_span", [](const Measurement& m) { return m.y_mm; },
+    {"y", Reason::kOutsideLateralSpan, [](const Measurement& m) { return m.y_mm; },
      [](const Domain& d) { return Trained(d).y_min_mm; },
      [](const Domain& d) { return Trained(d).y_max_mm; }, Span::kLateralMarginMm,
      [](const Domain& d) { return !d.image.ImageKnown() && Trained(d).LateralKnown(); }}};
@@ -108,22 +111,22 @@ std::string Describe(const Domain& d) {
   return out;
 }
 
-// OUT_OF_RANGE naming the input outside what range `index` was tested on (`d`), and
-// its domain.
-Status OutsideSpan(const ModelVersion& model, int index, const Domain& d,
-                   const Measurement& m) {
-  const Outside* outside = FirstOutside(d, m);
-  std::ostringstream msg;
-  msg << "measurement (x " << ShowNumber(m.x_mm, 6) << ", y " << ShowNumber(m.y_mm, 6)
-      << ", z " << ShowNumber(m.z_mm, 6) << " mm, lux " << ShowNumber(m.lux, 6)
-      << ") is outside what light range " << model.light_ranges.Describe(index)
-      << " of version " << model.version << " was tested on";
-  if (outside)
-    msg << ", in " << outside->field << " (" << ShowNumber(outside->value(m), 4) << ")";
-  msg << ": " << Describe(d)
-      << "; luxposectl plan says which runs cover it; set allow_extrapolation "
-         "(--allow-extrapolation) to answer anyway";
-  return OutOfRange(msg.str());
+// The refusal naming the input of `m` outside what range `index` was tested on (`d`),
+// and its domain.
+Refusal OutsideSpan(const ModelVersion& model, int index, const Domain& d,
+                    const Measurement& m, const Outside& outside) {
+  Refusal r;
+  r.reason = outside.reason;
+  r.axis = outside.field;
+  r.value = outside.value(m);
+  r.lo = outside.lo(d) - outside.margin;
+  r.hi = outside.hi(d) + outside.margin;
+  r.version = model.version;
+  r.range = index;
+  r.range_name = model.light_ranges.Describe(index);
+  r.measured = m;
+  r.accepted = Describe(d);
+  return r;
 }
 
 // The interval of one axis, corrected to `value`, at a measurement corrected to z at
@@ -157,46 +160,44 @@ void SetIntervals(const ModelVersion& model, double lux, double confidence,
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                            bool allow_extrapolation, double confidence) {
   LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement(m));
+  Refusal r;
+  r.version = model.version;
   if (!model.quarantined.empty()) {
-    return FailedPrecondition(
-        "version " + std::to_string(model.version) +
-        " is quarantined and serves nothing: " + model.quarantined.substr(0, 160) +
-        "; point the alias at a sound version");
+    r.reason = Reason::kVersionQuarantined;
+    r.detail = model.quarantined;
+    return ToStatus(r);
   }
   int index = model.light_ranges.RangeOf(m.lux);
   const RangeModel& range = model.ranges[index];
   if (!range.fit) {
-    return FailedPrecondition("lux " + ShowNumber(m.lux, 6) + " falls into light range " +
-                              model.light_ranges.Describe(index) + " of version " +
-                              std::to_string(model.version) +
-                              ", which was not fitted: " + range.skipped_reason);
+    r.reason = Reason::kSkippedRange;
+    r.axis = "lux";
+    r.value = m.lux;
+    r.range = index;
+    r.range_name = model.light_ranges.Describe(index);
+    r.detail = range.skipped_reason;
+    return ToStatus(r);
   }
   const LinearFit& fit = *range.fit;
   const Domain domain = DomainFor(model, range);
-  bool inside = FirstOutside(domain, m) == nullptr;
-  if (!inside && !allow_extrapolation) return OutsideSpan(model, index, domain, m);
+  const Outside* outside = FirstOutside(domain, m);
+  if (outside && !allow_extrapolation)
+    return ToStatus(OutsideSpan(model, index, domain, m, *outside));
   Correction c;
+  c.z_mm = fit.coef.Apply(m);
+  // A depth error scales the whole translation (the image fixes x/z and y/z): an axis
+  // passed through stays on the measured ray.
   c.x_corrected = range.x_fit.has_value();
   c.y_corrected = range.y_fit.has_value();
-  c.x_mm = c.x_corrected ? range.x_fit->coef.Apply(m) : m.x_mm;
-  c.y_mm = c.y_corrected ? range.y_fit->coef.Apply(m) : m.y_mm;
-  c.z_mm = fit.coef.Apply(m);
+  c.x_mm = c.x_corrected ? range.x_fit->coef.Apply(m) : m.x_mm * c.z_mm / m.z_mm;
+  c.y_mm = c.y_corrected ? range.y_fit->coef.Apply(m) : m.y_mm * c.z_mm / m.z_mm;
   SetIntervals(model, m.lux, confidence, c);
   c.range = index;
   c.lux_lo = range.lux_lo;
   c.lux_hi = range.lux_hi;
-  c.extrapolated = !inside;
-  LUXPOSE_RETURN_IF_ERROR(CheckFiniteAnswer(c, model));
+  c.extrapolated = outside != nullptr;
+  if (auto bad = NonFinite(c, model)) return ToStatus(*bad);
   return c;
-}
-
-const char* RefusalReason(const ModelVersion& model, const Measurement& m) {
-  if (!ValidateMeasurement(m).ok()) return "invalid_measurement";
-  if (!model.quarantined.empty()) return "quarantined";
-  const RangeModel& range = model.ranges[model.light_ranges.RangeOf(m.lux)];
-  if (!range.fit) return "skipped_range";
-  const Outside* outside = FirstOutside(DomainFor(model, range), m);
-  return outside ? outside->reason : "";
 }
 
 }  // namespace luxpose

@@ -13,7 +13,8 @@
 namespace luxpose {
 
 struct Correction {
-  // x and y are corrected where the version fitted them, else passed through.
+  // x and y are corrected where the version fitted them, else passed through along the
+  // measured ray (scaled by z_mm / measured z).
   double x_mm = 0;
   double y_mm = 0;
   double z_mm = 0;
@@ -38,15 +39,15 @@ struct Correction {
   bool extrapolated = false;
 };
 
-// INVALID_ARGUMENT for a bad measurement; FAILED_PRECONDITION for a quarantined version
-// or when the lux falls into a range that was skipped at training; OUT_OF_RANGE outside
-// the range model's trained lux or z span unless `allow_extrapolation`.
+// The corrected position of `m`, or the refusal (model/refusal.h) as an error whose
+// ErrorInfo names the reason: INVALID_MEASUREMENT; VERSION_QUARANTINED or SKIPPED_RANGE
+// (the lux falls into a range skipped at training); OUTSIDE_LUX_SPAN,
+// OUTSIDE_DEPTH_SPAN, OUTSIDE_IMAGE_SPAN or OUTSIDE_LATERAL_SPAN outside what the range
+// model was tested on, unless `allow_extrapolation`; NON_FINITE.
+// x and y that the version did not fit are passed through along the measured ray:
+// x_measured * z_corrected / z_measured (x_corrected stays false).
 Result<Correction> Correct(const ModelVersion& model, const Measurement& m,
                            bool allow_extrapolation,
                            double confidence = kDefaultConfidence);
-
-// Why Correct refused `m`, as a metric label: outside_lux_span, outside_z_span,
-// skipped_range, quarantined or invalid_measurement ("" when it would not refuse).
-const char* RefusalReason(const ModelVersion& model, const Measurement& m);
 
 }  // namespace luxpose

@@ -36,7 +36,10 @@ TEST_F(CorrectTest, AppliesTheRangeModel) {
   EXPECT_EQ(c->range, 2);
   EXPECT_DOUBLE_EQ(c->z_mm, model_.ranges[2].fit->coef.Apply(first.measured));
   EXPECT_NEAR(c->z_mm, first.true_z_mm, 10);
-  EXPECT_EQ(c->x_mm, first.measured.x_mm);
+  // x and y were passed through: they stay on the measured ray.
+  EXPECT_FALSE(c->x_corrected);
+  EXPECT_NEAR(c->x_mm / c->z_mm, first.measured.x_mm / first.measured.z_mm, 1e-12);
+  EXPECT_NEAR(c->y_mm / c->z_mm, first.measured.y_mm / first.measured.z_mm, 1e-12);
   EXPECT_FALSE(c->extrapolated);
 }
 

@@ -417,3 +417,17 @@ size_t ResidualsNeeded(double confidence) {
 }
 
 }  // namespace luxpose
+
+namespace luxpose {
+
+Result<double> ConfidenceOf(double requested) {
+  if (requested == 0) return kDefaultConfidence;
+  if (!(requested > 0 && requested < 1)) {
+    return InvalidArgument("confidence " + ShowNumber(requested, 6) +
+                               " is outside (0, 1); give e.g. 0.95, or 0 for the default",
+                           ErrorInfo{"INVALID_CONFIDENCE", {{"value", ShowNumber(requested, 17)}}});
+  }
+  return requested;
+}
+
+}  // namespace luxpose

@@ -11,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/status.h"
 #include "model/light_ranges.h"
 #include "model/model_version.h"
 #include "model/regression.h"
@@ -84,5 +85,9 @@ double StandardDeviationAt(const IntervalCalibration& cal, double z_mm, double l
 
 // The fewest held-out residuals an interval at `confidence` needs.
 size_t ResidualsNeeded(double confidence);
+
+// A request's confidence: 0 is the default; anything else must lie in (0, 1)
+// (INVALID_ARGUMENT, reason INVALID_CONFIDENCE).
+Result<double> ConfidenceOf(double requested);
 
 }  // namespace luxpose

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "common/text.h"
+#include "model/refusal.h"
 
 namespace luxpose {
 namespace {
@@ -81,7 +82,11 @@ std::optional<FieldError> CheckSample(const Sample& s) {
 Status ValidateMeasurement(const Measurement& m) {
   auto e = CheckMeasurement(m);
   if (!e) return Status::Ok();
-  return InvalidArgument("measurement " + e->field + ": " + e->reason);
+  Refusal r;
+  r.reason = Reason::kInvalidMeasurement;
+  r.axis = e->field;
+  r.detail = e->reason;
+  return ToStatus(r);
 }
 
 }  // namespace luxpose

@@ -30,6 +30,9 @@ struct VerifiedAnswer {
   bool has_interval = false;
   double z_lo_mm = 0, z_hi_mm = 0;
   bool extrapolated = false;
+  // The refusal's reason ("OUTSIDE_LUX_SPAN", model/refusal.h); not stored: empty on a
+  // verification read back.
+  std::string refusal_reason;
 };
 
 struct Verification {

@@ -204,7 +204,7 @@ TEST(Quarantined, KeepsTheIdentityAndServesNothing) {
   Status s = Correct(q, {-12, 33, 500, 180}, true).status();
   EXPECT_EQ(s.code(), Code::kFailedPrecondition);
   EXPECT_NE(s.message().find("quarantined"), std::string::npos) << s.message();
-  EXPECT_STREQ(RefusalReason(q, {-12, 33, 500, 180}), "quarantined");
+  EXPECT_EQ(s.reason(), "VERSION_QUARANTINED");
   EXPECT_EQ(Quarantined(sound, std::string(5000, 'r')).quarantined.size(), 512u);
 }
 

@@ -13,7 +13,22 @@ add_custom_command(
   DEPENDS ${PROTO_SRC}
   COMMENT "protoc luxpose/v1/luxpose.proto")
 
-add_library(luxpose_proto ${GEN_FILES})
+# google.rpc.Status and ErrorInfo (AIP-193): the details of every failed call.
+set(RPC_PROTOS status error_info)
+set(RPC_FILES)
+foreach(name ${RPC_PROTOS})
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/google/rpc/${name}.proto)
+  set(out ${GEN_DIR}/google/rpc/${name}.pb.cc ${GEN_DIR}/google/rpc/${name}.pb.h)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND protobuf::protoc ARGS --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
+            --cpp_out=${GEN_DIR} ${src}
+    DEPENDS ${src}
+    COMMENT "protoc google/rpc/${name}.proto")
+  list(APPEND RPC_FILES ${out})
+endforeach()
+
+add_library(luxpose_proto ${GEN_FILES} ${RPC_FILES})
 target_include_directories(luxpose_proto PUBLIC ${GEN_DIR})
 target_link_libraries(luxpose_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_compile_options(luxpose_proto PRIVATE -Wno-unused-parameter)

@@ -14,7 +14,7 @@ target_link_libraries(luxpose_engine PUBLIC luxpose_storage luxpose_vision luxpo
 # translating through wire/; the stream reactors and filters, authentication and
 # authorization.
 find_package(OpenSSL REQUIRED)
-add_library(luxpose_grpc grpc/auth.cc grpc/gate.cc grpc/request_checks.cc
+add_library(luxpose_grpc grpc/auth.cc grpc/gate.cc grpc/status_map.cc
                          grpc/calibration_service.cc grpc/model_service.cc
                          grpc/prediction_service.cc grpc/monitoring_service.cc
                          grpc/diagnostics_service.cc grpc/answer_each_reactor.cc

@@ -118,7 +118,7 @@ Metrics::Metrics()
       predictions_(
           prometheus::BuildCounter()
               .Name("luxpose_predictions_total")
-              .Help("Corrected positions served, by camera and light range (1-based)")
+              .Help("Corrected positions served, by camera and light range (0-based)")
               .Register(*registry_)),
       rejections_(prometheus::BuildCounter()
                       .Name("luxpose_prediction_rejections_total")
@@ -245,7 +245,7 @@ void Metrics::OnPrediction(const std::string& camera_id, int range) {
       .Increment();
 }
 
-void Metrics::OnRejection(const char* reason) {
+void Metrics::OnRejection(const std::string& reason) {
   rejections_.Add({{"reason", reason}}).Increment();
 }
 

@@ -49,7 +49,7 @@ class Metrics : public EngineObserver {
  private:
   // The EngineObserver: called by the domain through its interface only.
   void OnPrediction(const std::string& camera_id, int range) override;
-  void OnRejection(const char* reason) override;
+  void OnRejection(const std::string& reason) override;
   void OnFrame(double detect_seconds, bool found) override;
   void OnTraining(double seconds, bool ok) override;
   void OnVersion(const ModelVersion& model) override;

@@ -203,7 +203,8 @@ Status Store::RequireCamera(const std::string& camera_id) {
   s.Bind(1, camera_id);
   if (s.Step()) return Status::Ok();
   LUXPOSE_RETURN_IF_ERROR(s.status());
-  return NotFound("camera '" + camera_id + "' is not registered");
+  return NotFound("camera '" + camera_id + "' is not registered",
+                  ErrorInfo{"CAMERA_NOT_FOUND", {}});
 }
 
 Result<Camera> Store::CreateCamera(Camera camera) {
@@ -235,7 +236,8 @@ Result<Camera> Store::GetCamera(const std::string& camera_id) {
   s.Bind(1, camera_id);
   if (s.Step()) return ReadCamera(s);
   LUXPOSE_RETURN_IF_ERROR(s.status());
-  return NotFound("camera '" + camera_id + "' is not registered");
+  return NotFound("camera '" + camera_id + "' is not registered",
+                  ErrorInfo{"CAMERA_NOT_FOUND", {}});
 }
 
 Result<Camera> Store::SetImageSizeIfUnset(const std::string& camera_id, int width,

@@ -43,9 +43,26 @@ std::optional<std::pair<uint32_t, uint32_t>> PeekSize(std::string_view b) {
 }
 
 Status TooLarge(size_t bytes, size_t max) {
-  return ResourceExhausted("frame is " + std::to_string(bytes) +
-                           " bytes; the maximum is " + std::to_string(max) +
-                           " (--max-frame-bytes)");
+  return Status(Code::kResourceExhausted,
+                "frame is " + std::to_string(bytes) + " bytes; the maximum is " +
+                    std::to_string(max) + " (--max-frame-bytes)",
+                ErrorInfo{"FRAME_TOO_LARGE", {}});
+}
+
+Status BadFrame(std::string message) {
+  return InvalidArgument(std::move(message), ErrorInfo{"INVALID_FRAME", {}});
+}
+
+// A frame too small to hold a marker anyone could read is no camera's frame.
+Status CheckSize(uint64_t width, uint64_t height) {
+  if (width >= kMinFrameSide && height >= kMinFrameSide) return Status::Ok();
+  return InvalidArgument(
+      "frame is " + std::to_string(width) + "x" + std::to_string(height) +
+          " pixels; accepted: at least " + std::to_string(kMinFrameSide) +
+          " pixels each way",
+      ErrorInfo{"FRAME_TOO_SMALL",
+                {{"value", std::to_string(std::min(width, height))},
+                 {"lo", std::to_string(kMinFrameSide)}}});
 }
 
 }  // namespace
@@ -57,14 +74,17 @@ Result<cv::Mat> DecodeFrame(const FrameView& frame, const FrameLimits& limits) {
     }
     auto size = PeekSize(frame.encoded);
     if (!size) {
-      return InvalidArgument("frame bytes (" + std::to_string(frame.encoded.size()) +
-                             ") are not a PNG or JPEG image");
+      return BadFrame("frame bytes (" + std::to_string(frame.encoded.size()) +
+                      ") are not a PNG or JPEG image");
     }
+    LUXPOSE_RETURN_IF_ERROR(CheckSize(size->first, size->second));
     uint64_t pixels = uint64_t{size->first} * size->second;
     if (pixels > limits.max_pixels) {
-      return ResourceExhausted("frame decodes to " + std::to_string(size->first) + "x" +
-                               std::to_string(size->second) + " pixels; the maximum is " +
-                               std::to_string(limits.max_pixels) + " pixels");
+      return Status(Code::kResourceExhausted,
+                    "frame decodes to " + std::to_string(size->first) + "x" +
+                        std::to_string(size->second) + " pixels; the maximum is " +
+                        std::to_string(limits.max_pixels) + " pixels",
+                    ErrorInfo{"FRAME_TOO_LARGE", {}});
     }
     cv::Mat bytes(1, static_cast<int>(frame.encoded.size()), CV_8U,
                   const_cast<char*>(frame.encoded.data()));
@@ -72,34 +92,35 @@ Result<cv::Mat> DecodeFrame(const FrameView& frame, const FrameLimits& limits) {
     try {
       gray = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
     } catch (const cv::Exception& e) {
-      return InvalidArgument(std::string("frame cannot be decoded: ") + e.err);
+      return BadFrame(std::string("frame cannot be decoded: ") + e.err.substr(0, 160));
     }
     if (gray.empty() || gray.cols != static_cast<int>(size->first) ||
         gray.rows != static_cast<int>(size->second)) {
-      return InvalidArgument("frame bytes (" + std::to_string(frame.encoded.size()) +
-                             ") are corrupt or truncated: the image cannot be decoded");
+      return BadFrame("frame bytes (" + std::to_string(frame.encoded.size()) +
+                      ") are corrupt or truncated: the image cannot be decoded");
     }
     return gray;
   }
 
   if (frame.pixels.empty()) {
-    return InvalidArgument("frame is empty; send encoded PNG/JPEG bytes or raw pixels");
+    return BadFrame("frame is empty; send encoded PNG/JPEG bytes or raw pixels");
   }
   if (frame.pixels.size() > limits.max_frame_bytes) {
     return TooLarge(frame.pixels.size(), limits.max_frame_bytes);
   }
   if (frame.channels != 1 && frame.channels != 3) {
-    return InvalidArgument("raw frame has " + std::to_string(frame.channels) +
-                           " channels; accepted: 1 (gray) or 3 (BGR)");
+    return BadFrame("raw frame has " + std::to_string(frame.channels) +
+                    " channels; accepted: 1 (gray) or 3 (BGR)");
   }
   if (frame.width <= 0 || frame.height <= 0) {
-    return InvalidArgument("raw frame size " + std::to_string(frame.width) + "x" +
-                           std::to_string(frame.height) + " is not positive");
+    return BadFrame("raw frame size " + std::to_string(frame.width) + "x" +
+                    std::to_string(frame.height) + " is not positive");
   }
+  LUXPOSE_RETURN_IF_ERROR(CheckSize(frame.width, frame.height));
   uint64_t expected = uint64_t{static_cast<uint32_t>(frame.width)} *
                       static_cast<uint32_t>(frame.height) * frame.channels;
   if (expected != frame.pixels.size()) {
-    return InvalidArgument(
+    return BadFrame(
         "raw frame holds " + std::to_string(frame.pixels.size()) + " bytes, but " +
         std::to_string(frame.width) + "x" + std::to_string(frame.height) + "x" +
         std::to_string(frame.channels) + " needs " + std::to_string(expected));

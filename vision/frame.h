@@ -25,8 +25,12 @@ struct FrameLimits {
   size_t max_pixels = 40'000'000;
 };
 
-// RESOURCE_EXHAUSTED above the limits; INVALID_ARGUMENT for empty, corrupt or truncated
-// bytes, or raw pixels that do not match width x height x channels.
+// The smallest frame side taken: smaller holds no marker a version could answer.
+inline constexpr int kMinFrameSide = 32;
+
+// RESOURCE_EXHAUSTED above the limits (reason FRAME_TOO_LARGE); INVALID_ARGUMENT for a
+// frame under kMinFrameSide a side (FRAME_TOO_SMALL), for empty, corrupt or truncated
+// bytes, or raw pixels that do not match width x height x channels (INVALID_FRAME).
 Result<cv::Mat> DecodeFrame(const FrameView& frame, const FrameLimits& limits);
 
 }  // namespace luxpose::vision

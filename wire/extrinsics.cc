@@ -62,19 +62,37 @@ std::vector<PointPair> FromProto(const v1::PointPairs& p) {
   return out;
 }
 
+namespace {
+
+// How x and y move with z at this answer: along the measured ray (x/z, y/z) where they
+// were passed through, not at all where the version corrected them.
+Eigen::Vector3d DepthDirection(const v1::Prediction& p) {
+  const v1::Measurement& m = p.measured();
+  const bool on_ray = m.z_mm() > 0;
+  return {on_ray && !p.x_corrected() ? m.x_mm() / m.z_mm() : 0,
+          on_ray && !p.y_corrected() ? m.y_mm() / m.z_mm() : 0, 1};
+}
+
+}  // namespace
+
 void AddRobotFrame(const Extrinsics& e, v1::Prediction* p) {
   const RigidTransform& t = e.transform;
-  const Eigen::Vector3d robot = t.Apply({p->x_mm(), p->y_mm(), p->z_mm()});
+  const Eigen::Vector3d at(p->x_mm(), p->y_mm(), p->z_mm());
+  const Eigen::Vector3d robot = t.Apply(at);
   p->set_robot_x_mm(robot.x());
   p->set_robot_y_mm(robot.y());
   p->set_robot_z_mm(robot.z());
-  const Eigen::Vector3d sd(p->x_sd_mm(), p->y_sd_mm(), p->z_sd_mm());
-  const Eigen::Matrix3d cov = t.MapCovariance(sd.cwiseProduct(sd).asDiagonal());
+  // z's error moves a passed-through x and y with it: Σ = σz² d dᵀ + diag(σx², σy², 0).
+  const Eigen::Vector3d d = DepthDirection(*p);
+  Eigen::Matrix3d sigma = p->z_sd_mm() * p->z_sd_mm() * d * d.transpose();
+  sigma(0, 0) += p->x_sd_mm() * p->x_sd_mm();
+  sigma(1, 1) += p->y_sd_mm() * p->y_sd_mm();
+  const Eigen::Matrix3d cov = t.MapCovariance(sigma);
   p->clear_robot_covariance_mm2();
   for (int k = 0; k < 9; ++k) p->add_robot_covariance_mm2(cov(k / 3, k % 3));
   if (p->confidence() > 0) {
-    ToProto(t.Apply({p->x_mm(), p->y_mm(), p->z_lo_mm()}), p->mutable_robot_z_lo());
-    ToProto(t.Apply({p->x_mm(), p->y_mm(), p->z_hi_mm()}), p->mutable_robot_z_hi());
+    ToProto(t.Apply(at + d * (p->z_lo_mm() - p->z_mm())), p->mutable_robot_z_lo());
+    ToProto(t.Apply(at + d * (p->z_hi_mm() - p->z_mm())), p->mutable_robot_z_hi());
   } else {
     p->clear_robot_z_lo();
     p->clear_robot_z_hi();

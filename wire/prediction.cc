@@ -36,6 +36,13 @@ void ToProto(const Correction& c, int64_t version, const Measurement& measured,
   }
 }
 
+void FailedToProto(const Status& s, v1::Prediction* p) {
+  p->Clear();
+  p->set_error_code(static_cast<int32_t>(s.code()));
+  p->set_error_message(s.message());
+  p->set_error_reason(s.reason());
+}
+
 void ToProto(const vision::MarkerPose& pose, const Correction& c, int64_t version,
              double lux, v1::MarkerPrediction* p) {
   ToProto(pose, p->mutable_detection());

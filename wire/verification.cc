@@ -29,6 +29,7 @@ void ToProto(const Verification& v, const std::vector<std::optional<Correction>>
     out->set_version(a.version);
     out->set_answered(a.answered);
     out->set_refusal(a.refusal);
+    out->set_refusal_reason(a.refusal_reason);
     if (!a.answered || i >= c.size() || !c[i]) continue;
     ToProto(*c[i], a.version, v.measured, out->mutable_prediction());
     out->set_z_error_mm(a.z_mm - v.true_z_mm);

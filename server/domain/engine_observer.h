@@ -16,9 +16,9 @@ class EngineObserver {
  public:
   virtual ~EngineObserver() = default;
   virtual void OnPrediction(const std::string& /*camera_id*/, int /*range*/) {}
-  // reason: outside_lux_span, outside_z_span, skipped_range, quarantined, no_model,
-  // no_marker, invalid_measurement.
-  virtual void OnRejection(const char* /*reason*/) {}
+  // A prediction refused, by its reason's label (model/refusal.h: outside_lux_span,
+  // outside_depth_span, no_interval, ...), or no_marker for a frame without one.
+  virtual void OnRejection(const std::string& /*reason*/) {}
   virtual void OnFrame(double /*detect_seconds*/, bool /*found*/) {}
   virtual void OnTraining(double /*seconds*/, bool /*ok*/) {}
   // A version is stored (trained or imported).

@@ -1,6 +1,7 @@
 #include "server/domain/model_choice.h"
 
 #include "common/text.h"
+#include "model/refusal.h"
 
 namespace luxpose::server {
 
@@ -11,7 +12,8 @@ Result<ModelHandle> ChooseModel(VersionManager& versions, storage::Store& store,
                            " is negative; accepted: 0 (production) or a version number");
   }
   if (choice.version > 0 && !choice.alias.empty()) {
-    return InvalidArgument("give a version or an alias, not both");
+    return InvalidArgument("give a version or an alias, not both",
+                           ErrorInfo{"VERSION_AND_ALIAS", {}});
   }
   if (!choice.alias.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", choice.alias));
   if (choice.version > 0) {
@@ -23,10 +25,13 @@ Result<ModelHandle> ChooseModel(VersionManager& versions, storage::Store& store,
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   LUXPOSE_RETURN_IF_ERROR(store.GetCamera(camera_id).status());
   if (choice.alias.empty()) {
-    return FailedPrecondition("camera '" + camera_id +
-                              "' has no trained model; train it first");
+    Refusal r;
+    r.reason = Reason::kNoModel;
+    r.camera_id = camera_id;
+    return ToStatus(r);
   }
-  return NotFound("camera '" + camera_id + "' has no alias " + Quoted(choice.alias));
+  return NotFound("camera '" + camera_id + "' has no alias " + Quoted(choice.alias),
+                  ErrorInfo{"ALIAS_NOT_FOUND", {{"alias", Printable(choice.alias, 64)}}});
 }
 
 }  // namespace luxpose::server

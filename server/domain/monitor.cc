@@ -13,6 +13,7 @@ VerifiedAnswer AnswerOf(const std::string& alias, const ModelVersion& model,
   a.answered = c.ok();
   if (!c.ok()) {
     a.refusal = c.status().message();
+    a.refusal_reason = c.status().reason();
     return a;
   }
   a.x_mm = c->x_mm, a.y_mm = c->y_mm, a.z_mm = c->z_mm;
@@ -76,8 +77,10 @@ Result<VerifyOutcome> Monitor::Verify(Verification v, bool allow_extrapolation,
   const auto live = versions_.AliasedModels(v.camera_id);
   if (live.empty()) {
     LUXPOSE_RETURN_IF_ERROR(store_.GetCamera(v.camera_id).status());
-    return FailedPrecondition("camera '" + v.camera_id +
-                              "' has no live version to verify; train one first");
+    return Status(Code::kFailedPrecondition,
+                  "camera '" + v.camera_id +
+                      "' has no live version to verify; train one first",
+                  ErrorInfo{"NO_MODEL", {}});
   }
   if (v.measured_at_us == 0) v.measured_at_us = NowUnixMicros();
   VerifyOutcome out;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "model/refusal.h"
 #include "vision/stop.h"
 
 namespace luxpose::server {
@@ -31,30 +32,52 @@ Result<PredictOutcome> Predictor::CorrectWith(const ModelHandle& model,
                      confidence);
 }
 
+namespace {
+
+// An interval asked for explicitly that the version cannot give is a refusal; the
+// default one is simply left out.
+std::optional<Refusal> MissingInterval(const Correction& c, int64_t version,
+                                       double requested) {
+  if (requested == 0 || c.has_interval) return std::nullopt;
+  Refusal r;
+  r.reason = Reason::kNoInterval;
+  r.axis = "confidence";
+  r.value = requested;
+  r.version = version;
+  r.range = c.range;
+  r.detail = std::to_string(ResidualsNeeded(requested));
+  return r;
+}
+
+}  // namespace
+
+Result<PredictOutcome> Predictor::Refused(const Status& s) {
+  if (IsRefusal(s)) observer_.OnRejection(ReasonLabel(s.reason()));
+  return s;
+}
+
 Result<PredictOutcome> Predictor::CorrectWith(const ModelHandle& model,
                                               const ExtrinsicsHandle& extrinsics,
                                               const Measurement& m,
                                               bool allow_extrapolation,
-                                              double confidence) {
+                                              double requested_confidence) {
+  LUXPOSE_ASSIGN_OR_RETURN(double confidence, ConfidenceOf(requested_confidence));
   auto c = Correct(*model, m, allow_extrapolation, confidence);
-  if (!c.ok()) {
-    observer_.OnRejection(RefusalReason(*model, m));
-    return c.status();
-  }
+  if (!c.ok()) return Refused(c.status());
+  if (auto r = MissingInterval(*c, model->version, requested_confidence))
+    return Refused(ToStatus(*r));
   observer_.OnPrediction(model->camera_id, c->range);
   return PredictOutcome{*c, model->version, extrinsics};
 }
 
 Result<PredictOutcome> Predictor::Predict(const std::string& camera_id,
                                           const Measurement& m, const ModelChoice& choice,
-                                          bool allow_extrapolation, double confidence) {
+                                          bool allow_extrapolation,
+                                          double requested_confidence) {
+  LUXPOSE_RETURN_IF_ERROR(ConfidenceOf(requested_confidence).status());
   auto model = ModelFor(camera_id, choice);
-  if (!model.ok()) {
-    if (model.status().code() == Code::kFailedPrecondition)
-      observer_.OnRejection("no_model");
-    return model.status();
-  }
-  return CorrectWith(*model, m, allow_extrapolation, confidence);
+  if (!model.ok()) return Refused(model.status());
+  return CorrectWith(*model, m, allow_extrapolation, requested_confidence);
 }
 
 void Predictor::Forget(const std::string& camera_id) {
@@ -190,9 +213,11 @@ Result<FramePrediction> Predictor::PredictFrame(const std::string& camera_id,
                                                 bool allow_extrapolation,
                                                 double confidence,
                                                 vision::MarkerTracker* tracker) {
-  // Check the light and the model before spending time on the image.
-  LUXPOSE_RETURN_IF_ERROR(ValidateMeasurement({0, 0, 1, lux}));
-  LUXPOSE_ASSIGN_OR_RETURN(auto model, ModelFor(camera_id, choice));
+  // Check the light, the confidence and the model before spending time on the image.
+  if (Status s = ValidateMeasurement({0, 0, 1, lux}); !s.ok()) return Refused(s).status();
+  LUXPOSE_RETURN_IF_ERROR(ConfidenceOf(confidence).status());
+  auto model = ModelFor(camera_id, choice);
+  if (!model.ok()) return Refused(model.status()).status();
   auto start = std::chrono::steady_clock::now();
   LUXPOSE_ASSIGN_OR_RETURN(auto detection, Detect(camera_id, frame, tracker));
   bool found = detection.FirstTracked() != nullptr;
@@ -206,11 +231,11 @@ Result<FramePrediction> Predictor::PredictFrame(const std::string& camera_id,
   out.extrinsics = extrinsics_.Of(camera_id);  // one snapshot for every marker
   for (const vision::MarkerPose& pose : detection.markers) {
     if (!pose.tracked) continue;
-    auto c = CorrectWith(model, out.extrinsics, {pose.x_mm, pose.y_mm, pose.z_mm, lux},
+    auto c = CorrectWith(*model, out.extrinsics, {pose.x_mm, pose.y_mm, pose.z_mm, lux},
                          allow_extrapolation, confidence);
     if (!c.ok()) {
-      return Status(c.status().code(),
-                    "marker " + std::to_string(pose.id) + ": " + c.status().message());
+      return c.status().Prefixed("marker " + std::to_string(pose.id) + ": ", "marker",
+                                 std::to_string(pose.id));
     }
     out.markers.push_back({pose, *c});
   }

@@ -30,17 +30,20 @@ class Predictor {
             ExtrinsicsManager& extrinsics, EngineObserver& observer,
             vision::FrameLimits frame_limits);
 
+  // The whole answer to one measurement, or its refusal (model/refusal.h), each counted
+  // once by the observer. `confidence` is as the client asked: 0 for the default
+  // (its interval left out when the version cannot give one); any other value must lie
+  // in (0, 1), and an interval the version cannot give at it is refused (NO_INTERVAL).
   Result<PredictOutcome> Predict(const std::string& camera_id, const Measurement& m,
                                  const ModelChoice& choice, bool allow_extrapolation,
-                                 double confidence = kDefaultConfidence);
+                                 double confidence = 0);
   // The model a Predict with `choice` would use, pinned for the caller.
   Result<ModelHandle> ModelFor(const std::string& camera_id, const ModelChoice& choice);
   // Correct() on a pinned model, reported to the observer, with the camera's extrinsics
   // in force now, or with `extrinsics` pinned by the caller (a batch's or a frame's one
   // snapshot, so that every answer of it names the same).
   Result<PredictOutcome> CorrectWith(const ModelHandle& model, const Measurement& m,
-                                     bool allow_extrapolation,
-                                     double confidence = kDefaultConfidence);
+                                     bool allow_extrapolation, double confidence = 0);
   Result<PredictOutcome> CorrectWith(const ModelHandle& model,
                                      const ExtrinsicsHandle& extrinsics,
                                      const Measurement& m, bool allow_extrapolation,
@@ -64,14 +67,15 @@ class Predictor {
   Result<FramePrediction> PredictFrame(const std::string& camera_id,
                                        const vision::FrameView& frame, double lux,
                                        const ModelChoice& choice,
-                                       bool allow_extrapolation,
-                                       double confidence = kDefaultConfidence,
+                                       bool allow_extrapolation, double confidence = 0,
                                        vision::MarkerTracker* tracker = nullptr);
 
   // Drops the detector of a camera that was deleted, here or elsewhere.
   void Forget(const std::string& camera_id);
 
  private:
+  // `s`, counted by its reason when it is a refusal.
+  Result<PredictOutcome> Refused(const Status& s);
   using DetectorHandle = std::shared_ptr<const vision::MarkerDetector>;
   Result<DetectorHandle> DetectorFor(const std::string& camera_id);
   // `detector`, or, for a camera registered without an image size, the detector for

@@ -37,6 +37,7 @@ void FrameStreamFilter::Fail(const Status& s, v1::FramePredictResponse* resp) {
   resp->Clear();
   resp->set_error_code(static_cast<int32_t>(s.code()));
   resp->set_error_message(s.message());
+  resp->set_error_reason(s.reason());
   resp->set_sequence(sequence);
 }
 

@@ -20,40 +20,37 @@ namespace luxpose::server {
 using wire::FromProto;
 using wire::ToProto;
 
-grpc::Status PredictionService::Answer(const grpc::ServerContextBase* ctx,
-                                       const v1::PredictRequest& req,
-                                       v1::Prediction* resp,
-                                       ExtrinsicsHandle* extrinsics) const {
-  LUXPOSE_GRPC_RETURN_IF_ERROR(gate_.Check(ctx, Permission::kPredict, req.camera_id()));
+Status PredictionService::Answer(const grpc::ServerContextBase* ctx,
+                                 const v1::PredictRequest& req, v1::Prediction* resp,
+                                 ExtrinsicsHandle* extrinsics) const {
+  LUXPOSE_RETURN_IF_ERROR(gate_.Check(ctx, Permission::kPredict, req.camera_id()));
   Measurement m = FromProto(req.measurement());
-  auto confidence = ConfidenceOf(req.confidence());
-  if (!confidence.ok()) return ToGrpc(confidence.status());
-  auto out = predictor_.Predict(req.camera_id(), m, {req.version(), req.alias()},
-                                req.allow_extrapolation(), *confidence);
-  if (!out.ok()) return ToGrpc(out.status());
-  if (Status s = RequireInterval(*out, req.confidence()); !s.ok()) return ToGrpc(s);
-  ToProto(out->correction, out->version, m, resp);
-  *extrinsics = out->extrinsics;
-  return grpc::Status::OK;
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto out, predictor_.Predict(req.camera_id(), m, {req.version(), req.alias()},
+                                   req.allow_extrapolation(), req.confidence()));
+  ToProto(out.correction, out.version, m, resp);
+  *extrinsics = out.extrinsics;
+  return Status::Ok();
 }
 
 grpc::ServerUnaryReactor* PredictionService::Predict(grpc::CallbackServerContext* ctx,
                                                      const v1::PredictRequest* req,
                                                      v1::Prediction* resp) {
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  if (req->has_filter() || req->reset_filter()) {
-    // Silently answering unsmoothed would hide a client's mistake.
-    reactor->Finish(grpc::Status(
-        grpc::StatusCode::INVALID_ARGUMENT,
-        "filter and reset_filter apply to PredictStream only: a unary Predict has no "
-        "stream of measurements to smooth; send them over PredictStream, or drop the "
-        "filter"));
+  if (req->has_filter() || req->reset_filter() || req->continue_on_refusal()) {
+    // Silently answering unsmoothed, or failing where the client expected an answer in
+    // place, would hide a client's mistake.
+    reactor->Finish(ToGrpc(InvalidArgument(
+        "filter, reset_filter and continue_on_refusal apply to PredictStream only: a "
+        "unary Predict has no stream of measurements; send them over PredictStream, or "
+        "drop those fields",
+        ErrorInfo{"STREAM_ONLY_FIELD", {}})));
     return reactor;
   }
   ExtrinsicsHandle extrinsics;
-  grpc::Status s = Answer(ctx, *req, resp, &extrinsics);
+  Status s = Answer(ctx, *req, resp, &extrinsics);
   if (s.ok() && extrinsics) wire::AddRobotFrame(*extrinsics, resp);
-  reactor->Finish(s);
+  reactor->Finish(ToGrpc(s));
   return reactor;
 }
 
@@ -64,13 +61,15 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
   if (req->measurements_size() > wire::kMaxBatchMeasurements) {
     return ToGrpc(
         InvalidArgument("the batch holds " + std::to_string(req->measurements_size()) +
-                        " measurements; accepted: at most " +
-                        std::to_string(wire::kMaxBatchMeasurements) +
-                        " per PredictBatch (send more batches, or PredictStream)"));
+                            " measurements; accepted: at most " +
+                            std::to_string(wire::kMaxBatchMeasurements) +
+                            " per PredictBatch (send more batches, or PredictStream)",
+                        ErrorInfo{"BATCH_TOO_LARGE",
+                                  {{"value", std::to_string(req->measurements_size())},
+                                   {"hi", std::to_string(wire::kMaxBatchMeasurements)}}}));
   }
+  LUXPOSE_GRPC_RETURN_IF_ERROR(ConfidenceOf(req->confidence()).status());
   // One pinned model answers the whole batch.
-  auto confidence = ConfidenceOf(req->confidence());
-  if (!confidence.ok()) return ToGrpc(confidence.status());
   auto model = predictor_.ModelFor(req->camera_id(), {req->version(), req->alias()});
   if (!model.ok()) return ToGrpc(model.status());
   // And one snapshot of the extrinsics: every answer names the same.
@@ -78,31 +77,52 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
   for (int i = 0; i < req->measurements_size(); ++i) {
     Measurement m = FromProto(req->measurements(i));
     auto c = predictor_.CorrectWith(*model, extrinsics, m, req->allow_extrapolation(),
-                                    *confidence);
-    if (!c.ok()) {
-      return ToGrpc(Status(c.status().code(), "measurement " + std::to_string(i) + ": " +
-                                                  c.status().message()));
+                                    req->confidence());
+    v1::Prediction* p = resp->add_predictions();
+    if (c.ok()) {
+      ToProto(*c, m, p);
+    } else if (req->continue_on_refusal()) {
+      wire::FailedToProto(c.status(), p);
+    } else {
+      return ToGrpc(c.status().Prefixed("measurement " + std::to_string(i) + ": ", "index",
+                                        std::to_string(i)));
     }
-    if (Status s = RequireInterval(*c, req->confidence()); !s.ok()) return ToGrpc(s);
-    ToProto(*c, m, resp->add_predictions());
+    p->set_sequence(i);
   }
   return grpc::Status::OK;
 }
 
 grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction>*
 PredictionService::PredictStream(grpc::CallbackServerContext* ctx) {
-  // The stream's reads, hence its answers, come one at a time: the filter needs no lock.
-  auto filter = std::make_shared<StreamFilter>();
-  return new AnswerEachReactor(
-      [this, ctx, filter](const v1::PredictRequest& req, v1::Prediction* resp) {
-        ExtrinsicsHandle extrinsics;
-        grpc::Status s = Answer(ctx, req, resp, &extrinsics);
-        if (!s.ok()) return s;
-        if (Status f = filter->Apply(req, resp); !f.ok()) return ToGrpc(f);
-        // Smoothed in the camera's frame: the robot's follows from the final answer.
-        if (extrinsics) wire::AddRobotFrame(*extrinsics, resp);
-        return grpc::Status::OK;
-      });
+  // The stream's reads, hence its answers, come one at a time: its state needs no lock.
+  struct Stream {
+    StreamFilter filter;
+    int64_t sequence = 0;
+    bool continue_on_refusal = false;
+  };
+  auto stream = std::make_shared<Stream>();
+  return new AnswerEachReactor([this, ctx, stream](const v1::PredictRequest& req,
+                                                   v1::Prediction* resp) {
+    const int64_t sequence = stream->sequence++;
+    if (sequence == 0) stream->continue_on_refusal = req.continue_on_refusal();
+    Status s = AnswerInStream(ctx, req, stream->filter, resp);
+    if (!s.ok() && !stream->continue_on_refusal) return ToGrpc(s);
+    if (!s.ok()) wire::FailedToProto(s, resp);
+    resp->set_sequence(sequence);
+    return grpc::Status::OK;
+  });
+}
+
+Status PredictionService::AnswerInStream(const grpc::ServerContextBase* ctx,
+                                         const v1::PredictRequest& req,
+                                         StreamFilter& filter,
+                                         v1::Prediction* resp) const {
+  ExtrinsicsHandle extrinsics;
+  LUXPOSE_RETURN_IF_ERROR(Answer(ctx, req, resp, &extrinsics));
+  LUXPOSE_RETURN_IF_ERROR(filter.Apply(req, resp));
+  // Smoothed in the camera's frame: the robot's follows from the final answer.
+  if (extrinsics) wire::AddRobotFrame(*extrinsics, resp);
+  return Status::Ok();
 }
 
 namespace {
@@ -110,27 +130,19 @@ namespace {
 // A frame's detection and correction, with its interval at the request's confidence.
 Result<FramePrediction> PredictFrameOf(Predictor& predictor,
                                        const v1::FramePredictRequest& req,
-                                       double confidence,
                                        vision::MarkerTracker* tracker = nullptr) {
-  LUXPOSE_ASSIGN_OR_RETURN(
-      auto out, predictor.PredictFrame(req.camera_id(), FromProto(req.frame()), req.lux(),
-                                       {req.version(), req.alias()},
-                                       req.allow_extrapolation(), confidence, tracker));
-  for (const MarkerCorrection& m : out.markers) {
-    if (Status s = RequireInterval(m.outcome, req.confidence()); !s.ok()) {
-      return Status(s.code(), "marker " + std::to_string(m.pose.id) + ": " + s.message());
-    }
-  }
-  return out;
+  return predictor.PredictFrame(req.camera_id(), FromProto(req.frame()), req.lux(),
+                                {req.version(), req.alias()}, req.allow_extrapolation(),
+                                req.confidence(), tracker);
 }
 
 // What must be refused before a frame is looked at: the caller's rights, the
 // confidence, the filter's parameters.
-Result<double> CheckFrameRequest(const Gate& gate, const grpc::ServerContextBase* ctx,
-                                 const v1::FramePredictRequest& req) {
+Status CheckFrameRequest(const Gate& gate, const grpc::ServerContextBase* ctx,
+                         const v1::FramePredictRequest& req) {
   LUXPOSE_RETURN_IF_ERROR(gate.Check(ctx, Permission::kPredict, req.camera_id()));
   if (req.has_filter()) LUXPOSE_RETURN_IF_ERROR(StreamFilter::Check(req.filter()));
-  return ConfidenceOf(req.confidence());
+  return ConfidenceOf(req.confidence()).status();
 }
 
 }  // namespace
@@ -142,11 +154,10 @@ grpc::Status PredictionService::PredictFrame(grpc::ServerContext* ctx,
   if (req->has_filter()) {
     return ToGrpc(InvalidArgument(
         "filter applies to PredictFrameStream only: a single frame has nothing to "
-        "smooth; send the frames over PredictFrameStream, or drop the filter"));
+        "smooth; send the frames over PredictFrameStream, or drop the filter",
+        ErrorInfo{"STREAM_ONLY_FIELD", {}}));
   }
-  auto confidence = ConfidenceOf(req->confidence());
-  if (!confidence.ok()) return ToGrpc(confidence.status());
-  auto out = PredictFrameOf(predictor_, *req, *confidence);
+  auto out = PredictFrameOf(predictor_, *req);
   if (!out.ok()) return ToGrpc(out.status());
   ToProto(*out, req->lux(), resp);
   return grpc::Status::OK;
@@ -190,11 +201,11 @@ grpc::Status PredictionService::PredictFrameStream(
   bool open = true;
   auto req = std::make_shared<v1::FramePredictRequest>();
   while (open && stream->Read(req.get())) {
-    auto confidence = CheckFrameRequest(gate_, ctx, *req);
-    if (!confidence.ok()) {
+    Status checked = CheckFrameRequest(gate_, ctx, *req);
+    if (!checked.ok()) {
       // Answered in order, like any failing frame; the stream goes on.
       pending.push_back({req, std::async(std::launch::deferred,
-                                         [s = confidence.status(), seq = sequence++] {
+                                         [s = checked, seq = sequence++] {
                                            Answered a;
                                            a.resp.set_sequence(seq);
                                            FrameStreamFilter::Fail(s, &a.resp);
@@ -203,9 +214,9 @@ grpc::Status PredictionService::PredictFrameStream(
     } else {
       pending.push_back(
           {req, std::async(std::launch::async,
-                           [this, req, c = *confidence, seq = sequence++, &tracker] {
+                           [this, req, seq = sequence++, &tracker] {
                              Answered a;
-                             auto out = PredictFrameOf(predictor_, *req, c, &tracker);
+                             auto out = PredictFrameOf(predictor_, *req, &tracker);
                              if (out.ok()) {
                                ToProto(*out, req->lux(), &a.resp);
                                a.extrinsics = out->extrinsics;

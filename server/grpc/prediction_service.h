@@ -6,6 +6,7 @@
 #include "server/domain/extrinsics_manager.h"
 #include "server/domain/predictor.h"
 #include "server/grpc/gate.h"
+#include "server/grpc/stream_filter.h"
 
 namespace luxpose::server {
 
@@ -29,7 +30,8 @@ class PredictionService final
                                     v1::Prediction* resp) override;
   grpc::Status PredictBatch(grpc::ServerContext*, const v1::PredictBatchRequest* req,
                             v1::PredictBatchResponse* resp) override;
-  // A failing request ends the stream with its status.
+  // A failing request ends the stream with its status, unless the stream's first
+  // request set continue_on_refusal: then it is answered in its place.
   grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction>* PredictStream(
       grpc::CallbackServerContext* ctx) override;
   grpc::Status PredictFrame(grpc::ServerContext*, const v1::FramePredictRequest* req,
@@ -46,8 +48,12 @@ class PredictionService final
   // The answer to one request, for Predict and each message of PredictStream, in the
   // camera's frame; `extrinsics` gets the camera's extrinsics it was made with (null:
   // none), for the robot frame to be added once the answer is final.
-  grpc::Status Answer(const grpc::ServerContextBase* ctx, const v1::PredictRequest& req,
-                      v1::Prediction* resp, ExtrinsicsHandle* extrinsics) const;
+  Status Answer(const grpc::ServerContextBase* ctx, const v1::PredictRequest& req,
+                v1::Prediction* resp, ExtrinsicsHandle* extrinsics) const;
+  // One message of a PredictStream: answered, smoothed by the stream's filter, then in
+  // the robot's frame.
+  Status AnswerInStream(const grpc::ServerContextBase* ctx, const v1::PredictRequest& req,
+                        StreamFilter& filter, v1::Prediction* resp) const;
 
   Predictor& predictor_;
   ExtrinsicsManager& extrinsics_;

@@ -1,10 +1,8 @@
-// What every handler checks before it calls the domain, and how it answers an error:
-// the caller's rights (the Gate), the confidence asked for, an interval that was asked
-// for and cannot be given.
+// How every handler answers an error it meets before or after the domain.
 #pragma once
 
-#include "answers/answers.h"
 #include "common/status.h"
+#include "model/interval.h"  // ConfidenceOf, for the handlers
 #include "server/grpc/status_map.h"
 
 // Evaluates `expr`, a luxpose::Status (a Gate check, a validation); returns it from the
@@ -14,14 +12,3 @@
     ::luxpose::Status _grpc_st = (expr);                            \
     if (!_grpc_st.ok()) return ::luxpose::server::ToGrpc(_grpc_st); \
   } while (0)
-
-namespace luxpose::server {
-
-// A request's confidence: 0 is the default; anything else must lie in (0, 1).
-Result<double> ConfidenceOf(double requested);
-
-// An interval asked for explicitly that the version cannot give is an error; the
-// default one is simply left out.
-Status RequireInterval(const PredictOutcome& out, double requested);
-
-}  // namespace luxpose::server
