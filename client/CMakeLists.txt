@@ -26,3 +26,4 @@ add_custom_command(
   VERBATIM)
 add_library(luxpose_report report.cc ${LUXPOSE_REPORT_ASSETS})
 target_link_libraries(luxpose_report PUBLIC nlohmann_json::nlohmann_json)
+add_subdirectory(python)

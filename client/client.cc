@@ -5,15 +5,41 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+
 #include "formats/csv.h"
+#include "google/rpc/error_info.pb.h"
+#include "google/rpc/status.pb.h"
 #include "wire/limits.h"
 #include "wire/sample.h"
 
 namespace luxpose {
 
+namespace {
+
+// The ErrorInfo of a failed call's details (grpc-status-details-bin), if it has one.
+std::optional<ErrorInfo> ErrorInfoOf(const grpc::Status& s) {
+  google::rpc::Status details;
+  if (s.error_details().empty() || !details.ParseFromString(s.error_details()))
+    return std::nullopt;
+  for (const google::protobuf::Any& any : details.details()) {
+    google::rpc::ErrorInfo info;
+    if (!any.UnpackTo(&info)) continue;
+    ErrorInfo out{info.reason(), {}};
+    for (const auto& [key, value] : info.metadata()) out.metadata.emplace_back(key, value);
+    std::sort(out.metadata.begin(), out.metadata.end());
+    return out;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 Status FromGrpc(const grpc::Status& s) {
   if (s.ok()) return Status::Ok();
-  return Status(static_cast<Code>(s.error_code()), s.error_message());
+  const Code code = static_cast<Code>(s.error_code());
+  if (auto info = ErrorInfoOf(s)) return Status(code, s.error_message(), std::move(*info));
+  return Status(code, s.error_message());
 }
 
 namespace {

@@ -130,7 +130,8 @@ Result<v1::ModelVersion> ModelFromJson(const std::string& text);
 // A frame holding the encoded bytes of an image file (PNG or JPEG).
 Result<v1::Frame> FrameFromFile(const std::string& path);
 
-// luxpose::Status of a gRPC status (same codes).
+// luxpose::Status of a gRPC status (same codes), with the reason and metadata of the
+// google.rpc.ErrorInfo in its details when it has one.
 Status FromGrpc(const grpc::Status& s);
 
 }  // namespace luxpose

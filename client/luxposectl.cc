@@ -1,7 +1,8 @@
 // luxposectl: the command-line client of luxpose, on top of luxpose::Client.
 //
 // Every command takes --json and then prints exactly one JSON document on stdout. Any
-// error exits non-zero with the server's status code and message on stderr. The commands
+// error exits non-zero with the server's status code, message and reason on stderr
+// (with --json, also {"error": {...}} on stdout). The commands
 // are in client/cli/, one file per group.
 #include <CLI/CLI.hpp>
 #include <cstdlib>
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
   AddHealthCommand(app, g);
 
   CLI11_PARSE(app, argc, argv);
+  ReportErrorsAsJson(g.json);
   luxpose::Client client(ClientOptionsOf(g));
   return g.action(client);
 }

@@ -231,24 +231,26 @@ target_link_libraries(filter_test PRIVATE luxpose_test_support luxpose_client lu
 # Every tests/python/*_test.py is one of its suites, found by the pattern below: so is
 # front_proxy_test.py, which runs deploy/haproxy.cfg's HAProxy (installed by
 # scripts/setup; the suite skips it where haproxy is missing) in front of a server.
-find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
 # The system interpreter, whose dist-packages hold python3-grpcio and python3-protobuf,
 # ahead of any other python3 on PATH (HINTS are searched before PATH).
 find_program(LUXPOSE_PYTHON3 python3 HINTS /usr/bin REQUIRED)
 
-set(LUXPOSE_PY_PROTO ${PROJECT_SOURCE_DIR}/proto/luxpose/v1/luxpose.proto)
+# The suite uses the luxpose package's stubs (client/python: build/python), and reads
+# every failed call's google.rpc.Status with stubs of its own, generated here as a client
+# author would (python_stubs/google/rpc), independent of the package's own reading.
 set(LUXPOSE_PY_STUBS ${CMAKE_CURRENT_BINARY_DIR}/python_stubs)
-set(LUXPOSE_PY_STUB_FILES ${LUXPOSE_PY_STUBS}/luxpose/v1/luxpose_pb2.py
-                          ${LUXPOSE_PY_STUBS}/luxpose/v1/luxpose_pb2_grpc.py)
+set(LUXPOSE_PY_RPC_PROTOS ${PROJECT_SOURCE_DIR}/proto/google/rpc/status.proto
+                          ${PROJECT_SOURCE_DIR}/proto/google/rpc/error_info.proto)
+set(LUXPOSE_PY_STUB_FILES ${LUXPOSE_PY_STUBS}/google/rpc/status_pb2.py
+                          ${LUXPOSE_PY_STUBS}/google/rpc/error_info_pb2.py)
 add_custom_command(
   OUTPUT ${LUXPOSE_PY_STUB_FILES}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${LUXPOSE_PY_STUBS}
   COMMAND protobuf::protoc ARGS --proto_path=${PROJECT_SOURCE_DIR}/proto
-          --python_out=${LUXPOSE_PY_STUBS} --grpc_python_out=${LUXPOSE_PY_STUBS}
-          --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${LUXPOSE_PY_PROTO}
-  DEPENDS ${LUXPOSE_PY_PROTO}
-  COMMENT "protoc luxpose/v1/luxpose.proto (Python stubs)")
-add_custom_target(luxpose_python_stubs ALL DEPENDS ${LUXPOSE_PY_STUB_FILES})
+          --python_out=${LUXPOSE_PY_STUBS} ${LUXPOSE_PY_RPC_PROTOS}
+  DEPENDS ${LUXPOSE_PY_RPC_PROTOS}
+  COMMENT "protoc google/rpc (Python stubs of the test suite)")
+add_custom_target(luxpose_python_stubs ALL DEPENDS ${LUXPOSE_PY_STUB_FILES} luxpose_python)
 
 # The deployment's alert rules, checked and run against their test series.
 add_test(NAME prometheus_rules
@@ -263,7 +265,7 @@ add_test(NAME python_client
 set_tests_properties(python_client PROPERTIES
   TIMEOUT 480
   ENVIRONMENT
-  "GRPC_ENABLE_FORK_SUPPORT=0;LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};LUXPOSE_SANITIZED=$<BOOL:${LUXPOSE_SANITIZE}>;PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
+  "GRPC_ENABLE_FORK_SUPPORT=0;LUXPOSE_PY_PACKAGE=${LUXPOSE_PY_DIR};LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples;LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};LUXPOSE_SANITIZED=$<BOOL:${LUXPOSE_SANITIZE}>;PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
 
 luxpose_test(intrinsics_calibration_test
              ${PROJECT_SOURCE_DIR}/vision/intrinsics_calibration_test.cc)

@@ -154,6 +154,16 @@ TEST_F(CliTest, ErrorsExitNonZeroWithCodeAndMessage) {
            "--json"});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("OUT_OF_RANGE"), std::string::npos) << r.err;
+  // The reason a script acts on, on stderr and as the one JSON document on stdout.
+  EXPECT_NE(r.err.find("  reason: OUTSIDE_DEPTH_SPAN (axis z, value 5000"), std::string::npos)
+      << r.err;
+  json error = json::parse(r.out)["error"];
+  EXPECT_EQ(error["code"], "OUT_OF_RANGE");
+  EXPECT_EQ(error["code_number"], 11);
+  EXPECT_EQ(error["reason"], "OUTSIDE_DEPTH_SPAN");
+  EXPECT_EQ(error["metadata"]["axis"], "z");
+  EXPECT_EQ(error["metadata"]["value"], "5000");
+  EXPECT_LT(std::stod(error["metadata"]["hi"].get<std::string>()), 5000);
   json allowed = CtlJson({"predict", "acteck", "--x", "0", "--y", "0", "--z", "5000",
                           "--lux", "100", "--allow-extrapolation"});
   EXPECT_EQ(allowed["extrapolated"], true);
@@ -298,7 +308,8 @@ TEST_F(CliTest, PredictGivesAnIntervalAtTheAskedConfidence) {
   EXPECT_LT(p["z_lo_mm"].get<double>(), p["z_mm"].get<double>());
   EXPECT_GT(p["z_hi_mm"].get<double>(), p["z_mm"].get<double>());
   EXPECT_FALSE(p["x_corrected"].get<bool>());
-  EXPECT_DOUBLE_EQ(p["x_mm"].get<double>(), -13);
+  // Passed through along the measured ray: x/z as measured.
+  EXPECT_NEAR(p["x_mm"].get<double>() / p["z_mm"].get<double>(), -13.0 / 600, 1e-12);
   json narrow = CtlJson(with({"--confidence", "0.5"}));
   EXPECT_LT(narrow["z_hi_mm"].get<double>() - narrow["z_lo_mm"].get<double>(),
             p["z_hi_mm"].get<double>() - p["z_lo_mm"].get<double>());
@@ -351,11 +362,11 @@ TEST_F(CliTest, LateralRunsCorrectXAndSayWhatPassesThrough) {
   EXPECT_TRUE(p["x_corrected"].get<bool>());
   EXPECT_FALSE(p["y_corrected"].get<bool>());
   EXPECT_NEAR(p["x_mm"].get<double>(), 45, 1.0);
-  EXPECT_DOUBLE_EQ(p["y_mm"].get<double>(), 0.1);
+  EXPECT_NEAR(p["y_mm"].get<double>() / p["z_mm"].get<double>(), 0.1 / 566.5, 1e-12);
   EXPECT_NEAR(p["z_mm"].get<double>(), 550, 2.0);
   CommandResult human = Ctl(
       {"predict", "side", "--x", "49.8", "--y", "0.1", "--z", "566.5", "--lux", "100"});
-  EXPECT_NE(human.out.find("y passed through as measured"), std::string::npos)
+  EXPECT_NE(human.out.find("y passed through along the measured ray"), std::string::npos)
       << human.out;
 }
 

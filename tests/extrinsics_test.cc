@@ -68,7 +68,10 @@ Eigen::Vector3d TranslationOf(const v1::Extrinsics& e) {
 }
 
 // Expects `p`'s robot fields to be R p + t of its camera-frame fields, with the
-// covariance R Σ Rᵀ and the interval's ends mapped.
+// covariance R Σ Rᵀ and the interval's ends mapped. A passed-through x or y moves with
+// z along the measured ray: Σ = σz² d dᵀ + diag(σx², σy², 0), d = (x/z, y/z, 1) of the
+// measurement where passed through (0 where corrected), and the interval's ends lie
+// along d.
 void ExpectRobotFrame(const v1::Prediction& p, const v1::Extrinsics& e) {
   ASSERT_TRUE(p.has_robot_x_mm());
   const Eigen::Matrix3d r = RotationOf(e);
@@ -79,12 +82,18 @@ void ExpectRobotFrame(const v1::Prediction& p, const v1::Extrinsics& e) {
   EXPECT_NEAR(p.robot_z_mm(), robot.z(), 1e-9);
   EXPECT_EQ(p.extrinsics_id(), e.id());
   ASSERT_EQ(p.robot_covariance_mm2_size(), 9);
-  const Eigen::Vector3d sd(p.x_sd_mm(), p.y_sd_mm(), p.z_sd_mm());
-  const Eigen::Matrix3d cov = r * sd.cwiseProduct(sd).asDiagonal() * r.transpose();
+  const v1::Measurement& m = p.measured();
+  const Eigen::Vector3d d(p.x_corrected() ? 0 : m.x_mm() / m.z_mm(),
+                          p.y_corrected() ? 0 : m.y_mm() / m.z_mm(), 1);
+  Eigen::Matrix3d sigma = p.z_sd_mm() * p.z_sd_mm() * d * d.transpose();
+  sigma(0, 0) += p.x_sd_mm() * p.x_sd_mm();
+  sigma(1, 1) += p.y_sd_mm() * p.y_sd_mm();
+  const Eigen::Matrix3d cov = r * sigma * r.transpose();
   for (int k = 0; k < 9; ++k)
     EXPECT_NEAR(p.robot_covariance_mm2(k), cov(k / 3, k % 3), 1e-9);
   ASSERT_TRUE(p.has_robot_z_hi());
-  const Eigen::Vector3d hi = r * Eigen::Vector3d(p.x_mm(), p.y_mm(), p.z_hi_mm()) + t;
+  const Eigen::Vector3d at(p.x_mm(), p.y_mm(), p.z_mm());
+  const Eigen::Vector3d hi = r * (at + d * (p.z_hi_mm() - p.z_mm())) + t;
   EXPECT_NEAR(p.robot_z_hi().x_mm(), hi.x(), 1e-9);
   EXPECT_NEAR(p.robot_z_hi().z_mm(), hi.z(), 1e-9);
 }

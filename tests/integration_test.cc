@@ -105,7 +105,9 @@ TEST_F(ServerTest, TrainsAndServesTheInProcessModel) {
     EXPECT_NEAR(p->z_mm(), c->z_mm, 1e-9);
     EXPECT_EQ(p->range(), c->range);
     EXPECT_EQ(p->version(), 1);
-    EXPECT_EQ(p->x_mm(), s.measured.x_mm);
+    // x passed through along the measured ray.
+    EXPECT_NEAR(p->x_mm(), c->x_mm, 1e-9);
+    EXPECT_NEAR(p->x_mm() / p->z_mm(), s.measured.x_mm / s.measured.z_mm, 1e-12);
     EXPECT_EQ(p->measured().z_mm(), s.measured.z_mm);
     EXPECT_FALSE(p->extrapolated());
   }

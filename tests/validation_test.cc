@@ -357,7 +357,7 @@ TEST(Validation, EveryBadRequestIsNamedAndNothingStoredChanges) {
       {"outside the trained span",
        [&] { return c.Predict(PredictReq("cam", 4000, 230)).status(); },
        Code::kOutOfRange,
-       "set allow_extrapolation (--allow-extrapolation) to answer anyway"},
+       "set allow_extrapolation to answer anyway"},
       {"camera without a model",
        [&] { return c.Predict(PredictReq("other", 400, 100)).status(); },
        Code::kFailedPrecondition, "has no trained model; train it first"},
@@ -410,6 +410,10 @@ TEST(Validation, EveryBadRequestIsNamedAndNothingStoredChanges) {
     EXPECT_EQ(s.code(), k.code) << k.name << ": " << s.ToString();
     EXPECT_NE(s.message().find(k.fragment), std::string::npos)
         << k.name << ": '" << k.fragment << "' not in: " << s.message();
+    // Every refusal of a handler carries its ErrorInfo (what gRPC itself refuses, a
+    // message over the limit, has none).
+    if (!k.fragment.empty())
+      EXPECT_NE(s.info(), nullptr) << k.name << ": no ErrorInfo in " << s.ToString();
   }
   std::cout << cases.size() << " bad requests, each answered with its code and reason\n";
 

@@ -42,17 +42,41 @@ std::string ShortRefusal(std::string message) {
   return InCliTerms(message);
 }
 
-std::string RefusalTopic(const std::string& message) {
-  static const std::string kIn = ", in ";
-  if (size_t at = message.find(kIn); at != std::string::npos) {
-    const size_t from = at + kIn.size();
-    return "outside in " + message.substr(from, message.find(' ', from) - from);
-  }
-  return ShortRefusal(message);
+namespace {
+
+bool json_errors = false;
+
+// "axis z, value 1200, lo 546.97, hi 830.61"
+std::string MetadataText(const ErrorInfo& info) {
+  std::string out;
+  for (const auto& [key, value] : info.metadata)
+    out += (out.empty() ? "" : ", ") + key + " " + value;
+  return out;
+}
+
+}  // namespace
+
+void ReportErrorsAsJson(bool on) { json_errors = on; }
+
+nlohmann::json ErrorJson(const Status& s) {
+  nlohmann::json metadata = nlohmann::json::object();
+  if (const ErrorInfo* info = s.info())
+    for (const auto& [key, value] : info->metadata) metadata[key] = value;
+  return {{"code", CodeName(s.code())},
+          {"code_number", static_cast<int>(s.code())},
+          {"message", InCliTerms(s.message())},
+          {"reason", s.reason()},
+          {"metadata", metadata}};
 }
 
 int Fail(const Status& s) {
   std::cerr << "error: " << InCliTerms(s.ToString()) << "\n";
+  if (const ErrorInfo* info = s.info()) {
+    const std::string facts = MetadataText(*info);
+    std::cerr << "  reason: " << s.reason() << (facts.empty() ? "" : " (" + facts + ")")
+              << "\n";
+  }
+  if (json_errors) PrintJson({{"error", ErrorJson(s)}});
   return 1;
 }
 

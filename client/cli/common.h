@@ -37,9 +37,12 @@ std::string InCliTerms(std::string message);
 // "marker N: " prefix, up to its details (the first ": "), at most 160 characters, in
 // CLI terms.
 std::string ShortRefusal(std::string message);
-// What a refusal was about, to count refusals by: "outside in lux" (the field the
-// measurement left the tested domain in), else its short form.
-std::string RefusalTopic(const std::string& message);
+// With `on` (--json), Fail also prints the error as one JSON document on stdout:
+// {"error": ErrorJson}.
+void ReportErrorsAsJson(bool on);
+// An error as JSON: code (name), code_number, message, reason (the ErrorInfo's, else the
+// code's name) and metadata.
+nlohmann::json ErrorJson(const Status& s);
 
 // Prints "error: CODE: message" on stderr, in CLI terms; returns the exit code of a
 // failed command (1).

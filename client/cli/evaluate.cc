@@ -14,6 +14,7 @@
 #include "formats/frame_manifest.h"
 #include "formats/run_csv.h"
 #include "model/interval.h"
+#include "model/refusal.h"
 #include "wire/sample.h"
 
 namespace luxpose::cli {
@@ -37,16 +38,28 @@ struct EvaluatedRow {
   std::optional<double> measured_z_mm;  // unknown for a refused frame
   std::optional<v1::Prediction> answer;
   std::string refusal;  // set when the server refused the row
+  std::string reason;   // and its reason ("OUTSIDE_DEPTH_SPAN")
 };
 
-// The part of a refusal worth a table cell: its code and its short form (ShortRefusal).
+// The part of a refusal worth a table cell: its code, its short form (ShortRefusal)
+// and its reason.
 std::string ShortReason(const Status& s) {
-  return std::string(CodeName(s.code())) + ": " + ShortRefusal(s.message());
+  return std::string(CodeName(s.code())) + ": " + ShortRefusal(s.message()) + " [" +
+         s.reason() + "]";
 }
 
 // A refusal of one row, as opposed to a failure of the whole evaluation (the server
-// unreachable, the camera unknown, no model).
-bool RefusesTheRow(const Status& s) { return s.code() == Code::kOutOfRange; }
+// unreachable, the camera unknown, no model), by its reason.
+bool RefusesTheRow(const Status& s) {
+  return IsRefusal(s) && s.reason() != ReasonName(Reason::kNoModel) &&
+         s.reason() != ReasonName(Reason::kVersionQuarantined);
+}
+
+// A refused answer of a batch as the error it stands for.
+Status StatusOf(const v1::Prediction& p) {
+  return Status(static_cast<Code>(p.error_code()), p.error_message(),
+                ErrorInfo{p.error_reason(), {}});
+}
 
 v1::PredictRequest RequestOf(const EvaluateOptions& o, const Measurement& m) {
   v1::PredictRequest req;
@@ -57,8 +70,7 @@ v1::PredictRequest RequestOf(const EvaluateOptions& o, const Measurement& m) {
   return req;
 }
 
-// Every `every`-th row in one PredictBatch; when the batch is refused (one row outside
-// the tested span refuses it all), row by row.
+// Every `every`-th row in one PredictBatch, each refused row answered in its place.
 Status EvaluatePoses(const EvaluateOptions& o, Client& client,
                      std::vector<EvaluatedRow>& rows) {
   auto samples = ReadRunCsv(o.file);
@@ -69,28 +81,26 @@ Status EvaluatePoses(const EvaluateOptions& o, Client& client,
   batch.set_camera_id(o.camera_id);
   batch.set_version(o.version);
   batch.set_allow_extrapolation(o.allow_extrapolation);
-  std::vector<Measurement> measured;
+  batch.set_continue_on_refusal(true);
   for (size_t i = 0; i < samples->size(); i += std::max<size_t>(1, o.every)) {
     const Sample& s = (*samples)[i];
-    measured.push_back(s.measured);
-    rows.push_back({s.measured.lux, s.true_z_mm, s.measured.z_mm, std::nullopt, ""});
+    rows.push_back({s.measured.lux, s.true_z_mm, s.measured.z_mm, std::nullopt, "", ""});
     *batch.add_measurements() = RequestOf(o, s.measured).measurement();
   }
-  auto all = client.PredictBatch(batch);
-  if (all.ok()) {
-    for (size_t i = 0; i < rows.size(); ++i) rows[i].answer = all->predictions(i);
-    return Status::Ok();
-  }
-  if (!RefusesTheRow(all.status())) return all.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto all, client.PredictBatch(batch));
+  if (static_cast<size_t>(all.predictions_size()) != rows.size())
+    return Internal("the server answered " + std::to_string(all.predictions_size()) +
+                    " of " + std::to_string(rows.size()) + " measurements");
   for (size_t i = 0; i < rows.size(); ++i) {
-    auto one = client.Predict(RequestOf(o, measured[i]));
-    if (one.ok()) {
-      rows[i].answer = *one;
-    } else if (RefusesTheRow(one.status())) {
-      rows[i].refusal = ShortReason(one.status());
-    } else {
-      return one.status();
+    const v1::Prediction& p = all.predictions(static_cast<int>(i));
+    if (p.error_code() == 0) {
+      rows[i].answer = p;
+      continue;
     }
+    const Status refused = StatusOf(p);
+    if (!RefusesTheRow(refused)) return refused.Prefixed("row " + std::to_string(i) + ": ");
+    rows[i].refusal = ShortReason(refused);
+    rows[i].reason = refused.reason();
   }
   return Status::Ok();
 }
@@ -111,7 +121,7 @@ Status EvaluateFrames(const EvaluateOptions& o, Client& client,
     req.set_version(o.version);
     req.set_allow_extrapolation(o.allow_extrapolation);
     EvaluatedRow row{stop.truth.measured.lux, stop.truth.true_z_mm, std::nullopt,
-                     std::nullopt, ""};
+                     std::nullopt, "", ""};
     auto r = client.PredictFrame(req);
     if (!r.ok() && !RefusesTheRow(r.status())) {
       return Status(r.status().code(),
@@ -119,6 +129,7 @@ Status EvaluateFrames(const EvaluateOptions& o, Client& client,
     }
     if (!r.ok()) {
       row.refusal = ShortReason(r.status());
+      row.reason = r.status().reason();
     } else if (!r->found()) {
       missing.push_back(stop.frame_paths.back());
       continue;
@@ -211,12 +222,14 @@ json RowJson(const EvaluatedRow& row) {
         {"lux", row.lux},
         {"measured_z_mm", row.measured_z_mm ? json(*row.measured_z_mm) : json(nullptr)},
         {"true_z_mm", row.true_z_mm},
-        {"refused", row.refusal}};
+        {"refused", row.refusal},
+        {"refused_reason", row.reason}};
   }
   json j = ToJson(*row.answer);
   j["true_z_mm"] = row.true_z_mm;
   j["error_mm"] = row.answer->z_mm() - row.true_z_mm;
   j["refused"] = nullptr;
+  j["refused_reason"] = nullptr;
   return j;
 }
 

@@ -72,7 +72,9 @@ void Tally(const v1::VerifyResponse& r, std::map<std::string, AliasTally>& by_al
       t.abs_z_error += std::abs(a.z_error_mm());
     } else {
       ++t.refused;
-      ++t.refused_by_reason[RefusalTopic(a.refusal())];
+      // A server from before refusal reasons sends the text alone.
+      ++t.refused_by_reason[a.refusal_reason().empty() ? ShortRefusal(a.refusal())
+                                                         : a.refusal_reason()];
     }
   }
 }

@@ -3,8 +3,11 @@ bundled run, a dump of the SQLite file, the gRPC health check and status asserti
 
 Configuration comes from the environment (ctest sets it, see tests/CMakeLists.txt):
 
-  LUXPOSE_PY_STUBS     directory holding luxpose/v1/luxpose_pb2{,_grpc}.py, generated
-                       from proto/ by protoc and grpc_python_plugin
+  LUXPOSE_PY_PACKAGE   directory holding the luxpose Python package (build/python):
+                       its luxpose/v1/luxpose_pb2{,_grpc}.py are generated from proto/
+  LUXPOSE_PY_STUBS     directory holding google/rpc/{status,error_info}_pb2.py, the
+                       suite's own reading of a failed call's details
+  LUXPOSE_EXAMPLES_DIR the repository's examples/ folder
   LUXPOSE_SERVER_BIN   the luxpose-server binary
   LUXPOSECTL_BIN       the luxposectl binary
   LUXPOSE_DATA_DIR     the repository's data/ folder (acteck_cw760.csv)
@@ -29,8 +32,10 @@ import unittest
 _HERE = os.path.dirname(os.path.abspath(__file__))
 _ROOT = os.path.dirname(os.path.dirname(_HERE))
 
+PACKAGE_DIR = os.environ.get("LUXPOSE_PY_PACKAGE", os.path.join(_ROOT, "build", "python"))
 STUBS_DIR = os.environ.get("LUXPOSE_PY_STUBS",
                            os.path.join(_ROOT, "build", "tests", "python_stubs"))
+EXAMPLES_DIR = os.environ.get("LUXPOSE_EXAMPLES_DIR", os.path.join(_ROOT, "examples"))
 SERVER_BIN = os.environ.get("LUXPOSE_SERVER_BIN",
                             os.path.join(_ROOT, "build", "server", "luxpose-server"))
 CTL_BIN = os.environ.get("LUXPOSECTL_BIN",
@@ -41,12 +46,17 @@ DATA_DIR = os.environ.get("LUXPOSE_DATA_DIR", os.path.join(_ROOT, "data"))
 SANITIZED = os.environ.get("LUXPOSE_SANITIZED", "0").upper() in ("1", "ON", "TRUE")
 ACTECK_CSV = os.path.join(DATA_DIR, "acteck_cw760.csv")
 
-if not os.path.isfile(os.path.join(STUBS_DIR, "luxpose", "v1", "luxpose_pb2.py")):
+if not os.path.isfile(os.path.join(PACKAGE_DIR, "luxpose", "v1", "luxpose_pb2.py")):
     raise ImportError(
-        f"no generated stubs in LUXPOSE_PY_STUBS={STUBS_DIR!r}: generate them with "
-        "protoc --python_out --grpc_python_out (target luxpose_python_stubs)")
-if STUBS_DIR not in sys.path:
-    sys.path.insert(0, STUBS_DIR)
+        f"no luxpose package in LUXPOSE_PY_PACKAGE={PACKAGE_DIR!r}: build it "
+        "(target luxpose_python)")
+if not os.path.isfile(os.path.join(STUBS_DIR, "google", "rpc", "status_pb2.py")):
+    raise ImportError(
+        f"no google.rpc stubs in LUXPOSE_PY_STUBS={STUBS_DIR!r}: build them "
+        "(target luxpose_python_stubs)")
+for _path in (STUBS_DIR, PACKAGE_DIR):
+    if _path not in sys.path:
+        sys.path.insert(0, _path)
 
 import grpc  # noqa: E402
 
