@@ -10,12 +10,30 @@
 
 namespace luxpose {
 
+// The number of UTF-8 characters in `value` (bytes that do not continue one).
+inline size_t CharacterCount(std::string_view value) {
+  size_t n = 0;
+  for (char c : value) n += (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  return n;
+}
+
+// The bytes of the first `count` UTF-8 characters of `value`: never a character cut.
+inline std::string_view FirstCharacters(std::string_view value, size_t count) {
+  size_t seen = 0;
+  for (size_t i = 0; i < value.size(); ++i) {
+    if ((static_cast<unsigned char>(value[i]) & 0xC0) == 0x80) continue;
+    if (seen++ == count) return value.substr(0, i);
+  }
+  return value;
+}
+
 // `value` in single quotes when it is short; its first 32 characters, an ellipsis and
-// its length when it is longer than `max`.
+// its length in characters when it holds more than `max` (UTF-8 kept whole).
 inline std::string Quoted(std::string_view value, size_t max = 64) {
-  if (value.size() <= max) return "'" + std::string(value) + "'";
-  return "'" + std::string(value.substr(0, 32)) + "...' (" +
-         std::to_string(value.size()) + " characters)";
+  const size_t characters = CharacterCount(value);
+  if (characters <= max) return "'" + std::string(value) + "'";
+  return "'" + std::string(FirstCharacters(value, 32)) + "...' (" +
+         std::to_string(characters) + " characters)";
 }
 
 // `value` fit to be shown as it is: its printable ASCII, each other byte as '?', at

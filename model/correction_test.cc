@@ -10,6 +10,7 @@
 
 #include "common/status.h"
 #include "common/text.h"
+#include "model/refusal.h"
 #include "model/test_data.h"
 #include "model/trainer.h"
 
@@ -51,6 +52,8 @@ TEST_F(CorrectTest, RejectsNonFiniteAndNegativeLux) {
     ASSERT_FALSE(c.ok());
     EXPECT_EQ(c.status().code(), Code::kInvalidArgument);
     EXPECT_NE(c.status().message().find("lux"), std::string::npos);
+    EXPECT_EQ(c.status().reason(), "INVALID_MEASUREMENT");
+    EXPECT_EQ(c.status().info()->Get("axis"), "lux");
   }
   m.lux = 100;
   m.z_mm = -5;
@@ -59,6 +62,7 @@ TEST_F(CorrectTest, RejectsNonFiniteAndNegativeLux) {
 
 TEST_F(CorrectTest, RefusesExtrapolationUnlessAllowed) {
   Measurement far{-10, 30, 1500, 230};  // z far beyond range #3's trained span
+  model_.version = 4;
   auto refused = Correct(model_, far, false);
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), Code::kOutOfRange);
@@ -71,6 +75,17 @@ TEST_F(CorrectTest, RefusesExtrapolationUnlessAllowed) {
                                       ".." + ShowNumber(r.AnswersZTo(), 5) + " mm"),
       std::string::npos)
       << refused.status().message();
+  // The refusal as a value: the reason, the axis, the value and the accepted bounds.
+  const ErrorInfo* info = refused.status().info();
+  ASSERT_NE(info, nullptr);
+  EXPECT_EQ(info->reason, "OUTSIDE_DEPTH_SPAN");
+  EXPECT_EQ(info->Get("axis"), "z");
+  EXPECT_EQ(info->Get("value"), "1500");
+  EXPECT_EQ(std::stod(info->Get("lo")), r.AnswersZFrom());
+  EXPECT_EQ(std::stod(info->Get("hi")), r.AnswersZTo());
+  EXPECT_EQ(info->Get("range"), "2");
+  EXPECT_EQ(info->Get("version"), "4");
+  EXPECT_TRUE(IsRefusal(refused.status()));
   auto allowed = Correct(model_, far, true);
   ASSERT_TRUE(allowed.ok());
   EXPECT_TRUE(allowed->extrapolated);
@@ -88,6 +103,65 @@ TEST_F(CorrectTest, SkippedRangeIsAFailedPrecondition) {
   EXPECT_EQ(c.status().code(), Code::kFailedPrecondition);
   EXPECT_NE(c.status().message().find("range 1 [165, 200) lux"), std::string::npos)
       << c.status().message();
+  EXPECT_EQ(c.status().reason(), "SKIPPED_RANGE");
+  EXPECT_EQ(c.status().info()->Get("range"), "1");
+}
+
+// Each reason's code, metadata label and wording come from the one value.
+TEST(RefusalTest, EachReasonHasItsCodeAndLabel) {
+  Refusal r;
+  r.reason = Reason::kOutsideLuxSpan;
+  r.axis = "lux";
+  r.value = 320;
+  r.lo = 45;
+  r.hi = 98.5;
+  r.version = 3;
+  r.range = 0;
+  r.range_name = "0 [0, 99) lux";
+  r.accepted = "lux 45..98.5";
+  Status s = ToStatus(r);
+  EXPECT_EQ(s.code(), Code::kOutOfRange);
+  EXPECT_EQ(s.reason(), "OUTSIDE_LUX_SPAN");
+  EXPECT_EQ(ReasonLabel(s.reason()), "outside_lux_span");
+  EXPECT_EQ(s.info()->Get("lo"), "45");
+  EXPECT_EQ(s.info()->Get("hi"), "98.5");
+  EXPECT_NE(s.message().find("in lux (320): lux 45..98.5"), std::string::npos)
+      << s.message();
+
+  r = Refusal{};
+  r.reason = Reason::kNoInterval;
+  r.axis = "confidence";
+  r.value = 0.9999;
+  r.version = 1;
+  r.detail = std::to_string(ResidualsNeeded(0.9999));
+  s = ToStatus(r);
+  EXPECT_EQ(s.code(), Code::kFailedPrecondition);
+  EXPECT_NE(s.message().find("cannot give a 99.99% interval"), std::string::npos)
+      << s.message();
+  EXPECT_EQ(s.info()->Get("residuals_needed"), r.detail);
+  EXPECT_EQ(ToStatus({Reason::kNoModel}).code(), Code::kFailedPrecondition);
+  EXPECT_EQ(ToStatus({Reason::kNonFinite}).code(), Code::kOutOfRange);
+  EXPECT_FALSE(IsRefusal(NotFound("camera 'x' is not registered")));
+  EXPECT_EQ(NotFound("camera 'x' is not registered").reason(), "NOT_FOUND");
+  EXPECT_EQ(MetadataNumber(0.1), "0.1");
+}
+
+// A prefix keeps the reason and adds what the caller knows.
+TEST(RefusalTest, APrefixedRefusalKeepsItsReason) {
+  Status s = ToStatus({Reason::kNoModel}).Prefixed("measurement 3: ", "index", "3");
+  EXPECT_EQ(s.reason(), "NO_MODEL");
+  EXPECT_EQ(s.info()->Get("index"), "3");
+  EXPECT_EQ(s.message().rfind("measurement 3: ", 0), 0u);
+}
+
+// Quoted client input is cut on a character, and counted in characters.
+TEST(QuotedTest, CutsOnACharacterBoundary) {
+  std::string token = "a";
+  for (int i = 0; i < 40; ++i) token += "\xc3\xa9";  // é
+  const std::string q = Quoted(token, 32);
+  EXPECT_EQ(q, "'a" + token.substr(1, 31 * 2) + "...' (41 characters)");
+  EXPECT_EQ(CharacterCount(q), 1 + 32 + 4 + 16u);  // quote, 32 kept, "...'", count
+  EXPECT_EQ(Quoted("short"), "'short'");
 }
 
 }  // namespace

@@ -236,6 +236,16 @@ TEST(IntrinsicsForSize, ScalesTheCameraMatrixWithinOneAspectRatio) {
   auto other = IntrinsicsForSize(in, 640, 480);
   ASSERT_EQ(other.status().code(), Code::kInvalidArgument);
   EXPECT_NE(other.status().message().find("same aspect ratio"), std::string::npos);
+  EXPECT_EQ(other.status().reason(), "FRAME_SIZE_MISMATCH");
+  // Within one pixel of the other side scaled: the tolerance shrinks as frames grow, so
+  // tiny frames pass here (DecodeFrame refuses them for their size).
+  Intrinsics hd = in;
+  hd.width = 1280;
+  hd.height = 720;
+  for (auto [w, h] : {std::pair{1, 1}, {2, 1}, {3, 2}, {640, 360}, {1920, 1080}})
+    EXPECT_TRUE(IntrinsicsForSize(hd, w, h).ok()) << w << "x" << h;
+  for (auto [w, h] : {std::pair{640, 480}, {1280, 722}, {4, 1}})
+    EXPECT_FALSE(IntrinsicsForSize(hd, w, h).ok()) << w << "x" << h;
   Intrinsics unsized = in;
   unsized.width = unsized.height = 0;
   EXPECT_EQ(IntrinsicsForSize(unsized, 640, 480)->fx, in.fx);

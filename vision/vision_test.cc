@@ -271,6 +271,36 @@ TEST(DecodeFrame, DecodesPngAndRawAlike) {
   EXPECT_LE(cv::norm(*c, image, cv::NORM_INF), 1);
 }
 
+// A frame too small to hold a readable marker is refused with its reason, encoded or
+// raw; the smallest side taken is kMinFrameSide.
+TEST(DecodeFrame, RefusesAFrameTooSmallToHoldAMarker) {
+  for (int side : {1, 31, 32}) {
+    cv::Mat image(side, side + 1, CV_8UC1, cv::Scalar(128));
+    std::string png = Png(image);
+    vision::FrameView encoded;
+    encoded.encoded = png;
+    std::string pixels(reinterpret_cast<const char*>(image.data), image.total());
+    vision::FrameView raw;
+    raw.width = side + 1;
+    raw.height = side;
+    raw.channels = 1;
+    raw.pixels = pixels;
+    for (const vision::FrameView& f : {encoded, raw}) {
+      auto r = vision::DecodeFrame(f, {});
+      if (side >= vision::kMinFrameSide) {
+        EXPECT_TRUE(r.ok()) << side << ": " << r.status().ToString();
+        continue;
+      }
+      ASSERT_FALSE(r.ok()) << side;
+      EXPECT_EQ(r.status().code(), Code::kInvalidArgument);
+      EXPECT_EQ(r.status().reason(), "FRAME_TOO_SMALL");
+      EXPECT_NE(r.status().message().find("at least 32 pixels each way"),
+                std::string::npos)
+          << r.status().message();
+    }
+  }
+}
+
 TEST(DecodeFrame, RefusesCorruptTruncatedAndOversizedFrames) {
   RigScene scene = Scene(640, 480);
   cv::RNG rng(1);

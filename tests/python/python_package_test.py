@@ -20,7 +20,7 @@ import unittest
 import grpc
 
 from support import (ACTECK_CSV, CTL_BIN, EXAMPLES_DIR, MAX_MESSAGE_CHARS, PACKAGE_DIR,
-                     ClientTestCase, TokenServerTestCase, pb, read_run_csv)
+                     ClientTestCase, TokenServerTestCase, read_run_csv)
 from front_proxy import HAPROXY, FrontProxy, make_cert
 
 import luxpose

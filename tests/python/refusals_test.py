@@ -410,6 +410,84 @@ class RefusalsTest(_ErrorInfoCase):
                                                 measurements=[measurement()] * 10001),
                          value="10001", hi="10000")
 
+    def test_metadata_numbers_are_shortest_round_trip_text(self):
+        cases = [
+            (pb.PredictRequest(camera_id=CAMERA, measurement=measurement(lux=1000.1)),
+             Code.OUT_OF_RANGE, "OUTSIDE_LUX_SPAN", "1000.1"),
+            (pb.PredictRequest(camera_id=CAMERA, measurement=measurement(z=1200.3)),
+             Code.OUT_OF_RANGE, "OUTSIDE_DEPTH_SPAN", "1200.3"),
+            (pb.PredictRequest(camera_id=CAMERA, measurement=measurement(), confidence=0.99999),
+             Code.FAILED_PRECONDITION, "NO_INTERVAL", "0.99999"),
+            (pb.PredictRequest(camera_id=CAMERA, measurement=measurement(), confidence=1.1),
+             Code.INVALID_ARGUMENT, "INVALID_CONFIDENCE", "1.1"),
+            (pb.PredictRequest(camera_id=CAMERA, measurement=measurement(), confidence=-0.1),
+             Code.INVALID_ARGUMENT, "INVALID_CONFIDENCE", "-0.1"),
+        ]
+        for req, code, reason, value in cases:
+            with self.subTest(reason=reason, value=value):
+                meta = self.assertFails(code, reason, self.predict.Predict, req)
+                self.assertEqual(meta.get("value"), value, meta)
+                for key in ("lo", "hi"):
+                    if key in meta:
+                        self.assertEqual(meta[key], shortest(float(meta[key])), meta)
+
+    def test_failures_of_every_service_carry_error_info(self):
+        """Failures with no reason of their own are named by their code."""
+        cal, models, mon = self.cal, self.models, self.monitoring
+        samples = upload_messages(CAMERA, [pb.Sample(measured_z_mm=-1, true_z_mm=1, lux=1)])
+        cases = [
+            ("GetCamera", Code.NOT_FOUND, "CAMERA_NOT_FOUND",
+             lambda: cal.GetCamera(pb.GetCameraRequest(camera_id="cam-9"), timeout=20)),
+            ("RegisterCamera id", Code.INVALID_ARGUMENT, "INVALID_ARGUMENT",
+             lambda: cal.RegisterCamera(pb.RegisterCameraRequest(
+                 camera=pb.Camera(id="bad id!")), timeout=20)),
+            ("RegisterCamera taken", Code.ALREADY_EXISTS, "ALREADY_EXISTS",
+             lambda: cal.RegisterCamera(pb.RegisterCameraRequest(
+                 camera=pb.Camera(id=CAMERA)), timeout=20)),
+            ("ListRuns", Code.INVALID_ARGUMENT, "INVALID_ARGUMENT",
+             lambda: cal.ListRuns(pb.ListRunsRequest(camera_id=CAMERA, page_token="zzz"),
+                                  timeout=20)),
+            ("UploadRun invalid", Code.INVALID_ARGUMENT, "INVALID_ARGUMENT",
+             lambda: cal.UploadRun(iter(samples), timeout=20)),
+            ("UploadRun without end", Code.ABORTED, "ABORTED",
+             lambda: cal.UploadRun(iter(upload_messages(CAMERA, acteck_samples()[:8],
+                                                        end=False)), timeout=20)),
+            ("Detect", Code.FAILED_PRECONDITION, "FAILED_PRECONDITION",
+             lambda: cal.Detect(pb.DetectRequest(camera_id=FRESH, frame=pb.Frame(
+                 encoded=self.marker_png)), timeout=20)),
+            ("RollbackExtrinsics", Code.FAILED_PRECONDITION, "FAILED_PRECONDITION",
+             lambda: cal.RollbackExtrinsics(pb.ExtrinsicsRequest(camera_id=CAMERA),
+                                            timeout=20)),
+            ("Train", Code.FAILED_PRECONDITION, "FAILED_PRECONDITION",
+             lambda: models.Train(pb.TrainRequest(camera_id=FRESH), timeout=60)),
+            ("ActivateModel", Code.NOT_FOUND, "VERSION_NOT_FOUND",
+             lambda: models.ActivateModel(pb.ActivateModelRequest(camera_id=CAMERA,
+                                                                  version=99), timeout=20)),
+            ("DeleteModel", Code.FAILED_PRECONDITION, "FAILED_PRECONDITION",
+             lambda: models.DeleteModel(pb.DeleteModelRequest(camera_id=CAMERA, version=1),
+                                        timeout=20)),
+            ("RollbackModel", Code.FAILED_PRECONDITION, "FAILED_PRECONDITION",
+             lambda: models.RollbackModel(pb.RollbackModelRequest(camera_id=CAMERA),
+                                          timeout=20)),
+            ("GetReport", Code.NOT_FOUND, "VERSION_NOT_FOUND",
+             lambda: models.GetReport(pb.ReportRequest(camera_id=CAMERA, version=99),
+                                      timeout=20)),
+            ("Drift", Code.INVALID_ARGUMENT, "INVALID_ARGUMENT",
+             lambda: mon.Drift(pb.DriftRequest(camera_id=CAMERA, since_unix=-1), timeout=20)),
+            ("Compare", Code.FAILED_PRECONDITION, "FAILED_PRECONDITION",
+             lambda: mon.Compare(pb.CompareRequest(camera_id=CAMERA, alias="canary"),
+                                 timeout=20)),
+            ("RunFromVerifications", Code.FAILED_PRECONDITION, "FAILED_PRECONDITION",
+             lambda: mon.RunFromVerifications(pb.RunFromVerificationsRequest(
+                 camera_id=FRESH), timeout=20)),
+        ]
+        with self.assertNothingStored(settle_s=0.2):
+            for name, code, reason, call in cases:
+                with self.subTest(rpc=name):
+                    with self.assertRaises(grpc.RpcError) as ctx:
+                        call()
+                    self.assertReason(ctx.exception, code, reason)
+
     # -- batches and streams that go on -----------------------------------------------
 
     def test_batch_fails_whole_with_the_index_of_the_refused_item(self):
@@ -521,6 +599,9 @@ class RefusalsTest(_ErrorInfoCase):
             camera_id=CAMERA, measurements=ms), timeout=20).predictions
         stream, err = self.stream(ms, continue_at=None)
         self.assertIsNone(err)
+        # Every batch and stream answer carries its index.
+        self.assertEqual([p.sequence for p in batch], list(range(len(ms))))
+        self.assertEqual([p.sequence for p in stream], list(range(len(ms))))
         passed = 0
         for name, answers in (("Predict", unary), ("PredictBatch", batch),
                               ("PredictStream", stream)):
