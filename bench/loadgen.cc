@@ -120,7 +120,14 @@ class Countdown {
   int n_;
 };
 
-enum class Rpc { kPredict, kEcho };
+// kRefused: Predict with a measurement its version refuses (outside its light), to
+// price a refusal against an answer; on a stream with continue_on_refusal.
+enum class Rpc { kPredict, kEcho, kRefused };
+
+// Whether a call of `rpc` ended as it should: a refusal is OUT_OF_RANGE.
+bool AsExpected(Rpc rpc, const grpc::Status& s) {
+  return rpc == Rpc::kRefused ? s.error_code() == grpc::StatusCode::OUT_OF_RANGE : s.ok();
+}
 
 struct Stubs {
   std::unique_ptr<v1::PredictionService::Stub> prediction;
@@ -162,15 +169,16 @@ class UnaryLoad {
     auto on_done = [this, i](grpc::Status status) {
       Slot& s = slots_[i];
       auto ended = Clock::now();
-      if (!status.ok()) recorder_.NoteError(status);
-      recorder_.Record(i, s.began, ended, status.ok());
+      const bool expected = AsExpected(rpc_, status);
+      if (!expected) recorder_.NoteError(status);
+      recorder_.Record(i, s.began, ended, expected);
       if (recorder_.Running(ended)) {
         Issue(i);
       } else {
         done_->Done();
       }
     };
-    if (rpc_ == Rpc::kPredict) {
+    if (rpc_ != Rpc::kEcho) {
       stubs_.prediction->async()->Predict(s.ctx.get(), &req_, &s.resp, on_done);
     } else {
       stubs_.diagnostics->async()->Echo(s.ctx.get(), &req_, &s.resp, on_done);
@@ -193,7 +201,7 @@ class StreamSlot : public grpc::ClientBidiReactor<v1::PredictRequest, v1::Predic
   StreamSlot(Stubs& stubs, Rpc rpc, const v1::PredictRequest& req, int window,
              size_t index, Recorder& recorder, Countdown& done)
       : req_(req), window_(window), index_(index), recorder_(recorder), done_(done) {
-    if (rpc == Rpc::kPredict) {
+    if (rpc != Rpc::kEcho) {
       stubs.prediction->async()->PredictStream(&ctx_, this);
     } else {
       stubs.diagnostics->async()->EchoStream(&ctx_, this);
@@ -335,6 +343,11 @@ int RunRpc(const RpcArgs& a, Results& results) {
   m->set_y_mm(33.25);
   m->set_z_mm(560.0);
   m->set_lux(180.0);
+  // The same measurement under a light no calibration run saw.
+  v1::PredictRequest refused = req;
+  refused.mutable_measurement()->set_lux(5000.0);
+  v1::PredictRequest refused_in_stream = refused;
+  refused_in_stream.set_continue_on_refusal(true);
 
   struct Shape {
     const char* mode;
@@ -346,13 +359,17 @@ int RunRpc(const RpcArgs& a, Results& results) {
       int64_t errors = 0;
       std::string first_error;
       for (int r = 0; r < a.reps; ++r) {
-        for (Rpc rpc : {Rpc::kEcho, Rpc::kPredict}) {
-          if (rpc == Rpc::kEcho && !a.noop) continue;
+        for (Rpc rpc : {Rpc::kEcho, Rpc::kPredict, Rpc::kRefused}) {
+          if (rpc != Rpc::kPredict && !a.noop) continue;
+          const v1::PredictRequest& sent =
+              rpc != Rpc::kRefused ? req : shape.stream ? refused_in_stream : refused;
           LoadFigures f =
               shape.stream
-                  ? RunStreams(stubs, rpc, req, n, a.stream_window, a.warmup, a.seconds)
-                  : UnaryLoad(stubs, rpc, req, n).Run(a.warmup, a.seconds);
-          std::string who = rpc == Rpc::kPredict ? "predict" : "noop";
+                  ? RunStreams(stubs, rpc, sent, n, a.stream_window, a.warmup, a.seconds)
+                  : UnaryLoad(stubs, rpc, sent, n).Run(a.warmup, a.seconds);
+          std::string who = rpc == Rpc::kPredict   ? "predict"
+                            : rpc == Rpc::kRefused ? "refusal"
+                                                   : "noop";
           of[who + "_qps"].push_back(f.qps);
           of[who + "_p50"].push_back(f.p50_us);
           of[who + "_p99"].push_back(f.p99_us);
@@ -387,6 +404,13 @@ int RunRpc(const RpcArgs& a, Results& results) {
                   noop_p50);
       results.Add("predict_" + mode + "_p99_us" + suffix, Median(of["predict_p99"]), "us",
                   noop_p99);
+      // A refusal (status details built, a metric counted) against an answer.
+      const double predict_qps = Median(of["predict_qps"]);
+      const double predict_p50 = Median(of["predict_p50"]);
+      results.Add("refusal_" + mode + "_qps" + suffix, Median(of["refusal_qps"]), "1/s",
+                  predict_qps);
+      results.Add("refusal_" + mode + "_p50_us" + suffix, Median(of["refusal_p50"]), "us",
+                  predict_p50);
     }
   }
   results.Save();
