@@ -27,7 +27,15 @@ std::optional<ErrorInfo> ErrorInfoOf(const grpc::Status& s) {
     if (!any.UnpackTo(&info)) continue;
     ErrorInfo out{info.reason(), {}};
     for (const auto& [key, value] : info.metadata()) out.metadata.emplace_back(key, value);
-    std::sort(out.metadata.begin(), out.metadata.end());
+    // The wire's map has no order: the refusal's own first, the rest by name.
+    static const std::vector<std::string> kFirst = {"axis", "value", "lo",     "hi",
+                                                    "version", "range", "index", "marker"};
+    auto rank = [](const std::string& key) {
+      return std::find(kFirst.begin(), kFirst.end(), key) - kFirst.begin();
+    };
+    std::sort(out.metadata.begin(), out.metadata.end(), [&](const auto& a, const auto& b) {
+      return std::pair(rank(a.first), a.first) < std::pair(rank(b.first), b.first);
+    });
     return out;
   }
   return std::nullopt;

@@ -10,6 +10,7 @@
 #include "common/text.h"
 #include "model/candidates.h"
 #include "model/folds.h"
+#include "model/refusal.h"
 
 namespace luxpose {
 namespace {
@@ -425,7 +426,7 @@ Result<double> ConfidenceOf(double requested) {
   if (!(requested > 0 && requested < 1)) {
     return InvalidArgument("confidence " + ShowNumber(requested, 6) +
                                " is outside (0, 1); give e.g. 0.95, or 0 for the default",
-                           ErrorInfo{"INVALID_CONFIDENCE", {{"value", ShowNumber(requested, 17)}}});
+                           ErrorInfo{"INVALID_CONFIDENCE", {{"value", MetadataNumber(requested)}}});
   }
   return requested;
 }

@@ -5,6 +5,7 @@
 #include <ctime>
 #include <iostream>
 
+#include "common/text.h"
 #include "formats/csv.h"
 
 namespace luxpose::cli {
@@ -46,11 +47,19 @@ namespace {
 
 bool json_errors = false;
 
+// A metadata value for a reader: a number at 6 significant digits, text as it is.
+std::string Readable(const std::string& value) {
+  char* end = nullptr;
+  const double v = std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size()) return value;
+  return ShowNumber(v, 6);
+}
+
 // "axis z, value 1200, lo 546.97, hi 830.61"
 std::string MetadataText(const ErrorInfo& info) {
   std::string out;
   for (const auto& [key, value] : info.metadata)
-    out += (out.empty() ? "" : ", ") + key + " " + value;
+    out += (out.empty() ? "" : ", ") + key + " " + Readable(value);
   return out;
 }
 

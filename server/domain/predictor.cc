@@ -56,18 +56,54 @@ Result<PredictOutcome> Predictor::Refused(const Status& s) {
   return s;
 }
 
+namespace {
+
+// The whole answer to `m`, not yet counted.
+Result<PredictOutcome> Assemble(const ModelHandle& model,
+                                const ExtrinsicsHandle& extrinsics, const Measurement& m,
+                                bool allow_extrapolation, double requested_confidence) {
+  LUXPOSE_ASSIGN_OR_RETURN(double confidence, ConfidenceOf(requested_confidence));
+  LUXPOSE_ASSIGN_OR_RETURN(auto c, Correct(*model, m, allow_extrapolation, confidence));
+  if (auto r = MissingInterval(c, model->version, requested_confidence))
+    return ToStatus(*r);
+  return PredictOutcome{c, model->version, extrinsics};
+}
+
+}  // namespace
+
+void Predictor::Count(const ModelHandle& model, const Result<PredictOutcome>& out) {
+  if (out.ok()) {
+    observer_.OnPrediction(model->camera_id, out->correction.range);
+  } else if (IsRefusal(out.status())) {
+    observer_.OnRejection(ReasonLabel(out.status().reason()));
+  }
+}
+
 Result<PredictOutcome> Predictor::CorrectWith(const ModelHandle& model,
                                               const ExtrinsicsHandle& extrinsics,
                                               const Measurement& m,
                                               bool allow_extrapolation,
                                               double requested_confidence) {
-  LUXPOSE_ASSIGN_OR_RETURN(double confidence, ConfidenceOf(requested_confidence));
-  auto c = Correct(*model, m, allow_extrapolation, confidence);
-  if (!c.ok()) return Refused(c.status());
-  if (auto r = MissingInterval(*c, model->version, requested_confidence))
-    return Refused(ToStatus(*r));
-  observer_.OnPrediction(model->camera_id, c->range);
-  return PredictOutcome{*c, model->version, extrinsics};
+  auto out = Assemble(model, extrinsics, m, allow_extrapolation, requested_confidence);
+  Count(model, out);
+  return out;
+}
+
+std::vector<Result<PredictOutcome>> Predictor::CorrectAll(
+    const ModelHandle& model, const ExtrinsicsHandle& extrinsics,
+    const std::vector<Measurement>& measurements, bool allow_extrapolation,
+    double requested_confidence, bool stop_at_failure) {
+  std::vector<Result<PredictOutcome>> out;
+  out.reserve(measurements.size());
+  for (const Measurement& m : measurements) {
+    out.push_back(Assemble(model, extrinsics, m, allow_extrapolation, requested_confidence));
+    if (stop_at_failure && !out.back().ok()) {
+      Count(model, out.back());  // the call fails: its one refusal is all it answered
+      return out;
+    }
+  }
+  for (const auto& one : out) Count(model, one);
+  return out;
 }
 
 Result<PredictOutcome> Predictor::Predict(const std::string& camera_id,
@@ -229,15 +265,22 @@ Result<FramePrediction> Predictor::PredictFrame(const std::string& camera_id,
   FramePrediction out;
   out.rejected_candidates = detection.rejected_candidates;
   out.extrinsics = extrinsics_.Of(camera_id);  // one snapshot for every marker
+  std::vector<const vision::MarkerPose*> tracked;
+  std::vector<Measurement> measured;
   for (const vision::MarkerPose& pose : detection.markers) {
     if (!pose.tracked) continue;
-    auto c = CorrectWith(*model, out.extrinsics, {pose.x_mm, pose.y_mm, pose.z_mm, lux},
-                         allow_extrapolation, confidence);
-    if (!c.ok()) {
-      return c.status().Prefixed("marker " + std::to_string(pose.id) + ": ", "marker",
-                                 std::to_string(pose.id));
-    }
-    out.markers.push_back({pose, *c});
+    tracked.push_back(&pose);
+    measured.push_back({pose.x_mm, pose.y_mm, pose.z_mm, lux});
+  }
+  // The frame is answered whole or refused: one refused marker refuses it.
+  auto answers =
+      CorrectAll(*model, out.extrinsics, measured, allow_extrapolation, confidence, true);
+  for (size_t i = 0; i < answers.size(); ++i) {
+    const int id = tracked[i]->id;
+    if (!answers[i].ok())
+      return answers[i].status().Prefixed("marker " + std::to_string(id) + ": ", "marker",
+                                          std::to_string(id));
+    out.markers.push_back({*tracked[i], *answers[i]});
   }
   return out;
 }

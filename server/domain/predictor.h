@@ -48,6 +48,14 @@ class Predictor {
                                      const ExtrinsicsHandle& extrinsics,
                                      const Measurement& m, bool allow_extrapolation,
                                      double confidence);
+  // Every measurement of a batch or frame, in order, with one pinned model and
+  // extrinsics. With `stop_at_failure` the call fails at its first refusal: then the
+  // answers end there and only that refusal is counted (the caller answers nothing
+  // else); without it each outcome is counted.
+  std::vector<Result<PredictOutcome>> CorrectAll(
+      const ModelHandle& model, const ExtrinsicsHandle& extrinsics,
+      const std::vector<Measurement>& measurements, bool allow_extrapolation,
+      double confidence, bool stop_at_failure);
 
   // Every marker of the camera's dictionary in the frame. FAILED_PRECONDITION for a
   // camera without intrinsics and marker.
@@ -76,6 +84,8 @@ class Predictor {
  private:
   // `s`, counted by its reason when it is a refusal.
   Result<PredictOutcome> Refused(const Status& s);
+  // An outcome counted once: an answer, or a refusal by its reason.
+  void Count(const ModelHandle& model, const Result<PredictOutcome>& out);
   using DetectorHandle = std::shared_ptr<const vision::MarkerDetector>;
   Result<DetectorHandle> DetectorFor(const std::string& camera_id);
   // `detector`, or, for a camera registered without an image size, the detector for

@@ -74,20 +74,24 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
   if (!model.ok()) return ToGrpc(model.status());
   // And one snapshot of the extrinsics: every answer names the same.
   const ExtrinsicsHandle extrinsics = extrinsics_.Of(req->camera_id());
-  for (int i = 0; i < req->measurements_size(); ++i) {
-    Measurement m = FromProto(req->measurements(i));
-    auto c = predictor_.CorrectWith(*model, extrinsics, m, req->allow_extrapolation(),
-                                    req->confidence());
+  std::vector<Measurement> measured;
+  measured.reserve(req->measurements_size());
+  for (const v1::Measurement& m : req->measurements()) measured.push_back(FromProto(m));
+  auto answers =
+      predictor_.CorrectAll(*model, extrinsics, measured, req->allow_extrapolation(),
+                            req->confidence(), !req->continue_on_refusal());
+  for (size_t i = 0; i < answers.size(); ++i) {
+    const std::string index = std::to_string(i);
+    if (!answers[i].ok() && !req->continue_on_refusal())
+      return ToGrpc(answers[i].status().Prefixed("measurement " + index + ": ", "index",
+                                                 index));
     v1::Prediction* p = resp->add_predictions();
-    if (c.ok()) {
-      ToProto(*c, m, p);
-    } else if (req->continue_on_refusal()) {
-      wire::FailedToProto(c.status(), p);
+    if (answers[i].ok()) {
+      ToProto(*answers[i], measured[i], p);
     } else {
-      return ToGrpc(c.status().Prefixed("measurement " + std::to_string(i) + ": ", "index",
-                                        std::to_string(i)));
+      wire::FailedToProto(answers[i].status(), p);
     }
-    p->set_sequence(i);
+    p->set_sequence(static_cast<int64_t>(i));
   }
   return grpc::Status::OK;
 }

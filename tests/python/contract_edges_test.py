@@ -118,7 +118,7 @@ class TrainedSpanTest(_TrainedCamera):
                                               pb.PredictRequest(camera_id=CAMERA,
                                                                 measurement=m))
                 self.assertIn(f"was tested on, in {field} (", details)
-                self.assertIn("--allow-extrapolation", details)
+                self.assertIn("allow_extrapolation", details)
                 self.assertLess(len(details), 600)
 
     def test_x_and_y_within_the_margin_are_inside(self):
