@@ -361,8 +361,9 @@ int RunRpc(const RpcArgs& a, Results& results) {
       for (int r = 0; r < a.reps; ++r) {
         for (Rpc rpc : {Rpc::kEcho, Rpc::kPredict, Rpc::kRefused}) {
           if (rpc != Rpc::kPredict && !a.noop) continue;
-          const v1::PredictRequest& sent =
-              rpc != Rpc::kRefused ? req : shape.stream ? refused_in_stream : refused;
+          const v1::PredictRequest& sent = rpc != Rpc::kRefused ? req
+                                           : shape.stream       ? refused_in_stream
+                                                                : refused;
           LoadFigures f =
               shape.stream
                   ? RunStreams(stubs, rpc, sent, n, a.stream_window, a.warmup, a.seconds)

@@ -3,9 +3,8 @@
 #include <google/protobuf/util/json_util.h>
 #include <grpcpp/generic/generic_stub.h>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
+#include <nlohmann/json.hpp>
 
 #include "formats/csv.h"
 #include "google/rpc/error_info.pb.h"
@@ -26,16 +25,18 @@ std::optional<ErrorInfo> ErrorInfoOf(const grpc::Status& s) {
     google::rpc::ErrorInfo info;
     if (!any.UnpackTo(&info)) continue;
     ErrorInfo out{info.reason(), {}};
-    for (const auto& [key, value] : info.metadata()) out.metadata.emplace_back(key, value);
+    for (const auto& [key, value] : info.metadata())
+      out.metadata.emplace_back(key, value);
     // The wire's map has no order: the refusal's own first, the rest by name.
-    static const std::vector<std::string> kFirst = {"axis", "value", "lo",     "hi",
-                                                    "version", "range", "index", "marker"};
+    static const std::vector<std::string> kFirst = {
+        "axis", "value", "lo", "hi", "version", "range", "index", "marker"};
     auto rank = [](const std::string& key) {
       return std::find(kFirst.begin(), kFirst.end(), key) - kFirst.begin();
     };
-    std::sort(out.metadata.begin(), out.metadata.end(), [&](const auto& a, const auto& b) {
-      return std::pair(rank(a.first), a.first) < std::pair(rank(b.first), b.first);
-    });
+    std::sort(
+        out.metadata.begin(), out.metadata.end(), [&](const auto& a, const auto& b) {
+          return std::pair(rank(a.first), a.first) < std::pair(rank(b.first), b.first);
+        });
     return out;
   }
   return std::nullopt;
@@ -46,7 +47,8 @@ std::optional<ErrorInfo> ErrorInfoOf(const grpc::Status& s) {
 Status FromGrpc(const grpc::Status& s) {
   if (s.ok()) return Status::Ok();
   const Code code = static_cast<Code>(s.error_code());
-  if (auto info = ErrorInfoOf(s)) return Status(code, s.error_message(), std::move(*info));
+  if (auto info = ErrorInfoOf(s))
+    return Status(code, s.error_message(), std::move(*info));
   return Status(code, s.error_message());
 }
 

@@ -354,10 +354,12 @@ void PrintRobotFrameAndPassThrough(const v1::Prediction& p) {
           p.robot_z_hi().x_mm(), p.robot_z_hi().y_mm(), p.robot_z_hi().z_mm());
   }
   if (!p.x_corrected() || !p.y_corrected()) {
-    Print("  {} passed through along the measured ray (the version's runs did not move it)\n",
-          !p.x_corrected() && !p.y_corrected() ? "x and y"
-          : !p.x_corrected()                   ? "x"
-                                               : "y");
+    Print(
+        "  {} passed through along the measured ray (the version's runs did not move "
+        "it)\n",
+        !p.x_corrected() && !p.y_corrected() ? "x and y"
+        : !p.x_corrected()                   ? "x"
+                                             : "y");
   }
 }
 

@@ -88,13 +88,12 @@ Result<Intrinsics> IntrinsicsForSize(const Intrinsics& in, int width, int height
   double s = static_cast<double>(width) / in.width;
   double t = static_cast<double>(height) / in.height;
   if (std::abs(in.height * s - height) > 1.0 || std::abs(in.width * t - width) > 1.0) {
-    return InvalidArgument("frame is " + std::to_string(width) + "x" +
-                               std::to_string(height) +
-                               " pixels, but the camera's intrinsics are for " +
-                               std::to_string(in.width) + "x" +
-                               std::to_string(in.height) +
-                               "; accepted: that size or another of the same aspect ratio",
-                           ErrorInfo{"FRAME_SIZE_MISMATCH", {}});
+    return InvalidArgument(
+        "frame is " + std::to_string(width) + "x" + std::to_string(height) +
+            " pixels, but the camera's intrinsics are for " + std::to_string(in.width) +
+            "x" + std::to_string(in.height) +
+            "; accepted: that size or another of the same aspect ratio",
+        ErrorInfo{"FRAME_SIZE_MISMATCH", {}});
   }
   Intrinsics out = in;
   // Pixel centres sit at integer coordinates: the image's corner (-0.5, -0.5) maps to

@@ -424,9 +424,10 @@ namespace luxpose {
 Result<double> ConfidenceOf(double requested) {
   if (requested == 0) return kDefaultConfidence;
   if (!(requested > 0 && requested < 1)) {
-    return InvalidArgument("confidence " + ShowNumber(requested, 6) +
-                               " is outside (0, 1); give e.g. 0.95, or 0 for the default",
-                           ErrorInfo{"INVALID_CONFIDENCE", {{"value", MetadataNumber(requested)}}});
+    return InvalidArgument(
+        "confidence " + ShowNumber(requested, 6) +
+            " is outside (0, 1); give e.g. 0.95, or 0 for the default",
+        ErrorInfo{"INVALID_CONFIDENCE", {{"value", MetadataNumber(requested)}}});
   }
   return requested;
 }

@@ -17,8 +17,8 @@ std::string Version(const Refusal& r) { return "version " + std::to_string(r.ver
 
 std::string OutsideMessage(const Refusal& r) {
   std::string out = (r.measured ? Of(*r.measured) : std::string("measurement")) +
-                    " is outside what light range " + r.range_name + " of " +
-                    Version(r) + " was tested on";
+                    " is outside what light range " + r.range_name + " of " + Version(r) +
+                    " was tested on";
   if (!r.axis.empty() && r.value)
     out += ", in " + r.axis + " (" + ShowNumber(*r.value, 4) + ")";
   return out + ": " + r.accepted +
@@ -41,14 +41,14 @@ std::string MessageOf(const Refusal& r) {
              "trained on";
     case Reason::kSkippedRange:
       return "lux " + ShowNumber(r.value.value_or(0), 6) + " falls into light range " +
-             r.range_name + " of " + Version(r) + ", which was not fitted: " +
-             r.detail.substr(0, 160);
+             r.range_name + " of " + Version(r) +
+             ", which was not fitted: " + r.detail.substr(0, 160);
     case Reason::kVersionQuarantined:
-      return Version(r) + " is quarantined and serves nothing: " +
-             r.detail.substr(0, 160) + "; point the alias at a sound version";
+      return Version(r) +
+             " is quarantined and serves nothing: " + r.detail.substr(0, 160) +
+             "; point the alias at a sound version";
     case Reason::kNoInterval:
-      return Version(r) + " cannot give a " +
-             ShowNumber(r.value.value_or(0) * 100, 6) +
+      return Version(r) + " cannot give a " + ShowNumber(r.value.value_or(0) * 100, 6) +
              "% interval: that needs at least " + r.detail +
              " held-out residuals; lower the confidence";
     case Reason::kNoModel:
@@ -131,7 +131,9 @@ bool IsRefusal(const Status& s) {
   return false;
 }
 
-Status ToStatus(const Refusal& r) { return Status(CodeOf(r.reason), MessageOf(r), InfoOf(r)); }
+Status ToStatus(const Refusal& r) {
+  return Status(CodeOf(r.reason), MessageOf(r), InfoOf(r));
+}
 
 std::string MetadataNumber(double v) {
   char buf[32];

@@ -39,11 +39,11 @@ struct Refusal {
   std::optional<double> value;
   // What is accepted on `axis` (margins included).
   std::optional<double> lo, hi;
-  int64_t version = 0;         // 0: no version involved
-  std::optional<int> range;    // the light range, 0-based
-  std::string range_name;      // "1 [97, 186.5) lux"
+  int64_t version = 0;       // 0: no version involved
+  std::optional<int> range;  // the light range, 0-based
+  std::string range_name;    // "1 [97, 186.5) lux"
   std::optional<Measurement> measured;
-  std::string camera_id;       // kNoModel
+  std::string camera_id;  // kNoModel
   // Everything the range answers ("lux 98..185, measured z 546.97..830.61 mm, ..."),
   // for the outside reasons.
   std::string accepted;

@@ -241,8 +241,7 @@ void Metrics::OnRpc(const std::string& method, grpc::StatusCode code, double sec
 }
 
 void Metrics::OnPrediction(const std::string& camera_id, int range) {
-  predictions_.Add({{"camera", camera_id}, {"range", std::to_string(range)}})
-      .Increment();
+  predictions_.Add({{"camera", camera_id}, {"range", std::to_string(range)}}).Increment();
 }
 
 void Metrics::OnRejection(const std::string& reason) {

@@ -78,7 +78,8 @@ class Metrics : public EngineObserver {
   // 1 for every stored version this server found quarantined (it serves nothing).
   prometheus::Family<prometheus::Gauge>& quarantined_;
   // Held-out coverage of a version's interval: overall ("all"), per depth third
-  // ("depth_near", "depth_middle", "depth_far") and per light range ("range_0"..., numbered from 0 as Prediction.range).
+  // ("depth_near", "depth_middle", "depth_far") and per light range ("range_0"...,
+  // numbered from 0 as Prediction.range).
   prometheus::Family<prometheus::Gauge>& coverage_;
   // Verifications, by camera and alias: how many (answered or refused), the live
   // |z error| of the answers, whether their interval held the truth, and the nested MAE

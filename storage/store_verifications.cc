@@ -81,7 +81,7 @@ Result<int64_t> Store::InsertVerification(const Verification& v) {
   if (!known.Step()) {
     LUXPOSE_RETURN_IF_ERROR(known.status());
     return NotFound("camera '" + v.camera_id + "' is not registered",
-                  ErrorInfo{"CAMERA_NOT_FOUND", {}});
+                    ErrorInfo{"CAMERA_NOT_FOUND", {}});
   }
   LUXPOSE_ASSIGN_OR_RETURN(
       auto ins, db_.Prepare("INSERT INTO verifications (camera_id, measured_at_us, "

@@ -351,9 +351,9 @@ Status Store::RequireVersion(const std::string& camera_id, int64_t version) {
   s.Bind(1, camera_id).Bind(2, version);
   if (s.Step()) return Status::Ok();
   LUXPOSE_RETURN_IF_ERROR(s.status());
-  return NotFound("camera '" + camera_id + "' has no model version " +
-                      std::to_string(version),
-                  ErrorInfo{"VERSION_NOT_FOUND", {{"version", std::to_string(version)}}});
+  return NotFound(
+      "camera '" + camera_id + "' has no model version " + std::to_string(version),
+      ErrorInfo{"VERSION_NOT_FOUND", {{"version", std::to_string(version)}}});
 }
 
 Result<AliasMove> Store::SetAliasLocked(const std::string& camera_id,
@@ -489,9 +489,9 @@ Result<ModelVersion> Store::GetModelVersion(const std::string& camera_id,
   LUXPOSE_ASSIGN_OR_RETURN(auto found,
                            SelectVersions(camera_id, "AND version = ?2", version));
   if (found.empty()) {
-    return NotFound("camera '" + camera_id + "' has no model version " +
-                        std::to_string(version),
-                    ErrorInfo{"VERSION_NOT_FOUND", {{"version", std::to_string(version)}}});
+    return NotFound(
+        "camera '" + camera_id + "' has no model version " + std::to_string(version),
+        ErrorInfo{"VERSION_NOT_FOUND", {{"version", std::to_string(version)}}});
   }
   return std::move(found.front());
 }

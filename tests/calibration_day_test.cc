@@ -105,7 +105,9 @@ TEST_F(CalibrationDayTest, PredictFrameShowsTheRobotFrame) {
   // x + 100 mm: the marker sits near the axis, x about 0.
   EXPECT_NE(r.out.find("  robot frame: x 99.9"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" mm (extrinsics 1)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("x and y passed through along the measured ray"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("x and y passed through along the measured ray"),
+            std::string::npos)
+      << r.out;
 }
 
 // Out of range: the CLI names its own flag, not the request field.

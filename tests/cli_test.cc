@@ -155,7 +155,8 @@ TEST_F(CliTest, ErrorsExitNonZeroWithCodeAndMessage) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("OUT_OF_RANGE"), std::string::npos) << r.err;
   // The reason a script acts on, on stderr and as the one JSON document on stdout.
-  EXPECT_NE(r.err.find("  reason: OUTSIDE_DEPTH_SPAN (axis z, value 5000"), std::string::npos)
+  EXPECT_NE(r.err.find("  reason: OUTSIDE_DEPTH_SPAN (axis z, value 5000"),
+            std::string::npos)
       << r.err;
   json error = json::parse(r.out)["error"];
   EXPECT_EQ(error["code"], "OUT_OF_RANGE");

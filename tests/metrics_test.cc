@@ -92,7 +92,8 @@ TEST_F(MetricsTest, ValuesMoveAsTheServerWorks) {
   EXPECT_EQ(Value(after, "luxpose_production_version{camera=\"acteck\"}"), 1);
   EXPECT_EQ(Value(after, "luxpose_predictions_total{camera=\"acteck\",range=\"2\"}"), 5);
   EXPECT_EQ(
-      Value(after, "luxpose_prediction_rejections_total{reason=\"outside_depth_span\"}"), 1);
+      Value(after, "luxpose_prediction_rejections_total{reason=\"outside_depth_span\"}"),
+      1);
   EXPECT_EQ(
       Value(after, "luxpose_prediction_rejections_total{reason=\"outside_lux_span\"}"),
       1);

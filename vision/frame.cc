@@ -56,13 +56,12 @@ Status BadFrame(std::string message) {
 // A frame too small to hold a marker anyone could read is no camera's frame.
 Status CheckSize(uint64_t width, uint64_t height) {
   if (width >= kMinFrameSide && height >= kMinFrameSide) return Status::Ok();
-  return InvalidArgument(
-      "frame is " + std::to_string(width) + "x" + std::to_string(height) +
-          " pixels; accepted: at least " + std::to_string(kMinFrameSide) +
-          " pixels each way",
-      ErrorInfo{"FRAME_TOO_SMALL",
-                {{"value", std::to_string(std::min(width, height))},
-                 {"lo", std::to_string(kMinFrameSide)}}});
+  return InvalidArgument("frame is " + std::to_string(width) + "x" +
+                             std::to_string(height) + " pixels; accepted: at least " +
+                             std::to_string(kMinFrameSide) + " pixels each way",
+                         ErrorInfo{"FRAME_TOO_SMALL",
+                                   {{"value", std::to_string(std::min(width, height))},
+                                    {"lo", std::to_string(kMinFrameSide)}}});
 }
 
 }  // namespace
@@ -120,10 +119,10 @@ Result<cv::Mat> DecodeFrame(const FrameView& frame, const FrameLimits& limits) {
   uint64_t expected = uint64_t{static_cast<uint32_t>(frame.width)} *
                       static_cast<uint32_t>(frame.height) * frame.channels;
   if (expected != frame.pixels.size()) {
-    return BadFrame(
-        "raw frame holds " + std::to_string(frame.pixels.size()) + " bytes, but " +
-        std::to_string(frame.width) + "x" + std::to_string(frame.height) + "x" +
-        std::to_string(frame.channels) + " needs " + std::to_string(expected));
+    return BadFrame("raw frame holds " + std::to_string(frame.pixels.size()) +
+                    " bytes, but " + std::to_string(frame.width) + "x" +
+                    std::to_string(frame.height) + "x" + std::to_string(frame.channels) +
+                    " needs " + std::to_string(expected));
   }
   cv::Mat view(frame.height, frame.width, frame.channels == 1 ? CV_8UC1 : CV_8UC3,
                const_cast<char*>(frame.pixels.data()));

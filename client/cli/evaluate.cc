@@ -98,7 +98,8 @@ Status EvaluatePoses(const EvaluateOptions& o, Client& client,
       continue;
     }
     const Status refused = StatusOf(p);
-    if (!RefusesTheRow(refused)) return refused.Prefixed("row " + std::to_string(i) + ": ");
+    if (!RefusesTheRow(refused))
+      return refused.Prefixed("row " + std::to_string(i) + ": ");
     rows[i].refusal = ShortReason(refused);
     rows[i].reason = refused.reason();
   }
@@ -120,8 +121,12 @@ Status EvaluateFrames(const EvaluateOptions& o, Client& client,
     req.set_lux(stop.truth.measured.lux);
     req.set_version(o.version);
     req.set_allow_extrapolation(o.allow_extrapolation);
-    EvaluatedRow row{stop.truth.measured.lux, stop.truth.true_z_mm, std::nullopt,
-                     std::nullopt, "", ""};
+    EvaluatedRow row{stop.truth.measured.lux,
+                     stop.truth.true_z_mm,
+                     std::nullopt,
+                     std::nullopt,
+                     "",
+                     ""};
     auto r = client.PredictFrame(req);
     if (!r.ok() && !RefusesTheRow(r.status())) {
       return Status(r.status().code(),

@@ -74,7 +74,7 @@ void Tally(const v1::VerifyResponse& r, std::map<std::string, AliasTally>& by_al
       ++t.refused;
       // A server from before refusal reasons sends the text alone.
       ++t.refused_by_reason[a.refusal_reason().empty() ? ShortRefusal(a.refusal())
-                                                         : a.refusal_reason()];
+                                                       : a.refusal_reason()];
     }
   }
 }

@@ -77,10 +77,10 @@ Result<VerifyOutcome> Monitor::Verify(Verification v, bool allow_extrapolation,
   const auto live = versions_.AliasedModels(v.camera_id);
   if (live.empty()) {
     LUXPOSE_RETURN_IF_ERROR(store_.GetCamera(v.camera_id).status());
-    return Status(Code::kFailedPrecondition,
-                  "camera '" + v.camera_id +
-                      "' has no live version to verify; train one first",
-                  ErrorInfo{"NO_MODEL", {}});
+    return Status(
+        Code::kFailedPrecondition,
+        "camera '" + v.camera_id + "' has no live version to verify; train one first",
+        ErrorInfo{"NO_MODEL", {}});
   }
   if (v.measured_at_us == 0) v.measured_at_us = NowUnixMicros();
   VerifyOutcome out;

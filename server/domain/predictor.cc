@@ -96,7 +96,8 @@ std::vector<Result<PredictOutcome>> Predictor::CorrectAll(
   std::vector<Result<PredictOutcome>> out;
   out.reserve(measurements.size());
   for (const Measurement& m : measurements) {
-    out.push_back(Assemble(model, extrinsics, m, allow_extrapolation, requested_confidence));
+    out.push_back(
+        Assemble(model, extrinsics, m, allow_extrapolation, requested_confidence));
     if (stop_at_failure && !out.back().ok()) {
       Count(model, out.back());  // the call fails: its one refusal is all it answered
       return out;

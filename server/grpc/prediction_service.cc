@@ -59,14 +59,14 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
                                              v1::PredictBatchResponse* resp) {
   LUXPOSE_GRPC_RETURN_IF_ERROR(gate_.Check(ctx, Permission::kPredict, req->camera_id()));
   if (req->measurements_size() > wire::kMaxBatchMeasurements) {
-    return ToGrpc(
-        InvalidArgument("the batch holds " + std::to_string(req->measurements_size()) +
-                            " measurements; accepted: at most " +
-                            std::to_string(wire::kMaxBatchMeasurements) +
-                            " per PredictBatch (send more batches, or PredictStream)",
-                        ErrorInfo{"BATCH_TOO_LARGE",
-                                  {{"value", std::to_string(req->measurements_size())},
-                                   {"hi", std::to_string(wire::kMaxBatchMeasurements)}}}));
+    return ToGrpc(InvalidArgument(
+        "the batch holds " + std::to_string(req->measurements_size()) +
+            " measurements; accepted: at most " +
+            std::to_string(wire::kMaxBatchMeasurements) +
+            " per PredictBatch (send more batches, or PredictStream)",
+        ErrorInfo{"BATCH_TOO_LARGE",
+                  {{"value", std::to_string(req->measurements_size())},
+                   {"hi", std::to_string(wire::kMaxBatchMeasurements)}}}));
   }
   LUXPOSE_GRPC_RETURN_IF_ERROR(ConfidenceOf(req->confidence()).status());
   // One pinned model answers the whole batch.
@@ -83,8 +83,8 @@ grpc::Status PredictionService::PredictBatch(grpc::ServerContext* ctx,
   for (size_t i = 0; i < answers.size(); ++i) {
     const std::string index = std::to_string(i);
     if (!answers[i].ok() && !req->continue_on_refusal())
-      return ToGrpc(answers[i].status().Prefixed("measurement " + index + ": ", "index",
-                                                 index));
+      return ToGrpc(
+          answers[i].status().Prefixed("measurement " + index + ": ", "index", index));
     v1::Prediction* p = resp->add_predictions();
     if (answers[i].ok()) {
       ToProto(*answers[i], measured[i], p);
@@ -105,16 +105,16 @@ PredictionService::PredictStream(grpc::CallbackServerContext* ctx) {
     bool continue_on_refusal = false;
   };
   auto stream = std::make_shared<Stream>();
-  return new AnswerEachReactor([this, ctx, stream](const v1::PredictRequest& req,
-                                                   v1::Prediction* resp) {
-    const int64_t sequence = stream->sequence++;
-    if (sequence == 0) stream->continue_on_refusal = req.continue_on_refusal();
-    Status s = AnswerInStream(ctx, req, stream->filter, resp);
-    if (!s.ok() && !stream->continue_on_refusal) return ToGrpc(s);
-    if (!s.ok()) wire::FailedToProto(s, resp);
-    resp->set_sequence(sequence);
-    return grpc::Status::OK;
-  });
+  return new AnswerEachReactor(
+      [this, ctx, stream](const v1::PredictRequest& req, v1::Prediction* resp) {
+        const int64_t sequence = stream->sequence++;
+        if (sequence == 0) stream->continue_on_refusal = req.continue_on_refusal();
+        Status s = AnswerInStream(ctx, req, stream->filter, resp);
+        if (!s.ok() && !stream->continue_on_refusal) return ToGrpc(s);
+        if (!s.ok()) wire::FailedToProto(s, resp);
+        resp->set_sequence(sequence);
+        return grpc::Status::OK;
+      });
 }
 
 Status PredictionService::AnswerInStream(const grpc::ServerContextBase* ctx,
@@ -208,28 +208,27 @@ grpc::Status PredictionService::PredictFrameStream(
     Status checked = CheckFrameRequest(gate_, ctx, *req);
     if (!checked.ok()) {
       // Answered in order, like any failing frame; the stream goes on.
-      pending.push_back({req, std::async(std::launch::deferred,
-                                         [s = checked, seq = sequence++] {
-                                           Answered a;
-                                           a.resp.set_sequence(seq);
-                                           FrameStreamFilter::Fail(s, &a.resp);
-                                           return a;
-                                         })});
+      pending.push_back(
+          {req, std::async(std::launch::deferred, [s = checked, seq = sequence++] {
+             Answered a;
+             a.resp.set_sequence(seq);
+             FrameStreamFilter::Fail(s, &a.resp);
+             return a;
+           })});
     } else {
       pending.push_back(
-          {req, std::async(std::launch::async,
-                           [this, req, seq = sequence++, &tracker] {
-                             Answered a;
-                             auto out = PredictFrameOf(predictor_, *req, &tracker);
-                             if (out.ok()) {
-                               ToProto(*out, req->lux(), &a.resp);
-                               a.extrinsics = out->extrinsics;
-                             } else {
-                               FrameStreamFilter::Fail(out.status(), &a.resp);
-                             }
-                             a.resp.set_sequence(seq);
-                             return a;
-                           })});
+          {req, std::async(std::launch::async, [this, req, seq = sequence++, &tracker] {
+             Answered a;
+             auto out = PredictFrameOf(predictor_, *req, &tracker);
+             if (out.ok()) {
+               ToProto(*out, req->lux(), &a.resp);
+               a.extrinsics = out->extrinsics;
+             } else {
+               FrameStreamFilter::Fail(out.status(), &a.resp);
+             }
+             a.resp.set_sequence(seq);
+             return a;
+           })});
     }
     req = std::make_shared<v1::FramePredictRequest>();
     while (open && static_cast<int>(pending.size()) >= frame_window_)

@@ -11,7 +11,8 @@ grpc::Status ToGrpc(const Status& s) {
   info.set_reason(s.reason());
   info.set_domain(kErrorDomain);
   if (const ErrorInfo* given = s.info()) {
-    for (const auto& [key, value] : given->metadata) (*info.mutable_metadata())[key] = value;
+    for (const auto& [key, value] : given->metadata)
+      (*info.mutable_metadata())[key] = value;
   }
   google::rpc::Status details;
   details.set_code(static_cast<int>(s.code()));

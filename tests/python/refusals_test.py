@@ -33,7 +33,6 @@ import grpc
 from support import (CTL_BIN, MAX_MESSAGE_CHARS, SERVER_BIN, ClientTestCase,
                      TokenServerTestCase, acteck_samples, pb, pb_grpc, read_run_csv,
                      upload_messages)
-from server import LuxposeServer
 import server as server_module
 
 from google.rpc import error_info_pb2, status_pb2  # noqa: E402 (support's sys.path)
@@ -190,15 +189,7 @@ class RefusalsTest(_ErrorInfoCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.server = LuxposeServer(SERVER_BIN, ["--max-frame-bytes", str(MAX_FRAME_BYTES)],
-                                   metrics=True)
-        cls.addClassCleanup(cls.server.stop)
-        cls.channel = cls.server.channel()
-        cls.addClassCleanup(cls.channel.close)
-        cls.cal = pb_grpc.CalibrationServiceStub(cls.channel)
-        cls.models = pb_grpc.ModelServiceStub(cls.channel)
-        cls.predict = pb_grpc.PredictionServiceStub(cls.channel)
-        cls.monitoring = pb_grpc.MonitoringServiceStub(cls.channel)
+        cls.start_server("--max-frame-bytes", str(MAX_FRAME_BYTES), metrics=True)
 
         cls.model = cls.add_trained_camera(CAMERA)
         cls.register(FRESH, boundaries_lux=[165.0, 200.0])

@@ -312,8 +312,8 @@ class ClientTestCase(unittest.TestCase):
     server = None
 
     @classmethod
-    def start_server(cls, *extra_args):
-        cls.server = LuxposeServer(SERVER_BIN, extra_args)
+    def start_server(cls, *extra_args, metrics=False):
+        cls.server = LuxposeServer(SERVER_BIN, extra_args, metrics=metrics)
         cls.addClassCleanup(cls.server.stop)
         cls.channel = cls.server.channel()
         cls.addClassCleanup(cls.channel.close)
