@@ -51,12 +51,17 @@ struct CalibrationReport {
   std::optional<Extrinsics> extrinsics;
 };
 
-// One answer to a measurement.
+// One answer to a measurement, complete: the correction (smoothed on a stream that
+// asked for it), the version, and the extrinsics its robot frame is mapped with.
 struct PredictOutcome {
   Correction correction;
   int64_t version = 0;
   // The camera's extrinsics when the answer was made (null: none), for its robot frame.
   ExtrinsicsHandle extrinsics;
+  // Smoothed by a stream's filter: correction holds the smoothed position, and this z
+  // before smoothing.
+  bool filtered = false;
+  double unfiltered_z_mm = 0;
 };
 
 // One tracked marker found in a frame, and its correction.

@@ -107,6 +107,18 @@ TEST_F(CorrectTest, SkippedRangeIsAFailedPrecondition) {
   EXPECT_EQ(c.status().info()->Get("range"), "1");
 }
 
+// A version whose answer overflows refuses instead of answering inf.
+TEST_F(CorrectTest, AnAnswerThatIsNotFiniteIsRefused) {
+  model_.version = 2;
+  model_.ranges[2].fit->coef.z2 = 1e300;
+  auto c = Correct(model_, {-10, 30, 90'000, 230}, true);
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), Code::kOutOfRange);
+  EXPECT_EQ(c.status().reason(), "NON_FINITE");
+  EXPECT_EQ(c.status().info()->Get("axis"), "x_mm");  // x follows z along the ray
+  EXPECT_EQ(c.status().info()->Get("version"), "2");
+}
+
 // Each reason's code, metadata label and wording come from the one value.
 TEST(RefusalTest, EachReasonHasItsCodeAndLabel) {
   Refusal r;

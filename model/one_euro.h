@@ -10,12 +10,23 @@
 // A plain value; not thread-safe (one per stream).
 #pragma once
 
+#include <cstdint>
+
 namespace luxpose {
 
 struct OneEuroParams {
   double min_cutoff_hz = 1.0;  // cutoff at rest: lower, smoother
   double beta = 0.0;           // cutoff increase per unit/s of speed: higher, less lag
   double d_cutoff_hz = 1.0;    // cutoff of the speed estimate
+};
+
+// A stream's filter as a client asks for it: 0 for a default (1 Hz cutoffs, a gap of
+// 500 ms restarts it).
+struct OneEuroSettings {
+  double min_cutoff_hz = 0;
+  double beta = 0;
+  double d_cutoff_hz = 0;
+  int64_t reset_after_ms = 0;
 };
 
 class OneEuroFilter {

@@ -6,7 +6,8 @@ add_library(luxpose_engine domain/engine.cc domain/cameras.cc domain/training.cc
                            domain/predictor.cc domain/monitor.cc domain/model_choice.cc
                            domain/extrinsics_manager.cc domain/run_upload.cc
                            domain/model_events.cc domain/model_manager.cc
-                           domain/version_manager.cc domain/replica_source.cc)
+                           domain/version_manager.cc domain/replica_source.cc
+                           domain/stream_smoother.cc)
 target_link_libraries(luxpose_engine PUBLIC luxpose_storage luxpose_vision luxpose_answers
                                             spdlog::spdlog)
 
@@ -18,7 +19,7 @@ add_library(luxpose_grpc grpc/auth.cc grpc/gate.cc grpc/status_map.cc
                          grpc/calibration_service.cc grpc/model_service.cc
                          grpc/prediction_service.cc grpc/monitoring_service.cc
                          grpc/diagnostics_service.cc grpc/answer_each_reactor.cc
-                         grpc/stream_filter.cc grpc/frame_stream_filter.cc grpc/pages.cc)
+                         grpc/pages.cc)
 target_link_libraries(luxpose_grpc PUBLIC luxpose_engine luxpose_wire OpenSSL::Crypto)
 find_package(prometheus-cpp CONFIG REQUIRED)
 add_library(luxpose_metrics metrics.cc)

@@ -26,8 +26,8 @@ luxpose_unit_test(version_manager_test ${SERVER_DIR}/domain/version_manager_test
 target_link_libraries(version_manager_test PRIVATE luxpose_engine luxpose_formats)
 luxpose_unit_test(run_upload_test ${SERVER_DIR}/domain/run_upload_test.cc)
 target_link_libraries(run_upload_test PRIVATE luxpose_engine luxpose_formats)
-luxpose_unit_test(stream_filter_test ${SERVER_DIR}/grpc/stream_filter_test.cc)
-target_link_libraries(stream_filter_test PRIVATE luxpose_grpc)
+luxpose_unit_test(stream_smoother_test ${SERVER_DIR}/domain/stream_smoother_test.cc)
+target_link_libraries(stream_smoother_test PRIVATE luxpose_engine)
 luxpose_unit_test(pages_test ${SERVER_DIR}/grpc/pages_test.cc)
 target_link_libraries(pages_test PRIVATE luxpose_grpc)
 

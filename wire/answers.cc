@@ -9,6 +9,7 @@
 #include "wire/prediction.h"
 #include "wire/sample.h"
 #include "wire/verification.h"
+#include "wire/vision.h"
 
 namespace luxpose::wire {
 
@@ -27,15 +28,19 @@ void ToProto(const UploadOutcome& out, v1::UploadRunResponse* p) {
 
 void ToProto(const PredictOutcome& o, const Measurement& measured, v1::Prediction* p) {
   ToProto(o.correction, o.version, measured, p);
+  if (o.filtered) {
+    p->set_filtered(true);
+    p->set_unfiltered_z_mm(o.unfiltered_z_mm);
+  }
   if (o.extrinsics) AddRobotFrame(*o.extrinsics, p);
 }
 
 void ToProto(const FramePrediction& f, double lux, v1::FramePredictResponse* p) {
   for (const MarkerCorrection& m : f.markers) {
     v1::MarkerPrediction* marker = p->add_markers();
-    ToProto(m.pose, m.outcome.correction, m.outcome.version, lux, marker);
-    if (m.outcome.extrinsics)
-      AddRobotFrame(*m.outcome.extrinsics, marker->mutable_prediction());
+    ToProto(m.pose, marker->mutable_detection());
+    ToProto(m.outcome, {m.pose.x_mm, m.pose.y_mm, m.pose.z_mm, lux},
+            marker->mutable_prediction());
   }
   p->set_rejected_candidates(f.rejected_candidates);
   p->set_found(!f.markers.empty());

@@ -18,7 +18,8 @@ namespace v1 = ::luxpose::v1;
 
 void ToProto(const CameraView& v, v1::Camera* p);
 void ToProto(const UploadOutcome& out, v1::UploadRunResponse* p);
-// The answer to `measured`, with the robot frame when the answer carries extrinsics.
+// The answer to `measured`, its smoothing, and its robot frame (mapped from the final
+// camera-frame position) when the answer carries extrinsics.
 void ToProto(const PredictOutcome& o, const Measurement& measured, v1::Prediction* p);
 // Every tracked marker of a frame taken at `lux`, each with its robot frame.
 void ToProto(const FramePrediction& f, double lux, v1::FramePredictResponse* p);

@@ -36,7 +36,18 @@ void ToProto(const Correction& c, int64_t version, const Measurement& measured,
   }
 }
 
+OneEuroSettings FromProto(const v1::OneEuroFilter& p) {
+  return {p.min_cutoff_hz(), p.beta(), p.d_cutoff_hz(), p.reset_after_ms()};
+}
+
 void FailedToProto(const Status& s, v1::Prediction* p) {
+  p->Clear();
+  p->set_error_code(static_cast<int32_t>(s.code()));
+  p->set_error_message(s.message());
+  p->set_error_reason(s.reason());
+}
+
+void FailedToProto(const Status& s, v1::FramePredictResponse* p) {
   p->Clear();
   p->set_error_code(static_cast<int32_t>(s.code()));
   p->set_error_message(s.message());

@@ -5,9 +5,7 @@
 #include <memory>
 
 #include "server/grpc/answer_each_reactor.h"
-#include "server/grpc/frame_stream_filter.h"
 #include "server/grpc/request_checks.h"
-#include "server/grpc/stream_filter.h"
 #include "wire/answers.h"
 #include "wire/extrinsics.h"
 #include "wire/limits.h"
@@ -21,15 +19,19 @@ using wire::FromProto;
 using wire::ToProto;
 
 Status PredictionService::Answer(const grpc::ServerContextBase* ctx,
-                                 const v1::PredictRequest& req, v1::Prediction* resp,
-                                 ExtrinsicsHandle* extrinsics) const {
+                                 const v1::PredictRequest& req, StreamSmoother* smoother,
+                                 v1::Prediction* resp) const {
   LUXPOSE_RETURN_IF_ERROR(gate_.Check(ctx, Permission::kPredict, req.camera_id()));
   Measurement m = FromProto(req.measurement());
   LUXPOSE_ASSIGN_OR_RETURN(
       auto out, predictor_.Predict(req.camera_id(), m, {req.version(), req.alias()},
                                    req.allow_extrapolation(), req.confidence()));
-  ToProto(out.correction, out.version, m, resp);
-  *extrinsics = out.extrinsics;
+  if (smoother) {
+    const OneEuroSettings params = wire::FromProto(req.filter());
+    LUXPOSE_RETURN_IF_ERROR(smoother->Apply(req.has_filter() ? &params : nullptr,
+                                            req.timestamp_us(), req.reset_filter(), out));
+  }
+  ToProto(out, m, resp);
   return Status::Ok();
 }
 
@@ -47,10 +49,7 @@ grpc::ServerUnaryReactor* PredictionService::Predict(grpc::CallbackServerContext
         ErrorInfo{"STREAM_ONLY_FIELD", {}})));
     return reactor;
   }
-  ExtrinsicsHandle extrinsics;
-  Status s = Answer(ctx, *req, resp, &extrinsics);
-  if (s.ok() && extrinsics) wire::AddRobotFrame(*extrinsics, resp);
-  reactor->Finish(ToGrpc(s));
+  reactor->Finish(ToGrpc(Answer(ctx, *req, nullptr, resp)));
   return reactor;
 }
 
@@ -100,7 +99,7 @@ grpc::ServerBidiReactor<v1::PredictRequest, v1::Prediction>*
 PredictionService::PredictStream(grpc::CallbackServerContext* ctx) {
   // The stream's reads, hence its answers, come one at a time: its state needs no lock.
   struct Stream {
-    StreamFilter filter;
+    StreamSmoother smoother;
     int64_t sequence = 0;
     bool continue_on_refusal = false;
   };
@@ -109,24 +108,12 @@ PredictionService::PredictStream(grpc::CallbackServerContext* ctx) {
       [this, ctx, stream](const v1::PredictRequest& req, v1::Prediction* resp) {
         const int64_t sequence = stream->sequence++;
         if (sequence == 0) stream->continue_on_refusal = req.continue_on_refusal();
-        Status s = AnswerInStream(ctx, req, stream->filter, resp);
+        Status s = Answer(ctx, req, &stream->smoother, resp);
         if (!s.ok() && !stream->continue_on_refusal) return ToGrpc(s);
         if (!s.ok()) wire::FailedToProto(s, resp);
         resp->set_sequence(sequence);
         return grpc::Status::OK;
       });
-}
-
-Status PredictionService::AnswerInStream(const grpc::ServerContextBase* ctx,
-                                         const v1::PredictRequest& req,
-                                         StreamFilter& filter,
-                                         v1::Prediction* resp) const {
-  ExtrinsicsHandle extrinsics;
-  LUXPOSE_RETURN_IF_ERROR(Answer(ctx, req, resp, &extrinsics));
-  LUXPOSE_RETURN_IF_ERROR(filter.Apply(req, resp));
-  // Smoothed in the camera's frame: the robot's follows from the final answer.
-  if (extrinsics) wire::AddRobotFrame(*extrinsics, resp);
-  return Status::Ok();
 }
 
 namespace {
@@ -145,7 +132,8 @@ Result<FramePrediction> PredictFrameOf(Predictor& predictor,
 Status CheckFrameRequest(const Gate& gate, const grpc::ServerContextBase* ctx,
                          const v1::FramePredictRequest& req) {
   LUXPOSE_RETURN_IF_ERROR(gate.Check(ctx, Permission::kPredict, req.camera_id()));
-  if (req.has_filter()) LUXPOSE_RETURN_IF_ERROR(StreamFilter::Check(req.filter()));
+  if (req.has_filter())
+    LUXPOSE_RETURN_IF_ERROR(StreamSmoother::Check(wire::FromProto(req.filter())));
   return ConfidenceOf(req.confidence()).status();
 }
 
@@ -172,32 +160,33 @@ grpc::Status PredictionService::PredictFrameStream(
     grpc::ServerReaderWriter<v1::FramePredictResponse, v1::FramePredictRequest>* stream) {
   // Each frame is detected on its own thread, searched first around the markers the
   // stream's last detected frame showed (vision::MarkerTracker); answers leave in
-  // arrival order, through the stream's filters. The request lives in the task, so the
+  // arrival order, through the stream's smoother. The request lives in the task, so the
   // frame's bytes outlive the work on them.
-  // A frame's answer, with the extrinsics its markers were mapped with (null: none).
-  struct Answered {
-    v1::FramePredictResponse resp;
-    ExtrinsicsHandle extrinsics;
-  };
   struct Pending {
     std::shared_ptr<v1::FramePredictRequest> req;
-    std::future<Answered> answer;
+    int64_t sequence;
+    std::future<Result<FramePrediction>> answer;
   };
   // Declared before the tasks, so that it outlives every one of them.
   vision::MarkerTracker tracker;
   std::deque<Pending> pending;
-  FrameStreamFilter filter;
+  FrameSmoother smoother;
   auto write_oldest = [&] {
-    Answered a = pending.front().answer.get();
-    v1::FramePredictResponse& resp = a.resp;
-    filter.Apply(*pending.front().req, &resp);
-    // Smoothed in the camera's frame: the robot's follows it, with the extrinsics the
-    // answer was made with (never a second lookup).
-    if (a.extrinsics) {
-      for (auto& m : *resp.mutable_markers())
-        if (m.prediction().filtered() && m.prediction().has_robot_x_mm())
-          wire::AddRobotFrame(*a.extrinsics, m.mutable_prediction());
+    Pending& p = pending.front();
+    Result<FramePrediction> out = p.answer.get();
+    if (out.ok()) {
+      const OneEuroSettings params = wire::FromProto(p.req->filter());
+      Status s = smoother.Apply(p.req->has_filter() ? &params : nullptr,
+                                p.req->timestamp_us(), *out);
+      if (!s.ok()) out = s;
     }
+    v1::FramePredictResponse resp;
+    if (out.ok()) {
+      ToProto(*out, p.req->lux(), &resp);
+    } else {
+      wire::FailedToProto(out.status(), &resp);
+    }
+    resp.set_sequence(p.sequence);
     pending.pop_front();
     return stream->Write(resp);
   };
@@ -208,26 +197,13 @@ grpc::Status PredictionService::PredictFrameStream(
     Status checked = CheckFrameRequest(gate_, ctx, *req);
     if (!checked.ok()) {
       // Answered in order, like any failing frame; the stream goes on.
-      pending.push_back(
-          {req, std::async(std::launch::deferred, [s = checked, seq = sequence++] {
-             Answered a;
-             a.resp.set_sequence(seq);
-             FrameStreamFilter::Fail(s, &a.resp);
-             return a;
-           })});
+      pending.push_back({req, sequence++, std::async(std::launch::deferred, [checked] {
+                           return Result<FramePrediction>(checked);
+                         })});
     } else {
       pending.push_back(
-          {req, std::async(std::launch::async, [this, req, seq = sequence++, &tracker] {
-             Answered a;
-             auto out = PredictFrameOf(predictor_, *req, &tracker);
-             if (out.ok()) {
-               ToProto(*out, req->lux(), &a.resp);
-               a.extrinsics = out->extrinsics;
-             } else {
-               FrameStreamFilter::Fail(out.status(), &a.resp);
-             }
-             a.resp.set_sequence(seq);
-             return a;
+          {req, sequence++, std::async(std::launch::async, [this, req, &tracker] {
+             return PredictFrameOf(predictor_, *req, &tracker);
            })});
     }
     req = std::make_shared<v1::FramePredictRequest>();

@@ -5,8 +5,8 @@
 #include "luxpose/v1/luxpose.grpc.pb.h"
 #include "server/domain/extrinsics_manager.h"
 #include "server/domain/predictor.h"
+#include "server/domain/stream_smoother.h"
 #include "server/grpc/gate.h"
-#include "server/grpc/stream_filter.h"
 
 namespace luxpose::server {
 
@@ -45,15 +45,10 @@ class PredictionService final
       override;
 
  private:
-  // The answer to one request, for Predict and each message of PredictStream, in the
-  // camera's frame; `extrinsics` gets the camera's extrinsics it was made with (null:
-  // none), for the robot frame to be added once the answer is final.
+  // The answer to one request, for Predict and each message of PredictStream (then
+  // smoothed by the stream's `smoother`; null for Predict), robot frame included.
   Status Answer(const grpc::ServerContextBase* ctx, const v1::PredictRequest& req,
-                v1::Prediction* resp, ExtrinsicsHandle* extrinsics) const;
-  // One message of a PredictStream: answered, smoothed by the stream's filter, then in
-  // the robot's frame.
-  Status AnswerInStream(const grpc::ServerContextBase* ctx, const v1::PredictRequest& req,
-                        StreamFilter& filter, v1::Prediction* resp) const;
+                StreamSmoother* smoother, v1::Prediction* resp) const;
 
   Predictor& predictor_;
   ExtrinsicsManager& extrinsics_;
