@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   ReportErrorsAsJson(g.json);
+  ReportServerAddress(g.server);
   luxpose::Client client(ClientOptionsOf(g));
   return g.action(client);
 }

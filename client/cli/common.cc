@@ -46,6 +46,7 @@ std::string ShortRefusal(std::string message) {
 namespace {
 
 bool json_errors = false;
+std::string server_address;
 
 // A metadata value for a reader: a number at 6 significant digits, text as it is.
 std::string Readable(const std::string& value) {
@@ -66,6 +67,7 @@ std::string MetadataText(const ErrorInfo& info) {
 }  // namespace
 
 void ReportErrorsAsJson(bool on) { json_errors = on; }
+void ReportServerAddress(const std::string& address) { server_address = address; }
 
 nlohmann::json ErrorJson(const Status& s) {
   nlohmann::json metadata = nlohmann::json::object();
@@ -84,6 +86,10 @@ int Fail(const Status& s) {
     const std::string facts = MetadataText(*info);
     std::cerr << "  reason: " << s.reason() << (facts.empty() ? "" : " (" + facts + ")")
               << "\n";
+  }
+  if (s.code() == Code::kUnavailable && !server_address.empty()) {
+    std::cerr << "  is luxpose-server running at " << Quoted(server_address)
+              << "? give its address with --server HOST:PORT or LUXPOSE_SERVER\n";
   }
   if (json_errors) PrintJson({{"error", ErrorJson(s)}});
   return 1;

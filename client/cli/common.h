@@ -40,6 +40,8 @@ std::string ShortRefusal(std::string message);
 // With `on` (--json), Fail also prints the error as one JSON document on stdout:
 // {"error": ErrorJson}.
 void ReportErrorsAsJson(bool on);
+// The server the command talks to, for Fail's hint when it cannot be reached.
+void ReportServerAddress(const std::string& address);
 // An error as JSON: code (name), code_number, message, reason (the ErrorInfo's, else the
 // code's name) and metadata.
 nlohmann::json ErrorJson(const Status& s);
