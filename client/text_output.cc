@@ -463,10 +463,13 @@ void PrintExtrinsics(const v1::ExtrinsicsResponse& r) {
     return;
   }
   const v1::Extrinsics& e = r.extrinsics();
+  // "open": the server took the change from a caller without a token (no --tokens).
   Print("camera {}: extrinsics {} (robot_T_camera), from {}, set by {}\n", r.camera_id(),
         e.id(),
         e.source() == "pairs" ? std::to_string(e.pairs()) + " point pairs" : "a matrix",
-        e.set_by());
+        e.set_by() == "open"
+            ? "a caller without a token (the server runs without --tokens)"
+            : e.set_by());
   PrintTransform(e);
   if (e.source() == "pairs")
     Print("  fit: RMS {:.3f} mm, largest residual {:.3f} mm\n", e.rms_mm(),

@@ -61,6 +61,37 @@ TEST_F(CalibrationDayTest, AnUnreadableStopIsNamedByItsFileAndTheFlag) {
   EXPECT_EQ(again["errors"][0]["field"], "frames");
 }
 
+// Intrinsics for another image size refuse every stop: the reason is said once, with its
+// count, and --skip-invalid (which would store nothing) is not suggested. A file that is
+// no calibration says what was expected.
+TEST_F(CalibrationDayTest, ARunWithNoValidStopSaysItsReasonOnce) {
+  const std::string dir = RunWithABlankStop();
+  std::ifstream in(dir + "/intrinsics.yml");
+  std::string yml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (auto [from, to] :
+       {std::pair<std::string, std::string>{"1280", "640"}, {"720", "480"}})
+    yml.replace(yml.find(from), from.size(), to);
+  const std::string other = (dir_.path() / "vga.yml").string();
+  std::ofstream(other) << yml;
+  CtlJson({"camera", "add", "vga", "--intrinsics", other, "--marker-mm", "40"});
+  CommandResult refused = Ctl({"upload", "vga", "--frames", dir});
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.err.find("3 of 3 samples are invalid; sample 1"), std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("intrinsics are for 640x480"), std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("(3 samples)"), std::string::npos) << refused.err;
+  EXPECT_EQ(refused.err.find("skip-invalid"), std::string::npos) << refused.err;
+
+  const std::string not_yaml = (dir_.path() / "notes.txt").string();
+  std::ofstream(not_yaml) << "fx = 900, maybe\n";
+  CommandResult bad = Ctl({"camera", "add", "bad", "--intrinsics", not_yaml});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("not a camera calibration file; expected OpenCV's YAML or XML"),
+            std::string::npos)
+      << bad.err;
+}
+
 // A frame upload shows its progress on a terminal, and nothing of it elsewhere (a pipe,
 // or --json).
 TEST_F(CalibrationDayTest, AFrameUploadShowsProgressOnlyOnATerminal) {

@@ -433,9 +433,10 @@ TEST(CliOffline, UnreachableServerIsUnavailable) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("UNAVAILABLE"), std::string::npos) << r.err;
   // And says what to do about it.
-  EXPECT_NE(r.err.find("is luxpose-server running at '127.0.0.1:1'? give its address with "
-                       "--server HOST:PORT or LUXPOSE_SERVER"),
-            std::string::npos)
+  EXPECT_NE(
+      r.err.find("is luxpose-server running at '127.0.0.1:1'? give its address with "
+                 "--server HOST:PORT or LUXPOSE_SERVER"),
+      std::string::npos)
       << r.err;
 }
 

@@ -24,8 +24,12 @@ Status OpenText(const std::string& text, cv::FileStorage& fs) {
   // ROS writes YAML without OpenCV's directive line.
   bool plain = text.rfind("%YAML", 0) != 0 && text.rfind("<?xml", 0) != 0;
   if (plain && TryOpen("%YAML:1.0\n" + text, fs, &error)) return Status::Ok();
-  if (!error.empty()) return InvalidArgument("intrinsics: cannot parse: " + error);
-  return InvalidArgument("intrinsics: not an OpenCV or ROS YAML/XML calibration file");
+  const std::string expected =
+      "intrinsics: not a camera calibration file; expected OpenCV's YAML or XML "
+      "(camera_matrix, distortion_coefficients, image_width, image_height, as "
+      "calibrate-intrinsics writes) or ROS's camera_info YAML";
+  if (!error.empty()) return InvalidArgument(expected + " (the parser: " + error + ")");
+  return InvalidArgument(expected);
 }
 
 // An opencv-matrix node, or ROS's {rows, cols, data}: a 1-row CV_64F matrix of its

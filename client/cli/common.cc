@@ -82,7 +82,9 @@ nlohmann::json ErrorJson(const Status& s) {
 
 int Fail(const Status& s) {
   std::cerr << "error: " << InCliTerms(s.ToString()) << "\n";
-  if (const ErrorInfo* info = s.info()) {
+  // A reason that only repeats the code says nothing more.
+  if (const ErrorInfo* info = s.info();
+      info && (info->reason != CodeName(s.code()) || !info->metadata.empty())) {
     const std::string facts = MetadataText(*info);
     std::cerr << "  reason: " << s.reason() << (facts.empty() ? "" : " (" + facts + ")")
               << "\n";

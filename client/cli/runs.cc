@@ -122,7 +122,11 @@ void AddRunCommands(CLI::App& app, Globals& g) {
   auto* upload = app.add_subcommand(
       "upload", "upload a calibration run: a CSV of measured poses, or --frames DIR");
   upload->add_option("id", o->camera_id)->required();
-  upload->add_option("file", o->file, "CSV with the columns of data/acteck_cw760.csv");
+  upload->add_option("file", o->file,
+                     "CSV of a rail run, one row per stop, columns by header name in any "
+                     "order: true_x_mm, true_y_mm, true_z_mm, measured_x_mm, "
+                     "measured_y_mm, measured_z_mm, lux, and optionally stop "
+                     "(data/acteck_cw760.csv is one)");
   upload->add_option("--frames", o->frames_dir, "folder of frames with manifest.csv");
   upload
       ->add_option("--drop-first", o->drop_first,

@@ -123,17 +123,46 @@ void RunUpload::Abandon() {
   }
 }
 
+namespace {
+
+// Each distinct reason of `problems` once, at its first sample, with how many of the
+// listed ones share it: "sample 0 (a.png) frames: frame is 1280x720 ... (85 samples)".
+std::string DistinctReasons(const std::vector<SampleProblem>& problems, size_t most) {
+  std::vector<std::pair<const SampleProblem*, size_t>> distinct;
+  for (const SampleProblem& p : problems) {
+    auto same = std::find_if(distinct.begin(), distinct.end(), [&](const auto& d) {
+      return d.first->error.field == p.error.field &&
+             d.first->error.reason == p.error.reason;
+    });
+    if (same != distinct.end()) {
+      ++same->second;
+    } else {
+      distinct.push_back({&p, 1});
+    }
+  }
+  std::string out;
+  for (size_t i = 0; i < distinct.size() && i < most; ++i) {
+    const auto& [p, n] = distinct[i];
+    out += "; " + SampleLabel(p->row, p->source) + " " + p->error.field + ": " +
+           p->error.reason;
+    if (n > 1) out += " (" + std::to_string(n) + " samples)";
+  }
+  if (distinct.size() > most) out += "; ...";
+  return out;
+}
+
+}  // namespace
+
 Status RunUpload::Rejection() const {
   if (out_.rejected == 0 || policy_.skip_invalid) return Status::Ok();
   std::string msg = "run rejected, nothing stored: " + std::to_string(out_.rejected) +
-                    " of " + std::to_string(rows_) + " samples are invalid";
-  for (size_t i = 0; i < out_.problems.size() && i < 5; ++i) {
-    const auto& p = out_.problems[i];
-    msg +=
-        "; " + SampleLabel(p.row, p.source) + " " + p.error.field + ": " + p.error.reason;
-  }
-  if (out_.problems.size() > 5) msg += "; ...";
-  return InvalidArgument(msg + " (upload with skip_invalid to drop invalid samples)");
+                    " of " + std::to_string(rows_) + " samples are invalid" +
+                    DistinctReasons(out_.problems, 5);
+  // Dropping every sample would store nothing: then the cause must be fixed instead.
+  if (out_.rejected < rows_) msg += " (upload with skip_invalid to drop invalid samples)";
+  return InvalidArgument(msg, ErrorInfo{"INVALID_SAMPLES",
+                                        {{"value", std::to_string(out_.rejected)},
+                                         {"samples", std::to_string(rows_)}}});
 }
 
 Result<UploadOutcome> RunUpload::Finish() {
