@@ -438,7 +438,7 @@ class RefusalsTest(_ErrorInfoCase):
             ("ListRuns", Code.INVALID_ARGUMENT, "INVALID_ARGUMENT",
              lambda: cal.ListRuns(pb.ListRunsRequest(camera_id=CAMERA, page_token="zzz"),
                                   timeout=20)),
-            ("UploadRun invalid", Code.INVALID_ARGUMENT, "INVALID_ARGUMENT",
+            ("UploadRun invalid", Code.INVALID_ARGUMENT, "INVALID_SAMPLES",
              lambda: cal.UploadRun(iter(samples), timeout=20)),
             ("UploadRun without end", Code.ABORTED, "ABORTED",
              lambda: cal.UploadRun(iter(upload_messages(CAMERA, acteck_samples()[:8],
