@@ -38,6 +38,8 @@ struct UploadOutcome {
   // The run was stored by an earlier upload with the same idempotency key; this one
   // stored nothing.
   bool replayed = false;
+  // What looks wrong with the stored run (see model/scale_check.h).
+  std::vector<std::string> warnings;
 };
 
 // A version with its training samples and what the training predicted for each.

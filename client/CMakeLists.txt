@@ -2,14 +2,20 @@
 add_library(luxpose_client client.cc json_output.cc report_document.cc extrinsics_files.cc)
 target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_formats nlohmann_json::nlohmann_json)
 
+# Capturing calibration runs from a camera (capture.h): frames through OpenCV's videoio
+# into folders that `upload --frames` reads. No gRPC.
+add_library(luxpose_capture capture.cc)
+target_link_libraries(luxpose_capture PUBLIC luxpose_formats luxpose_frame_source)
+
 # The CLI: a small main, one file per command group in cli/, text forms of the messages
 # beside their JSON forms. fmt comes with spdlog (Debian's libspdlog-dev needs libfmt-dev).
 find_package(fmt CONFIG REQUIRED)
 add_executable(luxposectl luxposectl.cc text_output.cc cli/common.cc cli/camera.cc
                           cli/runs.cc cli/train.cc cli/models.cc cli/predict.cc cli/evaluate.cc cli/health.cc
                           cli/printables.cc cli/calibrate.cc cli/verify.cc cli/extrinsics.cc
-                          cli/plan.cc)
+                          cli/plan.cc cli/capture.cc)
 target_link_libraries(luxposectl PRIVATE luxpose_client luxpose_report luxpose_vision
+                                         luxpose_capture
                                          CLI11::CLI11 fmt::fmt)
 
 # The calibration report: one offline HTML page with Chart.js and the data inlined. The

@@ -308,6 +308,8 @@ json ToJson(const v1::ModelVersion& m) {
   return {
       {"quarantined", m.quarantined().empty() ? json(nullptr) : json(m.quarantined())},
       {"feature_support", FeatureSupportJson(m)},
+      {"warnings",
+       json(std::vector<std::string>(m.warnings().begin(), m.warnings().end()))},
       {"tested_domain", TestedDomainJson(m)},
       {"method", m.method()},
       {"served", m.method()},
@@ -566,9 +568,14 @@ json ToJson(const v1::UploadRunResponse& r) {
                           {"reprojection_px", d.reprojection_px()},
                           {"ambiguity", d.ambiguity()}});
   }
-  return {{"run_id", r.run_id()},     {"accepted", r.accepted()},
-          {"rejected", r.rejected()}, {"replayed", r.replayed()},
-          {"errors", errors},         {"detections", detections}};
+  return {{"run_id", r.run_id()},
+          {"accepted", r.accepted()},
+          {"rejected", r.rejected()},
+          {"replayed", r.replayed()},
+          {"errors", errors},
+          {"detections", detections},
+          {"warnings",
+           json(std::vector<std::string>(r.warnings().begin(), r.warnings().end()))}};
 }
 
 json ToJson(const v1::MarkerDetection& m) {

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   app.fallthrough();  // global options may follow the subcommand
   AddGlobalOptions(app, g);
   AddCameraCommands(app, g);
+  AddCaptureCommand(app, g);
   AddRunCommands(app, g);
   AddTrainCommands(app, g);
   AddModelCommands(app, g);

@@ -254,6 +254,7 @@ void PrintUpload(const v1::UploadRunResponse& r, const std::string& camera_id) {
         r.detections_size(), found, used, outliers, spread / r.detections_size());
     if (several) PrintStopFrames(r);
   }
+  for (const std::string& w : r.warnings()) Print("warning: {}\n", w);
 }
 
 void PrintStopFrames(const v1::UploadRunResponse& r) {
@@ -317,6 +318,7 @@ void PrintModel(const v1::ModelVersion& m) {
   for (const auto* l : {&m.lateral_x(), &m.lateral_y()}) {
     if (!l->note().empty()) Print("  {}\n", l->note());
   }
+  for (const std::string& w : m.warnings()) Print("warning: {}\n", w);
 }
 
 void PrintModels(const v1::ListModelsResponse& r) {

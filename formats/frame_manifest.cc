@@ -1,6 +1,8 @@
 #include "formats/frame_manifest.h"
 
+#include <charconv>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "formats/csv.h"
@@ -58,6 +60,35 @@ Result<std::vector<FrameStop>> ReadFrameManifest(const std::string& dir) {
     s.frame_paths.push_back(frame);
   }
   return stops;
+}
+
+namespace {
+
+// The shortest text that reads back as exactly `v`.
+std::string Exact(double v) {
+  char text[32];
+  auto end = std::to_chars(text, text + sizeof text, v).ptr;
+  return std::string(text, end);
+}
+
+}  // namespace
+
+Status AppendToFrameManifest(const std::string& dir, const FrameStop& stop) {
+  namespace fs = std::filesystem;
+  const fs::path path = fs::path(dir) / "manifest.csv";
+  std::error_code ec;
+  const bool fresh = !fs::exists(path, ec) || fs::file_size(path, ec) == 0;
+  std::string rows = fresh ? "file,true_x_mm,true_y_mm,true_z_mm,lux,stop\n" : "";
+  const Sample& t = stop.truth;
+  const std::string fields = "," + Exact(t.true_x_mm) + "," + Exact(t.true_y_mm) + "," +
+                             Exact(t.true_z_mm) + "," + Exact(t.measured.lux) + "," +
+                             std::to_string(t.stop.value_or(0)) + "\n";
+  for (const std::string& frame : stop.frame_paths)
+    rows += fs::path(frame).filename().string() + fields;
+  std::ofstream out(path, std::ios::app);
+  out << rows << std::flush;
+  if (!out) return Internal("cannot write " + path.string());
+  return Status::Ok();
 }
 
 std::string SourceOf(const FrameStop& stop) {

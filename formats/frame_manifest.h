@@ -26,4 +26,11 @@ std::string SourceOf(const FrameStop& stop);
 // disagree on truth or lux.
 Result<std::vector<FrameStop>> ReadFrameManifest(const std::string& dir);
 
+// Appends `stop` to DIR/manifest.csv in the form ReadFrameManifest reads: one row per
+// frame with the stop column (stop.truth.stop must be set), each frame a file in DIR
+// named by its file name (no commas), numbers exact. Writes the header first when the
+// file is new; the stop's rows are written together and flushed, so a manifest never
+// holds part of a stop unless the write itself fails (INTERNAL, naming the file).
+Status AppendToFrameManifest(const std::string& dir, const FrameStop& stop);
+
 }  // namespace luxpose

@@ -1,59 +1,42 @@
 #include "model/folds.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <optional>
 #include <unordered_map>
 
 namespace luxpose {
-namespace {
 
-// The distinct stops, ascending, and how many rows have none.
-std::vector<int32_t> DistinctStops(const std::vector<Sample>& samples, size_t* stopless) {
-  std::vector<int32_t> stops;
-  *stopless = 0;
+PositionGroups GroupByPosition(const std::vector<Sample>& samples) {
+  // Positions lie within +-kMaxPositionMm: 21 bits a coordinate on the 1 mm grid.
+  auto grid = [](double mm) {
+    return static_cast<uint64_t>(std::llround(mm / kSamePositionMm) + (1 << 20)) &
+           ((uint64_t{1} << 21) - 1);
+  };
+  std::unordered_map<uint64_t, size_t> number;
+  PositionGroups out;
+  out.of_row.reserve(samples.size());
   for (const Sample& s : samples) {
-    if (s.stop) {
-      // A run's frames of one stop come together: the repeats need no sorting.
-      if (stops.empty() || stops.back() != *s.stop) stops.push_back(*s.stop);
-    } else {
-      ++*stopless;
-    }
+    const uint64_t key =
+        grid(s.true_x_mm) << 42 | grid(s.true_y_mm) << 21 | grid(s.true_z_mm);
+    auto [it, added] = number.emplace(key, number.size());
+    out.of_row.push_back(it->second);
   }
-  std::sort(stops.begin(), stops.end());
-  stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
-  return stops;
+  out.count = number.size();
+  return out;
 }
-
-}  // namespace
 
 FoldAssignment AssignFolds(const std::vector<Sample>& samples,
                            size_t max_leave_one_out_stops,
                            size_t max_leave_one_out_samples, int k_folds) {
-  size_t stopless = 0;
-  const std::vector<int32_t> stops = DistinctStops(samples, &stopless);
-  const size_t groups = stops.size() + stopless;
-  const bool one_out =
-      groups <= max_leave_one_out_stops && samples.size() <= max_leave_one_out_samples;
+  const PositionGroups groups = GroupByPosition(samples);
+  const bool one_out = groups.count <= max_leave_one_out_stops &&
+                       samples.size() <= max_leave_one_out_samples;
   FoldAssignment out;
-  out.folds = one_out ? static_cast<int>(groups) : k_folds;
+  out.folds = one_out ? static_cast<int>(groups.count) : k_folds;
   out.scheme = one_out ? "leave-one-stop-out" : "k-fold by stop";
-
-  std::unordered_map<int32_t, size_t> group_of_stop;
-  group_of_stop.reserve(stops.size());
-  for (size_t g = 0; g < stops.size(); ++g) group_of_stop[stops[g]] = g;
   out.fold.resize(samples.size());
-  size_t next_stopless = stops.size();
-  std::optional<int32_t> last_stop;
-  size_t last_group = 0;
   for (size_t i = 0; i < samples.size(); ++i) {
-    const auto& stop = samples[i].stop;
-    if (stop && stop != last_stop) {
-      last_stop = stop;
-      last_group = group_of_stop[*stop];
-    }
-    size_t g = stop ? last_group : next_stopless++;
+    const size_t g = groups.of_row[i];
     out.fold[i] = one_out ? static_cast<int>(g) : static_cast<int>(g % out.folds);
   }
   return out;
@@ -61,33 +44,16 @@ FoldAssignment AssignFolds(const std::vector<Sample>& samples,
 
 size_t StopsPredicted(const std::vector<Sample>& samples,
                       const std::vector<double>& pred) {
-  int64_t lo = INT32_MAX, hi = INT32_MIN;
-  for (const Sample& s : samples) {
-    if (s.stop) lo = std::min<int64_t>(lo, *s.stop), hi = std::max<int64_t>(hi, *s.stop);
-  }
-  // Stops need not come in order: a bitmap over their values when it is small enough,
-  // else the sorted distinct values.
-  const bool bitmap = hi >= lo && hi - lo < (int64_t{1} << 24);
-  std::vector<char> seen(bitmap ? static_cast<size_t>(hi - lo + 1) : 0);
-  std::vector<int32_t> stops;
-  size_t stopless = 0, distinct = 0;
+  const PositionGroups groups = GroupByPosition(samples);
+  std::vector<char> seen(groups.count);
+  size_t distinct = 0;
   for (size_t i = 0; i < samples.size(); ++i) {
     if (std::isnan(pred[i])) continue;
-    const auto& stop = samples[i].stop;
-    if (!stop) {
-      ++stopless;
-    } else if (bitmap) {
-      char& s = seen[static_cast<size_t>(*stop - lo)];
-      distinct += !s;
-      s = 1;
-    } else if (stops.empty() || stops.back() != *stop) {
-      stops.push_back(*stop);
-    }
+    char& s = seen[groups.of_row[i]];
+    distinct += !s;
+    s = 1;
   }
-  if (bitmap) return distinct + stopless;
-  std::sort(stops.begin(), stops.end());
-  return static_cast<size_t>(std::unique(stops.begin(), stops.end()) - stops.begin()) +
-         stopless;
+  return distinct;
 }
 
 }  // namespace luxpose

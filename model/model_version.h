@@ -211,6 +211,9 @@ struct ModelVersion {
   // What the runs moved beyond noise (x, y, z, lux): unless the training forced its
   // features, no candidate uses one they did not.
   std::vector<FeatureSupport> feature_support;
+  // What looked wrong with the training samples (see model/scale_check.h); empty when
+  // nothing did.
+  std::vector<std::string> warnings;
 
   // What serves: the method, its light ranges and features, and a fit per range.
   Method method = Method::kFixed;

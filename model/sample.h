@@ -42,8 +42,8 @@ struct Sample {
   double true_x_mm = 0;
   double true_y_mm = 0;
   double true_z_mm = 0;
-  // The rail stop. Samples that share a stop are held out together in
-  // cross-validation; a sample without one is a stop of its own.
+  // The rail stop within its run. Cross-validation holds out by true position across
+  // runs instead (model/folds.h), which a stop of one run always shares.
   std::optional<int32_t> stop;
   // Set when the server measured the pose itself from frames.
   std::optional<DetectionStats> detection;

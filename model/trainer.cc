@@ -45,6 +45,12 @@ Status CheckInputs(const std::vector<Sample>& samples, const TrainOptions& optio
     }
   }
   if (samples.empty()) return FailedPrecondition("cannot train on no samples");
+  // Held-out error holds out one true position at a time (model/folds.h).
+  if (GroupByPosition(samples).count < 2) {
+    return FailedPrecondition(
+        "the samples hold one true position; held-out error needs at least two: add "
+        "stops at other positions");
+  }
   return Status::Ok();
 }
 

@@ -279,6 +279,8 @@ Status CheckProvenance(const ModelVersion& m) {
   if (!m.camera_id.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("camera_id", m.camera_id));
   LUXPOSE_RETURN_IF_ERROR(CheckText("server_build", m.server_build));
   LUXPOSE_RETURN_IF_ERROR(CheckCount("run_ids", m.run_ids.size(), L::kMaxRunIds));
+  LUXPOSE_RETURN_IF_ERROR(CheckCount("warnings", m.warnings.size(), L::kMaxWarnings));
+  for (const std::string& w : m.warnings) LUXPOSE_RETURN_IF_ERROR(CheckText("warnings", w));
   if (!m.origin) return Status::Ok();
   if (!m.origin->camera_id.empty())
     LUXPOSE_RETURN_IF_ERROR(ValidateId("origin.camera_id", m.origin->camera_id));

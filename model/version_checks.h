@@ -23,7 +23,8 @@ struct VersionLimits {
   static constexpr size_t kMaxRunIds = 10'000;
   static constexpr size_t kMaxFeatureSupport = kFeatureCount;
   static constexpr size_t kMaxBoundaries = LightRanges::kMaxBoundaries;
-  // server_build, notes, skipped and not-compared reasons, coverage group labels.
+  static constexpr size_t kMaxWarnings = 8;
+  // server_build, notes, warnings, skipped and not-compared reasons, coverage group labels.
   static constexpr size_t kMaxTextBytes = 512;
   // The trained span of a fit: lux and mm, like a measurement's own limits.
   static constexpr double kMaxAbsValue = 1e9;

@@ -176,11 +176,10 @@ TEST(CheckVersion, IdenticalSamplesGiveAFiniteRSquaredOrAClearRefusal) {
   TrainOptions o;
   o.light_ranges = LightRanges();
   auto trained = TrainModel(same, o);
-  // Every residual is 0: no held-out interval can be calibrated, and TrainModel says so.
+  // One true position: nothing can be held out, and TrainModel says so.
   ASSERT_FALSE(trained.ok());
   EXPECT_EQ(trained.status().code(), Code::kFailedPrecondition);
-  EXPECT_NE(trained.status().message().find("abs_residuals_mm are all zero"),
-            std::string::npos)
+  EXPECT_NE(trained.status().message().find("one true position"), std::string::npos)
       << trained.status().message();
   // Truths that do not vary leave R² undefined: reported 0, never NaN.
   FigureSums sums;

@@ -276,6 +276,7 @@ std::string EncodeDetails(const ModelVersion& m) {
                        {"note", f.note}});
   }
   j["feature_support"] = support;
+  if (!m.warnings.empty()) j["warnings"] = m.warnings;
   return j.dump();
 }
 
@@ -338,6 +339,8 @@ Status DecodeDetails(const std::string& text, ModelVersion& m) {
            f.at("span").get<double>(), f.at("scatter").get<double>(),
            f.at("note").get<std::string>()});
     }
+    // Versions stored before scale checks lack it.
+    m.warnings = j.value("warnings", std::vector<std::string>());
   } catch (const std::exception& e) {
     return Internal("stored version " + std::to_string(m.version) +
                     " has malformed details: " + e.what());

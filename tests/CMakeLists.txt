@@ -62,6 +62,10 @@ luxpose_unit_test(identifiability_test ${PROJECT_SOURCE_DIR}/model/identifiabili
 target_link_libraries(identifiability_test PRIVATE luxpose_model luxpose_formats)
 luxpose_unit_test(edge_checks_test ${PROJECT_SOURCE_DIR}/model/edge_checks_test.cc)
 target_link_libraries(edge_checks_test PRIVATE luxpose_model)
+luxpose_unit_test(folds_test ${PROJECT_SOURCE_DIR}/model/folds_test.cc)
+target_link_libraries(folds_test PRIVATE luxpose_model)
+luxpose_unit_test(scale_check_test ${PROJECT_SOURCE_DIR}/model/scale_check_test.cc)
+target_link_libraries(scale_check_test PRIVATE luxpose_model)
 luxpose_unit_test(calibration_plan_test ${PROJECT_SOURCE_DIR}/model/calibration_plan_test.cc)
 target_link_libraries(calibration_plan_test PRIVATE luxpose_model)
 luxpose_unit_test(wire_test ${PROJECT_SOURCE_DIR}/wire/wire_test.cc
@@ -136,10 +140,28 @@ add_dependencies(frames_test luxpose-rig)
 # A calibration day through luxposectl: what the CLI says at each step.
 luxpose_test(calibration_day_test calibration_day_test.cc)
 target_link_libraries(calibration_day_test PRIVATE luxpose_test_support
-                                                   nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+                                                   nlohmann_json::nlohmann_json ${OpenCV_LIBS}
+                                                   opencv_videoio)
 target_compile_definitions(calibration_day_test PRIVATE
   LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
 add_dependencies(calibration_day_test luxpose-rig)
+
+# luxposectl capture through a real VideoCapture backend (a rig run recorded as AVI),
+# with a light command and at a pseudo-terminal's prompt.
+luxpose_test(capture_test capture_test.cc)
+target_link_libraries(capture_test PRIVATE luxpose_test_support luxpose_formats
+                                           nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_compile_definitions(capture_test PRIVATE
+  LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>" LUXPOSECTL_BIN="$<TARGET_FILE:luxposectl>")
+add_dependencies(capture_test luxpose-rig)
+
+# The guards of calibration day: a misconfigured camera named, activate-if-better.
+luxpose_test(calibration_guards_test calibration_guards_test.cc)
+target_link_libraries(calibration_guards_test PRIVATE luxpose_test_support luxpose_vision
+                                                      nlohmann_json::nlohmann_json)
+target_compile_definitions(calibration_guards_test PRIVATE
+  LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
+add_dependencies(calibration_guards_test luxpose-rig)
 
 # Model versions and aliases end to end: training, activation, rollback, hot swap.
 luxpose_test(versions_test versions_test.cc)

@@ -442,7 +442,7 @@ TEST(CliOffline, UnreachableServerIsUnavailable) {
 
 // The bundled rail run and a robot's workspace: x and y were never moved (left out,
 // said per feature), and the plan asks for rails at the lateral corners over the whole
-// z and light range, in luxpose-rig's flag names.
+// z and light range, and says how to save it for the rig.
 TEST_F(CliTest, TrainSaysWhatWasLeftOutAndPlanSaysWhatToAdd) {
   ASSERT_EQ(Ctl({"camera", "add", "acteck", "--ranges", "165,200"}).exit_code, 0);
   ASSERT_EQ(Ctl({"upload", "acteck", testing::DataPath("acteck_cw760.csv")}).exit_code,
@@ -497,7 +497,11 @@ TEST_F(CliTest, TrainSaysWhatWasLeftOutAndPlanSaysWhatToAdd) {
 
   auto human = Ctl(workspace);
   ASSERT_EQ(human.exit_code, 0) << human.err;
-  EXPECT_NE(human.out.find("--x-mm -60 --y-mm -40 --z-from 240 --z-to 1040 --z-step 20"),
+  EXPECT_NE(human.out.find("  run01 at x -60, y -40 mm: z 240 to 1040 mm by 20, light "),
+            std::string::npos)
+      << human.out;
+  EXPECT_NE(human.out.find("  luxposectl plan acteck --x-mm -60,60 --y-mm -40,40 --z-mm "
+                           "240,1040 --lux 45,300 --z-step 20 --json > plan.json\n"),
             std::string::npos)
       << human.out;
 

@@ -223,6 +223,15 @@ TEST(Printables, CalibrateIntrinsicsFromRigBoardViews) {
   EXPECT_LT(j["rms_px"].get<double>(), 0.5);
   EXPECT_NEAR(j["intrinsics"]["fx"].get<double>(), 1000, 10);  // the rig's f = 1000 px
   EXPECT_NEAR(j["intrinsics"]["fy"].get<double>(), 1000, 10);
+  // A standard deviation for every fitted term, keyed as the intrinsics are; the truth
+  // within a few of them.
+  const json& sd = j["std_dev"];
+  for (const char* term : {"fx", "fy", "cx", "cy"}) EXPECT_GT(sd[term].get<double>(), 0);
+  EXPECT_NEAR(j["intrinsics"]["fx"].get<double>(), 1000, 4 * sd["fx"].get<double>());
+  EXPECT_NEAR(j["intrinsics"]["cx"].get<double>(), 640, 4 * sd["cx"].get<double>());
+  ASSERT_EQ(sd["distortion"].size(), j["intrinsics"]["distortion"].size());
+  for (const json& d : sd["distortion"]) EXPECT_GT(d.get<double>(), 0);
+  EXPECT_TRUE(j["warnings"].is_array());
   auto written = vision::ReadIntrinsicsYaml(out);
   ASSERT_TRUE(written.ok()) << written.status().ToString();
   EXPECT_EQ(written->width, 1280);
@@ -262,6 +271,47 @@ TEST(Printables, CalibrateIntrinsicsFromRigBoardViews) {
   auto k3_held = vision::ReadIntrinsicsYaml(out);
   ASSERT_TRUE(k3_held.ok()) << k3_held.status().ToString();
   EXPECT_EQ(k3_held->Coefficient(4), 0);
+  EXPECT_EQ(held["std_dev"]["distortion"][4], 0);  // held, not fitted
+  for (const json& w : held["warnings"])
+    EXPECT_EQ(w.get<std::string>().find("k3"), std::string::npos) << w;
+}
+
+// The case issue 38 reported: 12 views of a camera of k2 0.05 and k3 0 fitted k3 1.285
+// and k2 -0.126 without a word. Both are warned about now, in the text and the JSON,
+// naming --fix-k3; with --fix-k3 nothing is said about k3.
+TEST(Printables, CalibrateIntrinsicsWarnsOfTermsTheViewsDoNotDetermine) {
+  testing::TempDir dir;
+  const Intrinsics truth{905, 900, 652.5, 351.5, {-0.12, 0.05, 0, 0, 0}, 1280, 720};
+  const std::string truth_file = (dir.path() / "truth.yml").string();
+  std::ofstream(truth_file) << vision::IntrinsicsToYaml(truth);
+  const std::string views = (dir.path() / "views").string();
+  const std::string cmd = std::string(LUXPOSE_RIG_BIN) + " --out " + views +
+                          " --board-views 12 --intrinsics " + truth_file + " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string out = (dir.path() / "cam.yml").string();
+
+  json j = Make({"calibrate-intrinsics", "--frames", views, "--out", out});
+  EXPECT_NEAR(j["intrinsics"]["distortion"][4].get<double>(), 1.285, 0.01);
+  EXPECT_NEAR(j["std_dev"]["distortion"][4].get<double>(), 1.437, 0.01);
+  ASSERT_EQ(j["warnings"].size(), 2u) << j["warnings"];
+  const std::string k3 = j["warnings"][1];
+  EXPECT_EQ(k3.rfind("k3 1.28508 (standard deviation 1.43676) is not determined", 0), 0u)
+      << k3;
+  EXPECT_NE(k3.find("--fix-k3"), std::string::npos) << k3;
+  EXPECT_EQ(j["warnings"][0].get<std::string>().rfind("k2 -0.125792", 0), 0u);
+
+  testing::CommandResult r =
+      RunCtl("127.0.0.1:1", {"calibrate-intrinsics", "--frames", views, "--out", out});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1.28508 (±1.43676)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nwarning: " + k3 + "\n"), std::string::npos) << r.out;
+
+  json held = Make({"calibrate-intrinsics", "--frames", views, "--out", out, "--fix-k3"});
+  for (const json& w : held["warnings"])
+    EXPECT_EQ(w.get<std::string>().find("k3"), std::string::npos) << w;
+  r = RunCtl("127.0.0.1:1",
+             {"calibrate-intrinsics", "--frames", views, "--out", out, "--fix-k3"});
+  EXPECT_NE(r.out.find(" 0.00000 (held)\n"), std::string::npos) << r.out;
 }
 
 // Views through a fisheye lens (the rig renders them from a camera file that says so):
@@ -290,6 +340,8 @@ TEST(Printables, CalibrateIntrinsicsOfAFisheyeCamera) {
   testing::CommandResult r = RunCtl("127.0.0.1:1", {"calibrate-intrinsics", "--frames",
                                                     views, "--out", out, "--fisheye"});
   EXPECT_NE(r.out.find("distortion (fisheye) k1 k2 k3 k4: "), std::string::npos) << r.out;
+  EXPECT_TRUE(j["std_dev"].is_null());  // cv::fisheye::calibrate gives none
+  EXPECT_EQ(j["warnings"], json::array());
   r = RunCtl("127.0.0.1:1", {"calibrate-intrinsics", "--frames", views, "--out", out,
                              "--fisheye", "--rational"});
   EXPECT_EQ(r.exit_code, 1);

@@ -6,3 +6,9 @@ add_library(luxpose_vision dictionary.cc apriltag_family.cc apriltag_finder.cc
 target_link_libraries(luxpose_vision PUBLIC luxpose_model ${OpenCV_LIBS}
                       PRIVATE apriltag::apriltag apriltag::apriltag-utils)
 target_include_directories(luxpose_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# Frames from cameras, streams and recordings (OpenCV's videoio): for the CLI's capture,
+# kept out of luxpose_vision so that the server does not load videoio and its backends.
+find_package(OpenCV REQUIRED COMPONENTS videoio)
+add_library(luxpose_frame_source frame_source.cc)
+target_link_libraries(luxpose_frame_source PUBLIC luxpose_vision opencv_videoio)

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "common/text.h"
 #include "vision/dictionary.h"
 
 namespace luxpose::vision {
@@ -155,6 +157,15 @@ Intrinsics FromMatrices(const cv::Mat& k, const cv::Mat& d, cv::Size size) {
   return in;
 }
 
+// OpenCV's 18 standard deviations (fx fy cx cy, then k1 k2 p1 p2 k3 k4 k5 k6 s1..s4 tx
+// ty) as the fit's `terms` distortion terms.
+IntrinsicsStdDev StdDevOf(const cv::Mat& sd, size_t terms) {
+  auto at = [&](size_t i) { return i < sd.total() ? sd.at<double>(int(i)) : 0.0; };
+  IntrinsicsStdDev out{at(0), at(1), at(2), at(3), {}};
+  for (size_t i = 0; i < terms; ++i) out.distortion.push_back(at(4 + i));
+  return out;
+}
+
 // INVALID_ARGUMENT unless the fit is a calibration (see kMaxFitRmsPx, kFocalRange).
 Status CheckPlausible(const IntrinsicsFit& fit) {
   const Intrinsics& in = fit.intrinsics;
@@ -179,6 +190,52 @@ Status CheckPlausible(const IntrinsicsFit& fit) {
 }
 
 }  // namespace
+
+std::vector<IllDeterminedTerm> IllDeterminedTerms(const Intrinsics& fitted,
+                                                  const IntrinsicsStdDev& std_dev) {
+  static const char* kNames[] = {"k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
+  auto sd = [&](size_t i) {
+    return i < std_dev.distortion.size() ? std_dev.distortion[i] : 0.0;
+  };
+  const bool rational = sd(5) > 0 || sd(6) > 0 || sd(7) > 0;
+  const bool k3_free = sd(4) > 0 && !rational;
+  std::vector<IllDeterminedTerm> terms;
+  for (size_t i = 0; i < std::size(kNames); ++i) {
+    const double value = fitted.Coefficient(i);
+    if (sd(i) <= 0) continue;  // held fixed
+    IllDeterminedTerm t{kNames[i], value, sd(i)};
+    t.comparable = std::abs(value) >= kNegligibleTerm &&
+                   sd(i) >= kIllDeterminedShare * std::abs(value);
+    t.large = sd(i) >= kIllDeterminedStdDev;
+    t.runaway_k3 = i == 4 && !rational && std::abs(value) > kRunawayK3;
+    t.k3_free = k3_free;
+    if (t.comparable || t.large || t.runaway_k3) terms.push_back(t);
+  }
+  return terms;
+}
+
+std::string DistortionWarning(const IllDeterminedTerm& t) {
+  std::vector<std::string> why;
+  if (t.comparable) {
+    why.push_back("its standard deviation is " +
+                  ShowNumber(std::round(100 * t.std_dev / std::abs(t.value))) +
+                  "% of it");
+  } else if (t.large) {
+    why.push_back("its standard deviation is " + ShowNumber(kIllDeterminedStdDev) +
+                  " or more");
+  }
+  if (t.runaway_k3) {
+    why.push_back("|k3| is above " + ShowNumber(kRunawayK3) +
+                  " (a lens's k3 is a few tenths at most)");
+  }
+  std::string text = t.name + " " + ShowNumber(t.value, 6) + " (standard deviation " +
+                     ShowNumber(t.std_dev, 6) + ") is not determined by the views: ";
+  for (size_t i = 0; i < why.size(); ++i) text += (i ? ", and " : "") + why[i];
+  return text + (t.k3_free
+                     ? "; hold k3 at 0 (--fix-k3) or add views with the board "
+                       "at the image's edges and corners"
+                     : "; add views with the board at the image's edges and corners");
+}
 
 Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
                                           const std::vector<CalibrationView>& views,
@@ -213,19 +270,17 @@ Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
   cv::Size size = views[0].gray.size();
   const int flags = (lens.fix_k3 ? cv::CALIB_FIX_K3 : 0) |
                     (lens.rational ? cv::CALIB_RATIONAL_MODEL : 0);
-  cv::Mat k, d, per_view;
+  cv::Mat k, d, per_view, std_dev;
   std::vector<cv::Mat> rvecs, tvecs;
   try {
     if (lens.fisheye) {
       fit.rms_px = FitFisheye(ObjectPoints(board, charuco_board, found), found, size, k,
                               d, per_view);
-    } else if (charuco) {
-      fit.rms_px = cv::aruco::calibrateCameraCharuco(
-          found.corners, found.ids, charuco_board, size, k, d, rvecs, tvecs,
-          cv::noArray(), cv::noArray(), per_view, flags);
     } else {
-      fit.rms_px = cv::calibrateCamera(ObjectPoints(board, nullptr, found), found.corners,
-                                       size, k, d, rvecs, tvecs, cv::noArray(),
+      // The overload with standard deviations (Python's calibrateCameraExtended), for
+      // ChArUco too: calibrateCameraCharuco calls it with the same board points.
+      fit.rms_px = cv::calibrateCamera(ObjectPoints(board, charuco_board, found),
+                                       found.corners, size, k, d, rvecs, tvecs, std_dev,
                                        cv::noArray(), per_view, flags);
     }
   } catch (const cv::Exception& e) {
@@ -239,6 +294,10 @@ Result<IntrinsicsFit> CalibrateIntrinsics(const BoardSpec& board,
   fit.intrinsics = FromMatrices(k, d.reshape(1, 1), size);
   if (lens.fisheye) fit.intrinsics.model = DistortionModel::kFisheye;
   LUXPOSE_RETURN_IF_ERROR(CheckPlausible(fit));
+  if (lens.fisheye) return fit;
+  fit.std_dev = StdDevOf(std_dev, fit.intrinsics.distortion.size());
+  for (const IllDeterminedTerm& term : IllDeterminedTerms(fit.intrinsics, *fit.std_dev))
+    fit.warnings.push_back(DistortionWarning(term));
   return fit;
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,11 +28,24 @@ struct ViewFit {
   double error_px = 0;  // RMS reprojection error of its corners (used views)
 };
 
+// The standard deviation of each fitted term, OpenCV's estimate from the fit's Jacobian
+// and residuals (cv::calibrateCamera's stdDeviationsIntrinsics, Python's
+// calibrateCameraExtended); 0 for a term held fixed.
+struct IntrinsicsStdDev {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  std::vector<double> distortion;  // term for term as Intrinsics::distortion
+};
+
 struct IntrinsicsFit {
   Intrinsics intrinsics;       // image size of the views
   double rms_px = 0;           // over every corner of every used view
   std::vector<ViewFit> views;  // in the order given
   int views_used = 0;
+  // None for the fisheye model: cv::fisheye::calibrate gives no standard deviations.
+  std::optional<IntrinsicsStdDev> std_dev;
+  // DistortionWarning() of each of IllDeterminedTerms(); empty when the views determine
+  // every term.
+  std::vector<std::string> warnings;
 };
 
 // A view takes part with at least kMinBoardCorners corners (ChArUco; a chessboard's
@@ -54,6 +68,37 @@ struct LensModelChoice {
 // from about 3 to 160 degrees), fx and fy within 2x of each other.
 inline constexpr double kMaxFitRmsPx = 1.0;
 inline constexpr double kFocalRange[2] = {0.1, 20.0};
+
+// A distortion term fitted but not determined by the views: its standard deviation is
+// at least kIllDeterminedShare of its value (a value of at least kNegligibleTerm; below,
+// the term does not matter) or at least kIllDeterminedStdDev outright; or k3 of OpenCV's
+// 5-term model beyond kRunawayK3 (a real lens's k3 is a few tenths at most; a larger one
+// is k3 trading against k1 and k2 on views that do not reach the image's corners).
+inline constexpr double kIllDeterminedShare = 0.5;
+inline constexpr double kNegligibleTerm = 1e-3;
+inline constexpr double kIllDeterminedStdDev = 0.1;
+inline constexpr double kRunawayK3 = 0.5;
+
+struct IllDeterminedTerm {
+  std::string name;  // OpenCV's: k1 k2 p1 p2 k3, k4 k5 k6 of the rational model
+  double value = 0;
+  double std_dev = 0;
+  // Why; one or more of the three above.
+  bool comparable = false;  // std_dev at least kIllDeterminedShare of value
+  bool large = false;       // std_dev at least kIllDeterminedStdDev
+  bool runaway_k3 = false;  // beyond kRunawayK3
+  bool k3_free = false;  // k3 was fitted: holding it at 0 (--fix-k3) may settle this
+};
+
+// The ill-determined terms of a fit of OpenCV's model (not the fisheye one), in
+// OpenCV's order; a term held fixed (standard deviation 0) never is.
+std::vector<IllDeterminedTerm> IllDeterminedTerms(const Intrinsics& fitted,
+                                                  const IntrinsicsStdDev& std_dev);
+
+// What a user reads about `term`: its value, standard deviation and why it is not
+// determined, and what to do (--fix-k3, views with the board at the image's edges and
+// corners).
+std::string DistortionWarning(const IllDeterminedTerm& term);
 
 // INVALID_ARGUMENT for a bad board, views of different sizes, too few views with enough
 // corners (the message says how many each view had), or a fit that is no calibration

@@ -18,8 +18,9 @@ Intrinsics Webcam() {
 }
 
 std::vector<vision::CalibrationView> Views(const Intrinsics& in,
-                                           const vision::BoardSpec& board, int count) {
-  cv::RNG rng(7);
+                                           const vision::BoardSpec& board, int count,
+                                           uint64_t seed = 7) {
+  cv::RNG rng(seed);
   std::vector<vision::CalibrationView> views;
   int i = 0;
   for (const rig::BoardPose& pose : rig::SpreadBoardPoses(in, board, count)) {
@@ -107,6 +108,9 @@ TEST(IntrinsicsCalibration, K3CanBeHeldAndTheRationalModelFitted) {
   auto held = vision::CalibrateIntrinsics(board, views, {.fix_k3 = true});
   ASSERT_TRUE(held.ok()) << held.status().ToString();
   EXPECT_EQ(held->intrinsics.Coefficient(4), 0);
+  ASSERT_TRUE(held->std_dev);
+  EXPECT_EQ(held->std_dev->distortion.size(), 5u);
+  EXPECT_EQ(held->std_dev->distortion[4], 0);  // held, not fitted
   ExpectRecovered(*held, Webcam());
   auto rational = vision::CalibrateIntrinsics(board, views, {.rational = true});
   ASSERT_TRUE(rational.ok()) << rational.status().ToString();
@@ -114,6 +118,125 @@ TEST(IntrinsicsCalibration, K3CanBeHeldAndTheRationalModelFitted) {
   EXPECT_NEAR(rational->intrinsics.fx / Webcam().fx, 1, 0.01);
   EXPECT_EQ(vision::CalibrateIntrinsics(board, views, {true, true}).status().code(),
             Code::kInvalidArgument);
+}
+
+// Each fitted term comes with its standard deviation, and the truth lies within a few of
+// them; on 12 chessboard views with k3 held at 0 every distortion term is determined.
+TEST(IntrinsicsCalibration, EveryFittedTermHasItsStandardDeviation) {
+  vision::BoardSpec board{"chessboard", 9, 6, 25};
+  auto fit =
+      vision::CalibrateIntrinsics(board, Views(Webcam(), board, 12), {.fix_k3 = true});
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  ASSERT_TRUE(fit->std_dev);
+  const vision::IntrinsicsStdDev& sd = *fit->std_dev;
+  const Intrinsics& in = fit->intrinsics;
+  const Intrinsics truth = Webcam();
+  EXPECT_GT(sd.fx, 0);
+  EXPECT_LT(sd.fx, 0.002 * in.fx);
+  EXPECT_NEAR(in.fx, truth.fx, 4 * sd.fx);
+  EXPECT_NEAR(in.fy, truth.fy, 4 * sd.fy);
+  EXPECT_NEAR(in.cx, truth.cx, 4 * sd.cx);
+  EXPECT_NEAR(in.cy, truth.cy, 4 * sd.cy);
+  ASSERT_EQ(sd.distortion.size(), in.distortion.size());
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_GT(sd.distortion[i], 0) << i;
+    EXPECT_NEAR(in.Coefficient(i), truth.Coefficient(i), 4 * sd.distortion[i]) << i;
+  }
+  EXPECT_EQ(fit->warnings, std::vector<std::string>{});
+  std::printf("chessboard, k3 held: fx %.2f ± %.3g k1 %.5f ± %.3g k2 %.5f ± %.3g\n",
+              in.fx, sd.fx, in.Coefficient(0), sd.distortion[0], in.Coefficient(1),
+              sd.distortion[1]);
+}
+
+// The case issue 38 reported: 12 ChArUco views of a webcam of k2 0.05 and k3 0, the
+// board kept to the middle of the frame (as SpreadBoardPoses places it). k3 runs away to
+// 1.285 and k2 to -0.126, each with a standard deviation larger than itself: both are
+// warned about, naming --fix-k3. With k3 held at 0 nothing is said about k3, and k2 is
+// back within three standard deviations of 0.05 (0.113 +- 0.054).
+TEST(IntrinsicsCalibration, ARunawayK3IsWarnedAboutAndHoldingItSettlesIt) {
+  Intrinsics truth = Webcam();
+  truth.distortion = {-0.12, 0.05, 0, 0, 0};
+  vision::BoardSpec board;
+  const auto views = Views(truth, board, 12, /*seed=*/1);
+  auto free = vision::CalibrateIntrinsics(board, views);
+  ASSERT_TRUE(free.ok()) << free.status().ToString();
+  ASSERT_TRUE(free->std_dev);
+  EXPECT_NEAR(free->intrinsics.Coefficient(4), 1.285, 0.01);
+  EXPECT_NEAR(free->intrinsics.Coefficient(1), -0.126, 0.01);
+  auto terms = vision::IllDeterminedTerms(free->intrinsics, *free->std_dev);
+  ASSERT_EQ(terms.size(), 2u);
+  EXPECT_EQ(terms[0].name, "k2");
+  EXPECT_TRUE(terms[0].comparable);
+  EXPECT_GE(terms[0].std_dev, std::abs(terms[0].value));
+  EXPECT_EQ(terms[1].name, "k3");
+  EXPECT_TRUE(terms[1].runaway_k3);
+  EXPECT_TRUE(terms[1].k3_free);
+  ASSERT_EQ(free->warnings.size(), 2u);
+  EXPECT_EQ(free->warnings[1], vision::DistortionWarning(terms[1]));
+  EXPECT_EQ(free->warnings[1].rfind("k3 1.28", 0), 0u) << free->warnings[1];
+  EXPECT_NE(free->warnings[1].find("--fix-k3"), std::string::npos);
+  EXPECT_NE(free->warnings[0].find("--fix-k3"), std::string::npos);
+
+  auto held = vision::CalibrateIntrinsics(board, views, {.fix_k3 = true});
+  ASSERT_TRUE(held.ok()) << held.status().ToString();
+  for (const std::string& w : held->warnings) {
+    EXPECT_EQ(w.find("k3"), std::string::npos) << w;
+    EXPECT_EQ(w.find("--fix-k3"), std::string::npos) << w;
+  }
+  EXPECT_NEAR(held->intrinsics.Coefficient(1), 0.05, 3 * held->std_dev->distortion[1]);
+  for (const std::string& w : free->warnings)
+    std::printf("k3 free: warning: %s\n", w.c_str());
+  std::printf("k3 held: k2 %.5f ± %.3g, %zu warnings\n", held->intrinsics.Coefficient(1),
+              held->std_dev->distortion[1], held->warnings.size());
+}
+
+// The rule alone: a term of at least 1e-3 with a standard deviation of half of it or
+// more, one of 0.1 or more whatever its value, or k3 of the 5-term model above 0.5;
+// never a term held fixed, and --fix-k3 is advised only where k3 was fitted and may be
+// held.
+TEST(IntrinsicsCalibration, IllDeterminedTermsFollowTheRule) {
+  const Intrinsics fitted{900,  900, 640, 360, {-0.12, 0.05, 0.0004, 0.002, 0.9},
+                          1280, 720};
+  // k1 8%, k2 40%, p1 below 1e-3 (its standard deviation above it does not matter), p2
+  // 60%, k3 6% but beyond 0.5.
+  vision::IntrinsicsStdDev sd{1, 1, 1, 1, {0.01, 0.02, 0.0005, 0.0012, 0.05}};
+  auto terms = vision::IllDeterminedTerms(fitted, sd);
+  ASSERT_EQ(terms.size(), 2u);
+  EXPECT_EQ(terms[0].name, "p2");
+  EXPECT_TRUE(terms[0].comparable);
+  EXPECT_FALSE(terms[0].runaway_k3);
+  EXPECT_EQ(terms[1].name, "k3");
+  EXPECT_FALSE(terms[1].comparable);
+  EXPECT_TRUE(terms[1].runaway_k3);
+  EXPECT_EQ(vision::DistortionWarning(terms[0]),
+            "p2 0.002 (standard deviation 0.0012) is not determined by the views: its "
+            "standard deviation is 60% of it; hold k3 at 0 (--fix-k3) or add views with "
+            "the board at the image's edges and corners");
+  EXPECT_EQ(vision::DistortionWarning(terms[1]),
+            "k3 0.9 (standard deviation 0.05) is not determined by the views: |k3| is "
+            "above 0.5 (a lens's k3 is a few tenths at most); hold k3 at 0 (--fix-k3) or "
+            "add views with the board at the image's edges and corners");
+
+  // k3 held at 0 but a p1 of any size with a standard deviation of 0.1 or more.
+  Intrinsics held = fitted;
+  held.distortion[4] = 0;
+  sd.distortion = {0.01, 0.02, 0.1, 0.0001, 0};
+  terms = vision::IllDeterminedTerms(held, sd);
+  ASSERT_EQ(terms.size(), 1u);
+  EXPECT_EQ(terms[0].name, "p1");
+  EXPECT_TRUE(terms[0].large);
+  EXPECT_FALSE(terms[0].comparable);
+  EXPECT_FALSE(terms[0].k3_free);
+  EXPECT_EQ(vision::DistortionWarning(terms[0]),
+            "p1 0.0004 (standard deviation 0.1) is not determined by the views: its "
+            "standard deviation is 0.1 or more; add views with the board at the image's "
+            "edges and corners");
+
+  // The rational model: a large k3 is no runaway there (k4..k6 divide it back).
+  Intrinsics rational = fitted;
+  rational.distortion = {-0.12, 0.05, 0.0004, 0.0001, 0.9, 0.1, 0.02, 0.5};
+  sd.distortion = {0.01, 0.01, 0.0001, 0.0001, 0.05, 0.01, 0.005, 0.05};
+  EXPECT_TRUE(vision::IllDeterminedTerms(rational, sd).empty());
 }
 
 // A 720p camera behind a fisheye lens (about 130 degrees across).
@@ -136,6 +259,8 @@ TEST(IntrinsicsCalibration, AFisheyeLensIsFittedByTheFisheyeModel) {
   ASSERT_EQ(fit->intrinsics.distortion.size(), 4u);
   ExpectRecovered(*fit, Fisheye());
   EXPECT_NEAR(fit->intrinsics.Coefficient(1), Fisheye().Coefficient(1), 0.03);
+  EXPECT_FALSE(fit->std_dev);  // cv::fisheye::calibrate gives none
+  EXPECT_TRUE(fit->warnings.empty());
   auto pinhole = vision::CalibrateIntrinsics(board, views);
   std::printf(
       "fisheye: fx %.2f (true 300) cx %.2f cy %.2f k1 %.4f rms %.3f px; "

@@ -24,6 +24,7 @@ void ToProto(const UploadOutcome& out, v1::UploadRunResponse* p) {
   p->set_replayed(out.replayed);
   for (const auto& problem : out.problems) ToProto(problem, p->add_errors());
   for (const DetectedStop& stop : out.detected) ToProto(stop, p->add_detections());
+  for (const std::string& w : out.warnings) p->add_warnings(w);
 }
 
 void ToProto(const PredictOutcome& o, const Measurement& measured, v1::Prediction* p) {

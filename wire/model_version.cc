@@ -181,6 +181,7 @@ void ToProto(const ModelVersion& m, const std::map<std::string, int64_t>& aliase
     q->set_scatter(f.scatter);
     q->set_note(f.note);
   }
+  for (const std::string& w : m.warnings) p->add_warnings(w);
 }
 
 namespace {
@@ -330,9 +331,10 @@ Status CheckCounts(const v1::ModelVersion& p) {
       {"methods", L::kMaxMethods},
       {"run_ids", L::kMaxRunIds},
       {"ranges", LightRanges::kMaxBoundaries + 1},
-      {"feature_support", L::kMaxFeatureSupport}};
-  const int sizes[] = {p.candidates_size(), p.methods_size(), p.run_ids_size(),
-                       p.ranges_size(), p.feature_support_size()};
+      {"feature_support", L::kMaxFeatureSupport},
+      {"warnings", L::kMaxWarnings}};
+  const int sizes[] = {p.candidates_size(), p.methods_size(),         p.run_ids_size(),
+                       p.ranges_size(),     p.feature_support_size(), p.warnings_size()};
   for (size_t i = 0; i < std::size(sizes); ++i) {
     if (static_cast<size_t>(sizes[i]) > counts[i].second) {
       return InvalidArgument(std::string("model.") + counts[i].first + " holds " +
@@ -383,6 +385,7 @@ Result<ModelVersion> FromProto(const v1::ModelVersion& p) {
   for (const v1::FeatureSupport& f : p.feature_support())
     m.feature_support.push_back(
         {f.name(), f.identifiable(), f.span(), f.scatter(), f.note()});
+  m.warnings.assign(p.warnings().begin(), p.warnings().end());
   return m;
 }
 

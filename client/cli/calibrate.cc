@@ -63,6 +63,14 @@ nlohmann::json FitJson(const vision::IntrinsicsFit& fit, const std::string& out)
          {"used", v.used},
          {"error_px", v.used ? nlohmann::json(v.error_px) : nlohmann::json()}});
   }
+  nlohmann::json std_dev;  // null: the fisheye model's fit gives none
+  if (fit.std_dev) {
+    std_dev = {{"fx", fit.std_dev->fx},
+               {"fy", fit.std_dev->fy},
+               {"cx", fit.std_dev->cx},
+               {"cy", fit.std_dev->cy},
+               {"distortion", fit.std_dev->distortion}};
+  }
   return {{"out", out},
           {"rms_px", fit.rms_px},
           {"views_used", fit.views_used},
@@ -75,12 +83,25 @@ nlohmann::json FitJson(const vision::IntrinsicsFit& fit, const std::string& out)
             {"distortion", in.distortion},
             {"distortion_model", DistortionModelName(in.model)},
             {"width", in.width},
-            {"height", in.height}}}};
+            {"height", in.height}}},
+          {"std_dev", std_dev},
+          {"warnings", fit.warnings}};
+}
+
+// " (±0.123456)": a fitted value's standard deviation, six significant digits;
+// " (held)" for a term held fixed; nothing when the fit gave none.
+std::string PlusMinus(const vision::IntrinsicsFit& fit, double std_dev) {
+  if (!fit.std_dev) return "";
+  return std_dev > 0 ? fmt::format(" (±{:.6g})", std_dev) : " (held)";
 }
 
 // "distortion k1 k2 p1 p2 k3: ..." with the names of the model's terms: OpenCV's five
-// (more when a later one is not 0), or the fisheye model's four.
-std::string DistortionLine(const Intrinsics& in) {
+// (more when a later one is not 0), or the fisheye model's four; each value with its
+// standard deviation when the fit gave them.
+std::string DistortionLine(const vision::IntrinsicsFit& fit) {
+  const Intrinsics& in = fit.intrinsics;
+  const std::vector<double> sd =
+      fit.std_dev ? fit.std_dev->distortion : std::vector<double>();
   static const char* kRadial[] = {"k1", "k2", "p1", "p2", "k3", "k4", "k5",
                                   "k6", "s1", "s2", "s3", "s4", "tx", "ty"};
   static const char* kFisheye[] = {"k1", "k2", "k3", "k4"};
@@ -92,7 +113,8 @@ std::string DistortionLine(const Intrinsics& in) {
   std::string names, values;
   for (size_t i = 0; i < terms; ++i) {
     names += std::string(" ") + (fisheye ? kFisheye[i] : kRadial[i]);
-    values += fmt::format(" {:.5f}", in.Coefficient(i));
+    values += fmt::format(" {:.5f}", in.Coefficient(i)) +
+              PlusMinus(fit, i < sd.size() ? sd[i] : 0);
   }
   return std::string("distortion") + (fisheye ? " (fisheye)" : "") + names + ":" + values;
 }
@@ -109,9 +131,12 @@ void PrintFit(const vision::IntrinsicsFit& fit, const std::string& out) {
   }
   Print("\n{} of {} views used; RMS reprojection error {:.3f} px\n", fit.views_used,
         fit.views.size(), fit.rms_px);
-  Print("fx {:.2f}  fy {:.2f}  cx {:.2f}  cy {:.2f} px, {}x{}\n", in.fx, in.fy, in.cx,
-        in.cy, in.width, in.height);
-  Print("{}\n", DistortionLine(in));
+  const vision::IntrinsicsStdDev sd = fit.std_dev.value_or(vision::IntrinsicsStdDev{});
+  Print("fx {:.2f}{}  fy {:.2f}{}  cx {:.2f}{}  cy {:.2f}{} px, {}x{}\n", in.fx,
+        PlusMinus(fit, sd.fx), in.fy, PlusMinus(fit, sd.fy), in.cx, PlusMinus(fit, sd.cx),
+        in.cy, PlusMinus(fit, sd.cy), in.width, in.height);
+  Print("{}\n", DistortionLine(fit));
+  for (const std::string& w : fit.warnings) Print("warning: {}\n", w);
   Print("wrote {} (camera add --intrinsics {})\n", out, out);
 }
 

@@ -33,5 +33,7 @@ void AddPlanCommand(CLI::App& app, Globals& globals);
 void AddPrintCommands(CLI::App& app, Globals& globals);
 // calibrate-intrinsics (local, no server).
 void AddCalibrateCommand(CLI::App& app, Globals& globals);
+// capture: a calibration run from a camera into a folder of frames.
+void AddCaptureCommand(CLI::App& app, Globals& globals);
 
 }  // namespace luxpose::cli

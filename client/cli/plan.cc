@@ -3,6 +3,7 @@
 
 #include "client/cli/commands.h"
 #include "client/text_output.h"
+#include "formats/plan_json.h"
 #include "model/calibration_plan.h"
 #include "wire/model_version.h"
 
@@ -55,16 +56,7 @@ json PlanJson(const std::string& camera_id, int64_t version, const CalibrationPl
   json gaps = json::array(), runs = json::array();
   for (const CoverageGap& g : p.gaps)
     gaps.push_back({{"what", g.what}, {"lo", g.lo}, {"hi", g.hi}, {"why", g.why}});
-  for (const PlannedRun& r : p.runs) {
-    runs.push_back({{"x_mm", r.x_mm},
-                    {"y_mm", r.y_mm},
-                    {"z_from_mm", r.z_from_mm},
-                    {"z_to_mm", r.z_to_mm},
-                    {"z_step_mm", r.z_step_mm},
-                    {"lux_from", r.lux_from},
-                    {"lux_to", r.lux_to},
-                    {"why", r.why}});
-  }
+  for (const PlannedRun& r : p.runs) runs.push_back(PlannedRunJson(r));
   return {{"camera_id", camera_id},
           {"version", version == 0 ? json(nullptr) : json(version)},
           {"gaps", gaps},
@@ -72,23 +64,43 @@ json PlanJson(const std::string& camera_id, int64_t version, const CalibrationPl
           {"stops", p.stops}};
 }
 
-void PrintPlan(const std::string& camera_id, int64_t version, const CalibrationPlan& p) {
+// The command that printed this plan, with --json: it saves the plan for the rig.
+std::string PlanCommand(const PlanOptions& o) {
+  return fmt::format(
+      "luxposectl plan {} --x-mm {} --y-mm {} --z-mm {} --lux {} --z-step {}",
+      o.camera_id, o.x, o.y, o.z, o.lux, o.z_step);
+}
+
+void PrintPlan(const PlanOptions& o, int64_t version, const CalibrationPlan& p) {
+  const std::string& camera_id = o.camera_id;
   Print("camera {}: {} tested by {}\n", camera_id,
         p.gaps.empty() ? "the whole workspace is" : "the workspace is not all",
         version == 0 ? std::string("no version") : "version " + std::to_string(version));
   for (const CoverageGap& g : p.gaps)
     Print("  gap in {}: [{:g}, {:g}]; {}\n", g.what, g.lo, g.hi, g.why);
   if (p.runs.empty()) return;
-  Print("add {} rail run(s), {} stops in all (luxpose-rig flags):\n", p.runs.size(),
-        p.stops);
-  for (const PlannedRun& r : p.runs) {
+  Print("add {} rail run(s), {} stops in all, each with its own light per stop:\n",
+        p.runs.size(), p.stops);
+  // Named by the folder luxpose-rig and capture put each run in.
+  for (size_t k = 1; k <= p.runs.size(); ++k) {
+    const PlannedRun& r = p.runs[k - 1];
     Print(
-        "  --x-mm {:g} --y-mm {:g} --z-from {:g} --z-to {:g} --z-step {:g} --lux-from "
-        "{:g} "
-        "--lux-to {:g}   # {}\n",
-        r.x_mm, r.y_mm, r.z_from_mm, r.z_to_mm, r.z_step_mm, r.lux_from, r.lux_to, r.why);
+        "  {} at x {:g}, y {:g} mm: z {:g} to {:g} mm by {:g}, light {:g} to {:g} lux   "
+        "# {}\n",
+        PlanRunFolder(k, p.runs.size()), r.x_mm, r.y_mm, r.z_from_mm, r.z_to_mm,
+        r.z_step_mm, r.lux_from, r.lux_to, r.why);
   }
-  Print("then upload them and train on them together with the runs you have\n");
+  Print(
+      "save the plan, render the runs (or capture them on the rail), upload them and "
+      "train on them together with the runs you have (camera.yaml: the camera's "
+      "calibration file):\n");
+  Print("  {} --json > plan.json\n", PlanCommand(o));
+  Print(
+      "  luxpose-rig --plan plan.json --out runs/ --intrinsics camera.yaml   (or: "
+      "luxposectl capture {0} --plan plan.json --out runs/ with a real camera)\n"
+      "  luxposectl upload {0} --frames runs/*\n"
+      "  luxposectl train {0} --activate-if-better\n",
+      camera_id);
 }
 
 int Plan(const PlanOptions& o, const Globals& g, Client& client) {
@@ -101,7 +113,7 @@ int Plan(const PlanOptions& o, const Globals& g, Client& client) {
   if (!plan.ok()) return Fail(plan.status());
   const int64_t version = v ? v->version : 0;
   if (g.json) return PrintJson(PlanJson(o.camera_id, version, *plan)), 0;
-  PrintPlan(o.camera_id, version, *plan);
+  PrintPlan(o, version, *plan);
   return 0;
 }
 

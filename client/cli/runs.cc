@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <vector>
 
 #include "client/cli/commands.h"
 #include "client/json_output.h"
@@ -19,7 +20,7 @@ using nlohmann::json;
 struct RunOptions {
   std::string camera_id;
   std::string file;
-  std::string frames_dir;
+  std::vector<std::string> frames_dirs;
   int drop_first = -1;  // not given: the server finds each stop's settled frames
   bool skip_invalid = false;
   std::string note;
@@ -39,44 +40,101 @@ Client::UploadProgress ProgressOnTerminal(const Globals& g) {
   };
 }
 
-int Upload(const RunOptions& o, const Globals& g, Client& client) {
-  if (o.file.empty() == o.frames_dir.empty()) {
-    return Fail(InvalidArgument("give either a CSV file of poses or --frames DIR"));
-  }
+v1::RunHeader HeaderOf(const RunOptions& o) {
   v1::RunHeader header;
   header.set_camera_id(o.camera_id);
   header.set_note(o.note);
   header.set_skip_invalid(o.skip_invalid);
   header.set_idempotency_key(o.idempotency_key);
-  Result<v1::UploadRunResponse> r = InvalidArgument("");
-  if (!o.frames_dir.empty()) {
-    auto stops = ReadFrameManifest(o.frames_dir);
-    if (!stops.ok()) return Fail(stops.status());
-    header.set_source_file(std::filesystem::path(o.frames_dir).filename().string() +
-                           "/manifest.csv");
-    if (o.drop_first >= 0) header.set_drop_first_frames(o.drop_first);
-    r = client.UploadFrameRun(header, *stops, ProgressOnTerminal(g));
-  } else {
-    auto samples = ReadRunCsv(o.file);
-    if (!samples.ok()) {
-      return Fail(
-          Status(samples.status().code(), o.file + ": " + samples.status().message()));
-    }
-    header.set_source_file(std::filesystem::path(o.file).filename().string());
-    r = client.UploadRun(header, *samples);
+  return header;
+}
+
+// One folder of frames as one run; `key` its idempotency key.
+Result<v1::UploadRunResponse> UploadFolder(const RunOptions& o, const std::string& dir,
+                                           const std::string& key, const Globals& g,
+                                           Client& client) {
+  v1::RunHeader header = HeaderOf(o);
+  header.set_idempotency_key(key);
+  LUXPOSE_ASSIGN_OR_RETURN(auto stops, ReadFrameManifest(dir));
+  header.set_source_file(std::filesystem::path(dir).filename().string() +
+                         "/manifest.csv");
+  if (o.drop_first >= 0) header.set_drop_first_frames(o.drop_first);
+  return client.UploadFrameRun(header, stops, ProgressOnTerminal(g));
+}
+
+// The upload's JSON: a frame run's errors also carry "files", this command's name for
+// their source from before the server quoted it.
+json UploadJson(const v1::UploadRunResponse& r, bool frames) {
+  json j = ToJson(r);
+  if (frames) {
+    for (auto& e : j["errors"]) e["files"] = e["source"];
   }
+  return j;
+}
+
+int UploadCsv(const RunOptions& o, const Globals& g, Client& client) {
+  v1::RunHeader header = HeaderOf(o);
+  auto samples = ReadRunCsv(o.file);
+  if (!samples.ok()) {
+    return Fail(
+        Status(samples.status().code(), o.file + ": " + samples.status().message()));
+  }
+  header.set_source_file(std::filesystem::path(o.file).filename().string());
+  auto r = client.UploadRun(header, *samples);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) {
-    json j = ToJson(*r);
-    // A frame run's errors also carry "files", this command's name for their source
-    // from before the server quoted it.
-    if (!o.frames_dir.empty()) {
-      for (auto& e : j["errors"]) e["files"] = e["source"];
-    }
-    return PrintJson(j), 0;
-  }
+  if (g.json) return PrintJson(UploadJson(*r, false)), 0;
   PrintUpload(*r, o.camera_id);
   return 0;
+}
+
+// Several folders: each its own run, whole or not at all; the others go on. The key of
+// folder k (from 1) is KEY-k. One summary; exit 1 when any folder failed.
+int UploadFolders(const RunOptions& o, const Globals& g, Client& client) {
+  json runs = json::array();
+  size_t stored = 0, samples = 0;
+  const size_t n = o.frames_dirs.size();
+  for (size_t k = 0; k < n; ++k) {
+    const std::string& dir = o.frames_dirs[k];
+    std::string key = o.idempotency_key;
+    if (!key.empty() && n > 1) key += "-" + std::to_string(k + 1);
+    auto r = UploadFolder(o, dir, key, g, client);
+    if (!r.ok()) {
+      Status s = r.status().Prefixed(dir + ": ", "folder", dir);
+      if (g.json) {
+        runs.push_back({{"folder", dir}, {"error", ErrorJson(s)}});
+      } else {
+        Fail(s);
+      }
+      continue;
+    }
+    ++stored;
+    samples += static_cast<size_t>(r->accepted());
+    if (n == 1 && g.json) return PrintJson(UploadJson(*r, true)), 0;
+    json j = UploadJson(*r, true);
+    j["folder"] = dir;
+    runs.push_back(j);
+    if (!g.json) {
+      if (n > 1) Print("{}: ", dir);
+      PrintUpload(*r, o.camera_id);
+    }
+  }
+  const size_t failed = n - stored;
+  if (g.json) {
+    PrintJson({{"runs", runs}, {"stored", stored}, {"failed", failed}});
+  } else if (n > 1) {
+    Print("{} of {} folders stored as runs ({} samples){}\n", stored, n, samples,
+          failed > 0 ? fmt::format("; {} failed, nothing of them stored", failed) : "");
+  }
+  return failed == 0 ? 0 : 1;
+}
+
+int Upload(const RunOptions& o, const Globals& g, Client& client) {
+  if (o.file.empty() == o.frames_dirs.empty()) {
+    return Fail(
+        InvalidArgument("give either a CSV file of poses or --frames DIR [DIR ...]"));
+  }
+  if (!o.file.empty()) return UploadCsv(o, g, client);
+  return UploadFolders(o, g, client);
 }
 
 int Runs(const RunOptions& o, const Globals& g, Client& client) {
@@ -120,14 +178,18 @@ int DeleteRun(const RunOptions& o, const Globals& g, Client& client) {
 void AddRunCommands(CLI::App& app, Globals& g) {
   auto o = std::make_shared<RunOptions>();
   auto* upload = app.add_subcommand(
-      "upload", "upload a calibration run: a CSV of measured poses, or --frames DIR");
+      "upload",
+      "upload a calibration run: a CSV of measured poses, or --frames DIR [DIR ...]");
   upload->add_option("id", o->camera_id)->required();
   upload->add_option("file", o->file,
                      "CSV of a rail run, one row per stop, columns by header name in any "
                      "order: true_x_mm, true_y_mm, true_z_mm, measured_x_mm, "
                      "measured_y_mm, measured_z_mm, lux, and optionally stop "
                      "(data/acteck_cw760.csv is one)");
-  upload->add_option("--frames", o->frames_dir, "folder of frames with manifest.csv");
+  upload->add_option("--frames", o->frames_dirs,
+                     "folders of frames with manifest.csv, each stored as its own run "
+                     "(whole or not at all; with --idempotency-key KEY, folder k's key "
+                     "is KEY-k)");
   upload
       ->add_option("--drop-first", o->drop_first,
                    "frames to drop at the start of each stop, using all the others "

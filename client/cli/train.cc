@@ -29,6 +29,7 @@ struct TrainOptions {
   std::string interval_scale;
   double confidence = 0;
   bool activate = false;
+  bool activate_if_better = false;
 };
 
 // --runs "1,3" into the request.
@@ -53,6 +54,7 @@ Result<v1::TrainRequest> TrainRequestOf(const TrainOptions& o) {
   v1::TrainRequest req;
   req.set_camera_id(o.camera_id);
   req.set_activate(o.activate);
+  req.set_activate_if_better(o.activate_if_better);
   LUXPOSE_RETURN_IF_ERROR(SetRunIds(o.run_ids, req));
   if (o.single_range && !o.ranges.empty()) {
     return InvalidArgument("--single-range and --ranges exclude each other");
@@ -107,10 +109,15 @@ int Train(const TrainOptions& o, const Globals& g, Client& client) {
   if (g.json) {
     json j = ToJson(*r);
     j["activated"] = activated;
+    if (r->has_activation()) j["activation_reason"] = r->activation().reason();
     j["aliases"] = *aliases;
     return PrintJson(j), 0;
   }
   PrintModel(*r);
+  if (r->has_activation()) {
+    Print("  {}: {}\n", r->activation().activated() ? "activated" : "not activated",
+          r->activation().reason());
+  }
   PrintAliases(*aliases, o.camera_id, r->version());
   return 0;
 }
@@ -168,6 +175,12 @@ void AddTrain(CLI::App& app, Globals& g) {
       "confidence whose held-out interval coverage to report (default 0.95)");
   train->add_flag("--activate", o->activate,
                   "make the new version production (the first version always is)");
+  train
+      ->add_flag("--activate-if-better", o->activate_if_better,
+                 "make it production only when its nested MAE is no worse than "
+                 "production's recipe on the same samples and it answers everything "
+                 "production answers")
+      ->excludes("--activate");
   OnParsed(train, g, [o, &g](Client& c) { return Train(*o, g, c); });
 }
 

@@ -70,12 +70,15 @@ Result<std::unique_ptr<RunUpload>> Cameras::BeginUpload(const std::string& camer
   LUXPOSE_RETURN_IF_ERROR(CheckTextLength("source_file", meta.source_file));
   if (!meta.idempotency_key.empty())
     LUXPOSE_RETURN_IF_ERROR(ValidateId("idempotency_key", meta.idempotency_key));
-  if (auto c = store_.GetCamera(camera_id); !c.ok()) return c.status();
+  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.GetCamera(camera_id));
   UploadPolicy policy{limits_.max_samples_per_run, limits_.max_listed_errors,
-                      skip_invalid, [this, camera_id](const UploadOutcome& out) {
+                      skip_invalid, RegisteredScaleOf(camera),
+                      [this, camera_id](const UploadOutcome& out) {
                         ReportStoredCounts();
                         spdlog::info("camera {}: stored run {} ({} samples, {} rejected)",
                                      camera_id, out.run.id, out.accepted, out.rejected);
+                        for (const std::string& w : out.warnings)
+                          spdlog::warn("camera {}: run {}: {}", camera_id, out.run.id, w);
                       }};
   return std::make_unique<RunUpload>(store_, camera_id, meta, std::move(policy));
 }

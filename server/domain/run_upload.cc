@@ -199,8 +199,16 @@ Result<UploadOutcome> RunUpload::Finish() {
   if (run.status().code() == Code::kAlreadyExists) return Replayed();
   if (!run.ok()) return run.status();
   out_.run = std::move(*run);
+  if (policy_.scale) out_.warnings = ScaleWarnings(DetectedSamples(), *policy_.scale);
   if (policy_.on_stored) policy_.on_stored(out_);
   return std::move(out_);
+}
+
+std::vector<Sample> RunUpload::DetectedSamples() const {
+  std::vector<Sample> out;
+  out.reserve(out_.detected.size());
+  for (const DetectedStop& d : out_.detected) out.push_back(d.sample);
+  return out;
 }
 
 Result<UploadOutcome> RunUpload::Replayed() {

@@ -21,6 +21,7 @@
 #include "common/status.h"
 #include "model/regression.h"
 #include "model/sample.h"
+#include "model/scale_check.h"
 #include "storage/store.h"
 
 namespace luxpose::server {
@@ -32,6 +33,9 @@ struct UploadPolicy {
   // How many offending samples a rejected upload lists.
   size_t max_listed_errors = 20;
   bool skip_invalid = false;
+  // What the camera was registered with, to check the scale of stops measured from
+  // frames (none: not checked).
+  std::optional<RegisteredScale> scale;
   // Called once the run is stored (may be empty).
   std::function<void(const UploadOutcome&)> on_stored;
 };
@@ -70,6 +74,7 @@ class RunUpload {
  private:
   // The outcome of an upload whose key a concurrent upload committed first.
   Result<UploadOutcome> Replayed();
+  std::vector<Sample> DetectedSamples() const;
   void Hand(std::vector<Sample> batch);
   void WriterLoop();
   // Stops the writer and waits for it; the writer's status.

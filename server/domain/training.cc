@@ -6,6 +6,7 @@
 
 #include "common/clock.h"
 #include "model/retrain.h"
+#include "model/scale_check.h"
 #include "model/version_checks.h"
 #include "server/domain/model_choice.h"
 
@@ -19,9 +20,8 @@ Training::Training(storage::Store& store, VersionManager& versions, Cameras& cam
       observer_(observer),
       server_build_(std::move(server_build)) {}
 
-Result<ModelVersion> Training::Fit(const std::string& camera_id, const Camera& camera,
-                                   const LightRanges& ranges, const TrainingSet& set,
-                                   const TrainChoice& choice) {
+TrainOptions Training::OptionsOf(const Camera& camera, const LightRanges& ranges,
+                                 const TrainChoice& choice) {
   TrainOptions options;
   options.light_ranges = ranges;
   options.min_samples_per_range = camera.min_samples_per_range;
@@ -29,22 +29,53 @@ Result<ModelVersion> Training::Fit(const std::string& camera_id, const Camera& c
   options.features = choice.features;
   options.confidence = choice.confidence;
   options.interval_scale = choice.interval_scale;
-  LUXPOSE_ASSIGN_OR_RETURN(ModelVersion model, TrainModel(set.samples, options));
+  return options;
+}
+
+Result<ModelVersion> Training::Fit(const std::string& camera_id, const Camera& camera,
+                                   const LightRanges& ranges, const TrainingSet& set,
+                                   const TrainChoice& choice) {
+  LUXPOSE_ASSIGN_OR_RETURN(ModelVersion model,
+                           TrainModel(set.samples, OptionsOf(camera, ranges, choice)));
   model.camera_id = camera_id;
   model.run_ids = set.run_ids;
   model.server_build = server_build_;
   model.trained_at_unix = NowUnix();
+  if (auto scale = RegisteredScaleOf(camera))
+    model.warnings = ScaleWarnings(set.samples, *scale);
   // The identity set here is checked too (TrainModel checked the rest).
   if (Status checked = CheckVersion(model); !checked.ok())
     return FailedPrecondition("nothing stored: " + checked.message());
   return model;
 }
 
-Result<ModelHandle> Training::Train(const std::string& camera_id,
-                                    const std::vector<int64_t>& run_ids,
-                                    const std::optional<std::vector<double>>& boundaries,
-                                    bool activate, const std::function<bool()>& abandoned,
-                                    const TrainChoice& choice) {
+ActivationVerdict Training::Judge(const std::string& camera_id, const Camera& camera,
+                                  const LightRanges& ranges, const TrainingSet& set,
+                                  const TrainChoice& choice, const ModelVersion& model) {
+  ModelHandle production = versions_.Aliased(camera_id, kProductionAlias);
+  if (!production) return {true, "the camera had no production version"};
+  const std::string theirs =
+      "production (version " + std::to_string(production->version) + ")'s training";
+  auto options = RetrainOptionsOf(*production, camera.min_samples_per_range);
+  if (!options.ok())
+    return {false, theirs + " cannot be redone (" + options.status().message() + ")"};
+  // The same choices on the same samples: the same nested figure, without a retraining.
+  if (SameTraining(*options, OptionsOf(camera, ranges, choice)))
+    return JudgeActivation(model, *production, model.holdout.nested.mae_mm);
+  auto again = TrainModel(set.samples, *options);
+  if (!again.ok()) {
+    return {false, theirs + " cannot be held out on the same samples (" +
+                       again.status().message() + "): not activated"};
+  }
+  return JudgeActivation(model, *production, again->holdout.nested.mae_mm);
+}
+
+Result<Trained> Training::Train(const std::string& camera_id,
+                                const std::vector<int64_t>& run_ids,
+                                const std::optional<std::vector<double>>& boundaries,
+                                Activation activate,
+                                const std::function<bool()>& abandoned,
+                                const TrainChoice& choice) {
   auto start = std::chrono::steady_clock::now();
   auto seconds = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
@@ -67,13 +98,17 @@ Result<ModelHandle> Training::Train(const std::string& camera_id,
   }
   auto model = Fit(camera_id, *camera, *ranges, *set, choice);
   if (!model.ok()) return fail(model.status());
+  std::optional<ActivationVerdict> verdict;
+  if (activate == Activation::kIfBetter)
+    verdict = Judge(camera_id, *camera, *ranges, *set, choice, *model);
   // A caller that gave up (deadline passed, cancelled) gets no version stored behind
   // its back.
   if (abandoned && abandoned()) {
     return fail(Status(Code::kDeadlineExceeded,
                        "the caller's deadline passed or it cancelled; nothing stored"));
   }
-  auto handle = versions_.Add(std::move(model).value(), activate);
+  const bool now = activate == Activation::kYes || (verdict && verdict->activate);
+  auto handle = versions_.Add(std::move(model).value(), now);
   if (!handle.ok()) return fail(handle.status());
   observer_.OnTraining(seconds(), true);
   const ModelVersion& m = **handle;
@@ -82,7 +117,9 @@ Result<ModelHandle> Training::Train(const std::string& camera_id,
       "{:.3f} mm, nested held-out {:.3f} mm",
       camera_id, m.version, m.sample_count, MethodName(m.method), m.features.ToString(),
       m.raw.mae_mm, m.ranged.mae_mm, m.holdout.nested.mae_mm);
-  return handle;
+  if (verdict)
+    spdlog::info("camera {}: version {}: {}", camera_id, m.version, verdict->why);
+  return Trained{*handle, verdict};
 }
 
 Status Training::Retrace(const std::string& camera_id, const ModelVersion& m,

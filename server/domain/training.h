@@ -9,6 +9,7 @@
 
 #include "answers/answers.h"
 #include "common/status.h"
+#include "model/activation_rule.h"
 #include "model/trainer.h"
 #include "server/domain/cameras.h"
 #include "server/domain/engine_observer.h"
@@ -25,6 +26,19 @@ struct TrainChoice {
   std::optional<ScaleKind> interval_scale;
 };
 
+// When a newly trained version becomes production. The camera's first always does.
+enum class Activation {
+  kNo,
+  kYes,
+  kIfBetter,  // when the activation rule says so (model/activation_rule.h)
+};
+
+// A version just trained and stored, and with Activation::kIfBetter the verdict.
+struct Trained {
+  ModelHandle model;
+  std::optional<ActivationVerdict> verdict;
+};
+
 // At most this many of the camera's latest verifications go into a report.
 inline constexpr size_t kMaxReportVerifications = 10'000;
 
@@ -35,14 +49,13 @@ class Training {
   Training(storage::Store& store, VersionManager& versions, Cameras& cameras,
            EngineObserver& observer, std::string server_build);
 
-  // Trains and stores a new version, and loads it. It becomes production when
-  // `activate`, or when it is the camera's first. `boundaries` overrides the camera's.
-  Result<ModelHandle> Train(const std::string& camera_id,
-                            const std::vector<int64_t>& run_ids,
-                            const std::optional<std::vector<double>>& boundaries,
-                            bool activate = false,
-                            const std::function<bool()>& abandoned = nullptr,
-                            const TrainChoice& choice = TrainChoice());
+  // Trains and stores a new version, and loads it. It becomes production as `activate`
+  // says, or when it is the camera's first. `boundaries` overrides the camera's.
+  Result<Trained> Train(const std::string& camera_id, const std::vector<int64_t>& run_ids,
+                        const std::optional<std::vector<double>>& boundaries,
+                        Activation activate = Activation::kNo,
+                        const std::function<bool()>& abandoned = nullptr,
+                        const TrainChoice& choice = TrainChoice());
   // The version (0: production) with its training samples, retrained the same way to
   // recover every sample's predictions. FAILED_PRECONDITION for an imported version
   // (its samples are elsewhere) or when its runs are gone.
@@ -56,6 +69,14 @@ class Training {
                                                 const std::string& cell_id);
 
  private:
+  // The activation rule's verdict on `model` (trained on `set` with `ranges` and
+  // `choice`) against the camera's production version (activate when it has none).
+  ActivationVerdict Judge(const std::string& camera_id, const Camera& camera,
+                          const LightRanges& ranges, const TrainingSet& set,
+                          const TrainChoice& choice, const ModelVersion& model);
+  // The options of a training of `camera` with `ranges` and `choice`.
+  static TrainOptions OptionsOf(const Camera& camera, const LightRanges& ranges,
+                                const TrainChoice& choice);
   // The version trained on `set`, with its identity, checked; nothing stored yet.
   Result<ModelVersion> Fit(const std::string& camera_id, const Camera& camera,
                            const LightRanges& ranges, const TrainingSet& set,

@@ -83,11 +83,22 @@ grpc::Status ModelService::Train(grpc::ServerContext* ctx, const v1::TrainReques
   std::vector<int64_t> runs(req->run_ids().begin(), req->run_ids().end());
   auto choice = ChoiceOf(*req);
   if (!choice.ok()) return ToGrpc(choice.status());
-  auto model = training_.Train(
-      req->camera_id(), runs, boundaries, req->activate(),
+  if (req->activate() && req->activate_if_better()) {
+    return ToGrpc(InvalidArgument("give activate or activate_if_better, not both",
+                                  ErrorInfo{"ACTIVATE_AND_ACTIVATE_IF_BETTER", {}}));
+  }
+  const Activation activation = req->activate_if_better() ? Activation::kIfBetter
+                                : req->activate()         ? Activation::kYes
+                                                          : Activation::kNo;
+  auto trained = training_.Train(
+      req->camera_id(), runs, boundaries, activation,
       [ctx] { return ctx->IsCancelled(); }, *choice);
-  if (!model.ok()) return ToGrpc(model.status());
-  ToProto(**model, versions_.Aliases(req->camera_id()), resp);
+  if (!trained.ok()) return ToGrpc(trained.status());
+  ToProto(*trained->model, versions_.Aliases(req->camera_id()), resp);
+  if (trained->verdict) {
+    resp->mutable_activation()->set_activated(trained->verdict->activate);
+    resp->mutable_activation()->set_reason(trained->verdict->why);
+  }
   return grpc::Status::OK;
 }
 
