@@ -39,7 +39,8 @@ std::string FrameFileName(int stop, int frame);
 
 // The light at the marker, read by `command` run through /bin/sh with the stop's true
 // position in its environment (LUXPOSE_X_MM, LUXPOSE_Y_MM, LUXPOSE_Z_MM, and
-// LUXPOSE_STOP: the stop's number from 1): its standard output, trimmed, is the lux.
+// LUXPOSE_STOP: the stop's number from 1; set in this process's environment, which the
+// command inherits): its standard output, trimmed, is the lux.
 // INVALID_ARGUMENT when it exits non-zero or prints anything but a number >= 0.
 Result<double> LuxFromCommand(const std::string& command, const Sample& stop);
 

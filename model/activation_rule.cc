@@ -42,8 +42,8 @@ bool SameTraining(const TrainOptions& a, const TrainOptions& b) {
          a.min_samples_per_range == b.min_samples_per_range;
 }
 
-std::optional<Measurement> FirstUncovered(const ModelVersion& candidate,
-                                          const ModelVersion& production) {
+std::optional<Uncovered> FirstUncovered(const ModelVersion& candidate,
+                                        const ModelVersion& production) {
   for (const RangeModel& r : production.ranges) {
     if (!r.fit) continue;
     auto [us, vs] = ImageCorners(r.fit->span);
@@ -53,7 +53,8 @@ std::optional<Measurement> FirstUncovered(const ModelVersion& candidate,
           for (double v : vs) {
             Measurement m{u * z, v * z, z, lux};
             if (!Correct(production, m, false).ok()) continue;
-            if (!Correct(candidate, m, false).ok()) return m;
+            auto mine = Correct(candidate, m, false);
+            if (!mine.ok()) return Uncovered{m, mine.status()};
           }
         }
       }
@@ -75,11 +76,12 @@ ActivationVerdict JudgeActivation(const ModelVersion& candidate,
                               "'s training on the same samples";
   if (!std::isfinite(mine) || !(mine <= production_mae_mm))
     return {false, figures + ": worse, not activated"};
-  if (auto m = FirstUncovered(candidate, production)) {
+  if (auto u = FirstUncovered(candidate, production)) {
+    const Measurement& m = u->measurement;
     return {false, figures + ", but it refuses what " + theirs + " answers (lux " +
-                       Mm(m->lux) + ", z " + Mm(m->z_mm) + " mm, x/z " +
-                       Mm(m->x_mm / m->z_mm) + ", y/z " + Mm(m->y_mm / m->z_mm) +
-                       "): not activated"};
+                       Mm(m.lux) + ", z " + Mm(m.z_mm) + " mm, x/z " +
+                       Mm(m.x_mm / m.z_mm) + ", y/z " + Mm(m.y_mm / m.z_mm) + ": " +
+                       u->refusal.reason() + "): not activated"};
   }
   return {true, figures + ", and it answers all that " + theirs + " answers"};
 }

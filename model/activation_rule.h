@@ -32,9 +32,14 @@ struct ActivationVerdict {
 bool SameTraining(const TrainOptions& a, const TrainOptions& b);
 
 // A measurement that `production` answers and `candidate` refuses, among the corners
-// of production's tested spans; none when the candidate answers them all.
-std::optional<Measurement> FirstUncovered(const ModelVersion& candidate,
-                                          const ModelVersion& production);
+// of production's tested spans, with the candidate's refusal; none when the candidate
+// answers them all.
+struct Uncovered {
+  Measurement measurement;
+  Status refusal;
+};
+std::optional<Uncovered> FirstUncovered(const ModelVersion& candidate,
+                                        const ModelVersion& production);
 
 // The verdict on `candidate` against `production`, given the nested MAE (mm) of
 // production's training on the candidate's samples.

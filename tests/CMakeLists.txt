@@ -56,6 +56,8 @@ luxpose_unit_test(model_extrinsics_test ${PROJECT_SOURCE_DIR}/model/extrinsics_t
 target_link_libraries(model_extrinsics_test PRIVATE luxpose_model)
 luxpose_unit_test(run_csv_test ${PROJECT_SOURCE_DIR}/formats/run_csv_test.cc)
 target_link_libraries(run_csv_test PRIVATE luxpose_model luxpose_formats)
+luxpose_unit_test(plan_json_test ${PROJECT_SOURCE_DIR}/formats/plan_json_test.cc)
+target_link_libraries(plan_json_test PRIVATE luxpose_formats)
 luxpose_unit_test(version_checks_test ${PROJECT_SOURCE_DIR}/model/version_checks_test.cc)
 target_link_libraries(version_checks_test PRIVATE luxpose_model luxpose_formats)
 luxpose_unit_test(identifiability_test ${PROJECT_SOURCE_DIR}/model/identifiability_test.cc)

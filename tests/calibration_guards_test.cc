@@ -23,13 +23,13 @@ using testing::DataPath;
 
 class CalibrationGuardsTest : public testing::CliFixture {
  protected:
-  // A rig run of 40 mm markers at x 60 mm, z 300..700 mm: its folder.
-  std::string RailRun(const std::string& name,
+  // A rig run of 40 mm markers at x `x_mm`, z 300..700 mm: its folder.
+  std::string RailRun(const std::string& name, const std::string& x_mm = "60",
                       const std::vector<std::string>& extra = {}) {
     const std::string dir = (dir_.path() / name).string();
     std::string cmd = std::string(LUXPOSE_RIG_BIN) + " --out '" + dir +
-                      "' --z-from 300 --z-to 700 --z-step 50 --x-mm 60 --marker-mm 40 "
-                      "--frames-per-stop 1";
+                      "' --z-from 300 --z-to 700 --z-step 50 --x-mm " + x_mm +
+                      " --marker-mm 40 --frames-per-stop 1";
     for (const std::string& e : extra) cmd += " '" + e + "'";
     EXPECT_EQ(std::system((cmd + " > /dev/null").c_str()), 0) << cmd;
     return dir;
@@ -134,6 +134,44 @@ TEST_F(CalibrationGuardsTest, ActivateIfBetterKeepsProductionWhereTheNewOneRefus
 
   auto both = Ctl({"train", "cam", "--activate", "--activate-if-better"});
   EXPECT_NE(both.exit_code, 0);
+}
+
+// The loop the plan prints: rig --plan, upload --frames runs/*, train
+// --activate-if-better; then plan says the workspace is covered.
+TEST_F(CalibrationGuardsTest, APlanIsCoveredInThreeCommands) {
+  const std::string rail = RailRun("rail", "0", {"--width", "640", "--height", "480"});
+  CtlJson({"camera", "add", "cam", "--intrinsics", rail + "/intrinsics.yml",
+           "--marker-mm", "40", "--single-range"});
+  CtlJson({"upload", "cam", "--frames", rail});
+  CtlJson({"train", "cam"});
+  const std::vector<std::string> workspace = {"--x-mm",   "-60,60",  "--y-mm", "-40,40",
+                                              "--z-mm",   "300,700", "--lux",  "40,300",
+                                              "--z-step", "50"};
+  std::vector<std::string> plan = {"plan", "cam"};
+  plan.insert(plan.end(), workspace.begin(), workspace.end());
+  const std::string plan_file = (dir_.path() / "plan.json").string();
+  std::ofstream(plan_file) << CtlJson(plan).dump();
+  EXPECT_NE(Ctl(plan).out.find("luxposectl train cam --activate-if-better"),
+            std::string::npos);
+
+  const std::string runs = (dir_.path() / "runs").string();
+  const std::string rig = std::string(LUXPOSE_RIG_BIN) + " --plan '" + plan_file +
+                          "' --out '" + runs + "' --intrinsics '" + rail +
+                          "/intrinsics.yml' --frames-per-stop 1 --width 640 --height 480";
+  ASSERT_EQ(std::system((rig + " > /dev/null").c_str()), 0);
+  std::vector<std::string> upload = {"upload", "cam", "--frames"};
+  for (const auto& run : fs::directory_iterator(runs)) upload.push_back(run.path());
+  json stored = CtlJson(upload);
+  EXPECT_EQ(stored["stored"], upload.size() - 3) << stored.dump();
+  EXPECT_EQ(stored["failed"], 0);
+  for (const json& run : stored["runs"]) EXPECT_TRUE(run["warnings"].empty());
+
+  json trained = CtlJson({"train", "cam", "--activate-if-better"});
+  EXPECT_TRUE(trained["activated"].get<bool>()) << trained["activation_reason"];
+  EXPECT_EQ(trained["aliases"]["production"], 2);
+  EXPECT_NE(Ctl(plan).out.find("the whole workspace is tested by version 2"),
+            std::string::npos)
+      << Ctl(plan).out;
 }
 
 }  // namespace

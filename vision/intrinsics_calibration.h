@@ -1,8 +1,9 @@
-// Intrinsics calibration from views of a printed board (see board_image.h): ChArUco
-// through OpenCV 4.6's cv::aruco::calibrateCameraCharuco, a chessboard through
+// Intrinsics calibration from views of a printed board (see board_image.h): the corners
+// of a ChArUco board (OpenCV 4.6's cv::aruco) or a chessboard, fitted by
 // cv::calibrateCamera. The camera matrix and OpenCV's 5-term distortion (k3 may be held
-// at 0, or the rational model's 8 terms fitted), or the fisheye model's 4 terms through
-// cv::fisheye::calibrate; refused when the fit is no calibration.
+// at 0, or the rational model's 8 terms fitted) with each term's standard deviation, and
+// the terms the views do not determine; or the fisheye model's 4 terms through
+// cv::fisheye::calibrate. Refused when the fit is no calibration. Pure: no I/O.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -87,7 +88,7 @@ struct IllDeterminedTerm {
   bool comparable = false;  // std_dev at least kIllDeterminedShare of value
   bool large = false;       // std_dev at least kIllDeterminedStdDev
   bool runaway_k3 = false;  // beyond kRunawayK3
-  bool k3_free = false;  // k3 was fitted: holding it at 0 (--fix-k3) may settle this
+  bool k3_free = false;     // k3 was fitted: holding it at 0 (--fix-k3) may settle this
 };
 
 // The ill-determined terms of a fit of OpenCV's model (not the fisheye one), in

@@ -11,7 +11,6 @@
 #include <iostream>
 #include <memory>
 #include <set>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -56,7 +55,7 @@ struct Session {
   int frames_to_skip = 0;
 };
 
-// Refuses more stops a run than the frame names number.
+// The most stops a run takes: frame names number them with four digits.
 constexpr size_t kMaxStops = 10000;
 
 Result<std::vector<CaptureRun>> RunsOf(const CaptureOptions& o) {
@@ -89,8 +88,8 @@ Result<std::vector<CaptureRun>> RunsOf(const CaptureOptions& o) {
   return runs;
 }
 
-// Creates the run's folder; with --resume, finds the stops its manifest holds. A
-// manifest without --resume is refused: nothing written is ever overwritten.
+// With --resume, finds the stops the run's manifest holds. A manifest without --resume
+// is refused: nothing written is ever overwritten.
 Status Prepare(CaptureRun& run, bool resume) {
   if (fs::exists(fs::path(run.dir) / "manifest.csv") && !resume) {
     return AlreadyExists(run.dir +
@@ -98,9 +97,6 @@ Status Prepare(CaptureRun& run, bool resume) {
                          "it, or give another --out");
   }
   LUXPOSE_ASSIGN_OR_RETURN(run.kept, capture::StopsInManifest(run.dir, run.stops));
-  std::error_code ec;
-  fs::create_directories(run.dir, ec);
-  if (ec) return Internal("cannot create " + run.dir + ": " + ec.message());
   return Status::Ok();
 }
 
@@ -149,7 +145,7 @@ Result<double> LuxAt(const Session& s, const Sample& stop, const std::string& la
   return lux;
 }
 
-// On a terminal (stderr), without --json: "stop 3 of 12: frame 5 of 12", rewritten
+// On a terminal (stderr), without --json: "stop 3/12: frame 5 of 12", rewritten
 // as it goes and cleared at the end. Elsewhere nothing.
 capture::FrameProgress ProgressOnTerminal(const Session& s, const std::string& label) {
   if (s.g.json || !isatty(STDERR_FILENO)) return nullptr;
@@ -219,7 +215,7 @@ Status TakeStop(const Session& s, CaptureRun& run, Sample stop,
   }
 }
 
-// What is kept of a run that stopped at `label`, after its error.
+// The error that stopped the run at its stop `next` (from 0), with what is kept.
 Status Stopped(const Status& s, const CaptureRun& run, size_t next) {
   const size_t in_manifest = run.kept.size() + run.taken.size();
   return Status(s.code(), s.message() + "; " + std::to_string(in_manifest) + " of " +
@@ -260,6 +256,9 @@ void PrintDevice(const Session& s) {
 // Every stop of the run not in its manifest yet. A recording's frames of the stops kept
 // are skipped, so that a recording of the whole run stays in step.
 Status CaptureStops(Session& s, CaptureRun& run) {
+  std::error_code ec;
+  fs::create_directories(run.dir, ec);
+  if (ec) return Internal("cannot create " + run.dir + ": " + ec.message());
   PrintRunStart(s, run);
   const size_t n = run.stops.size();
   for (size_t i = 0; i < n; ++i) {
@@ -331,15 +330,13 @@ void AddRailOptions(CLI::App* cmd, CaptureOptions& o) {
       "PLAN.json, what `luxposectl plan CAMERA ... --json` prints: every run in turn, "
       "each into its own folder under --out (run01, run02, ... as luxpose-rig --plan "
       "names them)");
-  for (auto [flag, value, help] :
-       {std::tuple{"--z-from", &o.z_from, "first stop's true z, mm"},
-        std::tuple{"--z-to", &o.z_to, "last stop's true z, mm (inclusive)"},
-        std::tuple{"--z-step", &o.z_step, "rail step, mm"},
-        std::tuple{"--x-mm", &o.x_mm, "the rail's true x, mm (default 0)"},
-        std::tuple{"--y-mm", &o.y_mm, "the rail's true y, mm (default 0)"}}) {
-    auto* opt = cmd->add_option(flag, *value, help)->excludes(plan);
-    if (std::string(flag) == "--z-step") opt->check(CLI::PositiveNumber);
-  }
+  cmd->add_option("--z-from", o.z_from, "first stop's true z, mm")->excludes(plan);
+  cmd->add_option("--z-to", o.z_to, "last stop's true z, mm (inclusive)")->excludes(plan);
+  cmd->add_option("--z-step", o.z_step, "rail step, mm")
+      ->excludes(plan)
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--x-mm", o.x_mm, "the rail's true x, mm (default 0)")->excludes(plan);
+  cmd->add_option("--y-mm", o.y_mm, "the rail's true y, mm (default 0)")->excludes(plan);
 }
 
 void AddLightOptions(CLI::App* cmd, CaptureOptions& o) {
