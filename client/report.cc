@@ -122,6 +122,7 @@ std::string Summary(const json& data) {
   std::string out = "<h1>Calibration report: camera " +
                     Escape(Plain(Field(data, "camera_id"))) + ", model version " +
                     Escape(Plain(Field(data, "version"))) + "</h1>\n";
+  out += "<p class=\"verdict\">" + Escape(Plain(Field(data, "verdict"))) + "</p>\n";
   out += "<dl class=\"summary\">\n";
   out += SummaryItem("trained", UtcTime(Field(data, "trained_at_unix")) + " by " +
                                     Plain(Field(data, "server_build")));

@@ -1,6 +1,8 @@
 #include "client/report_document.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -8,6 +10,7 @@
 #include "client/range_view.h"
 #include "model/interval.h"
 #include "model/light_ranges.h"
+#include "model/regression.h"
 #include "wire/interval.h"
 
 namespace luxpose {
@@ -85,16 +88,75 @@ json ExtrinsicsDocument(const v1::ReportResponse& report) {
 }
 
 // What each fitted range answers: its light and measured z (widened where its edges
-// held); a measurement outside every box is refused.
+// held), and where in the image its stops saw the marker (x/z, y/z: `tested`, and
+// `accepted` with the margin); a measurement outside every box is refused.
 json DomainsDocument(const v1::ModelVersion& m) {
   json out = json::array();
   for (const auto& r : m.ranges()) {
     if (!r.has_fit()) continue;
-    out.push_back({{"range", r.index()},
-                   {"lux", {AnswersLuxFrom(r), AnswersLuxTo(r)}},
-                   {"z_mm", {AnswersZFrom(r), AnswersZTo(r)}}});
+    json d = {{"range", r.index()},
+              {"lux", {AnswersLuxFrom(r), AnswersLuxTo(r)}},
+              {"z_mm", {AnswersZFrom(r), AnswersZTo(r)}},
+              {"image", nullptr}};
+    const v1::Fit& s = r.fit();
+    if (s.has_image_x_min()) {
+      const double e = Span::kImageMargin;
+      d["image"] = {
+          {"tested",
+           {s.image_x_min(), s.image_x_max(), s.image_y_min(), s.image_y_max()}},
+          {"accepted",
+           {s.image_x_min() - e, s.image_x_max() + e, s.image_y_min() - e,
+            s.image_y_max() + e}}};
+    }
+    out.push_back(d);
   }
   return out;
+}
+
+std::string Sig(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// The report's first line: what the version answers (light, depth, where in the
+// image, over its fitted ranges together) and how well (nested MAE, coverage).
+std::string Verdict(const v1::ModelVersion& m) {
+  double lux_lo = INFINITY, lux_hi = -INFINITY, z_lo = INFINITY, z_hi = -INFINITY;
+  double u_lo = INFINITY, u_hi = -INFINITY, v_lo = INFINITY, v_hi = -INFINITY;
+  int fitted = 0;
+  for (const auto& r : m.ranges()) {
+    if (!r.has_fit()) continue;
+    ++fitted;
+    lux_lo = std::min(lux_lo, AnswersLuxFrom(r)),
+    lux_hi = std::max(lux_hi, AnswersLuxTo(r));
+    z_lo = std::min(z_lo, AnswersZFrom(r)), z_hi = std::max(z_hi, AnswersZTo(r));
+    const v1::Fit& s = r.fit();
+    if (!s.has_image_x_min()) continue;
+    u_lo = std::min(u_lo, s.image_x_min()), u_hi = std::max(u_hi, s.image_x_max());
+    v_lo = std::min(v_lo, s.image_y_min()), v_hi = std::max(v_hi, s.image_y_max());
+  }
+  if (fitted == 0)
+    return "Version " + std::to_string(m.version()) +
+           " answers nothing: no light range was fitted.";
+  std::string out = "Version " + std::to_string(m.version()) + " answers " + Sig(lux_lo) +
+                    "–" + Sig(lux_hi) + " lux at measured depths " + Sig(z_lo) + "–" +
+                    Sig(z_hi) + " mm";
+  if (fitted > 1)
+    out += " (in " + std::to_string(fitted) + " light ranges, each its own box)";
+  out += std::isfinite(u_lo) ? ", where the marker is seen at x/z " + Sig(u_lo) + " to " +
+                                   Sig(u_hi) + " and y/z " + Sig(v_lo) + " to " +
+                                   Sig(v_hi) + " (elsewhere in the image it refuses)"
+                             : ", anywhere in the image (a version without image spans)";
+  out += "; off by " + Sig(m.holdout().nested().mae_mm()) +
+         " mm on average on positions it was not trained on (nested held-out MAE; raw "
+         "tracker " +
+         Sig(m.raw().mae_mm()) + " mm)";
+  const v1::IntervalCalibration& ic = m.interval();
+  if (ic.count() > 0)
+    out += ", " + Sig(100 * ic.coverage()) + "% of them within their " +
+           Sig(100 * ic.confidence()) + "% interval";
+  return out + ".";
 }
 
 }  // namespace
@@ -138,6 +200,8 @@ json ReportDocument(const v1::ReportResponse& report) {
                        {"lux", s.lux()},
                        {"true_z_mm", s.true_z_mm()},
                        {"raw_z_mm", s.raw_z_mm()},
+                       {"raw_x_mm", s.raw_x_mm()},
+                       {"raw_y_mm", s.raw_y_mm()},
                        {"simple_z_mm", Number(s.simple_z_mm())},
                        {"simple_holdout_z_mm", Number(s.simple_holdout_z_mm())},
                        {"ranged_z_mm", Number(s.ranged_z_mm())},
@@ -159,6 +223,7 @@ json ReportDocument(const v1::ReportResponse& report) {
   }
   const v1::IntervalCalibration& ic = m.interval();
   return {{"camera_id", m.camera_id()},
+          {"verdict", Verdict(m)},
           {"domains", DomainsDocument(m)},
           {"version", m.version()},
           {"trained_at_unix", m.trained_at_unix()},

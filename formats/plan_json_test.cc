@@ -3,6 +3,7 @@
 #include "formats/plan_json.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -20,10 +21,8 @@ class Folder {
  public:
   Folder() {
     path_ = fs::temp_directory_path() /
-            ("plan_json_test_" +
-             std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ("plan_json_test_" + std::to_string(getpid()) + "_" +
              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path_);
     fs::create_directories(path_);
   }
   ~Folder() { fs::remove_all(path_); }

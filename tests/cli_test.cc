@@ -382,11 +382,20 @@ TEST_F(CliTest, ReportRendersOfflineWithTheVersionsFigures) {
   EXPECT_EQ(r["samples"], 41);
   testing::ReportCheck check = testing::CheckReportHtml(out);
   ASSERT_TRUE(check.ok()) << check.Describe();
-  ASSERT_EQ(check.charts.size(), 6u) << check.Describe();
+  ASSERT_EQ(check.charts.size(), 7u) << check.Describe();
   for (const auto& c : check.charts) {
     EXPECT_TRUE(c.drawn) << c.id;
     EXPECT_GE(c.points, 41) << c.id;
   }
+  // The first line in words: the light, depth and image span the version answers, and
+  // its nested MAE.
+  char nested[32];
+  std::snprintf(nested, sizeof nested, "%.3g", v["nested_mae_mm"].get<double>());
+  EXPECT_NE(check.dom.find("<p class=\"verdict\">Version 1 answers "), std::string::npos);
+  EXPECT_NE(check.dom.find("(elsewhere in the image it refuses)"), std::string::npos);
+  EXPECT_NE(check.dom.find("off by " + std::string(nested) + " mm on average"),
+            std::string::npos)
+      << nested;
   // The scales the interval was judged on, the served one marked, and the stops every
   // method was judged on.
   std::ifstream page(out);

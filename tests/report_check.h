@@ -30,10 +30,11 @@ struct ReportCheckOptions {
   std::string chromium;
   int window_width = 1200;           // CSS px (device scale factor 1)
   std::chrono::seconds timeout{60};  // per browser run; then its group is killed
-  // Charts the render status must list; the six of the report by default.
+  // Charts the render status must list; the seven of the report by default.
   std::vector<std::string> expected_charts = {
       "chart-raw-error", "chart-corrected-error", "chart-residual-lux",
-      "chart-coverage",  "chart-width-depth",     "chart-domain"};
+      "chart-coverage",  "chart-width-depth",     "chart-domain",
+      "chart-image"};
   bool expect_figures_table = true;  // an error when <table id="figures-table"> is absent
   int min_ink_pixels = 1000;         // pixels differing from the chart's dominant colour
   int min_colors = 3;                // colours covering at least 20 pixels each

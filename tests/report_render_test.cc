@@ -162,6 +162,8 @@ json ActeckReport(bool serve_ranges) {
                     {"lux", s.measured.lux},
                     {"true_z_mm", s.true_z_mm},
                     {"raw_z_mm", raw[i]},
+                    {"raw_x_mm", s.measured.x_mm},
+                    {"raw_y_mm", s.measured.y_mm},
                     {"simple_z_mm", simple.in_sample[i]},
                     {"simple_holdout_z_mm", simple.held_out[i]},
                     {"ranged_z_mm", ranged.in_sample[i]},
@@ -193,6 +195,7 @@ json ActeckReport(bool serve_ranges) {
                           {"served", ranges == serve_ranges}});
   }
   return {{"camera_id", "acteck-cw760"},
+          {"verdict", "Version 1 answers 46 to 310 lux."},
           {"version", 1},
           {"trained_at_unix", 1765500000},
           {"server_build", "luxpose 0.1.0 (test)"},
@@ -246,7 +249,8 @@ void ExpectAllChartsDrawn(const json& doc, const ReportCheck& check) {
           {"chart-residual-lux", {{"lux", "true_z_mm", "served_holdout_z_mm"}}},
           {"chart-coverage", {{"true_z_mm", "served_holdout_z_mm"}}},
           {"chart-width-depth", {{"true_z_mm", "z_hi_mm", "served_holdout_z_mm"}}},
-          {"chart-domain", {{"lux", "raw_z_mm"}}}};
+          {"chart-domain", {{"lux", "raw_z_mm"}}},
+          {"chart-image", {{"raw_x_mm", "raw_y_mm", "raw_z_mm"}}}};
   for (const auto& [id, series] : expected) {
     const testing::ChartCheck* chart = check.chart(id);
     ASSERT_NE(chart, nullptr) << id << "\n" << check.Describe();
@@ -297,6 +301,9 @@ TEST(ReportRenderTest, EveryChartOfTheActeckReportDrawsOffline) {
   ReportCheck check = CheckReportHtml(file.path());
   std::cout << "render and check: " << check.seconds << " s\n";
   ExpectAllChartsDrawn(doc, check);
+  // The first line, as the document gives it.
+  EXPECT_NE(check.dom.find("<p class=\"verdict\">Version 1 answers 46 to 310 lux.</p>"),
+            std::string::npos);
   // No verifications: no chart for them, and the page says how to make one.
   EXPECT_EQ(check.chart("chart-verifications"), nullptr);
   EXPECT_NE(

@@ -395,6 +395,8 @@ void ToProto(const Sample& s, const TrainingTrace& t, size_t i,
   r->set_lux(s.measured.lux);
   r->set_true_z_mm(s.true_z_mm);
   r->set_raw_z_mm(s.measured.z_mm);
+  r->set_raw_x_mm(s.measured.x_mm);
+  r->set_raw_y_mm(s.measured.y_mm);
   r->set_simple_z_mm(t.simple_z[i]);
   r->set_simple_holdout_z_mm(t.simple_holdout_z[i]);
   r->set_ranged_z_mm(t.ranged_z[i]);
