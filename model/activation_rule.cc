@@ -74,7 +74,8 @@ ActivationVerdict JudgeActivation(const ModelVersion& candidate,
   const std::string figures = "nested MAE " + Mm(mine) + " mm against " +
                               Mm(production_mae_mm) + " mm for " + theirs +
                               "'s training on the same samples";
-  if (!std::isfinite(mine) || !(mine <= production_mae_mm))
+  // Trainings that make the same choices in another order differ in the last bits.
+  if (!std::isfinite(mine) || !(mine <= production_mae_mm + kSameMaeMm))
     return {false, figures + ": worse, not activated"};
   if (auto u = FirstUncovered(candidate, production)) {
     const Measurement& m = u->measurement;

@@ -20,6 +20,9 @@
 
 namespace luxpose {
 
+// Nested MAEs closer than this (mm) are the same figure.
+inline constexpr double kSameMaeMm = 1e-6;
+
 struct ActivationVerdict {
   bool activate = false;
   // Why (either way), in words: "nested MAE 2.41 mm against 2.56 mm for production

@@ -66,6 +66,8 @@ luxpose_unit_test(edge_checks_test ${PROJECT_SOURCE_DIR}/model/edge_checks_test.
 target_link_libraries(edge_checks_test PRIVATE luxpose_model)
 luxpose_unit_test(folds_test ${PROJECT_SOURCE_DIR}/model/folds_test.cc)
 target_link_libraries(folds_test PRIVATE luxpose_model)
+luxpose_unit_test(activation_rule_test ${PROJECT_SOURCE_DIR}/model/activation_rule_test.cc)
+target_link_libraries(activation_rule_test PRIVATE luxpose_model luxpose_formats)
 luxpose_unit_test(scale_check_test ${PROJECT_SOURCE_DIR}/model/scale_check_test.cc)
 target_link_libraries(scale_check_test PRIVATE luxpose_model)
 luxpose_unit_test(calibration_plan_test ${PROJECT_SOURCE_DIR}/model/calibration_plan_test.cc)

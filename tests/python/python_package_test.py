@@ -208,6 +208,17 @@ class PackageTest(ClientTestCase):
                          ("production", 2, 1))
         self.assertEqual(self.client.predict(cam, -10.7, 33.3, 547.0, 185.0).version, 2)
         self.assertEqual(dict(self.client.get_camera(cam).aliases), {"production": 2})
+        # The same forced training again is no worse and answers all v2 answers.
+        third = self.client.train(cam, method="simple", activate_if_better=True)
+        self.assertTrue(third.HasField("activation"))
+        self.assertTrue(third.activation.activated, third.activation.reason)
+        self.assertIn("answers all that production (version 2) answers",
+                      third.activation.reason)
+        self.assertEqual(dict(self.client.get_camera(cam).aliases), {"production": 3})
+        self.assertEqual(list(third.warnings), [])  # poses from another tracker
+        with self.assertRaises(grpc.RpcError) as ctx:
+            self.client.train(cam, activate=True, activate_if_better=True)
+        self.assertEqual(ctx.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)
 
     def test_a_bad_run_csv_is_named_and_sends_nothing(self):
         path = os.path.join(self.tmp, "typo.csv")
@@ -248,6 +259,18 @@ class PackageTest(ClientTestCase):
         self.assertEqual([(d.frames, d.frames_found, d.source) for d in resp.detections],
                          [(2, 2, f"stop{s}_f0.png and 1 more") for s in range(3)])
         self.assertAlmostEqual(resp.detections[0].measured_z_mm, 512.82, delta=0.5)
+        self.assertEqual(list(resp.warnings), [])  # measured within 3% of the truth
+        # The same frames said to be 100 mm nearer: measured depth 1.25x the truth, on
+        # the axis, so both likely causes are named.
+        with open(os.path.join(folder, "manifest.csv"), "w") as f:
+            f.write("\n".join(line.replace(",0,0,5", ",0,0,4") for line in lines) + "\n")
+        off = self.client.upload_frames(cam, folder, drop_first_frames=0)
+        self.assertEqual(len(off.warnings), 1, off)
+        self.assertIn("measured depth is 1.25x the true depth", off.warnings[0])
+        self.assertIn("is the marker 32 mm, not 40?", off.warnings[0])
+        self.assertIn("is the focal length", off.warnings[0])
+        with open(os.path.join(folder, "manifest.csv"), "w") as f:
+            f.write("\n".join(lines) + "\n")
         # A frame the manifest names but the folder lacks: named, nothing sent.
         os.remove(os.path.join(folder, "stop2_f1.png"))
         with self.assertNothingStored():

@@ -356,12 +356,17 @@ class Client:
     # -- models -------------------------------------------------------------------
 
     def train(self, camera_id, *, run_ids=(), boundaries_lux=None, activate=False,
-              method="", features=(), confidence=0.0, interval_scale="", timeout=None):
+              activate_if_better=False, method="", features=(), confidence=0.0,
+              interval_scale="", timeout=None):
         """Trains a new version on the camera's runs (or run_ids): pb.ModelVersion.
         boundaries_lux None: the camera's ranges ([] for one range). The first version
-        serves at once; later ones with activate=True or activate()."""
+        serves at once; later ones with activate=True, with activate_if_better=True when
+        it is no worse than production and answers all production answers (the answer's
+        .activation says whether and why), or activate(). Its .warnings name a
+        misconfigured camera (a marker side or focal length registered wrong)."""
         req = pb.TrainRequest(camera_id=camera_id, run_ids=run_ids, activate=activate,
-                              method=method, features=features, confidence=confidence,
+                              activate_if_better=activate_if_better, method=method,
+                              features=features, confidence=confidence,
                               interval_scale=interval_scale)
         if boundaries_lux is not None:
             req.boundaries.CopyFrom(pb.LightRanges(boundaries_lux=boundaries_lux))
