@@ -15,7 +15,7 @@ import socket
 import subprocess
 import time
 
-from server import ChildProcess, _die_with_parent
+from server import ChildProcess, spawn
 
 _ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CONFIG = os.path.join(_ROOT, "deploy", "haproxy.cfg")
@@ -75,10 +75,9 @@ class FrontProxy(ChildProcess):
         self._log = open(self.log_path, "wb")
         self.proc = None
         try:
-            self.proc = subprocess.Popen(
-                [HAPROXY, "-db", "-f", config], env=env, stdin=subprocess.DEVNULL,
-                stdout=self._log, stderr=self._log, preexec_fn=_die_with_parent,
-                close_fds=True)
+            self.proc = spawn([HAPROXY, "-db", "-f", config], env=env,
+                              stdin=subprocess.DEVNULL, stdout=self._log,
+                              stderr=self._log, close_fds=True)
             self._wait_until_listening(start_timeout_s)
         except BaseException:
             self.stop()

@@ -37,6 +37,21 @@ def _die_with_parent():
         os._exit(1)
 
 
+# setpriv (util-linux) asks for the signal in the child itself, so that the child is
+# started without preexec_fn: Python then uses vfork, which runs no fork handlers. A
+# fork() runs gRPC's, whose thread pool can abort the test process in the middle of it
+# ("thread_pool.cc: assertion failed: state_ == State::kRunning", grpc/grpc#31885).
+_SETPRIV = shutil.which("setpriv")
+
+
+def spawn(args, **kwargs):
+    """Starts `args` (subprocess.Popen's other arguments as given) so that it is killed
+    when the test process goes."""
+    if _SETPRIV:
+        return subprocess.Popen([_SETPRIV, "--pdeathsig", "KILL", "--", *args], **kwargs)
+    return subprocess.Popen(args, preexec_fn=_die_with_parent, **kwargs)
+
+
 @atexit.register
 def _kill_leftovers():
     for server in list(_running):
@@ -110,9 +125,8 @@ class LuxposeServer(ChildProcess):
         args.extend(extra_args)
         self._log = open(self.log_path, "wb")
         try:
-            self.proc = subprocess.Popen(
-                args, stdin=subprocess.DEVNULL, stdout=self._log, stderr=self._log,
-                preexec_fn=_die_with_parent, close_fds=True)
+            self.proc = spawn(args, stdin=subprocess.DEVNULL, stdout=self._log,
+                              stderr=self._log, close_fds=True)
             _running.add(self)
             self._wait_until_listening(start_timeout_s)
         except BaseException:
