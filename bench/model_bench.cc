@@ -101,8 +101,7 @@ void BM_CalibrateInterval(benchmark::State& state) {
   if (state.range(0) == 0) forced = ScaleKind::kConstant;
   for (auto _ : state) {
     IntervalCalibration cal =
-        Calibrate({run, pred, pred, split.fold, split.folds, Target::kZ}, 0.95,
-                  LightRanges(), forced);
+        Calibrate({run, pred, pred, split, Target::kZ}, 0.95, LightRanges(), forced);
     benchmark::DoNotOptimize(cal);
   }
   state.SetItemsProcessed(state.iterations() * run.size());

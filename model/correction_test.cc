@@ -17,6 +17,12 @@
 namespace luxpose {
 namespace {
 
+Refusal RefusalOf(Reason reason) {
+  Refusal r;
+  r.reason = reason;
+  return r;
+}
+
 using testdata::ActeckRun;
 using testdata::Boundaries;
 
@@ -151,8 +157,8 @@ TEST(RefusalTest, EachReasonHasItsCodeAndLabel) {
   EXPECT_NE(s.message().find("cannot give a 99.99% interval"), std::string::npos)
       << s.message();
   EXPECT_EQ(s.info()->Get("residuals_needed"), r.detail);
-  EXPECT_EQ(ToStatus({Reason::kNoModel}).code(), Code::kFailedPrecondition);
-  EXPECT_EQ(ToStatus({Reason::kNonFinite}).code(), Code::kOutOfRange);
+  EXPECT_EQ(ToStatus(RefusalOf(Reason::kNoModel)).code(), Code::kFailedPrecondition);
+  EXPECT_EQ(ToStatus(RefusalOf(Reason::kNonFinite)).code(), Code::kOutOfRange);
   EXPECT_FALSE(IsRefusal(NotFound("camera 'x' is not registered")));
   EXPECT_EQ(NotFound("camera 'x' is not registered").reason(), "NOT_FOUND");
   EXPECT_EQ(MetadataNumber(0.1), "0.1");
@@ -160,7 +166,7 @@ TEST(RefusalTest, EachReasonHasItsCodeAndLabel) {
 
 // A prefix keeps the reason and adds what the caller knows.
 TEST(RefusalTest, APrefixedRefusalKeepsItsReason) {
-  Status s = ToStatus({Reason::kNoModel}).Prefixed("measurement 3: ", "index", "3");
+  Status s = ToStatus(RefusalOf(Reason::kNoModel)).Prefixed("measurement 3: ", "index", "3");
   EXPECT_EQ(s.reason(), "NO_MODEL");
   EXPECT_EQ(s.info()->Get("index"), "3");
   EXPECT_EQ(s.message().rfind("measurement 3: ", 0), 0u);

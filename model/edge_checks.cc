@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "model/interval.h"
 #include "model/regression.h"
@@ -33,15 +35,19 @@ EdgeCheck HoldOutEdge(const EdgeCheckInput& in, const std::vector<size_t>& sorte
                       size_t n, Value value, const IntervalCalibration& interval,
                       double confidence) {
   EdgeCheck e;
-  const std::vector<size_t> rest(sorted.begin() + n, sorted.end());
+  // The rest summed in the rows' own order, as the samples lie in memory.
+  std::vector<char> held(in.samples.size());
+  for (size_t i = 0; i < n; ++i) held[sorted[i]] = 1;
+  const Sample& origin = in.samples[sorted[n]];
+  const Moments::Vector about = Moments::Origin(origin);
   Moments m;
-  const Sample& origin = in.samples[rest.front()];
-  for (size_t r : rest) m.Add(in.samples[r], origin);
+  for (size_t r : in.rows) {
+    if (!held[r]) m.Add(Moments::Row(in.samples[r], about));
+  }
   auto fit = SolveMoments(m, origin, in.min_samples, in.features);
   if (!fit.ok()) return e;
   e.held_out = n;
-  e.tested =
-      std::abs(value(in.samples[rest.front()]) - value(in.samples[sorted.front()]));
+  e.tested = std::abs(value(origin) - value(in.samples[sorted.front()]));
   for (size_t i = 0; i < n; ++i) {
     const Sample& s = in.samples[sorted[i]];
     const double z = fit->coef.Apply(s.measured);
@@ -76,10 +82,15 @@ Edges CheckEdges(const EdgeCheckInput& in, EdgeInput input,
   Edges out;
   if (in.rows.empty()) return out;
   const Value value = ValueOf(input);
-  std::vector<size_t> up = in.rows;
-  std::stable_sort(up.begin(), up.end(), [&](size_t a, size_t b) {
-    return value(in.samples[a]) < value(in.samples[b]);
-  });
+  // Sorted as (value, row) pairs: the values read once, in row order.
+  std::vector<std::pair<double, size_t>> keyed;
+  keyed.reserve(in.rows.size());
+  for (size_t r : in.rows) keyed.emplace_back(value(in.samples[r]), r);
+  std::stable_sort(keyed.begin(), keyed.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<size_t> up;
+  up.reserve(keyed.size());
+  for (const auto& [v, r] : keyed) up.push_back(r);
   const std::vector<size_t> down(up.rbegin(), up.rend());
   out.checked = true;
   out.low = CheckSide(in, up, value, -1, in.lo, interval, confidence);

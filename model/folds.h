@@ -28,10 +28,14 @@ struct PositionGroups {
 };
 PositionGroups GroupByPosition(const std::vector<Sample>& samples);
 
+// Whether the samples hold more than one true position (O(n), no grouping).
+bool HoldsSeveralPositions(const std::vector<Sample>& samples);
+
 struct FoldAssignment {
   std::vector<int> fold;  // of every row, in 0..folds - 1
   int folds = 0;
-  std::string scheme;  // "leave-one-stop-out" or "k-fold by stop"
+  std::string scheme;        // "leave-one-stop-out" or "k-fold by stop"
+  PositionGroups positions;  // of every row, grouped once for every later count
 };
 
 // Rows at one true position share a fold. Positions are numbered in order of first
@@ -43,7 +47,6 @@ FoldAssignment AssignFolds(const std::vector<Sample>& samples,
                            size_t max_leave_one_out_samples, int k_folds);
 
 // The positions with at least one row whose `pred` is not NaN.
-size_t StopsPredicted(const std::vector<Sample>& samples,
-                      const std::vector<double>& pred);
+size_t StopsPredicted(const PositionGroups& positions, const std::vector<double>& pred);
 
 }  // namespace luxpose

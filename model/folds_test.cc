@@ -47,8 +47,11 @@ TEST(FoldsTest, CountsThePositionsPredicted) {
   std::vector<Sample> samples = {At(0, 0, 300, 0), At(0, 0, 300, 0), At(0, 0, 400, 1),
                                  At(0, 0, 500, 2)};
   const double nan = std::nan("");
-  EXPECT_EQ(StopsPredicted(samples, {1, nan, nan, 2}), 2u);
-  EXPECT_EQ(StopsPredicted(samples, {nan, 1, 1, 1}), 3u);
+  const PositionGroups positions = GroupByPosition(samples);
+  EXPECT_EQ(StopsPredicted(positions, {1, nan, nan, 2}), 2u);
+  EXPECT_EQ(StopsPredicted(positions, {nan, 1, 1, 1}), 3u);
+  EXPECT_TRUE(HoldsSeveralPositions(samples));
+  EXPECT_FALSE(HoldsSeveralPositions({At(0, 0, 300, 0), At(0, 0, 300.2, 1)}));
 }
 
 }  // namespace

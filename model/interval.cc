@@ -71,7 +71,7 @@ std::vector<Held> HeldResiduals(const HeldOutSet& h) {
     if (!usable(i) || seen++ % every != 0) continue;
     const Sample& s = h.samples[i];
     all.push_back({std::abs(h.pred[i] - TruthOf(s, h.target)), h.depth[i], s.measured.lux,
-                   s.true_z_mm, h.fold[i]});
+                   s.true_z_mm, h.split.fold[i]});
   }
   return all;
 }
@@ -349,14 +349,14 @@ IntervalCalibration Calibrate(const HeldOutSet& h, double confidence,
   const std::vector<Held> held = HeldResiduals(h);
   cal.count = held.size();
   if (held.empty()) return cal;
-  cal.stops = StopsPredicted(h.samples, h.pred);
+  cal.stops = StopsPredicted(h.split.positions, h.pred);
   cal.required_coverage = RequiredCoverage(confidence, cal.stops);
   const double required_third = RequiredCoverage(confidence, (cal.stops + 2) / 3);
   const std::vector<Held> judged = Thinned(held, kMaxJudged);
   std::vector<std::vector<double>> widths, fold_scores;
   for (ScaleKind kind : kScaleKinds) {
-    widths.push_back(WidthsOf(kind, judged, h.folds, confidence));
-    fold_scores.push_back(FoldScores(judged, widths.back(), confidence, h.folds));
+    widths.push_back(WidthsOf(kind, judged, h.split.folds, confidence));
+    fold_scores.push_back(FoldScores(judged, widths.back(), confidence, h.split.folds));
     cal.scale_candidates.push_back(JudgeScale(kind, judged, widths.back(), confidence,
                                               cal.required_coverage, required_third));
   }

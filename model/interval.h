@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "model/folds.h"
 #include "model/light_ranges.h"
 #include "model/model_version.h"
 #include "model/regression.h"
@@ -23,13 +24,12 @@ inline constexpr double kDefaultConfidence = 0.95;
 
 // What an interval calibration judges: held-out predictions `pred` of `target` for the
 // samples (NaN where a row was not predicted), the held-out corrected z `depth` its
-// scale may follow (for z, pred itself), each row held out in fold `fold[row]`.
+// scale may follow (for z, pred itself), each row held out in fold `split.fold[row]`.
 struct HeldOutSet {
   const std::vector<Sample>& samples;
   const std::vector<double>& pred;
   const std::vector<double>& depth;
-  const std::vector<int>& fold;
-  int folds = 0;
+  const FoldAssignment& split;
   Target target = Target::kZ;
 };
 

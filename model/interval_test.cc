@@ -154,15 +154,14 @@ TEST(Intervals, AdaptiveWidthFollowsTheErrorWithDepth) {
 // Too few residuals, or a scale that cannot cover: the constant scale serves.
 TEST(Intervals, ConstantScaleServesWhenNoOtherIsValid) {
   std::vector<Sample> samples = ActeckRun();
-  std::vector<double> pred, fold;
-  std::vector<int> folds;
+  std::vector<double> pred;
   for (size_t i = 0; i < samples.size(); ++i) {
     // Errors that do not follow depth or light: alternating 1 and 9 mm.
     pred.push_back(samples[i].true_z_mm + (i % 2 ? 9 : 1));
-    folds.push_back(static_cast<int>(i));
   }
-  IntervalCalibration ic =
-      Calibrate({samples, pred, pred, folds, static_cast<int>(samples.size())}, 0.95);
+  const FoldAssignment split = AssignFolds(samples, 200, 20000, 10);  // one a stop
+  ASSERT_EQ(split.folds, static_cast<int>(samples.size()));
+  IntervalCalibration ic = Calibrate({samples, pred, pred, split}, 0.95);
   EXPECT_EQ(ic.scale.kind, ScaleKind::kConstant);
   EXPECT_TRUE(ic.scale_candidates[0].chosen);
   EXPECT_DOUBLE_EQ(IntervalHalfWidth(ic, 0.95), 9);

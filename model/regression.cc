@@ -199,7 +199,8 @@ Result<LinearFit> FitLinear(const std::vector<Sample>& samples,
                             const std::vector<size_t>& rows, size_t min_samples) {
   Moments moments;
   const Sample& origin = rows.empty() ? Sample{} : samples[rows[0]];
-  for (size_t r : rows) moments.Add(samples[r], origin);
+  const Moments::Vector about = Moments::Origin(origin);
+  for (size_t r : rows) moments.Add(Moments::Row(samples[r], about));
   LUXPOSE_ASSIGN_OR_RETURN(auto solved, SolveMoments(moments, origin, min_samples));
   LinearFit fit;
   fit.coef = solved.coef;

@@ -141,7 +141,6 @@ class Moments {
   static Vector Origin(const Sample& origin);
 
   void Add(const Vector& row) { sums_.selfadjointView<Eigen::Upper>().rankUpdate(row); }
-  void Add(const Sample& s, const Sample& origin) { Add(Row(s, Origin(origin))); }
   Moments& operator+=(const Moments& o) {
     sums_ += o.sums_;
     return *this;

@@ -46,7 +46,7 @@ Status CheckInputs(const std::vector<Sample>& samples, const TrainOptions& optio
   }
   if (samples.empty()) return FailedPrecondition("cannot train on no samples");
   // Held-out error holds out one true position at a time (model/folds.h).
-  if (GroupByPosition(samples).count < 2) {
+  if (!HoldsSeveralPositions(samples)) {
     return FailedPrecondition(
         "the samples hold one true position; held-out error needs at least two: add "
         "stops at other positions");
@@ -342,9 +342,10 @@ Candidate JudgeCandidate(const Training& t, size_t mi, size_t fs, const RangeCon
   }
   cand.nested = Chooses(m) ? FiguresOf(t.samples, nested.of_candidate[mi][fs], Target::kZ)
                            : cand.holdout;
-  cand.stops = StopsPredicted(t.samples, Chooses(m) ? nested.of_candidate[mi][fs]
-                                         : t.feature_count() == 1 ? nested.of_method[mi]
-                                                                  : held);
+  cand.stops =
+      StopsPredicted(t.split.positions, Chooses(m) ? nested.of_candidate[mi][fs]
+                                        : t.feature_count() == 1 ? nested.of_method[mi]
+                                                                 : held);
   return cand;
 }
 
@@ -375,7 +376,7 @@ MethodPick JudgeMethod(const Training& t, size_t mi, NestedPredictions& nested,
   MethodSummary summary;
   summary.method = t.methods[mi];
   summary.nested = FiguresOf(t.samples, pred, Target::kZ);
-  summary.stops = StopsPredicted(t.samples, pred);
+  summary.stops = StopsPredicted(t.split.positions, pred);
   MethodPick out;
   if (!configs[pick].starts.empty()) {
     model.candidates[first + pick].chosen = true;
@@ -564,9 +565,8 @@ void JudgeServed(const Training& t, const MethodPick& pick, size_t served,
   // serves.
   const LightRanges& ranges =
       model.light_ranges.count() > 1 ? model.light_ranges : t.options.light_ranges;
-  model.interval = Calibrate(
-      {t.samples, nested_pred, nested_pred, t.split.fold, t.split.folds, Target::kZ},
-      t.options.confidence, ranges, t.options.interval_scale);
+  model.interval = Calibrate({t.samples, nested_pred, nested_pred, t.split, Target::kZ},
+                             t.options.confidence, ranges, t.options.interval_scale);
 }
 
 // Stage: how far beyond its trained light and depth each served range answers, by
@@ -650,8 +650,8 @@ void FitLateralAxis(const Training& t, const RangeConfig& cfg, Target target,
   lat.holdout = FiguresOf(t.samples, held, target);
   if (lat.corrected) {
     lat.interval =
-        Calibrate({t.samples, held, depth, t.split.fold, t.split.folds, target},
-                  t.options.confidence, model.light_ranges, t.options.interval_scale);
+        Calibrate({t.samples, held, depth, t.split, target}, t.options.confidence,
+                  model.light_ranges, t.options.interval_scale);
   }
   lat.note = std::string("true ") + axis + " spans " + Mm(hi - lo) + ": " + axis +
              " corrected in " + std::to_string(fitted) + " of " +
