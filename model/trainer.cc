@@ -132,8 +132,8 @@ std::vector<double> CandidateCuts(const std::vector<Sample>& samples, size_t max
 // What the stages of one training share: the folds, the methods and feature sets to
 // try, and the binned sets every fit sums over. Built once; the stages only read it,
 // except SearchOnAllData, which fills in base_errors.
-struct Training {
-  Training(const std::vector<Sample>& samples, const TrainOptions& options)
+struct TrainingState {
+  TrainingState(const std::vector<Sample>& samples, const TrainOptions& options)
       : samples(samples),
         options(options),
         min_samples(options.min_samples_per_range),
@@ -165,8 +165,8 @@ struct Training {
                          CandidateCuts(samples, options.max_cuts), stride);
     searched = searching ? &*search_set : &fixed_set;
   }
-  Training(const Training&) = delete;
-  Training& operator=(const Training&) = delete;
+  TrainingState(const TrainingState&) = delete;
+  TrainingState& operator=(const TrainingState&) = delete;
 
   size_t feature_count() const { return feature_sets.size(); }
 
@@ -190,10 +190,10 @@ struct Training {
 };
 
 // The published simple regression, on the search's bins.
-RangeConfig Baseline(const Training& t) { return {t.searched, {0}, FeatureSet()}; }
+RangeConfig Baseline(const TrainingState& t) { return {t.searched, {0}, FeatureSet()}; }
 
 // Stage: the baseline, the published simple regression, in-sample and held out.
-Status FitBaseline(const Training& t, ModelVersion& model) {
+Status FitBaseline(const TrainingState& t, ModelVersion& model) {
   Moments all = t.searched->Sum(0, t.searched->bins());
   auto simple = SolveMoments(all, t.samples.front(), t.min_samples);
   if (!simple.ok()) {
@@ -212,7 +212,7 @@ Status FitBaseline(const Training& t, ModelVersion& model) {
 
 // Stage: the segment errors of the search on all the data, per feature set: a fold's
 // search refits only the segments the fold has rows in.
-void SearchOnAllData(Training& t) {
+void SearchOnAllData(TrainingState& t) {
   if (!t.searching) return;
   for (size_t fs = 0; fs < t.feature_count(); ++fs)
     t.base_errors[fs] =
@@ -221,7 +221,7 @@ void SearchOnAllData(Training& t) {
 
 // `c` with the shrink strength of lowest held-out MAE without fold `skip` (-1: none),
 // over every stride-th row, a tie to the weaker; that MAE into `found` when not null.
-RangeConfig Shrunk(const Training& t, RangeConfig c, int skip, Partition* found) {
+RangeConfig Shrunk(const TrainingState& t, RangeConfig c, int skip, Partition* found) {
   const PerStrength mae =
       ShrunkHeldOutMaes(c, t.rows_of_fold, skip, t.min_samples, t.stride);
   const size_t best =
@@ -237,7 +237,8 @@ RangeConfig Shrunk(const Training& t, RangeConfig c, int skip, Partition* found)
 // The config of method m with feature set fs, with fold `skip` left out of the search
 // (-1: none); the partition the search found (fixed-shrunk: the held-out MAE of the
 // strength it chose) into `found` when not null.
-RangeConfig ConfigOf(const Training& t, Method m, size_t fs, int skip, Partition* found) {
+RangeConfig ConfigOf(const TrainingState& t, Method m, size_t fs, int skip,
+                     Partition* found) {
   FeatureSet f = t.feature_sets[fs];
   if (m == Method::kSimple) return RangeConfig{t.searched, {0}, f};
   if (m == Method::kFixed) return EveryBin(t.fixed_set, f);
@@ -256,8 +257,8 @@ RangeConfig ConfigOf(const Training& t, Method m, size_t fs, int skip, Partition
 }
 
 // The held-out MAE that chooses between feature sets without fold `skip`.
-double InnerMae(const Training& t, Method m, const RangeConfig& c, const Partition& p,
-                int skip) {
+double InnerMae(const TrainingState& t, Method m, const RangeConfig& c,
+                const Partition& p, int skip) {
   if (Chooses(m)) return p.found ? p.holdout_mae : kInf;
   return MaeOf(HeldOutOf(c, Target::kZ, skip, t.min_samples, true, nullptr));
 }
@@ -275,7 +276,7 @@ struct NestedPredictions {
 
 // Fold o under method mi: every feature set's config without the fold, the one chosen
 // without it predicting the fold.
-void NestedFold(const Training& t, size_t mi, int o, NestedPredictions& nested) {
+void NestedFold(const TrainingState& t, size_t mi, int o, NestedPredictions& nested) {
   const Method m = t.methods[mi];
   std::vector<RangeConfig> configs;
   std::vector<double> mae;
@@ -296,7 +297,7 @@ void NestedFold(const Training& t, size_t mi, int o, NestedPredictions& nested) 
 
 // Stage: nested cross-validation. In every outer fold the search and the feature choice
 // are redone without it, then the fold is predicted.
-NestedPredictions NestedSearch(const Training& t) {
+NestedPredictions NestedSearch(const TrainingState& t) {
   const size_t n = t.samples.size();
   NestedPredictions nested;
   nested.of_method.assign(t.methods.size(),
@@ -320,8 +321,8 @@ NestedPredictions NestedSearch(const Training& t) {
 // The candidate of method mi with feature set fs and config c on all the data: judged
 // in-sample, held out and nested. Where the method chooses nothing its held-out
 // predictions are its nested ones, into nested.of_method[mi].
-Candidate JudgeCandidate(const Training& t, size_t mi, size_t fs, const RangeConfig& c,
-                         NestedPredictions& nested) {
+Candidate JudgeCandidate(const TrainingState& t, size_t mi, size_t fs,
+                         const RangeConfig& c, NestedPredictions& nested) {
   const Method m = t.methods[mi];
   Candidate cand;
   cand.method = m;
@@ -357,7 +358,7 @@ struct MethodPick {
 
 // Method mi's candidates (one per feature set) into model.candidates, the one it
 // picks by held-out MAE, and its summary into model.methods.
-MethodPick JudgeMethod(const Training& t, size_t mi, NestedPredictions& nested,
+MethodPick JudgeMethod(const TrainingState& t, size_t mi, NestedPredictions& nested,
                        ModelVersion& model) {
   std::vector<double> holdout_mae;
   const size_t first = model.candidates.size();
@@ -390,7 +391,7 @@ MethodPick JudgeMethod(const Training& t, size_t mi, NestedPredictions& nested,
 }
 
 // Stage: every candidate on all the data, and what each method picks.
-std::vector<MethodPick> JudgeCandidates(const Training& t, NestedPredictions& nested,
+std::vector<MethodPick> JudgeCandidates(const TrainingState& t, NestedPredictions& nested,
                                         ModelVersion& model) {
   std::vector<MethodPick> picks;
   for (size_t mi = 0; mi < t.methods.size(); ++mi)
@@ -406,7 +407,7 @@ std::string StopName(const Sample& s, size_t row) {
 // Why method mi, judged on fewer stops than the most any method was judged on, is not
 // compared: the first stop it could not predict, and the light range of its config on
 // all the data that stop falls into, with the samples that range keeps without it.
-std::string NotComparedReason(const Training& t, const MethodPick& pick,
+std::string NotComparedReason(const TrainingState& t, const MethodPick& pick,
                               const std::vector<double>& pred, size_t stops,
                               size_t most) {
   std::string out = "judged on " + std::to_string(stops) + " of the " +
@@ -440,7 +441,7 @@ std::string NotComparedReason(const Training& t, const MethodPick& pick,
 // simpler, among the methods judged on every stop any method was judged on (a method
 // whose ranges cannot be refitted without some stops is not compared on the easier
 // rest); when none could be judged (too few stops), the simplest that can be fitted.
-Result<size_t> ChooseServed(const Training& t, const std::vector<MethodPick>& picks,
+Result<size_t> ChooseServed(const TrainingState& t, const std::vector<MethodPick>& picks,
                             const std::vector<std::vector<double>>& nested_of,
                             ModelVersion& model) {
   size_t judged = 0;
@@ -483,7 +484,8 @@ Result<size_t> ChooseServed(const Training& t, const std::vector<MethodPick>& pi
 
 // Stage: the served fits on all the data, with the reason of every range that could
 // not be fitted.
-Status FitServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion& model) {
+Status FitServedRanges(const TrainingState& t, const RangeConfig& cfg,
+                       ModelVersion& model) {
   std::string reasons;
   bool any_range = false;
   // A shrunk config's fits: SolveMoments below decides which ranges can be fitted.
@@ -522,7 +524,8 @@ Status FitServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion& 
 
 // Stage: the spans and in-sample figures of every served range, and the in-sample
 // figures of the raw tracker and of the served correction.
-void FigureServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion& model) {
+void FigureServedRanges(const TrainingState& t, const RangeConfig& cfg,
+                        ModelVersion& model) {
   std::vector<Span> spans(model.ranges.size(), Span::Empty());
   std::vector<FigureSums> range_sums(model.ranges.size());
   FigureSums raw_sums, served_sums;
@@ -556,7 +559,7 @@ void FigureServedRanges(const Training& t, const RangeConfig& cfg, ModelVersion&
 
 // Stage: the held-out figures of the served method, and the intervals calibrated on
 // its nested residuals.
-void JudgeServed(const Training& t, const MethodPick& pick, size_t served,
+void JudgeServed(const TrainingState& t, const MethodPick& pick, size_t served,
                  const std::vector<double>& nested_pred, ModelVersion& model) {
   model.holdout.raw = model.raw;  // the raw tracker fits nothing: held out, the same
   model.holdout.ranged = model.candidates[pick.candidate].holdout;
@@ -572,7 +575,8 @@ void JudgeServed(const Training& t, const MethodPick& pick, size_t served,
 // Stage: how far beyond its trained light and depth each served range answers, by
 // holding out its lowest and highest stops in each (see model/edge_checks.h). A
 // fallback range borrows the one-range fit and answers its own trained span only.
-void CheckServedEdges(const Training& t, const RangeConfig& cfg, ModelVersion& model) {
+void CheckServedEdges(const TrainingState& t, const RangeConfig& cfg,
+                      ModelVersion& model) {
   std::vector<std::vector<size_t>> rows(model.ranges.size());
   for (size_t i = 0; i < t.samples.size(); ++i)
     rows[cfg.SegmentOf(t.samples[i].measured.lux)].push_back(i);
@@ -589,7 +593,7 @@ void CheckServedEdges(const Training& t, const RangeConfig& cfg, ModelVersion& m
 }
 
 // Stage: the predictions of every sample for the calibration report.
-void FillTrace(const Training& t, const RangeConfig& cfg,
+void FillTrace(const TrainingState& t, const RangeConfig& cfg,
                const std::vector<double>& served_holdout, TrainingTrace& trace) {
   const RangeConfig baseline = Baseline(t);
   const RangeConfig ranged = EveryBin(t.fixed_set, FeatureSet());
@@ -618,7 +622,7 @@ std::string Mm(double v) {
 // x or y (target `t`) corrected with the served ranges and features, when the runs
 // moved the marker along it by more than options.lateral_min_span_mm; its interval
 // calibrated on its held-out residuals, its scale following the nested z `depth`.
-void FitLateralAxis(const Training& t, const RangeConfig& cfg, Target target,
+void FitLateralAxis(const TrainingState& t, const RangeConfig& cfg, Target target,
                     const std::vector<double>& depth, ModelVersion& model) {
   Lateral& lat = target == Target::kX ? model.lateral_x : model.lateral_y;
   const char* axis = target == Target::kX ? "x" : "y";
@@ -660,7 +664,7 @@ void FitLateralAxis(const Training& t, const RangeConfig& cfg, Target target,
 
 // Stage: x and y, corrected with the same ranges and features where the runs moved
 // them, with intervals whose scale follows the nested z `depth`.
-void FitLateral(const Training& t, const RangeConfig& cfg,
+void FitLateral(const TrainingState& t, const RangeConfig& cfg,
                 const std::vector<double>& depth, ModelVersion& model) {
   for (Target target : {Target::kX, Target::kY})
     FitLateralAxis(t, cfg, target, depth, model);
@@ -671,7 +675,7 @@ void FitLateral(const Training& t, const RangeConfig& cfg,
 Result<ModelVersion> TrainModel(const std::vector<Sample>& samples,
                                 const TrainOptions& options, TrainingTrace* trace) {
   LUXPOSE_RETURN_IF_ERROR(CheckInputs(samples, options));
-  Training t(samples, options);
+  TrainingState t(samples, options);
   ModelVersion model;
   model.sample_count = samples.size();
   model.holdout.folds = t.split.folds;

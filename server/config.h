@@ -14,7 +14,8 @@ struct ServerConfig {
   // When set, the bound port is written to this file once the server accepts calls.
   std::string port_file;
   std::string log_level = "info";
-  // Token hashes and roles (see server/auth.h); empty: open, allowed on loopback only.
+  // Token hashes and roles (see server/grpc/auth.h); empty: open, allowed on loopback
+  // only.
   std::string tokens_file;
   // Allow an open server on an address other than loopback.
   bool insecure = false;

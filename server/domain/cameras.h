@@ -21,7 +21,7 @@ namespace luxpose::server {
 // What a run upload may hold: the server's limits.
 struct UploadLimits {
   // A run with more samples is refused with RESOURCE_EXHAUSTED.
-  size_t max_samples_per_run = 10'000'000;
+  size_t max_samples_per_run = kDefaultMaxSamplesPerRun;
   // How many offending samples a rejected upload lists.
   size_t max_listed_errors = 20;
 };

@@ -28,7 +28,8 @@ Result<std::unique_ptr<Engine>> Engine::Open(const EngineOptions& options,
   engine->cameras_.ReportStoredCounts();
   if (storage::Database::IsPostgresUrl(options.db_path)) {
     engine->replicas_ = std::make_unique<ReplicaSource>(
-        options.db_path, *engine->store_, engine->versions_, engine->extrinsics_);
+        options.db_path, *engine->store_, engine->versions_, engine->extrinsics_,
+        engine->observer_);
   }
   return engine;
 }

@@ -33,7 +33,7 @@ namespace luxpose::server {
 struct EngineOptions {
   std::string db_path = "luxpose.db";
   // A run with more samples is refused with RESOURCE_EXHAUSTED.
-  size_t max_samples_per_run = 10'000'000;
+  size_t max_samples_per_run = kDefaultMaxSamplesPerRun;
   // How many offending samples a rejected upload lists.
   size_t max_listed_errors = 20;
   // Recorded in every model version trained here.

@@ -20,10 +20,22 @@ bool ModelEvents::Subscription::closed() const {
   return closed_ && queue_.empty();
 }
 
+void ModelEvents::Subscription::Push(const ModelEvent& event) {
+  std::lock_guard lock(mu_);
+  queue_.push_back(event);
+  cv_.notify_one();
+}
+
+void ModelEvents::Subscription::Close() {
+  std::lock_guard lock(mu_);
+  closed_ = true;
+  cv_.notify_all();
+}
+
 std::shared_ptr<ModelEvents::Subscription> ModelEvents::Subscribe() {
   auto sub = std::make_shared<Subscription>();
   std::lock_guard lock(mu_);
-  sub->closed_ = closed_;
+  if (closed_) sub->Close();
   subscribers_.push_back(sub);
   return sub;
 }
@@ -35,11 +47,7 @@ void ModelEvents::Publish(ModelEvent event) {
   std::lock_guard lock(mu_);
   std::erase_if(subscribers_, [](const auto& w) { return w.expired(); });
   for (const auto& weak : subscribers_) {
-    if (auto sub = weak.lock()) {
-      std::lock_guard sub_lock(sub->mu_);
-      sub->queue_.push_back(event);
-      sub->cv_.notify_one();
-    }
+    if (auto sub = weak.lock()) sub->Push(event);
   }
 }
 
@@ -47,11 +55,7 @@ void ModelEvents::Close() {
   std::lock_guard lock(mu_);
   closed_ = true;
   for (const auto& weak : subscribers_) {
-    if (auto sub = weak.lock()) {
-      std::lock_guard sub_lock(sub->mu_);
-      sub->closed_ = true;
-      sub->cv_.notify_all();
-    }
+    if (auto sub = weak.lock()) sub->Close();
   }
 }
 

@@ -19,14 +19,18 @@ namespace luxpose::server {
 
 class ModelEvents {
  public:
+  // One subscriber's queue: ModelEvents pushes and closes it, the stream reads it.
   class Subscription {
    public:
     // The next event within `wait`; false on timeout or once closed (see closed()).
     bool Next(ModelEvent* event, std::chrono::milliseconds wait);
+    // Closed and drained.
     bool closed() const;
+    void Push(const ModelEvent& event);
+    // Ends the subscription: Next returns what is queued, then false at once.
+    void Close();
 
    private:
-    friend class ModelEvents;
     mutable std::mutex mu_;
     std::condition_variable cv_;
     std::deque<ModelEvent> queue_;

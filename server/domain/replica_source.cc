@@ -10,11 +10,13 @@
 namespace luxpose::server {
 
 ReplicaSource::ReplicaSource(std::string db_url, storage::Store& store,
-                             VersionManager& versions, ExtrinsicsManager& extrinsics)
+                             VersionManager& versions, ExtrinsicsManager& extrinsics,
+                             EngineObserver& observer)
     : db_url_(std::move(db_url)),
       store_(store),
       versions_(versions),
-      extrinsics_(extrinsics) {
+      extrinsics_(extrinsics),
+      observer_(observer) {
   follower_ = std::thread([this] { Follow(); });
 }
 
@@ -32,7 +34,7 @@ void ReplicaSource::Follow() {
       auto opened = storage::ChangeFeed::Open(db_url_);
       if (!opened.ok()) {
         if (!warned) spdlog::warn("{}; retrying", opened.status().message());
-        if (!warned) versions_.observer_.OnReplicaFeed(false);
+        if (!warned) observer_.OnReplicaFeed(false);
         warned = true;
         for (int i = 0; i < 5 && !stopping_; ++i) std::this_thread::sleep_for(100ms);
         continue;
@@ -42,12 +44,12 @@ void ReplicaSource::Follow() {
       // Notifications sent while not listening are lost: take everything from the store.
       if (Status s = SyncAll(); !s.ok()) spdlog::warn("resync: {}", s.ToString());
       spdlog::info("following the model changes of other servers");
-      versions_.observer_.OnReplicaFeed(true);
+      observer_.OnReplicaFeed(true);
     }
     auto cameras = feed->Wait(200ms);
     if (!cameras.ok()) {
       spdlog::warn("{}; reconnecting", cameras.status().message());
-      versions_.observer_.OnReplicaFeed(false);
+      observer_.OnReplicaFeed(false);
       feed.reset();
       continue;
     }
@@ -61,52 +63,8 @@ void ReplicaSource::Follow() {
 }
 
 Status ReplicaSource::SyncCamera(const std::string& camera_id) {
-  std::lock_guard lock(versions_.mu_);
-  auto camera = store_.GetCamera(camera_id);
-  if (!camera.ok()) {
-    if (camera.status().code() != Code::kNotFound) return camera.status();
-    if (!versions_.models_.Aliases(camera_id).empty() ||
-        versions_.versions_.count(camera_id)) {
-      versions_.Forget(camera_id);
-    }
-    return Status::Ok();
-  }
-  LUXPOSE_RETURN_IF_ERROR(SyncVersions(camera_id));
-  LUXPOSE_RETURN_IF_ERROR(SyncAliases(camera_id));
-  return extrinsics_.Sync(camera_id);
-}
-
-Status ReplicaSource::SyncVersions(const std::string& camera_id) {
-  LUXPOSE_ASSIGN_OR_RETURN(auto numbers, store_.ListVersionNumbers(camera_id));
-  std::set<int64_t> now;
-  for (const auto& n : numbers) now.insert(n.second);
-  std::set<int64_t>& known = versions_.versions_[camera_id];
-  for (int64_t v : now) {
-    if (!known.count(v))
-      versions_.events_.Publish({ModelEvent::kVersionCreated, camera_id, "", v, 0, 0});
-  }
-  for (int64_t v : known) {
-    if (now.count(v)) continue;
-    versions_.models_.Unload(camera_id, v);
-    versions_.events_.Publish({ModelEvent::kVersionDeleted, camera_id, "", v, 0, 0});
-    versions_.observer_.OnVersionDeleted(camera_id, v);
-  }
-  known = std::move(now);
-  return Status::Ok();
-}
-
-Status ReplicaSource::SyncAliases(const std::string& camera_id) {
-  LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.ListAliases(camera_id));
-  std::map<std::string, int64_t> memory = versions_.models_.Aliases(camera_id);
-  for (const AliasMove& a : stored) {
-    auto it = memory.find(a.alias);
-    if (it != memory.end() && it->second == a.version) continue;
-    LUXPOSE_ASSIGN_OR_RETURN(auto model, versions_.Load(camera_id, a.version));
-    if (it == memory.end()) versions_.observer_.OnVersion(*model);
-    LUXPOSE_RETURN_IF_ERROR(versions_.PublishAlias(
-        {camera_id, a.alias, a.version, it == memory.end() ? 0 : it->second}));
-  }
-  return Status::Ok();
+  LUXPOSE_ASSIGN_OR_RETURN(bool stored, versions_.Sync(camera_id));
+  return stored ? extrinsics_.Sync(camera_id) : Status::Ok();
 }
 
 Status ReplicaSource::SyncAll() {

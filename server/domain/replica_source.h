@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "common/status.h"
+#include "server/domain/engine_observer.h"
 #include "server/domain/extrinsics_manager.h"
 #include "server/domain/version_manager.h"
 #include "storage/store.h"
@@ -20,10 +21,10 @@ namespace luxpose::server {
 
 class ReplicaSource {
  public:
-  // Follows the database at `db_url`; `store`, `versions` and `extrinsics` must outlive
-  // the source.
+  // Follows the database at `db_url`; `store`, `versions`, `extrinsics` and `observer`
+  // (told whether the feed is connected) must outlive the source.
   ReplicaSource(std::string db_url, storage::Store& store, VersionManager& versions,
-                ExtrinsicsManager& extrinsics);
+                ExtrinsicsManager& extrinsics, EngineObserver& observer);
   ~ReplicaSource();
   ReplicaSource(const ReplicaSource&) = delete;
   ReplicaSource& operator=(const ReplicaSource&) = delete;
@@ -37,15 +38,12 @@ class ReplicaSource {
 
  private:
   void Follow();
-  // Versions made or deleted elsewhere, before the alias moves that may follow them.
-  // Called with the manager's lock held.
-  Status SyncVersions(const std::string& camera_id);
-  Status SyncAliases(const std::string& camera_id);
 
   const std::string db_url_;
   storage::Store& store_;
   VersionManager& versions_;
   ExtrinsicsManager& extrinsics_;
+  EngineObserver& observer_;
   std::atomic<bool> stopping_{false};
   std::thread follower_;
 };

@@ -26,10 +26,14 @@
 
 namespace luxpose::server {
 
+// The most samples a run may hold unless the server is told otherwise
+// (--max-samples-per-run): the one place this default is written.
+inline constexpr size_t kDefaultMaxSamplesPerRun = 10'000'000;
+
 // What an upload may hold and tell, and whom it tells once its run is stored.
 struct UploadPolicy {
   // A run with more samples is refused with RESOURCE_EXHAUSTED.
-  size_t max_samples = 10'000'000;
+  size_t max_samples = kDefaultMaxSamplesPerRun;
   // How many offending samples a rejected upload lists.
   size_t max_listed_errors = 20;
   bool skip_invalid = false;

@@ -141,6 +141,54 @@ Result<CameraDeletion> VersionManager::DeleteCamera(const std::string& camera_id
   return deleted;
 }
 
+Result<bool> VersionManager::Sync(const std::string& camera_id) {
+  std::lock_guard lock(mu_);
+  auto camera = store_.GetCamera(camera_id);
+  if (!camera.ok()) {
+    if (camera.status().code() != Code::kNotFound) return camera.status();
+    if (!models_.Aliases(camera_id).empty() || versions_.count(camera_id)) {
+      Forget(camera_id);
+    }
+    return false;
+  }
+  LUXPOSE_RETURN_IF_ERROR(SyncVersions(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(SyncAliases(camera_id));
+  return true;
+}
+
+Status VersionManager::SyncVersions(const std::string& camera_id) {
+  LUXPOSE_ASSIGN_OR_RETURN(auto numbers, store_.ListVersionNumbers(camera_id));
+  std::set<int64_t> now;
+  for (const auto& n : numbers) now.insert(n.second);
+  std::set<int64_t>& known = versions_[camera_id];
+  for (int64_t v : now) {
+    if (!known.count(v))
+      events_.Publish({ModelEvent::kVersionCreated, camera_id, "", v, 0, 0});
+  }
+  for (int64_t v : known) {
+    if (now.count(v)) continue;
+    models_.Unload(camera_id, v);
+    events_.Publish({ModelEvent::kVersionDeleted, camera_id, "", v, 0, 0});
+    observer_.OnVersionDeleted(camera_id, v);
+  }
+  known = std::move(now);
+  return Status::Ok();
+}
+
+Status VersionManager::SyncAliases(const std::string& camera_id) {
+  LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.ListAliases(camera_id));
+  std::map<std::string, int64_t> memory = models_.Aliases(camera_id);
+  for (const AliasMove& a : stored) {
+    auto it = memory.find(a.alias);
+    if (it != memory.end() && it->second == a.version) continue;
+    LUXPOSE_ASSIGN_OR_RETURN(auto model, Load(camera_id, a.version));
+    if (it == memory.end()) observer_.OnVersion(*model);
+    LUXPOSE_RETURN_IF_ERROR(PublishAlias(
+        {camera_id, a.alias, a.version, it == memory.end() ? 0 : it->second}));
+  }
+  return Status::Ok();
+}
+
 void VersionManager::Forget(const std::string& camera_id) {
   models_.Forget(camera_id);
   versions_.erase(camera_id);

@@ -69,16 +69,23 @@ class VersionManager {
   // Deletes the camera with its runs and versions from the store, then forgets it.
   Result<CameraDeletion> DeleteCamera(const std::string& camera_id);
 
+  // Brings memory to what the store holds for the camera, as other servers left it:
+  // versions made or deleted there, then the alias moves that may follow them, each
+  // published as if made here. A camera deleted there is forgotten. Returns whether
+  // the camera is still stored. Serialized with the alias moves made here.
+  Result<bool> Sync(const std::string& camera_id);
+
   ModelEvents& events() { return events_; }
 
  private:
-  friend class ReplicaSource;  // syncs memory with the store under mu_
-
   // After an alias moved in the store: the same in memory, then events and metrics.
   // Called with mu_ held.
   Status PublishAlias(const AliasMove& move);
   // Drops the camera from memory and says so; called with mu_ held.
   void Forget(const std::string& camera_id);
+  // Sync's stages, called with mu_ held.
+  Status SyncVersions(const std::string& camera_id);
+  Status SyncAliases(const std::string& camera_id);
   // Logs and reports a quarantined version the first time this server meets it.
   void NoteQuarantine(const ModelVersion& m);
 
