@@ -29,6 +29,7 @@
 #include "bench/synthetic.h"
 #include "client/client.h"
 #include "formats/run_csv.h"
+#include "luxpose/v1/diagnostics_service.grpc.pb.h"
 #include "model/median.h"
 
 namespace luxpose::bench {

@@ -14,7 +14,19 @@
 
 #include "common/status.h"
 #include "formats/frame_manifest.h"
-#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "luxpose/v1/calibration_service.grpc.pb.h"
+#include "luxpose/v1/camera.pb.h"
+#include "luxpose/v1/detection.pb.h"
+#include "luxpose/v1/extrinsics.pb.h"
+#include "luxpose/v1/model_management.pb.h"
+#include "luxpose/v1/model_report.pb.h"
+#include "luxpose/v1/model_service.grpc.pb.h"
+#include "luxpose/v1/model_version.pb.h"
+#include "luxpose/v1/monitoring.pb.h"
+#include "luxpose/v1/monitoring_service.grpc.pb.h"
+#include "luxpose/v1/prediction.pb.h"
+#include "luxpose/v1/prediction_service.grpc.pb.h"
+#include "luxpose/v1/run.pb.h"
 #include "model/sample.h"
 
 namespace luxpose {

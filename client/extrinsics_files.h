@@ -5,7 +5,7 @@
 #include <string>
 
 #include "common/status.h"
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/extrinsics.pb.h"
 
 namespace luxpose {
 

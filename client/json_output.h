@@ -4,7 +4,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/camera.pb.h"
+#include "luxpose/v1/detection.pb.h"
+#include "luxpose/v1/extrinsics.pb.h"
+#include "luxpose/v1/model_management.pb.h"
+#include "luxpose/v1/model_version.pb.h"
+#include "luxpose/v1/monitoring.pb.h"
+#include "luxpose/v1/prediction.pb.h"
+#include "luxpose/v1/run.pb.h"
 
 namespace luxpose {
 

@@ -3,7 +3,7 @@
 // whose edge held.
 #pragma once
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/model_version.pb.h"
 
 namespace luxpose {
 

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "luxpose/v1/model_report.pb.h"
 
 namespace luxpose {
 

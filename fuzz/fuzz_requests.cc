@@ -5,7 +5,9 @@
 #include <cstdint>
 #include <string>
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/camera.pb.h"
+#include "luxpose/v1/prediction.pb.h"
+#include "luxpose/v1/run.pb.h"
 #include "model/camera.h"
 #include "model/correction.h"
 #include "model/trainer.h"

@@ -1,17 +1,35 @@
-# Generated code lives in the build folder only.
-set(PROTO_SRC ${CMAKE_CURRENT_SOURCE_DIR}/luxpose/v1/luxpose.proto)
+# The v1 contract, one file per concept and one per service (proto/README.md). Generated
+# code lives in the build folder only.
+set(LUXPOSE_PROTO_NAMES
+    camera run detection extrinsics model_version model_management model_report
+    prediction monitoring calibration_service model_service prediction_service
+    diagnostics_service monitoring_service)
+set(LUXPOSE_PROTO_NAMES ${LUXPOSE_PROTO_NAMES} CACHE INTERNAL "")
 set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR})
-set(GEN_FILES
-    ${GEN_DIR}/luxpose/v1/luxpose.pb.cc ${GEN_DIR}/luxpose/v1/luxpose.pb.h
-    ${GEN_DIR}/luxpose/v1/luxpose.grpc.pb.cc ${GEN_DIR}/luxpose/v1/luxpose.grpc.pb.h)
 get_target_property(GRPC_CPP_PLUGIN gRPC::grpc_cpp_plugin LOCATION)
-
-add_custom_command(
-  OUTPUT ${GEN_FILES}
-  COMMAND protobuf::protoc ARGS --proto_path=${CMAKE_CURRENT_SOURCE_DIR} --cpp_out=${GEN_DIR}
-          --grpc_out=${GEN_DIR} --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN} ${PROTO_SRC}
-  DEPENDS ${PROTO_SRC}
-  COMMENT "protoc luxpose/v1/luxpose.proto")
+set(PROTO_SRC)
+foreach(name ${LUXPOSE_PROTO_NAMES})
+  list(APPEND PROTO_SRC ${CMAKE_CURRENT_SOURCE_DIR}/luxpose/v1/${name}.proto)
+endforeach()
+set(GEN_FILES)
+foreach(name ${LUXPOSE_PROTO_NAMES})
+  set(out ${GEN_DIR}/luxpose/v1/${name}.pb.cc ${GEN_DIR}/luxpose/v1/${name}.pb.h)
+  set(grpc_args)
+  if(name MATCHES "_service$")
+    list(APPEND out ${GEN_DIR}/luxpose/v1/${name}.grpc.pb.cc
+         ${GEN_DIR}/luxpose/v1/${name}.grpc.pb.h)
+    set(grpc_args --grpc_out=${GEN_DIR} --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN})
+  endif()
+  # Each file's imports are among PROTO_SRC: a change to any regenerates it.
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND protobuf::protoc ARGS --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
+            --cpp_out=${GEN_DIR} ${grpc_args}
+            ${CMAKE_CURRENT_SOURCE_DIR}/luxpose/v1/${name}.proto
+    DEPENDS ${PROTO_SRC}
+    COMMENT "protoc luxpose/v1/${name}.proto")
+  list(APPEND GEN_FILES ${out})
+endforeach()
 
 # google.rpc.Status and ErrorInfo (AIP-193): the details of every failed call.
 set(RPC_PROTOS status error_info)

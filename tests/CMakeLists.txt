@@ -135,11 +135,13 @@ target_link_libraries(doc_photos_test PRIVATE luxpose_vision)
 target_compile_definitions(doc_photos_test PRIVATE
   LUXPOSE_DOC_PHOTOS_DIR="${PROJECT_SOURCE_DIR}/build-tools/opencv-photos")
 
-luxpose_test(frames_test frames_test.cc)
-target_link_libraries(frames_test PRIVATE luxpose_test_support luxpose_client luxpose_rig
-                                          nlohmann_json::nlohmann_json)
-target_compile_definitions(frames_test PRIVATE LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
-add_dependencies(frames_test luxpose-rig)
+foreach(name frames_test frame_predict_test)
+  luxpose_test(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE luxpose_test_support luxpose_client luxpose_rig
+                                        nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE LUXPOSE_RIG_BIN="$<TARGET_FILE:luxpose-rig>")
+  add_dependencies(${name} luxpose-rig)
+endforeach()
 
 # A calibration day through luxposectl: what the CLI says at each step.
 luxpose_test(calibration_day_test calibration_day_test.cc)
@@ -276,7 +278,30 @@ add_custom_command(
           --python_out=${LUXPOSE_PY_STUBS} ${LUXPOSE_PY_RPC_PROTOS}
   DEPENDS ${LUXPOSE_PY_RPC_PROTOS}
   COMMENT "protoc google/rpc (Python stubs of the test suite)")
-add_custom_target(luxpose_python_stubs ALL DEPENDS ${LUXPOSE_PY_STUB_FILES} luxpose_python)
+# A v1 client as built before the contract was split (released_client_test.py): stubs of
+# the released single file, in a folder of their own.
+set(LUXPOSE_PY_RELEASED_STUBS ${CMAKE_CURRENT_BINARY_DIR}/python_released_stubs)
+set(LUXPOSE_RELEASED_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/released_proto/luxpose/v1/luxpose.proto)
+set(LUXPOSE_PY_RELEASED_FILES ${LUXPOSE_PY_RELEASED_STUBS}/luxpose/v1/luxpose_pb2.py
+                              ${LUXPOSE_PY_RELEASED_STUBS}/luxpose/v1/luxpose_pb2_grpc.py)
+add_custom_command(
+  OUTPUT ${LUXPOSE_PY_RELEASED_FILES}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${LUXPOSE_PY_RELEASED_STUBS}
+  COMMAND protobuf::protoc ARGS --proto_path=${CMAKE_CURRENT_SOURCE_DIR}/released_proto
+          --python_out=${LUXPOSE_PY_RELEASED_STUBS} --grpc_python_out=${LUXPOSE_PY_RELEASED_STUBS}
+          --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${LUXPOSE_RELEASED_PROTO}
+  DEPENDS ${LUXPOSE_RELEASED_PROTO}
+  COMMENT "protoc the released v1 contract (Python stubs of the test suite)")
+add_custom_target(luxpose_python_stubs ALL DEPENDS ${LUXPOSE_PY_STUB_FILES}
+                                                   ${LUXPOSE_PY_RELEASED_FILES} luxpose_python)
+
+# The contract's lint and its compatibility with the released v1 (buf.yaml), with the buf
+# scripts/setup installs.
+set(LUXPOSE_BUF ${PROJECT_SOURCE_DIR}/build-tools/node_modules/.bin/buf)
+add_test(NAME proto_lint COMMAND ${LUXPOSE_BUF} lint WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME proto_breaking
+         COMMAND ${LUXPOSE_BUF} breaking --against tests/released_proto
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # The deployment's alert rules, checked and run against their test series.
 add_test(NAME prometheus_rules
@@ -291,13 +316,13 @@ add_test(NAME python_client
 set_tests_properties(python_client PROPERTIES
   TIMEOUT 480
   ENVIRONMENT
-  "GRPC_ENABLE_FORK_SUPPORT=0;LUXPOSE_PY_PACKAGE=${LUXPOSE_PY_DIR};LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples;LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};LUXPOSE_SANITIZED=$<BOOL:${LUXPOSE_SANITIZE}>;PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
+  "GRPC_ENABLE_FORK_SUPPORT=0;LUXPOSE_PY_PACKAGE=${LUXPOSE_PY_DIR};LUXPOSE_PY_STUBS=${LUXPOSE_PY_STUBS};LUXPOSE_PY_RELEASED_STUBS=${LUXPOSE_PY_RELEASED_STUBS};LUXPOSE_EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples;LUXPOSE_SERVER_BIN=$<TARGET_FILE:luxpose-server>;LUXPOSECTL_BIN=$<TARGET_FILE:luxposectl>;LUXPOSE_DATA_DIR=${LUXPOSE_DATA_DIR};LUXPOSE_SANITIZED=$<BOOL:${LUXPOSE_SANITIZE}>;PYTHONPYCACHEPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_cache")
 
 luxpose_test(intrinsics_calibration_test
              ${PROJECT_SOURCE_DIR}/vision/intrinsics_calibration_test.cc)
 target_link_libraries(intrinsics_calibration_test PRIVATE luxpose_vision luxpose_rig)
 
 # Where a version answers: the image span, the edge checks, the plan and multi-run training.
-luxpose_test(domain_test domain_test.cc)
-target_link_libraries(domain_test PRIVATE luxpose_test_support luxpose_client
+luxpose_test(answer_domain_test answer_domain_test.cc)
+target_link_libraries(answer_domain_test PRIVATE luxpose_test_support luxpose_client
                                           nlohmann_json::nlohmann_json)

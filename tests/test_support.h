@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "formats/run_csv.h"
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/camera.pb.h"
 
 namespace luxpose::testing {
 

@@ -10,7 +10,12 @@
 #include <vector>
 
 #include "answers/answers.h"
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/camera.pb.h"
+#include "luxpose/v1/extrinsics.pb.h"
+#include "luxpose/v1/model_report.pb.h"
+#include "luxpose/v1/monitoring.pb.h"
+#include "luxpose/v1/prediction.pb.h"
+#include "luxpose/v1/run.pb.h"
 
 namespace luxpose::wire {
 

@@ -8,7 +8,8 @@
 #include <optional>
 #include <string>
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/camera.pb.h"
+#include "luxpose/v1/run.pb.h"
 #include "model/camera.h"
 #include "model/records.h"
 

@@ -6,7 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/extrinsics.pb.h"
+#include "luxpose/v1/model_version.pb.h"
 #include "model/interval_scale.h"
 #include "model/model_version.h"
 

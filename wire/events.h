@@ -2,7 +2,7 @@
 // Pure functions; safe from any thread.
 #pragma once
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/model_management.pb.h"
 #include "model/model_event.h"
 #include "model/records.h"
 

@@ -5,7 +5,8 @@
 
 #include <vector>
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/extrinsics.pb.h"
+#include "luxpose/v1/prediction.pb.h"
 #include "model/extrinsics.h"
 #include "model/records.h"
 

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "common/status.h"
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/model_version.pb.h"
 #include "model/model_version.h"
 
 namespace luxpose::wire {

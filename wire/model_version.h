@@ -8,7 +8,8 @@
 #include <string>
 
 #include "common/status.h"
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/model_report.pb.h"
+#include "luxpose/v1/model_version.pb.h"
 #include "model/model_version.h"
 #include "model/sample.h"
 #include "model/trainer.h"

@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "common/status.h"
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/prediction.pb.h"
 #include "model/correction.h"
 #include "model/one_euro.h"
 #include "vision/detector.h"

@@ -2,7 +2,8 @@
 // StopDetection), both ways. Pure functions; safe from any thread.
 #pragma once
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/prediction.pb.h"
+#include "luxpose/v1/run.pb.h"
 #include "model/sample.h"
 
 namespace luxpose::wire {

@@ -5,7 +5,8 @@
 #include <optional>
 #include <vector>
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/model_report.pb.h"
+#include "luxpose/v1/monitoring.pb.h"
 #include "model/correction.h"
 #include "model/paired_comparison.h"
 #include "model/verification.h"

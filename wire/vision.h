@@ -2,7 +2,8 @@
 // MarkerDetection, DetectResponse). Pure functions; safe from any thread.
 #pragma once
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/camera.pb.h"
+#include "luxpose/v1/detection.pb.h"
 #include "vision/detector.h"
 #include "vision/frame.h"
 

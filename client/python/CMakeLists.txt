@@ -8,19 +8,23 @@ find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
 set(LUXPOSE_PY_DIR ${PROJECT_BINARY_DIR}/python CACHE INTERNAL "")
 set(PKG ${LUXPOSE_PY_DIR}/luxpose)
 set(PROTO_DIR ${PROJECT_SOURCE_DIR}/proto)
-set(SERVICE_PROTO ${PROTO_DIR}/luxpose/v1/luxpose.proto)
+set(V1_PROTOS)
+set(STUBS)
+foreach(name ${LUXPOSE_PROTO_NAMES})
+  list(APPEND V1_PROTOS ${PROTO_DIR}/luxpose/v1/${name}.proto)
+  list(APPEND STUBS ${PKG}/v1/${name}_pb2.py ${PKG}/v1/${name}_pb2_grpc.py)
+endforeach()
 set(RPC_PROTOS ${PROTO_DIR}/google/rpc/status.proto ${PROTO_DIR}/google/rpc/error_info.proto)
 
-set(STUBS ${PKG}/v1/luxpose_pb2.py ${PKG}/v1/luxpose_pb2_grpc.py)
 add_custom_command(
   OUTPUT ${STUBS} ${PKG}/v1/__init__.py
   COMMAND ${CMAKE_COMMAND} -E make_directory ${PKG}/v1
   COMMAND protobuf::protoc ARGS --proto_path=${PROTO_DIR} --python_out=${LUXPOSE_PY_DIR}
           --grpc_python_out=${LUXPOSE_PY_DIR}
-          --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${SERVICE_PROTO}
+          --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${V1_PROTOS}
   COMMAND ${CMAKE_COMMAND} -E touch ${PKG}/v1/__init__.py
-  DEPENDS ${SERVICE_PROTO}
-  COMMENT "protoc luxpose/v1/luxpose.proto (Python package)")
+  DEPENDS ${V1_PROTOS}
+  COMMENT "protoc luxpose/v1 (Python package)")
 
 # google.rpc's two messages as a descriptor set the package loads into a pool of its
 # own: nothing is registered under google.rpc in the process (a controller may also use

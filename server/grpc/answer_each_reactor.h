@@ -8,11 +8,13 @@
 // (it deletes itself when done); its callbacks may run on any gRPC thread.
 #pragma once
 
+#include <grpcpp/support/server_callback.h>
+
 #include <deque>
 #include <functional>
 #include <mutex>
 
-#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "luxpose/v1/prediction.pb.h"
 
 namespace luxpose::server {
 

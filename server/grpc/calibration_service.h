@@ -2,7 +2,11 @@
 // extrinsics. Each handler checks the caller, translates through wire/, calls the domain.
 #pragma once
 
-#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "luxpose/v1/calibration_service.grpc.pb.h"
+#include "luxpose/v1/camera.pb.h"
+#include "luxpose/v1/detection.pb.h"
+#include "luxpose/v1/extrinsics.pb.h"
+#include "luxpose/v1/run.pb.h"
 #include "server/domain/cameras.h"
 #include "server/domain/extrinsics_manager.h"
 #include "server/domain/predictor.h"

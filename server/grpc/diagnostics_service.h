@@ -1,7 +1,8 @@
 // DiagnosticsService: the no-op baseline a client measures luxpose against.
 #pragma once
 
-#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "luxpose/v1/diagnostics_service.grpc.pb.h"
+#include "luxpose/v1/prediction.pb.h"
 #include "server/grpc/gate.h"
 
 namespace luxpose::server {

@@ -2,7 +2,10 @@
 // the watch of model events.
 #pragma once
 
-#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "luxpose/v1/model_management.pb.h"
+#include "luxpose/v1/model_report.pb.h"
+#include "luxpose/v1/model_service.grpc.pb.h"
+#include "luxpose/v1/model_version.pb.h"
 #include "server/domain/cameras.h"
 #include "server/domain/training.h"
 #include "server/domain/version_manager.h"

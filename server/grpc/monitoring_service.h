@@ -1,7 +1,9 @@
 // MonitoringService: live verification, drift, comparisons, runs from verifications.
 #pragma once
 
-#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "luxpose/v1/monitoring.pb.h"
+#include "luxpose/v1/monitoring_service.grpc.pb.h"
+#include "luxpose/v1/run.pb.h"
 #include "server/domain/monitor.h"
 #include "server/grpc/gate.h"
 

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "luxpose/v1/luxpose.pb.h"
+#include "luxpose/v1/run.pb.h"
 
 namespace luxpose::server {
 namespace {

@@ -2,7 +2,8 @@
 // and streaming: the hot path.
 #pragma once
 
-#include "luxpose/v1/luxpose.grpc.pb.h"
+#include "luxpose/v1/prediction.pb.h"
+#include "luxpose/v1/prediction_service.grpc.pb.h"
 #include "server/domain/extrinsics_manager.h"
 #include "server/domain/predictor.h"
 #include "server/domain/stream_smoother.h"

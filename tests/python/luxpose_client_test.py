@@ -1,6 +1,6 @@
 """The luxpose contract as an independent client sees it.
 
-Written against proto/luxpose/v1/luxpose.proto and docs/api.md only: Python's grpc with
+Written against proto/luxpose/v1/ and docs/api.md only: Python's grpc with
 stubs generated from the proto, a real luxpose-server on a free loopback port, and
 luxposectl as a second, independent client to compare answers with. Every error case
 checks the exact status code, that the message is short and names what was wrong, and,

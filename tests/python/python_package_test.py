@@ -320,7 +320,7 @@ class PackageTest(ClientTestCase):
         check = (
             "import sys, luxpose\n"
             "from luxpose import errors\n"
-            "from luxpose.v1 import luxpose_pb2\n"
+            "from luxpose.v1 import camera_pb2, prediction_service_pb2_grpc\n"
             "from google.protobuf import descriptor_pool\n"
             "print(luxpose.__file__)\n"
             "c = luxpose.Client(sys.argv[1])\n"

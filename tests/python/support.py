@@ -4,7 +4,7 @@ bundled run, a dump of the SQLite file, the gRPC health check and status asserti
 Configuration comes from the environment (ctest sets it, see tests/CMakeLists.txt):
 
   LUXPOSE_PY_PACKAGE   directory holding the luxpose Python package (build/python):
-                       its luxpose/v1/luxpose_pb2{,_grpc}.py are generated from proto/
+                       its luxpose/v1/*_pb2{,_grpc}.py are generated from proto/
   LUXPOSE_PY_STUBS     directory holding google/rpc/{status,error_info}_pb2.py, the
                        suite's own reading of a failed call's details
   LUXPOSE_EXAMPLES_DIR the repository's examples/ folder
@@ -46,7 +46,7 @@ DATA_DIR = os.environ.get("LUXPOSE_DATA_DIR", os.path.join(_ROOT, "data"))
 SANITIZED = os.environ.get("LUXPOSE_SANITIZED", "0").upper() in ("1", "ON", "TRUE")
 ACTECK_CSV = os.path.join(DATA_DIR, "acteck_cw760.csv")
 
-if not os.path.isfile(os.path.join(PACKAGE_DIR, "luxpose", "v1", "luxpose_pb2.py")):
+if not os.path.isfile(os.path.join(PACKAGE_DIR, "luxpose", "v1", "camera_pb2.py")):
     raise ImportError(
         f"no luxpose package in LUXPOSE_PY_PACKAGE={PACKAGE_DIR!r}: build it "
         "(target luxpose_python)")
@@ -60,8 +60,7 @@ for _path in (STUBS_DIR, PACKAGE_DIR):
 
 import grpc  # noqa: E402
 
-from luxpose.v1 import luxpose_pb2 as pb  # noqa: E402
-from luxpose.v1 import luxpose_pb2_grpc as pb_grpc  # noqa: E402
+from luxpose.wire import pb, pb_grpc  # noqa: E402
 
 from server import LuxposeServer  # noqa: E402,F401
 
@@ -282,7 +281,7 @@ def ctl_json(address, *args):
 # Assertions
 # ---------------------------------------------------------------------------
 
-# The upper bound of the last light range is +inf by contract (luxpose.proto): the one
+# The upper bound of the last light range is +inf by contract (proto/luxpose/v1): the one
 # double an answer may hold that is not finite.
 OPEN_ENDED_FIELDS = ("range_lux_hi", "lux_hi")
 

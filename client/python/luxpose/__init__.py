@@ -17,7 +17,9 @@ fiducial-marker positions).
 - Prediction, FrameAnswer (answers.py): answers as frozen dataclasses, with the raw
   proto as .proto.
 - read_run_csv, read_frame_manifest (files.py): the files an operator uploads.
-- luxpose.v1: the generated protobuf and gRPC stubs (luxpose_pb2, luxpose_pb2_grpc).
+- luxpose.v1: the generated protobuf and gRPC stubs, one module per file of
+  proto/luxpose/v1 (camera_pb2, prediction_service_pb2_grpc, ...); luxpose.wire gathers
+  them as `pb` (every message and enum) and `pb_grpc` (every service's stub).
 
 Everything here may be used from several threads; see each module.
 """

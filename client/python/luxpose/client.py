@@ -24,8 +24,7 @@ import grpc
 from . import errors
 from .answers import FrameAnswer, Prediction
 from .files import read_frame_manifest, read_run_csv
-from .v1 import luxpose_pb2 as pb
-from .v1 import luxpose_pb2_grpc as pb_grpc
+from .wire import pb, pb_grpc
 
 DEFAULT_TARGET = "127.0.0.1:50051"
 MAX_BATCH = 10_000            # measurements per PredictBatch (docs/api.md, Limits)

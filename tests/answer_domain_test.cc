@@ -22,7 +22,7 @@ Measurement Read(double x, double y, double z, double lux) {
   return {x, y, z + 2e-4 * z * z + 0.05 * lux, lux};
 }
 
-class DomainTest : public ::testing::Test {
+class AnswerDomainTest : public ::testing::Test {
  protected:
   void SetUp() override {
     server_ = std::make_unique<testing::ServerProcess>((dir_.path() / "l.db").string());
@@ -64,7 +64,7 @@ class DomainTest : public ::testing::Test {
   std::unique_ptr<Client> client_;
 };
 
-TEST_F(DomainTest, OneRailAnswersOnlyWhereInTheImageItSawTheMarker) {
+TEST_F(AnswerDomainTest, OneRailAnswersOnlyWhereInTheImageItSawTheMarker) {
   Upload(Rail(0, 0, 0, 11));
   const v1::ModelVersion v = Train();
   for (const auto& f : v.features()) EXPECT_TRUE(f != "x" && f != "y") << f;
@@ -99,7 +99,7 @@ TEST_F(DomainTest, OneRailAnswersOnlyWhereInTheImageItSawTheMarker) {
   EXPECT_EQ(corners, 4) << plan["runs"];
 }
 
-TEST_F(DomainTest, RailsAtTheCornersTrainedTogetherAnswerTheWholeWorkspace) {
+TEST_F(AnswerDomainTest, RailsAtTheCornersTrainedTogetherAnswerTheWholeWorkspace) {
   Upload(Rail(0, 0, 0, 11));
   const nlohmann::json plan = Plan();
   uint32_t seed = 21;
@@ -129,7 +129,7 @@ TEST_F(DomainTest, RailsAtTheCornersTrainedTogetherAnswerTheWholeWorkspace) {
   EXPECT_TRUE(Plan()["gaps"].empty()) << Plan()["gaps"];
 }
 
-TEST_F(DomainTest, EveryRangeSaysHowFarItsLightAndDepthReach) {
+TEST_F(AnswerDomainTest, EveryRangeSaysHowFarItsLightAndDepthReach) {
   Upload(Rail(0, 0, 0, 11));
   const v1::ModelVersion v = Train();
   for (const auto& r : v.ranges()) {
