@@ -148,7 +148,7 @@ std::unique_ptr<storage::Store> StoreWithCamera(const std::string& name) {
   if (!store.ok()) return nullptr;
   Camera c;
   c.id = "bench";
-  if (!(*store)->CreateCamera(c).ok()) return nullptr;
+  if (!(*store)->cameras().Create(c).ok()) return nullptr;
   return std::move(store).value();
 }
 
@@ -158,10 +158,10 @@ void BM_StoreInsertRun(benchmark::State& state) {
   auto store = StoreWithCamera("insert.db");
   if (!store) return state.SkipWithError("cannot open the store");
   for (auto _ : state) {
-    auto r = store->InsertRun("bench", {"bench", "", ""}, run);
+    auto r = store->runs().Insert("bench", {"bench", "", ""}, run);
     if (!r.ok()) return state.SkipWithError(r.status().message().c_str());
     state.PauseTiming();
-    (void)store->DeleteRun("bench", r->id);
+    (void)store->runs().Delete("bench", r->id);
     state.ResumeTiming();
   }
   state.SetItemsProcessed(state.iterations() * run.size());
@@ -175,10 +175,10 @@ void BM_LoadTrainingSet(benchmark::State& state) {
   const auto& run = Run(static_cast<size_t>(state.range(0)));
   auto store = StoreWithCamera("load.db");
   if (!store) return state.SkipWithError("cannot open the store");
-  if (!store->InsertRun("bench", {"bench", "", ""}, run).ok())
+  if (!store->runs().Insert("bench", {"bench", "", ""}, run).ok())
     return state.SkipWithError("cannot store the run");
   for (auto _ : state) {
-    auto set = store->LoadTrainingSet("bench", {});
+    auto set = store->runs().LoadTrainingSet("bench", {});
     if (!set.ok() || set->samples.size() != run.size())
       return state.SkipWithError("wrong training set");
     benchmark::DoNotOptimize(set);

@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     c.min_samples_per_range = reg.camera().min_samples_per_range();
     Status valid = ValidateCamera(c);
     if (!valid.ok() && valid.message().empty()) __builtin_trap();
-    if (valid.ok()) (void)store->CreateCamera(c);
+    if (valid.ok()) (void)store->cameras().Create(c);
   }
 
   v1::SampleBatch batch;
@@ -40,9 +40,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     Camera target;
     target.id = "fuzz";
-    (void)store->CreateCamera(target);
+    (void)store->cameras().Create(target);
     if (!samples.empty()) {
-      auto run = store->InsertRun("fuzz", {}, samples);
+      auto run = store->runs().Insert("fuzz", {}, samples);
       if (run.ok() && run->samples != static_cast<int64_t>(samples.size()))
         __builtin_trap();
       TrainOptions options;
@@ -51,7 +51,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (model.ok()) {
         for (const auto& s : samples) (void)Correct(*model, s.measured, true);
       }
-      if (run.ok()) (void)store->DeleteRun("fuzz", run->id);
+      if (run.ok()) (void)store->runs().Delete("fuzz", run->id);
     }
   }
 

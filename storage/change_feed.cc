@@ -3,8 +3,6 @@
 #include <libpq-fe.h>
 #include <poll.h>
 
-#include "storage/store.h"
-
 namespace luxpose::storage {
 
 struct ChangeFeed::Connection {

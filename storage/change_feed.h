@@ -13,6 +13,10 @@
 
 namespace luxpose::storage {
 
+// The PostgreSQL channel on which a store announces a camera whose versions, aliases or
+// extrinsics changed; the payload is the camera id.
+inline constexpr const char* kModelsChannel = "luxpose_models";
+
 class ChangeFeed {
  public:
   // Connects and listens; UNAVAILABLE when it cannot.

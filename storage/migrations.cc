@@ -1,12 +1,25 @@
 #include "storage/migrations.h"
 
-namespace luxpose::storage {
+#include <string>
 
+namespace luxpose::storage {
 namespace {
 
-const std::vector<const char*>& SqliteMigrations() {
-  static const std::vector<const char*> migrations = {
-      R"sql(
+struct Migration {
+  const char* sqlite;
+  // nullptr: the same SQL as SQLite's.
+  const char* postgres;
+};
+
+// Each step as {SQLite, PostgreSQL}; nullptr for PostgreSQL: the same SQL as SQLite's,
+// "" for an engine: nothing to do. PostgreSQL differs in its types (BIGINT and DOUBLE
+// PRECISION for SQLite's INTEGER and REAL), identity ids for AUTOINCREMENT, and
+// immutability triggers in PL/pgSQL.
+const std::vector<Migration>& Steps() {
+  static const std::vector<Migration> steps = {
+      // 1: cameras, runs with their samples, and model versions with their range
+      // models and figures, immutable.
+      {R"sql(
 CREATE TABLE cameras (
   id TEXT PRIMARY KEY,
   cell_id TEXT NOT NULL,
@@ -97,147 +110,7 @@ CREATE TRIGGER range_models_immutable BEFORE UPDATE ON range_models
 CREATE TRIGGER version_figures_immutable BEFORE UPDATE ON version_figures
   BEGIN SELECT RAISE(ABORT, 'model versions are immutable'); END;
 )sql",
-      // 2: cameras that send frames (intrinsics and marker), and how each sample measured
-      // from frames was found.
-      R"sql(
-ALTER TABLE cameras ADD COLUMN fx REAL;
-ALTER TABLE cameras ADD COLUMN fy REAL;
-ALTER TABLE cameras ADD COLUMN cx REAL;
-ALTER TABLE cameras ADD COLUMN cy REAL;
-ALTER TABLE cameras ADD COLUMN k1 REAL;
-ALTER TABLE cameras ADD COLUMN k2 REAL;
-ALTER TABLE cameras ADD COLUMN p1 REAL;
-ALTER TABLE cameras ADD COLUMN p2 REAL;
-ALTER TABLE cameras ADD COLUMN k3 REAL;
-ALTER TABLE cameras ADD COLUMN image_width INTEGER;
-ALTER TABLE cameras ADD COLUMN image_height INTEGER;
-ALTER TABLE cameras ADD COLUMN marker_dictionary TEXT;
-ALTER TABLE cameras ADD COLUMN marker_ids TEXT;
-ALTER TABLE cameras ADD COLUMN marker_mm REAL;
-
-ALTER TABLE samples ADD COLUMN frames INTEGER;
-ALTER TABLE samples ADD COLUMN frames_used INTEGER;
-ALTER TABLE samples ADD COLUMN frames_found INTEGER;
-ALTER TABLE samples ADD COLUMN x_spread_mm REAL;
-ALTER TABLE samples ADD COLUMN y_spread_mm REAL;
-ALTER TABLE samples ADD COLUMN z_spread_mm REAL;
-ALTER TABLE samples ADD COLUMN reprojection_px REAL;
-ALTER TABLE samples ADD COLUMN ambiguity REAL;
-)sql",
-      // 3: aliases (production, staging, ...) with the history that rollback walks, and
-      // the origin of imported versions.
-      R"sql(
-CREATE TABLE aliases (
-  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
-  name TEXT NOT NULL,
-  version INTEGER NOT NULL,
-  moved_at INTEGER NOT NULL,
-  PRIMARY KEY (camera_id, name),
-  FOREIGN KEY (camera_id, version) REFERENCES model_versions(camera_id, version)
-);
--- Every move of an alias, in order. Rollback marks the latest live move rolled back and
--- returns the alias to the move before it, so repeated rollbacks walk back in time.
-CREATE TABLE alias_moves (
-  id INTEGER PRIMARY KEY AUTOINCREMENT,
-  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
-  name TEXT NOT NULL,
-  version INTEGER NOT NULL,
-  moved_at INTEGER NOT NULL,
-  rolled_back INTEGER NOT NULL DEFAULT 0
-);
-CREATE INDEX alias_moves_by_alias ON alias_moves(camera_id, name, id);
-
-ALTER TABLE model_versions ADD COLUMN origin_camera_id TEXT;
-ALTER TABLE model_versions ADD COLUMN origin_version INTEGER;
-ALTER TABLE model_versions ADD COLUMN origin_server_build TEXT;
-ALTER TABLE model_versions ADD COLUMN origin_trained_at INTEGER;
-ALTER TABLE model_versions ADD COLUMN imported_at INTEGER;
-)sql",
-      // 4: runs stored as they stream in. A run is written batch by batch with
-      // complete = 0 and only becomes visible when its last batch is in; incomplete
-      // runs (an upload that failed or a server that died) are deleted on open.
-      R"sql(
-ALTER TABLE runs ADD COLUMN complete INTEGER NOT NULL DEFAULT 1;
-)sql",
-      // 5: what a version chose and how sure it is: its method, features, candidates,
-      // x and y corrections and interval calibration, as one JSON document (NULL for
-      // versions from before: the camera's fixed ranges, linear features, no interval).
-      R"sql(
-ALTER TABLE model_versions ADD COLUMN details TEXT;
-)sql",
-      // 6: a client-chosen key per upload: a repeated key returns the first run. Set
-      // when the run completes; NULLs (no key) never collide.
-      R"sql(
-ALTER TABLE runs ADD COLUMN idempotency_key TEXT;
-CREATE UNIQUE INDEX runs_by_idempotency_key ON runs(camera_id, idempotency_key);
-)sql",
-      // 7: frames of a stop left out of its median as outliers (NULL: stored before).
-      R"sql(
-ALTER TABLE samples ADD COLUMN frames_outliers INTEGER;
-)sql",
-      // 8: every distortion term and the lens model (NULL: the five in k1..k3).
-      R"sql(
-ALTER TABLE cameras ADD COLUMN distortion TEXT;
-ALTER TABLE cameras ADD COLUMN distortion_model TEXT;
-)sql",
-      // 9: verifications, measurements whose true position is known, each with what
-      // every live version answered (refusal NULL: it answered). Versions by number:
-      // a deleted version keeps the record of what it answered.
-      R"sql(
-CREATE TABLE verifications (
-  id INTEGER PRIMARY KEY AUTOINCREMENT,
-  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
-  measured_at_us INTEGER NOT NULL,
-  received_at INTEGER NOT NULL,
-  measured_x_mm REAL NOT NULL,
-  measured_y_mm REAL NOT NULL,
-  measured_z_mm REAL NOT NULL,
-  lux REAL NOT NULL,
-  true_x_mm REAL,
-  true_y_mm REAL,
-  true_z_mm REAL NOT NULL
-);
-CREATE INDEX verifications_by_camera ON verifications(camera_id, measured_at_us, id);
-CREATE TABLE verification_answers (
-  verification_id INTEGER NOT NULL REFERENCES verifications(id) ON DELETE CASCADE,
-  alias TEXT NOT NULL,
-  version INTEGER NOT NULL,
-  refusal TEXT,
-  x_mm REAL, y_mm REAL, z_mm REAL, z_lo_mm REAL, z_hi_mm REAL,
-  extrapolated INTEGER NOT NULL DEFAULT 0,
-  PRIMARY KEY (verification_id, alias)
-);
-)sql",
-      // 10: every camera's extrinsics (robot_T_camera) as a history: each set or clear
-      // is a row; the camera's extrinsics are its latest row not rolled back (none when
-      // that row is a clear, or no row is left).
-      R"sql(
-CREATE TABLE camera_extrinsics (
-  id INTEGER PRIMARY KEY AUTOINCREMENT,
-  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
-  cleared INTEGER NOT NULL DEFAULT 0,
-  r00 REAL, r01 REAL, r02 REAL, r10 REAL, r11 REAL, r12 REAL, r20 REAL, r21 REAL, r22 REAL,
-  tx_mm REAL, ty_mm REAL, tz_mm REAL, scale REAL,
-  source TEXT NOT NULL,
-  pairs INTEGER NOT NULL DEFAULT 0,
-  rms_mm REAL, max_residual_mm REAL,
-  residuals_mm TEXT,
-  set_by TEXT NOT NULL,
-  set_at INTEGER NOT NULL,
-  rolled_back INTEGER NOT NULL DEFAULT 0
-);
-CREATE INDEX camera_extrinsics_by_camera ON camera_extrinsics(camera_id, id);
-)sql",
-  };
-  return migrations;
-}
-
-// The same schema for PostgreSQL, which starts at SQLite's schema 4 in one step: 64-bit
-// integers, double precision, identity ids, and the immutability triggers in PL/pgSQL.
-// Schema versions live in luxpose_schema (made by the backend).
-const std::vector<const char*>& PostgresMigrations() {
-  static const std::vector<const char*> migrations = {
-      R"sql(
+       R"sql(
 CREATE TABLE cameras (
   id TEXT PRIMARY KEY,
   cell_id TEXT NOT NULL,
@@ -245,11 +118,7 @@ CREATE TABLE cameras (
   boundaries_lux TEXT NOT NULL,
   min_samples_per_range BIGINT NOT NULL,
   created_at BIGINT NOT NULL,
-  last_version BIGINT NOT NULL DEFAULT 0,
-  fx DOUBLE PRECISION, fy DOUBLE PRECISION, cx DOUBLE PRECISION, cy DOUBLE PRECISION,
-  k1 DOUBLE PRECISION, k2 DOUBLE PRECISION, p1 DOUBLE PRECISION, p2 DOUBLE PRECISION,
-  k3 DOUBLE PRECISION, image_width BIGINT, image_height BIGINT,
-  marker_dictionary TEXT, marker_ids TEXT, marker_mm DOUBLE PRECISION
+  last_version BIGINT NOT NULL DEFAULT 0
 );
 CREATE INDEX cameras_by_cell ON cameras(cell_id, id);
 
@@ -263,8 +132,7 @@ CREATE TABLE runs (
   lux_min DOUBLE PRECISION NOT NULL,
   lux_max DOUBLE PRECISION NOT NULL,
   measured_z_min_mm DOUBLE PRECISION NOT NULL,
-  measured_z_max_mm DOUBLE PRECISION NOT NULL,
-  complete BIGINT NOT NULL DEFAULT 1
+  measured_z_max_mm DOUBLE PRECISION NOT NULL
 );
 CREATE INDEX runs_by_camera ON runs(camera_id, id);
 
@@ -279,10 +147,6 @@ CREATE TABLE samples (
   true_x_mm DOUBLE PRECISION NOT NULL,
   true_y_mm DOUBLE PRECISION NOT NULL,
   true_z_mm DOUBLE PRECISION NOT NULL,
-  frames BIGINT, frames_used BIGINT, frames_found BIGINT,
-  x_spread_mm DOUBLE PRECISION, y_spread_mm DOUBLE PRECISION,
-  z_spread_mm DOUBLE PRECISION, reprojection_px DOUBLE PRECISION,
-  ambiguity DOUBLE PRECISION,
   PRIMARY KEY (run_id, row)
 );
 
@@ -296,11 +160,6 @@ CREATE TABLE model_versions (
   server_build TEXT NOT NULL,
   holdout_scheme TEXT NOT NULL,
   holdout_folds BIGINT NOT NULL,
-  origin_camera_id TEXT,
-  origin_version BIGINT,
-  origin_server_build TEXT,
-  origin_trained_at BIGINT,
-  imported_at BIGINT,
   PRIMARY KEY (camera_id, version)
 );
 
@@ -347,7 +206,89 @@ CREATE TRIGGER range_models_immutable BEFORE UPDATE ON range_models
   FOR EACH ROW EXECUTE FUNCTION luxpose_immutable();
 CREATE TRIGGER version_figures_immutable BEFORE UPDATE ON version_figures
   FOR EACH ROW EXECUTE FUNCTION luxpose_immutable();
+)sql"},
+      // 2: cameras that send frames (intrinsics and marker), and how each sample measured
+      // from frames was found.
+      {R"sql(
+ALTER TABLE cameras ADD COLUMN fx REAL;
+ALTER TABLE cameras ADD COLUMN fy REAL;
+ALTER TABLE cameras ADD COLUMN cx REAL;
+ALTER TABLE cameras ADD COLUMN cy REAL;
+ALTER TABLE cameras ADD COLUMN k1 REAL;
+ALTER TABLE cameras ADD COLUMN k2 REAL;
+ALTER TABLE cameras ADD COLUMN p1 REAL;
+ALTER TABLE cameras ADD COLUMN p2 REAL;
+ALTER TABLE cameras ADD COLUMN k3 REAL;
+ALTER TABLE cameras ADD COLUMN image_width INTEGER;
+ALTER TABLE cameras ADD COLUMN image_height INTEGER;
+ALTER TABLE cameras ADD COLUMN marker_dictionary TEXT;
+ALTER TABLE cameras ADD COLUMN marker_ids TEXT;
+ALTER TABLE cameras ADD COLUMN marker_mm REAL;
 
+ALTER TABLE samples ADD COLUMN frames INTEGER;
+ALTER TABLE samples ADD COLUMN frames_used INTEGER;
+ALTER TABLE samples ADD COLUMN frames_found INTEGER;
+ALTER TABLE samples ADD COLUMN x_spread_mm REAL;
+ALTER TABLE samples ADD COLUMN y_spread_mm REAL;
+ALTER TABLE samples ADD COLUMN z_spread_mm REAL;
+ALTER TABLE samples ADD COLUMN reprojection_px REAL;
+ALTER TABLE samples ADD COLUMN ambiguity REAL;
+)sql",
+       R"sql(
+ALTER TABLE cameras ADD COLUMN fx DOUBLE PRECISION;
+ALTER TABLE cameras ADD COLUMN fy DOUBLE PRECISION;
+ALTER TABLE cameras ADD COLUMN cx DOUBLE PRECISION;
+ALTER TABLE cameras ADD COLUMN cy DOUBLE PRECISION;
+ALTER TABLE cameras ADD COLUMN k1 DOUBLE PRECISION;
+ALTER TABLE cameras ADD COLUMN k2 DOUBLE PRECISION;
+ALTER TABLE cameras ADD COLUMN p1 DOUBLE PRECISION;
+ALTER TABLE cameras ADD COLUMN p2 DOUBLE PRECISION;
+ALTER TABLE cameras ADD COLUMN k3 DOUBLE PRECISION;
+ALTER TABLE cameras ADD COLUMN image_width BIGINT;
+ALTER TABLE cameras ADD COLUMN image_height BIGINT;
+ALTER TABLE cameras ADD COLUMN marker_dictionary TEXT;
+ALTER TABLE cameras ADD COLUMN marker_ids TEXT;
+ALTER TABLE cameras ADD COLUMN marker_mm DOUBLE PRECISION;
+
+ALTER TABLE samples ADD COLUMN frames BIGINT;
+ALTER TABLE samples ADD COLUMN frames_used BIGINT;
+ALTER TABLE samples ADD COLUMN frames_found BIGINT;
+ALTER TABLE samples ADD COLUMN x_spread_mm DOUBLE PRECISION;
+ALTER TABLE samples ADD COLUMN y_spread_mm DOUBLE PRECISION;
+ALTER TABLE samples ADD COLUMN z_spread_mm DOUBLE PRECISION;
+ALTER TABLE samples ADD COLUMN reprojection_px DOUBLE PRECISION;
+ALTER TABLE samples ADD COLUMN ambiguity DOUBLE PRECISION;
+)sql"},
+      // 3: aliases (production, staging, ...) with the history that rollback walks, and
+      // the origin of imported versions.
+      {R"sql(
+CREATE TABLE aliases (
+  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
+  name TEXT NOT NULL,
+  version INTEGER NOT NULL,
+  moved_at INTEGER NOT NULL,
+  PRIMARY KEY (camera_id, name),
+  FOREIGN KEY (camera_id, version) REFERENCES model_versions(camera_id, version)
+);
+-- Every move of an alias, in order. Rollback marks the latest live move rolled back and
+-- returns the alias to the move before it, so repeated rollbacks walk back in time.
+CREATE TABLE alias_moves (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
+  name TEXT NOT NULL,
+  version INTEGER NOT NULL,
+  moved_at INTEGER NOT NULL,
+  rolled_back INTEGER NOT NULL DEFAULT 0
+);
+CREATE INDEX alias_moves_by_alias ON alias_moves(camera_id, name, id);
+
+ALTER TABLE model_versions ADD COLUMN origin_camera_id TEXT;
+ALTER TABLE model_versions ADD COLUMN origin_version INTEGER;
+ALTER TABLE model_versions ADD COLUMN origin_server_build TEXT;
+ALTER TABLE model_versions ADD COLUMN origin_trained_at INTEGER;
+ALTER TABLE model_versions ADD COLUMN imported_at INTEGER;
+)sql",
+       R"sql(
 CREATE TABLE aliases (
   camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
   name TEXT NOT NULL,
@@ -365,27 +306,78 @@ CREATE TABLE alias_moves (
   rolled_back BIGINT NOT NULL DEFAULT 0
 );
 CREATE INDEX alias_moves_by_alias ON alias_moves(camera_id, name, id);
+
+ALTER TABLE model_versions ADD COLUMN origin_camera_id TEXT;
+ALTER TABLE model_versions ADD COLUMN origin_version BIGINT;
+ALTER TABLE model_versions ADD COLUMN origin_server_build TEXT;
+ALTER TABLE model_versions ADD COLUMN origin_trained_at BIGINT;
+ALTER TABLE model_versions ADD COLUMN imported_at BIGINT;
+)sql"},
+      // 4: runs stored as they stream in. A run is written batch by batch with
+      // complete = 0 and only becomes visible when its last batch is in; incomplete
+      // runs (an upload that failed or a server that died) are deleted on open.
+      {R"sql(
+ALTER TABLE runs ADD COLUMN complete INTEGER NOT NULL DEFAULT 1;
 )sql",
-      // 2: as SQLite's 5.
-      R"sql(
+       R"sql(
+ALTER TABLE runs ADD COLUMN complete BIGINT NOT NULL DEFAULT 1;
+)sql"},
+      // 5: what a version chose and how sure it is: its method, features, candidates,
+      // x and y corrections and interval calibration, as one JSON document (NULL for
+      // versions from before: the camera's fixed ranges, linear features, no interval).
+      {R"sql(
 ALTER TABLE model_versions ADD COLUMN details TEXT;
 )sql",
-      // 3: as SQLite's 6.
-      R"sql(
+       nullptr},
+      // 6: a client-chosen key per upload: a repeated key returns the first run. Set
+      // when the run completes; NULLs (no key) never collide.
+      {R"sql(
 ALTER TABLE runs ADD COLUMN idempotency_key TEXT;
 CREATE UNIQUE INDEX runs_by_idempotency_key ON runs(camera_id, idempotency_key);
 )sql",
-      // 4: as SQLite's 7.
-      R"sql(
-ALTER TABLE samples ADD COLUMN frames_outliers BIGINT;
+       nullptr},
+      // 7: frames of a stop left out of its median as outliers (NULL: stored before).
+      {R"sql(
+ALTER TABLE samples ADD COLUMN frames_outliers INTEGER;
 )sql",
-      // 5: as SQLite's 8.
-      R"sql(
+       R"sql(
+ALTER TABLE samples ADD COLUMN frames_outliers BIGINT;
+)sql"},
+      // 8: every distortion term and the lens model (NULL: the five in k1..k3).
+      {R"sql(
 ALTER TABLE cameras ADD COLUMN distortion TEXT;
 ALTER TABLE cameras ADD COLUMN distortion_model TEXT;
 )sql",
-      // 6: as SQLite's 9.
-      R"sql(
+       nullptr},
+      // 9: verifications, measurements whose true position is known, each with what
+      // every live version answered (refusal NULL: it answered). Versions by number:
+      // a deleted version keeps the record of what it answered.
+      {R"sql(
+CREATE TABLE verifications (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
+  measured_at_us INTEGER NOT NULL,
+  received_at INTEGER NOT NULL,
+  measured_x_mm REAL NOT NULL,
+  measured_y_mm REAL NOT NULL,
+  measured_z_mm REAL NOT NULL,
+  lux REAL NOT NULL,
+  true_x_mm REAL,
+  true_y_mm REAL,
+  true_z_mm REAL NOT NULL
+);
+CREATE INDEX verifications_by_camera ON verifications(camera_id, measured_at_us, id);
+CREATE TABLE verification_answers (
+  verification_id INTEGER NOT NULL REFERENCES verifications(id) ON DELETE CASCADE,
+  alias TEXT NOT NULL,
+  version INTEGER NOT NULL,
+  refusal TEXT,
+  x_mm REAL, y_mm REAL, z_mm REAL, z_lo_mm REAL, z_hi_mm REAL,
+  extrapolated INTEGER NOT NULL DEFAULT 0,
+  PRIMARY KEY (verification_id, alias)
+);
+)sql",
+       R"sql(
 CREATE TABLE verifications (
   id BIGINT GENERATED BY DEFAULT AS IDENTITY PRIMARY KEY,
   camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
@@ -410,9 +402,28 @@ CREATE TABLE verification_answers (
   extrapolated BIGINT NOT NULL DEFAULT 0,
   PRIMARY KEY (verification_id, alias)
 );
+)sql"},
+      // 10: every camera's extrinsics (robot_T_camera) as a history: each set or clear
+      // is a row; the camera's extrinsics are its latest row not rolled back (none when
+      // that row is a clear, or no row is left).
+      {R"sql(
+CREATE TABLE camera_extrinsics (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
+  cleared INTEGER NOT NULL DEFAULT 0,
+  r00 REAL, r01 REAL, r02 REAL, r10 REAL, r11 REAL, r12 REAL, r20 REAL, r21 REAL, r22 REAL,
+  tx_mm REAL, ty_mm REAL, tz_mm REAL, scale REAL,
+  source TEXT NOT NULL,
+  pairs INTEGER NOT NULL DEFAULT 0,
+  rms_mm REAL, max_residual_mm REAL,
+  residuals_mm TEXT,
+  set_by TEXT NOT NULL,
+  set_at INTEGER NOT NULL,
+  rolled_back INTEGER NOT NULL DEFAULT 0
+);
+CREATE INDEX camera_extrinsics_by_camera ON camera_extrinsics(camera_id, id);
 )sql",
-      // 7: as SQLite's 10, camera extrinsics with their history.
-      R"sql(
+       R"sql(
 CREATE TABLE camera_extrinsics (
   id BIGINT GENERATED BY DEFAULT AS IDENTITY PRIMARY KEY,
   camera_id TEXT NOT NULL REFERENCES cameras(id) ON DELETE CASCADE,
@@ -428,12 +439,14 @@ CREATE TABLE camera_extrinsics (
   rolled_back BIGINT NOT NULL DEFAULT 0
 );
 CREATE INDEX camera_extrinsics_by_camera ON camera_extrinsics(camera_id, id);
-)sql",
-      // 8: samples without a foreign key to runs: its check, a locking lookup of the run
-      // for every row inserted, cost more than half of a run's COPY. A trigger deletes
-      // a run's samples with it instead, and the store locks the run (FOR KEY SHARE)
-      // while it adds samples, as the check did, so a deletion waits for them.
-      R"sql(
+)sql"},
+      // 11: PostgreSQL's samples without a foreign key to runs: its check, a locking
+      // lookup of the run for every row inserted, cost more than half of a run's COPY.
+      // A trigger deletes a run's samples with it instead, and the store locks the run
+      // (FOR KEY SHARE) while it adds samples, as the check did, so a deletion waits
+      // for them. SQLite keeps its foreign key (ON DELETE CASCADE).
+      {"",
+       R"sql(
 ALTER TABLE samples DROP CONSTRAINT IF EXISTS samples_run_id_fkey;
 CREATE FUNCTION luxpose_delete_run_samples() RETURNS trigger LANGUAGE plpgsql AS $$
 BEGIN
@@ -442,15 +455,59 @@ BEGIN
 END $$;
 CREATE TRIGGER runs_delete_samples AFTER DELETE ON runs
   FOR EACH ROW EXECUTE FUNCTION luxpose_delete_run_samples();
-)sql",
+)sql"},
   };
-  return migrations;
+  return steps;
+}
+
+// PostgreSQL's own numbering before version 11 (see migrations.h): its last version,
+// and how far behind this numbering it counted.
+constexpr int kPostgresOldLatest = 8;
+constexpr int kPostgresOldOffset = 3;
+
+int FromRecorded(Dialect dialect, int recorded) {
+  const bool old_postgres =
+      dialect == Dialect::kPostgres && recorded >= 1 && recorded <= kPostgresOldLatest;
+  return old_postgres ? recorded + kPostgresOldOffset : recorded;
+}
+
+const char* SqlFor(const Migration& m, Dialect dialect) {
+  return dialect == Dialect::kPostgres && m.postgres ? m.postgres : m.sqlite;
 }
 
 }  // namespace
 
-const std::vector<const char*>& Migrations(Dialect dialect) {
-  return dialect == Dialect::kSqlite ? SqliteMigrations() : PostgresMigrations();
+std::vector<const char*> Migrations(Dialect dialect) {
+  std::vector<const char*> out;
+  for (const Migration& m : Steps()) out.push_back(SqlFor(m, dialect));
+  return out;
+}
+
+int LatestSchemaVersion() { return static_cast<int>(Steps().size()); }
+
+Result<int> AppliedSchemaVersion(Database& db) {
+  LUXPOSE_ASSIGN_OR_RETURN(int recorded, db.SchemaVersion());
+  return FromRecorded(db.dialect(), recorded);
+}
+
+Status Migrate(Database& db) {
+  Transaction txn(db);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_ASSIGN_OR_RETURN(const int recorded, db.SchemaVersion());
+  const int applied = FromRecorded(db.dialect(), recorded);
+  const int latest = LatestSchemaVersion();
+  if (applied > latest) {
+    return FailedPrecondition("database schema version " + std::to_string(applied) +
+                              " is newer than this build's " + std::to_string(latest));
+  }
+  // An up-to-date database is not written at all (the transaction rolls back).
+  if (recorded == latest) return Status::Ok();
+  for (int i = applied; i < latest; ++i) {
+    const char* sql = SqlFor(Steps()[i], db.dialect());
+    if (*sql) LUXPOSE_RETURN_IF_ERROR(db.Exec(sql));
+  }
+  LUXPOSE_RETURN_IF_ERROR(db.SetSchemaVersion(latest));
+  return txn.Commit();
 }
 
 }  // namespace luxpose::storage

@@ -73,7 +73,7 @@ class StoreTest : public ::testing::TestWithParam<Dialect> {
     c.id = id;
     c.cell_id = "cell-1";
     c.boundaries_lux = {165, 200};
-    auto r = store_->CreateCamera(c);
+    auto r = store_->cameras().Create(c);
     EXPECT_TRUE(r.ok()) << r.status().ToString();
     return *r;
   }

@@ -21,27 +21,27 @@ namespace {
 
 TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
   AddCamera("cam-1");
-  auto run = store_->InsertRun("cam-1", {}, Acteck());
+  auto run = store_->runs().Insert("cam-1", {}, Acteck());
   TrainOptions options;
   options.light_ranges = *LightRanges::Make({165, 200});
   // Fixed ranges with z² and lux·z: every stored part of a version is exercised.
   options.method = Method::kFixed;
   options.features = FeatureSet(true, true);
-  auto model = TrainModel(store_->LoadTrainingSet("cam-1", {})->samples, options);
+  auto model = TrainModel(store_->runs().LoadTrainingSet("cam-1", {})->samples, options);
   ASSERT_TRUE(model.ok());
   model->camera_id = "cam-1";
   model->run_ids = {run->id};
   model->trained_at_unix = 1700000000;
   model->server_build = "test";
   model->methods[0].not_compared = "judged on 31 of the 41 stops the others were";
-  auto v1 = store_->InsertModelVersion(*model);
-  auto v2 = store_->InsertModelVersion(*model);
+  auto v1 = store_->versions().Insert(*model);
+  auto v2 = store_->versions().Insert(*model);
   ASSERT_TRUE(v1.ok()) << v1.status().ToString();
   EXPECT_EQ(*v1, 1);
   EXPECT_EQ(*v2, 2);
 
   Reopen();
-  auto got = store_->GetModelVersion("cam-1", 1);
+  auto got = store_->versions().Get("cam-1", 1);
   ASSERT_TRUE(got.ok()) << got.status().ToString();
   EXPECT_EQ(got->run_ids, model->run_ids);
   EXPECT_EQ(got->light_ranges.boundaries(), (std::vector<double>{165, 200}));
@@ -116,11 +116,11 @@ TEST_P(StoreTest, ModelVersionsRoundTripAndAreImmutable) {
   EXPECT_EQ(got->simple.coef.z, model->simple.coef.z);
   EXPECT_EQ(got->holdout.ranged.mae_mm, model->holdout.ranged.mae_mm);
   EXPECT_EQ(got->raw.mae_mm, model->raw.mae_mm);
-  auto listed = store_->ListModelVersions("cam-1");
+  auto listed = store_->versions().List("cam-1");
   ASSERT_TRUE(listed.ok() && !listed->empty());
   EXPECT_EQ(listed->back().version, 2);
-  EXPECT_EQ(store_->ListModelVersions("cam-1")->size(), 2u);
-  EXPECT_EQ(store_->GetModelVersion("cam-1", 9).status().code(), Code::kNotFound);
+  EXPECT_EQ(store_->versions().List("cam-1")->size(), 2u);
+  EXPECT_EQ(store_->versions().Get("cam-1", 9).status().code(), Code::kNotFound);
 
   Status update = Raw().Exec("UPDATE range_models SET intercept = 0");
   EXPECT_FALSE(update.ok());
@@ -142,17 +142,17 @@ TEST_P(StoreTest, VerificationsRoundTripAndGoWithTheirCamera) {
   // A refusal with what COPY's text format must escape.
   VerifiedAnswer shadow{"shadow", 4, false, "lux 210\tis outside\nthe trained \\N span"};
   v.answers = {production, shadow};
-  auto first = store_->InsertVerification(v);
+  auto first = store_->verifications().Insert(v);
   ASSERT_TRUE(first.ok()) << first.status().ToString();
   v.measured_at_us = 1'000'000;  // measured earlier, stored later
   v.answers = {production};
-  ASSERT_TRUE(store_->InsertVerification(v).ok());
+  ASSERT_TRUE(store_->verifications().Insert(v).ok());
   v.camera_id = "cam-2";
-  ASSERT_TRUE(store_->InsertVerification(v).ok());
+  ASSERT_TRUE(store_->verifications().Insert(v).ok());
   v.camera_id = "cam-9";
-  EXPECT_EQ(store_->InsertVerification(v).status().code(), Code::kNotFound);
+  EXPECT_EQ(store_->verifications().Insert(v).status().code(), Code::kNotFound);
 
-  auto all = store_->ListVerifications("cam-1", 0, 100);
+  auto all = store_->verifications().List("cam-1", 0, 100);
   ASSERT_TRUE(all.ok()) << all.status().ToString();
   ASSERT_EQ(all->size(), 2u);
   EXPECT_EQ((*all)[0].measured_at_us, 1'000'000);
@@ -174,22 +174,22 @@ TEST_P(StoreTest, VerificationsRoundTripAndGoWithTheirCamera) {
   EXPECT_FALSE(back.answers[1].answered);
   EXPECT_EQ(back.answers[1].refusal, "lux 210\tis outside\nthe trained \\N span");
 
-  auto since = store_->ListVerifications("cam-1", 1'500'000, 100);
+  auto since = store_->verifications().List("cam-1", 1'500'000, 100);
   ASSERT_TRUE(since.ok());
   ASSERT_EQ(since->size(), 1u);
   EXPECT_EQ((*since)[0].id, *first);
-  auto oldest = store_->ListVerifications("cam-1", 0, 1);
+  auto oldest = store_->verifications().List("cam-1", 0, 1);
   ASSERT_EQ(oldest->size(), 1u);
   EXPECT_EQ((*oldest)[0].measured_at_us, 1'000'000);
   // The latest ones, still oldest first, with their answers.
-  auto latest = store_->ListVerifications("cam-1", 0, 1, true);
+  auto latest = store_->verifications().List("cam-1", 0, 1, true);
   ASSERT_EQ(latest->size(), 1u);
   EXPECT_EQ((*latest)[0].id, *first);
   EXPECT_EQ((*latest)[0].answers.size(), 2u);
-  EXPECT_EQ(store_->ListVerifications("cam-1", 0, 5, true)->front().measured_at_us,
+  EXPECT_EQ(store_->verifications().List("cam-1", 0, 5, true)->front().measured_at_us,
             1'000'000);
 
-  ASSERT_TRUE(store_->DeleteCamera("cam-1").ok());
+  ASSERT_TRUE(store_->cameras().Delete("cam-1").ok());
   EXPECT_EQ(CountRows("verifications"), 1);
   EXPECT_EQ(CountRows("verification_answers"), 1);
 }
@@ -198,7 +198,7 @@ TEST_P(StoreTest, VerificationsRoundTripAndGoWithTheirCamera) {
 // the same moment: every version number is handed out once, and no alias move is lost.
 TEST_P(StoreTest, TwoReplicasWritingOneCameraTakeTurns) {
   AddCamera("cam-1");
-  auto run = store_->InsertRun("cam-1", {}, Acteck());
+  auto run = store_->runs().Insert("cam-1", {}, Acteck());
   TrainOptions options;
   options.light_ranges = *LightRanges::Make({165, 200});
   auto model = TrainModel(Acteck(), options);
@@ -215,13 +215,13 @@ TEST_P(StoreTest, TwoReplicasWritingOneCameraTakeTurns) {
   Status failed[2];
   auto replica = [&](int r, Store& store) {
     for (int i = 0; i < kEach; ++i) {
-      auto v = store.InsertModelVersion(*model);
+      auto v = store.versions().Insert(*model);
       if (!v.ok()) {
         failed[r] = v.status();
         return;
       }
       versions[r].push_back(*v);
-      auto m = store.MoveAlias("cam-1", "staging", *v);
+      auto m = store.versions().MoveAlias("cam-1", "staging", *v);
       if (!m.ok()) {
         failed[r] = m.status();
         return;
@@ -241,7 +241,7 @@ TEST_P(StoreTest, TwoReplicasWritingOneCameraTakeTurns) {
   EXPECT_EQ(all.size(), 2u * kEach) << "a version number was handed out twice";
   EXPECT_EQ(*all.begin(), 1);
   EXPECT_EQ(*all.rbegin(), 2 * kEach);
-  EXPECT_EQ(store_->ListModelVersions("cam-1")->size(), 2u * kEach);
+  EXPECT_EQ(store_->versions().List("cam-1")->size(), 2u * kEach);
   // Every move is in the history; the alias points where the last one did.
   Database db = Raw();
   auto moves = db.Prepare(
@@ -251,7 +251,7 @@ TEST_P(StoreTest, TwoReplicasWritingOneCameraTakeTurns) {
   std::vector<int64_t> history;
   while (moves->Step()) history.push_back(moves->Int(0));
   ASSERT_EQ(history.size(), 2u * kEach);
-  auto aliases = store_->ListAliases("cam-1");
+  auto aliases = store_->versions().ListAliases("cam-1");
   ASSERT_TRUE(aliases.ok());
   int64_t staging = 0;
   for (const auto& a : *aliases)

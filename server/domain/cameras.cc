@@ -11,7 +11,7 @@ Cameras::Cameras(storage::Store& store, VersionManager& versions,
     : store_(store), versions_(versions), observer_(observer), limits_(limits) {}
 
 void Cameras::ReportStoredCounts() {
-  auto counts = store_.CountRunsAndSamples();
+  auto counts = store_.runs().CountRunsAndSamples();
   if (counts.ok()) observer_.OnStoredCounts(counts->first, counts->second);
 }
 
@@ -28,7 +28,7 @@ Result<CameraView> Cameras::Register(Camera camera) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCamera(camera));
   if (camera.vision)
     LUXPOSE_RETURN_IF_ERROR(vision::CheckMarkerSpec(camera.vision->marker));
-  LUXPOSE_ASSIGN_OR_RETURN(auto created, store_.CreateCamera(std::move(camera)));
+  LUXPOSE_ASSIGN_OR_RETURN(auto created, store_.cameras().Create(std::move(camera)));
   spdlog::info("registered camera {} (cell '{}', boundaries {})", created.id,
                created.cell_id, FormatBoundaries(created.boundaries_lux));
   return View(std::move(created));
@@ -36,13 +36,13 @@ Result<CameraView> Cameras::Register(Camera camera) {
 
 Result<CameraView> Cameras::Get(const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.GetCamera(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.cameras().Get(camera_id));
   return View(std::move(camera));
 }
 
 Result<std::vector<CameraView>> Cameras::List(const std::string& cell_id) {
   if (!cell_id.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("cell id", cell_id));
-  LUXPOSE_ASSIGN_OR_RETURN(auto cameras, store_.ListCameras(cell_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto cameras, store_.cameras().List(cell_id));
   std::vector<CameraView> out;
   for (Camera& c : cameras) out.push_back(View(std::move(c)));
   return out;
@@ -70,7 +70,7 @@ Result<std::unique_ptr<RunUpload>> Cameras::BeginUpload(const std::string& camer
   LUXPOSE_RETURN_IF_ERROR(CheckTextLength("source_file", meta.source_file));
   if (!meta.idempotency_key.empty())
     LUXPOSE_RETURN_IF_ERROR(ValidateId("idempotency_key", meta.idempotency_key));
-  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.GetCamera(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.cameras().Get(camera_id));
   UploadPolicy policy{limits_.max_samples_per_run, limits_.max_listed_errors,
                       skip_invalid, RegisteredScaleOf(camera),
                       [this, camera_id](const UploadOutcome& out) {
@@ -88,19 +88,19 @@ Result<std::optional<UploadOutcome>> Cameras::PriorUpload(const std::string& cam
   if (key.empty()) return std::optional<UploadOutcome>();
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   LUXPOSE_RETURN_IF_ERROR(ValidateId("idempotency_key", key));
-  LUXPOSE_ASSIGN_OR_RETURN(auto prior, store_.FindRunByKey(camera_id, key));
+  LUXPOSE_ASSIGN_OR_RETURN(auto prior, store_.runs().FindByKey(camera_id, key));
   if (!prior) return std::optional<UploadOutcome>();
   return std::optional<UploadOutcome>(ReplayOf(*prior));
 }
 
 Result<std::vector<Run>> Cameras::ListRuns(const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  return store_.ListRuns(camera_id);
+  return store_.runs().List(camera_id);
 }
 
 Result<int64_t> Cameras::DeleteRun(const std::string& camera_id, int64_t run_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  auto deleted = store_.DeleteRun(camera_id, run_id);
+  auto deleted = store_.runs().Delete(camera_id, run_id);
   if (deleted.ok()) ReportStoredCounts();
   return deleted;
 }
@@ -111,7 +111,7 @@ std::optional<std::string> Cameras::CellOfKnown(const std::string& camera_id) {
     auto it = cells_.find(camera_id);
     if (it != cells_.end()) return it->second;
   }
-  auto camera = store_.GetCamera(camera_id);
+  auto camera = store_.cameras().Get(camera_id);
   if (!camera.ok()) return std::nullopt;
   std::lock_guard lock(cells_mu_);
   return cells_.emplace(camera_id, camera->cell_id).first->second;

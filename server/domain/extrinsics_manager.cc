@@ -22,7 +22,7 @@ ExtrinsicsManager::ExtrinsicsManager(storage::Store& store, ModelEvents& events)
     : store_(store), events_(events), snapshot_(std::make_shared<const Snapshot>()) {}
 
 Status ExtrinsicsManager::LoadAll() {
-  LUXPOSE_ASSIGN_OR_RETURN(auto all, store_.AllCurrentExtrinsics());
+  LUXPOSE_ASSIGN_OR_RETURN(auto all, store_.extrinsics().AllCurrent());
   auto next = std::make_shared<Snapshot>();
   for (auto& [camera_id, e] : all) {
     if (Sound(camera_id, e))
@@ -60,7 +60,7 @@ Result<std::optional<Extrinsics>> ExtrinsicsManager::Set(
     const std::string& camera_id, const std::optional<Extrinsics>& e,
     const std::string& set_by) {
   std::lock_guard lock(write_mu_);
-  LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.SetExtrinsics(camera_id, e, set_by));
+  LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.extrinsics().Set(camera_id, e, set_by));
   Install(camera_id, stored);
   return stored;
 }
@@ -69,14 +69,14 @@ Result<std::optional<Extrinsics>> ExtrinsicsManager::Rollback(
     const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   std::lock_guard lock(write_mu_);
-  LUXPOSE_ASSIGN_OR_RETURN(auto now, store_.RollbackExtrinsics(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto now, store_.extrinsics().Rollback(camera_id));
   Install(camera_id, now);
   return now;
 }
 
 Status ExtrinsicsManager::Sync(const std::string& camera_id) {
   std::lock_guard lock(write_mu_);
-  LUXPOSE_ASSIGN_OR_RETURN(auto now, store_.CurrentExtrinsics(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto now, store_.extrinsics().Current(camera_id));
   Install(camera_id, now);
   return Status::Ok();
 }
@@ -135,13 +135,13 @@ Result<std::optional<Extrinsics>> ExtrinsicsManager::SetTransform(
 Result<std::optional<Extrinsics>> ExtrinsicsManager::Current(
     const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  return store_.CurrentExtrinsics(camera_id);
+  return store_.extrinsics().Current(camera_id);
 }
 
 Result<std::vector<ExtrinsicsChange>> ExtrinsicsManager::History(
     const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  return store_.ExtrinsicsHistory(camera_id);
+  return store_.extrinsics().History(camera_id);
 }
 
 }  // namespace luxpose::server

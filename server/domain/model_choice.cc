@@ -23,7 +23,7 @@ Result<ModelHandle> ChooseModel(VersionManager& versions, storage::Store& store,
   const std::string& alias = choice.alias.empty() ? kProductionAlias : choice.alias;
   if (ModelHandle model = versions.Aliased(camera_id, alias)) return model;
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  LUXPOSE_RETURN_IF_ERROR(store.GetCamera(camera_id).status());
+  LUXPOSE_RETURN_IF_ERROR(store.cameras().Get(camera_id).status());
   if (choice.alias.empty()) {
     Refusal r;
     r.reason = Reason::kNoModel;

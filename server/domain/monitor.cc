@@ -51,7 +51,7 @@ Result<std::vector<Verification>> SoundVerifications(storage::Store& store,
                                                      const std::string& camera_id,
                                                      int64_t since_us) {
   LUXPOSE_ASSIGN_OR_RETURN(
-      auto all, store.ListVerifications(camera_id, since_us, kMaxDriftVerifications));
+      auto all, store.verifications().List(camera_id, since_us, kMaxDriftVerifications));
   std::erase_if(all, [](const Verification& v) { return !CheckVerification(v).ok(); });
   return all;
 }
@@ -76,7 +76,7 @@ Result<VerifyOutcome> Monitor::Verify(Verification v, bool allow_extrapolation,
   LUXPOSE_RETURN_IF_ERROR(CheckVerification(v));
   const auto live = versions_.AliasedModels(v.camera_id);
   if (live.empty()) {
-    LUXPOSE_RETURN_IF_ERROR(store_.GetCamera(v.camera_id).status());
+    LUXPOSE_RETURN_IF_ERROR(store_.cameras().Get(v.camera_id).status());
     return Status(
         Code::kFailedPrecondition,
         "camera '" + v.camera_id + "' has no live version to verify; train one first",
@@ -93,7 +93,7 @@ Result<VerifyOutcome> Monitor::Verify(Verification v, bool allow_extrapolation,
     out.corrections.push_back(c.ok() ? std::optional<Correction>(*c) : std::nullopt);
     promised.push_back(model->holdout.nested.mae_mm);
   }
-  LUXPOSE_ASSIGN_OR_RETURN(v.id, store_.InsertVerification(v));
+  LUXPOSE_ASSIGN_OR_RETURN(v.id, store_.verifications().Insert(v));
   observer_.OnVerification(v, promised);
   out.stored = std::move(v);
   return out;
@@ -102,7 +102,7 @@ Result<VerifyOutcome> Monitor::Verify(Verification v, bool allow_extrapolation,
 Result<DriftReport> Monitor::Drift(const std::string& camera_id, int64_t since_unix) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(const int64_t since_us, SinceMicros(since_unix));
-  LUXPOSE_RETURN_IF_ERROR(store_.GetCamera(camera_id).status());
+  LUXPOSE_RETURN_IF_ERROR(store_.cameras().Get(camera_id).status());
   LUXPOSE_ASSIGN_OR_RETURN(auto verifications,
                            SoundVerifications(store_, camera_id, since_us));
   std::map<int64_t, ModelHandle> held;
@@ -126,7 +126,7 @@ Result<CompareReport> Monitor::Compare(const std::string& camera_id,
   LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", baseline_alias));
   LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", candidate_alias));
   LUXPOSE_ASSIGN_OR_RETURN(const int64_t since_us, SinceMicros(since_unix));
-  LUXPOSE_RETURN_IF_ERROR(store_.GetCamera(camera_id).status());
+  LUXPOSE_RETURN_IF_ERROR(store_.cameras().Get(camera_id).status());
   const auto live = versions_.AliasedModels(camera_id);
   for (const std::string* alias : {&baseline_alias, &candidate_alias}) {
     if (!live.count(*alias))
@@ -160,7 +160,7 @@ Result<UploadOutcome> Monitor::RunFromVerifications(const std::string& camera_id
   std::pair<int64_t, int64_t> last{since_us, 0};
   for (;;) {
     LUXPOSE_ASSIGN_OR_RETURN(
-        auto page, store_.ListVerifications(camera_id, last.first, kVerificationPage));
+        auto page, store_.verifications().List(camera_id, last.first, kVerificationPage));
     size_t fresh = 0;
     for (const Verification& v : page) {
       if (std::pair{v.measured_at_us, v.id} <= last) continue;

@@ -129,7 +129,7 @@ Result<Predictor::DetectorHandle> Predictor::DetectorFor(const std::string& came
     if (it != detectors_.end()) return it->second;
   }
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.GetCamera(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.cameras().Get(camera_id));
   if (!camera.vision) {
     return FailedPrecondition("camera '" + camera_id +
                               "' has no intrinsics and marker, so it cannot take frames; "
@@ -153,7 +153,7 @@ Result<Predictor::DetectorHandle> Predictor::SizedDetector(const std::string& ca
                            " pixels, does not fit its intrinsics: " + s.message());
   }
   LUXPOSE_RETURN_IF_ERROR(
-      store_.SetImageSizeIfUnset(camera_id, frame.cols, frame.rows).status());
+      store_.cameras().SetImageSizeIfUnset(camera_id, frame.cols, frame.rows).status());
   spdlog::info("camera {}: image size {}x{} set by its first frame", camera_id,
                frame.cols, frame.rows);
   {

@@ -62,7 +62,7 @@ void ReplicaSource::Follow() {
 
 Status ReplicaSource::SyncCamera(const std::string& camera_id) {
   std::lock_guard lock(versions_.mu_);
-  auto camera = store_.GetCamera(camera_id);
+  auto camera = store_.cameras().Get(camera_id);
   if (!camera.ok()) {
     if (camera.status().code() != Code::kNotFound) return camera.status();
     if (!versions_.models_.Aliases(camera_id).empty() ||
@@ -77,7 +77,7 @@ Status ReplicaSource::SyncCamera(const std::string& camera_id) {
 }
 
 Status ReplicaSource::SyncVersions(const std::string& camera_id) {
-  LUXPOSE_ASSIGN_OR_RETURN(auto numbers, store_.ListVersionNumbers(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto numbers, store_.versions().ListNumbers(camera_id));
   std::set<int64_t> now;
   for (const auto& n : numbers) now.insert(n.second);
   std::set<int64_t>& known = versions_.versions_[camera_id];
@@ -96,7 +96,7 @@ Status ReplicaSource::SyncVersions(const std::string& camera_id) {
 }
 
 Status ReplicaSource::SyncAliases(const std::string& camera_id) {
-  LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.ListAliases(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.versions().ListAliases(camera_id));
   std::map<std::string, int64_t> memory = versions_.models_.Aliases(camera_id);
   for (const AliasMove& a : stored) {
     auto it = memory.find(a.alias);
@@ -110,8 +110,8 @@ Status ReplicaSource::SyncAliases(const std::string& camera_id) {
 }
 
 Status ReplicaSource::SyncAll() {
-  LUXPOSE_ASSIGN_OR_RETURN(auto aliases, store_.ListAliases());
-  LUXPOSE_ASSIGN_OR_RETURN(auto placed, store_.AllCurrentExtrinsics());
+  LUXPOSE_ASSIGN_OR_RETURN(auto aliases, store_.versions().ListAliases());
+  LUXPOSE_ASSIGN_OR_RETURN(auto placed, store_.extrinsics().AllCurrent());
   std::vector<std::string> cameras = extrinsics_.Cameras();
   for (const auto& a : aliases) cameras.push_back(a.camera_id);
   for (const auto& p : placed) cameras.push_back(p.first);

@@ -77,7 +77,7 @@ void RunUpload::WriterLoop() {
     }
     Status s;
     if (!run_id_) {
-      auto id = store_.BeginRun(camera_id_, meta_);
+      auto id = store_.runs().Begin(camera_id_, meta_);
       if (id.ok()) {
         std::lock_guard lock(mu_);
         run_id_ = *id;
@@ -85,7 +85,7 @@ void RunUpload::WriterLoop() {
         s = id.status();
       }
     }
-    if (s.ok()) s = store_.AppendSamples(*run_id_, written_, batch);
+    if (s.ok()) s = store_.runs().AppendSamples(*run_id_, written_, batch);
     std::lock_guard lock(mu_);
     if (!s.ok()) {
       writer_status_ = s;
@@ -116,7 +116,7 @@ void RunUpload::Abandon() {
   }
   (void)StopWriter();
   if (run_id_) {
-    if (Status s = store_.AbandonRun(*run_id_); !s.ok())
+    if (Status s = store_.runs().Abandon(*run_id_); !s.ok())
       spdlog::warn(
           "camera {}: cannot delete the unfinished run {}: {} (deleted on restart)",
           camera_id_, *run_id_, s.ToString());
@@ -178,7 +178,7 @@ Result<UploadOutcome> RunUpload::Finish() {
   auto commit = [&]() -> Result<Run> {
     if (!handed_any_) {
       finished_ = true;  // a small run: one transaction, nothing left behind on failure
-      return store_.InsertRun(camera_id_, meta_, batch_);
+      return store_.runs().Insert(camera_id_, meta_, batch_);
     }
     if (!batch_.empty()) Hand(std::move(batch_));
     Status written = StopWriter();
@@ -186,8 +186,8 @@ Result<UploadOutcome> RunUpload::Finish() {
       Abandon();
       return written;
     }
-    auto run = store_.CompleteRun(*run_id_, static_cast<int64_t>(out_.accepted), span_,
-                                  meta_.idempotency_key);
+    auto run = store_.runs().Complete(*run_id_, static_cast<int64_t>(out_.accepted),
+                                      span_, meta_.idempotency_key);
     if (!run.ok()) {
       Abandon();
       return run.status();
@@ -213,7 +213,7 @@ std::vector<Sample> RunUpload::DetectedSamples() const {
 
 Result<UploadOutcome> RunUpload::Replayed() {
   LUXPOSE_ASSIGN_OR_RETURN(auto prior,
-                           store_.FindRunByKey(camera_id_, meta_.idempotency_key));
+                           store_.runs().FindByKey(camera_id_, meta_.idempotency_key));
   if (!prior)
     return Aborted("the run stored with this idempotency_key is gone; send again");
   return ReplayOf(*prior);

@@ -86,11 +86,11 @@ Result<Trained> Training::Train(const std::string& camera_id,
     return s;
   };
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  auto camera = store_.GetCamera(camera_id);
+  auto camera = store_.cameras().Get(camera_id);
   if (!camera.ok()) return fail(camera.status());
   auto ranges = LightRanges::Make(boundaries ? *boundaries : camera->boundaries_lux);
   if (!ranges.ok()) return fail(ranges.status());
-  auto set = store_.LoadTrainingSet(camera_id, run_ids);
+  auto set = store_.runs().LoadTrainingSet(camera_id, run_ids);
   if (!set.ok()) return fail(set.status());
   if (set->samples.empty()) {
     return fail(FailedPrecondition("camera '" + camera_id +
@@ -124,8 +124,8 @@ Result<Trained> Training::Train(const std::string& camera_id,
 
 Status Training::Retrace(const std::string& camera_id, const ModelVersion& m,
                          CalibrationReport& report) {
-  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.GetCamera(camera_id));
-  auto set = store_.LoadTrainingSet(camera_id, m.run_ids);
+  LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.cameras().Get(camera_id));
+  auto set = store_.runs().LoadTrainingSet(camera_id, m.run_ids);
   if (!set.ok()) {
     return FailedPrecondition(
         "the runs version " + std::to_string(m.version) +
@@ -168,15 +168,15 @@ Result<CalibrationReport> Training::Report(const std::string& camera_id,
   report.model = model;
   LUXPOSE_ASSIGN_OR_RETURN(
       report.verifications,
-      store_.ListVerifications(camera_id, 0, kMaxReportVerifications, true));
-  LUXPOSE_ASSIGN_OR_RETURN(report.extrinsics, store_.CurrentExtrinsics(camera_id));
+      store_.verifications().List(camera_id, 0, kMaxReportVerifications, true));
+  LUXPOSE_ASSIGN_OR_RETURN(report.extrinsics, store_.extrinsics().Current(camera_id));
   return report;
 }
 
 Result<ModelHandle> Training::Import(const std::string& camera_id, ModelVersion model,
                                      bool activate) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  LUXPOSE_RETURN_IF_ERROR(store_.GetCamera(camera_id).status());
+  LUXPOSE_RETURN_IF_ERROR(store_.cameras().Get(camera_id).status());
   LUXPOSE_RETURN_IF_ERROR(ValidateImported(model));
   for (size_t i = 0; i < model.ranges.size(); ++i) {
     RangeModel& r = model.ranges[i];
@@ -203,7 +203,7 @@ Result<std::vector<AliasMove>> Training::CurrentAliases(const std::string& camer
                                                         const std::string& cell_id) {
   if (!camera_id.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   if (!cell_id.empty()) LUXPOSE_RETURN_IF_ERROR(ValidateId("cell id", cell_id));
-  auto all = store_.ListAliases(camera_id);
+  auto all = store_.versions().ListAliases(camera_id);
   if (!all.ok() || cell_id.empty()) return all;
   std::vector<AliasMove> out;
   for (auto& a : *all) {

@@ -5,7 +5,7 @@
 namespace luxpose::server {
 
 Status VersionManager::LoadServing() {
-  LUXPOSE_ASSIGN_OR_RETURN(auto aliases, store_.ListAliases());
+  LUXPOSE_ASSIGN_OR_RETURN(auto aliases, store_.versions().ListAliases());
   for (const AliasMove& a : aliases) {
     // A version that cannot be read loads quarantined (see Get): the server starts, and
     // a request on its alias says why it is refused.
@@ -19,7 +19,7 @@ Status VersionManager::LoadServing() {
     observer_.OnVersion(**model);
     if (a.alias == kProductionAlias) observer_.OnProduction(**model);
   }
-  LUXPOSE_ASSIGN_OR_RETURN(auto numbers, store_.ListVersionNumbers());
+  LUXPOSE_ASSIGN_OR_RETURN(auto numbers, store_.versions().ListNumbers());
   {
     std::lock_guard lock(mu_);
     for (const auto& [camera_id, version] : numbers) versions_[camera_id].insert(version);
@@ -32,7 +32,7 @@ Result<ModelHandle> VersionManager::Add(ModelVersion model, bool activate) {
   std::lock_guard lock(mu_);
   std::optional<AliasMove> moved;
   LUXPOSE_ASSIGN_OR_RETURN(auto version,
-                           store_.InsertModelVersion(model, activate, &moved));
+                           store_.versions().Insert(model, activate, &moved));
   model.version = version;
   auto handle = std::make_shared<const ModelVersion>(std::move(model));
   models_.Load(handle);
@@ -63,7 +63,7 @@ Result<ModelHandle> VersionManager::Get(const std::string& camera_id, int64_t ve
                            " is not a version number; accepted: 1 or more");
   }
   if (ModelHandle loaded = models_.Loaded(camera_id, version)) return loaded;
-  LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.GetModelVersion(camera_id, version));
+  LUXPOSE_ASSIGN_OR_RETURN(auto stored, store_.versions().Get(camera_id, version));
   NoteQuarantine(stored);
   return ModelHandle(std::make_shared<const ModelVersion>(std::move(stored)));
 }
@@ -88,7 +88,7 @@ Result<ModelHandle> VersionManager::Load(const std::string& camera_id, int64_t v
 
 Result<std::vector<ModelVersion>> VersionManager::List(const std::string& camera_id) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
-  LUXPOSE_ASSIGN_OR_RETURN(auto all, store_.ListModelVersions(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto all, store_.versions().List(camera_id));
   for (const ModelVersion& m : all) NoteQuarantine(m);
   return all;
 }
@@ -96,7 +96,7 @@ Result<std::vector<ModelVersion>> VersionManager::List(const std::string& camera
 Status VersionManager::Delete(const std::string& camera_id, int64_t version) {
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   std::lock_guard lock(mu_);
-  LUXPOSE_RETURN_IF_ERROR(store_.DeleteModelVersion(camera_id, version));
+  LUXPOSE_RETURN_IF_ERROR(store_.versions().Delete(camera_id, version));
   models_.Unload(camera_id, version);
   versions_[camera_id].erase(version);
   events_.Publish({ModelEvent::kVersionDeleted, camera_id, "", version, 0, 0});
@@ -117,7 +117,8 @@ Result<AliasMove> VersionManager::Activate(const std::string& camera_id, int64_t
         " is quarantined and cannot serve: " + model->quarantined.substr(0, 160));
   }
   std::lock_guard lock(mu_);
-  LUXPOSE_ASSIGN_OR_RETURN(auto move, store_.MoveAlias(camera_id, name, version));
+  LUXPOSE_ASSIGN_OR_RETURN(auto move,
+                           store_.versions().MoveAlias(camera_id, name, version));
   LUXPOSE_RETURN_IF_ERROR(PublishAlias(move));
   return move;
 }
@@ -128,7 +129,7 @@ Result<AliasMove> VersionManager::Rollback(const std::string& camera_id,
   LUXPOSE_RETURN_IF_ERROR(ValidateCameraId(camera_id));
   LUXPOSE_RETURN_IF_ERROR(ValidateId("alias", name));
   std::lock_guard lock(mu_);
-  LUXPOSE_ASSIGN_OR_RETURN(auto move, store_.RollbackAlias(camera_id, name));
+  LUXPOSE_ASSIGN_OR_RETURN(auto move, store_.versions().RollbackAlias(camera_id, name));
   LUXPOSE_RETURN_IF_ERROR(Load(camera_id, move.version).status());
   LUXPOSE_RETURN_IF_ERROR(PublishAlias(move));
   return move;
@@ -136,7 +137,7 @@ Result<AliasMove> VersionManager::Rollback(const std::string& camera_id,
 
 Result<CameraDeletion> VersionManager::DeleteCamera(const std::string& camera_id) {
   std::lock_guard lock(mu_);
-  LUXPOSE_ASSIGN_OR_RETURN(auto deleted, store_.DeleteCamera(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto deleted, store_.cameras().Delete(camera_id));
   Forget(camera_id);
   return deleted;
 }

@@ -22,7 +22,7 @@ class VersionManagerTest : public ::testing::Test {
     store_ = std::move(store).value();
     Camera camera;
     camera.id = "cam-1";
-    ASSERT_TRUE(store_->CreateCamera(camera).ok());
+    ASSERT_TRUE(store_->cameras().Create(camera).ok());
     versions_ = std::make_unique<VersionManager>(
         *store_, observer_, [this](auto& c) { forgotten_.push_back(c); });
     TrainOptions options;
@@ -74,7 +74,7 @@ TEST_F(VersionManagerTest, ActivateAndRollbackMoveMemoryAndStoreAlike) {
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->version, 1);
   EXPECT_EQ(versions_->Aliased("cam-1", "production")->version, 1);
-  auto stored = store_->ListAliases("cam-1");
+  auto stored = store_->versions().ListAliases("cam-1");
   ASSERT_TRUE(stored.ok());
   ASSERT_EQ(stored->size(), 1u);
   EXPECT_EQ(stored->front().version, 1);

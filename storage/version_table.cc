@@ -1,7 +1,11 @@
-// The Store's model versions: each version's row, its range models and figures, and
-// the aliases that point at versions.
+// The model_versions, range_models, version_figures, aliases and alias_moves tables:
+// each version's row, its range models and figures, and the aliases that point at
+// versions. With version_details.cc, the one codec of a version's stored form.
+#include "storage/version_table.h"
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -10,7 +14,6 @@
 #include "model/regression.h"
 #include "model/version_checks.h"
 #include "storage/columns.h"
-#include "storage/store.h"
 #include "storage/store_rows.h"
 #include "storage/version_details.h"
 
@@ -108,7 +111,7 @@ std::optional<LinearFit> ReadFit(const Statement& s) {
 }
 }  // namespace
 
-Result<int64_t> Store::NextVersionNumber(const std::string& camera_id) {
+Result<int64_t> VersionTable::NextVersionNumber(const std::string& camera_id) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto bump, db_.Prepare("UPDATE cameras SET last_version = last_version + 1 "
                              "WHERE id = ? RETURNING last_version"));
@@ -119,7 +122,7 @@ Result<int64_t> Store::NextVersionNumber(const std::string& camera_id) {
   return version;
 }
 
-Status Store::InsertVersionRow(const ModelVersion& model, int64_t version) {
+Status VersionTable::InsertVersionRow(const ModelVersion& model, int64_t version) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto v, db_.Prepare("INSERT INTO model_versions (camera_id, version, trained_at, "
                           "run_ids, boundaries_lux, sample_count, server_build, "
@@ -141,7 +144,7 @@ Status Store::InsertVersionRow(const ModelVersion& model, int64_t version) {
   return v.Run();
 }
 
-Status Store::InsertRangeModels(const ModelVersion& model, int64_t version) {
+Status VersionTable::InsertRangeModels(const ModelVersion& model, int64_t version) {
   LUXPOSE_ASSIGN_OR_RETURN(auto fit,
                            db_.Prepare("INSERT INTO range_models (" + kRangeModel.List() +
                                        ") VALUES (" + kRangeModel.Placeholders() + ")"));
@@ -155,7 +158,7 @@ Status Store::InsertRangeModels(const ModelVersion& model, int64_t version) {
   return Status::Ok();
 }
 
-Status Store::InsertFigures(const ModelVersion& model, int64_t version) {
+Status VersionTable::InsertFigures(const ModelVersion& model, int64_t version) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto fig,
       db_.Prepare("INSERT INTO version_figures VALUES (?, ?, ?, ?, ?, ?, ?, ?)"));
@@ -175,7 +178,7 @@ Status Store::InsertFigures(const ModelVersion& model, int64_t version) {
   return Status::Ok();
 }
 
-Result<bool> Store::HasProduction(const std::string& camera_id) {
+Result<bool> VersionTable::HasProduction(const std::string& camera_id) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto prod, db_.Prepare("SELECT 1 FROM aliases WHERE camera_id = ? AND name = ?"));
   prod.Bind(1, camera_id).Bind(2, std::string(kProductionAlias));
@@ -184,12 +187,12 @@ Result<bool> Store::HasProduction(const std::string& camera_id) {
   return found;
 }
 
-Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activate,
-                                          std::optional<AliasMove>* production_moved) {
+Result<int64_t> VersionTable::Insert(const ModelVersion& model, bool activate,
+                                     std::optional<AliasMove>* production_moved) {
   std::lock_guard lock(mu_);
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(model.camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, model.camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(int64_t version, NextVersionNumber(model.camera_id));
   LUXPOSE_RETURN_IF_ERROR(InsertVersionRow(model, version));
   LUXPOSE_RETURN_IF_ERROR(InsertRangeModels(model, version));
@@ -200,7 +203,7 @@ Result<int64_t> Store::InsertModelVersion(const ModelVersion& model, bool activa
                              SetAliasLocked(model.camera_id, kProductionAlias, version));
     if (production_moved) *production_moved = moved;
   }
-  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(model.camera_id));
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(db_, model.camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return version;
 }
@@ -317,9 +320,8 @@ ModelVersion ReadVersion(const std::string& camera_id, Statement& v, Statement& 
 
 }  // namespace
 
-Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camera_id,
-                                                        const std::string& where,
-                                                        int64_t arg) {
+Result<std::vector<ModelVersion>> VersionTable::SelectVersions(
+    const std::string& camera_id, const std::string& where, int64_t arg) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto v, db_.Prepare("SELECT version, trained_at, run_ids, boundaries_lux, "
                           "sample_count, server_build, holdout_scheme, holdout_folds, "
@@ -344,7 +346,7 @@ Result<std::vector<ModelVersion>> Store::SelectVersions(const std::string& camer
   return out;
 }
 
-Status Store::RequireVersion(const std::string& camera_id, int64_t version) {
+Status VersionTable::RequireVersion(const std::string& camera_id, int64_t version) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto s,
       db_.Prepare("SELECT 1 FROM model_versions WHERE camera_id = ? AND version = ?"));
@@ -356,8 +358,9 @@ Status Store::RequireVersion(const std::string& camera_id, int64_t version) {
       ErrorInfo{"VERSION_NOT_FOUND", {{"version", std::to_string(version)}}});
 }
 
-Result<AliasMove> Store::SetAliasLocked(const std::string& camera_id,
-                                        const std::string& alias, int64_t version) {
+Result<AliasMove> VersionTable::SetAliasLocked(const std::string& camera_id,
+                                               const std::string& alias,
+                                               int64_t version) {
   AliasMove move{camera_id, alias, version, 0};
   LUXPOSE_ASSIGN_OR_RETURN(
       auto before,
@@ -382,25 +385,25 @@ Result<AliasMove> Store::SetAliasLocked(const std::string& camera_id,
   return move;
 }
 
-Result<AliasMove> Store::MoveAlias(const std::string& camera_id, const std::string& alias,
-                                   int64_t version) {
+Result<AliasMove> VersionTable::MoveAlias(const std::string& camera_id,
+                                          const std::string& alias, int64_t version) {
   std::lock_guard lock(mu_);
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, camera_id));
   LUXPOSE_RETURN_IF_ERROR(RequireVersion(camera_id, version));
   LUXPOSE_ASSIGN_OR_RETURN(auto move, SetAliasLocked(camera_id, alias, version));
-  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(db_, camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return move;
 }
 
-Result<AliasMove> Store::RollbackAlias(const std::string& camera_id,
-                                       const std::string& alias) {
+Result<AliasMove> VersionTable::RollbackAlias(const std::string& camera_id,
+                                              const std::string& alias) {
   std::lock_guard lock(mu_);
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, camera_id));
   // The live moves, newest first, skipping those whose version has been deleted since.
   LUXPOSE_ASSIGN_OR_RETURN(
       auto moves,
@@ -426,21 +429,12 @@ Result<AliasMove> Store::RollbackAlias(const std::string& camera_id,
                                        "WHERE camera_id = ? AND name = ?"));
   set.Bind(1, live[1].second).Bind(2, NowUnix()).Bind(3, camera_id).Bind(4, alias);
   LUXPOSE_RETURN_IF_ERROR(set.Run());
-  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(db_, camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return AliasMove{camera_id, alias, live[1].second, live[0].second};
 }
 
-Result<std::pair<int64_t, int64_t>> Store::CountRunsAndSamples() {
-  std::lock_guard lock(mu_);
-  LUXPOSE_ASSIGN_OR_RETURN(auto s,
-                           db_.Prepare("SELECT COUNT(*), COALESCE(SUM(sample_count), 0) "
-                                       "FROM runs WHERE complete = 1"));
-  if (!s.Step()) return db_.Error("count");
-  return std::make_pair(s.Int(0), s.Int(1));
-}
-
-Result<std::vector<AliasMove>> Store::ListAliases(const std::string& camera_id) {
+Result<std::vector<AliasMove>> VersionTable::ListAliases(const std::string& camera_id) {
   std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(
       auto s,
@@ -454,12 +448,8 @@ Result<std::vector<AliasMove>> Store::ListAliases(const std::string& camera_id) 
   return out;
 }
 
-Status Store::DeleteModelVersion(const std::string& camera_id, int64_t version) {
-  std::lock_guard lock(mu_);
-  Transaction txn(db_);
-  LUXPOSE_RETURN_IF_ERROR(txn.status());
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  LUXPOSE_RETURN_IF_ERROR(RequireVersion(camera_id, version));
+Result<std::string> VersionTable::AliasesAt(const std::string& camera_id,
+                                            int64_t version) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto pointing,
       db_.Prepare(
@@ -468,6 +458,16 @@ Status Store::DeleteModelVersion(const std::string& camera_id, int64_t version) 
   std::string names;
   while (pointing.Step()) names += (names.empty() ? "" : ", ") + pointing.Text(0);
   LUXPOSE_RETURN_IF_ERROR(pointing.status());
+  return names;
+}
+
+Status VersionTable::Delete(const std::string& camera_id, int64_t version) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireVersion(camera_id, version));
+  LUXPOSE_ASSIGN_OR_RETURN(std::string names, AliasesAt(camera_id, version));
   if (!names.empty()) {
     return FailedPrecondition("version " + std::to_string(version) + " of camera '" +
                               camera_id + "' is what " + names +
@@ -478,14 +478,13 @@ Status Store::DeleteModelVersion(const std::string& camera_id, int64_t version) 
       db_.Prepare("DELETE FROM model_versions WHERE camera_id = ? AND version = ?"));
   del.Bind(1, camera_id).Bind(2, version);
   LUXPOSE_RETURN_IF_ERROR(del.Run());
-  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(db_, camera_id));
   return txn.Commit();
 }
 
-Result<ModelVersion> Store::GetModelVersion(const std::string& camera_id,
-                                            int64_t version) {
+Result<ModelVersion> VersionTable::Get(const std::string& camera_id, int64_t version) {
   std::lock_guard lock(mu_);
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(auto found,
                            SelectVersions(camera_id, "AND version = ?2", version));
   if (found.empty()) {
@@ -496,7 +495,7 @@ Result<ModelVersion> Store::GetModelVersion(const std::string& camera_id,
   return std::move(found.front());
 }
 
-Result<std::vector<std::pair<std::string, int64_t>>> Store::ListVersionNumbers(
+Result<std::vector<std::pair<std::string, int64_t>>> VersionTable::ListNumbers(
     const std::string& camera_id) {
   std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(
@@ -512,9 +511,9 @@ Result<std::vector<std::pair<std::string, int64_t>>> Store::ListVersionNumbers(
   return out;
 }
 
-Result<std::vector<ModelVersion>> Store::ListModelVersions(const std::string& camera_id) {
+Result<std::vector<ModelVersion>> VersionTable::List(const std::string& camera_id) {
   std::lock_guard lock(mu_);
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, camera_id));
   return SelectVersions(camera_id, "AND ?2 = ?2", 0);
 }
 }  // namespace luxpose::storage

@@ -1,10 +1,11 @@
-// The Store's camera extrinsics: one row per change (a set or a clear); the camera's
+// The camera_extrinsics table: one row per change (a set or a clear); the camera's
 // extrinsics in force are its latest row not rolled back.
+#include "storage/extrinsics_table.h"
+
 #include <cstdio>
 #include <cstdlib>
 
 #include "common/clock.h"
-#include "storage/store.h"
 
 namespace luxpose::storage {
 namespace {
@@ -62,7 +63,7 @@ ExtrinsicsChange ReadChange(const Statement& s) {
 
 }  // namespace
 
-Result<std::optional<Extrinsics>> Store::CurrentExtrinsicsLocked(
+Result<std::optional<Extrinsics>> ExtrinsicsTable::CurrentLocked(
     const std::string& camera_id) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto s,
@@ -78,13 +79,9 @@ Result<std::optional<Extrinsics>> Store::CurrentExtrinsicsLocked(
   return c.cleared ? std::nullopt : std::optional<Extrinsics>(c.extrinsics);
 }
 
-Result<std::optional<Extrinsics>> Store::SetExtrinsics(const std::string& camera_id,
-                                                       const std::optional<Extrinsics>& e,
-                                                       const std::string& set_by) {
-  std::lock_guard lock(mu_);
-  Transaction txn(db_);
-  LUXPOSE_RETURN_IF_ERROR(txn.status());
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+Result<int64_t> ExtrinsicsTable::InsertChange(const std::string& camera_id,
+                                              const std::optional<Extrinsics>& e,
+                                              const std::string& set_by, int64_t now) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto ins,
       db_.Prepare(
@@ -92,7 +89,6 @@ Result<std::optional<Extrinsics>> Store::SetExtrinsics(const std::string& camera
           "r11, r12, r20, r21, r22, tx_mm, ty_mm, tz_mm, scale, source, pairs, "
           "rms_mm, max_residual_mm, set_by, set_at, residuals_mm) VALUES (?, ?, ?, "
           "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id"));
-  const int64_t now = NowUnix();
   ins.Bind(1, camera_id).Bind(2, int64_t{e ? 0 : 1});
   for (int k = 0; k < 13; ++k) ins.BindNull(3 + k);
   if (e) {
@@ -116,7 +112,19 @@ Result<std::optional<Extrinsics>> Store::SetExtrinsics(const std::string& camera
   }
   const int64_t id = ins.Int(0);
   LUXPOSE_RETURN_IF_ERROR(ins.Run());  // finish the statement
-  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
+  return id;
+}
+
+Result<std::optional<Extrinsics>> ExtrinsicsTable::Set(const std::string& camera_id,
+                                                       const std::optional<Extrinsics>& e,
+                                                       const std::string& set_by) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, camera_id));
+  const int64_t now = NowUnix();
+  LUXPOSE_ASSIGN_OR_RETURN(const int64_t id, InsertChange(camera_id, e, set_by, now));
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(db_, camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   if (!e) return std::optional<Extrinsics>();
   Extrinsics stored = *e;
@@ -124,12 +132,12 @@ Result<std::optional<Extrinsics>> Store::SetExtrinsics(const std::string& camera
   return std::optional<Extrinsics>(stored);
 }
 
-Result<std::optional<Extrinsics>> Store::RollbackExtrinsics(
+Result<std::optional<Extrinsics>> ExtrinsicsTable::Rollback(
     const std::string& camera_id) {
   std::lock_guard lock(mu_);
   Transaction txn(db_);
   LUXPOSE_RETURN_IF_ERROR(txn.status());
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(
       auto latest, db_.Prepare("SELECT id FROM camera_extrinsics WHERE camera_id = ? AND "
                                "rolled_back = 0 ORDER BY id DESC LIMIT 1"));
@@ -145,19 +153,19 @@ Result<std::optional<Extrinsics>> Store::RollbackExtrinsics(
       db_.Prepare("UPDATE camera_extrinsics SET rolled_back = 1 WHERE id = ?"));
   mark.Bind(1, id);
   LUXPOSE_RETURN_IF_ERROR(mark.Run());
-  LUXPOSE_ASSIGN_OR_RETURN(auto now, CurrentExtrinsicsLocked(camera_id));
-  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(camera_id));
+  LUXPOSE_ASSIGN_OR_RETURN(auto now, CurrentLocked(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(NotifyModelsChanged(db_, camera_id));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return now;
 }
 
-Result<std::optional<Extrinsics>> Store::CurrentExtrinsics(const std::string& camera_id) {
+Result<std::optional<Extrinsics>> ExtrinsicsTable::Current(const std::string& camera_id) {
   std::lock_guard lock(mu_);
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
-  return CurrentExtrinsicsLocked(camera_id);
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, camera_id));
+  return CurrentLocked(camera_id);
 }
 
-Result<std::vector<std::pair<std::string, Extrinsics>>> Store::AllCurrentExtrinsics() {
+Result<std::vector<std::pair<std::string, Extrinsics>>> ExtrinsicsTable::AllCurrent() {
   std::lock_guard lock(mu_);
   LUXPOSE_ASSIGN_OR_RETURN(
       auto s, db_.Prepare(std::string("SELECT ") + kExtrinsicsColumns +
@@ -173,10 +181,10 @@ Result<std::vector<std::pair<std::string, Extrinsics>>> Store::AllCurrentExtrins
   return out;
 }
 
-Result<std::vector<ExtrinsicsChange>> Store::ExtrinsicsHistory(
+Result<std::vector<ExtrinsicsChange>> ExtrinsicsTable::History(
     const std::string& camera_id) {
   std::lock_guard lock(mu_);
-  LUXPOSE_RETURN_IF_ERROR(RequireCamera(camera_id));
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, camera_id));
   LUXPOSE_ASSIGN_OR_RETURN(
       auto s, db_.Prepare(std::string("SELECT ") + kExtrinsicsColumns +
                           " FROM camera_extrinsics WHERE camera_id = ? ORDER BY id"));

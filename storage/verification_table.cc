@@ -1,10 +1,12 @@
-// The Store's verifications: one row per verification, one per live version's answer.
+// The verifications and verification_answers tables: one row per verification, one per
+// live version's answer.
+#include "storage/verification_table.h"
+
 #include <algorithm>
 #include <map>
 
 #include "common/clock.h"
 #include "storage/copy_rows.h"
-#include "storage/store.h"
 
 namespace luxpose::storage {
 namespace {
@@ -71,18 +73,7 @@ CopyRows AnswerRows(int64_t verification_id, const Verification& v) {
 
 }  // namespace
 
-Result<int64_t> Store::InsertVerification(const Verification& v) {
-  std::lock_guard lock(mu_);
-  Transaction txn(db_);
-  LUXPOSE_RETURN_IF_ERROR(txn.status());
-  // No row lock: verifications of one camera need not take turns.
-  LUXPOSE_ASSIGN_OR_RETURN(auto known, db_.Prepare("SELECT 1 FROM cameras WHERE id = ?"));
-  known.Bind(1, v.camera_id);
-  if (!known.Step()) {
-    LUXPOSE_RETURN_IF_ERROR(known.status());
-    return NotFound("camera '" + v.camera_id + "' is not registered",
-                    ErrorInfo{"CAMERA_NOT_FOUND", {}});
-  }
+Result<int64_t> VerificationTable::InsertRow(const Verification& v) {
   LUXPOSE_ASSIGN_OR_RETURN(
       auto ins, db_.Prepare("INSERT INTO verifications (camera_id, measured_at_us, "
                             "received_at, measured_x_mm, measured_y_mm, measured_z_mm, "
@@ -98,12 +89,13 @@ Result<int64_t> Store::InsertVerification(const Verification& v) {
   }
   const int64_t id = ins.Int(0);
   LUXPOSE_RETURN_IF_ERROR(ins.Run());  // finish the statement
-  if (db_.dialect() == Dialect::kPostgres) {
-    LUXPOSE_RETURN_IF_ERROR(
-        db_.CopyIn("verification_answers", kAnswerColumns, AnswerRows(id, v).Take()));
-    LUXPOSE_RETURN_IF_ERROR(txn.Commit());
-    return id;
-  }
+  return id;
+}
+
+Status VerificationTable::InsertAnswers(int64_t id, const Verification& v) {
+  // PostgreSQL: one COPY instead of a round trip per answer.
+  if (db_.dialect() == Dialect::kPostgres)
+    return db_.CopyIn("verification_answers", kAnswerColumns, AnswerRows(id, v).Take());
   LUXPOSE_ASSIGN_OR_RETURN(
       auto row, db_.Prepare(std::string("INSERT INTO verification_answers (") +
                             kAnswerColumns + ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
@@ -123,13 +115,42 @@ Result<int64_t> Store::InsertVerification(const Verification& v) {
     row.Bind(10, int64_t{a.extrapolated ? 1 : 0});
     LUXPOSE_RETURN_IF_ERROR(row.Run());
   }
+  return Status::Ok();
+}
+
+Result<int64_t> VerificationTable::Insert(const Verification& v) {
+  std::lock_guard lock(mu_);
+  Transaction txn(db_);
+  LUXPOSE_RETURN_IF_ERROR(txn.status());
+  // No row lock: verifications of one camera need not take turns.
+  LUXPOSE_RETURN_IF_ERROR(RequireCamera(db_, v.camera_id, CameraLock::kNone));
+  LUXPOSE_ASSIGN_OR_RETURN(const int64_t id, InsertRow(v));
+  LUXPOSE_RETURN_IF_ERROR(InsertAnswers(id, v));
   LUXPOSE_RETURN_IF_ERROR(txn.Commit());
   return id;
 }
 
-Result<std::vector<Verification>> Store::ListVerifications(const std::string& camera_id,
-                                                           int64_t since_us, size_t limit,
-                                                           bool latest) {
+Status VerificationTable::ReadAnswers(const std::string& camera_id,
+                                      std::vector<Verification>& out) {
+  std::map<int64_t, size_t> index;
+  for (size_t i = 0; i < out.size(); ++i) index[out[i].id] = i;
+  LUXPOSE_ASSIGN_OR_RETURN(
+      auto a, db_.Prepare("SELECT a.verification_id, a.alias, a.version, a.refusal, "
+                          "a.x_mm, a.y_mm, a.z_mm, a.z_lo_mm, a.z_hi_mm, a.extrapolated "
+                          "FROM verification_answers a JOIN verifications v ON v.id = "
+                          "a.verification_id WHERE v.camera_id = ? AND v.id BETWEEN ? "
+                          "AND ? ORDER BY a.verification_id, a.alias"));
+  a.Bind(1, camera_id).Bind(2, index.begin()->first).Bind(3, index.rbegin()->first);
+  while (a.Step()) {
+    auto it = index.find(a.Int(0));
+    if (it != index.end()) out[it->second].answers.push_back(ReadAnswer(a));
+  }
+  return a.status();
+}
+
+Result<std::vector<Verification>> VerificationTable::List(const std::string& camera_id,
+                                                          int64_t since_us, size_t limit,
+                                                          bool latest) {
   // Answers are written with their verification, in one transaction: whichever
   // verifications the first query sees, the second finds all their answers.
   std::lock_guard lock(mu_);
@@ -146,20 +167,7 @@ Result<std::vector<Verification>> Store::ListVerifications(const std::string& ca
   LUXPOSE_RETURN_IF_ERROR(s.status());
   if (out.empty()) return out;
   if (latest) std::reverse(out.begin(), out.end());
-  std::map<int64_t, size_t> index;
-  for (size_t i = 0; i < out.size(); ++i) index[out[i].id] = i;
-  LUXPOSE_ASSIGN_OR_RETURN(
-      auto a, db_.Prepare("SELECT a.verification_id, a.alias, a.version, a.refusal, "
-                          "a.x_mm, a.y_mm, a.z_mm, a.z_lo_mm, a.z_hi_mm, a.extrapolated "
-                          "FROM verification_answers a JOIN verifications v ON v.id = "
-                          "a.verification_id WHERE v.camera_id = ? AND v.id BETWEEN ? "
-                          "AND ? ORDER BY a.verification_id, a.alias"));
-  a.Bind(1, camera_id).Bind(2, index.begin()->first).Bind(3, index.rbegin()->first);
-  while (a.Step()) {
-    auto it = index.find(a.Int(0));
-    if (it != index.end()) out[it->second].answers.push_back(ReadAnswer(a));
-  }
-  LUXPOSE_RETURN_IF_ERROR(a.status());
+  LUXPOSE_RETURN_IF_ERROR(ReadAnswers(camera_id, out));
   return out;
 }
 
