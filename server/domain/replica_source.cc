@@ -68,8 +68,8 @@ Status ReplicaSource::SyncCamera(const std::string& camera_id) {
 }
 
 Status ReplicaSource::SyncAll() {
-  LUXPOSE_ASSIGN_OR_RETURN(auto aliases, store_.ListAliases());
-  LUXPOSE_ASSIGN_OR_RETURN(auto placed, store_.AllCurrentExtrinsics());
+  LUXPOSE_ASSIGN_OR_RETURN(auto aliases, store_.versions().ListAliases());
+  LUXPOSE_ASSIGN_OR_RETURN(auto placed, store_.extrinsics().AllCurrent());
   std::vector<std::string> cameras = extrinsics_.Cameras();
   for (const auto& a : aliases) cameras.push_back(a.camera_id);
   for (const auto& p : placed) cameras.push_back(p.first);
