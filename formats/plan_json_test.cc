@@ -10,6 +10,7 @@
 #include <string>
 
 #include "formats/frame_manifest.h"
+#include "testing/temp_dir.h"
 
 namespace luxpose {
 namespace {
@@ -19,22 +20,15 @@ namespace fs = std::filesystem;
 // A fresh folder under the system's temporary one, removed at the end.
 class Folder {
  public:
-  Folder() {
-    path_ = fs::temp_directory_path() /
-            ("plan_json_test_" + std::to_string(getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(path_);
-  }
-  ~Folder() { fs::remove_all(path_); }
   std::string File(const std::string& name, const std::string& text = "") const {
-    const std::string p = (path_ / name).string();
+    const std::string p = dir_.File(name);
     if (!text.empty()) std::ofstream(p) << text;
     return p;
   }
-  std::string path() const { return path_.string(); }
+  std::string path() const { return dir_.path().string(); }
 
  private:
-  fs::path path_;
+  luxpose::testing::TempDir dir_;
 };
 
 TEST(PlanJson, ReadsBackWhatPlanPrints) {

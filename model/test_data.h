@@ -12,16 +12,12 @@
 
 #include "formats/run_csv.h"
 #include "model/trainer.h"
+#include "testing/bundled_run.h"
 
 namespace luxpose::testdata {
 
 // data/acteck_cw760.csv: 41 stops, true x = y = 0.
-inline std::vector<Sample> ActeckRun() {
-  auto samples = ReadRunCsv(std::string(LUXPOSE_DATA_DIR) + "/acteck_cw760.csv");
-  EXPECT_TRUE(samples.ok()) << samples.status().ToString();
-  EXPECT_EQ(samples->size(), 41u);
-  return *samples;
-}
+inline std::vector<Sample> ActeckRun() { return luxpose::testing::BundledRun(); }
 
 // The published method forced: the fixed ranges `b`, the published features.
 inline TrainOptions Boundaries(std::vector<double> b) {

@@ -12,12 +12,14 @@ foreach(name ${LUXPOSE_PROTO_NAMES})
   list(APPEND PROTO_SRC ${CMAKE_CURRENT_SOURCE_DIR}/luxpose/v1/${name}.proto)
 endforeach()
 set(GEN_FILES)
+set(SERVICE_DESCRIPTORS)
 foreach(name ${LUXPOSE_PROTO_NAMES})
   set(out ${GEN_DIR}/luxpose/v1/${name}.pb.cc ${GEN_DIR}/luxpose/v1/${name}.pb.h)
   set(grpc_args)
   if(name MATCHES "_service$")
     list(APPEND out ${GEN_DIR}/luxpose/v1/${name}.grpc.pb.cc
          ${GEN_DIR}/luxpose/v1/${name}.grpc.pb.h)
+    list(APPEND SERVICE_DESCRIPTORS ${GEN_DIR}/luxpose/v1/${name}.pb.cc)
     set(grpc_args --grpc_out=${GEN_DIR} --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN})
   endif()
   # Each file's imports are among PROTO_SRC: a change to any regenerates it.
@@ -46,10 +48,19 @@ foreach(name ${RPC_PROTOS})
   list(APPEND RPC_FILES ${out})
 endforeach()
 
+# A *_service.pb.cc holds only its service's descriptor, which no code references: in a
+# static library the linker would drop it, and the server's reflection and its metrics'
+# method names (server/metrics.cc) would not know the service. The server links them as
+# objects (luxpose_service_descriptors), so they are always there.
+list(REMOVE_ITEM GEN_FILES ${SERVICE_DESCRIPTORS})
 add_library(luxpose_proto ${GEN_FILES} ${RPC_FILES})
 target_include_directories(luxpose_proto PUBLIC ${GEN_DIR})
 target_link_libraries(luxpose_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_compile_options(luxpose_proto PRIVATE -Wno-unused-parameter)
+
+add_library(luxpose_service_descriptors OBJECT ${SERVICE_DESCRIPTORS})
+target_link_libraries(luxpose_service_descriptors PUBLIC luxpose_proto)
+target_compile_options(luxpose_service_descriptors PRIVATE -Wno-unused-parameter)
 
 # The health protocol's descriptor, linked into the server so that reflection describes
 # grpc.health.v1.Health (gRPC's default health service answers it). Messages only.

@@ -29,4 +29,4 @@ target_link_libraries(luxpose_metrics PUBLIC luxpose_grpc prometheus-cpp::core
 add_executable(luxpose-server main.cc)
 target_compile_definitions(luxpose-server PRIVATE LUXPOSE_BUILD="${LUXPOSE_BUILD}")
 target_link_libraries(luxpose-server PRIVATE luxpose_metrics gRPC::grpc++_reflection
-                                             luxpose_health_descriptor CLI11::CLI11)
+                                             luxpose_health_descriptor luxpose_service_descriptors CLI11::CLI11)

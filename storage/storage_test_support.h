@@ -12,9 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "formats/run_csv.h"
 #include "storage/database.h"
 #include "storage/store.h"
+#include "testing/bundled_run.h"
+#include "testing/temp_dir.h"
 
 namespace luxpose::storage {
 
@@ -26,8 +27,6 @@ class StoreTest : public ::testing::TestWithParam<Dialect> {
   bool postgres() const { return GetParam() == Dialect::kPostgres; }
 
   void SetUp() override {
-    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    name = name.substr(0, name.find('/'));
     if (postgres()) {
       const char* url = std::getenv("LUXPOSE_TEST_PG_URL");
       if (url == nullptr || *url == 0) {
@@ -46,11 +45,7 @@ class StoreTest : public ::testing::TestWithParam<Dialect> {
       where_ = admin_url_ + (admin_url_.find('?') == std::string::npos ? "?" : "&") +
                "options=-csearch_path%3D" + schema_;
     } else {
-      dir_ = std::filesystem::temp_directory_path() /
-             ("luxpose-store-" + std::to_string(::getpid()) + "-" + name);
-      std::filesystem::remove_all(dir_);
-      std::filesystem::create_directories(dir_);
-      where_ = (dir_ / "luxpose.db").string();
+      where_ = dir_.File("luxpose.db");
     }
     Reopen();
   }
@@ -60,7 +55,6 @@ class StoreTest : public ::testing::TestWithParam<Dialect> {
       auto admin = Database::Open(admin_url_);
       if (admin.ok()) (void)admin->Exec("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
     }
-    if (!dir_.empty()) std::filesystem::remove_all(dir_);
   }
   void Reopen() {
     store_.reset();
@@ -77,9 +71,7 @@ class StoreTest : public ::testing::TestWithParam<Dialect> {
     EXPECT_TRUE(r.ok()) << r.status().ToString();
     return *r;
   }
-  static std::vector<Sample> Acteck() {
-    return *ReadRunCsv(std::string(LUXPOSE_DATA_DIR) + "/acteck_cw760.csv");
-  }
+  static std::vector<Sample> Acteck() { return luxpose::testing::BundledRun(); }
   // A second connection, beside the store's.
   Database Raw() {
     auto db = Database::Open(where_);
@@ -95,7 +87,7 @@ class StoreTest : public ::testing::TestWithParam<Dialect> {
 
   std::string where_;
   std::string admin_url_, schema_;
-  std::filesystem::path dir_;
+  luxpose::testing::TempDir dir_;  // the SQLite file's
   std::unique_ptr<Store> store_;
 };
 

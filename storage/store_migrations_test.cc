@@ -125,11 +125,7 @@ TEST_P(StoreTest, RefusesNewerSchema) {
 // Both engines reach the same tables with the same columns, in the same order.
 TEST_P(MigrationTest, BothEnginesReachTheSameSchema) {
   if (!postgres()) GTEST_SKIP() << "compared with SQLite in the Postgres variant";
-  // TearDown removes dir_.
-  dir_ = std::filesystem::temp_directory_path() /
-         ("luxpose-schema-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir_);
-  const auto sqlite_file = dir_ / "sqlite.db";
+  const auto sqlite_file = dir_.path() / "sqlite.db";
   {
     auto sqlite = Store::Open(sqlite_file.string());
     ASSERT_TRUE(sqlite.ok()) << sqlite.status().ToString();

@@ -3,9 +3,9 @@
 // domain, the process-level tests).
 #pragma once
 
-#include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <system_error>
@@ -17,9 +17,11 @@ class TempDir {
   TempDir() {
     std::string pattern =
         (std::filesystem::temp_directory_path() / "luxpose-test-XXXXXX").string();
-    const char* made = mkdtemp(pattern.data());
-    EXPECT_NE(made, nullptr) << "mkdtemp " << pattern;
-    if (made) path_ = made;
+    if (mkdtemp(pattern.data()) == nullptr) {
+      std::perror(("mkdtemp " + pattern).c_str());
+      std::abort();  // nothing a test does could go on without it
+    }
+    path_ = pattern;
   }
   ~TempDir() {
     std::error_code ignored;

@@ -26,6 +26,12 @@ luxpose_unit_test(version_manager_test ${SERVER_DIR}/domain/version_manager_test
 target_link_libraries(version_manager_test PRIVATE luxpose_engine luxpose_formats)
 luxpose_unit_test(run_upload_test ${SERVER_DIR}/domain/run_upload_test.cc)
 target_link_libraries(run_upload_test PRIVATE luxpose_engine luxpose_formats)
+# The domain's parts beside their code, wired as the Engine wires them
+# (server/domain/test_support.h) on a real SQLite file.
+foreach(part cameras training predictor monitor)
+  luxpose_unit_test(${part}_test ${SERVER_DIR}/domain/${part}_test.cc)
+  target_link_libraries(${part}_test PRIVATE luxpose_engine luxpose_formats)
+endforeach()
 luxpose_unit_test(stream_smoother_test ${SERVER_DIR}/domain/stream_smoother_test.cc)
 target_link_libraries(stream_smoother_test PRIVATE luxpose_engine)
 luxpose_unit_test(pages_test ${SERVER_DIR}/grpc/pages_test.cc)

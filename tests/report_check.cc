@@ -19,6 +19,8 @@
 #include <thread>
 #include <unordered_map>
 
+#include "testing/temp_dir.h"
+
 extern char** environ;
 
 namespace luxpose::testing {
@@ -38,26 +40,6 @@ std::string ReadFile(const fs::path& path) {
   text << in.rdbuf();
   return text.str();
 }
-
-// A fresh directory under the system's temporary directory, removed on destruction.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string pattern =
-        (fs::temp_directory_path() / "luxpose-report-check-XXXXXX").string();
-    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~ScratchDir() {
-    std::error_code ignored;
-    if (!path_.empty()) fs::remove_all(path_, ignored);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 std::string FindChromium(const std::string& configured) {
   if (!configured.empty()) return configured;
@@ -499,12 +481,8 @@ ReportCheck CheckReportHtml(const std::string& html_path,
                             const ReportCheckOptions& options) {
   const auto start = Clock::now();
   ReportCheck result;
-  ScratchDir scratch;
-  if (scratch.path().empty()) {
-    result.errors.push_back("cannot create a temporary directory");
-  } else {
-    CheckReport(html_path, options, scratch.path(), result);
-  }
+  TempDir scratch;
+  CheckReport(html_path, options, scratch.path(), result);
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
 }

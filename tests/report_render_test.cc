@@ -18,6 +18,7 @@
 
 #include "client/report.h"
 #include "formats/run_csv.h"
+#include "testing/temp_dir.h"
 #include "tests/report_check.h"
 
 namespace luxpose {
@@ -28,6 +29,7 @@ using nlohmann::json;
 using testing::CheckReportHtml;
 using testing::ReportCheck;
 using testing::ReportCheckOptions;
+using testing::TempDir;
 
 const std::vector<double> kBoundaries = {165, 200};
 
@@ -35,21 +37,13 @@ const std::vector<double> kBoundaries = {165, 200};
 class TempHtml {
  public:
   explicit TempHtml(const std::string& html) {
-    std::string pattern =
-        (fs::temp_directory_path() / "luxpose-report-test-XXXXXX").string();
-    EXPECT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-    path_ = dir_ / "report.html";
+    path_ = dir_.path() / "report.html";
     std::ofstream(path_, std::ios::binary) << html;
-  }
-  ~TempHtml() {
-    std::error_code ignored;
-    fs::remove_all(dir_, ignored);
   }
   std::string path() const { return path_.string(); }
 
  private:
-  fs::path dir_;
+  TempDir dir_;
   fs::path path_;
 };
 

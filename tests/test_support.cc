@@ -30,19 +30,6 @@ GrpcInitialized::GrpcInitialized() { grpc_init(); }
 
 GrpcInitialized::~GrpcInitialized() { grpc_shutdown(); }
 
-TempDir::TempDir() {
-  static std::atomic<int> counter{0};
-  path_ = fs::temp_directory_path() / ("luxpose-test-" + std::to_string(::getpid()) +
-                                       "-" + std::to_string(counter++));
-  fs::remove_all(path_);
-  fs::create_directories(path_);
-}
-
-TempDir::~TempDir() {
-  std::error_code ec;
-  fs::remove_all(path_, ec);
-}
-
 ServerProcess::ServerProcess(const std::string& db_path,
                              std::vector<std::string> extra_args) {
   std::string port_file = (dir_.path() / "port").string();
@@ -222,10 +209,6 @@ v1::RegisterCameraRequest RigCamera(const std::string& id) {
   return reg;
 }
 
-std::vector<Sample> ActeckRun() {
-  auto samples = ReadRunCsv(DataPath("acteck_cw760.csv"));
-  EXPECT_TRUE(samples.ok()) << samples.status().ToString();
-  return samples.ok() ? *samples : std::vector<Sample>{};
-}
+std::vector<Sample> ActeckRun() { return BundledRun(); }
 
 }  // namespace luxpose::testing

@@ -11,19 +11,11 @@
 
 #include "formats/run_csv.h"
 #include "luxpose/v1/camera.pb.h"
+#include "testing/bundled_run.h"
+#include "testing/temp_dir.h"
 
 namespace luxpose::testing {
 
-// A fresh temporary directory, removed on destruction.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 // Keeps gRPC initialized while it lives. A test whose clients live on worker threads
 // holds one, so that gRPC never shuts down on such a thread when its last client goes:

@@ -33,10 +33,11 @@ TEST_F(CamerasTest, ASecondRegistrationOrABadIdChangesNothing) {
   EXPECT_EQ(cameras_.Register(again).status().code(), Code::kAlreadyExists);
   EXPECT_EQ(cameras_.Get("cam-1")->camera.boundaries_lux, (std::vector<double>{165, 200}));
   Camera bad;
-  bad.id = "no spaces allowed";
+  bad.id = std::string(10'000, 'x') + " no spaces";
   Status s = cameras_.Register(bad).status();
   EXPECT_EQ(s.code(), Code::kInvalidArgument);
-  EXPECT_EQ(s.message().find("no spaces allowed"), std::string::npos) << s.message();
+  EXPECT_LT(s.message().size(), 300u) << "unbounded input echoed";
+  EXPECT_NE(s.message().find("accepted"), std::string::npos) << s.message();
   EXPECT_EQ(cameras_.List("")->size(), 1u);
   EXPECT_EQ(cameras_.Get("nobody").status().code(), Code::kNotFound);
 }
@@ -49,10 +50,10 @@ TEST_F(CamerasTest, AnUploadStoresTheWholeRunOnlyWhenFinished) {
   EXPECT_TRUE(cameras_.ListRuns("cam-1")->empty());
   auto out = (*upload)->Finish();
   ASSERT_TRUE(out.ok()) << out.status().ToString();
-  EXPECT_EQ(out->accepted, testing::kBundledRunStops);
+  EXPECT_EQ(out->accepted, kBundledRunStops);
   auto runs = cameras_.ListRuns("cam-1");
   ASSERT_EQ(runs->size(), 1u);
-  EXPECT_EQ(runs->front().samples, static_cast<int64_t>(testing::kBundledRunStops));
+  EXPECT_EQ(runs->front().samples, static_cast<int64_t>(kBundledRunStops));
   EXPECT_EQ(runs->front().meta.note, "note");
 }
 
@@ -79,7 +80,7 @@ TEST_F(CamerasTest, DeletingACameraTakesItsRunsAndVersions) {
   auto deleted = cameras_.Delete("cam-1");
   ASSERT_TRUE(deleted.ok()) << deleted.status().ToString();
   EXPECT_EQ(deleted->runs, 2);
-  EXPECT_EQ(deleted->samples, 2 * static_cast<int64_t>(testing::kBundledRunStops));
+  EXPECT_EQ(deleted->samples, 2 * static_cast<int64_t>(kBundledRunStops));
   EXPECT_EQ(deleted->versions, 1);
   EXPECT_EQ(cameras_.Get("cam-1").status().code(), Code::kNotFound);
   EXPECT_EQ(versions_.Aliased("cam-1", kProductionAlias), nullptr);

@@ -44,10 +44,10 @@ TEST_F(MonitorTest, DriftCountsEveryVerificationOfTheVersion) {
   VerifyTheRun();
   auto drift = monitor_.Drift("cam-1", 0);
   ASSERT_TRUE(drift.ok()) << drift.status().ToString();
-  EXPECT_EQ(drift->verifications, testing::kBundledRunStops);
+  EXPECT_EQ(drift->verifications, kBundledRunStops);
   ASSERT_EQ(drift->versions.size(), 1u);
   EXPECT_EQ(drift->versions[0].version, 1);
-  EXPECT_EQ(drift->versions[0].verifications, testing::kBundledRunStops);
+  EXPECT_EQ(drift->versions[0].verifications, kBundledRunStops);
   EXPECT_EQ(monitor_.Drift("nobody", 0).status().code(), Code::kNotFound);
 }
 
@@ -58,7 +58,7 @@ TEST_F(MonitorTest, VerificationsBecomeARunOnlyWhenAsked) {
   EXPECT_EQ(cameras_.ListRuns("cam-1")->size(), 1u);
   auto run = monitor_.RunFromVerifications("cam-1", 0, {"from the cell", "", ""});
   ASSERT_TRUE(run.ok()) << run.status().ToString();
-  EXPECT_EQ(run->accepted, testing::kBundledRunStops);
+  EXPECT_EQ(run->accepted, kBundledRunStops);
   EXPECT_EQ(cameras_.ListRuns("cam-1")->size(), 2u);
 }
 

@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "server/domain/engine.h"
-#include "server/domain/unit_test_support.h"
+#include "server/domain/test_support.h"
 
 namespace luxpose::server {
 namespace {
@@ -36,7 +36,7 @@ class RunUploadTest : public ::testing::Test {
 
   size_t StoredRuns() { return engine_->cameras().ListRuns("cam-1")->size(); }
 
-  ScratchDir dir_;
+  TempDir dir_;
   std::unique_ptr<Engine> engine_;
 };
 

@@ -24,6 +24,7 @@
 namespace luxpose::server {
 
 using luxpose::testing::BundledRun;
+using luxpose::testing::kBundledRunStops;
 using luxpose::testing::TempDir;
 
 // The store at `path`, or the test ends here (nothing can run without it).

@@ -86,7 +86,7 @@ TEST_F(TrainingTest, AReportRetracesTheVersionOnItsRuns) {
   auto report = training_.Report("cam-1", 0);
   ASSERT_TRUE(report.ok()) << report.status().ToString();
   EXPECT_EQ(report->model->version, 1);
-  EXPECT_EQ(report->samples.size(), testing::kBundledRunStops);
+  EXPECT_EQ(report->samples.size(), kBundledRunStops);
   EXPECT_EQ(training_.Report("cam-1", 7).status().code(), Code::kNotFound);
 }
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "model/trainer.h"
-#include "server/domain/unit_test_support.h"
+#include "server/domain/test_support.h"
 
 namespace luxpose::server {
 namespace {
@@ -41,7 +41,7 @@ class VersionManagerTest : public ::testing::Test {
     return out;
   }
 
-  ScratchDir dir_;
+  TempDir dir_;
   std::unique_ptr<storage::Store> store_;
   EngineObserver observer_;
   std::vector<std::string> forgotten_;
