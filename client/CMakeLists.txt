@@ -1,5 +1,5 @@
 # The client library: typed calls over one channel, and JSON forms for the CLI.
-add_library(luxpose_client client.cc json_output.cc report_document.cc extrinsics_files.cc)
+add_library(luxpose_client client.cc proto_json.cc answer_json.cc model_json.cc report_document.cc extrinsics_files.cc)
 target_link_libraries(luxpose_client PUBLIC luxpose_proto luxpose_wire luxpose_formats nlohmann_json::nlohmann_json)
 
 # Capturing calibration runs from a camera (capture.h): frames through OpenCV's videoio

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "client/proto_json.h"
 #include "formats/csv.h"
 #include "google/rpc/error_info.pb.h"
 #include "google/rpc/status.pb.h"
@@ -371,10 +372,8 @@ Result<v1::ModelVersion> Client::ImportModel(const std::string& camera_id,
 }
 
 std::string ModelToJson(const v1::ModelVersion& model) {
-  google::protobuf::util::JsonPrintOptions options;
+  google::protobuf::util::JsonPrintOptions options = ProtoJsonOptions();
   options.add_whitespace = true;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
   std::string out;
   (void)google::protobuf::util::MessageToJsonString(model, &out, options);
   return out;

@@ -122,8 +122,9 @@ class Client {
   std::unique_ptr<v1::MonitoringService::Stub> monitoring_;
 };
 
-// A model version as the JSON file `models export` writes (protobuf's JSON mapping, with
-// the .proto field names), and back.
+// A model version as the JSON file `models export` writes, and back: its exact proto3
+// JSON mapping with ProtoJsonOptions (int64 as strings, NaN as "NaN"), without the
+// CLI's rules, so that every value reads back as it was.
 std::string ModelToJson(const v1::ModelVersion& model);
 Result<v1::ModelVersion> ModelFromJson(const std::string& text);
 

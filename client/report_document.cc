@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "client/json_output.h"
+#include "client/proto_json.h"
 #include "client/range_view.h"
 #include "model/interval.h"
 #include "model/light_ranges.h"
@@ -78,13 +78,17 @@ json IntervalDocument(const v1::IntervalCalibration& ic) {
           {"scale_candidates", scales}};
 }
 
-// The extrinsics in force with each pair's residual, as the JSON output gives them.
+json Point(const v1::Point3& p) { return {p.x_mm(), p.y_mm(), p.z_mm()}; }
+
+// The extrinsics in force with each pair's residual; the axis and translation as
+// [x, y, z].
 json ExtrinsicsDocument(const v1::ReportResponse& report) {
-  json answer = ToJson(report.extrinsics());
-  if (answer["extrinsics"].is_null()) return nullptr;
-  json e = answer["extrinsics"];
-  e["residuals_mm"] = answer["residuals_mm"];
-  return e;
+  const v1::ExtrinsicsResponse& r = report.extrinsics();
+  if (!r.has_extrinsics()) return nullptr;
+  return ProtoJsonWith(r.extrinsics(),
+                       {{"axis", Point(r.extrinsics().axis())},
+                        {"translation_mm", Point(r.extrinsics().translation())},
+                        {"residuals_mm", ProtoJson(r)["residuals_mm"]}});
 }
 
 // What each fitted range answers: its light and measured z (widened where its edges

@@ -1,5 +1,5 @@
 // Text forms of the luxpose messages, as luxposectl prints them without --json: one
-// Print* function per message, beside json_output's ToJson. The layout (column widths,
+// Print* function per message, beside answer_json's ToJson. The layout (column widths,
 // digits) is part of the CLI's contract.
 #pragma once
 

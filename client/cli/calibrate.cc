@@ -153,12 +153,7 @@ int Calibrate(const Globals& g, CalibrateOptions o) {
   std::ofstream file(o.out, std::ios::binary | std::ios::trunc);
   file << vision::IntrinsicsToYaml(fit->intrinsics);
   if (!file.flush()) return Fail(InvalidArgument("cannot write " + o.out));
-  if (g.json) {
-    PrintJson(FitJson(*fit, o.out));
-  } else {
-    PrintFit(*fit, o.out);
-  }
-  return 0;
+  return Emit(g, FitJson(*fit, o.out), [&] { PrintFit(*fit, o.out); });
 }
 
 }  // namespace

@@ -4,8 +4,8 @@
 #include <memory>
 #include <vector>
 
+#include "client/answer_json.h"
 #include "client/cli/commands.h"
-#include "client/json_output.h"
 #include "client/text_output.h"
 #include "model/light_ranges.h"
 #include "vision/intrinsics_yaml.h"
@@ -60,45 +60,32 @@ int CameraAdd(const CameraOptions& o, const Globals& g, Client& client) {
   if (!b.ok()) return Fail(b.status());
   for (double v : *b) c->add_boundaries_lux(v);
   if (Status s = SetIntrinsics(o, *c); !s.ok()) return Fail(s);
-  auto r = client.RegisterCamera(req);
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  Print(
-      "registered camera {} (cell '{}'), light ranges {} lux, min {} samples per range\n",
-      r->id(), r->cell_id(), BoundariesText(r->boundaries_lux()),
-      r->min_samples_per_range());
-  return 0;
+  return Emit(g, client.RegisterCamera(req), [](const v1::Camera& c) {
+    Print(
+        "registered camera {} (cell '{}'), light ranges {} lux, min {} samples per "
+        "range\n",
+        c.id(), c.cell_id(), BoundariesText(c.boundaries_lux()),
+        c.min_samples_per_range());
+  });
 }
 
 int CameraList(const CameraOptions& o, const Globals& g, Client& client) {
   auto r = client.ListCameras(o.cell_id);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(JsonArray(r->cameras())), 0;
-  PrintCameras(*r);
-  return 0;
+  return Emit(g, JsonArray(r->cameras()), [&] { PrintCameras(*r); });
 }
 
 int CameraGet(const CameraOptions& o, const Globals& g, Client& client) {
-  auto r = client.GetCamera(o.camera_id);
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  PrintCamera(*r);
-  return 0;
+  return Emit(g, client.GetCamera(o.camera_id), PrintCamera);
 }
 
 int CameraDelete(const CameraOptions& o, const Globals& g, Client& client) {
   auto r = client.DeleteCamera(o.camera_id);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) {
-    return PrintJson({{"camera_id", o.camera_id},
-                      {"runs_deleted", r->runs_deleted()},
-                      {"samples_deleted", r->samples_deleted()},
-                      {"versions_deleted", r->versions_deleted()}}),
-           0;
-  }
-  Print("deleted camera {}: {} runs, {} samples, {} model versions\n", o.camera_id,
-        r->runs_deleted(), r->samples_deleted(), r->versions_deleted());
-  return 0;
+  return Emit(g, *r, {{"camera_id", o.camera_id}}, [&] {
+    Print("deleted camera {}: {} runs, {} samples, {} model versions\n", o.camera_id,
+          r->runs_deleted(), r->samples_deleted(), r->versions_deleted());
+  });
 }
 
 void AddCameraAdd(CLI::App& camera, Globals& g, const std::shared_ptr<CameraOptions>& o) {

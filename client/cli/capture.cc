@@ -319,9 +319,7 @@ int Capture(const CaptureOptions& o, const Globals& g, Client& client) {
   for (CaptureRun& run : *runs) {
     if (Status s = CaptureStops(session, run); !s.ok()) return Fail(s);
   }
-  if (g.json) return PrintJson(CaptureJson(o, *runs)), 0;
-  PrintDone(o, *runs);
-  return 0;
+  return Emit(g, CaptureJson(o, *runs), [&] { PrintDone(o, *runs); });
 }
 
 void AddRailOptions(CLI::App* cmd, CaptureOptions& o) {

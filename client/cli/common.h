@@ -1,14 +1,15 @@
 // What every luxposectl command shares: the global options, the action the parsed command
-// line runs, and the error and JSON printing all commands use.
+// line runs, and the printing of answers (Emit) and errors all commands use.
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
 
+#include "client/answer_json.h"
 #include "client/client.h"
-#include "client/json_output.h"
 #include "common/status.h"
 
 namespace luxpose::cli {
@@ -52,12 +53,36 @@ int Fail(const Status& s);
 
 // Prints one JSON document on stdout, indented by 2.
 void PrintJson(const nlohmann::json& j);
-// A list of messages as one JSON array, each in its ToJson form.
-template <typename Repeated>
-nlohmann::json JsonArray(const Repeated& items) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const auto& item : items) out.push_back(ToJson(item));
-  return out;
+
+// The one place a command prints its answer: with --json, ToJson(answer) with `extra`
+// (fields only the CLI knows, such as the camera id it asked about) merged in; else
+// `text`, called with the answer (or with nothing). Returns 0, a printed answer's exit
+// code. `answer` is a message or a document the command made.
+template <typename Answer, typename Text>
+int Emit(const Globals& g, const Answer& answer, const nlohmann::json& extra,
+         Text&& text) {
+  if (!g.json) {
+    if constexpr (std::is_invocable_v<Text, const Answer&>) {
+      text(answer);
+    } else {
+      text();
+    }
+    return 0;
+  }
+  nlohmann::json j = ToJson(answer);
+  if (!extra.empty()) MergeJson(j, extra);
+  PrintJson(j);
+  return 0;
+}
+template <typename Answer, typename Text>
+int Emit(const Globals& g, const Answer& answer, Text&& text) {
+  return Emit(g, answer, nlohmann::json::object(), std::forward<Text>(text));
+}
+// A call's answer, or its error (Fail).
+template <typename Answer, typename Text>
+int Emit(const Globals& g, const Result<Answer>& r, Text&& text) {
+  if (!r.ok()) return Fail(r.status());
+  return Emit(g, *r, std::forward<Text>(text));
 }
 
 // The client's options, with the TLS files read (a file that cannot be read ends the

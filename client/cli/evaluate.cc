@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "client/answer_json.h"
 #include "client/cli/commands.h"
-#include "client/json_output.h"
 #include "client/text_output.h"
 #include "formats/frame_manifest.h"
 #include "formats/run_csv.h"
@@ -238,23 +238,22 @@ json RowJson(const EvaluatedRow& row) {
   return j;
 }
 
-int PrintEvaluationJson(const std::vector<EvaluatedRow>& rows,
-                        const std::vector<std::string>& missing) {
+json EvaluationJson(const std::vector<EvaluatedRow>& rows,
+                    const std::vector<std::string>& missing) {
   json out = json::array();
   for (const EvaluatedRow& row : rows) out.push_back(RowJson(row));
   const Summary s = Summarise(rows);
   const IntervalCheck intervals = CheckIntervals(rows);
-  PrintJson({{"predictions", out},
-             {"answered", s.answered},
-             {"refused", s.refused},
-             {"extrapolated", s.extrapolated},
-             {"raw_mae_mm", s.RawMae()},
-             {"corrected_mae_mm", s.CorrectedMae()},
-             {"interval_coverage",
-              intervals.answers.empty() ? json(nullptr) : json(intervals.coverage)},
-             {"coverage_by_depth", CoverageGroupsJson(intervals.by_depth)},
-             {"frames_without_marker", missing}});
-  return 0;
+  return {{"predictions", out},
+          {"answered", s.answered},
+          {"refused", s.refused},
+          {"extrapolated", s.extrapolated},
+          {"raw_mae_mm", s.RawMae()},
+          {"corrected_mae_mm", s.CorrectedMae()},
+          {"interval_coverage",
+           intervals.answers.empty() ? json(nullptr) : json(intervals.coverage)},
+          {"coverage_by_depth", CoverageGroupsJson(intervals.by_depth)},
+          {"frames_without_marker", missing}};
 }
 
 void PrintRow(const EvaluatedRow& row) {
@@ -270,8 +269,8 @@ void PrintRow(const EvaluatedRow& row) {
         p.version(), p.extrapolated() ? "  extrapolated" : "");
 }
 
-int PrintEvaluation(const std::vector<EvaluatedRow>& rows,
-                    const std::vector<std::string>& missing) {
+void PrintEvaluation(const std::vector<EvaluatedRow>& rows,
+                     const std::vector<std::string>& missing) {
   Print("{:>7} {:>6} {:>12} {:>12} {:>10} {:>10} {:>8}\n", "lux", "range", "measured z",
         "corrected z", "true z", "error mm", "version");
   for (const EvaluatedRow& row : rows) PrintRow(row);
@@ -283,7 +282,6 @@ int PrintEvaluation(const std::vector<EvaluatedRow>& rows,
   Print("mean |z error| over these {} rows: raw {:.3f} mm -> corrected {:.3f} mm{}\n",
         s.answered, s.RawMae(), s.CorrectedMae(), also);
   PrintIntervalCheck(CheckIntervals(rows));
-  return 0;
 }
 
 // Predicts every `every`-th row of a CSV run, or stop of a frames folder, and sets the
@@ -297,7 +295,7 @@ int Evaluate(const EvaluateOptions& o, const Globals& g, Client& client) {
   Status st = o.frames_dir.empty() ? EvaluatePoses(o, client, rows)
                                    : EvaluateFrames(o, client, rows, missing);
   if (!st.ok()) return Fail(st);
-  return g.json ? PrintEvaluationJson(rows, missing) : PrintEvaluation(rows, missing);
+  return Emit(g, EvaluationJson(rows, missing), [&] { PrintEvaluation(rows, missing); });
 }
 
 }  // namespace

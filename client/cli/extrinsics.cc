@@ -2,9 +2,9 @@
 // given as a matrix, cleared, listed with its history, rolled back.
 #include <memory>
 
+#include "client/answer_json.h"
 #include "client/cli/commands.h"
 #include "client/extrinsics_files.h"
-#include "client/json_output.h"
 #include "client/text_output.h"
 
 namespace luxpose::cli {
@@ -17,10 +17,7 @@ struct ExtrinsicsOptions {
 };
 
 int PrintAnswer(const Result<v1::ExtrinsicsResponse>& r, const Globals& g) {
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  PrintExtrinsics(*r);
-  return 0;
+  return Emit(g, r, PrintExtrinsics);
 }
 
 int Set(const ExtrinsicsOptions& o, const Globals& g, Client& client) {
@@ -45,13 +42,8 @@ int Set(const ExtrinsicsOptions& o, const Globals& g, Client& client) {
 }
 
 int Run(const ExtrinsicsOptions& o, const Globals& g, Client& client) {
-  if (o.history) {
-    auto r = client.ListExtrinsics(o.camera_id);
-    if (!r.ok()) return Fail(r.status());
-    if (g.json) return PrintJson(ToJson(*r)), 0;
-    PrintExtrinsicsHistory(*r);
-    return 0;
-  }
+  if (o.history)
+    return Emit(g, client.ListExtrinsics(o.camera_id), PrintExtrinsicsHistory);
   if (o.rollback) return PrintAnswer(client.RollbackExtrinsics(o.camera_id), g);
   if (o.pairs_file.empty() && o.matrix_file.empty() && !o.clear)
     return PrintAnswer(client.GetExtrinsics(o.camera_id), g);

@@ -8,9 +8,8 @@ namespace {
 int Health(const Globals& g, Client& client) {
   auto r = client.Health();
   if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson({{"status", *r}}), 0;
-  Print("{}\n", *r);
-  return *r == "SERVING" ? 0 : 1;
+  Emit(g, nlohmann::json{{"status", *r}}, [&] { Print("{}\n", *r); });
+  return g.json || *r == "SERVING" ? 0 : 1;
 }
 
 }  // namespace

@@ -4,8 +4,8 @@
 #include <memory>
 #include <vector>
 
+#include "client/answer_json.h"
 #include "client/cli/commands.h"
-#include "client/json_output.h"
 #include "client/text_output.h"
 #include "formats/csv.h"
 
@@ -30,10 +30,7 @@ struct ModelOptions {
 };
 
 int ShowModel(const Result<v1::ModelVersion>& r, const Globals& g) {
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  PrintModel(*r);
-  return 0;
+  return Emit(g, r, PrintModel);
 }
 
 // The versions of the camera, or with --version one in full.
@@ -41,13 +38,51 @@ int List(const ModelOptions& o, const Globals& g, Client& client) {
   if (o.version > 0) return ShowModel(client.GetModel(o.camera_id, o.version), g);
   auto r = client.ListModels(o.camera_id);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(JsonArray(r->versions())), 0;
-  PrintModels(*r);
-  return 0;
+  return Emit(g, JsonArray(r->versions()), [&] { PrintModels(*r); });
 }
 
 int Show(const ModelOptions& o, const Globals& g, Client& client) {
   return ShowModel(client.GetModel(o.camera_id, o.version), g);
+}
+
+// One figure of two versions.
+struct DiffRow {
+  const char* name;
+  double a, b;
+};
+
+std::vector<DiffRow> DiffRows(const v1::ModelVersion& a, const v1::ModelVersion& b) {
+  return {
+      {"samples", double(a.sample_count()), double(b.sample_count())},
+      {"light ranges", double(a.ranges_size()), double(b.ranges_size())},
+      {"raw MAE mm", a.raw().mae_mm(), b.raw().mae_mm()},
+      {"per-range MAE mm", a.ranged().mae_mm(), b.ranged().mae_mm()},
+      {"per-range R2", a.ranged().r2(), b.ranged().r2()},
+      {"simple MAE mm", a.simple().figures().mae_mm(), b.simple().figures().mae_mm()},
+      {"held-out per-range MAE mm", a.holdout().ranged().mae_mm(),
+       b.holdout().ranged().mae_mm()},
+      {"held-out simple MAE mm", a.holdout().simple().mae_mm(),
+       b.holdout().simple().mae_mm()},
+  };
+}
+
+// Both versions in full and, per figure, a, b and the change.
+json DiffJson(const v1::ModelVersion& a, const v1::ModelVersion& b) {
+  json figures = json::object();
+  for (const DiffRow& r : DiffRows(a, b))
+    figures[r.name] = {{"a", r.a}, {"b", r.b}, {"delta", r.b - r.a}};
+  return {{"a", ToJson(a)}, {"b", ToJson(b)}, {"figures", figures}};
+}
+
+void PrintDiff(const std::string& camera_id, const v1::ModelVersion& a,
+               const v1::ModelVersion& b) {
+  Print("camera {}  {:<28} {:>12} {:>12} {:>12}\n", camera_id, "",
+        fmt::format("v{}", a.version()), fmt::format("v{}", b.version()), "change");
+  Print("  {:<38} {:>12} {:>12}\n", "light ranges (lux)",
+        BoundariesText(a.boundaries_lux()), BoundariesText(b.boundaries_lux()));
+  for (const DiffRow& r : DiffRows(a, b)) {
+    Print("  {:<38} {:>12.4g} {:>12.4g} {:>+12.4g}\n", r.name, r.a, r.b, r.b - r.a);
+  }
 }
 
 // Two versions' figures side by side.
@@ -56,52 +91,22 @@ int Diff(const ModelOptions& o, const Globals& g, Client& client) {
   if (!a.ok()) return Fail(a.status());
   auto b = client.GetModel(o.camera_id, o.other_version);
   if (!b.ok()) return Fail(b.status());
-  struct Row {
-    const char* name;
-    double a, b;
-  };
-  std::vector<Row> rows = {
-      {"samples", double(a->sample_count()), double(b->sample_count())},
-      {"light ranges", double(a->ranges_size()), double(b->ranges_size())},
-      {"raw MAE mm", a->raw().mae_mm(), b->raw().mae_mm()},
-      {"per-range MAE mm", a->ranged().mae_mm(), b->ranged().mae_mm()},
-      {"per-range R2", a->ranged().r2(), b->ranged().r2()},
-      {"simple MAE mm", a->simple().figures().mae_mm(), b->simple().figures().mae_mm()},
-      {"held-out per-range MAE mm", a->holdout().ranged().mae_mm(),
-       b->holdout().ranged().mae_mm()},
-      {"held-out simple MAE mm", a->holdout().simple().mae_mm(),
-       b->holdout().simple().mae_mm()},
-  };
-  if (g.json) {
-    json figures = json::object();
-    for (const Row& r : rows)
-      figures[r.name] = {{"a", r.a}, {"b", r.b}, {"delta", r.b - r.a}};
-    return PrintJson({{"a", ToJson(*a)}, {"b", ToJson(*b)}, {"figures", figures}}), 0;
-  }
-  Print("camera {}  {:<28} {:>12} {:>12} {:>12}\n", o.camera_id, "",
-        fmt::format("v{}", a->version()), fmt::format("v{}", b->version()), "change");
-  Print("  {:<38} {:>12} {:>12}\n", "light ranges (lux)",
-        BoundariesText(a->boundaries_lux()), BoundariesText(b->boundaries_lux()));
-  for (const Row& r : rows) {
-    Print("  {:<38} {:>12.4g} {:>12.4g} {:>+12.4g}\n", r.name, r.a, r.b, r.b - r.a);
-  }
-  return 0;
+  return Emit(g, DiffJson(*a, *b), [&] { PrintDiff(o.camera_id, *a, *b); });
 }
 
 int Delete(const ModelOptions& o, const Globals& g, Client& client) {
   Status s = client.DeleteModel(o.camera_id, o.version);
   if (!s.ok()) return Fail(s);
-  if (g.json) return PrintJson({{"camera_id", o.camera_id}, {"deleted", o.version}}), 0;
-  Print("deleted version {} of camera {}\n", o.version, o.camera_id);
-  return 0;
+  return Emit(
+      g, v1::DeleteModelResponse(), {{"camera_id", o.camera_id}, {"deleted", o.version}},
+      [&] { Print("deleted version {} of camera {}\n", o.version, o.camera_id); });
 }
 
 int PrintAliasState(const Result<v1::AliasState>& r, const Globals& g) {
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  Print("camera {}: {} -> version {} (was {})\n", r->camera_id(), r->alias(),
-        r->version(), r->previous_version());
-  return 0;
+  return Emit(g, r, [](const v1::AliasState& a) {
+    Print("camera {}: {} -> version {} (was {})\n", a.camera_id(), a.alias(), a.version(),
+          a.previous_version());
+  });
 }
 
 int Activate(const ModelOptions& o, const Globals& g, Client& client) {
@@ -131,11 +136,7 @@ int Compare(const ModelOptions& o, const Globals& g, Client& client) {
   req.set_alias(o.alias);
   req.set_baseline_alias(o.baseline_alias);
   req.set_since_unix(*since);
-  auto r = client.Compare(req);
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  PrintCompare(*r);
-  return 0;
+  return Emit(g, client.Compare(req), PrintCompare);
 }
 
 int Rollback(const ModelOptions& o, const Globals& g, Client& client) {
@@ -149,10 +150,10 @@ int Export(const ModelOptions& o, const Globals& g, Client& client) {
   out << ModelToJson(*r);
   out.close();
   if (!out) return Fail(Status(Code::kUnavailable, "cannot write '" + o.out_file + "'"));
-  if (g.json) return PrintJson({{"file", o.out_file}, {"version", r->version()}}), 0;
-  Print("exported version {} of camera {} to {}\n", r->version(), o.camera_id,
-        o.out_file);
-  return 0;
+  return Emit(g, json{{"file", o.out_file}, {"version", r->version()}}, [&] {
+    Print("exported version {} of camera {} to {}\n", r->version(), o.camera_id,
+          o.out_file);
+  });
 }
 
 int Import(const ModelOptions& o, const Globals& g, Client& client) {
@@ -162,12 +163,14 @@ int Import(const ModelOptions& o, const Globals& g, Client& client) {
   if (!model.ok()) {
     return Fail(Status(model.status().code(), o.file + ": " + model.status().message()));
   }
-  auto r = client.ImportModel(o.camera_id, *model, o.activate);
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  Print("imported {} as version {} of camera {} (trained as version {} of {})\n", o.file,
-        r->version(), o.camera_id, r->origin().version(), r->origin().camera_id());
-  return 0;
+  return Emit(g, client.ImportModel(o.camera_id, *model, o.activate),
+              [&](const v1::ModelVersion& m) {
+                Print(
+                    "imported {} as version {} of camera {} (trained as version {} of "
+                    "{})\n",
+                    o.file, m.version(), o.camera_id, m.origin().version(),
+                    m.origin().camera_id());
+              });
 }
 
 using Handler = int (*)(const ModelOptions&, const Globals&, Client&);

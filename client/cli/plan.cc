@@ -112,9 +112,8 @@ int Plan(const PlanOptions& o, const Globals& g, Client& client) {
   auto plan = PlanCalibration(v, *w, o.z_step);
   if (!plan.ok()) return Fail(plan.status());
   const int64_t version = v ? v->version : 0;
-  if (g.json) return PrintJson(PlanJson(o.camera_id, version, *plan)), 0;
-  PrintPlan(o, version, *plan);
-  return 0;
+  return Emit(g, PlanJson(o.camera_id, version, *plan),
+              [&] { PrintPlan(o, version, *plan); });
 }
 
 }  // namespace

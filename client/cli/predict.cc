@@ -6,8 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "client/answer_json.h"
 #include "client/cli/commands.h"
-#include "client/json_output.h"
 #include "client/text_output.h"
 #include "formats/frame_manifest.h"
 #include "formats/run_csv.h"
@@ -51,14 +51,15 @@ int PredictFrame(const PredictOptions& o, const Globals& g, Client& client) {
   req.set_lux(o.lux);
   auto r = client.PredictFrame(req);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) PrintJson(ToJson(*r));
+  // Not found: the JSON answer still, and no text but the error.
+  Emit(g, *r, [&] {
+    if (r->found()) PrintFramePrediction(*r);
+  });
   if (!r->found()) {
     std::cerr << "error: no tracked marker found in " << o.frame << " ("
               << r->rejected_candidates() << " candidates rejected)\n";
     return 1;
   }
-  if (g.json) return 0;
-  PrintFramePrediction(*r);
   return 0;
 }
 
@@ -69,11 +70,7 @@ int Predict(const PredictOptions& o, const Globals& g, Client& client) {
   v1::PredictRequest req;
   SetAnswering(o, &req);
   wire::ToProto(Measurement{o.x, o.y, o.z, o.lux}, req.mutable_measurement());
-  auto r = client.Predict(req);
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  PrintPrediction(*r);
-  return 0;
+  return Emit(g, client.Predict(req), PrintPrediction);
 }
 
 struct DetectOptions {
@@ -86,12 +83,8 @@ int Detect(const DetectOptions& o, const Globals& g, Client& client) {
   if (!frame.ok()) return Fail(frame.status());
   auto r = client.Detect(o.camera_id, *frame);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) {
-    PrintJson(ToJson(*r)["markers"]);
-    return 0;
-  }
-  PrintDetections(*r);
-  return 0;
+  // The markers' array only, as before DetectResponse had more (docs/api.md).
+  return Emit(g, ToJson(*r)["markers"], [&] { PrintDetections(*r); });
 }
 
 void AddPredict(CLI::App& app, Globals& g) {

@@ -45,6 +45,24 @@ Result<std::string> Encode(const cv::Mat& image, const PrintOptions& o,
   return pdf;
 }
 
+// What was written, on a page or as a PNG, with what it measures.
+void PrintWritten(const PrintOptions& o, const cv::Mat& image, const std::string& what,
+                  const nlohmann::json& j) {
+  const double width_mm = j["width_mm"], height_mm = j["height_mm"];
+  if (IsPdf(o.out)) {
+    Print(
+        "wrote {}: {}, {:.2f} x {:.2f} mm in the middle of the {} page ({:g} x {:g} mm); "
+        "print it at 100% (actual size)\n",
+        o.out, what, width_mm, height_mm, o.page, j["page_width_mm"].get<double>(),
+        j["page_height_mm"].get<double>());
+    return;
+  }
+  Print(
+      "wrote {}: {}, {}x{} px at {:g} dpi (written into the PNG); print with no scaling: "
+      "{:.2f} x {:.2f} mm\n",
+      o.out, what, image.cols, image.rows, o.dpi, width_mm, height_mm);
+}
+
 // Writes `image` as a PNG or PDF at its true size, and says what it measures.
 // `printed`: the JSON fields of the true sizes of what was drawn.
 int Write(const Globals& g, const cv::Mat& image, const PrintOptions& o,
@@ -62,24 +80,7 @@ int Write(const Globals& g, const cv::Mat& image, const PrintOptions& o,
   std::ofstream file(o.out, std::ios::binary | std::ios::trunc);
   file << *bytes;
   if (!file.flush()) return Fail(InvalidArgument("cannot write " + o.out));
-  if (g.json) {
-    j.update(printed);
-    return PrintJson(j), 0;
-  }
-  const double width_mm = j["width_mm"], height_mm = j["height_mm"];
-  if (IsPdf(o.out)) {
-    Print(
-        "wrote {}: {}, {:.2f} x {:.2f} mm in the middle of the {} page ({:g} x {:g} mm); "
-        "print it at 100% (actual size)\n",
-        o.out, what, width_mm, height_mm, o.page, j["page_width_mm"].get<double>(),
-        j["page_height_mm"].get<double>());
-    return 0;
-  }
-  Print(
-      "wrote {}: {}, {}x{} px at {:g} dpi (written into the PNG); print with no scaling: "
-      "{:.2f} x {:.2f} mm\n",
-      o.out, what, image.cols, image.rows, o.dpi, width_mm, height_mm);
-  return 0;
+  return Emit(g, j, printed, [&] { PrintWritten(o, image, what, j); });
 }
 
 int MakeMarker(const Globals& g, const PrintOptions& o) {

@@ -6,8 +6,8 @@
 #include <memory>
 #include <vector>
 
+#include "client/answer_json.h"
 #include "client/cli/commands.h"
-#include "client/json_output.h"
 #include "client/text_output.h"
 #include "formats/frame_manifest.h"
 #include "formats/run_csv.h"
@@ -80,11 +80,8 @@ int UploadCsv(const RunOptions& o, const Globals& g, Client& client) {
         Status(samples.status().code(), o.file + ": " + samples.status().message()));
   }
   header.set_source_file(std::filesystem::path(o.file).filename().string());
-  auto r = client.UploadRun(header, *samples);
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(UploadJson(*r, false)), 0;
-  PrintUpload(*r, o.camera_id);
-  return 0;
+  return Emit(g, client.UploadRun(header, *samples),
+              [&](const v1::UploadRunResponse& r) { PrintUpload(r, o.camera_id); });
 }
 
 // Several folders: each its own run, whole or not at all; the others go on. The key of
@@ -109,7 +106,7 @@ int UploadFolders(const RunOptions& o, const Globals& g, Client& client) {
     }
     ++stored;
     samples += static_cast<size_t>(r->accepted());
-    if (n == 1 && g.json) return PrintJson(UploadJson(*r, true)), 0;
+    if (n == 1 && g.json) return Emit(g, UploadJson(*r, true), [] {});
     json j = UploadJson(*r, true);
     j["folder"] = dir;
     runs.push_back(j);
@@ -119,12 +116,11 @@ int UploadFolders(const RunOptions& o, const Globals& g, Client& client) {
     }
   }
   const size_t failed = n - stored;
-  if (g.json) {
-    PrintJson({{"runs", runs}, {"stored", stored}, {"failed", failed}});
-  } else if (n > 1) {
+  Emit(g, json{{"runs", runs}, {"stored", stored}, {"failed", failed}}, [&] {
+    if (n == 1) return;
     Print("{} of {} folders stored as runs ({} samples){}\n", stored, n, samples,
           failed > 0 ? fmt::format("; {} failed, nothing of them stored", failed) : "");
-  }
+  });
   return failed == 0 ? 0 : 1;
 }
 
@@ -140,9 +136,7 @@ int Upload(const RunOptions& o, const Globals& g, Client& client) {
 int Runs(const RunOptions& o, const Globals& g, Client& client) {
   auto r = client.ListRuns(o.camera_id);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(JsonArray(r->runs())), 0;
-  PrintRuns(*r);
-  return 0;
+  return Emit(g, JsonArray(r->runs()), [&] { PrintRuns(*r); });
 }
 
 // Copies the camera's verifications (since --since) into a new run.
@@ -154,23 +148,17 @@ int FromVerifications(const RunOptions& o, const Globals& g, Client& client) {
   req.set_since_unix(*since);
   req.set_note(o.note);
   req.set_idempotency_key(o.idempotency_key);
-  auto r = client.RunFromVerifications(req);
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  PrintUpload(*r, o.camera_id);
-  return 0;
+  return Emit(g, client.RunFromVerifications(req),
+              [&](const v1::UploadRunResponse& r) { PrintUpload(r, o.camera_id); });
 }
 
 int DeleteRun(const RunOptions& o, const Globals& g, Client& client) {
   auto r = client.DeleteRun(o.camera_id, o.run_id);
   if (!r.ok()) return Fail(r.status());
-  if (g.json) {
-    return PrintJson({{"run_id", o.run_id}, {"samples_deleted", r->samples_deleted()}}),
-           0;
-  }
-  Print("deleted run {} of camera {} ({} samples)\n", o.run_id, o.camera_id,
-        r->samples_deleted());
-  return 0;
+  return Emit(g, *r, {{"run_id", o.run_id}}, [&] {
+    Print("deleted run {} of camera {} ({} samples)\n", o.run_id, o.camera_id,
+          r->samples_deleted());
+  });
 }
 
 }  // namespace

@@ -5,8 +5,8 @@
 #include <memory>
 #include <sstream>
 
+#include "client/answer_json.h"
 #include "client/cli/commands.h"
-#include "client/json_output.h"
 #include "client/report.h"
 #include "client/report_document.h"
 #include "client/text_output.h"
@@ -106,20 +106,16 @@ int Train(const TrainOptions& o, const Globals& g, Client& client) {
   auto production = aliases->find(std::string(kProductionAlias));
   const bool activated =
       production != aliases->end() && production->second == r->version();
-  if (g.json) {
-    json j = ToJson(*r);
-    j["activated"] = activated;
-    if (r->has_activation()) j["activation_reason"] = r->activation().reason();
-    j["aliases"] = *aliases;
-    return PrintJson(j), 0;
-  }
-  PrintModel(*r);
-  if (r->has_activation()) {
-    Print("  {}: {}\n", r->activation().activated() ? "activated" : "not activated",
-          r->activation().reason());
-  }
-  PrintAliases(*aliases, o.camera_id, r->version());
-  return 0;
+  json extra = {{"activated", activated}, {"aliases", *aliases}};
+  if (r->has_activation()) extra["activation_reason"] = r->activation().reason();
+  return Emit(g, *r, extra, [&] {
+    PrintModel(*r);
+    if (r->has_activation()) {
+      Print("  {}: {}\n", r->activation().activated() ? "activated" : "not activated",
+            r->activation().reason());
+    }
+    PrintAliases(*aliases, o.camera_id, r->version());
+  });
 }
 
 struct ReportOptions {
@@ -138,17 +134,15 @@ int Report(const ReportOptions& o, const Globals& g, Client& client) {
   if (!out) {
     return Fail(Status(Code::kUnavailable, "cannot write " + o.out_file));
   }
-  if (g.json) {
-    return PrintJson({{"camera_id", r->model().camera_id()},
-                      {"version", r->model().version()},
-                      {"out", o.out_file},
-                      {"bytes", html.size()},
-                      {"samples", r->samples_size()}}),
-           0;
-  }
-  Print("wrote {}: camera {} version {}, {} samples, {} bytes\n", o.out_file,
-        r->model().camera_id(), r->model().version(), r->samples_size(), html.size());
-  return 0;
+  const json written = {{"camera_id", r->model().camera_id()},
+                        {"version", r->model().version()},
+                        {"out", o.out_file},
+                        {"bytes", html.size()},
+                        {"samples", r->samples_size()}};
+  return Emit(g, written, [&] {
+    Print("wrote {}: camera {} version {}, {} samples, {} bytes\n", o.out_file,
+          r->model().camera_id(), r->model().version(), r->samples_size(), html.size());
+  });
 }
 
 void AddTrain(CLI::App& app, Globals& g) {

@@ -4,8 +4,8 @@
 #include <map>
 #include <memory>
 
+#include "client/answer_json.h"
 #include "client/cli/commands.h"
-#include "client/json_output.h"
 #include "client/text_output.h"
 #include "formats/verification_csv.h"
 #include "wire/sample.h"
@@ -120,34 +120,26 @@ int Verify(const VerifyOptions& o, const Globals& g, Client& client) {
                                         std::to_string(i) +
                                         " stored before it): " + r.status().message()));
     }
+    const double true_z = (*asked)[i].true_z_mm;
+    auto print = [true_z](const v1::VerifyResponse& v) { PrintVerification(v, true_z); };
+    if (o.csv.empty()) return Emit(g, *r, print);
     Tally(*r, by_alias);
+    // Many: each row's text as it comes, the JSON as one document at the end.
     if (g.json) {
       all.push_back(ToJson(*r));
     } else {
-      PrintVerification(*r, (*asked)[i].true_z_mm);
+      print(*r);
     }
   }
-  if (o.csv.empty()) {
-    if (g.json) PrintJson(all[0]);
-    return 0;
-  }
-  if (g.json) {
-    PrintJson(
-        {{"verifications", all}, {"summary", SummaryJson(asked->size(), by_alias)}});
-  } else {
-    PrintSummary(asked->size(), by_alias);
-  }
-  return 0;
+  const json many = {{"verifications", all},
+                     {"summary", SummaryJson(asked->size(), by_alias)}};
+  return Emit(g, many, [&] { PrintSummary(asked->size(), by_alias); });
 }
 
 int Drift(const VerifyOptions& o, const Globals& g, Client& client) {
   auto since = ParseSince(o.since);
   if (!since.ok()) return Fail(since.status());
-  auto r = client.Drift(o.camera_id, *since);
-  if (!r.ok()) return Fail(r.status());
-  if (g.json) return PrintJson(ToJson(*r)), 0;
-  PrintDrift(*r);
-  return 0;
+  return Emit(g, client.Drift(o.camera_id, *since), PrintDrift);
 }
 
 void AddVerify(CLI::App& app, Globals& g) {
