@@ -166,7 +166,8 @@ TEST(RefusalTest, EachReasonHasItsCodeAndLabel) {
 
 // A prefix keeps the reason and adds what the caller knows.
 TEST(RefusalTest, APrefixedRefusalKeepsItsReason) {
-  Status s = ToStatus(RefusalOf(Reason::kNoModel)).Prefixed("measurement 3: ", "index", "3");
+  Status s =
+      ToStatus(RefusalOf(Reason::kNoModel)).Prefixed("measurement 3: ", "index", "3");
   EXPECT_EQ(s.reason(), "NO_MODEL");
   EXPECT_EQ(s.info()->Get("index"), "3");
   EXPECT_EQ(s.message().rfind("measurement 3: ", 0), 0u);

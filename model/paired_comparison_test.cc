@@ -21,8 +21,9 @@ TEST(PairedComparison, JudgesTheSameVerifications) {
     v.measured = {0, 0, 500, 200};
     v.true_z_mm = 500;
     v.answers.push_back({"production", 1, true, "", 0, 0, 500 + base_err[i], true,
-                         497 + base_err[i], 503 + base_err[i]});
-    v.answers.push_back({"shadow", 2, true, "", 0, 0, 500 + cand_err[i], false});
+                         497 + base_err[i], 503 + base_err[i], false, ""});
+    v.answers.push_back(
+        {"shadow", 2, true, "", 0, 0, 500 + cand_err[i], false, 0, 0, false, ""});
     all.push_back(v);
   }
   all[5].answers[1].answered = false;  // refused: asked, not paired

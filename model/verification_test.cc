@@ -31,10 +31,11 @@ TEST(Drift, EachVersionIsJudgedOnItsOwnAnswers) {
     v.measured_at_us = 10 + i;
     // v1 is off by 3 mm (interval ±2: misses), v2 by 1 mm (holds it) as production
     // and shadow; the last one v2 refuses.
-    v.answers.push_back({"production", 1, true, "", 0, 0, 503, true, 501, 505});
     v.answers.push_back(
-        {"shadow", 2, i < 3, i < 3 ? "" : "outside", 0, 0, 501, true, 499, 503});
-    v.answers.push_back({"staging", 2, i < 3, "", 0, 0, 501, true, 499, 503});
+        {"production", 1, true, "", 0, 0, 503, true, 501, 505, false, ""});
+    v.answers.push_back({"shadow", 2, i < 3, i < 3 ? "" : "outside", 0, 0, 501, true, 499,
+                         503, false, ""});
+    v.answers.push_back({"staging", 2, i < 3, "", 0, 0, 501, true, 499, 503, false, ""});
     all.push_back(v);
   }
   auto drift = DriftOf(all, {{1, &v1}, {2, &v2}});

@@ -7,7 +7,6 @@
 
 namespace luxpose::storage::legacy {
 
-
 inline const std::vector<const char*>& LegacySqliteMigrations() {
   static const std::vector<const char*> migrations = {
       R"sql(
@@ -450,6 +449,5 @@ CREATE TRIGGER runs_delete_samples AFTER DELETE ON runs
   };
   return migrations;
 }
-
 
 }  // namespace luxpose::storage::legacy

@@ -138,9 +138,14 @@ TEST_P(StoreTest, VerificationsRoundTripAndGoWithTheirCamera) {
   v.true_z_mm = 470.5;
   v.true_x_mm = 1.25;
   v.measured_at_us = 2'000'000;
-  VerifiedAnswer production{"production", 3, true, "", 1.0, -2.0, 471.0, true, 466, 476};
+  VerifiedAnswer production{"production", 3,    true, "",  1.0,   -2.0,
+                            471.0,        true, 466,  476, false, ""};
   // A refusal with what COPY's text format must escape.
-  VerifiedAnswer shadow{"shadow", 4, false, "lux 210\tis outside\nthe trained \\N span"};
+  VerifiedAnswer shadow{.alias = "shadow",
+                        .version = 4,
+                        .answered = false,
+                        .refusal = "lux 210\tis outside\nthe trained \\N span",
+                        .refusal_reason = ""};
   v.answers = {production, shadow};
   auto first = store_->verifications().Insert(v);
   ASSERT_TRUE(first.ok()) << first.status().ToString();

@@ -16,7 +16,6 @@
 
 namespace luxpose::testing {
 
-
 // Keeps gRPC initialized while it lives. A test whose clients live on worker threads
 // holds one, so that gRPC never shuts down on such a thread when its last client goes:
 // in gRPC 1.51 that shutdown can wait forever after the server was killed.

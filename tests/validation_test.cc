@@ -411,8 +411,9 @@ TEST(Validation, EveryBadRequestIsNamedAndNothingStoredChanges) {
         << k.name << ": '" << k.fragment << "' not in: " << s.message();
     // Every refusal of a handler carries its ErrorInfo (what gRPC itself refuses, a
     // message over the limit, has none).
-    if (!k.fragment.empty())
+    if (!k.fragment.empty()) {
       EXPECT_NE(s.info(), nullptr) << k.name << ": no ErrorInfo in " << s.ToString();
+    }
   }
   std::cout << cases.size() << " bad requests, each answered with its code and reason\n";
 

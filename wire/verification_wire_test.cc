@@ -118,10 +118,13 @@ Verification Verified() {
   v.true_z_mm = 470.5;
   v.true_x_mm = 1.0;
   v.measured_at_us = 2'000'000;
-  v.answers = {{"production", 3, true, "", 1.25, -2.5, 471, true, 466, 476},
-               {"shadow", 4, false, "lux 210 is outside 40..200"},
-               {"staging", 5, true, "", 0, 0, 470, true, 469, 471},
-               {"canary", 6, true, "", 0.5, 0, 480.5, false}};
+  v.answers = {{"production", 3, true, "", 1.25, -2.5, 471, true, 466, 476, false, ""},
+               {.alias = "shadow",
+                .version = 4,
+                .refusal = "lux 210 is outside 40..200",
+                .refusal_reason = ""},
+               {"staging", 5, true, "", 0, 0, 470, true, 469, 471, false, ""},
+               {"canary", 6, true, "", 0.5, 0, 480.5, false, 0, 0, false, ""}};
   return v;
 }
 
@@ -194,7 +197,8 @@ TEST(WireVerification, DriftSetsEveryField) {
 // One entry per version: a version on two aliases is listed once, by its first alias.
 TEST(WireVerification, ReportHistoryHasOneEntryPerVersion) {
   Verification v = Verified();
-  v.answers.push_back({"production-copy", 3, true, "", 0, 0, 400, true, 399, 401});
+  v.answers.push_back(
+      {"production-copy", 3, true, "", 0, 0, 400, true, 399, 401, false, ""});
   v.answers[1].has_interval = true;  // a refusal has no interval, whatever it holds
   google::protobuf::RepeatedPtrField<v1::ReportVerification> out;
   ToProto(v, &out);

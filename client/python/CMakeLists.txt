@@ -18,6 +18,9 @@ set(RPC_PROTOS ${PROTO_DIR}/google/rpc/status.proto ${PROTO_DIR}/google/rpc/erro
 
 add_custom_command(
   OUTPUT ${STUBS} ${PKG}/v1/__init__.py
+  # The folder holds only what this generates (luxpose.wire gathers every module in it):
+  # stubs of files since removed from proto/ must not linger.
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${PKG}/v1
   COMMAND ${CMAKE_COMMAND} -E make_directory ${PKG}/v1
   COMMAND protobuf::protoc ARGS --proto_path=${PROTO_DIR} --python_out=${LUXPOSE_PY_DIR}
           --grpc_python_out=${LUXPOSE_PY_DIR}

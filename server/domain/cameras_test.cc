@@ -31,7 +31,8 @@ TEST_F(CamerasTest, ASecondRegistrationOrABadIdChangesNothing) {
   again.id = "cam-1";
   again.boundaries_lux = {100};
   EXPECT_EQ(cameras_.Register(again).status().code(), Code::kAlreadyExists);
-  EXPECT_EQ(cameras_.Get("cam-1")->camera.boundaries_lux, (std::vector<double>{165, 200}));
+  EXPECT_EQ(cameras_.Get("cam-1")->camera.boundaries_lux,
+            (std::vector<double>{165, 200}));
   Camera bad;
   bad.id = std::string(10'000, 'x') + " no spaces";
   Status s = cameras_.Register(bad).status();
