@@ -26,7 +26,7 @@ luxpose_unit_test(version_manager_test ${SERVER_DIR}/domain/version_manager_test
 target_link_libraries(version_manager_test PRIVATE luxpose_engine luxpose_formats)
 luxpose_unit_test(run_upload_test ${SERVER_DIR}/domain/run_upload_test.cc)
 target_link_libraries(run_upload_test PRIVATE luxpose_engine luxpose_formats)
-# The domain's parts beside their code, wired as the Engine wires them
+# The domain's parts beside their code, the parts of a real Engine
 # (server/domain/test_support.h) on a real SQLite file.
 foreach(part cameras training predictor monitor)
   luxpose_unit_test(${part}_test ${SERVER_DIR}/domain/${part}_test.cc)

@@ -1,6 +1,6 @@
-// What the server domain's unit tests share: its parts wired as the Engine wires them,
-// over a real SQLite file in a fresh directory, with the bundled real run to calibrate
-// with. No server process, no gRPC.
+// What the server domain's unit tests share: the parts of an Engine over a real SQLite
+// file in a fresh directory, with the bundled real run to calibrate with. No server
+// process, no gRPC.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -10,14 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "server/domain/cameras.h"
-#include "server/domain/engine_observer.h"
-#include "server/domain/extrinsics_manager.h"
-#include "server/domain/monitor.h"
-#include "server/domain/predictor.h"
-#include "server/domain/training.h"
-#include "server/domain/version_manager.h"
-#include "storage/store.h"
+#include "server/domain/engine.h"
 #include "testing/bundled_run.h"
 #include "testing/temp_dir.h"
 
@@ -27,27 +20,23 @@ using luxpose::testing::BundledRun;
 using luxpose::testing::kBundledRunStops;
 using luxpose::testing::TempDir;
 
-// The store at `path`, or the test ends here (nothing can run without it).
-inline std::unique_ptr<storage::Store> OpenStoreOrDie(const std::string& path) {
-  auto store = storage::Store::Open(path);
-  if (!store.ok()) {
-    ADD_FAILURE() << store.status().ToString();
+// The domain as the server opens it, on a SQLite file at `path`, or the test ends here
+// (nothing can run without it).
+inline std::unique_ptr<Engine> OpenEngineOrDie(const std::string& path) {
+  EngineOptions options;
+  options.db_path = path;
+  options.server_build = "domain-test";
+  auto engine = Engine::Open(options);
+  if (!engine.ok()) {
+    ADD_FAILURE() << engine.status().ToString();
     std::abort();
   }
-  return std::move(store).value();
+  return std::move(engine).value();
 }
 
+// The parts of one Engine, each under its own name.
 class DomainTest : public ::testing::Test {
  protected:
-  DomainTest()
-      : store_(OpenStoreOrDie(dir_.File("luxpose.db"))),
-        versions_(*store_, observer_, [](const std::string&) {}),
-        extrinsics_(*store_, versions_.events()),
-        cameras_(*store_, versions_, observer_, UploadLimits()),
-        training_(*store_, versions_, cameras_, observer_, "domain-test"),
-        predictor_(*store_, versions_, extrinsics_, observer_, vision::FrameLimits()),
-        monitor_(*store_, versions_, extrinsics_, cameras_, observer_) {}
-
   // Registers a camera with the bundled run's light ranges (165 and 200 lux).
   CameraView Register(const std::string& id) {
     Camera camera;
@@ -81,14 +70,12 @@ class DomainTest : public ::testing::Test {
   }
 
   TempDir dir_;
-  std::unique_ptr<storage::Store> store_;
-  EngineObserver observer_;
-  VersionManager versions_;
-  ExtrinsicsManager extrinsics_;
-  Cameras cameras_;
-  Training training_;
-  Predictor predictor_;
-  Monitor monitor_;
+  std::unique_ptr<Engine> engine_ = OpenEngineOrDie(dir_.File("luxpose.db"));
+  VersionManager& versions_ = engine_->versions();
+  Cameras& cameras_ = engine_->cameras();
+  Training& training_ = engine_->training();
+  Predictor& predictor_ = engine_->predictor();
+  Monitor& monitor_ = engine_->monitor();
 };
 
 // A measurement inside the bundled run's trained domain (stop 15: 547 mm at 185 lux).
