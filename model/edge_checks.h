@@ -9,8 +9,8 @@
 // promises, the range answers that side half as far beyond its trained span as the
 // held-out stops lay beyond the rest (a fit tested over a distance is trusted over half
 // of it beyond all its data; never past the range's bound); otherwise it answers its
-// trained span only, and a refusal there names the gap (luxposectl plan says which runs
-// to add).
+// trained span only, and a refusal there names the gap (the plan says which runs to
+// add).
 //
 // Pure; safe from any thread.
 #pragma once

@@ -21,9 +21,7 @@ std::string OutsideMessage(const Refusal& r) {
                     " was tested on";
   if (!r.axis.empty() && r.value)
     out += ", in " + r.axis + " (" + ShowNumber(*r.value, 4) + ")";
-  return out + ": " + r.accepted +
-         "; luxposectl plan says which runs cover it; set allow_extrapolation to answer "
-         "anyway";
+  return out + ": " + r.accepted;
 }
 
 std::string MessageOf(const Refusal& r) {

@@ -32,22 +32,27 @@ std::string Rounded(double v) {
   return buf;
 }
 
+// " (where)", or nothing when `where` is empty.
+std::string Where(const std::string& where) {
+  return where.empty() ? std::string() : " (" + where + ")";
+}
+
 std::string MarkerQuestion(const RegisteredScale& c, double ratio) {
   return "is the marker " + Rounded(c.marker_mm / ratio) + " mm, not " +
-         Rounded(c.marker_mm) +
-         "? (the camera's marker side: luxposectl camera add --marker-mm)";
+         Rounded(c.marker_mm) + "?" + Where(c.marker_where);
 }
 
 std::string FocalQuestion(const RegisteredScale& c, double ratio) {
   return "is the focal length " + Rounded(c.focal_px / ratio) + " px, not " +
-         Rounded(c.focal_px) + "? (the camera's intrinsics: fx)";
+         Rounded(c.focal_px) + "?" + Where(c.focal_where);
 }
 
 }  // namespace
 
 std::optional<RegisteredScale> RegisteredScaleOf(const Camera& camera) {
   if (!camera.vision) return std::nullopt;
-  return RegisteredScale{camera.vision->marker.side_mm, camera.vision->intrinsics.fx};
+  return RegisteredScale{camera.vision->marker.side_mm, camera.vision->intrinsics.fx, "",
+                         ""};
 }
 
 std::optional<ScaleReading> ReadScale(const std::vector<Sample>& samples) {

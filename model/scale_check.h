@@ -47,6 +47,9 @@ std::optional<ScaleReading> ReadScale(const std::vector<Sample>& samples);
 struct RegisteredScale {
   double marker_mm = 0;
   double focal_px = 0;
+  // Where the operator sets each, written after its question in parentheses; the
+  // caller names them (model/ names no tool), empty for none.
+  std::string marker_where, focal_where;
 };
 
 // What `camera` was registered with; none when it has no vision config (it sends

@@ -21,7 +21,7 @@ std::vector<Sample> RailRun(double depth, double lateral, double x = 0, double y
   return out;
 }
 
-const RegisteredScale kCamera{50, 903};
+const RegisteredScale kCamera{50, 903, "", ""};
 
 TEST(ScaleCheckTest, AMarkerRegisteredTooLargeScalesDepthAndLateralAlike) {
   auto warnings = ScaleWarnings(RailRun(1.25, 1.25, 60, -40), kCamera);
@@ -30,8 +30,22 @@ TEST(ScaleCheckTest, AMarkerRegisteredTooLargeScalesDepthAndLateralAlike) {
       << warnings[0];
   EXPECT_NE(warnings[0].find("is the marker 40 mm, not 50?"), std::string::npos)
       << warnings[0];
-  EXPECT_NE(warnings[0].find("--marker-mm"), std::string::npos);
   EXPECT_EQ(warnings[0].find("focal"), std::string::npos) << warnings[0];
+}
+
+TEST(ScaleCheckTest, WhereTheOperatorSetsItFollowsTheQuestion) {
+  RegisteredScale named = kCamera;
+  named.marker_where = "the marker's side";
+  auto warnings = ScaleWarnings(RailRun(1.25, 1.25, 60, -40), named);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("is the marker 40 mm, not 50? (the marker's side)"),
+            std::string::npos)
+      << warnings[0];
+  // Without a name the question ends the warning.
+  auto bare = ScaleWarnings(RailRun(1.25, 1.25, 60, -40), kCamera);
+  ASSERT_EQ(bare.size(), 1u);
+  EXPECT_EQ(bare[0].find('('), bare[0].find("(median")) << bare[0];
+  EXPECT_EQ(bare[0].back(), '?') << bare[0];
 }
 
 TEST(ScaleCheckTest, AWrongFocalLengthScalesDepthOnly) {

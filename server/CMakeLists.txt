@@ -7,7 +7,7 @@ add_library(luxpose_engine domain/engine.cc domain/cameras.cc domain/training.cc
                            domain/extrinsics_manager.cc domain/run_upload.cc
                            domain/model_events.cc domain/model_manager.cc
                            domain/version_manager.cc domain/replica_source.cc
-                           domain/stream_smoother.cc)
+                           domain/stream_smoother.cc domain/operator_hints.cc)
 target_link_libraries(luxpose_engine PUBLIC luxpose_storage luxpose_vision luxpose_answers
                                             spdlog::spdlog)
 

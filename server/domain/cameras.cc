@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "server/domain/operator_hints.h"
 #include "vision/dictionary.h"
 
 namespace luxpose::server {
@@ -72,7 +73,7 @@ Result<std::unique_ptr<RunUpload>> Cameras::BeginUpload(const std::string& camer
     LUXPOSE_RETURN_IF_ERROR(ValidateId("idempotency_key", meta.idempotency_key));
   LUXPOSE_ASSIGN_OR_RETURN(auto camera, store_.cameras().Get(camera_id));
   UploadPolicy policy{limits_.max_samples_per_run, limits_.max_listed_errors,
-                      skip_invalid, RegisteredScaleOf(camera),
+                      skip_invalid, RegisteredScaleWithHints(camera),
                       [this, camera_id](const UploadOutcome& out) {
                         ReportStoredCounts();
                         spdlog::info("camera {}: stored run {} ({} samples, {} rejected)",

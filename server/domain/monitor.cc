@@ -1,6 +1,7 @@
 #include "server/domain/monitor.h"
 
 #include "common/clock.h"
+#include "server/domain/operator_hints.h"
 
 namespace luxpose::server {
 namespace {
@@ -12,7 +13,7 @@ VerifiedAnswer AnswerOf(const std::string& alias, const ModelVersion& model,
   a.version = model.version;
   a.answered = c.ok();
   if (!c.ok()) {
-    a.refusal = c.status().message();
+    a.refusal = WithOperatorHint(c.status()).message();
     a.refusal_reason = c.status().reason();
     return a;
   }

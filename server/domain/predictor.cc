@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "model/refusal.h"
+#include "server/domain/operator_hints.h"
 #include "vision/stop.h"
 
 namespace luxpose::server {
@@ -63,7 +64,9 @@ Result<PredictOutcome> Assemble(const ModelHandle& model,
                                 const ExtrinsicsHandle& extrinsics, const Measurement& m,
                                 bool allow_extrapolation, double requested_confidence) {
   LUXPOSE_ASSIGN_OR_RETURN(double confidence, ConfidenceOf(requested_confidence));
-  LUXPOSE_ASSIGN_OR_RETURN(auto c, Correct(*model, m, allow_extrapolation, confidence));
+  auto corrected = Correct(*model, m, allow_extrapolation, confidence);
+  if (!corrected.ok()) return WithOperatorHint(corrected.status());
+  const Correction& c = *corrected;
   if (auto r = MissingInterval(c, model->version, requested_confidence))
     return ToStatus(*r);
   return PredictOutcome{c, model->version, extrinsics};

@@ -33,6 +33,20 @@ TEST_F(PredictorTest, BeyondTheTestedDepthItRefusesWithItsReason) {
   Status s = predictor_.Predict("cam-1", far, {}, false).status();
   EXPECT_EQ(s.code(), Code::kOutOfRange);
   EXPECT_EQ(s.reason(), "OUTSIDE_DEPTH_SPAN");
+  // The way out, in the words of luxpose's tools, ends the message.
+  const std::string hint =
+      "; luxposectl plan says which runs cover it; set allow_extrapolation to answer "
+      "anyway";
+  ASSERT_GE(s.message().size(), hint.size());
+  EXPECT_EQ(s.message().substr(s.message().size() - hint.size()), hint) << s.message();
+}
+
+TEST_F(PredictorTest, ARefusalOtherThanOutsideGetsNoHint) {
+  Measurement bad = InsideTheRun();
+  bad.lux = -1;
+  Status s = predictor_.Predict("cam-1", bad, {}, false).status();
+  EXPECT_EQ(s.reason(), "INVALID_MEASUREMENT");
+  EXPECT_EQ(s.message().find("allow_extrapolation"), std::string::npos) << s.message();
 }
 
 TEST_F(PredictorTest, AChoiceOfModelMustNameOneThatIsThere) {

@@ -9,6 +9,7 @@
 #include "model/scale_check.h"
 #include "model/version_checks.h"
 #include "server/domain/model_choice.h"
+#include "server/domain/operator_hints.h"
 
 namespace luxpose::server {
 
@@ -41,7 +42,7 @@ Result<ModelVersion> Training::Fit(const std::string& camera_id, const Camera& c
   model.run_ids = set.run_ids;
   model.server_build = server_build_;
   model.trained_at_unix = NowUnix();
-  if (auto scale = RegisteredScaleOf(camera))
+  if (auto scale = RegisteredScaleWithHints(camera))
     model.warnings = ScaleWarnings(set.samples, *scale);
   // The identity set here is checked too (TrainModel checked the rest).
   if (Status checked = CheckVersion(model); !checked.ok())
