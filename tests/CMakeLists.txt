@@ -136,6 +136,16 @@ target_compile_definitions(false_positive_test
                            PRIVATE LUXPOSE_PHOTOS_DIR="${PROJECT_SOURCE_DIR}/build-tools/photos")
 
 # Real photos of printed markers unpacked by scripts/setup (OpenCV's tutorial images).
+luxpose_test(border_trace_test ${PROJECT_SOURCE_DIR}/vision/border_trace_test.cc)
+target_link_libraries(border_trace_test PRIVATE luxpose_vision luxpose_rig)
+target_compile_definitions(border_trace_test PRIVATE
+  LUXPOSE_DOC_PHOTOS_DIR="${PROJECT_SOURCE_DIR}/build-tools/opencv-photos")
+luxpose_test(aruco_search_test ${PROJECT_SOURCE_DIR}/vision/aruco_search_test.cc)
+target_link_libraries(aruco_search_test PRIVATE luxpose_vision luxpose_rig)
+target_compile_definitions(aruco_search_test PRIVATE
+  LUXPOSE_DOC_PHOTOS_DIR="${PROJECT_SOURCE_DIR}/build-tools/opencv-photos"
+  LUXPOSE_PHOTOS_DIR="${PROJECT_SOURCE_DIR}/build-tools/photos")
+
 luxpose_test(doc_photos_test ${PROJECT_SOURCE_DIR}/vision/doc_photos_test.cc)
 target_link_libraries(doc_photos_test PRIVATE luxpose_vision)
 target_compile_definitions(doc_photos_test PRIVATE

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "vision/aruco_search.h"
 #include "vision/border_check.h"
 #include "vision/dictionary.h"
 #include "vision/edge_refine.h"
@@ -63,9 +64,10 @@ void MarkerDetector::FindMarkers(const cv::Mat& image,
                                  const cv::Ptr<cv::aruco::DetectorParameters>& params,
                                  std::vector<std::vector<cv::Point2f>>& corners,
                                  std::vector<int>& ids, int& rejected) const {
-  std::vector<std::vector<cv::Point2f>> rejected_corners;
-  cv::aruco::detectMarkers(image, dictionary_, corners, ids, params, rejected_corners);
-  rejected = static_cast<int>(rejected_corners.size());
+  ArucoFound found = SearchAruco(image, *dictionary_, *params);
+  corners = std::move(found.corners);
+  ids = std::move(found.ids);
+  rejected = static_cast<int>(found.rejected.size());
 }
 
 Result<Lens> MarkerDetector::LensFor(const cv::Mat& gray) const {
