@@ -12,7 +12,9 @@
 //
 // For the parameters MarkerDetector uses: no corner refinement (its own follows), no
 // ArUco3 pyramid, no inverted markers; other values of those three are not supported.
-// OpenCV's thread count applies, as it does to detectMarkers. Safe from many threads.
+// OpenCV's thread count applies, as it does to detectMarkers. Safe from many threads;
+// each thread that searched keeps one buffer the size of the largest frame it searched
+// (2 MB at 1080p, 8 MB at 2160p), so no frame allocates one.
 #pragma once
 
 #include <opencv2/aruco.hpp>

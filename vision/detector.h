@@ -1,6 +1,7 @@
 // MarkerDetector: finds a camera's markers in a gray frame and estimates each one's pose
-// in the camera frame. ArUco dictionaries are found by OpenCV 4.6's contrib aruco,
-// AprilTag families by libapriltag; the pose of either is IPPE square's.
+// in the camera frame. ArUco dictionaries are found by SearchAruco (OpenCV 4.6's
+// detectMarkers step for step, at less cost: aruco_search.h), AprilTag families by
+// libapriltag; the pose of either is IPPE square's.
 //
 // Immutable after Make; Detect is const and safe from many threads at once.
 #pragma once
