@@ -164,6 +164,22 @@ TEST(RefusalTest, EachReasonHasItsCodeAndLabel) {
   EXPECT_EQ(MetadataNumber(0.1), "0.1");
 }
 
+// Every reason reads back from its status; only the four OUTSIDE_* ones are outside.
+TEST(RefusalTest, EveryReasonReadsBackAndOnlyTheSpansAreOutside) {
+  int outside = 0;
+  for (int k = 0; k <= static_cast<int>(Reason::kNoModel); ++k) {
+    const Reason r = static_cast<Reason>(k);
+    EXPECT_EQ(ReasonOf(ToStatus(RefusalOf(r))), r) << ReasonName(r);
+    if (IsOutside(r)) {
+      ++outside;
+      EXPECT_EQ(std::string(ReasonName(r)).rfind("OUTSIDE_", 0), 0u) << ReasonName(r);
+    }
+  }
+  EXPECT_EQ(outside, 4);
+  EXPECT_EQ(ReasonOf(NotFound("camera 'x' is not registered")), std::nullopt);
+  EXPECT_EQ(ReasonOf(Status::Ok()), std::nullopt);
+}
+
 // A prefix keeps the reason and adds what the caller knows.
 TEST(RefusalTest, APrefixedRefusalKeepsItsReason) {
   Status s =

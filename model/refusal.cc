@@ -31,7 +31,7 @@ std::string MessageOf(const Refusal& r) {
     case Reason::kOutsideLuxSpan:
     case Reason::kOutsideDepthSpan:
     case Reason::kOutsideImageSpan:
-    case Reason::kOutsideLateralSpan:
+    case Reason::kOutsideLateralSpan:  // IsOutside
       return OutsideMessage(r);
     case Reason::kNonFinite:
       return Version(r) + " gives no finite " + r.axis +
@@ -122,11 +122,19 @@ Code CodeOf(Reason r) {
   return Code::kInternal;
 }
 
-bool IsRefusal(const Status& s) {
-  if (s.ok() || s.info() == nullptr) return false;
+std::optional<Reason> ReasonOf(const Status& s) {
+  if (s.ok() || s.info() == nullptr) return std::nullopt;
   for (int r = 0; r <= static_cast<int>(Reason::kNoModel); ++r)
-    if (s.info()->reason == ReasonName(static_cast<Reason>(r))) return true;
-  return false;
+    if (s.info()->reason == ReasonName(static_cast<Reason>(r)))
+      return static_cast<Reason>(r);
+  return std::nullopt;
+}
+
+bool IsRefusal(const Status& s) { return ReasonOf(s).has_value(); }
+
+bool IsOutside(Reason r) {
+  return r == Reason::kOutsideLuxSpan || r == Reason::kOutsideDepthSpan ||
+         r == Reason::kOutsideImageSpan || r == Reason::kOutsideLateralSpan;
 }
 
 Status ToStatus(const Refusal& r) {

@@ -58,8 +58,13 @@ const char* ReasonName(Reason r);
 std::string ReasonLabel(const std::string& reason_name);
 Code CodeOf(Reason r);
 
-// Whether `s` is a refusal: its reason is one of the set above.
+// The reason of `s` when it is a refusal (its reason one of the set above), else none.
+std::optional<Reason> ReasonOf(const Status& s);
+// Whether `s` is a refusal.
 bool IsRefusal(const Status& s);
+// Whether `r` refuses a measurement outside what its range was tested on (the four
+// OUTSIDE_* reasons), which allow_extrapolation answers anyway.
+bool IsOutside(Reason r);
 
 // The error a client receives: its code, its message (bounded) and ErrorInfo with the
 // reason and metadata axis, value, lo, hi, version, range where they apply.

@@ -3,19 +3,10 @@
 #include "model/refusal.h"
 
 namespace luxpose::server {
-namespace {
-
-bool IsOutside(const std::string& reason) {
-  for (Reason r : {Reason::kOutsideLuxSpan, Reason::kOutsideDepthSpan,
-                   Reason::kOutsideImageSpan, Reason::kOutsideLateralSpan})
-    if (reason == ReasonName(r)) return true;
-  return false;
-}
-
-}  // namespace
 
 Status WithOperatorHint(const Status& s) {
-  if (s.ok() || s.info() == nullptr || !IsOutside(s.info()->reason)) return s;
+  const std::optional<Reason> reason = ReasonOf(s);
+  if (!reason || !IsOutside(*reason)) return s;
   return Status(s.code(),
                 s.message() +
                     "; luxposectl plan says which runs cover it; set allow_extrapolation "
